@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.22)
+project(trunkfes VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# No -ffast-math: results must be bit-identical whatever the thread count.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(TRUNKFES_TESTS "Build the tests" ON)
+option(TRUNKFES_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# The engine, one folder per stage in data-flow order (see README).
+add_library(trunkfes_core STATIC
+  src/model/functions.cpp
+  src/model/muscle_curves.cpp
+  src/model/model.cpp
+  src/modelfile/osim_reader.cpp
+  src/kinematics/kinematics.cpp
+  src/geometry/wrapping.cpp
+  src/geometry/muscle_geometry.cpp
+  src/statics/statics.cpp
+  src/statics/passive_moments.cpp
+  src/output/atomic_file.cpp
+)
+target_include_directories(trunkfes_core PUBLIC src)
+target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml)
+target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
+
+add_executable(trunkfes
+  src/cli/main.cpp
+  src/cli/inspect.cpp
+  src/cli/muscle_analysis.cpp
+  src/cli/bench.cpp
+)
+target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
+target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(TRUNKFES_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_executable(trunkfes_tests
+    tests/test_functions.cpp
+    tests/test_muscle_curves.cpp
+    tests/test_kinematics.cpp
+    tests/test_wrapping.cpp
+    tests/test_osim_reader.cpp
+    tests/test_reference_models.cpp
+    tests/test_statics.cpp
+    tests/test_cli.cpp
+  )
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main)
+  target_compile_definitions(trunkfes_tests PRIVATE
+    TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+    TRUNKFES_CLI="$<TARGET_FILE:trunkfes>")
+  add_dependencies(trunkfes_tests trunkfes)
+  include(GoogleTest)
+  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(TRUNKFES_FUZZ)
+  add_executable(fuzz_osim_reader fuzz/fuzz_osim_reader.cpp)
+  target_compile_options(fuzz_osim_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_osim_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_osim_reader PRIVATE trunkfes_core)
+endif()

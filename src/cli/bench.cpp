@@ -1,0 +1,116 @@
+// `trunkfes bench`: speed figures (Google Benchmark), never asserted in tests.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "statics/statics.hpp"
+
+namespace trunkfes::cli {
+namespace {
+
+// Poses drawn uniformly inside each free coordinate's range (seeded: repeatable).
+std::vector<std::vector<double>> random_poses(const Model& m, int n) {
+  std::mt19937_64 rng(12345);
+  std::vector<std::vector<double>> out;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> q = m.default_coordinates();
+    for (int c : m.free_coordinates()) {
+      const Coordinate& co = m.coordinates[c];
+      const double lo = std::max(co.range_min, -M_PI), hi = std::min(co.range_max, M_PI);
+      q[c] = lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    }
+    apply_couplers(m, q);
+    out.push_back(q);
+  }
+  return out;
+}
+
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> median_us;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs)
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")
+        median_us[r.run_name.function_name] = r.GetAdjustedRealTime() / 1e3;  // ns -> us
+  }
+};
+
+std::filesystem::path default_reference_dir() {
+  if (const char* env = std::getenv("TRUNKFES_REFERENCE_MODELS")) return env;
+  return std::filesystem::path(TRUNKFES_SOURCE_DIR) / ".." / "shared" / "reference" / "models";
+}
+
+}  // namespace
+
+void add_bench(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench", "Speed figures: one full pose evaluation per model (median, one core)");
+  struct Options {
+    std::vector<std::string> models;
+    double min_time = 0.2;
+    int repetitions = 5;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--model", o->models, "Extra .osim models to time (repeatable)");
+  cmd->add_option("--min-time", o->min_time, "Seconds per repetition")->check(CLI::PositiveNumber);
+  cmd->add_option("--repetitions", o->repetitions, "Repetitions (the median is reported)")->check(CLI::Range(1, 100));
+  cmd->callback([o] {
+    struct Case {
+      std::string label, file;
+      double target_us;
+    };
+    std::vector<Case> cases;
+    const auto ref = default_reference_dir();
+    if (std::filesystem::exists(ref / "gait2392_thelen2003muscle.osim")) {
+      cases.push_back({"gait2392 (92 muscles)", (ref / "gait2392_thelen2003muscle.osim").string(), 50.0});
+      cases.push_back({"Pose2Sim lumbar (318 fascicles)", (ref / "Model_Pose2Sim_muscles_flex.osim").string(), 1000.0});
+      cases.push_back({"Rajagopal2016 (80 muscles, 40 wraps)", (ref / "Rajagopal2016.osim").string(), 0.0});
+    } else {
+      std::cout << "reference models not found in " << ref.string()
+                << " (set TRUNKFES_REFERENCE_MODELS); timing only --model files\n";
+    }
+    for (const auto& f : o->models) cases.push_back({f, f, 0.0});
+    std::vector<std::unique_ptr<Model>> models;
+    for (const Case& c : cases) {
+      models.push_back(std::make_unique<Model>(read_osim_file(c.file)));
+      const Model* m = models.back().get();
+      auto poses = std::make_shared<std::vector<std::vector<double>>>(random_poses(*m, 64));
+      benchmark::RegisterBenchmark(("pose_evaluation/" + c.label).c_str(), [m, poses](benchmark::State& st) {
+        PoseWorkspace ws = make_pose_workspace(*m);
+        std::size_t i = 0;
+        for (auto _ : st) {
+          ws.kin.q = (*poses)[i++ % poses->size()];
+          evaluate_pose(*m, ws);
+          benchmark::DoNotOptimize(ws.moment_arm_generalized.data());
+          benchmark::DoNotOptimize(ws.gravity_generalized.data());
+        }
+      })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+    }
+    int argc = 1;
+    char arg0[] = "trunkfes-bench";
+    char* argv[] = {arg0, nullptr};
+    benchmark::Initialize(&argc, argv);
+    MedianReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::Shutdown();
+    std::cout << "\nOne full pose evaluation (kinematics, every muscle length, moment arms about every free "
+                 "coordinate, generalized gravity), median on one core:\n";
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      const double us = reporter.median_us["pose_evaluation/" + cases[i].label];
+      std::cout << "  " << std::left << std::setw(40) << cases[i].label << std::right << std::setw(10) << std::fixed
+                << std::setprecision(2) << us << " us";
+      if (cases[i].target_us > 0)
+        std::cout << "   target <= " << cases[i].target_us << " us  " << (us <= cases[i].target_us ? "met" : "MISSED");
+      std::cout << "   (" << models[i]->muscles.size() << " muscles, " << models[i]->free_coordinates().size()
+                << " free coordinates)\n";
+    }
+  });
+}
+
+}  // namespace trunkfes::cli

@@ -1,0 +1,136 @@
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+
+namespace trunkfes::cli {
+namespace {
+
+const char* motion_name(MotionType t) {
+  switch (t) {
+    case MotionType::Rotational: return "rotational";
+    case MotionType::Translational: return "translational";
+    case MotionType::Coupled: return "coupled";
+  }
+  return "?";
+}
+const char* shape_name(WrapShape s) {
+  switch (s) {
+    case WrapShape::Cylinder: return "cylinder";
+    case WrapShape::Sphere: return "sphere";
+    case WrapShape::Ellipsoid: return "ellipsoid";
+  }
+  return "?";
+}
+std::string status_of(const Model& m, const Coordinate& c) {
+  if (c.coupler >= 0) return "coupled to " + m.coordinates[m.couplers[c.coupler].independent].name;
+  if (c.locked) return "locked";
+  if (c.prescribed) return "prescribed (held at default)";
+  return "free";
+}
+double shown(const Coordinate& c, double v) { return c.motion_type == MotionType::Translational ? v : v * 180.0 / M_PI; }
+const char* unit(const Coordinate& c) { return c.motion_type == MotionType::Translational ? "m" : "deg"; }
+
+nlohmann::json to_json(const Model& m) {
+  using nlohmann::json;
+  json j;
+  j["name"] = m.name;
+  j["file"] = m.source_file;
+  j["total_mass_kg"] = m.total_mass();
+  j["gravity"] = {m.gravity.x(), m.gravity.y(), m.gravity.z()};
+  for (const Body& b : m.bodies)
+    j["bodies"].push_back({{"name", b.name}, {"mass_kg", b.mass},
+                           {"parent_joint", b.parent_joint >= 0 ? m.joints[b.parent_joint].name : ""}});
+  for (const Joint& jt : m.joints) {
+    json c = json::array();
+    for (int k : jt.coordinates) c.push_back(m.coordinates[k].name);
+    j["joints"].push_back({{"name", jt.name}, {"type", jt.type}, {"parent", m.bodies[jt.parent_body].name},
+                           {"child", m.bodies[jt.child_body].name}, {"coordinates", c}});
+  }
+  int nfree = 0, ncoupled = 0, nlocked = 0;
+  for (const Coordinate& c : m.coordinates) {
+    nfree += c.is_free();
+    ncoupled += c.coupler >= 0;
+    nlocked += (c.locked || c.prescribed) && c.coupler < 0;
+    j["coordinates"].push_back({{"name", c.name}, {"motion_type", motion_name(c.motion_type)},
+                                {"default", c.default_value}, {"range", {c.range_min, c.range_max}},
+                                {"status", status_of(m, c)}, {"clamped", c.clamped}});
+  }
+  j["coordinate_counts"] = {{"total", m.coordinates.size()}, {"free", nfree}, {"coupled", ncoupled}, {"locked", nlocked}};
+  std::map<std::string, int> by_class;
+  for (const Muscle& mu : m.muscles) ++by_class[mu.type];
+  j["muscles_by_class"] = by_class;
+  j["muscle_count"] = m.muscles.size();
+  for (const WrapObject& w : m.wrap_objects)
+    j["wrap_objects"].push_back({{"name", w.name}, {"shape", shape_name(w.shape)}, {"body", m.bodies[w.body].name},
+                                 {"active", w.active}});
+  if (m.wrap_objects.empty()) j["wrap_objects"] = json::array();
+  j["warnings"] = m.warnings;
+  return j;
+}
+
+void print_text(const Model& m) {
+  std::cout << "Model " << m.name << " (" << m.source_file << ")\n";
+  std::cout << "Bodies: " << m.bodies.size() << ", total mass " << std::fixed << std::setprecision(3) << m.total_mass()
+            << " kg\n";
+  for (const Body& b : m.bodies)
+    std::cout << "  " << std::left << std::setw(22) << b.name << std::right << std::setw(9) << b.mass << " kg"
+              << (b.parent_joint >= 0 ? "  joint " + m.joints[b.parent_joint].name : std::string("  (ground)")) << "\n";
+  std::cout << "Joints: " << m.joints.size() << "\n";
+  for (const Joint& j : m.joints) {
+    std::cout << "  " << std::left << std::setw(22) << j.name << std::setw(15) << j.type << m.bodies[j.parent_body].name
+              << " -> " << m.bodies[j.child_body].name;
+    for (int k : j.coordinates) std::cout << (k == j.coordinates.front() ? "  [" : ", ") << m.coordinates[k].name;
+    std::cout << (j.coordinates.empty() ? "" : "]") << "\n";
+  }
+  int nfree = 0, ncoupled = 0, nlocked = 0;
+  for (const Coordinate& c : m.coordinates) {
+    nfree += c.is_free();
+    ncoupled += c.coupler >= 0;
+    nlocked += (c.locked || c.prescribed) && c.coupler < 0;
+  }
+  std::cout << "Coordinates: " << m.coordinates.size() << " (free " << nfree << ", coupled " << ncoupled << ", locked "
+            << nlocked << ")\n";
+  std::cout << std::setprecision(2);
+  for (const Coordinate& c : m.coordinates)
+    std::cout << "  " << std::left << std::setw(26) << c.name << std::setw(14) << motion_name(c.motion_type) << std::right
+              << "default " << std::setw(8) << shown(c, c.default_value) << " " << unit(c) << "  range ["
+              << shown(c, c.range_min) << ", " << shown(c, c.range_max) << "]  " << status_of(m, c) << "\n";
+  std::map<std::string, int> by_class;
+  for (const Muscle& mu : m.muscles) ++by_class[mu.type];
+  std::cout << "Muscles: " << m.muscles.size() << "\n";
+  for (const auto& [cls, n] : by_class) std::cout << "  " << std::left << std::setw(32) << cls << std::right << n << "\n";
+  std::map<std::string, int> by_shape;
+  for (const WrapObject& w : m.wrap_objects) ++by_shape[shape_name(w.shape)];
+  std::cout << "Wrap objects: " << m.wrap_objects.size();
+  for (const auto& [s, n] : by_shape) std::cout << (s == by_shape.begin()->first ? " (" : ", ") << n << " " << s;
+  std::cout << (by_shape.empty() ? "" : ")") << "\n";
+  for (const WrapObject& w : m.wrap_objects)
+    std::cout << "  " << std::left << std::setw(26) << w.name << std::setw(10) << shape_name(w.shape) << "on "
+              << m.bodies[w.body].name << (w.active ? "" : " (inactive)") << "\n";
+  std::cout << "Warnings: " << m.warnings.size() << "\n";
+  for (const auto& w : m.warnings) std::cout << "  " << w << "\n";
+}
+
+}  // namespace
+
+void add_inspect(CLI::App& app) {
+  auto* cmd = app.add_subcommand("inspect", "Print what was read from an OpenSim model file");
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("FILE", *file, "OpenSim 4 model (.osim)")->required();
+  cmd->add_flag("--json", *json, "Machine-readable output");
+  cmd->callback([file, json] {
+    const Model m = read_osim_file(*file);
+    if (*json)
+      std::cout << to_json(m).dump(2) << "\n";
+    else
+      print_text(m);
+  });
+}
+
+}  // namespace trunkfes::cli

@@ -1,0 +1,22 @@
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"trunkfes: design a seated-posture neuroprosthesis (FES of trunk and hip muscles)"};
+  app.set_version_flag("--version", std::string("trunkfes ") + TRUNKFES_VERSION);
+  app.require_subcommand(1);
+  trunkfes::cli::add_inspect(app);
+  trunkfes::cli::add_muscle_analysis(app);
+  trunkfes::cli::add_bench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "trunkfes: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,289 @@
+#include "geometry/muscle_geometry.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace trunkfes {
+namespace {
+
+Vec3 point_location_in_body(const PathPoint& p, const std::vector<double>& q) {
+  Vec3 loc = p.location;
+  if (p.kind == PathPointKind::Moving)
+    for (int a = 0; a < 3; ++a)
+      if (p.functions[a]) loc[a] = p.functions[a]->value(p.coordinates[a] >= 0 ? q[p.coordinates[a]] : 0.0);
+  return p.frame.apply(loc);
+}
+
+bool point_active(const PathPoint& p, const std::vector<double>& q) {
+  if (p.kind != PathPointKind::Conditional) return true;
+  const double v = q[p.coordinate];
+  return v >= p.range_min && v <= p.range_max;
+}
+
+bool is_wrap_arc(const std::vector<PathNode>& n, std::size_t i) {
+  return n[i].wrap_start && i + 1 < n.size() && n[i + 1].wrap == n[i].wrap;
+}
+
+double path_length(const std::vector<PathNode>& n) {
+  double len = 0.0;
+  for (std::size_t i = 0; i + 1 < n.size(); ++i)
+    len += is_wrap_arc(n, i) ? n[i].arc_to_next : (n[i + 1].position - n[i].position).norm();
+  return len;
+}
+
+void remove_wrap_nodes(std::vector<PathNode>& nodes, int wrap) {
+  for (std::size_t j = 0; j < nodes.size(); ++j)
+    if (nodes[j].wrap == wrap) {
+      nodes.erase(nodes.begin() + static_cast<std::ptrdiff_t>(j), nodes.begin() + static_cast<std::ptrdiff_t>(j) + 2);
+      return;
+    }
+}
+
+// OpenSim GeometryPath::applyWrapObjects semantics: each PathWrap, in order,
+// tries every segment of its point range; a segment passing through the
+// object wins at once, otherwise the constrained wrap that lengthens the path
+// least. With two or more wraps the pass is repeated until the length settles.
+void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu, MusclePath& path) {
+  const int nw = static_cast<int>(mu.wraps.size());
+  std::vector<int> order(nw);
+  for (int i = 0; i < nw; ++i) order[i] = i;
+  std::vector<WrapStatus> result(nw, WrapStatus::NoWrap);
+  const int max_passes = nw < 2 ? 1 : 8;
+  double last_length = std::numeric_limits<double>::infinity();
+  const int npoints = static_cast<int>(mu.points.size());
+  for (int pass = 0; pass < max_passes; ++pass) {
+    for (int ii = 0; ii < nw; ++ii) {
+      const int w = order[ii];
+      result[ii] = WrapStatus::NoWrap;
+      remove_wrap_nodes(path.nodes, w);
+      path.wrap_active[w] = 0;
+      path.wrap_status[w] = WrapStatus::NoWrap;
+      path.wrap_cut_by_ends[w] = 0;
+      path.wrap_direction[w] = 0;
+      const PathWrap& pw = mu.wraps[w];
+      const WrapObject& wo = model.wrap_objects[pw.wrap_object];
+      if (!wo.active) continue;
+      const int first = pw.range_begin < 1 ? 0 : std::min(pw.range_begin - 1, npoints - 1);
+      const int last = pw.range_end < 1 ? npoints - 1 : std::min(pw.range_end - 1, npoints - 1);
+      int smp = -1, emp = -1;
+      for (int j = first; j <= last; ++j)
+        if (point_active(mu.points[j], kin.q)) { smp = j; break; }
+      for (int j = last; j >= first; --j)
+        if (point_active(mu.points[j], kin.q)) { emp = j; break; }
+      if (smp < 0 || emp < 0) continue;
+      int start = -1, end = -1;
+      for (std::size_t j = 0; j < path.nodes.size(); ++j) {
+        if (path.nodes[j].point == smp) start = static_cast<int>(j);
+        if (path.nodes[j].point == emp) end = static_cast<int>(j);
+      }
+      if (start < 0 || end < 0) continue;
+      const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
+      const Transform X_WG = X_GW.inverse();
+      WrapSegmentResult best;
+      int best_at = -1;
+      double min_change = std::numeric_limits<double>::infinity();
+      for (int pt1 = start; pt1 < end; ++pt1) {
+        const PathNode& a = path.nodes[pt1];
+        const PathNode& b = path.nodes[pt1 + 1];
+        if (a.wrap >= 0 && a.wrap == b.wrap) continue;  // the two contact points of another wrap
+        const Vec3 pa = X_WG.apply(a.position), pb = X_WG.apply(b.position);
+        const WrapSegmentResult r = wrap_segment(wo, pa, pb);
+        result[ii] = r.status;
+        path.wrap_status[w] = r.status;
+        if (r.beyond_ends) path.wrap_cut_by_ends[w] = 1;
+        if (r.status == WrapStatus::Mandatory) {
+          best = r;
+          best_at = pt1;
+          break;
+        }
+        if (r.status == WrapStatus::Wrapped) {
+          const double change = (r.tangent1 - pa).norm() + r.arc_length + (pb - r.tangent2).norm() - (pb - pa).norm();
+          if (change < min_change) {
+            min_change = change;
+            best = r;
+            best_at = pt1;
+          }
+        }
+      }
+      if (best_at < 0) continue;
+      path.wrap_status[w] = best.status;
+      path.wrap_direction[w] = static_cast<signed char>(best.direction);
+      PathNode t1, t2;
+      t1.position = X_GW.apply(best.tangent1);
+      t2.position = X_GW.apply(best.tangent2);
+      t1.body = t2.body = wo.body;
+      t1.wrap = t2.wrap = w;
+      t1.wrap_start = true;
+      t1.arc_to_next = best.arc_length;
+      path.nodes.insert(path.nodes.begin() + best_at + 1, {t1, t2});
+      path.wrap_active[w] = 1;
+      if (!best.geodesic) path.geodesic = false;
+    }
+    const double len = path_length(path.nodes);
+    if (std::abs(len - last_length) < 1e-12) break;
+    last_length = len;
+    // OpenSim: if the first object did not wrap and the second had a point
+    // inside it, try them the other way round.
+    if (pass == 0 && nw > 1 && result[0] == WrapStatus::NoWrap && result[1] == WrapStatus::InsideRadius) {
+      std::swap(order[0], order[1]);
+      remove_wrap_nodes(path.nodes, order[1]);
+      path.wrap_active[order[1]] = 0;
+      path.wrap_status[order[1]] = WrapStatus::NoWrap;
+    }
+  }
+}
+
+// Generalized force of a unit path tension: each straight segment pulls its
+// end points along its unit vector; wrap contact points ride on the wrap body
+// (exact for shortest paths: the envelope theorem). A non-geodesic wrap is
+// handled as one segment whose length L(P1, P2) is differentiated by central
+// differences in the wrap frame; the wrap body takes the reaction.
+bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const Muscle& mu, const MusclePath& path,
+                          std::vector<PointForce>& forces, Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> dl_dq) {
+  dl_dq.setZero();
+  forces.clear();
+  const auto& n = path.nodes;
+  std::vector<Vec3> force(n.size(), Vec3::Zero());
+  for (std::size_t i = 0; i + 1 < n.size(); ++i) {
+    if (is_wrap_arc(n, i)) {
+      const WrapObject& wo = model.wrap_objects[mu.wraps[n[i].wrap].wrap_object];
+      if (wo.shape != WrapShape::Ellipsoid) continue;  // rigid with the wrap body
+      // Non-geodesic: replace segments (i-1, i), arc, (i+1, i+2) by L(Pa, Pb).
+      if (i == 0 || i + 2 >= n.size() || n[i - 1].wrap >= 0 || n[i + 2].wrap >= 0) return false;
+      const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
+      const Transform X_WG = X_GW.inverse();
+      const Vec3 pa = X_WG.apply(n[i - 1].position), pb = X_WG.apply(n[i + 2].position);
+      auto L = [&](const Vec3& a, const Vec3& b) {
+        const WrapSegmentResult r = wrap_segment(wo, a, b);
+        if (!r.wraps()) return (b - a).norm();
+        return (r.tangent1 - a).norm() + r.arc_length + (b - r.tangent2).norm();
+      };
+      constexpr double h = 1e-7;
+      Vec3 ga, gb;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 d = Vec3::Zero();
+        d[k] = h;
+        ga[k] = (L(pa + d, pb) - L(pa - d, pb)) / (2 * h);
+        gb[k] = (L(pa, pb + d) - L(pa, pb - d)) / (2 * h);
+      }
+      const Vec3 Ga = X_GW.R * ga, Gb = X_GW.R * gb;
+      // The neighbours get the gradient instead of straight-segment pulls.
+      force[i - 1] += Ga;
+      force[i + 2] += Gb;
+      forces.push_back({wo.body, n[i - 1].position, -Ga});
+      forces.push_back({wo.body, n[i + 2].position, -Gb});
+      ++i;  // skip (i+1, i+2): already covered, and (i-1, i) is skipped below
+      continue;
+    }
+    const bool before_nongeodesic = i + 2 < n.size() && n[i + 1].wrap_start &&
+                                    model.wrap_objects[mu.wraps[n[i + 1].wrap].wrap_object].shape == WrapShape::Ellipsoid;
+    if (before_nongeodesic) continue;
+    const Vec3 d = n[i + 1].position - n[i].position;
+    const double len = d.norm();
+    if (len <= 0.0) continue;
+    const Vec3 e = d / len;
+    force[i] -= e;
+    force[i + 1] += e;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (n[i].point >= 0) {
+      const PathPoint& p = mu.points[n[i].point];
+      if (p.kind == PathPointKind::Moving) {
+        const Mat3 R = kin.body_in_ground[n[i].body].R * p.frame.R;
+        for (int ax = 0; ax < 3; ++ax) {
+          const int c = p.coordinates[ax];
+          if (!p.functions[ax] || c < 0) continue;
+          dl_dq[c] += force[i].dot(R.col(ax)) * p.functions[ax]->derivative(kin.q[c]);
+        }
+      }
+    }
+    forces.push_back({n[i].body, n[i].position, force[i]});
+  }
+  // Per body: dl/dq = F . v0 + M . w, with M = sum x x f about the ground origin.
+  for (std::size_t i = 0; i < forces.size(); ++i) {
+    const int b = forces[i].body;
+    if (b <= 0) continue;  // ground does not move; <0 marks a merged entry
+    Vec3 F = forces[i].f, M = forces[i].x.cross(forces[i].f);
+    for (std::size_t j = i + 1; j < forces.size(); ++j)
+      if (forces[j].body == b) {
+        F += forces[j].f;
+        M += forces[j].x.cross(forces[j].f);
+        forces[j].body = -1;
+      }
+    const BodyJacobian& J = kin.body_jacobian[b];
+    dl_dq.noalias() += M.transpose() * J.topRows<3>() + F.transpose() * J.bottomRows<3>();
+  }
+  return true;
+}
+
+}  // namespace
+
+MuscleGeometryData make_muscle_geometry_data(const Model& model) {
+  MuscleGeometryData d;
+  d.length.assign(model.muscles.size(), 0.0);
+  d.moment_arm = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()),
+                                       static_cast<Eigen::Index>(model.coordinates.size()));
+  d.paths.resize(model.muscles.size());
+  d.perturbed = make_kinematics_data(model);
+  d.scratch_path.resize(1);
+  return d;
+}
+
+void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path) {
+  const Muscle& mu = model.muscles[muscle];
+  path.nodes.clear();
+  path.geodesic = true;
+  path.wrap_active.assign(mu.wraps.size(), 0);
+  path.wrap_status.assign(mu.wraps.size(), WrapStatus::NoWrap);
+  path.wrap_cut_by_ends.assign(mu.wraps.size(), 0);
+  path.wrap_direction.assign(mu.wraps.size(), 0);
+  for (std::size_t i = 0; i < mu.points.size(); ++i) {
+    const PathPoint& p = mu.points[i];
+    if (!point_active(p, kin.q)) continue;
+    PathNode node;
+    node.position = kin.body_in_ground[p.body].apply(point_location_in_body(p, kin.q));
+    node.body = p.body;
+    node.point = static_cast<int>(i);
+    path.nodes.push_back(node);
+  }
+  if (!mu.wraps.empty() && path.nodes.size() >= 2) apply_wraps(model, kin, mu, path);
+  path.length = path_length(path.nodes);
+}
+
+void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
+                             bool with_moment_arms) {
+  const int nm = static_cast<int>(model.muscles.size());
+  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
+  bool perturbed_ready = false;
+  for (int m = 0; m < nm; ++m) {
+    MusclePath& path = data.paths[m];
+    compute_path(model, kin, m, path);
+    data.length[m] = path.length;
+    if (!with_moment_arms) continue;
+    auto row = data.moment_arm.row(m);
+    if (analytic_moment_arms(model, kin, model.muscles[m], path, data.forces, row)) {
+      row *= -1.0;
+      continue;
+    }
+    // A non-geodesic wrap next to another wrap: central differences of the
+    // whole path, each coordinate moved alone.
+    if (!perturbed_ready) {
+      data.perturbed = kin;
+      perturbed_ready = true;
+    }
+    for (Eigen::Index k = 0; k < nq; ++k) {
+      double lengths[2];
+      for (int s = 0; s < 2; ++s) {
+        data.perturbed.q[k] = kin.q[k] + (s == 0 ? kMomentArmStep : -kMomentArmStep);
+        compute_kinematics(model, data.perturbed, false);
+        compute_path(model, data.perturbed, m, data.scratch_path[0]);
+        lengths[s] = data.scratch_path[0].length;
+      }
+      data.perturbed.q[k] = kin.q[k];
+      row[k] = -(lengths[0] - lengths[1]) / (2.0 * kMomentArmStep);
+    }
+    compute_kinematics(model, data.perturbed, false);
+  }
+}
+
+}  // namespace trunkfes

@@ -1,0 +1,69 @@
+// Muscle paths: active path points, wrapping, musculotendon length and moment
+// arms r = -dl/dq. Moment arms are analytic (each path segment's unit vector
+// projected on the motion of its end points, wrap contact points moving with
+// the wrap body, which is exact for shortest paths) or, for a path over a
+// non-geodesic wrap (ellipsoid), central finite differences.
+#pragma once
+#include <vector>
+
+#include "geometry/wrapping.hpp"
+#include "kinematics/kinematics.hpp"
+
+namespace trunkfes {
+
+// One vertex of the current path: a path point or a wrap contact point.
+struct PathNode {
+  Vec3 position = Vec3::Zero();  // ground
+  int body = -1;
+  int point = -1;  // index into Muscle::points, or -1 for a wrap contact point
+  int wrap = -1;   // index into Muscle::wraps for contact points
+  bool wrap_start = false;   // first contact point of a wrap: the surface arc follows
+  double arc_to_next = 0.0;  // surface length to the next node (set on the first contact point)
+};
+
+// A force applied at point x (ground) fixed on a body; used to map a unit
+// path tension to generalized forces.
+struct PointForce {
+  int body = -1;
+  Vec3 x = Vec3::Zero(), f = Vec3::Zero();
+};
+
+struct MusclePath {
+  double length = 0.0;
+  std::vector<PathNode> nodes;
+  bool geodesic = true;
+  std::vector<unsigned char> wrap_active;  // per PathWrap of the muscle
+  // Why each wrap is on or off, for reporting switches: the status of the
+  // chosen segment (or of the last segment tried), and whether a finite
+  // cylinder's ends cut it off. Switches that are not tangential (and so make
+  // the length jump) come only from Wrapped (quadrant) or cut-off states.
+  std::vector<WrapStatus> wrap_status;
+  std::vector<unsigned char> wrap_cut_by_ends;
+  std::vector<signed char> wrap_direction;  // cylinders: side gone round
+};
+
+// Scratch and results for all muscles, one per thread.
+struct MuscleGeometryData {
+  std::vector<double> length;          // per muscle
+  Eigen::MatrixXd moment_arm;          // muscles x coordinates, partial (joint-level)
+  std::vector<MusclePath> paths;       // per muscle
+  KinematicsData perturbed;            // scratch for finite differences
+  std::vector<MusclePath> scratch_path;
+  std::vector<PointForce> forces;
+};
+
+MuscleGeometryData make_muscle_geometry_data(const Model& model);
+
+// Path of one muscle at the pose in `kin` (kinematics must be current).
+void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path);
+
+// Lengths of all muscles and, when `with_moment_arms`, partial moment arms
+// about every coordinate (kin must then hold Jacobians). Generalized moment
+// arms about free coordinates are coupler_jacobian(model, q)^T applied to a row.
+void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
+                             bool with_moment_arms = true);
+
+// Finite-difference step for non-geodesic paths (rad or m).
+inline constexpr double kMomentArmStep = 1e-6;
+
+}  // namespace trunkfes

@@ -1,0 +1,73 @@
+#include "kinematics/kinematics.hpp"
+
+namespace trunkfes {
+
+KinematicsData make_kinematics_data(const Model& model) {
+  KinematicsData d;
+  d.q = model.default_coordinates();
+  d.body_in_ground.assign(model.bodies.size(), Transform{});
+  d.body_jacobian.assign(model.bodies.size(), BodyJacobian::Zero(6, static_cast<Eigen::Index>(model.coordinates.size())));
+  return d;
+}
+
+void set_coordinates(const Model& model, KinematicsData& data, const std::vector<std::pair<int, double>>& values) {
+  data.q.resize(model.coordinates.size());
+  for (std::size_t i = 0; i < data.q.size(); ++i) data.q[i] = model.coordinates[i].default_value;
+  for (const auto& [c, v] : values) data.q[c] = v;
+  apply_couplers(model, data.q);
+}
+
+void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians) {
+  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
+  data.body_in_ground[0] = Transform{};
+  if (with_jacobians) data.body_jacobian[0].setZero(6, nq);
+  for (const Joint& j : model.joints) {
+    const Transform& X_GP = data.body_in_ground[j.parent_body];
+    const Transform X_GF = X_GP * j.parent_offset;
+
+    // Rotations are body-fixed and successive: R_FM = R1 R2 R3 (Simbody's
+    // FunctionBased mobilizer, which OpenSim's CustomJoint builds on).
+    Mat3 R_FM = Mat3::Identity();
+    BodyJacobian* J = nullptr;
+    if (with_jacobians) {
+      J = &data.body_jacobian[j.child_body];
+      *J = data.body_jacobian[j.parent_body];
+    }
+    Vec3 w_cols[3];
+    for (int i = 0; i < 3; ++i) {
+      const TransformAxis& a = j.rotation[i];
+      if (!a.function) continue;
+      const double x = a.coordinate >= 0 ? data.q[a.coordinate] : 0.0;
+      const double angle = a.function->value(x);
+      if (J && a.coordinate >= 0) w_cols[i] = X_GF.R * (R_FM * a.axis) * a.function->derivative(x);
+      R_FM = R_FM * rotation_about_axis(a.axis, angle);
+    }
+    Vec3 p_FM = Vec3::Zero();
+    for (const TransformAxis& a : j.translation) {
+      if (!a.function) continue;
+      const double x = a.coordinate >= 0 ? data.q[a.coordinate] : 0.0;
+      p_FM += a.axis * a.function->value(x);
+    }
+    const Transform X_GM{X_GF.R * R_FM, X_GF.apply(p_FM)};
+    data.body_in_ground[j.child_body] = X_GM * j.child_offset.inverse();
+
+    if (J) {
+      // Twist of the joint per coordinate, moved to the ground origin.
+      const Vec3& o_M = X_GM.p;
+      for (int i = 0; i < 3; ++i) {
+        const TransformAxis& a = j.rotation[i];
+        if (!a.function || a.coordinate < 0) continue;
+        J->col(a.coordinate).head<3>() += w_cols[i];
+        J->col(a.coordinate).tail<3>() -= w_cols[i].cross(o_M);
+      }
+      for (const TransformAxis& a : j.translation) {
+        if (!a.function || a.coordinate < 0) continue;
+        const double x = data.q[a.coordinate];
+        J->col(a.coordinate).tail<3>() += X_GF.R * a.axis * a.function->derivative(x);
+      }
+    }
+  }
+  data.has_jacobians = with_jacobians;
+}
+
+}  // namespace trunkfes

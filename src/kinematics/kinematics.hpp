@@ -1,0 +1,40 @@
+// Forward kinematics over the joint tree, with the derivative of every body's
+// pose with respect to every coordinate ("partial" Jacobians: each coordinate
+// moved alone, couplers not applied). Free functions over (Model, Data).
+#pragma once
+#include <vector>
+
+#include "model/model.hpp"
+
+namespace trunkfes {
+
+using BodyJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+// Per-thread kinematic state and scratch.
+struct KinematicsData {
+  std::vector<double> q;                  // every coordinate (rad or m), couplers applied by the caller
+  std::vector<Transform> body_in_ground;  // X_GB per body
+  // Column k: d/dq_k of the body's motion as a twist at the ground origin:
+  // rows 0-2 angular velocity w, rows 3-5 velocity v0 of the body-fixed point
+  // now at the ground origin. A point x on the body moves with v0 + w x x.
+  std::vector<BodyJacobian> body_jacobian;
+  bool has_jacobians = false;
+};
+
+KinematicsData make_kinematics_data(const Model& model);
+
+// Fills body_in_ground (and body_jacobian when with_jacobians) from data.q.
+void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians = true);
+
+// d x / d q_k for a point x (in ground) fixed on `body`.
+inline Vec3 point_jacobian_column(const KinematicsData& data, int body, const Vec3& x, Eigen::Index k) {
+  const auto col = data.body_jacobian[body].col(k);
+  return col.tail<3>() + col.head<3>().cross(x);
+}
+
+// Sets data.q to the model's defaults, then each (coordinate, value) pair,
+// then applies the couplers.
+void set_coordinates(const Model& model, KinematicsData& data,
+                     const std::vector<std::pair<int, double>>& values);
+
+}  // namespace trunkfes

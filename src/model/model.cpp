@@ -1,0 +1,93 @@
+#include "model/model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace trunkfes {
+namespace {
+template <class T>
+int find_by_name(const std::vector<T>& v, const std::string& n) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (v[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
+int Model::find_body(const std::string& n) const { return find_by_name(bodies, n); }
+int Model::find_coordinate(const std::string& n) const { return find_by_name(coordinates, n); }
+int Model::find_joint(const std::string& n) const { return find_by_name(joints, n); }
+int Model::find_muscle(const std::string& n) const { return find_by_name(muscles, n); }
+
+double Model::total_mass() const {
+  double m = 0.0;
+  for (const Body& b : bodies) m += b.mass;
+  return m;
+}
+
+std::vector<double> Model::default_coordinates() const {
+  std::vector<double> q(coordinates.size());
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = coordinates[i].default_value;
+  apply_couplers(*this, q);
+  return q;
+}
+
+std::vector<int> Model::free_coordinates() const {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < coordinates.size(); ++i)
+    if (coordinates[i].is_free()) out.push_back(static_cast<int>(i));
+  return out;
+}
+
+void apply_couplers(const Model& model, std::vector<double>& q) {
+  for (const CouplerConstraint& c : model.couplers)
+    q[c.dependent] = c.scale_factor * c.function->value(q[c.independent]);
+}
+
+Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& q) {
+  const auto n = static_cast<Eigen::Index>(model.coordinates.size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Identity(n, n);
+  // Couplers are in evaluation order, so an independent coordinate that is
+  // itself dependent already has its row filled (chain rule).
+  for (const CouplerConstraint& c : model.couplers) {
+    const double slope = c.scale_factor * c.function->derivative(q[c.independent]);
+    C.row(c.dependent) = slope * C.row(c.independent);
+  }
+  return C;
+}
+
+void validate(const Model& model) {
+  auto fail = [&](const std::string& what) { throw std::invalid_argument(model.source_file + ": " + what); };
+  const int nb = static_cast<int>(model.bodies.size());
+  const int nq = static_cast<int>(model.coordinates.size());
+  if (nb == 0) fail("model has no ground body");
+  std::vector<bool> placed(nb, false);
+  placed[0] = true;
+  for (const Joint& j : model.joints) {
+    if (j.parent_body < 0 || j.parent_body >= nb || j.child_body <= 0 || j.child_body >= nb)
+      fail("joint '" + j.name + "' has an invalid parent or child body");
+    if (!placed[j.parent_body]) fail("joint '" + j.name + "' is not in tree order");
+    if (placed[j.child_body]) fail("body '" + model.bodies[j.child_body].name + "' is the child of two joints (a closed loop)");
+    placed[j.child_body] = true;
+    for (const auto* axes : {&j.rotation, &j.translation})
+      for (const TransformAxis& a : *axes)
+        if (a.coordinate >= nq) fail("joint '" + j.name + "' refers to a missing coordinate");
+  }
+  for (int b = 1; b < nb; ++b)
+    if (!placed[b]) fail("body '" + model.bodies[b].name + "' is not connected to ground by any joint");
+  for (const CouplerConstraint& c : model.couplers)
+    if (c.dependent < 0 || c.dependent >= nq || c.independent < 0 || c.independent >= nq || !c.function)
+      fail("coupler constraint '" + c.name + "' is incomplete");
+  for (const Muscle& m : model.muscles) {
+    if (!(m.max_isometric_force >= 0) || !(m.optimal_fiber_length > 0) || !(m.tendon_slack_length >= 0) ||
+        !(m.pennation_angle_at_optimal >= 0 && m.pennation_angle_at_optimal < M_PI / 2))
+      fail("muscle '" + m.name + "' has a non-physical parameter (Fmax >= 0, l0 > 0, lst >= 0, 0 <= alpha < 90 deg)");
+    if (m.points.size() < 2) fail("muscle '" + m.name + "' has fewer than two path points");
+    for (const PathPoint& p : m.points)
+      if (p.body < 0 || p.body >= nb) fail("muscle '" + m.name + "' point '" + p.name + "' has no body");
+    for (const PathWrap& w : m.wraps)
+      if (w.wrap_object < 0 || w.wrap_object >= static_cast<int>(model.wrap_objects.size()))
+        fail("muscle '" + m.name + "' refers to a missing wrap object");
+  }
+}
+
+}  // namespace trunkfes

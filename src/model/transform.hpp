@@ -1,0 +1,33 @@
+// Rigid transforms and the rotation conventions OpenSim uses.
+#pragma once
+#include <Eigen/Dense>
+
+namespace trunkfes {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+// Pose of frame B in frame A: x_A = R * x_B + p.
+struct Transform {
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+
+  Vec3 apply(const Vec3& x) const { return R * x + p; }
+  Transform operator*(const Transform& o) const { return {R * o.R, R * o.p + p}; }
+  Transform inverse() const { return {R.transpose(), -(R.transpose() * p)}; }
+};
+
+// Rotation by `angle` (rad) about a unit axis (Rodrigues).
+inline Mat3 rotation_about_axis(const Vec3& unit_axis, double angle) {
+  return Eigen::AngleAxisd(angle, unit_axis).toRotationMatrix();
+}
+
+// OpenSim's "orientation" / "xyz_body_rotation": body-fixed X-Y-Z sequence,
+// R = Rx(a) * Ry(b) * Rz(c).
+inline Mat3 rotation_body_fixed_xyz(const Vec3& angles) {
+  return rotation_about_axis(Vec3::UnitX(), angles.x()) *
+         rotation_about_axis(Vec3::UnitY(), angles.y()) *
+         rotation_about_axis(Vec3::UnitZ(), angles.z());
+}
+
+}  // namespace trunkfes

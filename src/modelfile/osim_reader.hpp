@@ -1,0 +1,30 @@
+// Reader for OpenSim 4 model documents (.osim, Version >= 30000).
+// Everything that changes the statics is read or rejected with the file,
+// line, element and name; what does not (display, markers, contact,
+// actuators, controllers, probes) is skipped with one summary warning.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+#include "model/model.hpp"
+
+namespace trunkfes {
+
+class ModelFileError : public std::runtime_error {
+ public:
+  ModelFileError(const std::string& file, int line, const std::string& message)
+      : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message),
+        file_(file), line_(line) {}
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+
+ private:
+  std::string file_;
+  int line_;
+};
+
+Model read_osim_file(const std::string& path);
+// `label` names the document in messages.
+Model read_osim_string(const std::string& xml, const std::string& label);
+
+}  // namespace trunkfes

@@ -1,0 +1,17 @@
+// Output files are written under a temporary name and renamed into place, so
+// a failed or interrupted run never leaves a half-written result.
+#pragma once
+#include <filesystem>
+#include <string>
+
+namespace trunkfes {
+
+// Creates the parent folder if needed; throws std::runtime_error naming the
+// path when it cannot be written.
+void write_file_atomically(const std::filesystem::path& path, const std::string& content);
+
+// Formats a double with 17 significant digits at most (round-trip exact,
+// locale independent, identical on every run).
+std::string format_number(double v);
+
+}  // namespace trunkfes

@@ -1,0 +1,82 @@
+#include "statics/statics.hpp"
+
+#include <cmath>
+
+namespace trunkfes {
+
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin) {
+  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
+  Eigen::VectorXd Q = Eigen::VectorXd::Zero(nq);
+  for (std::size_t b = 1; b < model.bodies.size(); ++b) {
+    const Body& body = model.bodies[b];
+    if (body.mass == 0.0) continue;
+    const Vec3 c = kin.body_in_ground[b].apply(body.mass_center);
+    const Vec3 F = body.mass * model.gravity;
+    // F . (v0 + w x c) = F . v0 + w . (c x F)
+    const Vec3 M = c.cross(F);
+    const BodyJacobian& J = kin.body_jacobian[b];
+    Q.noalias() += J.topRows<3>().transpose() * M + J.bottomRows<3>().transpose() * F;
+  }
+  return Q;
+}
+
+Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x, const Vec3& F) {
+  const BodyJacobian& J = kin.body_jacobian[body];
+  return J.topRows<3>().transpose() * x.cross(F) + J.bottomRows<3>().transpose() * F;
+}
+
+MusculotendonState musculotendon_state(const Muscle& m, double lmt) {
+  MusculotendonState s;
+  s.musculotendon_length = lmt;
+  const double l0 = m.optimal_fiber_length;
+  const double width = l0 * std::sin(m.pennation_angle_at_optimal);  // constant thickness
+  const double along = lmt - m.tendon_slack_length;                  // fibre projection on the tendon
+  if (along > 0.0) {
+    s.fiber_length = std::sqrt(width * width + along * along);
+    s.pennation_angle = std::atan2(width, along);
+  } else {
+    // Shorter than the tendon: the fibre stands perpendicular, no force along the line.
+    s.fiber_length = width;
+    s.pennation_angle = M_PI / 2;
+  }
+  s.normalized_fiber_length = s.fiber_length / l0;
+  s.active_force_length = m.active_force_length ? m.active_force_length->value(s.normalized_fiber_length) : 0.0;
+  s.max_active_force =
+      along > 0.0 ? m.max_isometric_force * s.active_force_length * (along / s.fiber_length) : 0.0;
+  return s;
+}
+
+}  // namespace trunkfes
+
+namespace trunkfes {
+
+PoseWorkspace make_pose_workspace(const Model& model) {
+  PoseWorkspace ws;
+  ws.kin = make_kinematics_data(model);
+  ws.geometry = make_muscle_geometry_data(model);
+  ws.free = model.free_coordinates();
+  return ws;
+}
+
+void evaluate_pose(const Model& model, PoseWorkspace& ws) {
+  compute_kinematics(model, ws.kin, true);
+  compute_muscle_geometry(model, ws.kin, ws.geometry, true);
+  ws.gravity_partial = gravity_generalized_force(model, ws.kin);
+  const auto nf = static_cast<Eigen::Index>(ws.free.size());
+  if (model.couplers.empty()) {
+    ws.moment_arm_generalized.resize(ws.geometry.moment_arm.rows(), nf);
+    ws.gravity_generalized.resize(nf);
+    for (Eigen::Index j = 0; j < nf; ++j) {
+      ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(ws.free[j]);
+      ws.gravity_generalized[j] = ws.gravity_partial[ws.free[j]];
+    }
+    return;
+  }
+  ws.coupler = coupler_jacobian(model, ws.kin.q);
+  Eigen::MatrixXd C(ws.coupler.rows(), nf);
+  for (Eigen::Index j = 0; j < nf; ++j) C.col(j) = ws.coupler.col(ws.free[j]);
+  ws.moment_arm_generalized.noalias() = ws.geometry.moment_arm * C;
+  ws.gravity_generalized.noalias() = C.transpose() * ws.gravity_partial;
+}
+
+}  // namespace trunkfes

@@ -1,0 +1,53 @@
+// Statics over the kinematic state: generalized gravity forces, the
+// generalized force of a point load, and the musculotendon state (rigid
+// tendon at slack length, constant-thickness pennation, maximum active force).
+#pragma once
+#include "geometry/muscle_geometry.hpp"
+#include "kinematics/kinematics.hpp"
+
+namespace trunkfes {
+
+// Generalized gravity force on every coordinate, partial (each coordinate
+// moved alone, couplers not applied): Q_k = sum_b m_b g . d c_b / d q_k.
+// Positive Q_k: gravity pushes q_k up. For a joint coordinate this is the
+// moment of gravity of all bodies distal to the joint about that axis.
+// Generalized (couplers applied): coupler_jacobian(model, q)^T * Q.
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin);
+
+// Same for a force F (ground, N) applied at point x (ground) fixed on `body`.
+Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x_ground,
+                                              const Vec3& force_ground);
+
+struct MusculotendonState {
+  double musculotendon_length = 0.0;  // m
+  double fiber_length = 0.0;          // m
+  double normalized_fiber_length = 0.0;
+  double pennation_angle = 0.0;       // rad
+  double active_force_length = 0.0;   // fL(l~)
+  double max_active_force = 0.0;      // Fmax fL cos(alpha): the force at full activation, along the tendon
+};
+
+// Rigid tendon at slack length; fibre of constant thickness l0 sin(alpha0).
+MusculotendonState musculotendon_state(const Muscle& muscle, double musculotendon_length);
+
+}  // namespace trunkfes
+
+namespace trunkfes {
+
+// Everything one pose needs, per thread: kinematics, muscle geometry,
+// generalized (couplers applied) moment arms about the free coordinates and
+// gravity forces. Set ws.kin.q (with couplers applied), then evaluate_pose.
+struct PoseWorkspace {
+  KinematicsData kin;
+  MuscleGeometryData geometry;
+  std::vector<int> free;                   // free coordinate indices (columns below)
+  Eigen::MatrixXd coupler;                 // dq/dq, nq x nq
+  Eigen::MatrixXd moment_arm_generalized;  // muscles x free coordinates
+  Eigen::VectorXd gravity_partial;         // per coordinate, each moved alone
+  Eigen::VectorXd gravity_generalized;     // per free coordinate
+};
+
+PoseWorkspace make_pose_workspace(const Model& model);
+void evaluate_pose(const Model& model, PoseWorkspace& ws);
+
+}  // namespace trunkfes
