@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
@@ -33,12 +34,13 @@ std::vector<std::vector<double>> random_poses(const Model& m, int n) {
 
 class MedianReporter : public benchmark::ConsoleReporter {
  public:
+  MedianReporter() : ConsoleReporter(isatty(1) ? OO_ColorTabular : OO_Tabular) {}
   std::map<std::string, double> median_us;
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
       if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")
-        median_us[r.run_name.function_name] = r.GetAdjustedRealTime() / 1e3;  // ns -> us
+        median_us[r.run_name.function_name] = r.GetAdjustedRealTime();  // in the run's unit: us
   }
 };
 

@@ -211,7 +211,7 @@ bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const M
         forces[j].body = -1;
       }
     const BodyJacobian& J = kin.body_jacobian[b];
-    dl_dq.noalias() += M.transpose() * J.topRows<3>() + F.transpose() * J.bottomRows<3>();
+    for (int k : kin.body_coordinates[b]) dl_dq[k] += M.dot(J.col(k).head<3>()) + F.dot(J.col(k).tail<3>());
   }
   return true;
 }

@@ -156,17 +156,30 @@ WrapSegmentResult wrap_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2,
     r.arc_length = R * c.theta;
   } else {
     // Length of the mapped arc: composite 4-point Gauss-Legendre on 16 panels.
+    // Angles t = angle1 + dir (h p + o_g); cos/sin by angle addition from a
+    // handful of trig calls (this runs inside the moment-arm differences).
     static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
     static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
-    const int panels = 16;
+    constexpr int panels = 16;
     const double h = c.theta / panels;
+    double co[4], so[4];
+    for (int g = 0; g < 4; ++g) {
+      co[g] = std::cos(c.dir * h * 0.5 * (1.0 + gx[g]));
+      so[g] = std::sin(c.dir * h * 0.5 * (1.0 + gx[g]));
+    }
+    const double ch = std::cos(c.dir * h), sh = std::sin(c.dir * h);
+    double cb = std::cos(c.angle1), sb = std::sin(c.angle1);
+    const Vec3 u = to_real * (R * e1), v = to_real * (R * e2);  // mapped arc: cos t u + sin t v
     double len = 0.0;
-    for (int p = 0; p < panels; ++p)
+    for (int p = 0; p < panels; ++p) {
       for (int g = 0; g < 4; ++g) {
-        const double t = c.angle1 + c.dir * (h * (p + 0.5 + 0.5 * gx[g]));
-        const Vec3 tangent = R * (-std::sin(t) * e1 + std::cos(t) * e2);
-        len += 0.5 * h * gw[g] * (to_real * tangent).norm();
+        const double ct = cb * co[g] - sb * so[g], st = sb * co[g] + cb * so[g];
+        len += 0.5 * h * gw[g] * (-st * u + ct * v).norm();
       }
+      const double cn = cb * ch - sb * sh;
+      sb = sb * ch + cb * sh;
+      cb = cn;
+    }
     r.arc_length = len;
   }
   return r;

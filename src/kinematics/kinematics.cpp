@@ -1,5 +1,7 @@
 #include "kinematics/kinematics.hpp"
 
+#include <algorithm>
+
 namespace trunkfes {
 
 KinematicsData make_kinematics_data(const Model& model) {
@@ -7,6 +9,16 @@ KinematicsData make_kinematics_data(const Model& model) {
   d.q = model.default_coordinates();
   d.body_in_ground.assign(model.bodies.size(), Transform{});
   d.body_jacobian.assign(model.bodies.size(), BodyJacobian::Zero(6, static_cast<Eigen::Index>(model.coordinates.size())));
+  d.body_coordinates.assign(model.bodies.size(), {});
+  for (const Joint& j : model.joints) {  // tree order: the parent's list is complete
+    auto& list = d.body_coordinates[j.child_body];
+    list = d.body_coordinates[j.parent_body];
+    for (const auto* axes : {&j.rotation, &j.translation})
+      for (const TransformAxis& a : *axes)
+        if (a.function && a.coordinate >= 0) list.push_back(a.coordinate);
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
   return d;
 }
 

@@ -19,6 +19,9 @@ struct KinematicsData {
   // now at the ground origin. A point x on the body moves with v0 + w x x.
   std::vector<BodyJacobian> body_jacobian;
   bool has_jacobians = false;
+  // Coordinates that can move each body (those of the joints between it and
+  // ground), ascending: the only non-zero columns of its Jacobian.
+  std::vector<std::vector<int>> body_coordinates;
 };
 
 KinematicsData make_kinematics_data(const Model& model);

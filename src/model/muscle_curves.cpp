@@ -123,6 +123,13 @@ double MillardActiveForceLength::value(double l) const {
   return p_.minimum_value;
 }
 
+std::vector<double> MillardActiveForceLength::joins() const {
+  std::vector<double> x;
+  for (const Segment& s : segments_) x.push_back(s.x[0]);
+  x.push_back(segments_.back().x[5]);
+  return x;
+}
+
 std::string MillardActiveForceLength::describe() const {
   std::ostringstream s;
   s << "Millard2012 quintic Bezier (" << p_.min_norm_active_fiber_length << ", " << p_.transition_norm_fiber_length

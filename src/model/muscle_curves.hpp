@@ -59,6 +59,8 @@ class MillardActiveForceLength final : public ActiveForceLengthCurve {
   double value(double l) const override;
   std::string describe() const override;
   const MillardActiveForceLengthParameters& parameters() const { return p_; }
+  // Abscissae where the Bezier corners join (6 values, first and last are the domain ends).
+  std::vector<double> joins() const;
 
  private:
   struct Segment {

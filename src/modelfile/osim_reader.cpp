@@ -187,7 +187,7 @@ class Reader {
         return std::make_shared<PolynomialFunction>(std::move(c));
       }
       if (t == "MultiplierFunction") {
-        const pugi::xml_node inner = function_node(n);
+        const pugi::xml_node inner = function_node(n, {"scale"});
         if (!inner) fail(n, "MultiplierFunction has no inner function");
         return std::make_shared<MultiplierFunction>(function(inner), number(n, "scale", 1.0));
       }
@@ -200,27 +200,26 @@ class Reader {
     fail(n, "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
             "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
   }
-  // The function element of a property: a direct child of a function type,
-  // or one wrapped in <function> / <...function> (older layout).
-  pugi::xml_node function_node(const pugi::xml_node& owner) const {
-    for (pugi::xml_node c : owner.children()) {
-      if (c.type() != pugi::node_element) continue;
-      if (kFunctionTypes.count(c.name())) return c;
-    }
+  // The function element of a property: its one element child that is not
+  // one of the owner's other properties (`others`), possibly wrapped in a
+  // <function> element (older layout). Unknown types are errors.
+  pugi::xml_node function_node(const pugi::xml_node& owner, std::initializer_list<const char*> others = {}) const {
     for (pugi::xml_node c : owner.children()) {
       if (c.type() != pugi::node_element) continue;
       const std::string nm = c.name();
-      if (nm == "function" || nm.find("_function") != std::string::npos)
+      if (std::any_of(others.begin(), others.end(), [&](const char* o) { return nm == o; })) continue;
+      if (kFunctionTypes.count(nm)) return c;
+      if (nm == "function") {
         for (pugi::xml_node g : c.children())
           if (g.type() == pugi::node_element) {
             if (kFunctionTypes.count(g.name())) return g;
             fail(g, "unsupported function type");
           }
+        return {};
+      }
+      fail(c, "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
+              "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
     }
-    for (pugi::xml_node c : owner.children())
-      if (c.type() == pugi::node_element && std::string(c.name()).find("Function") != std::string::npos &&
-          !kFunctionTypes.count(c.name()))
-        fail(c, "unsupported function type");
     return {};
   }
 
@@ -552,7 +551,7 @@ class Reader {
         if (std::find(j.coordinates.begin(), j.coordinates.end(), a.coordinate) == j.coordinates.end())
           fail(ta, "coordinate '" + coords[0] + "' does not belong to this joint");
       }
-      const pugi::xml_node fn = function_node(ta);
+      const pugi::xml_node fn = function_node(ta, {"coordinates", "axis"});
       if (fn) {
         a.function = function(fn);
       } else if (a.coordinate >= 0) {
@@ -703,7 +702,7 @@ class Reader {
       const std::string wo = text(wn, "wrap_object");
       for (std::size_t i = 0; i < model_.wrap_objects.size(); ++i)
         if (model_.wrap_objects[i].name == wo) w.wrap_object = static_cast<int>(i);
-      if (w.wrap_object < 0) fail(wn, "unknown wrap object '" + wo + "'");
+      if (w.wrap_object < 0) fail(wn.child("wrap_object") ? wn.child("wrap_object") : wn, "unknown wrap object '" + wo + "'");
       if (wn.child("range")) {
         const auto r = numbers(wn.child("range"));
         if (r.size() != 2) fail(wn.child("range"), "range needs two point numbers");

@@ -72,11 +72,23 @@ void evaluate_pose(const Model& model, PoseWorkspace& ws) {
     }
     return;
   }
+  // Generalized = partial about the free coordinate plus, for each coupled
+  // coordinate, its partial times dq_dependent/dq_free (C is sparse).
   ws.coupler = coupler_jacobian(model, ws.kin.q);
-  Eigen::MatrixXd C(ws.coupler.rows(), nf);
-  for (Eigen::Index j = 0; j < nf; ++j) C.col(j) = ws.coupler.col(ws.free[j]);
-  ws.moment_arm_generalized.noalias() = ws.geometry.moment_arm * C;
-  ws.gravity_generalized.noalias() = C.transpose() * ws.gravity_partial;
+  ws.moment_arm_generalized.resize(ws.geometry.moment_arm.rows(), nf);
+  ws.gravity_generalized.resize(nf);
+  for (Eigen::Index j = 0; j < nf; ++j) {
+    const int f = ws.free[j];
+    ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(f);
+    ws.gravity_generalized[j] = ws.gravity_partial[f];
+  }
+  for (const CouplerConstraint& c : model.couplers)
+    for (Eigen::Index j = 0; j < nf; ++j) {
+      const double dq = ws.coupler(c.dependent, ws.free[j]);
+      if (dq == 0.0) continue;
+      ws.moment_arm_generalized.col(j) += dq * ws.geometry.moment_arm.col(c.dependent);
+      ws.gravity_generalized[j] += dq * ws.gravity_partial[c.dependent];
+    }
 }
 
 }  // namespace trunkfes
