@@ -20,6 +20,11 @@ find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(TRUNKFES_FUZZ)
+  # Coverage instrumentation for the engine; the fuzz target links libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The engine, one folder per stage in data-flow order (see README).
 add_library(trunkfes_core STATIC
@@ -60,7 +65,7 @@ if(TRUNKFES_TESTS)
     tests/test_statics.cpp
     tests/test_cli.cpp
   )
-  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main)
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
@@ -72,7 +77,6 @@ endif()
 
 if(TRUNKFES_FUZZ)
   add_executable(fuzz_osim_reader fuzz/fuzz_osim_reader.cpp)
-  target_compile_options(fuzz_osim_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_osim_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_osim_reader PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_osim_reader PRIVATE trunkfes_core)
 endif()

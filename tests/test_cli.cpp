@@ -1,1 +1,120 @@
+// The command line: outputs, determinism, and clear failures on bad input.
 #include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_support.hpp"
+
+namespace trunkfes {
+namespace {
+
+struct CliResult {
+  int status;
+  std::string out;  // stdout and stderr together
+};
+
+CliResult run(const std::string& args) {
+  const std::string cmd = std::string(TRUNKFES_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int rc = pclose(p);
+  return {WEXITSTATUS(rc), out};
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kToy = test::test_data("toy_leg.osim").string();
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("trunkfes_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+TEST(Cli, InspectJson) {
+  const CliResult r = run("inspect --json " + kToy);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["name"], "toy_leg");
+  EXPECT_DOUBLE_EQ(j["total_mass_kg"].get<double>(), 63.5);
+  EXPECT_EQ(j["coordinate_counts"]["free"], 5);
+  EXPECT_EQ(j["coordinate_counts"]["coupled"], 2);
+  EXPECT_EQ(j["coordinate_counts"]["locked"], 1);
+  EXPECT_EQ(j["muscles_by_class"]["Thelen2003Muscle"], 1);
+  EXPECT_EQ(j["wrap_objects"].size(), 2u);
+  EXPECT_EQ(j["warnings"].size(), 1u);
+}
+
+TEST(Cli, MuscleAnalysisSweepIsCompleteAndDeterministic) {
+  const auto dir = fresh_dir("sweep");
+  const CliResult r = run("muscle-analysis " + kToy + " --set hip_flexion=30 --sweep knee_angle:-110:0:10 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string muscles = slurp(dir / "muscles.csv");
+  std::istringstream in(muscles);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("pose,hip_flexion_deg,knee_angle_deg,muscle,musculotendon_length_m,fiber_length_m,", 0), 0u) << header;
+  EXPECT_NE(header.find("moment_arm_m:lumbar_flexion"), std::string::npos);
+  EXPECT_NE(header.find("joint_moment_arm_m:thoracic_flexion"), std::string::npos);
+  const auto rows = std::count(muscles.begin(), muscles.end(), '\n');
+  EXPECT_EQ(rows, 1 + 12 * 4);  // 12 poses x 4 muscles
+  EXPECT_NE(muscles.find("\n11,30,0,quad,"), std::string::npos);
+  const std::string gravity = slurp(dir / "gravity.csv");
+  EXPECT_EQ(std::count(gravity.begin(), gravity.end(), '\n'), 1 + 12);
+  EXPECT_NE(slurp(dir / "wrapping_events.csv").find("hamstring,knee_roller,"), std::string::npos);
+  // Same inputs, same bytes.
+  const auto dir2 = fresh_dir("sweep2");
+  ASSERT_EQ(run("muscle-analysis " + kToy + " --set hip_flexion=30 --sweep knee_angle:-110:0:10 -o " + dir2.string()).status, 0);
+  EXPECT_EQ(slurp(dir2 / "muscles.csv"), muscles);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(dir2);
+}
+
+struct BadRun {
+  const char* args;
+  const char* message;
+};
+void PrintTo(const BadRun& c, std::ostream* os) { *os << c.args; }
+
+
+class CliBadInput : public ::testing::TestWithParam<BadRun> {};
+
+TEST_P(CliBadInput, FailsWithAClearMessage) {
+  const auto dir = fresh_dir("bad");
+  std::string args = GetParam().args;
+  for (auto pos = args.find("TOY"); pos != std::string::npos; pos = args.find("TOY")) args.replace(pos, 3, kToy);
+  for (auto pos = args.find("OUT"); pos != std::string::npos; pos = args.find("OUT")) args.replace(pos, 3, dir.string());
+  const CliResult r = run(args);
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find(GetParam().message), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "muscles.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CliBadInput,
+    ::testing::Values(BadRun{"inspect /nonexistent.osim", "/nonexistent.osim"},
+                      BadRun{"muscle-analysis TOY --set hip=10 -o OUT", "no coordinate 'hip'"},
+                      BadRun{"muscle-analysis TOY --set hip_flexion=nan -o OUT", "'nan' is not a finite number"},
+                      BadRun{"muscle-analysis TOY --set hip_flexion -o OUT", "expected COORD=VALUE"},
+                      BadRun{"muscle-analysis TOY --set thoracic_flexion=3 -o OUT", "driven by a coupler"},
+                      BadRun{"muscle-analysis TOY --sweep knee_angle:0:-10:1 -o OUT", "empty sweep"},
+                      BadRun{"muscle-analysis TOY --sweep knee_angle:0:10:0 -o OUT", "STEP must be positive"},
+                      BadRun{"muscle-analysis TOY --sweep knee_angle:0:10 -o OUT", "COORD:FROM:TO:STEP"},
+                      BadRun{"muscle-analysis TOY -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
+                      BadRun{"frobnicate", "frobnicate"}));
+
+}  // namespace
+}  // namespace trunkfes

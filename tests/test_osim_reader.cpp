@@ -83,6 +83,8 @@ struct BadCase {
   const char* from2 = nullptr;  // optional second replacement (closing tags)
   const char* to2 = nullptr;
 };
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.what; }
+
 
 const BadCase kBadCases[] = {
     {"old version", "Version=\"40000\"", "Version=\"20101\"", "older than OpenSim 4", "<OpenSimDocument"},

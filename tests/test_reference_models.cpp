@@ -47,6 +47,8 @@ struct Case {
   const char* file;
   const char* muscle_tag;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
+
 const Case kCases[] = {{"gait2392_thelen2003muscle.osim", "Thelen2003Muscle"},
                        {"Rajagopal2016.osim", "Millard2012EquilibriumMuscle"},
                        {"Model_Pose2Sim_muscles_flex.osim", "DeGrooteFregly2016Muscle"}};
@@ -209,6 +211,47 @@ TEST(ReferenceModels, OldFormatIsRejectedClearly) {
     EXPECT_NE(std::string(e.what()).find("20101"), std::string::npos) << e.what();
     EXPECT_EQ(e.line(), 2);
   }
+}
+
+}  // namespace
+}  // namespace trunkfes
+
+namespace trunkfes {
+namespace {
+
+// Joint-level moment arms (each coordinate moved alone, couplers not applied)
+// against central differences, on a model whose lumbar joints are coupled.
+TEST(ReferenceModels, JointLevelMomentArmsOfCoupledSpine) {
+  TRUNKFES_REQUIRE_REFERENCE("Model_Pose2Sim_muscles_flex.osim");
+  const Model m = read_osim_file((test::reference_models_dir() / "Model_Pose2Sim_muscles_flex.osim").string());
+  MuscleGeometryData g = make_muscle_geometry_data(m), gp = g, gm = g;
+  KinematicsData k = make_kinematics_data(m), kp = k, km = k;
+  k.q[m.find_coordinate("L5_S1_Flex_Ext")] = 0.2;
+  k.q[m.find_coordinate("L5_S1_Lat_Bending")] = 0.05;
+  apply_couplers(m, k.q);
+  compute_kinematics(m, k);
+  compute_muscle_geometry(m, k, g);
+  const double h = 1e-6;
+  int compared = 0;
+  for (const char* name : {"L5_S1_Flex_Ext", "L4_L5_Flex_Ext", "L1_T12_Flex_Ext", "L3_L4_Lat_Bending", "L2_L3_axial_rotation"}) {
+    const int c = m.find_coordinate(name);
+    ASSERT_GE(c, 0) << name;
+    kp.q = k.q;
+    km.q = k.q;
+    kp.q[c] += h;
+    km.q[c] -= h;
+    compute_kinematics(m, kp, false);
+    compute_kinematics(m, km, false);
+    compute_muscle_geometry(m, kp, gp, false);
+    compute_muscle_geometry(m, km, gm, false);
+    for (std::size_t i = 0; i < m.muscles.size(); ++i) {
+      if (gp.paths[i].wrap_active != gm.paths[i].wrap_active) continue;
+      EXPECT_NEAR(g.moment_arm(static_cast<Eigen::Index>(i), c), -(gp.length[i] - gm.length[i]) / (2 * h), 1e-6)
+          << m.muscles[i].name << " about " << name;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 4 * 318);
 }
 
 }  // namespace

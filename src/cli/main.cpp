@@ -1,5 +1,6 @@
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "cli/commands.hpp"
 
@@ -10,6 +11,15 @@ int main(int argc, char** argv) {
   trunkfes::cli::add_inspect(app);
   trunkfes::cli::add_muscle_analysis(app);
   trunkfes::cli::add_bench(app);
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string cmd = argv[1];
+    bool known = false;
+    for (const auto* sub : app.get_subcommands({})) known |= sub->get_name() == cmd;
+    if (!known) {
+      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: inspect, muscle-analysis, bench; see --help)\n";
+      return 1;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

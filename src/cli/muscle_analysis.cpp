@@ -13,7 +13,6 @@ namespace {
 
 bool is_angle(const Coordinate& c) { return c.motion_type != MotionType::Translational; }
 double from_user(const Coordinate& c, double v) { return is_angle(c) ? v * M_PI / 180.0 : v; }
-double to_user(const Coordinate& c, double v) { return is_angle(c) ? v * 180.0 / M_PI : v; }
 
 double parse_number(const std::string& s, const std::string& what) {
   std::size_t used = 0;
@@ -39,7 +38,8 @@ int settable_coordinate(const Model& m, const std::string& name, const std::stri
 
 struct Sweep {
   int coordinate = -1;
-  std::vector<double> values;  // internal units
+  std::vector<double> values;       // internal units
+  std::vector<double> user_values;  // as the user wrote them (degrees or metres), for the tables
 };
 
 Sweep parse_sweep(const Model& m, const std::string& spec) {
@@ -56,7 +56,10 @@ Sweep parse_sweep(const Model& m, const std::string& spec) {
   if (to < from) throw std::invalid_argument("--sweep '" + spec + "': TO is smaller than FROM (empty sweep)");
   const long n = std::lround(std::floor((to - from) / step + 1e-9)) + 1;
   if (n > 1000000) throw std::invalid_argument("--sweep '" + spec + "': more than 10^6 poses");
-  for (long i = 0; i < n; ++i) s.values.push_back(from_user(c, from + step * static_cast<double>(i)));
+  for (long i = 0; i < n; ++i) {
+    s.user_values.push_back(from + step * static_cast<double>(i));
+    s.values.push_back(from_user(c, s.user_values.back()));
+  }
   return s;
 }
 
@@ -79,11 +82,13 @@ void add_muscle_analysis(CLI::App& app) {
   cmd->callback([o] {
     const Model model = read_osim_file(o->file);
     std::vector<std::pair<int, double>> fixed;
+    std::vector<double> fixed_user;
     for (const std::string& s : o->sets) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw std::invalid_argument("--set '" + s + "': expected COORD=VALUE");
       const int c = settable_coordinate(model, s.substr(0, eq), "--set");
-      fixed.emplace_back(c, from_user(model.coordinates[c], parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq))));
+      fixed_user.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
+      fixed.emplace_back(c, from_user(model.coordinates[c], fixed_user.back()));
     }
     Sweep sweep;
     if (!o->sweep.empty()) sweep = parse_sweep(model, o->sweep);
@@ -125,7 +130,8 @@ void add_muscle_analysis(CLI::App& app) {
       evaluate_pose(model, ws);
       auto pose_cells = [&](std::ostringstream& s) {
         s << p;
-        for (int c : shown_coords) s << "," << format_number(to_user(model.coordinates[c], ws.kin.q[c]));
+        for (double v : fixed_user) s << "," << format_number(v);
+        if (sweep.coordinate >= 0) s << "," << format_number(sweep.user_values[p]);
       };
       for (std::size_t m = 0; m < model.muscles.size(); ++m) {
         const Muscle& mu = model.muscles[m];
