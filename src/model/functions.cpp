@@ -31,13 +31,37 @@ std::size_t find_interval(const std::vector<double>& xs, double x) {
 
 }  // namespace
 
-// ---------------------------------------------------------------- SimmSpline
-SimmSpline::SimmSpline(std::vector<double> x, std::vector<double> y) : x_(std::move(x)), y_(std::move(y)) {
-  check_knots(x_, y_, "SimmSpline");
+// --------------------------------------------------------------- CubicSpline
+CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, const char* what)
+    : x_(std::move(x)), y_(std::move(y)) {
+  check_knots(x_, y_, what);
+  b_.assign(x_.size(), 0.0);
+  c_.assign(x_.size(), 0.0);
+  d_.assign(x_.size(), 0.0);
+}
+
+double CubicSpline::value(double x) const {
   const std::size_t n = x_.size();
-  b_.assign(n, 0.0);
-  c_.assign(n, 0.0);
-  d_.assign(n, 0.0);
+  if (x < x_[0]) return y_[0] + (x - x_[0]) * b_[0];
+  if (x > x_[n - 1]) return y_[n - 1] + (x - x_[n - 1]) * b_[n - 1];
+  const std::size_t k = find_interval(x_, x);
+  const double dx = x - x_[k];
+  return y_[k] + dx * (b_[k] + dx * (c_[k] + dx * d_[k]));
+}
+
+double CubicSpline::derivative(double x) const {
+  const std::size_t n = x_.size();
+  if (x < x_[0]) return b_[0];
+  if (x > x_[n - 1]) return b_[n - 1];
+  const std::size_t k = find_interval(x_, x);
+  const double dx = x - x_[k];
+  return b_[k] + dx * (2.0 * c_[k] + 3.0 * dx * d_[k]);
+}
+
+// ---------------------------------------------------------------- SimmSpline
+SimmSpline::SimmSpline(std::vector<double> x, std::vector<double> y)
+    : CubicSpline(std::move(x), std::move(y), "SimmSpline") {
+  const std::size_t n = x_.size();
   if (n == 2) {
     const double slope = (y_[1] - y_[0]) / std::max(kMinKnotSpacing, x_[1] - x_[0]);
     b_[0] = b_[1] = slope;
@@ -93,34 +117,10 @@ SimmSpline::SimmSpline(std::vector<double> x, std::vector<double> y) : x_(std::m
   d_[last] = d_[last - 1];
 }
 
-std::size_t SimmSpline::interval(double x) const { return find_interval(x_, x); }
-
-double SimmSpline::value(double x) const {
-  const std::size_t n = x_.size();
-  if (x < x_[0]) return y_[0] + (x - x_[0]) * b_[0];
-  if (x > x_[n - 1]) return y_[n - 1] + (x - x_[n - 1]) * b_[n - 1];
-  const std::size_t k = interval(x);
-  const double dx = x - x_[k];
-  return y_[k] + dx * (b_[k] + dx * (c_[k] + dx * d_[k]));
-}
-
-double SimmSpline::derivative(double x) const {
-  const std::size_t n = x_.size();
-  if (x < x_[0]) return b_[0];
-  if (x > x_[n - 1]) return b_[n - 1];
-  const std::size_t k = interval(x);
-  const double dx = x - x_[k];
-  return b_[k] + dx * (2.0 * c_[k] + 3.0 * dx * d_[k]);
-}
-
 // ------------------------------------------------------- NaturalCubicSpline
 NaturalCubicSpline::NaturalCubicSpline(std::vector<double> x, std::vector<double> y)
-    : x_(std::move(x)), y_(std::move(y)) {
-  check_knots(x_, y_, "NaturalCubicSpline");
+    : CubicSpline(std::move(x), std::move(y), "NaturalCubicSpline") {
   const std::size_t n = x_.size();
-  b_.assign(n, 0.0);
-  c_.assign(n, 0.0);
-  d_.assign(n, 0.0);
   std::vector<double> h(n - 1), alpha(n, 0.0), l(n, 1.0), mu(n, 0.0), z(n, 0.0);
   for (std::size_t i = 0; i + 1 < n; ++i) h[i] = std::max(kMinKnotSpacing, x_[i + 1] - x_[i]);
   for (std::size_t i = 1; i + 1 < n; ++i)
@@ -138,26 +138,6 @@ NaturalCubicSpline::NaturalCubicSpline(std::vector<double> x, std::vector<double
   // Slope at the last knot, for extrapolation.
   const double hl = h[n - 2];
   b_[n - 1] = b_[n - 2] + 2.0 * c_[n - 2] * hl + 3.0 * d_[n - 2] * hl * hl;
-}
-
-std::size_t NaturalCubicSpline::interval(double x) const { return find_interval(x_, x); }
-
-double NaturalCubicSpline::value(double x) const {
-  const std::size_t n = x_.size();
-  if (x < x_[0]) return y_[0] + (x - x_[0]) * b_[0];
-  if (x > x_[n - 1]) return y_[n - 1] + (x - x_[n - 1]) * b_[n - 1];
-  const std::size_t k = interval(x);
-  const double dx = x - x_[k];
-  return y_[k] + dx * (b_[k] + dx * (c_[k] + dx * d_[k]));
-}
-
-double NaturalCubicSpline::derivative(double x) const {
-  const std::size_t n = x_.size();
-  if (x < x_[0]) return b_[0];
-  if (x > x_[n - 1]) return b_[n - 1];
-  const std::size_t k = interval(x);
-  const double dx = x - x_[k];
-  return b_[k] + dx * (2.0 * c_[k] + 3.0 * dx * d_[k]);
 }
 
 // -------------------------------------------------- PiecewiseLinearFunction

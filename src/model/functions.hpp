@@ -45,38 +45,34 @@ class LinearFunction final : public Function {
   double a_, b_;
 };
 
-// OpenSim's SimmSpline: the cubic spline of Forsythe, Malcolm & Moler
-// (end conditions: third derivatives at the ends match those of the cubics
-// through the first and last four points), linear extrapolation outside the
-// knots with the end slopes. Two points give a straight line.
-class SimmSpline final : public Function {
+// Piecewise cubic y_k + dx (b_k + dx (c_k + dx d_k)) on knots x_k, linear
+// extrapolation with the end slopes: the evaluation both OpenSim splines share.
+class CubicSpline : public Function {
  public:
-  SimmSpline(std::vector<double> x, std::vector<double> y);
   double value(double x) const override;
   double derivative(double x) const override;
-  std::string type_name() const override { return "SimmSpline"; }
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }
 
- private:
-  std::size_t interval(double x) const;
+ protected:
+  CubicSpline(std::vector<double> x, std::vector<double> y, const char* what);
   std::vector<double> x_, y_, b_, c_, d_;
 };
 
-// Natural cubic spline (zero second derivative at the ends), OpenSim's
-// NaturalCubicSpline; linear extrapolation.
-class NaturalCubicSpline final : public Function {
+// OpenSim's SimmSpline: the cubic spline of Forsythe, Malcolm & Moler
+// (end conditions: third derivatives at the ends match those of the cubics
+// through the first and last four points). Two points give a straight line.
+class SimmSpline final : public CubicSpline {
+ public:
+  SimmSpline(std::vector<double> x, std::vector<double> y);
+  std::string type_name() const override { return "SimmSpline"; }
+};
+
+// Natural cubic spline (zero second derivative at the ends), OpenSim's NaturalCubicSpline.
+class NaturalCubicSpline final : public CubicSpline {
  public:
   NaturalCubicSpline(std::vector<double> x, std::vector<double> y);
-  double value(double x) const override;
-  double derivative(double x) const override;
   std::string type_name() const override { return "NaturalCubicSpline"; }
-  const std::vector<double>& x() const { return x_; }
-  const std::vector<double>& y() const { return y_; }
-
- private:
-  std::size_t interval(double x) const;
-  std::vector<double> x_, y_, b_, c_, d_;
 };
 
 // Piecewise linear interpolation, linear extrapolation of the end segments.
