@@ -52,6 +52,10 @@ add_executable(trunkfes
 target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
+add_executable(make_seated_model tools/make_seated_model.cpp)
+target_link_libraries(make_seated_model PRIVATE trunkfes_core)
+
 if(TRUNKFES_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -64,13 +68,16 @@ if(TRUNKFES_TESTS)
     tests/test_reference_models.cpp
     tests/test_statics.cpp
     tests/test_cli.cpp
+    tests/test_seated_model.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-    TRUNKFES_CLI="$<TARGET_FILE:trunkfes>")
-  add_dependencies(trunkfes_tests trunkfes)
+    TRUNKFES_CLI="$<TARGET_FILE:trunkfes>"
+    TRUNKFES_GENERATOR="$<TARGET_FILE:make_seated_model>"
+    TRUNKFES_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+  add_dependencies(trunkfes_tests trunkfes make_seated_model)
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
 endif()

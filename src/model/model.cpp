@@ -18,6 +18,19 @@ int Model::find_coordinate(const std::string& n) const { return find_by_name(coo
 int Model::find_joint(const std::string& n) const { return find_by_name(joints, n); }
 int Model::find_muscle(const std::string& n) const { return find_by_name(muscles, n); }
 
+int Model::find_frame(const std::string& key) const {
+  int hit = -1, hits = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i].path == key) return static_cast<int>(i);
+    const auto slash = frames[i].path.find_last_of('/');
+    if (frames[i].path.substr(slash + 1) == key) {
+      hit = static_cast<int>(i);
+      ++hits;
+    }
+  }
+  return hits == 1 ? hit : -1;
+}
+
 double Model::total_mass() const {
   double m = 0.0;
   for (const Body& b : bodies) m += b.mass;

@@ -115,6 +115,13 @@ struct Muscle {
   std::vector<PathWrap> wraps;
 };
 
+// A named frame fixed on a body (OpenSim PhysicalOffsetFrame), e.g. a load point.
+struct Frame {
+  std::string path;  // e.g. /bodyset/arm_r/hand_load_point
+  int body = -1;
+  Transform pose;  // in the body
+};
+
 struct Model {
   std::string name;
   std::string source_file;
@@ -125,12 +132,15 @@ struct Model {
   std::vector<CouplerConstraint> couplers;  // in evaluation order
   std::vector<WrapObject> wrap_objects;
   std::vector<Muscle> muscles;
+  std::vector<Frame> frames;  // offset frames attached to bodies (not the joints' own frames)
   std::vector<std::string> warnings;  // from reading the file
 
   int find_body(const std::string& n) const;
   int find_coordinate(const std::string& n) const;
   int find_joint(const std::string& n) const;
   int find_muscle(const std::string& n) const;
+  // By full path, or by the last path element when that is unique; -1 if none.
+  int find_frame(const std::string& path_or_name) const;
   double total_mass() const;
   std::vector<double> default_coordinates() const;  // couplers applied
   std::vector<int> free_coordinates() const;

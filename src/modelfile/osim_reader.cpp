@@ -329,6 +329,11 @@ class Reader {
     for (const pugi::xml_node& b : objects(m.child("BodySet")))
       read_wrap_objects(b, model_.find_body(b.attribute("name").value()));
 
+    for (const auto& [path, def] : frames_)
+      if (path.rfind("/jointset/", 0) != 0) {
+        auto [b, X] = resolve_frame(path, def.node);
+        model_.frames.push_back({path, b, X});
+      }
     read_joints(m.child("JointSet"));
     read_constraints(m.child("ConstraintSet"));
     read_forces(m.child("ForceSet"));

@@ -1,0 +1,731 @@
+// Developer tool: writes models/seated_trunk_hip.osim, the project's seated
+// trunk-hip model (SPEC section 1), from
+//   - SPEC Table 1 (muscle parameters, written below),
+//   - numbers read from the public OpenSim models in ../shared/reference/models
+//     (facts only: attachment coordinates, joint centres, segment inertias):
+//       gait2392 (Delp et al. 1990 lower limb; Anderson & Pandy 1999 pelvis),
+//       Model_Pose2Sim_muscles_flex (Beaucage-Gauvreau et al. 2019, from
+//       Raabe & Chaudhari 2016 and Christophy et al. 2012; arms from Holzbaur
+//       et al. 2005 via Rajagopal et al. 2016).
+// Every choice is listed in models/seated_trunk_hip.md. The model file is
+// committed; nothing at run time needs ../shared.
+//
+//   build/make_seated_model ../shared/reference/models models/seated_trunk_hip.osim
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <pugixml.hpp>
+#include <sstream>
+
+#include "kinematics/kinematics.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "output/atomic_file.hpp"
+
+using namespace trunkfes;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// ------------------------------------------------------------ SPEC Table 1
+struct MuscleParameters {
+  const char* name;
+  double l0, lst, alpha_deg, pcsa_cm2, specific_tension, fmax;
+};
+const MuscleParameters kTable1[] = {
+    {"ES", 0.127, 0.325, 13.0, 26.00, 57.6, 1497.0}, {"LD1", 0.328, 0.111, 0.0, 2.00, 57.6, 115.2},
+    {"LD2", 0.321, 0.142, 0.0, 2.10, 57.6, 121.0},   {"RA", 0.280, 0.076, 0.0, 6.80, 22.0, 149.6},
+    {"EO", 0.129, 0.029, 0.0, 6.85, 22.0, 150.7},    {"IO", 0.091, 0.031, 0.0, 5.68, 22.0, 125.0},
+    {"QL", 0.073, 0.045, 7.4, 6.40, 57.6, 368.6},    {"G1", 0.156, 0.144, 5.0, 15.01, 32.0, 480.4},
+    {"G2", 0.162, 0.146, 0.0, 21.51, 32.0, 688.2},   {"G3", 0.158, 0.167, 5.0, 14.43, 32.0, 461.8},
+    {"AM", 0.131, 0.260, 5.0, 17.41, 32.0, 557.1},   {"SM", 0.080, 0.359, 15.0, 16.86, 32.0, 539.5},
+    {"ST", 0.201, 0.262, 5.0, 5.37, 32.0, 171.8},    {"BF", 0.109, 0.341, 0.0, 11.74, 32.0, 375.7},
+    {"RF", 0.084, 0.346, 5.0, 12.73, 32.0, 778.0},   {"SA", 0.579, 0.040, 0.0, 1.70, 32.0, 103.9},
+    {"IL", 0.100, 0.090, 7.0, 8.50, 50.0, 425.0},    {"PM", 0.137, 0.183, 8.0, 14.70, 50.0, 735.0},
+};
+
+// White & Panjabi representative ranges per level (flexion+extension, lateral bend one side,
+// axial rotation one side), degrees; coupling ratio = range / range at L5-S1 (SPEC section 1).
+struct Level {
+  const char* joint;   // our joint name
+  const char* parent;  // our bodies
+  const char* child;
+  const char* source;  // Pose2Sim joint with the same level
+  double flexion, lateral, axial;
+};
+const Level kLevels[] = {
+    {"L5_S1", "pelvis", "lumbar5", "L5_S1_IVDjnt", 17, 3, 1}, {"L4_L5", "lumbar5", "lumbar4", "L4_L5_IVDjnt", 16, 6, 2},
+    {"L3_L4", "lumbar4", "lumbar3", "L3_L4_IVDjnt", 15, 8, 2}, {"L2_L3", "lumbar3", "lumbar2", "L2_L3_IVD_jnt", 14, 6, 2},
+    {"L1_L2", "lumbar2", "lumbar1", "L1_L2_IVD_jnt", 12, 6, 2}, {"T12_L1", "lumbar1", "thorax", "L1_T12_IVD_jnt", 12, 8, 2},
+};
+
+constexpr double kFemurAngleDeg = 64.0;  // SPEC: femurs fixed at 64 deg (hip flexion = femur angle + pelvic pitch)
+constexpr double kKneeFlexionDeg = 64.0;
+
+// --------------------------------------------------------- source geometry
+struct Source {
+  Model model;
+  KinematicsData kin;
+  Transform pose(const std::string& body) const {
+    const int b = model.find_body(body);
+    if (b < 0) throw std::runtime_error(model.source_file + ": no body " + body);
+    return kin.body_in_ground[b];
+  }
+  // A point given in source body `from`, expressed in source body `to` (at the source pose).
+  Vec3 express(const std::string& from, const Vec3& x, const std::string& to) const {
+    return pose(to).inverse().apply(pose(from).apply(x));
+  }
+  const Muscle& muscle(const std::string& name) const {
+    const int m = model.find_muscle(name);
+    if (m < 0) throw std::runtime_error(model.source_file + ": no muscle " + name);
+    return model.muscles[m];
+  }
+};
+
+Source load(const std::string& path, const std::vector<std::pair<std::string, double>>& pose_deg) {
+  Source s{read_osim_file(path), {}};
+  s.kin = make_kinematics_data(s.model);
+  std::vector<std::pair<int, double>> values;
+  for (const auto& [c, v] : pose_deg) values.emplace_back(s.model.find_coordinate(c), v * kDeg);
+  for (std::size_t c = 0; c < s.model.coordinates.size(); ++c)
+    if (s.model.coordinates[c].coupler < 0) {
+      bool set = false;
+      for (const auto& [k, v] : values) set |= k == static_cast<int>(c);
+      if (!set) values.emplace_back(static_cast<int>(c), 0.0);  // neutral: every angle 0
+    }
+  set_coordinates(s.model, s.kin, values);
+  compute_kinematics(s.model, s.kin, false);
+  return s;
+}
+
+// ---------------------------------------------------------- XML writing
+std::string num(double v) {
+  if (std::abs(v) < 1e-15) v = 0.0;  // no "-0" or round-off dust in the file
+  return format_number(v);             // shortest text that reads back exactly
+}
+std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+
+// Angles (a, b, c) with R = Rx(a) Ry(b) Rz(c), OpenSim's body-fixed X-Y-Z.
+Vec3 body_fixed_xyz(const Mat3& R) {
+  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  return {std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0))};
+}
+
+pugi::xml_node add(pugi::xml_node parent, const char* tag, const std::string& name = "") {
+  pugi::xml_node n = parent.append_child(tag);
+  if (!name.empty()) n.append_attribute("name") = name.c_str();
+  return n;
+}
+void text(pugi::xml_node parent, const char* tag, const std::string& value) {
+  parent.append_child(tag).append_child(pugi::node_pcdata).set_value(value.c_str());
+}
+
+void linear(pugi::xml_node parent, double slope, double intercept, const char* name = "function") {
+  auto f = add(parent, "LinearFunction", name);
+  text(f, "coefficients", num(slope) + " " + num(intercept));
+}
+void constant(pugi::xml_node parent, double v) {
+  auto f = add(parent, "Constant", "function");
+  text(f, "value", num(v));
+}
+void spline(pugi::xml_node parent, const std::vector<double>& x, const std::vector<double>& y, const char* name) {
+  auto f = add(parent, "SimmSpline", name);
+  std::string xs, ys;
+  for (double v : x) xs += " " + num(v);
+  for (double v : y) ys += " " + num(v);
+  text(f, "x", xs);
+  text(f, "y", ys);
+}
+// The mirror image g(-x) of a spline, as a spline of the negated coordinate.
+void mirrored_spline(pugi::xml_node parent, const Function& f, const char* name, double y_sign = 1.0) {
+  const auto* s = dynamic_cast<const SimmSpline*>(&f);
+  if (!s) throw std::runtime_error("expected a SimmSpline to mirror");
+  std::vector<double> x(s->x().rbegin(), s->x().rend()), y(s->y().rbegin(), s->y().rend());
+  for (double& v : x) v = -v;
+  for (double& v : y) v *= y_sign;
+  spline(parent, x, y, name);
+}
+
+// Reflection in the sagittal plane (z -> -z): the left side is the mirror image of the right,
+// so the model is exactly symmetric (SPEC: one side of the posture grid suffices).
+const Mat3 kMirror = Eigen::Vector3d(1, 1, -1).asDiagonal();
+Vec3 mirror(const Vec3& v) { return kMirror * v; }
+Transform mirror(const Transform& X) { return {kMirror * X.R * kMirror, kMirror * X.p}; }
+std::array<double, 6> mirror_inertia(std::array<double, 6> I) {
+  I[4] = -I[4];  // Ixz
+  I[5] = -I[5];  // Iyz
+  return I;
+}
+std::string left(std::string name) {
+  if (name.size() > 2 && name.compare(name.size() - 2, 2, "_r") == 0) name[name.size() - 1] = 'l';
+  return name;
+}
+
+void offset_frame(pugi::xml_node frames, const std::string& name, const std::string& parent, const Transform& X) {
+  auto f = add(frames, "PhysicalOffsetFrame", name);
+  text(f, "socket_parent", parent);
+  text(f, "translation", vec(X.p));
+  text(f, "orientation", vec(body_fixed_xyz(X.R)));
+}
+
+struct Coord {
+  std::string name;
+  double default_rad, lo_rad, hi_rad;
+  bool locked;
+};
+
+pugi::xml_node coordinates(pugi::xml_node joint, const std::vector<Coord>& cs) {
+  auto list = joint.append_child("coordinates");
+  for (const Coord& c : cs) {
+    auto n = add(list, "Coordinate", c.name);
+    text(n, "default_value", num(c.default_rad));
+    text(n, "default_speed_value", "0");
+    text(n, "range", num(c.lo_rad) + " " + num(c.hi_rad));
+    text(n, "clamped", "false");
+    text(n, "locked", c.locked ? "true" : "false");
+  }
+  return list;
+}
+
+// A CustomJoint whose six axes are given: rotation (axis, coordinate or "") x3, translation x3.
+struct Axis {
+  Vec3 axis;
+  std::string coordinate;  // empty: zero displacement
+  const Function* mirrored = nullptr;  // translation as a mirrored spline of `coordinate`
+};
+
+void custom_joint(pugi::xml_node set, const std::string& name, const std::string& parent_body, const Transform& X_PF,
+                  const std::string& child_body, const Transform& X_BM, const std::vector<Coord>& cs,
+                  const std::array<Axis, 6>& axes) {
+  auto j = add(set, "CustomJoint", name);
+  text(j, "socket_parent_frame", parent_body + "_offset");
+  text(j, "socket_child_frame", child_body + "_offset");
+  coordinates(j, cs);
+  auto frames = j.append_child("frames");
+  offset_frame(frames, parent_body + "_offset", parent_body == "ground" ? "/ground" : "/bodyset/" + parent_body, X_PF);
+  offset_frame(frames, child_body + "_offset", "/bodyset/" + child_body, X_BM);
+  auto st = j.append_child("SpatialTransform");
+  static const char* kNames[6] = {"rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"};
+  for (int i = 0; i < 6; ++i) {
+    auto ta = add(st, "TransformAxis", kNames[i]);
+    text(ta, "coordinates", axes[i].coordinate);
+    text(ta, "axis", vec(axes[i].axis));
+    if (axes[i].coordinate.empty())
+      constant(ta, 0.0);
+    else if (axes[i].mirrored)
+      mirrored_spline(ta, *axes[i].mirrored, "function");
+    else
+      linear(ta, 1.0, 0.0);
+  }
+}
+
+void weld_joint(pugi::xml_node set, const std::string& name, const std::string& parent_body, const Transform& X_PF,
+                const std::string& child_body, const Transform& X_BM) {
+  auto j = add(set, "WeldJoint", name);
+  text(j, "socket_parent_frame", parent_body + "_offset");
+  text(j, "socket_child_frame", child_body + "_offset");
+  auto frames = j.append_child("frames");
+  offset_frame(frames, parent_body + "_offset", "/bodyset/" + parent_body, X_PF);
+  offset_frame(frames, child_body + "_offset", "/bodyset/" + child_body, X_BM);
+}
+
+struct BodySpec {
+  std::string name;
+  double mass;
+  Vec3 com;
+  std::array<double, 6> inertia;
+};
+
+void body(pugi::xml_node set, const BodySpec& b, pugi::xml_node* wraps_out = nullptr, pugi::xml_node* components_out = nullptr) {
+  auto n = add(set, "Body", b.name);
+  if (components_out) *components_out = n.append_child("components");
+  auto ws = add(n, "WrapObjectSet", "wrapobjectset");
+  auto objs = ws.append_child("objects");
+  if (wraps_out) *wraps_out = objs;
+  text(n, "mass", num(b.mass));
+  text(n, "mass_center", vec(b.com));
+  std::string in;
+  for (double v : b.inertia) in += (in.empty() ? "" : " ") + num(v);
+  text(n, "inertia", in);
+}
+
+BodySpec body_from(const Source& s, const std::string& src, const std::string& name) {
+  const Body& b = s.model.bodies[s.model.find_body(src)];
+  return {name, b.mass, b.mass_center, b.inertia};
+}
+
+Mat3 inertia_matrix(const std::array<double, 6>& I) {
+  Mat3 M;
+  M << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+  return M;
+}
+
+// One rigid body from several source bodies at the source pose, in frame `frame`.
+BodySpec combine(const Source& s, const std::vector<std::string>& parts, const std::string& frame, const std::string& name) {
+  double m = 0.0;
+  Vec3 c = Vec3::Zero();
+  for (const auto& p : parts) {
+    const Body& b = s.model.bodies[s.model.find_body(p)];
+    m += b.mass;
+    c += b.mass * s.express(p, b.mass_center, frame);
+  }
+  c /= m;
+  Mat3 I = Mat3::Zero();
+  const Mat3 R_fG = s.pose(frame).R.transpose();
+  for (const auto& p : parts) {
+    const Body& b = s.model.bodies[s.model.find_body(p)];
+    const Mat3 R = R_fG * s.pose(p).R;
+    const Vec3 d = s.express(p, b.mass_center, frame) - c;
+    I += R * inertia_matrix(b.inertia) * R.transpose() + b.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+  }
+  return {name, m, c, {I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)}};
+}
+
+// ------------------------------------------------------------ muscle paths
+struct PointOut {
+  std::string body;  // our body
+  Vec3 location;
+  // Conditional on our knee coordinate (range in our knee-flexion convention) or moving on it.
+  bool conditional = false;
+  double lo = 0, hi = 0;
+  const PathPoint* moving = nullptr;
+  bool mirrored = false;  // a left-side copy of a right-side point: z negated
+};
+
+struct MuscleOut {
+  std::string name;  // e.g. ES_r
+  const MuscleParameters* p;
+  std::vector<PointOut> points;
+  std::vector<std::string> wraps;
+};
+
+// Our body for a source body, and the source body whose frame it uses.
+const std::map<std::string, std::string> kLumbarBodyMap = {
+    {"pelvis", "pelvis"}, {"sacrum", "pelvis"}, {"Abdomen", "pelvis"}, {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"},
+    {"lumbar3", "lumbar3"}, {"lumbar2", "lumbar2"}, {"lumbar1", "lumbar1"}, {"torso", "thorax"},
+    {"humerus_r", "arm_r"}, {"humerus_l", "arm_l"}};
+const std::map<std::string, std::string> kOurFrameSource = {
+    {"pelvis", "pelvis"}, {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"}, {"lumbar3", "lumbar3"},
+    {"lumbar2", "lumbar2"}, {"lumbar1", "lumbar1"}, {"thorax", "torso"}, {"arm_r", "humerus_r"}, {"arm_l", "humerus_l"}};
+
+// Fmax-weighted mean, per our body, of the fixed points of the source fascicles on it.
+std::map<std::string, Vec3> weighted_points(const Source& s, const std::vector<std::string>& fascicles) {
+  std::map<std::string, Vec3> sum;
+  std::map<std::string, double> weight;
+  for (const auto& f : fascicles) {
+    const Muscle& m = s.muscle(f);
+    for (const PathPoint& p : m.points) {
+      if (p.kind != PathPointKind::Fixed) throw std::runtime_error(f + ": expected fixed path points");
+      const std::string src = s.model.bodies[p.body].name;
+      const std::string ours = kLumbarBodyMap.at(src);
+      const Vec3 x = s.express(src, p.frame.apply(p.location), kOurFrameSource.at(ours));
+      sum[ours] = (sum.count(ours) ? sum[ours] : Vec3::Zero()) + m.max_isometric_force * x;
+      weight[ours] += m.max_isometric_force;
+    }
+  }
+  for (auto& [b, v] : sum) v /= weight[b];
+  return sum;
+}
+
+std::vector<std::string> names_with_prefix(const Source& s, const std::vector<std::string>& prefixes, char side) {
+  std::vector<std::string> out;
+  for (const Muscle& m : s.model.muscles)
+    for (const auto& p : prefixes)
+      if (m.name.rfind(p, 0) == 0 && m.name.back() == side) out.push_back(m.name);
+  return out;
+}
+
+// The line of action of a group: through the Fmax-weighted centroid of the
+// fascicle midpoints, along their Fmax-weighted mean unit direction (from the
+// lower to the upper attachment), `length` long; ends on `lower` and `upper`.
+std::pair<Vec3, Vec3> mean_line(const Source& s, const std::vector<std::string>& fascicles, double length,
+                                const std::string& lower, const std::string& upper) {
+  Vec3 c = Vec3::Zero(), d = Vec3::Zero();
+  double w = 0.0;
+  for (const auto& f : fascicles) {
+    const Muscle& m = s.muscle(f);
+    auto ground = [&](const PathPoint& p) { return s.pose(s.model.bodies[p.body].name).apply(p.frame.apply(p.location)); };
+    Vec3 a = ground(m.points.front()), b = ground(m.points.back());
+    if (a.y() > b.y()) std::swap(a, b);  // a: the lower attachment
+    c += m.max_isometric_force * 0.5 * (a + b);
+    d += m.max_isometric_force * (b - a).normalized();
+    w += m.max_isometric_force;
+  }
+  c /= w;
+  d.normalize();
+  const Vec3 lo = c - 0.5 * length * d, hi = c + 0.5 * length * d;
+  auto local = [&](const std::string& ours, const Vec3& x) { return s.pose(kOurFrameSource.at(ours)).inverse().apply(x); };
+  return {local(lower, lo), local(upper, hi)};
+}
+
+const MuscleParameters& params(const std::string& n) {
+  for (const auto& p : kTable1)
+    if (n == p.name) return p;
+  throw std::runtime_error("no parameters for " + n);
+}
+
+// Hip muscles from gait2392 (Delp 1990): pelvis, femur and tibia frames are
+// ours. Knee-conditional and knee-moving points are re-expressed on our knee
+// coordinate (knee flexion = -knee_angle). Hip-conditional points (iliopsoas
+// at the pelvic brim, active only below 45 deg hip flexion) are kept as fixed
+// points if active at the nominal seated hip flexion and dropped otherwise.
+MuscleOut delp_muscle(const Source& g, const std::string& src, const std::string& ours, char side) {
+  MuscleOut out{ours + "_" + side, &params(ours), {}, {}};
+  const Muscle& m = g.muscle(src + "_" + side);
+  const std::string knee = std::string("knee_angle_") + side;
+  const std::string hip = std::string("hip_flexion_") + side;
+  for (const PathPoint& p : m.points) {
+    PointOut o;
+    std::string b = g.model.bodies[p.body].name;
+    if (b == "femur_r" || b == "femur_l") b = std::string("femur_") + side;
+    if (b == "tibia_r" || b == "tibia_l") b = std::string("tibia_") + side;
+    o.body = b;
+    o.location = p.frame.apply(p.location);
+    if (p.kind == PathPointKind::Conditional) {
+      const std::string c = g.model.coordinates[p.coordinate].name;
+      if (c == knee) {
+        o.conditional = true;
+        o.lo = -p.range_max;
+        o.hi = -p.range_min;
+      } else if (c == hip) {
+        const double nominal = kFemurAngleDeg * kDeg;
+        if (nominal < p.range_min || nominal > p.range_max) continue;
+      } else {
+        throw std::runtime_error(src + ": conditional on " + c);
+      }
+    } else if (p.kind == PathPointKind::Moving) {
+      o.moving = &p;
+    }
+    out.points.push_back(o);
+  }
+  return out;
+}
+
+void write_muscle(pugi::xml_node forces, const MuscleOut& m, const std::string& knee_coordinate) {
+  auto n = add(forces, "RigidTendonMuscle", m.name);
+  text(n, "appliesForce", "true");
+  auto gp = add(n, "GeometryPath", "geometrypath");
+  auto pps = gp.append_child("PathPointSet").append_child("objects");
+  int k = 1;
+  for (const PointOut& p : m.points) {
+    const std::string pn = m.name + "-P" + std::to_string(k++);
+    if (p.moving) {
+      auto mp = add(pps, "MovingPathPoint", pn);
+      text(mp, "socket_parent_frame", "/bodyset/" + p.body);
+      static const char* kLoc[3] = {"x_location", "y_location", "z_location"};
+      static const char* kSock[3] = {"socket_x_coordinate", "socket_y_coordinate", "socket_z_coordinate"};
+      for (int a = 0; a < 3; ++a) {
+        if (!p.moving->functions[a]) continue;
+        text(mp, kSock[a], "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
+        mirrored_spline(mp.append_child(kLoc[a]), *p.moving->functions[a], "function", p.mirrored && a == 2 ? -1.0 : 1.0);
+      }
+    } else if (p.conditional) {
+      auto cp = add(pps, "ConditionalPathPoint", pn);
+      text(cp, "socket_parent_frame", "/bodyset/" + p.body);
+      text(cp, "location", vec(p.location));
+      text(cp, "socket_coordinate", "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
+      text(cp, "range", num(p.lo) + " " + num(p.hi));
+    } else {
+      auto pp = add(pps, "PathPoint", pn);
+      text(pp, "socket_parent_frame", "/bodyset/" + p.body);
+      text(pp, "location", vec(p.location));
+    }
+  }
+  auto pws = gp.append_child("PathWrapSet").append_child("objects");
+  for (const auto& w : m.wraps) {
+    auto pw = add(pws, "PathWrap", m.name + "-wrap-" + w);
+    text(pw, "wrap_object", w);
+    text(pw, "method", "hybrid");
+    text(pw, "range", "-1 -1");
+  }
+  text(n, "max_isometric_force", num(m.p->fmax));
+  text(n, "optimal_fiber_length", num(m.p->l0));
+  text(n, "tendon_slack_length", num(m.p->lst));
+  text(n, "pennation_angle_at_optimal", num(m.p->alpha_deg * kDeg));
+  text(n, "max_contraction_velocity", "10");
+  // Delp (1990) generic curves; no passive fibre force (SPEC: lumped at the joints).
+  const auto* afl = dynamic_cast<const SimmSpline*>(delp_generic_active_force_length_function().get());
+  spline(n.append_child("active_force_length_curve"), afl->x(), afl->y(), "active_force_length_curve");
+  auto pfl = n.append_child("passive_force_length_curve");
+  auto zero = add(pfl, "Constant", "passive_force_length_curve");
+  text(zero, "value", "0");
+  spline(n.append_child("force_velocity_curve"), {-10, -1, -0.6, -0.3, -0.1, 0, 0.1, 0.3, 0.6, 0.8, 10},
+         {0, 0, 0.08, 0.2, 0.55, 1, 1.4, 1.6, 1.7, 1.75, 1.75}, "force_velocity_curve");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: make_seated_model REFERENCE_MODELS_DIR OUTPUT.osim\n";
+    return 2;
+  }
+  try {
+    const std::string ref = argv[1];
+    // Arms hanging along the trunk, elbows at 90 deg, forearms forward (SPEC).
+    const Source lum = load(ref + "/Model_Pose2Sim_muscles_flex.osim", {{"elbow_flex_r", 90}, {"elbow_flex_l", 90}});
+    const Source gait = load(ref + "/gait2392_thelen2003muscle.osim", {});
+
+    pugi::xml_document doc;
+    auto decl = doc.append_child(pugi::node_declaration);
+    decl.append_attribute("version") = "1.0";
+    decl.append_attribute("encoding") = "UTF-8";
+    doc.append_child(pugi::node_comment)
+        .set_value(" trunkfes seated trunk-hip model (SPEC section 1). Generated by tools/make_seated_model.cpp; "
+                   "sources and choices: models/seated_trunk_hip.md ");
+    auto root = doc.append_child("OpenSimDocument");
+    root.append_attribute("Version") = "40000";
+    auto model = add(root, "Model", "seated_trunk_hip");
+    auto ground = add(model, "Ground", "ground");
+    add(ground, "WrapObjectSet", "wrapobjectset").append_child("objects");
+    text(model, "gravity", "0 -9.80665 0");
+    text(model, "credits",
+         "trunkfes project. Geometry from Delp et al. 1990 (gait2392, lower limb and hip muscles), "
+         "Christophy et al. 2012, Raabe & Chaudhari 2016 and Beaucage-Gauvreau et al. 2019 (lumbar spine, trunk "
+         "muscles, segment inertias), Holzbaur et al. 2005 / Rajagopal et al. 2016 (arms); muscle parameters and "
+         "method from Lambrecht et al. 2009.");
+    text(model, "publications",
+         "Lambrecht JM, Audu ML, Triolo RJ, Kirsch RF. Musculoskeletal model of trunk and hips for development of "
+         "seated-posture-control neuroprosthesis. J Rehabil Res Dev 2009;46(4):515-28.");
+    text(model, "length_units", "meters");
+    text(model, "force_units", "N");
+
+    // ---------------------------------------------------------- bodies
+    auto bodies = add(model, "BodySet", "bodyset").append_child("objects");
+    pugi::xml_node thorax_wraps, arm_components[2];
+    // Central segments lie on the sagittal plane: any lateral offset of a source mass centre
+    // (lumbar1 has 1.3 mm) and the lateral products of inertia are set to zero (symmetry).
+    auto central = [](BodySpec b) {
+      b.com.z() = 0.0;
+      b.inertia[4] = b.inertia[5] = 0.0;
+      return b;
+    };
+    body(bodies, central(body_from(gait, "pelvis", "pelvis")));
+    for (const char* l : {"lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1"}) body(bodies, central(body_from(lum, l, l)));
+    body(bodies, central(body_from(lum, "torso", "thorax")), &thorax_wraps);
+    body(bodies, central(body_from(lum, "head", "head_neck")));
+    // Right-side segments from the sources; left ones are their mirror images.
+    const BodySpec arm_r = combine(lum, {"humerus_r", "ulna_r", "radius_r", "hand_r"}, "humerus_r", "arm_r");
+    Transform hand_point;  // the hand's mass centre with the forearm forward: the load point
+    hand_point.p = lum.express("hand_r", lum.model.bodies[lum.model.find_body("hand_r")].mass_center, "humerus_r");
+    const Body& pat = lum.model.bodies[lum.model.find_body("patella_r")];
+    const std::vector<BodySpec> right_legs = {body_from(gait, "femur_r", "femur_r"), body_from(gait, "tibia_r", "tibia_r"),
+                                              {"patella_r", pat.mass, Vec3::Zero(), pat.inertia}};
+    for (int s = 0; s < 2; ++s) {
+      BodySpec arm = arm_r;
+      Transform hp = hand_point;
+      if (s == 1) {
+        arm = {"arm_l", arm_r.mass, mirror(arm_r.com), mirror_inertia(arm_r.inertia)};
+        hp = mirror(hand_point);
+      }
+      body(bodies, arm, nullptr, &arm_components[s]);
+      offset_frame(arm_components[s], "hand_load_point", "..", hp);
+    }
+    for (int s = 0; s < 2; ++s)
+      for (const BodySpec& b : right_legs)
+        body(bodies, s == 0 ? b : BodySpec{left(b.name), b.mass, mirror(b.com), mirror_inertia(b.inertia)});
+    // LD wraps over the chest: the Pose2Sim Chest_r ellipsoid on the torso, and its mirror image.
+    {
+      auto find_wrap = [&]() -> const WrapObject& {
+        for (const WrapObject& o : lum.model.wrap_objects)
+          if (o.name == "Chest_r") return o;
+        throw std::runtime_error("no wrap object Chest_r");
+      };
+      const WrapObject& src = find_wrap();
+      for (int s = 0; s < 2; ++s) {
+        const Transform pose = s == 0 ? src.pose : mirror(src.pose);
+        auto e = add(thorax_wraps, "WrapEllipsoid", s == 0 ? "chest_r" : "chest_l");
+        text(e, "active", "true");
+        text(e, "xyz_body_rotation", vec(body_fixed_xyz(pose.R)));
+        text(e, "translation", vec(pose.p));
+        text(e, "quadrant", (src.quadrant_sign > 0) == (s == 0) ? "+z" : "-z");
+        text(e, "dimensions", vec(src.dimensions));
+      }
+    }
+
+    // ----------------------------------------------------------- joints
+    auto joints = add(model, "JointSet", "jointset").append_child("objects");
+    const Vec3 hip_r = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
+    const Vec3 mid_hip(hip_r.x(), hip_r.y(), 0.0);
+    Transform X_pelvis_hip;
+    X_pelvis_hip.p = mid_hip;
+    // Pelvic pitch about the line through both hip centres; anterior pitch positive (about -z).
+    custom_joint(joints, "seat_pelvis", "ground", Transform{}, "pelvis", X_pelvis_hip,
+                 {{"pelvic_pitch", 0.0, -45 * kDeg, 45 * kDeg, false}},
+                 {Axis{-Vec3::UnitZ(), "pelvic_pitch"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
+                  Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
+    // Lumbar levels: frames from the Pose2Sim lumbar model, coordinates in the SPEC's signs.
+    const Level& l5s1 = kLevels[0];
+    for (const Level& L : kLevels) {
+      const Joint& src = lum.model.joints[lum.model.find_joint(L.source)];
+      const std::string parent_src = lum.model.bodies[src.parent_body].name;
+      // Parent frame re-expressed in our parent body (the sacrum is part of our pelvis).
+      Transform X_PF = src.parent_offset;
+      X_PF.p = lum.express(parent_src, src.parent_offset.p, kOurFrameSource.at(L.parent));
+      // L5-S1 ranges allow the whole posture grid with margin; coupled levels scale with their ratio.
+      const std::string j = L.joint;
+      const double fr = 15 * kDeg * L.flexion / l5s1.flexion, lr = 6 * kDeg * L.lateral / l5s1.lateral,
+                   ar = 6 * kDeg * L.axial / l5s1.axial;
+      custom_joint(joints, j, L.parent, X_PF, L.child, src.child_offset,
+                   {{j + "_flexion", 0, -fr, fr, false},
+                    {j + "_lateral_bending", 0, -lr, lr, false},
+                    {j + "_axial_rotation", 0, -ar, ar, false}},
+                   {Axis{-Vec3::UnitZ(), j + "_flexion"}, Axis{Vec3::UnitX(), j + "_lateral_bending"},
+                    Axis{Vec3::UnitY(), j + "_axial_rotation"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
+                    Axis{Vec3::UnitZ(), ""}});
+    }
+    {
+      const Joint& neck = lum.model.joints[lum.model.find_joint("head_torso")];
+      weld_joint(joints, "neck", "thorax", neck.parent_offset, "head_neck", neck.child_offset);
+      const Joint& sh = lum.model.joints[lum.model.find_joint("acromial_r")];
+      weld_joint(joints, "shoulder_r", "thorax", sh.parent_offset, "arm_r", sh.child_offset);
+      weld_joint(joints, "shoulder_l", "thorax", mirror(sh.parent_offset), "arm_l", mirror(sh.child_offset));
+    }
+    {
+      const Joint& hip = gait.model.joints[gait.model.find_joint("hip_r")];
+      const Joint& knee = gait.model.joints[gait.model.find_joint("knee_r")];
+      // Patella welded to the tibia where gait2392 inserts rectus femoris at the nominal knee angle.
+      const PathPoint& ins = gait.muscle("rect_fem_r").points.back();
+      Transform X_TP;
+      for (int a = 0; a < 3; ++a) X_TP.p[a] = ins.functions[a]->value(-kKneeFlexionDeg * kDeg);
+      for (int m = 0; m < 2; ++m) {
+        const std::string s = m == 0 ? "r" : "l";
+        auto side = [&](const Transform& X) { return m == 0 ? X : mirror(X); };
+        Transform X_GF;
+        X_GF.p = hip.parent_offset.p - mid_hip;
+        // Rotations about z (flexion) are their own mirror image.
+        custom_joint(joints, "seat_femur_" + s, "ground", side(X_GF), "femur_" + s, side(hip.child_offset),
+                     {{"femur_angle_" + s, kFemurAngleDeg * kDeg, 0, 120 * kDeg, true}},
+                     {Axis{Vec3::UnitZ(), "femur_angle_" + s}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
+                      Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
+        custom_joint(joints, "knee_" + s, "femur_" + s, side(knee.parent_offset), "tibia_" + s, side(knee.child_offset),
+                     {{"knee_flexion_" + s, kKneeFlexionDeg * kDeg, -10 * kDeg, 120 * kDeg, true}},
+                     {Axis{-Vec3::UnitZ(), "knee_flexion_" + s}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitX(), ""},
+                      Axis{knee.translation[0].axis, "knee_flexion_" + s, knee.translation[0].function.get()},
+                      Axis{knee.translation[1].axis, "knee_flexion_" + s, knee.translation[1].function.get()},
+                      Axis{Vec3::UnitZ(), ""}});
+        weld_joint(joints, "patellar_" + s, "tibia_" + s, side(X_TP), "patella_" + s, Transform{});
+      }
+    }
+
+    // ------------------------------------------------------ couplers
+    auto constraints = add(model, "ConstraintSet", "constraintset").append_child("objects");
+    for (const Level& L : kLevels) {
+      if (&L == &l5s1) continue;
+      const struct {
+        const char* dof;
+        double ratio;
+      } dofs[3] = {{"_flexion", L.flexion / l5s1.flexion}, {"_lateral_bending", L.lateral / l5s1.lateral},
+                   {"_axial_rotation", L.axial / l5s1.axial}};
+      for (const auto& d : dofs) {
+        auto c = add(constraints, "CoordinateCouplerConstraint", std::string(L.joint) + d.dof + "_rhythm");
+        text(c, "isEnforced", "true");
+        linear(c.append_child("coupled_coordinates_function"), d.ratio, 0.0, "function");
+        text(c, "independent_coordinate_names", std::string("L5_S1") + d.dof);
+        text(c, "dependent_coordinate_name", std::string(L.joint) + d.dof);
+        text(c, "scale_factor", "1");
+      }
+    }
+
+    // ------------------------------------------------------- muscles
+    auto forces = add(model, "ForceSet", "forceset").append_child("objects");
+    {
+      const char side = 'r';
+      const std::string s(1, side);
+      std::vector<MuscleOut> ms;
+      // Erector spinae: net line of the fascicles that span pelvis to thorax
+      // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
+      // via their mean points on L4, L3 and L2.
+      {
+        const auto fasc = names_with_prefix(lum, {"LTpT_", "IL_R"}, side);
+        auto pts = weighted_points(lum, fasc);
+        MuscleOut es{"ES_" + s, &params("ES"), {}, {}};
+        for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"}) es.points.push_back({b, pts.at(b)});
+        // The mean insertion lies low on the thorax (the net line is 0.29 m long, shorter than the
+        // SPEC tendon slack length 0.325 m, so it could not pull). As the reference study assumed
+        // for the obliques, take optimal length at the neutral posture: slide the insertion along
+        // the last segment's direction until the path is lst + l0 cos(alpha) long. Moment arms about
+        // the lumbar joints are set by the via points and the segment directions, which this keeps.
+        auto ground = [&](const PointOut& p) { return lum.pose(kOurFrameSource.at(p.body)).apply(p.location); };
+        double below = 0.0;
+        for (std::size_t i = 0; i + 2 < es.points.size(); ++i) below += (ground(es.points[i + 1]) - ground(es.points[i])).norm();
+        const Vec3 via = ground(es.points[es.points.size() - 2]);
+        const Vec3 dir = (ground(es.points.back()) - via).normalized();
+        const double target = es.p->lst + es.p->l0 * std::cos(es.p->alpha_deg * kDeg);
+        es.points.back().location = lum.pose("torso").inverse().apply(via + (target - below) * dir);
+        ms.push_back(es);
+      }
+      // Latissimus dorsi: lateral part from the iliac crest; medial part from
+      // the thoracolumbar fascia (pelvis, then via the lumbar spinous
+      // processes), both to the humerus over the chest ellipsoid.
+      {
+        const auto lat = weighted_points(lum, {"LD_Il_" + s});
+        ms.push_back({"LD1_" + s, &params("LD1"), {{"pelvis", lat.at("pelvis")}, {"arm_" + s, lat.at("arm_" + s)}},
+                      {"chest_" + s}});
+        MuscleOut med{"LD2_" + s, &params("LD2"), {}, {"chest_" + s}};
+        const auto l5 = weighted_points(lum, {"LD_L5_" + s});
+        const Source& L = lum;
+        med.points.push_back({"pelvis", L.express("lumbar5", l5.at("lumbar5"), "pelvis")});
+        for (const char* lv : {"L3", "L1"}) {
+          const auto p = weighted_points(lum, {std::string("LD_") + lv + "_" + s});
+          const std::string body = std::string("lumbar") + lv[1];
+          med.points.push_back({body, p.at(body)});
+        }
+        const auto ins = weighted_points(lum, names_with_prefix(lum, {"LD_L"}, side));
+        med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
+        ms.push_back(med);
+      }
+      // Rectus abdominis: pubis to the lower ribs.
+      {
+        const auto p = weighted_points(lum, {"rect_abd_" + s});
+        ms.push_back({"RA_" + s, &params("RA"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
+      }
+      // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
+      for (const char* ob : {"EO", "IO"}) {
+        const auto& prm = params(ob);
+        const auto [lo, hi] =
+            mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side), prm.lst + prm.l0, "pelvis", "thorax");
+        ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
+      }
+      // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
+      {
+        const auto p = weighted_points(lum, names_with_prefix(lum, {"QL_ant_I_"}, side));
+        ms.push_back({"QL_" + s, &params("QL"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
+      }
+      // Hip muscles (Delp 1990).
+      for (const auto& [src, ours] : std::vector<std::pair<std::string, std::string>>{
+               {"glut_max1", "G1"}, {"glut_max2", "G2"}, {"glut_max3", "G3"}, {"add_mag3", "AM"}, {"semimem", "SM"},
+               {"semiten", "ST"}, {"bifemlh", "BF"}, {"rect_fem", "RF"}, {"sar", "SA"}, {"iliacus", "IL"}})
+        ms.push_back(delp_muscle(gait, src, ours, side));
+      // Psoas major: one line from L3 (mean origin of the Pose2Sim L3 fascicles)
+      // over the pelvic brim to the lesser trochanter (gait2392 psoas after its lumbar origin).
+      {
+        MuscleOut pm = delp_muscle(gait, "psoas", "PM", side);
+        const auto o = weighted_points(lum, names_with_prefix(lum, {"Ps_L3_"}, side));
+        pm.points.front() = {"lumbar3", o.at("lumbar3")};
+        ms.push_back(pm);
+      }
+      for (const auto& m : ms) write_muscle(forces, m, "knee_flexion_r");
+      for (MuscleOut m : ms) {  // the left side: mirror images
+        m.name = left(m.name);
+        for (PointOut& p : m.points) {
+          p.body = left(p.body);
+          p.location = mirror(p.location);
+          p.mirrored = true;
+        }
+        for (auto& w : m.wraps) w = left(w);
+        write_muscle(forces, m, "knee_flexion_l");
+      }
+    }
+
+    std::ostringstream out;
+    doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
+    write_file_atomically(argv[2], out.str());
+    std::cout << "wrote " << argv[2] << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "make_seated_model: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
