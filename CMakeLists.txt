@@ -18,6 +18,8 @@ find_package(pugixml REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(TRUNKFES_FUZZ)
@@ -31,6 +33,7 @@ add_library(trunkfes_core STATIC
   src/model/functions.cpp
   src/model/muscle_curves.cpp
   src/model/model.cpp
+  src/posture/posture.cpp
   src/modelfile/osim_reader.cpp
   src/kinematics/kinematics.cpp
   src/geometry/wrapping.cpp
@@ -38,9 +41,11 @@ add_library(trunkfes_core STATIC
   src/statics/statics.cpp
   src/statics/passive_moments.cpp
   src/output/atomic_file.cpp
+  src/output/plot.cpp
+  src/verification/verification.cpp
 )
 target_include_directories(trunkfes_core PUBLIC src)
-target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml)
+target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml PRIVATE PkgConfig::PLPLOT)
 target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
 
 add_executable(trunkfes
@@ -48,6 +53,7 @@ add_executable(trunkfes
   src/cli/inspect.cpp
   src/cli/muscle_analysis.cpp
   src/cli/bench.cpp
+  src/cli/verify.cpp
 )
 target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -9,6 +9,7 @@ packages=(
   libcli11-dev         # command line
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # trunkfes bench
+  libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
 )
 missing=()
 for p in "${packages[@]}"; do

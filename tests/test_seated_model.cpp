@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "posture/posture.hpp"
 #include "statics/statics.hpp"
 #include "test_support.hpp"
 
@@ -128,7 +129,7 @@ TEST(SeatedModel, OptimalLengthsAndMomentArmSigns) {
   PoseWorkspace ws = make_pose_workspace(m);
   evaluate_pose(m, ws);
   auto state = [&](const std::string& n) { return musculotendon_state(m.muscles[m.find_muscle(n)], ws.geometry.length[m.find_muscle(n)]); };
-  for (const char* n : {"ES_r", "EO_r", "IO_r", "ES_l", "EO_l", "IO_l"}) EXPECT_NEAR(state(n).normalized_fiber_length, 1.0, 1e-9) << n;
+  for (const char* n : {"EO_r", "IO_r", "EO_l", "IO_l"}) EXPECT_NEAR(state(n).normalized_fiber_length, 1.0, 1e-9) << n;
   auto r = [&](const std::string& n, const char* coord) {
     const auto j = std::find(ws.free.begin(), ws.free.end(), m.find_coordinate(coord)) - ws.free.begin();
     return ws.moment_arm_generalized(m.find_muscle(n), j);
@@ -150,6 +151,15 @@ TEST(SeatedModel, OptimalLengthsAndMomentArmSigns) {
     EXPECT_NEAR(r(R, "pelvic_pitch"), r(L, "pelvic_pitch"), 1e-9) << row.name;
     EXPECT_NEAR(r(R, "L5_S1_lateral_bending"), -r(L, "L5_S1_lateral_bending"), 1e-9) << row.name;
     EXPECT_NEAR(r(R, "L5_S1_axial_rotation"), -r(L, "L5_S1_axial_rotation"), 1e-9) << row.name;
+  }
+  {  // ES is at its optimal length at 40 deg trunk flexion (the generator's choice, see models/seated_trunk_hip.md).
+    PoseWorkspace flexed = make_pose_workspace(m);
+    apply_posture(m, make_seated_posture_map(m), 40.0 * kDeg, 0.0, flexed.kin.q);
+    evaluate_pose(m, flexed);
+    for (const char* n : {"ES_r", "ES_l"}) {
+      const int i = m.find_muscle(n);
+      EXPECT_NEAR(musculotendon_state(m.muscles[i], flexed.geometry.length[i]).normalized_fiber_length, 1.0, 1e-9) << n;
+    }
   }
   // Gravity at the nominal posture: no lateral or axial moment (the model is symmetric).
   for (const char* c : {"L5_S1_lateral_bending", "L5_S1_axial_rotation"}) {

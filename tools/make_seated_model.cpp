@@ -18,7 +18,9 @@
 #include <pugixml.hpp>
 #include <sstream>
 
+#include "geometry/muscle_geometry.hpp"
 #include "kinematics/kinematics.hpp"
+#include "posture/posture.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "output/atomic_file.hpp"
 
@@ -62,6 +64,10 @@ const Level kLevels[] = {
 
 constexpr double kFemurAngleDeg = 64.0;  // SPEC: femurs fixed at 64 deg (hip flexion = femur angle + pelvic pitch)
 constexpr double kKneeFlexionDeg = 64.0;
+// Trunk flexion at which ES is at its optimal length. The mean fascicle line is too short for the
+// SPEC's tendon slack length, so the insertion is placed by this choice; extension strength peaking
+// near full flexion (Keller & Roy 2002) says the extensors' optimum lies in flexed postures.
+constexpr double kEsOptimalTrunkFlexionDeg = 40.0;
 
 // --------------------------------------------------------- source geometry
 struct Source {
@@ -467,6 +473,8 @@ int main(int argc, char** argv) {
     const Source lum = load(ref + "/Model_Pose2Sim_muscles_flex.osim", {{"elbow_flex_r", 90}, {"elbow_flex_l", 90}});
     const Source gait = load(ref + "/gait2392_thelen2003muscle.osim", {});
 
+    // The document, for a given extension (m) of the ES insertion beyond the mean insertion.
+    auto build = [&](double es_extension) -> std::string {
     pugi::xml_document doc;
     auto decl = doc.append_child(pugi::node_declaration);
     decl.append_attribute("version") = "1.0";
@@ -636,24 +644,43 @@ int main(int argc, char** argv) {
       std::vector<MuscleOut> ms;
       // Erector spinae: net line of the fascicles that span pelvis to thorax
       // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
-      // via their mean points on L4, L3 and L2.
+      // through their Fmax-weighted mean points on the pelvis (sacrum), L4, L3, L2
+      // and thorax. Via points on L5 and L1 and one on the thorax at T12 are put
+      // on that polyline at the mid-height of each vertebra (a wrap over the
+      // posterior elements in the reference study): they keep the line at its
+      // distance from the spine as it flexes.
       {
         const auto fasc = names_with_prefix(lum, {"LTpT_", "IL_R"}, side);
         auto pts = weighted_points(lum, fasc);
+        auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
+        std::vector<std::pair<std::string, Vec3>> line;  // in ground at the neutral posture
+        for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"}) line.push_back({b, ground_of(b, pts.at(b))});
+        auto at_height = [&](double y) {  // point of the polyline at height y
+          for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+            const Vec3 &a = line[i].second, &b = line[i + 1].second;
+            if ((y - a.y()) * (y - b.y()) <= 0) return Vec3(a + (y - a.y()) / (b.y() - a.y()) * (b - a));
+          }
+          throw std::runtime_error("ES: height outside the line");
+        };
+        auto joint_y = [&](const char* j) {
+          const Joint& jt = lum.model.joints[lum.model.find_joint(j)];
+          return lum.pose(lum.model.bodies[jt.child_body].name).apply(jt.child_offset.p).y();
+        };
+        const double yL5 = 0.5 * (joint_y("L5_S1_IVDjnt") + joint_y("L4_L5_IVDjnt"));
+        const double yL1 = 0.5 * (joint_y("L1_L2_IVD_jnt") + joint_y("L1_T12_IVD_jnt"));
+        const double yT12 = joint_y("L1_T12_IVD_jnt") + (joint_y("L1_T12_IVD_jnt") - joint_y("L1_L2_IVD_jnt")) * 0.5;
+        auto local = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).inverse().apply(x); };
         MuscleOut es{"ES_" + s, &params("ES"), {}, {}};
-        for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"}) es.points.push_back({b, pts.at(b)});
-        // The mean insertion lies low on the thorax (the net line is 0.29 m long, shorter than the
-        // SPEC tendon slack length 0.325 m, so it could not pull). As the reference study assumed
-        // for the obliques, take optimal length at the neutral posture: slide the insertion along
-        // the last segment's direction until the path is lst + l0 cos(alpha) long. Moment arms about
-        // the lumbar joints are set by the via points and the segment directions, which this keeps.
-        auto ground = [&](const PointOut& p) { return lum.pose(kOurFrameSource.at(p.body)).apply(p.location); };
-        double below = 0.0;
-        for (std::size_t i = 0; i + 2 < es.points.size(); ++i) below += (ground(es.points[i + 1]) - ground(es.points[i])).norm();
-        const Vec3 via = ground(es.points[es.points.size() - 2]);
-        const Vec3 dir = (ground(es.points.back()) - via).normalized();
-        const double target = es.p->lst + es.p->l0 * std::cos(es.p->alpha_deg * kDeg);
-        es.points.back().location = lum.pose("torso").inverse().apply(via + (target - below) * dir);
+        es.points.push_back({"pelvis", local("pelvis", line[0].second)});
+        es.points.push_back({"lumbar5", local("lumbar5", at_height(yL5))});
+        for (int i = 1; i <= 3; ++i) es.points.push_back({line[i].first, local(line[i].first, line[i].second)});
+        es.points.push_back({"lumbar1", local("lumbar1", at_height(yL1))});
+        const Vec3 t12 = at_height(yT12);
+        es.points.push_back({"thorax", local("thorax", t12)});
+        // The insertion: along the mean line beyond T12 (rigid on the thorax), placed so that the
+        // path is lst + l0 cos(alpha) long -- optimal -- at es_optimal_flexion (see below).
+        const Vec3 dir = (line.back().second - t12).normalized();
+        es.points.push_back({"thorax", local("thorax", line.back().second + es_extension * dir)});
         ms.push_back(es);
       }
       // Latissimus dorsi: lateral part from the iliac crest; medial part from
@@ -721,7 +748,21 @@ int main(int argc, char** argv) {
 
     std::ostringstream out;
     doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
-    write_file_atomically(argv[2], out.str());
+    return out.str();
+    };
+
+    // ES optimal length at kEsOptimalTrunkFlexionDeg of trunk flexion (posture as SPEC):
+    // one pass to measure, one to place the insertion (the last segment is rigid on the
+    // thorax, so moving the insertion along it changes the length by exactly that much).
+    const Model first = read_osim_string(build(0.0), "first pass");
+    KinematicsData kin = make_kinematics_data(first);
+    apply_posture(first, make_seated_posture_map(first), kEsOptimalTrunkFlexionDeg * kDeg, 0.0, kin.q);
+    compute_kinematics(first, kin, false);
+    MusclePath path;
+    compute_path(first, kin, first.find_muscle("ES_r"), path);
+    const auto& es = params("ES");
+    const double extension = es.lst + es.l0 * std::cos(es.alpha_deg * kDeg) - path.length;
+    write_file_atomically(argv[2], build(extension));
     std::cout << "wrote " << argv[2] << "\n";
   } catch (const std::exception& e) {
     std::cerr << "make_seated_model: " << e.what() << "\n";

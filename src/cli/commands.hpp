@@ -1,12 +1,17 @@
 // The command line is thin: each command parses its options and calls the engine.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace trunkfes::cli {
 
 void add_inspect(CLI::App& app);
 void add_muscle_analysis(CLI::App& app);
 void add_bench(CLI::App& app);
+void add_verify(CLI::App& app);
+
+// The project's own seated trunk-hip model.
+std::string builtin_model_path();
 
 
 }  // namespace trunkfes::cli

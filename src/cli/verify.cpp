@@ -1,0 +1,54 @@
+// `trunkfes verify`: the model against the published data of SPEC section 3.
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "output/atomic_file.hpp"
+#include "verification/verification.hpp"
+
+namespace trunkfes::cli {
+namespace {
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+}  // namespace
+
+std::string builtin_model_path() { return std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim"; }
+
+void add_verify(CLI::App& app) {
+  auto* cmd = app.add_subcommand("verify", "Check the seated model against published data (SPEC section 3): table and figures");
+  struct Options {
+    std::string model = builtin_model_path(), out = "verification";
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--model", o->model, "Model file (default: the built-in seated trunk-hip model)");
+  cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
+  cmd->callback([o] {
+    const Model model = read_osim_file(o->model);
+    const VerificationReport rep = verify_seated_model(model);
+    const std::filesystem::path dir(o->out);
+    std::ostringstream csv;
+    csv << "quantity,published,model,tolerance,verdict\n";
+    int pass = 0;
+    std::cout << std::left << std::setw(70) << "quantity" << std::setw(28) << "model" << "verdict\n";
+    for (const auto& c : rep.checks) {
+      pass += c.pass;
+      csv << csv_cell(c.quantity) << "," << csv_cell(c.published) << "," << csv_cell(c.model) << ","
+          << csv_cell(c.tolerance) << "," << (c.pass ? "pass" : "MISS") << "\n";
+      std::cout << std::setw(70) << c.quantity << std::setw(28) << c.model << (c.pass ? "pass" : "MISS") << "\n"
+                << "    published: " << c.published << "; criterion: " << c.tolerance << "\n";
+    }
+    write_file_atomically(dir / "verification.csv", csv.str());
+    for (const auto& f : rep.figures) write_line_plot(f.plot, dir / f.name);
+    std::cout << pass << " of " << rep.checks.size() << " checks pass; table and " << rep.figures.size()
+              << " figures (PNG, SVG) in " << dir.string() << "\n";
+  });
+}
+
+}  // namespace trunkfes::cli

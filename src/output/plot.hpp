@@ -1,0 +1,40 @@
+// Line figures drawn with PLplot (cairo PNG and SVG drivers). Each figure is
+// written as NAME.png and NAME.svg, atomically (temporary name, then rename),
+// and the bytes depend only on the data.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace trunkfes {
+
+enum class PlotStyle { Line, Dashed, Markers, MarkersWithErrorBars };
+
+struct PlotSeries {
+  std::string label;
+  std::vector<double> x, y;
+  std::vector<double> y_error;  // for MarkersWithErrorBars
+  PlotStyle style = PlotStyle::Line;
+  int color = -1;  // palette index; -1 = next
+};
+
+// A shaded horizontal band (a published range) drawn under the series.
+struct PlotBand {
+  std::string label;
+  double y_low = 0.0, y_high = 0.0;
+  int color = -1;
+};
+
+struct LinePlot {
+  std::string title, x_label, y_label;
+  std::vector<PlotSeries> series;
+  std::vector<PlotBand> bands;
+  std::optional<double> x_min, x_max, y_min, y_max;  // default: the data range with margin
+  bool legend_left = false;
+};
+
+// Writes base.png and base.svg; throws std::runtime_error naming the file on failure.
+void write_line_plot(const LinePlot& plot, const std::filesystem::path& base);
+
+}  // namespace trunkfes

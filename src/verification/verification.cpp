@@ -1,0 +1,313 @@
+#include "verification/verification.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "statics/statics.hpp"
+
+namespace trunkfes {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string fmt(double v, int digits = 1) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+struct Workspace {
+  const Model& model;
+  PoseWorkspace ws;
+  explicit Workspace(const Model& m) : model(m), ws(make_pose_workspace(m)) {}
+
+  int coordinate(const std::string& n) const {
+    const int c = model.find_coordinate(n);
+    if (c < 0) throw std::invalid_argument(model.source_file + ": verification needs coordinate '" + n + "'");
+    return c;
+  }
+  int muscle(const std::string& n) const {
+    const int m = model.find_muscle(n);
+    if (m < 0) throw std::invalid_argument(model.source_file + ": verification needs muscle '" + n + "'");
+    return m;
+  }
+  void evaluate(const std::vector<double>& q) {
+    ws.kin.q = q;
+    apply_couplers(model, ws.kin.q);
+    evaluate_pose(model, ws);
+  }
+  // Joint-level moment arm (each coordinate alone): what a joint's own axis sees.
+  double moment_arm(int muscle, int coordinate) const { return ws.geometry.moment_arm(muscle, coordinate); }
+  double max_force(int m) const { return musculotendon_state(model.muscles[m], ws.geometry.length[m]).max_active_force; }
+  // Largest moment all muscles together can produce about a coordinate in one direction (+1 / -1).
+  double max_moment(int coordinate, int direction) const {
+    double M = 0.0;
+    for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+      const double r = direction * moment_arm(static_cast<int>(m), coordinate);
+      if (r > 0) M += r * max_force(static_cast<int>(m));
+    }
+    return M;
+  }
+};
+
+double argmax_x(const std::vector<double>& x, const std::vector<double>& y) {
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < y.size(); ++i)
+    if (y[i] > y[k]) k = i;
+  return x[k];
+}
+
+double linear_r2(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+    syy += y[i] * y[i];
+  }
+  const double cov = sxy - sx * sy / n, vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
+  return vx > 0 && vy > 0 ? cov * cov / (vx * vy) : 0.0;
+}
+
+std::vector<double> range(double from, double to, double step) {
+  std::vector<double> v;
+  for (int i = 0;; ++i) {
+    const double x = from + step * i;
+    if (x > to + 1e-9) break;
+    v.push_back(x);
+  }
+  return v;
+}
+
+// SPEC Table 1 PCSA (cm^2), for the specific-tension check.
+const std::pair<const char*, double> kPcsa[] = {
+    {"ES", 26.00}, {"LD1", 2.00}, {"LD2", 2.10}, {"RA", 6.80},  {"EO", 6.85},  {"IO", 5.68},
+    {"QL", 6.40},  {"G1", 15.01}, {"G2", 21.51}, {"G3", 14.43}, {"AM", 17.41}, {"SM", 16.86},
+    {"ST", 5.37},  {"BF", 11.74}, {"RF", 12.73}, {"SA", 1.70},  {"IL", 8.50},  {"PM", 14.70}};
+
+}  // namespace
+
+VerificationReport verify_seated_model(const Model& model, const VerificationSettings& settings) {
+  VerificationReport rep;
+  Workspace w(model);
+  const SeatedPostureMap map = make_seated_posture_map(model, settings.posture);
+  const int femur = w.coordinate("femur_angle_r"), femur_l = w.coordinate("femur_angle_l");
+  const int knee = w.coordinate("knee_flexion_r"), knee_l = w.coordinate("knee_flexion_l");
+  const std::vector<double> q0 = model.default_coordinates();
+
+  // ---------------------------------------------------- hip moment arms
+  // Hip flexion = femur angle + pelvic pitch: sweep the femur with the pelvis at zero pitch.
+  const auto hip = range(0.0, 120.0, 2.0);
+  auto hip_pose = [&](double hip_deg, double knee_deg) {
+    std::vector<double> q = q0;
+    q[femur] = q[femur_l] = hip_deg * kDeg;
+    q[knee] = q[knee_l] = knee_deg * kDeg;
+    return q;
+  };
+  {
+    LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)", "hip flexion (deg)",
+                 "extension moment arm (cm)", {}, {}, 0.0, 120.0, {}, {}, true};
+    ext.bands.push_back({"Arnold et al. 2000: ST max 7.1 +- 0.2 cm", 6.9, 7.3, 8});
+    ext.bands.push_back({"Arnold et al. 2000: SM max 5.7 +- 0.6 cm", 5.1, 6.3, 10});
+    LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)", "hip flexion (deg)", "flexion moment arm (cm)",
+                  {}, {}, 0.0, 120.0, {}, {}, false};
+    std::vector<std::pair<std::string, std::vector<double>>> curves;
+    for (const char* n : {"G1", "G2", "G3", "AM", "SM", "ST", "BF", "IL", "PM"}) curves.push_back({n, {}});
+    for (double h : hip) {
+      w.evaluate(hip_pose(h, 64.0));
+      for (auto& [n, v] : curves) v.push_back(-w.moment_arm(w.muscle(n + std::string("_r")), femur));
+    }
+    rep.iliopsoas_min_moment_arm = 1e9;
+    rep.iliopsoas_max_moment_arm = -1e9;
+    for (auto& [n, v] : curves) {
+      const bool flexor = n == "IL" || n == "PM";
+      std::vector<double> cm;
+      for (double r : v) cm.push_back((flexor ? -r : r) * 100.0);
+      const double peak = *std::max_element(v.begin(), v.end());
+      if (n == "SM") rep.sm_max_moment_arm = peak;
+      if (n == "ST") rep.st_max_moment_arm = peak;
+      if (n == "SM" || n == "ST" || n == "BF") rep.hamstring_max_moment_arm = std::max(rep.hamstring_max_moment_arm, peak);
+      if (flexor) {
+        for (std::size_t i = 0; i < hip.size(); ++i)
+          if (hip[i] <= 90.0) {
+            rep.iliopsoas_min_moment_arm = std::min(rep.iliopsoas_min_moment_arm, -v[i]);
+            rep.iliopsoas_max_moment_arm = std::max(rep.iliopsoas_max_moment_arm, -v[i]);
+          }
+        ilio.series.push_back({n, hip, cm});
+      } else {
+        ext.series.push_back({n, hip, cm});
+      }
+    }
+    rep.figures.push_back({"hip_extensor_moment_arms", ext});
+    rep.figures.push_back({"iliopsoas_moment_arms", ilio});
+    rep.checks.push_back({"semimembranosus maximum hip extension moment arm", "5.7 +- 0.6 cm (Arnold et al. 2000)",
+                          fmt(rep.sm_max_moment_arm * 100) + " cm", "within 2 SD: 4.5-6.9 cm",
+                          std::abs(rep.sm_max_moment_arm - 0.057) <= 0.012});
+    rep.checks.push_back({"semitendinosus maximum hip extension moment arm", "7.1 +- 0.2 cm (Arnold et al. 2000)",
+                          fmt(rep.st_max_moment_arm * 100) + " cm", "within 2 SD: 6.7-7.5 cm",
+                          std::abs(rep.st_max_moment_arm - 0.071) <= 0.004});
+    rep.checks.push_back({"hamstring hip extension moment arms", "up to about 8 cm (Nemeth & Ohlsen 1985)",
+                          "max " + fmt(rep.hamstring_max_moment_arm * 100) + " cm", "largest 6-9 cm",
+                          rep.hamstring_max_moment_arm >= 0.06 && rep.hamstring_max_moment_arm <= 0.09});
+    rep.checks.push_back({"iliopsoas hip flexion moment arms, 0-90 deg", "flexor over the range (Arnold et al. 2000)",
+                          fmt(rep.iliopsoas_min_moment_arm * 100) + " to " + fmt(rep.iliopsoas_max_moment_arm * 100) + " cm",
+                          "positive, below 5 cm",
+                          rep.iliopsoas_min_moment_arm > 0.0 && rep.iliopsoas_max_moment_arm < 0.05});
+  }
+
+  // ------------------------------------------- ES moment arm vs flexion
+  {
+    static const char* kLevels[] = {"L5_S1", "L4_L5", "L3_L4", "L2_L3", "L1_L2", "T12_L1"};
+    const auto flex = range(0.0, 45.0, 1.0);
+    std::vector<std::vector<double>> r(6);
+    for (double f : flex) {
+      std::vector<double> q = q0;
+      apply_posture(model, map, f * kDeg, 0.0, q);
+      w.evaluate(q);
+      for (int l = 0; l < 6; ++l) r[l].push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
+    }
+    LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)", "trunk flexion (deg)",
+               "change from neutral (%)", {}, {}, 0.0, 45.0, -20.0, 10.0, true};
+    p.bands.push_back({"SPEC: L5-S1 falls about 10 % by 45 deg (5-15 %)", -15.0, -5.0, 10});
+    bool others_constant = true;
+    std::string l5s1_text, others_text;
+    for (int l = 0; l < 6; ++l) {
+      std::vector<double> pct;
+      for (double v : r[l]) pct.push_back(100.0 * (v / r[l][0] - 1.0));
+      const double change = r[l].back() / r[l][0] - 1.0;
+      rep.es_change_at_45.push_back(change);
+      rep.es_levels.push_back(kLevels[l]);
+      p.series.push_back({std::string(kLevels[l]) + " (" + fmt(r[l][0] * 100) + " cm at neutral)", flex, pct});
+      if (l == 0) l5s1_text = fmt(change * 100) + " %";
+      else {
+        others_text += (others_text.empty() ? "" : ", ") + fmt(change * 100) + " %";
+        others_constant = others_constant && std::abs(change) <= 0.05;
+      }
+    }
+    rep.figures.push_back({"es_moment_arms", p});
+    rep.checks.push_back({"ES moment arm at L5-S1, neutral to 45 deg trunk flexion", "falls about 10 % (reference study)",
+                          l5s1_text, "falls 5-15 %", rep.es_change_at_45[0] <= -0.05 && rep.es_change_at_45[0] >= -0.15});
+    rep.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)",
+                          others_text, "within +-5 %", others_constant});
+  }
+
+  // ------------------------------------------- psoas moment about L5-S1
+  {
+    const double published[3] = {13.6, 17.9, 30.5}, reference[3] = {11.3, 16.1, 30.1};
+    const double lumbar[3] = {settings.psoas_extended_deg, settings.psoas_erect_deg, settings.psoas_flexed_deg};
+    const char* names[3] = {"extended", "erect", "flexed"};
+    const int l5 = w.coordinate("L5_S1_flexion");
+    for (int k = 0; k < 3; ++k) {
+      std::vector<double> q = q0;
+      q[femur] = q[femur_l] = 0.0;  // standing hip, as in Bogduk's lumbar postures
+      q[knee] = q[knee_l] = 0.0;
+      q[map.lumbar_flexion] = lumbar[k] * kDeg / map.flexion_gain;
+      w.evaluate(q);
+      const int pm = w.muscle("PM_r");
+      rep.psoas_l5s1_moment[k] = w.moment_arm(pm, l5) * w.max_force(pm);
+      const double rel = rep.psoas_l5s1_moment[k] / published[k] - 1.0;
+      rep.checks.push_back({std::string("psoas major moment about L5-S1, ") + names[k] + " (" + fmt(lumbar[k], 0) +
+                                " deg lumbar flexion, one side)",
+                            fmt(published[k]) + " N m (Bogduk et al. 1992; reference model " + fmt(reference[k]) + ")",
+                            fmt(rep.psoas_l5s1_moment[k]) + " N m", "within 25 %", std::abs(rel) <= 0.25});
+    }
+    LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)", "posture (1 extended, 2 erect, 3 flexed)",
+               "moment (N m)", {}, {}, 0.5, 3.5, 0.0, {}, true};
+    p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, {}, PlotStyle::Markers});
+    p.series.push_back({"reference model (Lambrecht et al. 2009)", {1, 2, 3}, {reference[0], reference[1], reference[2]}, {},
+                        PlotStyle::Markers});
+    p.series.push_back({"this model", {1, 2, 3}, {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
+                        {}, PlotStyle::Markers});
+    rep.figures.push_back({"psoas_l5s1_moment", p});
+  }
+
+  // ------------------------------- maximum lumbar moments (Keller & Roy 2002)
+  {
+    const auto trunk = range(-20.0, 50.0, 1.0);
+    const int l5 = w.coordinate("L5_S1_flexion");
+    std::vector<double> flex, ext, ratio;
+    for (double t : trunk) {
+      std::vector<double> q = q0;
+      apply_posture(model, map, t * kDeg, 0.0, q);
+      w.evaluate(q);
+      flex.push_back(w.max_moment(l5, +1));
+      ext.push_back(w.max_moment(l5, -1));
+      ratio.push_back(ext.back() / flex.back());
+    }
+    rep.lumbar_flexion_peak_deg = argmax_x(trunk, flex);
+    rep.lumbar_extension_peak_deg = argmax_x(trunk, ext);
+    rep.lumbar_ratio_gain = ratio.back() / ratio.front();
+    rep.lumbar_ratio_r2 = linear_r2(trunk, ratio);
+    LinePlot p{"Maximum isometric moments about L5-S1 (non-disabled strength)", "trunk flexion (deg)",
+               "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
+    p.series.push_back({"extension", trunk, ext});
+    p.series.push_back({"flexion", trunk, flex});
+    rep.figures.push_back({"lumbar_strength", p});
+    LinePlot pr{"Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0,
+                0.0, {}, true};
+    pr.series.push_back({"this model", trunk, ratio});
+    rep.figures.push_back({"lumbar_strength_ratio", pr});
+    rep.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
+                          fmt(rep.lumbar_flexion_peak_deg, 0) + " deg", "peak at 20-30 deg",
+                          rep.lumbar_flexion_peak_deg >= 20 && rep.lumbar_flexion_peak_deg <= 30});
+    rep.checks.push_back({"maximum lumbar extension moment: angle of the peak", "near 50 deg flexion (Keller & Roy 2002)",
+                          fmt(rep.lumbar_extension_peak_deg, 0) + " deg", "peak at 40-50 deg",
+                          rep.lumbar_extension_peak_deg >= 40});
+    rep.checks.push_back({"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",
+                          "x" + fmt(rep.lumbar_ratio_gain, 2) + ", R^2 " + fmt(rep.lumbar_ratio_r2, 2),
+                          "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9",
+                          rep.lumbar_ratio_gain > 2.0 && rep.lumbar_ratio_r2 >= 0.9});
+  }
+
+  // -------------------------------------------- maximum hip moments
+  {
+    const int hip_coord = femur;
+    LinePlot pe{"Maximum hip extension moment (right side, non-disabled)", "hip flexion (deg)", "moment (N m)", {}, {},
+                0.0, 120.0, 0.0, {}, true};
+    LinePlot pf{"Maximum hip flexion moment (right side, non-disabled)", "hip flexion (deg)", "moment (N m)", {}, {},
+                0.0, 120.0, 0.0, {}, false};
+    for (double k : {0.0, 60.0, 90.0, 120.0}) {
+      std::vector<double> e, f;
+      for (double h : hip) {
+        w.evaluate(hip_pose(h, k));
+        e.push_back(w.max_moment(hip_coord, -1));
+        f.push_back(w.max_moment(hip_coord, +1));
+      }
+      if (k == 120.0) rep.hip_extension_peak_deg_knee120 = argmax_x(hip, e);
+      if (k == 0.0) rep.hip_extension_peak_deg_knee0 = argmax_x(hip, e);
+      pe.series.push_back({"knee " + fmt(k, 0) + " deg", hip, e});
+      pf.series.push_back({"knee " + fmt(k, 0) + " deg", hip, f});
+    }
+    rep.figures.push_back({"hip_extension_strength", pe});
+    rep.figures.push_back({"hip_flexion_strength", pf});
+    rep.checks.push_back({"maximum hip extension moment, knee 120 deg: angle of the peak", "near 70 deg hip flexion (Inman et al. 1981)",
+                          fmt(rep.hip_extension_peak_deg_knee120, 0) + " deg", "peak at 55-85 deg",
+                          rep.hip_extension_peak_deg_knee120 >= 55 && rep.hip_extension_peak_deg_knee120 <= 85});
+    rep.checks.push_back({"maximum hip extension moment, knee extended: angle of the peak",
+                          "around 40-45 deg in other data (Jensen et al.)", fmt(rep.hip_extension_peak_deg_knee0, 0) + " deg",
+                          "reported, not asserted", true});
+  }
+
+  // ---------------------------------------------------- specific tension
+  {
+    rep.specific_tension_min = 1e9;
+    rep.specific_tension_max = 0;
+    std::string worst;
+    for (const auto& [n, pcsa] : kPcsa) {
+      const double f = model.muscles[w.muscle(std::string(n) + "_r")].max_isometric_force / pcsa;
+      rep.specific_tension_min = std::min(rep.specific_tension_min, f);
+      rep.specific_tension_max = std::max(rep.specific_tension_max, f);
+    }
+    rep.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2 (SPEC)",
+                          fmt(rep.specific_tension_min) + " - " + fmt(rep.specific_tension_max) + " N/cm^2", "inside 22-100",
+                          rep.specific_tension_min >= 22.0 && rep.specific_tension_max <= 100.0});
+  }
+  return rep;
+}
+
+}  // namespace trunkfes

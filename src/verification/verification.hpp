@@ -1,0 +1,54 @@
+// Verification of a seated trunk-hip model against the published data of
+// SPEC section 3, as the reference study checked its own model. Computes the
+// curves (for figures) and the checks (quantity, published value, model
+// value, tolerance, verdict). Strength is non-disabled (full Fmax).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+#include "output/plot.hpp"
+#include "posture/posture.hpp"
+
+namespace trunkfes {
+
+struct VerificationCheck {
+  std::string quantity;
+  std::string published;   // the published value or range, with its source
+  std::string model;       // what the model gives
+  std::string tolerance;   // the criterion asserted
+  bool pass = false;
+};
+
+struct VerificationFigure {
+  std::string name;  // file stem
+  LinePlot plot;
+};
+
+struct VerificationReport {
+  std::vector<VerificationCheck> checks;
+  std::vector<VerificationFigure> figures;
+  // Numbers the tests assert on (SI units: m, N m, degrees for angles).
+  double sm_max_moment_arm = 0, st_max_moment_arm = 0, hamstring_max_moment_arm = 0;
+  double iliopsoas_min_moment_arm = 0, iliopsoas_max_moment_arm = 0;
+  std::vector<double> es_change_at_45;  // per level, fraction (-0.1 = fell 10 %), L5-S1 first
+  std::vector<std::string> es_levels;
+  double psoas_l5s1_moment[3] = {0, 0, 0};  // extended, erect, flexed
+  double lumbar_flexion_peak_deg = 0, lumbar_extension_peak_deg = 0;
+  double lumbar_ratio_gain = 0, lumbar_ratio_r2 = 0;  // ratio(+50)/ratio(-20), linearity of ratio
+  double hip_extension_peak_deg_knee120 = 0;
+  double hip_extension_peak_deg_knee0 = 0;
+  double specific_tension_min = 0, specific_tension_max = 0;
+};
+
+struct VerificationSettings {
+  SeatedPostureSettings posture;
+  // Postures for the psoas moments of Bogduk et al. (1992): total lumbar flexion (deg), standing hip.
+  double psoas_extended_deg = -20.0, psoas_erect_deg = 0.0, psoas_flexed_deg = 50.0;
+};
+
+// The model must have the seated model's coordinates and muscle names (SPEC
+// Table 1 segments with _r/_l); throws std::invalid_argument naming what is missing.
+VerificationReport verify_seated_model(const Model& model, const VerificationSettings& settings = {});
+
+}  // namespace trunkfes
