@@ -131,7 +131,9 @@ TEST(CylinderWrap, ContinuousWhenWrapSwitches) {
     const Vec3 p2(0.15, y, 0.02);
     const auto r = wrap_segment(w, p1, p2);
     const double L = wrapped_length(p1, p2, r);
-    if (prev > 0) EXPECT_LT(std::abs(L - prev), 2e-4) << y;
+    if (prev > 0) {
+      EXPECT_LT(std::abs(L - prev), 2e-4) << y;
+    }
     if (prev > 0 && r.wraps() != prev_wraps) ++switches;
     prev = L;
     prev_wraps = r.wraps();
@@ -188,6 +190,45 @@ TEST(EllipsoidWrap, EqualsSphereWhenRoundAndTangentOtherwise) {
   EXPECT_NEAR((r.tangent1 - p1).normalized().dot(r.tangent1.cwiseProduct(inv2).normalized()), 0.0, 1e-12);
   EXPECT_NEAR((p2 - r.tangent2).normalized().dot(r.tangent2.cwiseProduct(inv2).normalized()), 0.0, 1e-12);
   EXPECT_GT(wrapped_length(p1, p2, r), (p2 - p1).norm());
+}
+
+}  // namespace
+}  // namespace trunkfes
+
+namespace trunkfes {
+namespace {
+
+// The automatic-differentiation gradient of the ellipsoid wrap's length
+// equals central differences of wrap_segment's length.
+TEST(EllipsoidWrap, LengthGradientMatchesFiniteDifferences) {
+  WrapObject e;
+  e.shape = WrapShape::Ellipsoid;
+  e.dimensions = Vec3(0.08, 0.04, 0.06);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  int checked = 0;
+  for (int quadrant : {0, 1}) {
+    e.quadrant_axis = quadrant ? 2 : -1;
+    e.quadrant_sign = quadrant ? 1 : 0;
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 p1(-0.12 + u(rng), 0.01 + u(rng), 0.015 + u(rng)), p2(0.11 + u(rng), 0.005 + u(rng), -0.02 + u(rng));
+      Vec3 g1, g2;
+      if (ellipsoid_length_gradient(e, p1, p2, g1, g2) != EllipsoidGradient::Wrapped) continue;
+      auto L = [&](const Vec3& a, const Vec3& b) { return wrapped_length(a, b, wrap_segment(e, a, b)); };
+      const double h = 1e-7;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 d = Vec3::Zero();
+        d[k] = h;
+        EXPECT_NEAR(g1[k], (L(p1 + d, p2) - L(p1 - d, p2)) / (2 * h), 1e-6);
+        EXPECT_NEAR(g2[k], (L(p1, p2 + d) - L(p1, p2 - d)) / (2 * h), 1e-6);
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40);
+  // A segment that misses it has no wrap gradient.
+  Vec3 g1, g2;
+  EXPECT_EQ(ellipsoid_length_gradient(e, Vec3(-0.1, 0.2, 0), Vec3(0.1, 0.2, 0), g1, g2), EllipsoidGradient::NoWrap);
 }
 
 }  // namespace

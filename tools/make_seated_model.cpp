@@ -371,6 +371,45 @@ const MuscleParameters& params(const std::string& n) {
   throw std::runtime_error("no parameters for " + n);
 }
 
+// Heights (ground y at the neutral posture) of the vertebral bodies' middles
+// and of the T12 level, from the Pose2Sim joint centres.
+struct SpineHeights {
+  double L5, L3, L1, T12;
+};
+SpineHeights spine_heights(const Source& s) {
+  auto y = [&](const char* j) {
+    const Joint& jt = s.model.joints[s.model.find_joint(j)];
+    return s.pose(s.model.bodies[jt.child_body].name).apply(jt.child_offset.p).y();
+  };
+  return {0.5 * (y("L5_S1_IVDjnt") + y("L4_L5_IVDjnt")), 0.5 * (y("L3_L4_IVDjnt") + y("L2_L3_IVD_jnt")),
+          0.5 * (y("L1_L2_IVD_jnt") + y("L1_T12_IVD_jnt")),
+          y("L1_T12_IVD_jnt") + 0.5 * (y("L1_T12_IVD_jnt") - y("L1_L2_IVD_jnt"))};
+}
+
+// A path through `line` (our body, point in ground at the neutral posture, in
+// order) with extra via points on `vias` (our body, height): each is the point
+// of the polyline at that height, fixed on that body. Like a wrap over the
+// spine, they keep the line at its neutral distance from each joint.
+std::vector<PointOut> with_spine_vias(const Source& s, const std::vector<std::pair<std::string, Vec3>>& line,
+                                      const std::vector<std::pair<std::string, double>>& vias) {
+  auto at_height = [&](double y) {
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+      const Vec3 &a = line[i].second, &b = line[i + 1].second;
+      if ((y - a.y()) * (y - b.y()) <= 0) return Vec3(a + (y - a.y()) / (b.y() - a.y()) * (b - a));
+    }
+    throw std::runtime_error("via point height outside the line");
+  };
+  std::vector<std::pair<std::string, Vec3>> all = line;
+  for (const auto& [body, y] : vias) all.push_back({body, at_height(y)});
+  const bool rising = line.back().second.y() > line.front().second.y();
+  std::stable_sort(all.begin(), all.end(), [&](const auto& a, const auto& b) {
+    return rising ? a.second.y() < b.second.y() : a.second.y() > b.second.y();
+  });
+  std::vector<PointOut> out;
+  for (const auto& [body, x] : all) out.push_back({body, s.pose(kOurFrameSource.at(body)).inverse().apply(x)});
+  return out;
+}
+
 // Hip muscles from gait2392 (Delp 1990): pelvis, femur and tibia frames are
 // ours. Knee-conditional and knee-moving points are re-expressed on our knee
 // coordinate (knee flexion = -knee_angle). Hip-conditional points (iliopsoas
@@ -645,42 +684,19 @@ int main(int argc, char** argv) {
       // Erector spinae: net line of the fascicles that span pelvis to thorax
       // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
       // through their Fmax-weighted mean points on the pelvis (sacrum), L4, L3, L2
-      // and thorax. Via points on L5 and L1 and one on the thorax at T12 are put
-      // on that polyline at the mid-height of each vertebra (a wrap over the
-      // posterior elements in the reference study): they keep the line at its
-      // distance from the spine as it flexes.
+      // and thorax, with via points on L5, L1 and the thorax at T12 (with_spine_vias).
+      const SpineHeights h = spine_heights(lum);
+      auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
       {
-        const auto fasc = names_with_prefix(lum, {"LTpT_", "IL_R"}, side);
-        auto pts = weighted_points(lum, fasc);
-        auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
-        std::vector<std::pair<std::string, Vec3>> line;  // in ground at the neutral posture
+        const auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
+        std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
         for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"}) line.push_back({b, ground_of(b, pts.at(b))});
-        auto at_height = [&](double y) {  // point of the polyline at height y
-          for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-            const Vec3 &a = line[i].second, &b = line[i + 1].second;
-            if ((y - a.y()) * (y - b.y()) <= 0) return Vec3(a + (y - a.y()) / (b.y() - a.y()) * (b - a));
-          }
-          throw std::runtime_error("ES: height outside the line");
-        };
-        auto joint_y = [&](const char* j) {
-          const Joint& jt = lum.model.joints[lum.model.find_joint(j)];
-          return lum.pose(lum.model.bodies[jt.child_body].name).apply(jt.child_offset.p).y();
-        };
-        const double yL5 = 0.5 * (joint_y("L5_S1_IVDjnt") + joint_y("L4_L5_IVDjnt"));
-        const double yL1 = 0.5 * (joint_y("L1_L2_IVD_jnt") + joint_y("L1_T12_IVD_jnt"));
-        const double yT12 = joint_y("L1_T12_IVD_jnt") + (joint_y("L1_T12_IVD_jnt") - joint_y("L1_L2_IVD_jnt")) * 0.5;
-        auto local = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).inverse().apply(x); };
-        MuscleOut es{"ES_" + s, &params("ES"), {}, {}};
-        es.points.push_back({"pelvis", local("pelvis", line[0].second)});
-        es.points.push_back({"lumbar5", local("lumbar5", at_height(yL5))});
-        for (int i = 1; i <= 3; ++i) es.points.push_back({line[i].first, local(line[i].first, line[i].second)});
-        es.points.push_back({"lumbar1", local("lumbar1", at_height(yL1))});
-        const Vec3 t12 = at_height(yT12);
-        es.points.push_back({"thorax", local("thorax", t12)});
+        MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
         // The insertion: along the mean line beyond T12 (rigid on the thorax), placed so that the
-        // path is lst + l0 cos(alpha) long -- optimal -- at es_optimal_flexion (see below).
+        // path is lst + l0 cos(alpha) long -- optimal -- at kEsOptimalTrunkFlexionDeg.
+        const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
         const Vec3 dir = (line.back().second - t12).normalized();
-        es.points.push_back({"thorax", local("thorax", line.back().second + es_extension * dir)});
+        es.points.back().location = lum.pose("torso").inverse().apply(line.back().second + es_extension * dir);
         ms.push_back(es);
       }
       // Latissimus dorsi: lateral part from the iliac crest; medial part from
@@ -703,10 +719,15 @@ int main(int argc, char** argv) {
         med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
         ms.push_back(med);
       }
-      // Rectus abdominis: pubis to the lower ribs.
+      // Rectus abdominis: pubis to the lower ribs, held to the abdominal wall by via points on
+      // L5, L3 and L1 at its neutral line (a straight line would bowstring forward in flexion;
+      // the Pose2Sim model holds it with its massless Abdomen body, which this model does not have).
       {
         const auto p = weighted_points(lum, {"rect_abd_" + s});
-        ms.push_back({"RA_" + s, &params("RA"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
+        const std::vector<std::pair<std::string, Vec3>> line = {{"pelvis", ground_of("pelvis", p.at("pelvis"))},
+                                                                {"thorax", ground_of("thorax", p.at("thorax"))}};
+        ms.push_back({"RA_" + s, &params("RA"),
+                      with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar3", h.L3}, {"lumbar1", h.L1}}), {}});
       }
       // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
       for (const char* ob : {"EO", "IO"}) {

@@ -10,6 +10,8 @@
 
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
+#include "posture/posture.hpp"
+#include "statics/passive_moments.hpp"
 #include "statics/statics.hpp"
 
 namespace trunkfes::cli {
@@ -94,6 +96,30 @@ void add_bench(CLI::App& app) {
         }
       })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
     }
+    // The seated model: one full posture evaluation (posture -> coordinates, kinematics, all
+    // 36 lengths, joint-level moment arms, gravity and passive moments).
+    auto seated = std::make_shared<Model>(read_osim_file(builtin_model_path()));
+    const double seated_target_us = 20.0;
+    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model", [seated](benchmark::State& st) {
+      const Model& m = *seated;
+      const SeatedPostureMap map = make_seated_posture_map(m);
+      const HipPassiveMoment hip = hip_passive_sci();
+      const LumbosacralPassiveMoment l5s1 = lumbosacral_passive_default();
+      const int knee = m.find_coordinate("knee_flexion_r"), femur = m.find_coordinate("femur_angle_r");
+      PoseWorkspace ws = make_pose_workspace(m);
+      int i = 0;
+      for (auto _ : st) {
+        const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
+        ++i;
+        apply_posture(m, map, pitch, roll, ws.kin.q);
+        evaluate_pose(m, ws);
+        const double passive = hip.moment(ws.kin.q[femur] + ws.kin.q[map.pelvic_pitch], ws.kin.q[knee]) +
+                               l5s1.flexion.moment(ws.kin.q[map.lumbar_flexion]) +
+                               l5s1.lateral_bend.moment(ws.kin.q[map.lumbar_lateral_bending]);
+        benchmark::DoNotOptimize(passive);
+        benchmark::DoNotOptimize(ws.geometry.moment_arm.data());
+      }
+    })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
     int argc = 1;
     char arg0[] = "trunkfes-bench";
     char* argv[] = {arg0, nullptr};
@@ -112,6 +138,12 @@ void add_bench(CLI::App& app) {
       std::cout << "   (" << models[i]->muscles.size() << " muscles, " << models[i]->free_coordinates().size()
                 << " free coordinates)\n";
     }
+    const double seated_us = reporter.median_us["posture_evaluation/seated trunk-hip model"];
+    std::cout << "\nOne full posture evaluation of the seated model (posture to coordinates, kinematics, 36 lengths,\n"
+                 "joint-level moment arms, gravity, passive moments), median on one core:\n  "
+              << std::left << std::setw(40) << "seated trunk-hip model" << std::right << std::setw(10) << std::fixed
+              << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
+              << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
   });
 }
 

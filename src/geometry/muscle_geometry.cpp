@@ -136,8 +136,8 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
 // Generalized force of a unit path tension: each straight segment pulls its
 // end points along its unit vector; wrap contact points ride on the wrap body
 // (exact for shortest paths: the envelope theorem). A non-geodesic wrap is
-// handled as one segment whose length L(P1, P2) is differentiated by central
-// differences in the wrap frame; the wrap body takes the reaction.
+// handled as one segment whose length L(P1, P2) is differentiated exactly
+// (automatic differentiation) in the wrap frame; the wrap body takes the reaction.
 bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const Muscle& mu, const MusclePath& path,
                           std::vector<PointForce>& forces, Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> dl_dq) {
   dl_dq.setZero();
@@ -153,18 +153,21 @@ bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const M
       const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
       const Transform X_WG = X_GW.inverse();
       const Vec3 pa = X_WG.apply(n[i - 1].position), pb = X_WG.apply(n[i + 2].position);
-      auto L = [&](const Vec3& a, const Vec3& b) {
-        const WrapSegmentResult r = wrap_segment(wo, a, b);
-        if (!r.wraps()) return (b - a).norm();
-        return (r.tangent1 - a).norm() + r.arc_length + (b - r.tangent2).norm();
-      };
-      constexpr double h = 1e-7;
       Vec3 ga, gb;
-      for (int k = 0; k < 3; ++k) {
-        Vec3 d = Vec3::Zero();
-        d[k] = h;
-        ga[k] = (L(pa + d, pb) - L(pa - d, pb)) / (2 * h);
-        gb[k] = (L(pa, pb + d) - L(pa, pb - d)) / (2 * h);
+      if (ellipsoid_length_gradient(wo, pa, pb, ga, gb) != EllipsoidGradient::Wrapped) {
+        // Degenerate plane (end points in line with the centre): central differences.
+        auto L = [&](const Vec3& a, const Vec3& b) {
+          const WrapSegmentResult r = wrap_segment(wo, a, b);
+          if (!r.wraps()) return (b - a).norm();
+          return (r.tangent1 - a).norm() + r.arc_length + (b - r.tangent2).norm();
+        };
+        constexpr double h = 1e-7;
+        for (int k = 0; k < 3; ++k) {
+          Vec3 d = Vec3::Zero();
+          d[k] = h;
+          ga[k] = (L(pa + d, pb) - L(pa - d, pb)) / (2 * h);
+          gb[k] = (L(pa, pb + d) - L(pa, pb - d)) / (2 * h);
+        }
       }
       const Vec3 Ga = X_GW.R * ga, Gb = X_GW.R * gb;
       // The neighbours get the gradient instead of straight-segment pulls.

@@ -2,7 +2,8 @@
 // arms r = -dl/dq. Moment arms are analytic (each path segment's unit vector
 // projected on the motion of its end points, wrap contact points moving with
 // the wrap body, which is exact for shortest paths) or, for a path over a
-// non-geodesic wrap (ellipsoid), central finite differences.
+// non-geodesic wrap (ellipsoid), the exact gradient of that wrap's length by
+// automatic differentiation.
 #pragma once
 #include <vector>
 

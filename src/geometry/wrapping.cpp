@@ -1,6 +1,7 @@
 #include "geometry/wrapping.hpp"
 
 #include <cmath>
+#include <unsupported/Eigen/AutoDiff>
 
 namespace trunkfes {
 namespace {
@@ -12,6 +13,7 @@ constexpr double kTwoPi = 2.0 * M_PI;
 // already clears the circle on that side.
 struct CircleCandidate {
   int dir = 1;
+  double sweep = 0.0;   // angle swept round the centre from p1 to p2 in direction dir, [0, 2 pi)
   double theta = 0.0;   // wrap angle on the circle
   double angle1 = 0.0;  // polar angle of the first tangent point
   double tangent1 = 0.0, tangent2 = 0.0;  // straight tangent lengths
@@ -26,6 +28,7 @@ CircleCandidate circle_candidate(double x1, double y1, double x2, double y2, dou
   if (sweep < 0) sweep += kTwoPi;
   CircleCandidate c;
   c.dir = dir;
+  c.sweep = sweep;
   c.theta = sweep - a1 - a2;
   c.angle1 = phi1 + dir * a1;
   c.tangent1 = std::sqrt(std::max(0.0, d1 * d1 - R * R));
@@ -122,70 +125,124 @@ void wrap_plane(const Vec3& p1, const Vec3& p2, int preferred_axis, Vec3& e1, Ve
   e2 = n.normalized().cross(e1);
 }
 
+// Length of the arc t -> to_real (cos t e1 + sin t e2) (unit circle in the
+// scaled space) from angle1, going dir, over theta: composite 4-point
+// Gauss-Legendre on 8 panels, cos/sin by angle addition from a few trig calls.
+// Templated so the ellipsoid's length can be differentiated automatically.
+template <class T>
+T mapped_arc_length(const Vec3& scale, const Eigen::Matrix<T, 3, 1>& e1, const Eigen::Matrix<T, 3, 1>& e2, const T& angle1,
+                    int dir, const T& theta) {
+  using std::cos;
+  using std::sin;
+  static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+  static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+  constexpr int panels = 8;
+  const T h = theta / double(panels);
+  T co[4], so[4];
+  for (int g = 0; g < 4; ++g) {
+    co[g] = cos(double(dir) * h * (0.5 * (1.0 + gx[g])));
+    so[g] = sin(double(dir) * h * (0.5 * (1.0 + gx[g])));
+  }
+  const T ch = cos(double(dir) * h), sh = sin(double(dir) * h);
+  T cb = cos(angle1), sb = sin(angle1);
+  const Eigen::Matrix<T, 3, 1> u = scale.cast<T>().cwiseProduct(e1), v = scale.cast<T>().cwiseProduct(e2);
+  T len = T(0.0);
+  for (int p = 0; p < panels; ++p) {
+    for (int g = 0; g < 4; ++g) {
+      const T ct = cb * co[g] - sb * so[g], st = sb * co[g] + cb * so[g];
+      len += (0.5 * gw[g]) * h * (v * ct - u * st).norm();
+    }
+    const T cn = cb * ch - sb * sh;
+    sb = sb * ch + cb * sh;
+    cb = cn;
+  }
+  return len;
+}
+
+// The discrete part of a ball wrap (sphere, or unit sphere in the scaled
+// space of an ellipsoid): status, wrap plane and direction.
+struct BallChoice {
+  WrapStatus status = WrapStatus::NoWrap;
+  Vec3 e1 = Vec3::Zero(), e2 = Vec3::Zero();  // the plane through the centre, q1 and q2
+  CircleCandidate c;
+  bool degenerate_plane = false;  // q1, q2 and the centre in a line
+};
+
+BallChoice choose_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, double R) {
+  BallChoice b;
+  if (q1.squaredNorm() < R * R || q2.squaredNorm() < R * R) {
+    b.status = WrapStatus::InsideRadius;
+    return b;
+  }
+  // Spheres and ellipsoids wrap only a segment that passes through them (as
+  // OpenSim's WrapEllipsoid); the quadrant only picks the side to go round.
+  if (!segment_hits_ball(q1, q2, R)) return b;
+  const bool constrained = w.quadrant_sign != 0 && w.quadrant_axis >= 0;
+  b.degenerate_plane = q1.cross(q2).norm() < 1e-12 * q1.norm() * q2.norm();
+  wrap_plane(q1, q2, constrained ? w.quadrant_axis : -1, b.e1, b.e2);
+  const double x1 = q1.dot(b.e1), y1 = q1.dot(b.e2), x2 = q2.dot(b.e1), y2 = q2.dot(b.e2);
+  const auto ccw = circle_candidate(x1, y1, x2, y2, R, +1);
+  const auto cw = circle_candidate(x1, y1, x2, y2, R, -1);
+  // Scaling by positive semi-axes keeps signs, so the quadrant test can use q.
+  auto side = [&](double ang) {
+    return constrained ? w.quadrant_sign * (R * (std::cos(ang) * b.e1 + std::sin(ang) * b.e2))[w.quadrant_axis] : 0.0;
+  };
+  b.status = choose(ccw, cw, constrained, true, side, b.c);
+  if (b.status == WrapStatus::Wrapped) b.status = WrapStatus::Mandatory;
+  return b;
+}
+
 // Sphere of radius R in (possibly scaled) coordinates. `to_real` maps a point
 // of that space back to the wrap frame (identity for a true sphere).
 WrapSegmentResult wrap_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, double R,
                             const Eigen::DiagonalMatrix<double, 3>& to_real, bool geodesic) {
   WrapSegmentResult r;
   r.geodesic = geodesic;
-  if (q1.squaredNorm() < R * R || q2.squaredNorm() < R * R) {
-    r.status = WrapStatus::InsideRadius;
-    return r;
-  }
-  const bool hits = segment_hits_ball(q1, q2, R);
-  const bool constrained = w.quadrant_sign != 0 && w.quadrant_axis >= 0;
-  Vec3 e1, e2;
-  wrap_plane(q1, q2, constrained ? w.quadrant_axis : -1, e1, e2);
-  const double x1 = q1.dot(e1), y1 = q1.dot(e2), x2 = q2.dot(e1), y2 = q2.dot(e2);
-  const auto ccw = circle_candidate(x1, y1, x2, y2, R, +1);
-  const auto cw = circle_candidate(x1, y1, x2, y2, R, -1);
-  auto point_at = [&](double ang) -> Vec3 { return R * (std::cos(ang) * e1 + std::sin(ang) * e2); };
-  // Scaling by positive semi-axes keeps signs, so the quadrant test can use q.
-  auto side = [&](double ang) { return constrained ? w.quadrant_sign * point_at(ang)[w.quadrant_axis] : 0.0; };
-  // Spheres and ellipsoids wrap only a segment that passes through them (as
-  // OpenSim's WrapEllipsoid); the quadrant only picks the side to go round.
-  if (!hits) return r;
-  CircleCandidate c;
-  r.status = choose(ccw, cw, constrained, hits, side, c);
+  const BallChoice b = choose_ball(w, q1, q2, R);
+  r.status = b.status;
   if (!r.wraps()) return r;
-  r.status = WrapStatus::Mandatory;
-  const double ang2 = c.angle1 + c.dir * c.theta;
+  const CircleCandidate& c = b.c;
+  auto point_at = [&](double ang) -> Vec3 { return R * (std::cos(ang) * b.e1 + std::sin(ang) * b.e2); };
   r.tangent1 = to_real * point_at(c.angle1);
-  r.tangent2 = to_real * point_at(ang2);
-  if (geodesic) {
-    r.arc_length = R * c.theta;
-  } else {
-    // Length of the mapped arc: composite 4-point Gauss-Legendre on 16 panels.
-    // Angles t = angle1 + dir (h p + o_g); cos/sin by angle addition from a
-    // handful of trig calls (this runs inside the moment-arm differences).
-    static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
-    static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
-    constexpr int panels = 16;
-    const double h = c.theta / panels;
-    double co[4], so[4];
-    for (int g = 0; g < 4; ++g) {
-      co[g] = std::cos(c.dir * h * 0.5 * (1.0 + gx[g]));
-      so[g] = std::sin(c.dir * h * 0.5 * (1.0 + gx[g]));
-    }
-    const double ch = std::cos(c.dir * h), sh = std::sin(c.dir * h);
-    double cb = std::cos(c.angle1), sb = std::sin(c.angle1);
-    const Vec3 u = to_real * (R * e1), v = to_real * (R * e2);  // mapped arc: cos t u + sin t v
-    double len = 0.0;
-    for (int p = 0; p < panels; ++p) {
-      for (int g = 0; g < 4; ++g) {
-        const double ct = cb * co[g] - sb * so[g], st = sb * co[g] + cb * so[g];
-        len += 0.5 * h * gw[g] * (-st * u + ct * v).norm();
-      }
-      const double cn = cb * ch - sb * sh;
-      sb = sb * ch + cb * sh;
-      cb = cn;
-    }
-    r.arc_length = len;
-  }
+  r.tangent2 = to_real * point_at(c.angle1 + c.dir * c.theta);
+  r.arc_length = geodesic ? R * c.theta : mapped_arc_length<double>(to_real.diagonal(), b.e1, b.e2, c.angle1, c.dir, c.theta);
   return r;
 }
 
 }  // namespace
+
+EllipsoidGradient ellipsoid_length_gradient(const WrapObject& w, const Vec3& p1, const Vec3& p2, Vec3& g1, Vec3& g2) {
+  using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
+  using V = Eigen::Matrix<AD, 3, 1>;
+  const Vec3& d = w.dimensions;
+  const BallChoice b = choose_ball(w, p1.cwiseQuotient(d), p2.cwiseQuotient(d), 1.0);
+  if (b.status != WrapStatus::Mandatory) return EllipsoidGradient::NoWrap;
+  if (b.degenerate_plane) return EllipsoidGradient::Degenerate;
+  // The same construction as wrap_ball, with the discrete choices frozen, in
+  // forward-mode automatic differentiation with respect to (p1, p2).
+  V P1, P2;
+  for (int i = 0; i < 3; ++i) {
+    P1[i] = AD(p1[i], 6, i);
+    P2[i] = AD(p2[i], 6, 3 + i);
+  }
+  const V q1 = P1.cwiseQuotient(d.cast<AD>()), q2 = P2.cwiseQuotient(d.cast<AD>());
+  const AD r1 = q1.norm(), r2 = q2.norm();
+  const V e1 = q1 / r1;
+  const V n = q1.cross(q2);
+  const V e2 = (n / n.norm()).cross(e1);
+  const AD phi2 = atan2(q2.dot(e2), q2.dot(e1));  // phi1 = 0: q1 lies along e1
+  const int dir = b.c.dir;
+  const double shift = b.c.sweep - dir * std::atan2(p2.cwiseQuotient(d).dot(b.e2), p2.cwiseQuotient(d).dot(b.e1));
+  const AD a1 = acos(AD(1.0) / r1), a2 = acos(AD(1.0) / r2);
+  const AD theta = AD(double(dir)) * phi2 + AD(shift) - a1 - a2;
+  const AD ang1 = AD(double(dir)) * a1, ang2 = ang1 + AD(double(dir)) * theta;
+  const V t1 = d.cast<AD>().cwiseProduct(e1 * cos(ang1) + e2 * sin(ang1));
+  const V t2 = d.cast<AD>().cwiseProduct(e1 * cos(ang2) + e2 * sin(ang2));
+  const AD length = (P1 - t1).norm() + mapped_arc_length<AD>(d, e1, e2, ang1, dir, theta) + (P2 - t2).norm();
+  g1 = length.derivatives().head<3>();
+  g2 = length.derivatives().tail<3>();
+  return EllipsoidGradient::Wrapped;
+}
 
 WrapSegmentResult wrap_segment(const WrapObject& w, const Vec3& p1, const Vec3& p2) {
   switch (w.shape) {

@@ -28,4 +28,11 @@ struct WrapSegmentResult {
 
 WrapSegmentResult wrap_segment(const WrapObject& w, const Vec3& p1, const Vec3& p2);
 
+// Gradient of an ellipsoid wrap's length L(p1, p2) = |p1 - t1| + arc + |t2 - p2|
+// with respect to both end points (wrap frame), exact, by forward-mode
+// automatic differentiation of the construction (the contact points move with
+// the end points, so the envelope theorem does not apply).
+enum class EllipsoidGradient { NoWrap, Wrapped, Degenerate };
+EllipsoidGradient ellipsoid_length_gradient(const WrapObject& w, const Vec3& p1, const Vec3& p2, Vec3& g1, Vec3& g2);
+
 }  // namespace trunkfes

@@ -14,9 +14,11 @@ enum class PlotStyle { Line, Dashed, Markers, MarkersWithErrorBars };
 struct PlotSeries {
   std::string label;
   std::vector<double> x, y;
-  std::vector<double> y_error;  // for MarkersWithErrorBars
   PlotStyle style = PlotStyle::Line;
-  int color = -1;  // palette index; -1 = next
+  std::vector<double> y_error;  // for MarkersWithErrorBars
+  int color = -1;               // palette index; -1 = next
+  PlotSeries(std::string l, std::vector<double> xs, std::vector<double> ys, PlotStyle st = PlotStyle::Line)
+      : label(std::move(l)), x(std::move(xs)), y(std::move(ys)), style(st) {}
 };
 
 // A shaded horizontal band (a published range) drawn under the series.

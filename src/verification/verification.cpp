@@ -218,11 +218,11 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
     }
     LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)", "posture (1 extended, 2 erect, 3 flexed)",
                "moment (N m)", {}, {}, 0.5, 3.5, 0.0, {}, true};
-    p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, {}, PlotStyle::Markers});
-    p.series.push_back({"reference model (Lambrecht et al. 2009)", {1, 2, 3}, {reference[0], reference[1], reference[2]}, {},
+    p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, PlotStyle::Markers});
+    p.series.push_back({"reference model (Lambrecht et al. 2009)", {1, 2, 3}, {reference[0], reference[1], reference[2]},
                         PlotStyle::Markers});
     p.series.push_back({"this model", {1, 2, 3}, {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
-                        {}, PlotStyle::Markers});
+                        PlotStyle::Markers});
     rep.figures.push_back({"psoas_l5s1_moment", p});
   }
 
