@@ -75,6 +75,7 @@ if(TRUNKFES_TESTS)
     tests/test_statics.cpp
     tests/test_cli.cpp
     tests/test_seated_model.cpp
+    tests/test_verification.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(trunkfes_tests PRIVATE

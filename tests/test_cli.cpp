@@ -82,6 +82,23 @@ TEST(Cli, MuscleAnalysisSweepIsCompleteAndDeterministic) {
   std::filesystem::remove_all(dir2);
 }
 
+TEST(Cli, VerifyWritesTableAndFiguresDeterministically) {
+  const auto a = fresh_dir("verify_a"), b = fresh_dir("verify_b");
+  const CliResult r = run("verify -o " + a.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("checks pass"), std::string::npos);
+  ASSERT_EQ(run("verify -o " + b.string()).status, 0);
+  for (const char* f : {"verification.csv", "hip_extensor_moment_arms.png", "hip_extensor_moment_arms.svg",
+                        "es_moment_arms.png", "lumbar_strength.svg", "psoas_l5s1_moment.png"}) {
+    ASSERT_TRUE(std::filesystem::exists(a / f)) << f;
+    EXPECT_GT(std::filesystem::file_size(a / f), 1000u) << f;
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f << " differs between runs";
+  }
+  EXPECT_NE(slurp(a / "verification.csv").find("semimembranosus maximum hip extension moment arm"), std::string::npos);
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+}
+
 struct BadRun {
   const char* args;
   const char* message;
