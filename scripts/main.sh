@@ -5,8 +5,9 @@ cd "$(dirname "$0")/.."
 bash scripts/install_dependencies.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
-# Until the reference study lands (issue 4), the main job analyses the test
-# model and prints the speed figures.
-./build/trunkfes inspect tests/data/toy_leg.osim
-./build/trunkfes muscle-analysis tests/data/toy_leg.osim --sweep knee_angle:-110:0:5 -o results/toy_leg_muscle_analysis
+# Until the reference study lands (issue 4), the main job verifies the seated
+# model, analyses it along a pelvic-pitch sweep and prints the speed figures.
+./build/trunkfes inspect models/seated_trunk_hip.osim
+./build/trunkfes verify -o results/verification
+./build/trunkfes muscle-analysis models/seated_trunk_hip.osim --sweep pelvic_pitch:-10:20:1 -o results/seated_muscle_analysis
 ./build/trunkfes bench --min-time 0.1 --repetitions 3

@@ -21,7 +21,7 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
   plstream pls;
   pls.sdev(device);
   pls.sfnam(file.c_str());
-  pls.spage(0, 0, 1000, 560, 0, 0);
+  pls.spage(0, 0, 1100, 560, 0, 0);
   pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
   pls.init();
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
