@@ -42,6 +42,7 @@ add_library(trunkfes_core STATIC
   src/statics/passive_moments.cpp
   src/output/atomic_file.cpp
   src/output/plot.cpp
+  src/optimization/qp.cpp
   src/verification/verification.cpp
 )
 target_include_directories(trunkfes_core PUBLIC src)
@@ -65,6 +66,9 @@ target_link_libraries(make_seated_model PRIVATE trunkfes_core)
 if(TRUNKFES_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  # Independent solvers for the QP tests (test-only dependencies).
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  find_library(GLPK_LIBRARY glpk REQUIRED)
   add_executable(trunkfes_tests
     tests/test_functions.cpp
     tests/test_muscle_curves.cpp
@@ -76,8 +80,9 @@ if(TRUNKFES_TESTS)
     tests/test_cli.cpp
     tests/test_seated_model.cpp
     tests/test_verification.cpp
+    tests/test_qp.cpp
   )
-  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::IPOPT ${GLPK_LIBRARY})
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"

@@ -8,6 +8,7 @@ packages=(
   nlohmann-json3-dev   # JSON output
   libcli11-dev         # command line
   libgtest-dev libgmock-dev  # tests
+  coinor-libipopt-dev libglpk-dev  # tests only: independent solvers for the QP
   libbenchmark-dev     # trunkfes bench
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
 )

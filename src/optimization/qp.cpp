@@ -1,0 +1,297 @@
+#include "optimization/qp.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace trunkfes {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Constraint ids: -1-k equality k; i lower bound of u_i; n+i upper bound of u_i.
+struct Problem {
+  const Eigen::VectorXd& D;
+  const Eigen::MatrixXd& A;  // independent rows only
+  const Eigen::VectorXd& b;
+  int n, m;
+  // Normal n_c (constraint reads n_c . x >= rhs_c, or == for equalities).
+  void normal(int id, Eigen::VectorXd& out) const {
+    if (id < 0) {
+      out = A.row(-1 - id).transpose();
+    } else {
+      out.setZero(n);
+      out[id % n] = id < n ? 1.0 : -1.0;
+    }
+  }
+  double rhs(int id) const { return id < 0 ? b[-1 - id] : (id < n ? 0.0 : -1.0); }
+  double slack(int id, const Eigen::VectorXd& x) const {  // n.x - rhs (>= 0 satisfied)
+    if (id < 0) return A.row(-1 - id).dot(x) - b[-1 - id];
+    return id < n ? x[id] : 1.0 - x[id - n];
+  }
+};
+
+// J = L^-T Q and upper-triangular R: the factorization the dual method keeps
+// of the active constraints' normals (Goldfarb & Idnani). d = J' n_p.
+bool add_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, Eigen::VectorXd& d, int& iq, double& R_norm) {
+  const int n = static_cast<int>(d.size());
+  for (int j = n - 1; j >= iq + 1; --j) {
+    double cc = d[j - 1], ss = d[j];
+    const double h = std::hypot(cc, ss);
+    if (h == 0.0) continue;
+    d[j] = 0.0;
+    ss /= h;
+    cc /= h;
+    if (cc < 0.0) {
+      cc = -cc;
+      ss = -ss;
+      d[j - 1] = -h;
+    } else {
+      d[j - 1] = h;
+    }
+    const double xny = ss / (1.0 + cc);
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J(k, j - 1), t2 = J(k, j);
+      J(k, j - 1) = t1 * cc + t2 * ss;
+      J(k, j) = xny * (t1 + J(k, j - 1)) - t2;
+    }
+  }
+  ++iq;
+  for (int i = 0; i < iq; ++i) R(i, iq - 1) = d[i];
+  if (std::abs(d[iq - 1]) <= kEps * R_norm) return false;  // dependent on the active set
+  R_norm = std::max(R_norm, std::abs(d[iq - 1]));
+  return true;
+}
+
+// Removes active constraint number `pos` (0-based among the first iq) and
+// restores R to triangular form with Givens rotations.
+void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>& active, Eigen::VectorXd& mult,
+                       int& iq, int pos) {
+  const int n = static_cast<int>(J.rows());
+  for (int i = pos; i < iq - 1; ++i) {
+    active[i] = active[i + 1];
+    mult[i] = mult[i + 1];
+    for (int k = 0; k < n; ++k) R(k, i) = R(k, i + 1);
+  }
+  active[iq - 1] = active[iq];
+  mult[iq - 1] = mult[iq];
+  active[iq] = 0;
+  mult[iq] = 0.0;
+  for (int k = 0; k < iq; ++k) R(k, iq - 1) = 0.0;
+  --iq;
+  if (iq == 0) return;
+  for (int j = pos; j < iq; ++j) {
+    double cc = R(j, j), ss = R(j + 1, j);
+    const double h = std::hypot(cc, ss);
+    if (h == 0.0) continue;
+    cc /= h;
+    ss /= h;
+    R(j + 1, j) = 0.0;
+    if (cc < 0.0) {
+      R(j, j) = -h;
+      cc = -cc;
+      ss = -ss;
+    } else {
+      R(j, j) = h;
+    }
+    const double xny = ss / (1.0 + cc);
+    for (int k = j + 1; k < iq; ++k) {
+      const double t1 = R(j, k), t2 = R(j + 1, k);
+      R(j, k) = t1 * cc + t2 * ss;
+      R(j + 1, k) = xny * (t1 + R(j, k)) - t2;
+    }
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J(k, j), t2 = J(k, j + 1);
+      J(k, j) = t1 * cc + t2 * ss;
+      J(k, j + 1) = xny * (J(k, j) + t1) - t2;
+    }
+  }
+}
+
+// z = J2 d2 (primal step direction), r = R^-1 d1 (change of the active multipliers).
+void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen::VectorXd& d, int iq,
+                Eigen::VectorXd& z, Eigen::VectorXd& r) {
+  const int n = static_cast<int>(d.size());
+  z = J.rightCols(n - iq) * d.tail(n - iq);
+  for (int i = iq - 1; i >= 0; --i) {
+    double sum = d[i];
+    for (int j = i + 1; j < iq; ++j) sum -= R(i, j) * r[j];
+    r[i] = sum / R(i, i);
+  }
+}
+
+}  // namespace
+
+QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full,
+                  QpWorkspace& ws, const QpOptions& opt) {
+  QpResult res;
+  const int n = static_cast<int>(D.size());
+  const int m_full = static_cast<int>(A_full.rows());
+  if (A_full.cols() != n || b_full.size() != m_full) throw std::invalid_argument("solve_qp: inconsistent sizes");
+  for (int i = 0; i < n; ++i)
+    if (!(D[i] > 0.0)) throw std::invalid_argument("solve_qp: the weights D must be positive");
+
+  // 1. Independent moment rows (rank-revealing QR of A'); dependent rows must agree.
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A_full.transpose());
+  const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());
+  int rank = 0;
+  for (int i = 0; i < std::min(n, m_full); ++i)
+    if (std::abs(qr.matrixQR()(i, i)) > opt.rank_tolerance * scale) ++rank;
+  res.rank = rank;
+  ws.Arows.resize(rank, n);
+  ws.brows.resize(rank);
+  std::vector<int> rows(m_full);
+  for (int i = 0; i < m_full; ++i) rows[i] = qr.colsPermutation().indices()[i];
+  for (int k = 0; k < rank; ++k) {
+    ws.Arows.row(k) = A_full.row(rows[k]);
+    ws.brows[k] = b_full[rows[k]];
+  }
+  if (rank < m_full) {
+    // b must lie in the span: least squares through the independent rows, then the residual.
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+    if (rank > 0) {
+      const Eigen::MatrixXd M = ws.Arows * ws.Arows.transpose();
+      y = ws.Arows.transpose() * M.ldlt().solve(ws.brows);  // minimum-norm solution of the kept rows
+    }
+    const double bscale = std::max(1.0, b_full.cwiseAbs().maxCoeff());
+    for (int k = rank; k < m_full; ++k)
+      if (std::abs(A_full.row(rows[k]).dot(y) - b_full[rows[k]]) > 1e-9 * bscale) {
+        res.status = QpStatus::Infeasible;
+        res.inconsistent_rows = true;
+        return res;
+      }
+  }
+  const Problem P{D, ws.Arows, ws.brows, n, rank};
+
+  // 2. Goldfarb-Idnani. G = D: L = sqrt(D), J = L^-T; start at the unconstrained minimum x = 0.
+  ws.J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) ws.J(i, i) = 1.0 / std::sqrt(D[i]);
+  ws.R = Eigen::MatrixXd::Zero(n, n + 1);
+  ws.x = Eigen::VectorXd::Zero(n);
+  ws.mult = Eigen::VectorXd::Zero(n + 1);
+  ws.d.resize(n);
+  ws.z.resize(n);
+  ws.r = Eigen::VectorXd::Zero(n + 1);
+  ws.active.assign(n + 1, 0);
+  Eigen::VectorXd np(n);
+  int iq = 0;
+  double R_norm = 1.0;
+
+  for (int k = 0; k < rank; ++k) {  // equalities first; independent, so each one adds
+    const int id = -1 - k;
+    P.normal(id, np);
+    ws.d = ws.J.transpose() * np;
+    directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
+    const double zn = ws.z.dot(np);
+    const double t2 = std::abs(zn) > kEps ? -P.slack(id, ws.x) / zn : 0.0;
+    ws.x += t2 * ws.z;
+    ws.mult[iq] = t2;
+    for (int i = 0; i < iq; ++i) ws.mult[i] -= t2 * ws.r[i];
+    ws.active[iq] = id;
+    if (!add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {  // numerically dependent after all
+      res.status = QpStatus::Infeasible;
+      res.inconsistent_rows = true;
+      return res;
+    }
+  }
+
+  std::vector<char> is_active(2 * n, 0);
+  const int max_iterations = 50 * (2 * n + rank) + 100;
+  for (int it = 0; it < max_iterations; ++it) {
+    res.iterations = it + 1;
+    // Most violated bound.
+    int p = -1;
+    double worst = -opt.feasibility_tolerance;
+    for (int c = 0; c < 2 * n; ++c) {
+      if (is_active[c]) continue;
+      const double sl = P.slack(c, ws.x);
+      if (sl < worst) {
+        worst = sl;
+        p = c;
+      }
+    }
+    if (p < 0) {  // optimal
+      res.status = QpStatus::Optimal;
+      res.u = ws.x.cwiseMax(0.0).cwiseMin(1.0);
+      res.lambda = Eigen::VectorXd::Zero(m_full);
+      res.mu_lower = Eigen::VectorXd::Zero(n);
+      res.mu_upper = Eigen::VectorXd::Zero(n);
+      for (int i = 0; i < iq; ++i) {
+        const int id = ws.active[i];
+        if (id < 0) res.lambda[rows[-1 - id]] = ws.mult[i];
+        else if (id < n) res.mu_lower[id] = ws.mult[i];
+        else res.mu_upper[id - n] = ws.mult[i];
+      }
+      res.objective = 0.5 * res.u.dot(D.cwiseProduct(res.u));
+      return res;
+    }
+    P.normal(p, np);
+    ws.mult[iq] = 0.0;
+    ws.active[iq] = p;
+    for (;;) {  // step 2: move towards satisfying constraint p
+      ws.d = ws.J.transpose() * np;
+      directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
+      // Partial step: the largest dual step keeping the active inequalities' multipliers >= 0.
+      double t1 = kInf;
+      int drop = -1;
+      for (int i = rank; i < iq; ++i)
+        if (ws.r[i] > 0.0) {
+          const double ratio = ws.mult[i] / ws.r[i];
+          if (ratio < t1) {
+            t1 = ratio;
+            drop = i;
+          }
+        }
+      // Full step: the primal step that makes constraint p active.
+      const double zn = ws.z.dot(np);
+      const double t2 = std::abs(zn) > kEps * std::max(1.0, np.squaredNorm()) ? -P.slack(p, ws.x) / zn : kInf;
+      const double t = std::min(t1, t2);
+      if (t == kInf) {  // no primal and no dual step: the constraints cannot all hold
+        res.status = QpStatus::Infeasible;
+        return res;
+      }
+      if (t2 == kInf) {  // dual step only, then drop the blocking constraint
+        for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
+        ws.mult[iq] += t;
+        is_active[ws.active[drop]] = 0;
+        delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
+        continue;
+      }
+      ws.x += t * ws.z;
+      for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
+      ws.mult[iq] += t;
+      if (t == t2) {  // full step: p becomes active
+        if (add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {
+          is_active[p] = 1;
+        } else {
+          // p depends on the active set (a degenerate vertex): it now holds with equality, so
+          // leave it out of the factorization; it is checked again like any other bound.
+          --iq;
+          for (int k = 0; k <= iq; ++k) ws.R(k, iq) = 0.0;
+          ws.mult[iq] = 0.0;
+        }
+        break;
+      }
+      is_active[ws.active[drop]] = 0;  // partial step: drop, and try p again
+      delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
+    }
+  }
+  res.status = QpStatus::Infeasible;  // unreachable in exact arithmetic; cycling guard
+  res.iterations = -res.iterations;
+  return res;
+}
+
+double qp_kkt_residual(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const QpResult& r) {
+  if (r.status != QpStatus::Optimal) return 0.0;
+  const Eigen::VectorXd grad = D.cwiseProduct(r.u) - A.transpose() * r.lambda - r.mu_lower + r.mu_upper;
+  double worst = grad.cwiseAbs().maxCoeff();
+  worst = std::max(worst, (A * r.u - b).cwiseAbs().maxCoeff());
+  for (Eigen::Index i = 0; i < r.u.size(); ++i) {
+    worst = std::max({worst, -r.u[i], r.u[i] - 1.0, -r.mu_lower[i], -r.mu_upper[i]});
+    worst = std::max({worst, std::abs(r.mu_lower[i] * r.u[i]), std::abs(r.mu_upper[i] * (1.0 - r.u[i]))});
+  }
+  return worst;
+}
+
+}  // namespace trunkfes

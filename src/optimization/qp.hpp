@@ -1,0 +1,50 @@
+// Static-optimization QP (SPEC section 2):
+//   minimise   1/2 u' D u        (D diagonal, positive: the activation weights)
+//   subject to A u = b           (the moment equalities, m rows)
+//              0 <= u <= 1       (channel activations)
+// solved exactly by the Goldfarb-Idnani dual active-set method (Goldfarb &
+// Idnani 1983, Math Program 27:1-33). The dual method starts from the
+// unconstrained minimum and adds violated constraints while keeping dual
+// feasibility; it ends either at the optimum or with a constraint that no
+// step can satisfy, which proves the problem infeasible (no failed solve).
+// Moment rows that are zero or linearly dependent are handled first:
+// consistent ones are dropped, inconsistent ones make the problem infeasible.
+#pragma once
+#include <Eigen/Dense>
+#include <vector>
+
+namespace trunkfes {
+
+enum class QpStatus { Optimal, Infeasible };
+
+struct QpResult {
+  QpStatus status = QpStatus::Infeasible;
+  Eigen::VectorXd u;       // activations (Optimal only)
+  Eigen::VectorXd lambda;  // multipliers of the m equalities (zero for dropped rows)
+  Eigen::VectorXd mu_lower, mu_upper;  // multipliers of u >= 0 and u <= 1, both >= 0
+  double objective = 0.0;  // 1/2 u' D u
+  int iterations = 0;
+  int rank = 0;            // independent moment rows used
+  bool inconsistent_rows = false;  // infeasible because dependent rows disagree
+};
+
+// Per-thread scratch, reused between solves (no allocation once sized).
+struct QpWorkspace {
+  Eigen::MatrixXd J, R, Arows;
+  Eigen::VectorXd d, z, r, s, brows, x, mult;
+  std::vector<int> active;  // constraint ids: -1-k for equality k, 0..n-1 for u_i >= 0, n..2n-1 for u_i <= 1
+};
+
+struct QpOptions {
+  double rank_tolerance = 1e-10;      // relative, for dropping dependent moment rows
+  double feasibility_tolerance = 1e-12;  // absolute slack on the bounds
+};
+
+QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws,
+                  const QpOptions& options = {});
+
+// Largest violation of the optimality conditions (stationarity, primal and
+// dual feasibility, complementarity), for tests.
+double qp_kkt_residual(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const QpResult& r);
+
+}  // namespace trunkfes

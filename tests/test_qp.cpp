@@ -1,0 +1,296 @@
+// The static-optimization QP solver against independent solvers: the
+// feasible/infeasible verdict against GLPK's simplex (an LP feasibility
+// problem), the optimum against IPOPT, and KKT residuals, on 10,000 random
+// instances including degenerate ones; plus closed-form cases.
+#include <glpk.h>
+#include <gtest/gtest.h>
+
+#include <IpStdCInterface.h>
+
+#include <cmath>
+#include <random>
+
+#include "optimization/qp.hpp"
+
+namespace trunkfes {
+namespace {
+
+// ---------------------------------------------------------------- GLPK
+// Is there u in [0,1]^n with A u = b? (zero objective, simplex; exact enough
+// for instances kept at least 1e-6 away from the feasibility boundary.)
+bool glpk_feasible(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  glp_prob* lp = glp_create_prob();
+  const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+  glp_add_rows(lp, m);
+  glp_add_cols(lp, n);
+  for (int i = 0; i < m; ++i) glp_set_row_bnds(lp, i + 1, GLP_FX, b[i], b[i]);
+  for (int j = 0; j < n; ++j) glp_set_col_bnds(lp, j + 1, GLP_DB, 0.0, 1.0);
+  std::vector<int> ia(1), ja(1);
+  std::vector<double> ar(1);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j)
+      if (A(i, j) != 0.0) {
+        ia.push_back(i + 1);
+        ja.push_back(j + 1);
+        ar.push_back(A(i, j));
+      }
+  glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.presolve = GLP_OFF;
+  glp_simplex(lp, &parm);
+  const bool feasible = glp_get_prim_stat(lp) == GLP_FEAS;
+  glp_delete_prob(lp);
+  return feasible;
+}
+
+// --------------------------------------------------------------- IPOPT
+struct IpoptData {
+  const Eigen::VectorXd* D;
+  const Eigen::MatrixXd* A;
+};
+
+Bool f_cb(Index n, Number* x, Bool, Number* obj, UserDataPtr u) {
+  const auto* d = static_cast<IpoptData*>(u);
+  *obj = 0;
+  for (Index i = 0; i < n; ++i) *obj += 0.5 * (*d->D)[i] * x[i] * x[i];
+  return true;
+}
+Bool grad_cb(Index n, Number* x, Bool, Number* g, UserDataPtr u) {
+  const auto* d = static_cast<IpoptData*>(u);
+  for (Index i = 0; i < n; ++i) g[i] = (*d->D)[i] * x[i];
+  return true;
+}
+Bool g_cb(Index n, Number* x, Bool, Index m, Number* g, UserDataPtr u) {
+  const auto* d = static_cast<IpoptData*>(u);
+  for (Index i = 0; i < m; ++i) {
+    g[i] = 0;
+    for (Index j = 0; j < n; ++j) g[i] += (*d->A)(i, j) * x[j];
+  }
+  return true;
+}
+Bool jac_cb(Index n, Number*, Bool, Index m, Index, Index* rows, Index* cols, Number* values, UserDataPtr u) {
+  const auto* d = static_cast<IpoptData*>(u);
+  Index k = 0;
+  for (Index i = 0; i < m; ++i)
+    for (Index j = 0; j < n; ++j, ++k) {
+      if (values) values[k] = (*d->A)(i, j);
+      else {
+        rows[k] = i;
+        cols[k] = j;
+      }
+    }
+  return true;
+}
+Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols,
+          Number* values, UserDataPtr u) {
+  const auto* d = static_cast<IpoptData*>(u);
+  for (Index i = 0; i < n; ++i) {
+    if (values) values[i] = sigma * (*d->D)[i];
+    else rows[i] = cols[i] = i;
+  }
+  return true;
+}
+
+// Returns IPOPT's status; x and objective when it solved.
+int ipopt_solve(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                double& obj) {
+  const Index n = static_cast<Index>(D.size()), m = static_cast<Index>(A.rows());
+  std::vector<Number> xl(n, 0.0), xu(n, 1.0), gl(b.data(), b.data() + m), gu(b.data(), b.data() + m);
+  IpoptProblem p = CreateIpoptProblem(n, xl.data(), xu.data(), m, gl.data(), gu.data(), n * m, n, 0, f_cb, g_cb,
+                                      grad_cb, jac_cb, h_cb);
+  AddIpoptIntOption(p, const_cast<char*>("print_level"), 0);
+  AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-12);
+  AddIpoptIntOption(p, const_cast<char*>("max_iter"), 3000);
+  AddIpoptStrOption(p, const_cast<char*>("sb"), const_cast<char*>("yes"));
+  AddIpoptStrOption(p, const_cast<char*>("hessian_constant"), const_cast<char*>("yes"));
+  AddIpoptNumOption(p, const_cast<char*>("constr_viol_tol"), 1e-10);
+  AddIpoptNumOption(p, const_cast<char*>("bound_relax_factor"), 0.0);  // exact bounds
+  x = Eigen::VectorXd::Constant(n, 0.5);
+  IpoptData data{&D, &A};
+  const int status = IpoptSolve(p, x.data(), nullptr, &obj, nullptr, nullptr, nullptr, &data);
+  FreeIpoptProblem(p);
+  return status;
+}
+
+// ------------------------------------------------------------ instances
+struct Instance {
+  Eigen::VectorXd D;
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  const char* kind;
+  bool expect_feasible_known = false, expect_feasible = false;
+};
+
+Instance random_instance(std::mt19937_64& rng, int index) {
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Instance in;
+  const int n = 1 + static_cast<int>(rng() % 36);
+  const int m = 1 + static_cast<int>(rng() % 4);
+  in.D.resize(n);
+  for (int i = 0; i < n; ++i) in.D[i] = (rng() % 5 == 0) ? 1.0 : 0.05 + 2.0 * uni(rng);
+  in.A.resize(m, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) in.A(i, j) = 50.0 * gauss(rng);
+  // Degenerate structure: zero columns, duplicated columns, a zero row, a dependent row.
+  if (rng() % 4 == 0) in.A.col(rng() % n).setZero();
+  if (n > 1 && rng() % 4 == 0) in.A.col(rng() % n) = in.A.col(rng() % n);
+  if (m > 1 && rng() % 6 == 0) in.A.row(rng() % m).setZero();
+  if (m > 2 && rng() % 6 == 0) in.A.row(m - 1) = 0.7 * in.A.row(0) - 1.3 * in.A.row(1);
+  // Right-hand sides.
+  Eigen::VectorXd u(n);
+  for (int j = 0; j < n; ++j) u[j] = uni(rng);
+  const int kind = index % 5;
+  if (kind == 0) {  // strictly inside
+    in.b = in.A * u;
+    in.kind = "feasible";
+  } else if (kind == 1) {  // activations at their bounds (0 or 1) for a third of the channels
+    for (int j = 0; j < n; ++j)
+      if (rng() % 3 == 0) u[j] = static_cast<double>(rng() % 2);
+    in.b = in.A * u;
+    in.kind = "at bounds";
+  } else if (kind == 2 || kind == 3) {
+    // On the boundary of the reachable set along a random direction y (the support point:
+    // u_j = 1 where y.A_j > 0), then moved 1e-4 of the way in (barely feasible) or out (barely infeasible).
+    Eigen::VectorXd y(m);
+    for (int i = 0; i < m; ++i) y[i] = gauss(rng);
+    Eigen::VectorXd vertex(n);
+    for (int j = 0; j < n; ++j) vertex[j] = y.dot(in.A.col(j)) > 0 ? 1.0 : 0.0;
+    const Eigen::VectorXd boundary = in.A * vertex, centre = in.A * Eigen::VectorXd::Constant(n, 0.5);
+    const double f = kind == 2 ? 1.0 - 1e-4 : 1.0 + 1e-4;
+    in.b = centre + f * (boundary - centre);
+    in.kind = kind == 2 ? "barely feasible" : "barely infeasible";
+    // Beyond the support point along (boundary - centre) the set is left only if that segment
+    // is not inside a face; the verdict is left to GLPK unless the projection proves it.
+    const double h = y.dot(boundary), proj = y.dot(in.b);
+    if (kind == 3 && proj > h + 1e-9 * std::max(1.0, std::abs(h))) {
+      in.expect_feasible_known = true;
+      in.expect_feasible = false;
+    }
+    if (kind == 2) {
+      in.expect_feasible_known = true;  // a convex combination of two reachable points
+      in.expect_feasible = true;
+    }
+  } else {  // random target: often infeasible
+    in.b.resize(m);
+    for (int i = 0; i < m; ++i) in.b[i] = 60.0 * std::sqrt(static_cast<double>(n)) * gauss(rng);
+    in.kind = "random";
+  }
+  if (kind == 0 || kind == 1) {
+    in.expect_feasible_known = true;
+    in.expect_feasible = true;
+  }
+  return in;
+}
+
+TEST(QpSolver, ClosedForms) {
+  QpWorkspace ws;
+  // min 1/2 (u1^2 + u2^2) s.t. u1 + u2 = 1: u = (0.5, 0.5).
+  Eigen::VectorXd D(2);
+  D << 1.0, 1.0;
+  Eigen::MatrixXd A(1, 2);
+  A << 1.0, 1.0;
+  Eigen::VectorXd b(1);
+  b << 1.0;
+  auto r = solve_qp(D, A, b, ws);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_NEAR(r.u[0], 0.5, 1e-15);
+  EXPECT_NEAR(r.objective, 0.25, 1e-15);
+  // Weighted: D = (1, 3): u = (3/4, 1/4).
+  D << 1.0, 3.0;
+  r = solve_qp(D, A, b, ws);
+  EXPECT_NEAR(r.u[0], 0.75, 1e-15);
+  EXPECT_NEAR(r.u[1], 0.25, 1e-15);
+  // Needs saturation: u1 + 0.1 u2 = 1.05 with D = (1, 1): u1 = 1, u2 = 0.5.
+  A << 1.0, 0.1;
+  b << 1.05;
+  D << 1.0, 1.0;
+  r = solve_qp(D, A, b, ws);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_NEAR(r.u[0], 1.0, 1e-14);
+  EXPECT_NEAR(r.u[1], 0.5, 1e-14);
+  EXPECT_GT(r.mu_upper[0], 0.0);  // the bound binds
+  // Out of reach: u1 + u2 = 2.5 cannot hold with u <= 1.
+  A << 1.0, 1.0;
+  b << 2.5;
+  EXPECT_EQ(solve_qp(D, A, b, ws).status, QpStatus::Infeasible);
+  // Exactly at the corner: u = (1, 1).
+  b << 2.0;
+  r = solve_qp(D, A, b, ws);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_NEAR(r.u[0], 1.0, 1e-14);
+  // A zero row with a zero target is dropped; with a non-zero target it is infeasible.
+  Eigen::MatrixXd A2(2, 2);
+  A2 << 1.0, 1.0, 0.0, 0.0;
+  Eigen::VectorXd b2(2);
+  b2 << 1.0, 0.0;
+  r = solve_qp(D, A2, b2, ws);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_EQ(r.rank, 1);
+  b2 << 1.0, 0.3;
+  r = solve_qp(D, A2, b2, ws);
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  EXPECT_TRUE(r.inconsistent_rows);
+  EXPECT_THROW(solve_qp(Eigen::VectorXd::Zero(2), A, b, ws), std::invalid_argument);
+}
+
+TEST(QpSolver, TenThousandRandomInstancesAgainstGlpkAndIpopt) {
+  std::mt19937_64 rng(2009);
+  QpWorkspace ws;
+  int feasible = 0, infeasible = 0, compared_ipopt = 0, known = 0, within_1e6 = 0;
+  double worst_kkt = 0.0, worst_obj = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    const Instance in = random_instance(rng, k);
+    const QpResult r = solve_qp(in.D, in.A, in.b, ws);
+    const bool ours = r.status == QpStatus::Optimal;
+    ASSERT_GT(r.iterations, -1) << "cycling guard hit at instance " << k;
+    if (in.expect_feasible_known) {
+      ++known;
+      EXPECT_EQ(ours, in.expect_feasible) << "instance " << k << " (" << in.kind << ")";
+    }
+    EXPECT_EQ(ours, glpk_feasible(in.A, in.b)) << "instance " << k << " (" << in.kind << ")";
+    if (!ours) {
+      ++infeasible;
+      continue;
+    }
+    ++feasible;
+    const double kkt = qp_kkt_residual(in.D, in.A, in.b, r);
+    const double scale = std::max(1.0, in.A.cwiseAbs().maxCoeff());
+    worst_kkt = std::max(worst_kkt, kkt / scale);
+    EXPECT_LE(kkt, 1e-9 * scale) << "instance " << k << " (" << in.kind << ")";
+    // IPOPT on every other feasible instance with independent moment rows (it takes
+    // milliseconds each, and with dependent rows it is not reliable: one reason for this solver).
+    if (k % 2 == 0 && r.rank == in.A.rows()) {
+      Eigen::VectorXd x;
+      double obj = 0;
+      const int st = ipopt_solve(in.D, in.A, in.b, x, obj);
+      const bool ipopt_feasible = (in.A * x - in.b).cwiseAbs().maxCoeff() <= 1e-7 * scale && x.minCoeff() >= -1e-12 &&
+                                  x.maxCoeff() <= 1.0 + 1e-12;
+      if ((st == Solve_Succeeded || st == Solved_To_Acceptable_Level) && ipopt_feasible) {
+        ++compared_ipopt;
+        // Ours is certified optimal by its KKT residual, so IPOPT (an interior-point method
+        // stopping at its tolerance) can only be as good or slightly worse: never lower, and
+        // within 1e-5. By strong convexity |x - u|^2 <= 2 (f_ipopt - f_ours) / min(D).
+        const double rel = std::abs(obj - r.objective) / std::max(1e-3, std::abs(obj));
+        worst_obj = std::max(worst_obj, rel);
+        EXPECT_LE(r.objective, obj * (1 + 1e-9) + 1e-12) << "instance " << k << ": IPOPT found a lower objective";
+        EXPECT_LE(rel, 1e-5) << "instance " << k << " (" << in.kind << "): ipopt " << obj << " ours " << r.objective;
+        const double gap = std::max(0.0, obj - r.objective);
+        EXPECT_LE((x - r.u).squaredNorm(), 2.0 * gap / in.D.minCoeff() + 1e-10) << "instance " << k;
+        within_1e6 += rel <= 1e-6;
+      }
+    }
+  }
+  EXPECT_GT(feasible, 3000);
+  EXPECT_GT(infeasible, 1000);
+  EXPECT_GT(compared_ipopt, 1500);
+  std::cout << "QP: " << feasible << " feasible, " << infeasible << " infeasible (GLPK agreed on all), " << known
+            << " with a known verdict; " << compared_ipopt << " compared with IPOPT (" << within_1e6
+            << " equal within 1e-6, worst relative difference " << worst_obj << ", never lower than ours); worst scaled KKT residual "
+            << worst_kkt << "\n";
+}
+
+}  // namespace
+}  // namespace trunkfes
