@@ -19,6 +19,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -43,10 +45,12 @@ add_library(trunkfes_core STATIC
   src/output/atomic_file.cpp
   src/output/plot.cpp
   src/optimization/qp.cpp
+  src/study/seated_statics.cpp
+  src/study/study_file.cpp
   src/verification/verification.cpp
 )
 target_include_directories(trunkfes_core PUBLIC src)
-target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml PRIVATE PkgConfig::PLPLOT)
+target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml ${GLPK_LIBRARY} PRIVATE PkgConfig::PLPLOT tomlplusplus::tomlplusplus)
 target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
 
 add_executable(trunkfes
@@ -55,6 +59,7 @@ add_executable(trunkfes
   src/cli/muscle_analysis.cpp
   src/cli/bench.cpp
   src/cli/verify.cpp
+  src/cli/posture.cpp
 )
 target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -66,9 +71,8 @@ target_link_libraries(make_seated_model PRIVATE trunkfes_core)
 if(TRUNKFES_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  # Independent solvers for the QP tests (test-only dependencies).
+  # Independent solver for the QP tests (test-only dependency).
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
-  find_library(GLPK_LIBRARY glpk REQUIRED)
   add_executable(trunkfes_tests
     tests/test_functions.cpp
     tests/test_muscle_curves.cpp
@@ -81,14 +85,16 @@ if(TRUNKFES_TESTS)
     tests/test_seated_model.cpp
     tests/test_verification.cpp
     tests/test_qp.cpp
+    tests/test_study.cpp
   )
-  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::IPOPT ${GLPK_LIBRARY})
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::IPOPT)
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     TRUNKFES_CLI="$<TARGET_FILE:trunkfes>"
     TRUNKFES_GENERATOR="$<TARGET_FILE:make_seated_model>"
-    TRUNKFES_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+    TRUNKFES_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
+    TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(trunkfes_tests trunkfes make_seated_model)
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)

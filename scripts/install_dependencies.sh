@@ -8,7 +8,9 @@ packages=(
   nlohmann-json3-dev   # JSON output
   libcli11-dev         # command line
   libgtest-dev libgmock-dev  # tests
-  coinor-libipopt-dev libglpk-dev  # tests only: independent solvers for the QP
+  libglpk-dev          # LP solver: the exact maximum hand load; also checks QP verdicts in tests
+  libtomlplusplus-dev  # study files (TOML)
+  coinor-libipopt-dev  # tests only: an independent solver for the QP
   libbenchmark-dev     # trunkfes bench
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
 )

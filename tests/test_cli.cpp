@@ -113,6 +113,8 @@ TEST_P(CliBadInput, FailsWithAClearMessage) {
   std::string args = GetParam().args;
   for (auto pos = args.find("TOY"); pos != std::string::npos; pos = args.find("TOY")) args.replace(pos, 3, kToy);
   for (auto pos = args.find("OUT"); pos != std::string::npos; pos = args.find("OUT")) args.replace(pos, 3, dir.string());
+  const std::string ref = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
+  for (auto pos = args.find("REF"); pos != std::string::npos; pos = args.find("REF")) args.replace(pos, 3, ref);
   const CliResult r = run(args);
   EXPECT_NE(r.status, 0) << r.out;
   EXPECT_NE(r.out.find(GetParam().message), std::string::npos) << r.out;
@@ -131,7 +133,17 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:10:0 -o OUT", "STEP must be positive"},
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:10 -o OUT", "COORD:FROM:TO:STEP"},
                       BadRun{"muscle-analysis TOY -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
+                      BadRun{"posture REF --case 99 --pitch 0 --roll 0", "no case with id 99"},
+                      BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite"},
+                      BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
                       BadRun{"frobnicate", "frobnicate"}));
+
+TEST(Cli, PostureReportsTheSolution) {
+  const CliResult r = run("posture " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --case 8 --pitch 10 --roll 0");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* s : {"required active", "excitation", "ES_r", "lumbar constraint moments", "maximum hand load"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+}
 
 }  // namespace
 }  // namespace trunkfes

@@ -9,6 +9,7 @@ void add_inspect(CLI::App& app);
 void add_muscle_analysis(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);
+void add_posture(CLI::App& app);
 
 // The project's own seated trunk-hip model.
 std::string builtin_model_path();

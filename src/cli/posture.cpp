@@ -1,0 +1,80 @@
+// `trunkfes posture`: the full solution at one posture for one case.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "study/study_file.hpp"
+
+namespace trunkfes::cli {
+
+void add_posture(CLI::App& app) {
+  auto* cmd = app.add_subcommand("posture", "Solve one posture of one case: excitations, forces, moments, binding bounds, "
+                                            "constraint moments, maximum hand load");
+  struct Options {
+    std::string study;
+    int case_id = 1;
+    double pitch = 0, roll = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("STUDY", o->study, "Study file (TOML)")->required();
+  cmd->add_option("--case", o->case_id, "Case id")->required();
+  cmd->add_option("--pitch", o->pitch, "Trunk pitch (deg, flexion positive)")->required();
+  cmd->add_option("--roll", o->roll, "Trunk roll (deg, right lateral bend positive)")->required();
+  cmd->callback([o] {
+    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw std::invalid_argument("--pitch and --roll must be finite numbers");
+    const StudyDefinition study = read_study_file(o->study);
+    const Model model = read_osim_file(study.model_path);
+    const CaseDefinition* def = nullptr;
+    for (const auto& c : study.cases)
+      if (c.id == o->case_id) def = &c;
+    if (!def) throw std::invalid_argument(o->study + ": no case with id " + std::to_string(o->case_id));
+    const Case c = build_case(model, study, *def);
+    const SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
+                                                study.hand_frames);
+    SeatedWorkspace ws(model);
+    const double d = M_PI / 180.0;
+    const PostureSolution s = solve_posture(model, setup, c, o->pitch * d, o->roll * d, ws);
+    std::cout << std::fixed << std::setprecision(3);
+    std::cout << "case " << c.id << " (" << c.name << "), trunk pitch " << o->pitch << " deg, roll " << o->roll << " deg\n";
+    std::cout << "coordinates: pelvic pitch " << ws.pose.kin.q[setup.posture.pelvic_pitch] / d << " deg, L5-S1 flexion "
+              << ws.pose.kin.q[setup.posture.lumbar_flexion] / d << " deg, L5-S1 lateral bend "
+              << ws.pose.kin.q[setup.posture.lumbar_lateral_bending] / d << " deg\n";
+    const char* dof[4] = {"pelvic pitch", "L5-S1 flexion", "L5-S1 lateral bend", "L5-S1 axial twist"};
+    std::cout << "moments (N m)            gravity    passive   required active\n";
+    for (int j = 0; j < 4; ++j)
+      std::cout << "  " << std::left << std::setw(20) << dof[j] << std::right << std::setw(10) << s.gravity_moment[j]
+                << std::setw(11) << s.passive_moment[j] << std::setw(14) << s.required_moment[j] << "\n";
+    if (!s.feasible) {
+      std::cout << "NOT FEASIBLE: the case's channels cannot produce these moments"
+                << (s.inconsistent_rows ? " (a DOF no channel of the case moves needs a moment)" : "") << "\n";
+      return;
+    }
+    std::cout << "feasible; objective sum (F/Fmax)^2 = " << 2.0 * s.objective / 2.0 << "\n";
+    std::cout << "channel                       excitation   bound\n";
+    for (std::size_t k = 0; k < c.channels.size(); ++k) {
+      const bool up = std::find(s.at_upper_bound.begin(), s.at_upper_bound.end(), int(k)) != s.at_upper_bound.end();
+      const bool lo = std::find(s.at_lower_bound.begin(), s.at_lower_bound.end(), int(k)) != s.at_lower_bound.end();
+      std::cout << "  " << std::left << std::setw(28) << c.channels[k].name << std::right << std::setw(10)
+                << s.excitation[static_cast<Eigen::Index>(k)] << "   " << (up ? "saturated (1)" : lo ? "off (0)" : "") << "\n";
+    }
+    std::cout << "muscle forces (N):";
+    for (std::size_t i = 0; i < model.muscles.size(); ++i)
+      if (s.force[static_cast<Eigen::Index>(i)] > 0) std::cout << " " << model.muscles[i].name << " " << s.force[static_cast<Eigen::Index>(i)];
+    std::cout << "\nlumbar constraint moments (N m, carried by passive tissue) vs the L5-S1 stiffness model at that angle:\n";
+    for (std::size_t l = 0; l < setup.coupled_levels.size(); ++l) {
+      std::cout << "  " << std::left << std::setw(8) << setup.coupled_levels[l].name << std::right;
+      for (int a = 0; a < 3; ++a)
+        std::cout << std::setw(10) << s.constraint_moment(static_cast<Eigen::Index>(l), a) << " (" << std::setw(7)
+                  << s.constraint_passive(static_cast<Eigen::Index>(l), a) << ")";
+      std::cout << "\n";
+    }
+    if (s.max_load_unbounded)
+      std::cout << "maximum hand load: unbounded (the load has no moment the channels cannot balance)\n";
+    else
+      std::cout << "maximum hand load: " << s.max_load << " N (floored: " << std::floor(s.max_load + 1e-9) << " N)\n";
+  });
+}
+
+}  // namespace trunkfes::cli

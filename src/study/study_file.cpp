@@ -1,0 +1,201 @@
+#include "study/study_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <toml++/toml.h>
+
+namespace trunkfes {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const toml::node* n, const std::string& key, const std::string& msg) const {
+    std::string where = file_;
+    if (n && n->source().begin.line > 0) where += ":" + std::to_string(n->source().begin.line);
+    throw StudyFileError(where + ": " + key + ": " + msg);
+  }
+  void known_keys(const toml::table& t, const std::string& section, std::initializer_list<const char*> keys) const {
+    for (const auto& [k, v] : t) {
+      bool ok = false;
+      for (const char* key : keys) ok |= k.str() == key;
+      if (!ok) fail(&v, section.empty() ? std::string(k.str()) : section + "." + std::string(k.str()), "unknown key");
+    }
+  }
+  const toml::table& table(const toml::table& t, const char* key, const std::string& where) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(&t, where + key, "missing section");
+    if (!n->is_table()) fail(n, where + key, "expected a table");
+    return *n->as_table();
+  }
+  double number(const toml::table& t, const char* key, const std::string& where, std::optional<double> fallback = {}) const {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(&t, where + key, "missing");
+    }
+    const std::optional<double> v = n->value<double>();
+    if (!v) fail(n, where + key, "expected a number");
+    if (!std::isfinite(*v)) fail(n, where + key, "must be a finite number");
+    return *v;
+  }
+  std::string string(const toml::table& t, const char* key, const std::string& where, std::optional<std::string> fallback = {}) const {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(&t, where + key, "missing");
+    }
+    const auto v = n->value<std::string>();
+    if (!v) fail(n, where + key, "expected a string");
+    return *v;
+  }
+  std::vector<std::string> strings(const toml::node* n, const std::string& key) const {
+    if (!n) fail(nullptr, key, "missing");
+    const toml::array* a = n->as_array();
+    if (!a) fail(n, key, "expected an array of strings");
+    std::vector<std::string> out;
+    for (const auto& e : *a) {
+      const auto v = e.value<std::string>();
+      if (!v) fail(&e, key, "expected strings");
+      out.push_back(*v);
+    }
+    return out;
+  }
+  GridAxis axis(const toml::table& grid, const char* key) const {
+    const std::string k = std::string("grid.") + key;
+    const toml::node* n = grid.get(key);
+    if (!n || !n->is_table()) fail(n ? n : &grid, k, "expected { from = ..., to = ..., step = ... } in degrees");
+    const toml::table& t = *n->as_table();
+    known_keys(t, k, {"from", "to", "step"});
+    GridAxis a{number(t, "from", k + "."), number(t, "to", k + "."), number(t, "step", k + ".")};
+    if (!(a.step_deg > 0)) fail(n, k + ".step", "must be positive");
+    if (a.to_deg < a.from_deg) fail(n, k, "'to' is smaller than 'from': the grid would be empty");
+    if ((a.to_deg - a.from_deg) / a.step_deg > 100000) fail(n, k, "more than 100000 values");
+    return a;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+std::vector<double> GridAxis::values_deg() const {
+  std::vector<double> v;
+  const long n = std::lround(std::floor((to_deg - from_deg) / step_deg + 1e-9));
+  for (long i = 0; i <= n; ++i) v.push_back(from_deg + step_deg * static_cast<double>(i));
+  return v;
+}
+
+StudyDefinition read_study_file(const std::string& path) {
+  StudyDefinition s;
+  s.file = path;
+  const Reader R(path);
+  toml::table doc;
+  try {
+    doc = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
+  }
+  R.known_keys(doc, "", {"study", "subject", "posture", "grid", "segments", "case"});
+  const toml::table& study = R.table(doc, "study", "");
+  R.known_keys(study, "study", {"name", "model"});
+  s.name = R.string(study, "name", "study.", std::string("study"));
+  const std::filesystem::path model = R.string(study, "model", "study.");
+  s.model_path = model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
+
+  const toml::table& subj = R.table(doc, "subject", "");
+  R.known_keys(subj, "subject", {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio"});
+  s.subject.stimulated_force_factor = R.number(subj, "stimulated_force_factor", "subject.", 0.5);
+  if (!(s.subject.stimulated_force_factor > 0 && s.subject.stimulated_force_factor <= 1))
+    R.fail(subj.get("stimulated_force_factor"), "subject.stimulated_force_factor", "must be in (0, 1]");
+  s.hip_passive = R.string(subj, "hip_passive", "subject.", std::string("sci"));
+  try {
+    s.subject.hip = hip_passive_by_name(s.hip_passive);
+  } catch (const std::invalid_argument& e) {
+    R.fail(subj.get("hip_passive"), "subject.hip_passive", e.what());
+  }
+  s.subject.femur_angle_rad = R.number(subj, "femur_angle_deg", "subject.", 64.0) * kDeg;
+  s.subject.knee_flexion_rad = R.number(subj, "knee_flexion_deg", "subject.", 64.0) * kDeg;
+  s.posture.lumbar_to_pelvic_ratio = R.number(subj, "lumbar_to_pelvic_ratio", "subject.", 2.22);
+  if (!(s.posture.lumbar_to_pelvic_ratio >= 0))
+    R.fail(subj.get("lumbar_to_pelvic_ratio"), "subject.lumbar_to_pelvic_ratio", "must be >= 0");
+
+  const toml::table& post = R.table(doc, "posture", "");
+  R.known_keys(post, "posture", {"pelvic_pitch", "lumbar_flexion", "lumbar_lateral_bending", "lumbar_axial_rotation",
+                                 "femur_angle", "knee_flexion", "hand_load_points"});
+  s.posture.pelvic_pitch = R.string(post, "pelvic_pitch", "posture.");
+  s.posture.lumbar_flexion = R.string(post, "lumbar_flexion", "posture.");
+  s.posture.lumbar_lateral_bending = R.string(post, "lumbar_lateral_bending", "posture.");
+  s.posture.lumbar_axial_rotation = R.string(post, "lumbar_axial_rotation", "posture.");
+  s.femur_angle = R.strings(post.get("femur_angle"), "posture.femur_angle");
+  s.knee_flexion = R.strings(post.get("knee_flexion"), "posture.knee_flexion");
+  s.hand_frames = R.strings(post.get("hand_load_points"), "posture.hand_load_points");
+
+  const toml::table& grid = R.table(doc, "grid", "");
+  R.known_keys(grid, "grid", {"pitch_deg", "roll_deg"});
+  s.pitch = R.axis(grid, "pitch_deg");
+  s.roll = R.axis(grid, "roll_deg");
+
+  const toml::table& seg = R.table(doc, "segments", "");
+  for (const auto& [k, v] : seg) {
+    s.segments[std::string(k.str())] = R.strings(&v, "segments." + std::string(k.str()));
+    s.segment_order.push_back(std::string(k.str()));
+  }
+  if (s.segments.empty()) R.fail(&seg, "segments", "no segments defined");
+
+  const toml::node* cases = doc.get("case");
+  if (!cases || !cases->is_array_of_tables()) R.fail(cases ? cases : &doc, "case", "expected [[case]] tables");
+  std::set<int> ids;
+  for (const auto& cn : *cases->as_array()) {
+    const toml::table& t = *cn.as_table();
+    R.known_keys(t, "case", {"id", "name", "channels"});
+    CaseDefinition c;
+    const auto id = t.get("id") ? t.get("id")->value<int64_t>() : std::nullopt;
+    if (!id || *id <= 0) R.fail(t.get("id") ? t.get("id") : &t, "case.id", "expected a positive integer");
+    c.id = static_cast<int>(*id);
+    if (!ids.insert(c.id).second) R.fail(t.get("id"), "case.id", "duplicate case id " + std::to_string(c.id));
+    c.name = R.string(t, "name", "case.", std::string());
+    const toml::node* ch = t.get("channels");
+    if (!ch || !ch->is_array()) R.fail(ch ? ch : &t, "case.channels", "expected an array of arrays of segment names");
+    for (const auto& e : *ch->as_array()) {
+      const auto names = R.strings(&e, "case " + std::to_string(c.id) + " channels");
+      if (names.empty()) R.fail(&e, "case " + std::to_string(c.id) + " channels", "empty channel");
+      for (const auto& n : names)
+        if (!s.segments.count(n)) R.fail(&e, "case " + std::to_string(c.id) + " channels", "unknown segment '" + n + "'");
+      c.channels.push_back(names);
+    }
+    if (c.channels.empty()) R.fail(ch, "case " + std::to_string(c.id) + " channels", "a case needs at least one channel");
+    s.cases.push_back(c);
+  }
+  return s;
+}
+
+Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def) {
+  Case c;
+  c.id = def.id;
+  c.name = def.name;
+  for (const std::string& side : study.sides)
+    for (const auto& segs : def.channels) {
+      Channel ch;
+      for (std::size_t i = 0; i < segs.size(); ++i) ch.name += (i ? "+" : "") + segs[i];
+      ch.name += "_" + side;
+      for (const auto& seg : segs)
+        for (std::string muscle : study.segments.at(seg)) {
+          const auto pos = muscle.find("{side}");
+          if (pos != std::string::npos) muscle.replace(pos, 6, side);
+          const int m = model.find_muscle(muscle);
+          if (m < 0)
+            throw std::invalid_argument(study.file + ": segment '" + seg + "': the model has no muscle '" + muscle + "'");
+          ch.muscles.push_back(m);
+        }
+      c.channels.push_back(ch);
+    }
+  return c;
+}
+
+}  // namespace trunkfes

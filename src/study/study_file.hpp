@@ -1,0 +1,52 @@
+// The study file (TOML): model, subject settings, how a posture maps to the
+// model's coordinates, the posture grid, the hand load, the muscle segments
+// and the cases. Unknown keys, unknown segment or muscle names, empty or
+// reversed grids are errors naming the file, the key and the line.
+#pragma once
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "study/seated_statics.hpp"
+
+namespace trunkfes {
+
+class StudyFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct GridAxis {
+  double from_deg = 0, to_deg = 0, step_deg = 1;
+  std::vector<double> values_deg() const;
+};
+
+struct CaseDefinition {
+  int id = 0;
+  std::string name;
+  std::vector<std::vector<std::string>> channels;  // segment names tied per channel (each side its own channel)
+};
+
+struct StudyDefinition {
+  std::string file;        // the study file
+  std::string name;
+  std::string model_path;  // resolved against the study file's folder
+  SubjectSettings subject;
+  std::string hip_passive = "sci";
+  SeatedPostureSettings posture;
+  std::vector<std::string> femur_angle, knee_flexion, hand_frames;
+  GridAxis pitch, roll;
+  std::vector<std::string> sides = {"r", "l"};
+  std::map<std::string, std::vector<std::string>> segments;  // segment -> muscles, "{side}" expanded
+  std::vector<std::string> segment_order;
+  std::vector<CaseDefinition> cases;
+};
+
+StudyDefinition read_study_file(const std::string& path);
+
+// The case's channels as muscle indices of `model`: every segment name must
+// be defined and every muscle must exist (std::invalid_argument otherwise).
+Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def);
+
+}  // namespace trunkfes

@@ -1,0 +1,192 @@
+// Seated statics on the reference study file: equilibrium, channel tying,
+// symmetry, the exact maximum load against 1 N stepping, and study-file errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "modelfile/osim_reader.hpp"
+#include "study/study_file.hpp"
+#include "test_support.hpp"
+
+namespace trunkfes {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct Fixture {
+  StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  Model model = read_osim_file(study.model_path);
+  SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
+                                        study.hand_frames);
+  Case case_of(int id) const {
+    for (const auto& c : study.cases)
+      if (c.id == id) return build_case(model, study, c);
+    throw std::runtime_error("no case");
+  }
+};
+
+const Fixture& fx() {
+  static const Fixture f;
+  return f;
+}
+
+TEST(StudyFile, ReferenceStudyHasTheSpecCases) {
+  const auto& s = fx().study;
+  EXPECT_EQ(s.cases.size(), 29u);
+  EXPECT_EQ(s.pitch.values_deg().size(), 81u);
+  EXPECT_EQ(s.roll.values_deg().size(), 21u);
+  EXPECT_DOUBLE_EQ(s.subject.stimulated_force_factor, 0.5);
+  const std::size_t per_side[30] = {0, 18, 15, 13, 12, 10, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 3, 5, 5, 5, 5, 5, 5};
+  for (const auto& c : s.cases) EXPECT_EQ(c.channels.size(), per_side[c.id]) << "case " << c.id;
+  const Case c1 = fx().case_of(1);
+  EXPECT_EQ(c1.channels.size(), 36u);  // left and right are separate channels
+  EXPECT_EQ(fx().setup.coupled_levels.size(), 5u);
+}
+
+// Sum of r F over the case's muscles equals the required active moment at each DOF.
+TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
+  SeatedWorkspace ws(fx().model);
+  const Case c = fx().case_of(1);
+  int feasible = 0;
+  for (double pitch : {-20.0, 0.0, 15.0, 30.0})
+    for (double roll : {0.0, 5.0}) {
+      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, roll * kDeg, ws, false);
+      if (!s.feasible) continue;
+      ++feasible;
+      for (int j = 0; j < 4; ++j) {
+        double M = 0;
+        for (Eigen::Index i = 0; i < s.force.size(); ++i) M += ws.pose.geometry.moment_arm(i, fx().setup.dofs[j]) * s.force[i];
+        EXPECT_NEAR(M, s.required_moment[j], 1e-8 * std::max(1.0, std::abs(s.required_moment[j]))) << pitch << " " << roll << " dof " << j;
+      }
+      EXPECT_GE(s.excitation.minCoeff(), 0.0);
+      EXPECT_LE(s.excitation.maxCoeff(), 1.0);
+      if (roll == 0.0) {  // symmetric posture, symmetric model: equal left and right excitations
+        for (std::size_t k = 0; k < c.channels.size() / 2; ++k) {
+          EXPECT_NEAR(s.excitation[static_cast<Eigen::Index>(k)], s.excitation[static_cast<Eigen::Index>(k + c.channels.size() / 2)], 1e-7)
+              << c.channels[k].name;
+        }
+      }
+    }
+  EXPECT_GE(feasible, 6);
+  // Tied segments share one excitation: their forces are that excitation times their strength.
+  const Case c2 = fx().case_of(2);
+  const PostureSolution s2 = solve_posture(fx().model, fx().setup, c2, 10 * kDeg, 0.0, ws, false);
+  ASSERT_TRUE(s2.feasible);
+  for (std::size_t k = 0; k < c2.channels.size(); ++k)
+    for (int i : c2.channels[k].muscles) {
+      const double fmax = 0.5 * musculotendon_state(fx().model.muscles[i], ws.pose.geometry.length[i]).max_active_force;
+      EXPECT_NEAR(s2.force[i], s2.excitation[static_cast<Eigen::Index>(k)] * fmax, 1e-9);
+    }
+  // Muscles outside a case stay silent.
+  const Case c23 = fx().case_of(23);
+  const PostureSolution s23 = solve_posture(fx().model, fx().setup, c23, 0.0, 0.0, ws, false);
+  ASSERT_TRUE(s23.feasible);
+  for (const char* n : {"RA_r", "EO_l", "QL_r", "LD1_r", "AM_l", "SM_r"}) EXPECT_EQ(s23.force[fx().model.find_muscle(n)], 0.0) << n;
+}
+
+// The exact maximum load floored to 1 N equals the last load that 1 N stepping finds feasible.
+TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
+  SeatedWorkspace ws(fx().model);
+  int compared = 0;
+  for (int id : {1, 8, 12})
+    for (double pitch : {-10.0, 0.0, 20.0}) {
+      const Case c = fx().case_of(id);
+      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, 0.0, ws, true);
+      if (!s.feasible || s.max_load_unbounded) continue;
+      // Step: the load's moment per newton, from the generalized force of the hand points.
+      Eigen::Vector4d g = Eigen::Vector4d::Zero();
+      for (int h : fx().setup.hand_frames) {
+        const Frame& f = fx().model.frames[h];
+        const Vec3 x = ws.pose.kin.body_in_ground[f.body].apply(f.pose.p);
+        const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, f.body, x, Vec3(0, -0.5, 0));
+        for (int j = 0; j < 4; ++j) g[j] += Q[fx().setup.dofs[j]];
+      }
+      // Rebuild the channel matrix exactly as solve_posture does (its workspace holds it).
+      std::vector<int> used;
+      for (Eigen::Index k = 0; k < ws.D.size(); ++k)
+        if (ws.D[k] > 0) used.push_back(static_cast<int>(k));
+      Eigen::MatrixXd A(4, used.size());
+      Eigen::VectorXd D(used.size());
+      for (std::size_t k = 0; k < used.size(); ++k) {
+        A.col(static_cast<Eigen::Index>(k)) = ws.A.col(used[k]);
+        D[static_cast<Eigen::Index>(k)] = ws.D[used[k]];
+      }
+      QpWorkspace qw;
+      int last = -1;
+      for (int L = 0; L < 2000; ++L) {
+        if (solve_qp(D, A, s.required_moment - L * g, qw).status != QpStatus::Optimal) break;
+        last = L;
+      }
+      EXPECT_EQ(last, static_cast<int>(std::floor(s.max_load + 1e-9))) << "case " << id << " pitch " << pitch << " exact " << s.max_load;
+      ++compared;
+    }
+  EXPECT_GE(compared, 5);
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()) + ".toml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string reference_text() {
+  std::ifstream in(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct BadStudy {
+  const char* from;
+  const char* to;
+  const char* message;
+};
+void PrintTo(const BadStudy& b, std::ostream* os) { *os << b.message; }
+
+class StudyFileErrors : public ::testing::TestWithParam<BadStudy> {};
+
+TEST_P(StudyFileErrors, NameKeyAndLine) {
+  std::string text = reference_text();
+  const auto pos = text.find(GetParam().from);
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, std::string(GetParam().from).size(), GetParam().to);
+  const std::string path = write_temp("bad_study", text);
+  try {
+    read_study_file(path);
+    FAIL() << "no error";
+  } catch (const StudyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, StudyFileErrors,
+    ::testing::Values(BadStudy{"stimulated_force_factor = 0.5", "stimulated_force_factr = 0.5", "subject.stimulated_force_factr: unknown key"},
+                      BadStudy{"pitch_deg = { from = -25, to = 55, step = 1 }", "pitch_deg = { from = 55, to = -25, step = 1 }", "grid would be empty"},
+                      BadStudy{"roll_deg = { from = 0, to = 20, step = 1 }", "roll_deg = { from = 0, to = 20, step = 0 }", "grid.roll_deg.step: must be positive"},
+                      BadStudy{"channels = [[\"ES\"], [\"EO\", \"IO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]",
+                               "channels = [[\"ES\"], [\"EO\", \"IOO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]", "unknown segment 'IOO'"},
+                      BadStudy{"hip_passive = \"sci\"", "hip_passive = \"paraplegic\"", "unknown hip passive moment model"},
+                      BadStudy{"[grid]", "[grid\n", "not valid TOML"},
+                      BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"}));
+
+TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
+  std::string text = reference_text();
+  text.replace(text.find("PM = [\"PM_{side}\"]"), 18, "PM = [\"psoas_{side}\"]");
+  const std::string path = write_temp("bad_muscle", text);
+  const StudyDefinition s = read_study_file(path);
+  const Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
+  try {
+    build_case(m, s, s.cases[0]);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no muscle 'psoas_r'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace trunkfes
