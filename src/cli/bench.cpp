@@ -13,6 +13,7 @@
 #include "posture/posture.hpp"
 #include "statics/passive_moments.hpp"
 #include "statics/statics.hpp"
+#include "study/study_file.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -65,11 +66,11 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--min-time", o->min_time, "Seconds per repetition")->check(CLI::PositiveNumber);
   cmd->add_option("--repetitions", o->repetitions, "Repetitions (the median is reported)")->check(CLI::Range(1, 100));
   cmd->callback([o] {
-    struct Case {
+    struct BenchModel {
       std::string label, file;
       double target_us;
     };
-    std::vector<Case> cases;
+    std::vector<BenchModel> cases;
     const auto ref = default_reference_dir();
     if (std::filesystem::exists(ref / "gait2392_thelen2003muscle.osim")) {
       cases.push_back({"gait2392 (92 muscles)", (ref / "gait2392_thelen2003muscle.osim").string(), 50.0});
@@ -81,7 +82,7 @@ void add_bench(CLI::App& app) {
     }
     for (const auto& f : o->models) cases.push_back({f, f, 0.0});
     std::vector<std::unique_ptr<Model>> models;
-    for (const Case& c : cases) {
+    for (const BenchModel& c : cases) {
       models.push_back(std::make_unique<Model>(read_osim_file(c.file)));
       const Model* m = models.back().get();
       auto poses = std::make_shared<std::vector<std::vector<double>>>(random_poses(*m, 64));
@@ -120,6 +121,43 @@ void add_bench(CLI::App& app) {
         benchmark::DoNotOptimize(ws.geometry.moment_arm.data());
       }
     })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+    // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
+    struct Qp {
+      Eigen::VectorXd D, b;
+      Eigen::MatrixXd A;
+    };
+    auto qps = std::make_shared<std::vector<Qp>>();
+    {
+      const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+      const Model& m = *seated;
+      const SeatedSetup setup = make_seated_setup(m, study.posture, study.subject, study.femur_angle, study.knee_flexion,
+                                                  study.hand_frames);
+      SeatedWorkspace sw(m);
+      for (int id : {1, 8}) {
+        const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
+        for (double pitch = -25; pitch <= 55; pitch += 5)
+          for (double roll = 0; roll <= 20; roll += 5) {
+            const PostureSolution sol = solve_posture(m, setup, c, pitch * M_PI / 180, roll * M_PI / 180, sw, false);
+            std::vector<int> used;
+            for (Eigen::Index k = 0; k < sw.D.size(); ++k)
+              if (sw.D[k] > 0) used.push_back(static_cast<int>(k));
+            Qp q{Eigen::VectorXd(used.size()), sol.required_moment, Eigen::MatrixXd(4, used.size())};
+            for (std::size_t k = 0; k < used.size(); ++k) {
+              q.D[static_cast<Eigen::Index>(k)] = sw.D[used[k]];
+              q.A.col(static_cast<Eigen::Index>(k)) = sw.A.col(used[k]);
+            }
+            qps->push_back(q);
+          }
+      }
+    }
+    benchmark::RegisterBenchmark("qp_solve/seated postures (cases 1 and 8)", [qps](benchmark::State& st) {
+      QpWorkspace ws;
+      std::size_t i = 0;
+      for (auto _ : st) {
+        const Qp& q = (*qps)[i++ % qps->size()];
+        benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
+      }
+    })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
     int argc = 1;
     char arg0[] = "trunkfes-bench";
     char* argv[] = {arg0, nullptr};
@@ -144,6 +182,10 @@ void add_bench(CLI::App& app) {
               << std::left << std::setw(40) << "seated trunk-hip model" << std::right << std::setw(10) << std::fixed
               << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
               << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
+    const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
+    std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
+              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "Goldfarb-Idnani dual active set"
+              << std::right << std::setw(10) << qp_us << " us   target <= 10 us  " << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
   });
 }
 
