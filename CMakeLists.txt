@@ -20,6 +20,7 @@ find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(OpenMP REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
@@ -47,10 +48,12 @@ add_library(trunkfes_core STATIC
   src/optimization/qp.cpp
   src/study/seated_statics.cpp
   src/study/study_file.cpp
+  src/study/study.cpp
+  src/output/study_outputs.cpp
   src/verification/verification.cpp
 )
 target_include_directories(trunkfes_core PUBLIC src)
-target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml ${GLPK_LIBRARY} PRIVATE PkgConfig::PLPLOT tomlplusplus::tomlplusplus)
+target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml ${GLPK_LIBRARY} OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE PkgConfig::PLPLOT tomlplusplus::tomlplusplus)
 target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
 
 add_executable(trunkfes
@@ -60,6 +63,7 @@ add_executable(trunkfes
   src/cli/bench.cpp
   src/cli/verify.cpp
   src/cli/posture.cpp
+  src/cli/study.cpp
 )
 target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

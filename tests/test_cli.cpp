@@ -138,6 +138,25 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
                       BadRun{"frobnicate", "frobnicate"}));
 
+TEST(Cli, StudyWritesTheResultsFolder) {
+  const auto dir = fresh_dir("study");
+  const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 2 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv",
+                        "case_08_excitations.sto"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  EXPECT_EQ(j["cases"].size(), 3u);  // case 1 always runs
+  EXPECT_EQ(j["cases"][0]["case"], 1);
+  const std::string sto = slurp(dir / "case_08_excitations.sto");
+  EXPECT_EQ(sto.rfind("case_08_excitations\nversion=1\nnRows=", 0), 0u);
+  EXPECT_NE(sto.find("endheader\ntime\ttrunk_pitch\ttrunk_roll\tES_r"), std::string::npos);
+  const std::string csv = slurp(dir / "case_08.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 81 * 21);
+  EXPECT_NE(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 77 -o " + dir.string()).status, 0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, PostureReportsTheSolution) {
   const CliResult r = run("posture " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --case 8 --pitch 10 --roll 0");
   ASSERT_EQ(r.status, 0) << r.out;

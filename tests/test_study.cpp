@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "modelfile/osim_reader.hpp"
-#include "study/study_file.hpp"
+#include "study/study.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -186,6 +186,45 @@ TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
     EXPECT_NE(std::string(e.what()).find("no muscle 'psoas_r'"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace trunkfes
+
+namespace trunkfes {
+namespace {
+
+// Same inputs, same numbers, whatever the thread count; summaries consistent with the grid.
+TEST(Study, DeterministicAcrossThreadsAndConsistent) {
+  StudyDefinition s = fx().study;
+  s.pitch = {-25, 55, 5};
+  s.roll = {0, 20, 5};
+  const StudyResult one = run_study(fx().model, s, {1, 8, 12}, 1);
+  const StudyResult two = run_study(fx().model, s, {1, 8, 12}, 2);
+  ASSERT_EQ(one.cases.size(), 3u);
+  for (std::size_t c = 0; c < one.cases.size(); ++c)
+    for (std::size_t g = 0; g < one.cases[c].grid.size(); ++g) {
+      const auto &a = one.cases[c].grid[g], &b = two.cases[c].grid[g];
+      ASSERT_EQ(a.feasible, b.feasible);
+      EXPECT_EQ(a.max_load, b.max_load);
+      for (Eigen::Index k = 0; k < a.excitation.size(); ++k) EXPECT_EQ(a.excitation[k], b.excitation[k]);
+    }
+  const CaseResult& c1 = one.cases[0];
+  EXPECT_EQ(c1.c.id, 1);
+  EXPECT_DOUBLE_EQ(c1.feasible_percent_of_case1, 100.0);
+  int count = 0;
+  for (const auto& p : c1.grid) count += p.feasible;
+  EXPECT_EQ(count, c1.feasible_count);
+  // Fewer channels cannot hold more postures than every segment on its own.
+  for (const auto& c : one.cases) EXPECT_LE(c.feasible_count, c1.feasible_count) << c.c.id;
+  // The connected extent lies inside the grid and includes the nominal posture when it is feasible.
+  for (const auto& c : one.cases)
+    if (c.nominal_feasible) {
+      EXPECT_GE(c.max_flexion_deg, 0.0);
+      EXPECT_LE(c.max_flexion_deg, 55.0);
+      EXPECT_LE(c.max_extension_deg, 25.0);
+      EXPECT_LE(c.max_lateral_bend_deg, 20.0);
+    }
 }
 
 }  // namespace

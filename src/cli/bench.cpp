@@ -1,6 +1,9 @@
 // `trunkfes bench`: speed figures (Google Benchmark), never asserted in tests.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -13,7 +16,7 @@
 #include "posture/posture.hpp"
 #include "statics/passive_moments.hpp"
 #include "statics/statics.hpp"
-#include "study/study_file.hpp"
+#include "study/study.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -182,6 +185,20 @@ void add_bench(CLI::App& app) {
               << std::left << std::setw(40) << "seated trunk-hip model" << std::right << std::setw(10) << std::fixed
               << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
               << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
+    {  // The whole reference study on 2 threads (wall time, median of 3 runs).
+      const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+      std::vector<double> seconds;
+      for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const StudyResult r = run_study(*seated, study, {}, 2);
+        benchmark::DoNotOptimize(r.cases.size());
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::sort(seconds.begin(), seconds.end());
+      std::cout << "Whole reference study (29 cases x 1701 postures: QP, constraint moments, maximum-load LP), 2 threads:\n  "
+                << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1]
+                << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
+    }
     const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
     std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
               << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "Goldfarb-Idnani dual active set"

@@ -10,6 +10,7 @@ void add_muscle_analysis(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);
 void add_posture(CLI::App& app);
+void add_study(CLI::App& app);
 
 // The project's own seated trunk-hip model.
 std::string builtin_model_path();

@@ -51,7 +51,7 @@ void add_posture(CLI::App& app) {
                 << (s.inconsistent_rows ? " (a DOF no channel of the case moves needs a moment)" : "") << "\n";
       return;
     }
-    std::cout << "feasible; objective sum (F/Fmax)^2 = " << 2.0 * s.objective / 2.0 << "\n";
+    std::cout << "feasible; objective sum (F/Fmax)^2 = " << s.objective << "\n";
     std::cout << "channel                       excitation   bound\n";
     for (std::size_t k = 0; k < c.channels.size(); ++k) {
       const bool up = std::find(s.at_upper_bound.begin(), s.at_upper_bound.end(), int(k)) != s.at_upper_bound.end();

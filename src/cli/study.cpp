@@ -1,0 +1,75 @@
+// `trunkfes study`: every case over the posture grid, into a results folder.
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "output/study_outputs.hpp"
+
+namespace trunkfes::cli {
+namespace {
+std::vector<int> parse_cases(const std::string& list) {
+  std::vector<int> ids;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto dash = item.find('-');
+    try {
+      if (dash == std::string::npos) {
+        ids.push_back(std::stoi(item));
+      } else {
+        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
+        if (b < a) throw std::invalid_argument("");
+        for (int i = a; i <= b; ++i) ids.push_back(i);
+      }
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--cases '" + list + "': expected ids like 1,8,12-16");
+    }
+  }
+  return ids;
+}
+}  // namespace
+
+void add_study(CLI::App& app) {
+  auto* cmd = app.add_subcommand("study", "Run a study: every case over the posture grid; tables, summaries, .sto");
+  struct Options {
+    std::string file, out = "results", cases;
+    int threads = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
+  cmd->add_option("-o,--output", o->out, "Results folder");
+  cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
+  cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
+  cmd->callback([o] {
+    const StudyDefinition study = read_study_file(o->file);
+    const Model model = read_osim_file(study.model_path);
+    std::ifstream in(o->file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const bool tty = isatty(2) && !std::getenv("CI");
+    const auto t0 = std::chrono::steady_clock::now();
+    const StudyResult r = run_study(model, study, o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases), o->threads,
+                                    [tty](long done, long total) {
+                                      if (!tty) return;
+                                      const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
+                                      std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total
+                                                << std::flush;
+                                      if (done == total) std::cerr << "\n";
+                                    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_study_results(r, model, o->out, text.str());
+    std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
+              << " postures in " << seconds << " s -> " << o->out << "\n";
+    std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
+    for (const auto& c : r.cases)
+      std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, c.c.channels.size() / 2,
+                  c.feasible_percent_of_case1, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg,
+                  c.load_at_nominal);
+  });
+}
+
+}  // namespace trunkfes::cli

@@ -1,0 +1,135 @@
+#include "study/study.hpp"
+
+#include <omp.h>
+
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <stdexcept>
+
+namespace trunkfes {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Extent of the feasible region 4-connected to the nominal posture.
+void connected_extent(CaseResult& r, const StudyResult& s) {
+  const int np = static_cast<int>(s.pitch_deg.size()), nr = static_cast<int>(s.roll_deg.size());
+  r.nominal_feasible = r.grid[static_cast<std::size_t>(s.nominal_index)].feasible;
+  if (!r.nominal_feasible) {
+    r.max_flexion_deg = r.max_extension_deg = r.max_lateral_bend_deg = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  std::vector<char> seen(r.grid.size(), 0);
+  std::deque<int> todo{s.nominal_index};
+  seen[static_cast<std::size_t>(s.nominal_index)] = 1;
+  double flex = 0, ext = 0, lat = 0;
+  while (!todo.empty()) {
+    const int k = todo.front();
+    todo.pop_front();
+    const int ip = k / nr, ir = k % nr;
+    flex = std::max(flex, s.pitch_deg[ip]);
+    ext = std::max(ext, -s.pitch_deg[ip]);
+    lat = std::max(lat, std::abs(s.roll_deg[ir]));
+    const int next[4][2] = {{ip + 1, ir}, {ip - 1, ir}, {ip, ir + 1}, {ip, ir - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[0] >= np || n[1] < 0 || n[1] >= nr) continue;
+      const int j = n[0] * nr + n[1];
+      if (seen[static_cast<std::size_t>(j)] || !r.grid[static_cast<std::size_t>(j)].feasible) continue;
+      seen[static_cast<std::size_t>(j)] = 1;
+      todo.push_back(j);
+    }
+  }
+  r.max_flexion_deg = flex;
+  r.max_extension_deg = ext;
+  r.max_lateral_bend_deg = lat;
+}
+
+}  // namespace
+
+StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
+                      const std::function<void(long, long)>& progress) {
+  StudyResult res;
+  res.definition = study;
+  res.pitch_deg = study.pitch.values_deg();
+  res.roll_deg = study.roll.values_deg();
+  const int np = static_cast<int>(res.pitch_deg.size()), nr = static_cast<int>(res.roll_deg.size());
+  if (np == 0 || nr == 0) throw std::invalid_argument(study.file + ": the posture grid is empty");
+  // Nominal posture: the grid point nearest to (0, 0).
+  int best = 0;
+  double best_d = 1e300;
+  for (int ip = 0; ip < np; ++ip)
+    for (int ir = 0; ir < nr; ++ir) {
+      const double d = std::hypot(res.pitch_deg[ip], res.roll_deg[ir]);
+      if (d < best_d) {
+        best_d = d;
+        best = ip * nr + ir;
+      }
+    }
+  res.nominal_index = best;
+
+  // Case 1 is always run: it is the reference feasible set.
+  std::vector<int> ids = case_ids;
+  if (ids.empty())
+    for (const auto& c : study.cases) ids.push_back(c.id);
+  if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
+  for (int id : ids) {
+    const CaseDefinition* def = nullptr;
+    for (const auto& c : study.cases)
+      if (c.id == id) def = &c;
+    if (!def) throw std::invalid_argument(study.file + ": no case with id " + std::to_string(id));
+    CaseResult cr;
+    cr.c = build_case(model, study, *def);
+    cr.grid.resize(static_cast<std::size_t>(np) * static_cast<std::size_t>(nr));
+    res.cases.push_back(std::move(cr));
+  }
+  const SeatedSetup setup =
+      make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
+
+  const long per_case = static_cast<long>(np) * nr;
+  const long total = per_case * static_cast<long>(res.cases.size());
+  std::atomic<long> done{0};
+  if (threads > 0) omp_set_num_threads(threads);
+#pragma omp parallel
+  {
+    SeatedWorkspace ws(model);
+#pragma omp for schedule(dynamic, 64)
+    for (long k = 0; k < total; ++k) {
+      CaseResult& cr = res.cases[static_cast<std::size_t>(k / per_case)];
+      const long g = k % per_case;
+      const int ip = static_cast<int>(g / nr), ir = static_cast<int>(g % nr);
+      cr.grid[static_cast<std::size_t>(g)] = solve_posture(model, setup, cr.c, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws);
+      const long d = ++done;
+      if (progress && omp_get_thread_num() == 0 && (d % 256 == 0 || d == total)) progress(d, total);
+    }
+  }
+  if (progress) progress(total, total);
+
+  // Per-case summaries (serial, in case order).
+  const CaseResult* case1 = nullptr;
+  for (const auto& c : res.cases)
+    if (c.c.id == 1) case1 = &c;
+  int case1_feasible = 0;
+  for (const auto& p : case1->grid) case1_feasible += p.feasible;
+  for (CaseResult& cr : res.cases) {
+    cr.feasible_count = 0;
+    cr.max_load = 0;
+    for (std::size_t g = 0; g < cr.grid.size(); ++g) {
+      const PostureSolution& p = cr.grid[g];
+      if (!p.feasible) continue;
+      ++cr.feasible_count;
+      if (p.max_load > cr.max_load) {
+        cr.max_load = p.max_load;
+        cr.max_load_pitch_deg = res.pitch_deg[g / static_cast<std::size_t>(nr)];
+        cr.max_load_roll_deg = res.roll_deg[g % static_cast<std::size_t>(nr)];
+      }
+    }
+    cr.feasible_percent_of_case1 = case1_feasible > 0 ? 100.0 * cr.feasible_count / case1_feasible : 0.0;
+    cr.load_at_nominal = cr.grid[static_cast<std::size_t>(res.nominal_index)].max_load;
+    connected_extent(cr, res);
+  }
+  return res;
+}
+
+}  // namespace trunkfes

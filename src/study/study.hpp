@@ -1,0 +1,36 @@
+// The study: every case over the posture grid (SPEC section 2, "Results per
+// case"). Postures are independent, so they run in parallel (OpenMP) into
+// fixed slots: the results are identical whatever the thread count.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "study/study_file.hpp"
+
+namespace trunkfes {
+
+struct CaseResult {
+  Case c;
+  std::vector<PostureSolution> grid;  // index = pitch_index * n_roll + roll_index
+  int feasible_count = 0;
+  double feasible_percent_of_case1 = 0;  // feasible postures / case 1's feasible postures, %
+  bool nominal_feasible = false;
+  // Within the feasible region connected to the nominal posture (deg); NaN when the nominal posture is infeasible.
+  double max_flexion_deg = 0, max_extension_deg = 0, max_lateral_bend_deg = 0;
+  double load_at_nominal = 0, max_load = 0, max_load_pitch_deg = 0, max_load_roll_deg = 0;
+};
+
+struct StudyResult {
+  StudyDefinition definition;
+  std::vector<double> pitch_deg, roll_deg;
+  std::vector<CaseResult> cases;
+  int nominal_index = 0;  // grid index nearest to (0, 0)
+};
+
+// Runs the listed cases (all when empty). `progress(done, total)` is called
+// from one thread now and then; threads <= 0 uses OpenMP's default.
+StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
+                      const std::function<void(long, long)>& progress = {});
+
+}  // namespace trunkfes
