@@ -102,16 +102,10 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
         const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, f.body, x, Vec3(0, -0.5, 0));
         for (int j = 0; j < 4; ++j) g[j] += Q[fx().setup.dofs[j]];
       }
-      // Rebuild the channel matrix exactly as solve_posture does (its workspace holds it).
-      std::vector<int> used;
-      for (Eigen::Index k = 0; k < ws.D.size(); ++k)
-        if (ws.D[k] > 0) used.push_back(static_cast<int>(k));
-      Eigen::MatrixXd A(4, used.size());
-      Eigen::VectorXd D(used.size());
-      for (std::size_t k = 0; k < used.size(); ++k) {
-        A.col(static_cast<Eigen::Index>(k)) = ws.A.col(used[k]);
-        D[static_cast<Eigen::Index>(k)] = ws.D[used[k]];
-      }
+      // The same channel QP solve_posture solved (its workspace holds it).
+      const ChannelQp cq = channels_that_pull(ws);
+      const Eigen::MatrixXd& A = cq.A;
+      const Eigen::VectorXd& D = cq.D;
       QpWorkspace qw;
       int last = -1;
       for (int L = 0; L < 2000; ++L) {

@@ -141,14 +141,8 @@ void add_bench(CLI::App& app) {
         for (double pitch = -25; pitch <= 55; pitch += 5)
           for (double roll = 0; roll <= 20; roll += 5) {
             const PostureSolution sol = solve_posture(m, setup, c, pitch * M_PI / 180, roll * M_PI / 180, sw, false);
-            std::vector<int> used;
-            for (Eigen::Index k = 0; k < sw.D.size(); ++k)
-              if (sw.D[k] > 0) used.push_back(static_cast<int>(k));
-            Qp q{Eigen::VectorXd(used.size()), sol.required_moment, Eigen::MatrixXd(4, used.size())};
-            for (std::size_t k = 0; k < used.size(); ++k) {
-              q.D[static_cast<Eigen::Index>(k)] = sw.D[used[k]];
-              q.A.col(static_cast<Eigen::Index>(k)) = sw.A.col(used[k]);
-            }
+            const ChannelQp cq = channels_that_pull(sw);
+            Qp q{cq.D, sol.required_moment, cq.A};
             qps->push_back(q);
           }
       }

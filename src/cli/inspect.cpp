@@ -32,6 +32,18 @@ std::string status_of(const Model& m, const Coordinate& c) {
   if (c.prescribed) return "prescribed (held at default)";
   return "free";
 }
+struct CoordinateCounts {
+  int free = 0, coupled = 0, locked = 0;
+};
+CoordinateCounts count_coordinates(const Model& m) {
+  CoordinateCounts n;
+  for (const Coordinate& c : m.coordinates) {
+    n.free += c.is_free();
+    n.coupled += c.coupler >= 0;
+    n.locked += (c.locked || c.prescribed) && c.coupler < 0;
+  }
+  return n;
+}
 double shown(const Coordinate& c, double v) { return c.motion_type == MotionType::Translational ? v : v * 180.0 / M_PI; }
 const char* unit(const Coordinate& c) { return c.motion_type == MotionType::Translational ? "m" : "deg"; }
 
@@ -51,16 +63,13 @@ nlohmann::json to_json(const Model& m) {
     j["joints"].push_back({{"name", jt.name}, {"type", jt.type}, {"parent", m.bodies[jt.parent_body].name},
                            {"child", m.bodies[jt.child_body].name}, {"coordinates", c}});
   }
-  int nfree = 0, ncoupled = 0, nlocked = 0;
   for (const Coordinate& c : m.coordinates) {
-    nfree += c.is_free();
-    ncoupled += c.coupler >= 0;
-    nlocked += (c.locked || c.prescribed) && c.coupler < 0;
     j["coordinates"].push_back({{"name", c.name}, {"motion_type", motion_name(c.motion_type)},
                                 {"default", c.default_value}, {"range", {c.range_min, c.range_max}},
                                 {"status", status_of(m, c)}, {"clamped", c.clamped}});
   }
-  j["coordinate_counts"] = {{"total", m.coordinates.size()}, {"free", nfree}, {"coupled", ncoupled}, {"locked", nlocked}};
+  const CoordinateCounts n = count_coordinates(m);
+  j["coordinate_counts"] = {{"total", m.coordinates.size()}, {"free", n.free}, {"coupled", n.coupled}, {"locked", n.locked}};
   std::map<std::string, int> by_class;
   for (const Muscle& mu : m.muscles) ++by_class[mu.type];
   j["muscles_by_class"] = by_class;
@@ -87,14 +96,9 @@ void print_text(const Model& m) {
     for (int k : j.coordinates) std::cout << (k == j.coordinates.front() ? "  [" : ", ") << m.coordinates[k].name;
     std::cout << (j.coordinates.empty() ? "" : "]") << "\n";
   }
-  int nfree = 0, ncoupled = 0, nlocked = 0;
-  for (const Coordinate& c : m.coordinates) {
-    nfree += c.is_free();
-    ncoupled += c.coupler >= 0;
-    nlocked += (c.locked || c.prescribed) && c.coupler < 0;
-  }
-  std::cout << "Coordinates: " << m.coordinates.size() << " (free " << nfree << ", coupled " << ncoupled << ", locked "
-            << nlocked << ")\n";
+  const CoordinateCounts n = count_coordinates(m);
+  std::cout << "Coordinates: " << m.coordinates.size() << " (free " << n.free << ", coupled " << n.coupled << ", locked "
+            << n.locked << ")\n";
   std::cout << std::setprecision(2);
   for (const Coordinate& c : m.coordinates)
     std::cout << "  " << std::left << std::setw(26) << c.name << std::setw(14) << motion_name(c.motion_type) << std::right

@@ -89,6 +89,19 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedPostureSettings& p
   return s;
 }
 
+ChannelQp channels_that_pull(const SeatedWorkspace& ws) {
+  ChannelQp qp;
+  for (Eigen::Index k = 0; k < ws.D.size(); ++k)
+    if (ws.D[k] > 0.0) qp.used.push_back(static_cast<int>(k));
+  qp.A.resize(ws.A.rows(), static_cast<Eigen::Index>(qp.used.size()));
+  qp.D.resize(static_cast<Eigen::Index>(qp.used.size()));
+  for (std::size_t k = 0; k < qp.used.size(); ++k) {
+    qp.A.col(static_cast<Eigen::Index>(k)) = ws.A.col(qp.used[k]);
+    qp.D[static_cast<Eigen::Index>(k)] = ws.D[qp.used[k]];
+  }
+  return qp;
+}
+
 PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Case& c, double pitch, double roll,
                               SeatedWorkspace& ws, bool with_load) {
   PostureSolution sol;
@@ -127,17 +140,10 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
   // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
   const double tiny = 1e-12 * std::max(1.0, ws.A.cwiseAbs().maxCoeff());
   ws.A = ws.A.unaryExpr([tiny](double v) { return std::abs(v) < tiny ? 0.0 : v; });
-  // Channels that cannot pull (zero force) take no part.
-  std::vector<int> used;
-  for (int k = 0; k < nc; ++k)
-    if (ws.D[k] > 0.0) used.push_back(k);
-  Eigen::MatrixXd A(4, used.size());
-  Eigen::VectorXd D(used.size());
-  for (std::size_t k = 0; k < used.size(); ++k) {
-    A.col(static_cast<Eigen::Index>(k)) = ws.A.col(used[k]);
-    D[static_cast<Eigen::Index>(k)] = ws.D[used[k]];
-  }
-  const QpResult r = solve_qp(D, A, sol.required_moment, ws.qp);
+  const ChannelQp qp = channels_that_pull(ws);
+  const std::vector<int>& used = qp.used;
+  const Eigen::MatrixXd& A = qp.A;
+  const QpResult r = solve_qp(qp.D, A, sol.required_moment, ws.qp);
   sol.feasible = r.status == QpStatus::Optimal;
   sol.inconsistent_rows = r.inconsistent_rows;
   sol.excitation = Eigen::VectorXd::Zero(nc);

@@ -81,6 +81,15 @@ struct SeatedWorkspace {
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
 };
 
+// The QP of the last solve_posture over the channels that can pull (the others
+// cannot take part): weights, moment columns, and which case channels they are.
+struct ChannelQp {
+  Eigen::VectorXd D;
+  Eigen::MatrixXd A;
+  std::vector<int> used;
+};
+ChannelQp channels_that_pull(const SeatedWorkspace& ws);
+
 // Solves one posture for one case. `with_load` adds the maximum-load LP.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,
                               double trunk_roll_rad, SeatedWorkspace& ws, bool with_load = true);
