@@ -139,12 +139,19 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"frobnicate", "frobnicate"}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {
-  const auto dir = fresh_dir("study");
+  const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
   const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 2 -o " + dir.string());
   ASSERT_EQ(r.status, 0) << r.out;
+  // Same bytes with one thread, figures included.
+  ASSERT_EQ(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 1 -o " + dir1.string()).status, 0);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(slurp(e.path()), slurp(dir1 / e.path().filename())) << e.path().filename() << " differs with 1 and 2 threads";
+  std::filesystem::remove_all(dir1);
   for (const char* f : {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv",
-                        "case_08_excitations.sto"})
+                        "case_08_excitations.sto", "index.html", "feasible_case_08.png", "feasible_case_08.svg",
+                        "load_case_12.png", "excitation_case_08_ES_r.png", "summary_feasible.svg"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  EXPECT_NE(slurp(dir / "index.html").find("<img src=\"feasible_case_12.png\""), std::string::npos);
   const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
   EXPECT_EQ(j["cases"].size(), 3u);  // case 1 always runs
   EXPECT_EQ(j["cases"][0]["case"], 1);

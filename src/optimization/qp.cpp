@@ -38,8 +38,8 @@ bool add_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, Eigen::VectorXd& d, 
   const int n = static_cast<int>(d.size());
   for (int j = n - 1; j >= iq + 1; --j) {
     double cc = d[j - 1], ss = d[j];
+    if (ss == 0.0) continue;  // nothing to rotate away (bound normals give sparse d)
     const double h = std::hypot(cc, ss);
-    if (h == 0.0) continue;
     d[j] = 0.0;
     ss /= h;
     cc /= h;
@@ -132,17 +132,32 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
   for (int i = 0; i < n; ++i)
     if (!(D[i] > 0.0)) throw std::invalid_argument("solve_qp: the weights D must be positive");
 
-  // 1. Independent moment rows (rank-revealing QR of A'); dependent rows must agree.
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A_full.transpose());
+  // 1. Independent moment rows: modified Gram-Schmidt with pivoting (the row with
+  // the largest remaining norm next); rows whose remainder vanishes depend on the
+  // others and must agree with them.
   const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());
+  ws.Arows = A_full;  // orthogonalized in place (scratch)
+  std::vector<int> rows(m_full);
+  for (int i = 0; i < m_full; ++i) rows[i] = i;
   int rank = 0;
-  for (int i = 0; i < std::min(n, m_full); ++i)
-    if (std::abs(qr.matrixQR()(i, i)) > opt.rank_tolerance * scale) ++rank;
+  for (; rank < m_full; ++rank) {
+    int best = rank;
+    double best_norm = -1.0;
+    for (int i = rank; i < m_full; ++i) {
+      const double nn = ws.Arows.row(rows[i]).squaredNorm();
+      if (nn > best_norm) {
+        best_norm = nn;
+        best = i;
+      }
+    }
+    if (!(std::sqrt(best_norm) > opt.rank_tolerance * scale * std::sqrt(static_cast<double>(n)))) break;
+    std::swap(rows[rank], rows[best]);
+    const Eigen::RowVectorXd q = ws.Arows.row(rows[rank]) / std::sqrt(best_norm);
+    for (int i = rank + 1; i < m_full; ++i) ws.Arows.row(rows[i]) -= ws.Arows.row(rows[i]).dot(q) * q;
+  }
   res.rank = rank;
   ws.Arows.resize(rank, n);
   ws.brows.resize(rank);
-  std::vector<int> rows(m_full);
-  for (int i = 0; i < m_full; ++i) rows[i] = qr.colsPermutation().indices()[i];
   for (int k = 0; k < rank; ++k) {
     ws.Arows.row(k) = A_full.row(rows[k]);
     ws.brows[k] = b_full[rows[k]];
@@ -230,7 +245,9 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
     ws.mult[iq] = 0.0;
     ws.active[iq] = p;
     for (;;) {  // step 2: move towards satisfying constraint p
-      ws.d = ws.J.transpose() * np;
+      // d = J' n_p; n_p = +-e_i for a bound, so d is a row of J.
+      if (p < n) ws.d = ws.J.row(p).transpose();
+      else ws.d = -ws.J.row(p - n).transpose();
       directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
       // Partial step: the largest dual step keeping the active inequalities' multipliers >= 0.
       double t1 = kInf;

@@ -122,9 +122,86 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
   }
 }
 
-}  // namespace
+double cell(const std::vector<double>& v, double fallback) { return v.size() > 1 ? v[1] - v[0] : fallback; }
 
-void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
+void draw_map(const MapPlot& p, const char* device, const std::string& file) {
+  plstream pls;
+  pls.sdev(device);
+  pls.sfnam(file.c_str());
+  pls.spage(0, 0, 620, 760, 0, 0);
+  pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
+  // A perceptually ordered colour map (viridis-like) for values.
+  const PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  const PLFLT r[5] = {0.267, 0.229, 0.128, 0.369, 0.993}, g[5] = {0.005, 0.322, 0.567, 0.789, 0.906},
+              b[5] = {0.329, 0.545, 0.551, 0.383, 0.144};
+  pls.scmap1n(256);
+  pls.scmap1l(true, 5, pos, r, g, b, nullptr);
+  pls.init();
+  const std::size_t nx = p.x.size(), ny = p.y.size();
+  const double dx = cell(p.x, 1.0), dy = cell(p.y, 1.0);
+  const double xmin = p.x.front() - dx / 2, xmax = p.x.back() + dx / 2, ymin = p.y.front() - dy / 2, ymax = p.y.back() + dy / 2;
+  pls.adv(0);
+  pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, 0.90);
+  pls.wind(xmin, xmax, ymin, ymax);
+  for (std::size_t ix = 0; ix < nx; ++ix)
+    for (std::size_t iy = 0; iy < ny; ++iy) {
+      const double v = p.values[ix * ny + iy];
+      if (std::isnan(v)) continue;
+      if (p.binary) {
+        if (!(v > 0.5)) continue;
+        pls.col0(kLightGrey);
+      } else {
+        const double t = p.value_max > p.value_min ? (v - p.value_min) / (p.value_max - p.value_min) : 0.0;
+        pls.col1(std::clamp(t, 0.0, 1.0));
+      }
+      const PLFLT cx[4] = {p.x[ix] - dx / 2, p.x[ix] + dx / 2, p.x[ix] + dx / 2, p.x[ix] - dx / 2};
+      const PLFLT cy[4] = {p.y[iy] - dy / 2, p.y[iy] - dy / 2, p.y[iy] + dy / 2, p.y[iy] + dy / 2};
+      pls.fill(4, cx, cy);
+    }
+  if (p.outline.size() == nx * ny) {  // the boundary between inside (> 0.5) and outside cells
+    pls.col0(1);
+    pls.width(2.0);
+    auto in = [&](long ix, long iy) {
+      return ix >= 0 && iy >= 0 && ix < static_cast<long>(nx) && iy < static_cast<long>(ny) &&
+             p.outline[static_cast<std::size_t>(ix) * ny + static_cast<std::size_t>(iy)] > 0.5;
+    };
+    for (long ix = -1; ix < static_cast<long>(nx); ++ix)
+      for (long iy = -1; iy < static_cast<long>(ny); ++iy) {
+        const double x1 = xmin + (ix + 1) * dx, y1 = ymin + (iy + 1) * dy;
+        if (in(ix, iy) != in(ix + 1, iy) && iy >= 0) pls.join(x1, y1 - dy, x1, y1);
+        if (in(ix, iy) != in(ix, iy + 1) && ix >= 0) pls.join(x1 - dx, y1, x1, y1);
+      }
+    pls.width(1.0);
+  }
+  if (p.marker) {
+    pls.col0(1);
+    pls.schr(0, 1.6);
+    const PLFLT mx = p.marker->first, my = p.marker->second;
+    pls.string(1, &mx, &my, "+");
+    pls.schr(0, 1.0);
+  }
+  pls.col0(1);
+  pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls.lab(p.x_label.c_str(), p.y_label.c_str(), "");
+  pls.mtex("t", 1.5, 0.0, 0.0, p.title.c_str());
+  if (!p.binary) {
+    PLFLT w = 0, h = 0;
+    const char* axis_opts[1] = {"bcvtm"};
+    PLFLT ticks[1] = {0.0};
+    PLINT sub_ticks[1] = {0}, n_values[1] = {2};
+    const PLFLT vals[2] = {p.value_min, p.value_max};
+    const PLFLT* values[1] = {vals};
+    PLINT label_opts[1] = {PL_COLORBAR_LABEL_TOP};
+    const char* labels[1] = {p.colorbar_label.c_str()};
+    pls.colorbar(&w, &h, PL_COLORBAR_GRADIENT, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.06, 0.0,
+                 0.05, 0.9, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values,
+                 values);
+  }
+}
+
+// Draws with `draw` into base.png and base.svg through temporary files.
+template <class Draw>
+void write_figure(const std::filesystem::path& base, const Draw& draw) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(base.parent_path().empty() ? fs::path(".") : base.parent_path(), ec);
@@ -132,7 +209,7 @@ void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
   for (const auto& [device, ext] : {std::pair{"pngcairo", ".png"}, std::pair{"svg", ".svg"}}) {
     const fs::path final_path = base.string() + ext;
     const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp" + std::to_string(::getpid()));
-    draw(p, device, tmp.string());
+    draw(device, tmp.string());
     if (!fs::exists(tmp) || fs::file_size(tmp) == 0) {
       fs::remove(tmp, ec);
       throw std::runtime_error(final_path.string() + ": the figure could not be written");
@@ -140,6 +217,18 @@ void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
     fs::rename(tmp, final_path, ec);
     if (ec) throw std::runtime_error(final_path.string() + ": cannot move the figure into place: " + ec.message());
   }
+}
+
+}  // namespace
+
+void write_map_plot(const MapPlot& p, const std::filesystem::path& base) {
+  if (p.values.size() != p.x.size() * p.y.size() || p.x.empty() || p.y.empty())
+    throw std::invalid_argument(base.string() + ": map data does not match its grid");
+  write_figure(base, [&](const char* device, const std::string& file) { draw_map(p, device, file); });
+}
+
+void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
+  write_figure(base, [&](const char* device, const std::string& file) { draw(p, device, file); });
 }
 
 }  // namespace trunkfes

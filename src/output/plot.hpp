@@ -39,4 +39,20 @@ struct LinePlot {
 // Writes base.png and base.svg; throws std::runtime_error naming the file on failure.
 void write_line_plot(const LinePlot& plot, const std::filesystem::path& base);
 
+// A map over a regular grid of cells (x: roll, y: pitch, say): either a binary
+// region (grey where value > 0.5) or values on a colour scale with a colour
+// bar; NaN cells stay white. `outline` (same layout) is drawn as the boundary
+// between its cells > 0.5 and the rest; `marker` puts a "+" at a point.
+struct MapPlot {
+  std::string title, x_label, y_label, colorbar_label;
+  std::vector<double> x, y;        // cell centres, equally spaced
+  std::vector<double> values;      // values[ix * y.size() + iy]
+  std::vector<double> outline;     // optional, same layout
+  bool binary = false;
+  double value_min = 0.0, value_max = 1.0;
+  std::optional<std::pair<double, double>> marker;
+};
+
+void write_map_plot(const MapPlot& plot, const std::filesystem::path& base);
+
 }  // namespace trunkfes

@@ -1,11 +1,14 @@
 #include "output/study_outputs.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "output/atomic_file.hpp"
+#include "output/plot.hpp"
 
 namespace trunkfes {
 namespace {
@@ -38,6 +41,108 @@ std::string storage_text(const std::string& name, const std::vector<std::string>
     s << "\n";
   }
   return s.str();
+}
+
+namespace {
+
+// Map layout: values[ix * n_pitch + ip] with x = roll, y = pitch.
+std::vector<double> grid_field(const StudyResult& res, const CaseResult& c, const std::function<double(const PostureSolution&)>& f) {
+  const std::size_t np = res.pitch_deg.size(), nr = res.roll_deg.size();
+  std::vector<double> v(np * nr);
+  for (std::size_t ip = 0; ip < np; ++ip)
+    for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = f(c.grid[ip * nr + ir]);
+  return v;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+  return o;
+}
+
+}  // namespace
+
+void write_study_figures(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {
+  const CaseResult* case1 = nullptr;
+  for (const auto& c : res.cases)
+    if (c.c.id == 1) case1 = &c;
+  const auto feasible = [](const PostureSolution& p) { return p.feasible ? 1.0 : 0.0; };
+  const std::vector<double> outline = grid_field(res, *case1, feasible);
+  const std::pair<double, double> nominal{0.0, 0.0};
+  double load_max = 0.0;
+  for (const auto& c : res.cases) load_max = std::max(load_max, c.max_load);
+  for (const CaseResult& c : res.cases) {
+    const std::string stem = case_stem(c.c.id);
+    MapPlot f;
+    f.title = "Case " + std::to_string(c.c.id) + ": feasible " + format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) +
+              " % of case 1 (line: case 1)";
+    f.x_label = "trunk roll (deg)";
+    f.y_label = "trunk pitch (deg, flexion +)";
+    f.x = res.roll_deg;
+    f.y = res.pitch_deg;
+    f.values = grid_field(res, c, feasible);
+    f.outline = outline;
+    f.binary = true;
+    f.marker = nominal;
+    write_map_plot(f, dir / ("feasible_" + stem));
+    MapPlot l = f;
+    l.binary = false;
+    l.title = "Case " + std::to_string(c.c.id) + ": maximum hand load";
+    l.colorbar_label = "N";
+    l.values = grid_field(res, c, [](const PostureSolution& p) { return p.feasible ? p.max_load : NAN; });
+    l.value_min = 0.0;
+    l.value_max = std::max(1.0, load_max);
+    write_map_plot(l, dir / ("load_" + stem));
+    if (std::find(excitation_cases.begin(), excitation_cases.end(), c.c.id) != excitation_cases.end())
+      for (std::size_t k = 0; k < c.c.channels.size(); ++k) {
+        MapPlot e = l;
+        e.title = "Case " + std::to_string(c.c.id) + ": excitation of " + c.c.channels[k].name;
+        e.colorbar_label = "excitation";
+        e.value_max = 1.0;
+        e.values = grid_field(res, c, [k](const PostureSolution& p) { return p.feasible ? p.excitation[static_cast<Eigen::Index>(k)] : NAN; });
+        write_map_plot(e, dir / ("excitation_" + stem + "_" + c.c.channels[k].name));
+      }
+  }
+  LinePlot summary{"Feasible postures per case, relative to case 1", "case", "feasible (% of case 1)", {}, {}, 0.0,
+                   static_cast<double>(res.cases.back().c.id) + 1.0, 0.0, 105.0, false};
+  std::vector<double> ids, pct;
+  for (const auto& c : res.cases) {
+    ids.push_back(c.c.id);
+    pct.push_back(c.feasible_percent_of_case1);
+  }
+  summary.series.push_back({"feasible %", ids, pct, PlotStyle::Markers});
+  write_line_plot(summary, dir / "summary_feasible");
+}
+
+void write_study_index(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>trunkfes: " << html_escape(res.definition.name)
+    << "</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;"
+       "padding:3px 8px;text-align:right}td.l{text-align:left}img{max-width:32%;margin:4px}</style></head><body>\n";
+  h << "<h1>Study " << html_escape(res.definition.name) << "</h1>\n<p>trunkfes " << TRUNKFES_VERSION << "; study file "
+    << "<a href=\"study.toml\">study.toml</a>; tables <a href=\"summary.csv\">summary.csv</a>, "
+    << "<a href=\"summary.json\">summary.json</a>.</p>\n";
+  h << "<table><tr><th>case</th><th class=l>name</th><th>channels/side</th><th>feasible % of case 1</th><th>max flexion (deg)</th>"
+       "<th>max extension (deg)</th><th>max lateral bend (deg)</th><th>load at nominal (N)</th><th>max load (N)</th></tr>\n";
+  for (const auto& c : res.cases)
+    h << "<tr><td>" << c.c.id << "</td><td class=l>" << html_escape(c.c.name) << "</td><td>"
+      << c.c.channels.size() / res.definition.sides.size() << "</td><td>" << num(std::round(c.feasible_percent_of_case1 * 10) / 10)
+      << "</td><td>" << num(c.max_flexion_deg) << "</td><td>" << num(c.max_extension_deg) << "</td><td>"
+      << num(c.max_lateral_bend_deg) << "</td><td>" << num(std::floor(c.load_at_nominal + 1e-9)) << "</td><td>"
+      << num(std::floor(c.max_load + 1e-9)) << "</td></tr>\n";
+  h << "</table>\n<h2>Summary</h2>\n<img src=\"summary_feasible.png\" alt=\"feasible per case\">\n";
+  h << "<h2>Feasible postures</h2>\n";
+  for (const auto& c : res.cases) h << "<img src=\"feasible_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
+  h << "<h2>Maximum hand load</h2>\n";
+  for (const auto& c : res.cases) h << "<img src=\"load_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
+  for (const auto& c : res.cases) {
+    if (std::find(excitation_cases.begin(), excitation_cases.end(), c.c.id) == excitation_cases.end()) continue;
+    h << "<h2>Excitations, case " << c.c.id << "</h2>\n";
+    for (const auto& ch : c.c.channels)
+      h << "<img src=\"excitation_" << case_stem(c.c.id) << "_" << ch.name << ".png\" alt=\"" << ch.name << "\">\n";
+  }
+  h << "</body></html>\n";
+  write_file_atomically(dir / "index.html", h.str());
 }
 
 void write_study_results(const StudyResult& res, const Model& model, const std::filesystem::path& dir,
