@@ -149,7 +149,8 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   std::filesystem::remove_all(dir1);
   for (const char* f : {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv",
                         "case_08_excitations.sto", "index.html", "feasible_case_08.png", "feasible_case_08.svg",
-                        "load_case_12.png", "excitation_case_08_ES_r.png", "summary_feasible.svg"})
+                        "load_case_12.png", "excitation_case_08_ES_r.png", "summary_feasible.svg",
+                        "feasible_eight_channel_cases.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   EXPECT_NE(slurp(dir / "index.html").find("<img src=\"feasible_case_12.png\""), std::string::npos);
   const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));

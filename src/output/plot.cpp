@@ -124,11 +124,10 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
 
 double cell(const std::vector<double>& v, double fallback) { return v.size() > 1 ? v[1] - v[0] : fallback; }
 
-void draw_map(const MapPlot& p, const char* device, const std::string& file) {
-  plstream pls;
+void map_page(plstream& pls, const char* device, const std::string& file, PLINT width, PLINT height) {
   pls.sdev(device);
   pls.sfnam(file.c_str());
-  pls.spage(0, 0, 620, 760, 0, 0);
+  pls.spage(0, 0, width, height, 0, 0);
   pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
   // A perceptually ordered colour map (viridis-like) for values.
   const PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
@@ -136,11 +135,14 @@ void draw_map(const MapPlot& p, const char* device, const std::string& file) {
               b[5] = {0.329, 0.545, 0.551, 0.383, 0.144};
   pls.scmap1n(256);
   pls.scmap1l(true, 5, pos, r, g, b, nullptr);
-  pls.init();
+}
+
+// One map in the current (sub)page.
+void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   const std::size_t nx = p.x.size(), ny = p.y.size();
   const double dx = cell(p.x, 1.0), dy = cell(p.y, 1.0);
   const double xmin = p.x.front() - dx / 2, xmax = p.x.back() + dx / 2, ymin = p.y.front() - dy / 2, ymax = p.y.back() + dy / 2;
-  pls.adv(0);
+  pls.adv(subpage);
   pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, 0.90);
   pls.wind(xmin, xmax, ymin, ymax);
   for (std::size_t ix = 0; ix < nx; ++ix)
@@ -199,6 +201,13 @@ void draw_map(const MapPlot& p, const char* device, const std::string& file) {
   }
 }
 
+void draw_map(const MapPlot& p, const char* device, const std::string& file) {
+  plstream pls;
+  map_page(pls, device, file, 620, 760);
+  pls.init();
+  draw_map_panel(pls, p, 0);
+}
+
 // Draws with `draw` into base.png and base.svg through temporary files.
 template <class Draw>
 void write_figure(const std::filesystem::path& base, const Draw& draw) {
@@ -225,6 +234,19 @@ void write_map_plot(const MapPlot& p, const std::filesystem::path& base) {
   if (p.values.size() != p.x.size() * p.y.size() || p.x.empty() || p.y.empty())
     throw std::invalid_argument(base.string() + ": map data does not match its grid");
   write_figure(base, [&](const char* device, const std::string& file) { draw_map(p, device, file); });
+}
+
+void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::filesystem::path& base) {
+  if (maps.empty() || columns < 1) throw std::invalid_argument(base.string() + ": no maps to draw");
+  const int rows = (static_cast<int>(maps.size()) + columns - 1) / columns;
+  write_figure(base, [&](const char* device, const std::string& file) {
+    plstream pls;
+    map_page(pls, device, file, 300 * columns, 380 * rows);
+    pls.ssub(columns, rows);
+    pls.init();
+    pls.schr(0, 0.8);
+    for (std::size_t i = 0; i < maps.size(); ++i) draw_map_panel(pls, maps[i], static_cast<int>(i) + 1);
+  });
 }
 
 void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {

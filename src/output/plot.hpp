@@ -54,5 +54,7 @@ struct MapPlot {
 };
 
 void write_map_plot(const MapPlot& plot, const std::filesystem::path& base);
+// Several maps side by side, `columns` per row, in one figure.
+void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::filesystem::path& base);
 
 }  // namespace trunkfes

@@ -71,6 +71,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
   const std::pair<double, double> nominal{0.0, 0.0};
   double load_max = 0.0;
   for (const auto& c : res.cases) load_max = std::max(load_max, c.max_load);
+  std::vector<MapPlot> eight_channel;  // 4 channels per side: the cases that choose the implant's muscles
   for (const CaseResult& c : res.cases) {
     const std::string stem = case_stem(c.c.id);
     MapPlot f;
@@ -85,6 +86,11 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     f.binary = true;
     f.marker = nominal;
     write_map_plot(f, dir / ("feasible_" + stem));
+    if (c.c.channels.size() == 4 * res.definition.sides.size()) {
+      MapPlot small = f;
+      small.title = "Case " + std::to_string(c.c.id) + ": " + format_number(std::round(c.feasible_percent_of_case1)) + " %";
+      eight_channel.push_back(small);
+    }
     MapPlot l = f;
     l.binary = false;
     l.title = "Case " + std::to_string(c.c.id) + ": maximum hand load";
@@ -103,6 +109,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
         write_map_plot(e, dir / ("excitation_" + stem + "_" + c.c.channels[k].name));
       }
   }
+  if (!eight_channel.empty()) write_map_grid(eight_channel, 6, dir / "feasible_eight_channel_cases");
   LinePlot summary{"Feasible postures per case, relative to case 1", "case", "feasible (% of case 1)", {}, {}, 0.0,
                    static_cast<double>(res.cases.back().c.id) + 1.0, 0.0, 105.0, false};
   std::vector<double> ids, pct;
@@ -131,6 +138,7 @@ void write_study_index(const StudyResult& res, const std::filesystem::path& dir,
       << num(c.max_lateral_bend_deg) << "</td><td>" << num(std::floor(c.load_at_nominal + 1e-9)) << "</td><td>"
       << num(std::floor(c.max_load + 1e-9)) << "</td></tr>\n";
   h << "</table>\n<h2>Summary</h2>\n<img src=\"summary_feasible.png\" alt=\"feasible per case\">\n";
+  h << "<h2>Eight-channel cases</h2>\n<img style=\"max-width:100%\" src=\"feasible_eight_channel_cases.png\" alt=\"eight-channel cases\">\n";
   h << "<h2>Feasible postures</h2>\n";
   for (const auto& c : res.cases) h << "<img src=\"feasible_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
   h << "<h2>Maximum hand load</h2>\n";
