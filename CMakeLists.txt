@@ -56,6 +56,11 @@ target_include_directories(trunkfes_core PUBLIC src)
 target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml ${GLPK_LIBRARY} OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE PkgConfig::PLPLOT tomlplusplus::tomlplusplus)
 target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
 
+# IPOPT as the reference QP solver (tests and bench only; the study does not use it).
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+add_library(trunkfes_ipopt_reference STATIC src/optimization/ipopt_reference.cpp)
+target_link_libraries(trunkfes_ipopt_reference PUBLIC trunkfes_core PRIVATE PkgConfig::IPOPT)
+
 add_executable(trunkfes
   src/cli/main.cpp
   src/cli/inspect.cpp
@@ -65,7 +70,7 @@ add_executable(trunkfes
   src/cli/posture.cpp
   src/cli/study.cpp
 )
-target_link_libraries(trunkfes PRIVATE trunkfes_core CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
+target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
@@ -75,8 +80,6 @@ target_link_libraries(make_seated_model PRIVATE trunkfes_core)
 if(TRUNKFES_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  # Independent solver for the QP tests (test-only dependency).
-  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
   add_executable(trunkfes_tests
     tests/test_functions.cpp
     tests/test_muscle_curves.cpp
@@ -91,7 +94,7 @@ if(TRUNKFES_TESTS)
     tests/test_qp.cpp
     tests/test_study.cpp
   )
-  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::IPOPT)
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"

@@ -5,11 +5,10 @@
 #include <glpk.h>
 #include <gtest/gtest.h>
 
-#include <IpStdCInterface.h>
-
 #include <cmath>
 #include <random>
 
+#include "optimization/ipopt_reference.hpp"
 #include "optimization/qp.hpp"
 
 namespace trunkfes {
@@ -43,75 +42,6 @@ bool glpk_feasible(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
   const bool feasible = glp_get_prim_stat(lp) == GLP_FEAS;
   glp_delete_prob(lp);
   return feasible;
-}
-
-// --------------------------------------------------------------- IPOPT
-struct IpoptData {
-  const Eigen::VectorXd* D;
-  const Eigen::MatrixXd* A;
-};
-
-Bool f_cb(Index n, Number* x, Bool, Number* obj, UserDataPtr u) {
-  const auto* d = static_cast<IpoptData*>(u);
-  *obj = 0;
-  for (Index i = 0; i < n; ++i) *obj += 0.5 * (*d->D)[i] * x[i] * x[i];
-  return true;
-}
-Bool grad_cb(Index n, Number* x, Bool, Number* g, UserDataPtr u) {
-  const auto* d = static_cast<IpoptData*>(u);
-  for (Index i = 0; i < n; ++i) g[i] = (*d->D)[i] * x[i];
-  return true;
-}
-Bool g_cb(Index n, Number* x, Bool, Index m, Number* g, UserDataPtr u) {
-  const auto* d = static_cast<IpoptData*>(u);
-  for (Index i = 0; i < m; ++i) {
-    g[i] = 0;
-    for (Index j = 0; j < n; ++j) g[i] += (*d->A)(i, j) * x[j];
-  }
-  return true;
-}
-Bool jac_cb(Index n, Number*, Bool, Index m, Index, Index* rows, Index* cols, Number* values, UserDataPtr u) {
-  const auto* d = static_cast<IpoptData*>(u);
-  Index k = 0;
-  for (Index i = 0; i < m; ++i)
-    for (Index j = 0; j < n; ++j, ++k) {
-      if (values) values[k] = (*d->A)(i, j);
-      else {
-        rows[k] = i;
-        cols[k] = j;
-      }
-    }
-  return true;
-}
-Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols,
-          Number* values, UserDataPtr u) {
-  const auto* d = static_cast<IpoptData*>(u);
-  for (Index i = 0; i < n; ++i) {
-    if (values) values[i] = sigma * (*d->D)[i];
-    else rows[i] = cols[i] = i;
-  }
-  return true;
-}
-
-// Returns IPOPT's status; x and objective when it solved.
-int ipopt_solve(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                double& obj) {
-  const Index n = static_cast<Index>(D.size()), m = static_cast<Index>(A.rows());
-  std::vector<Number> xl(n, 0.0), xu(n, 1.0), gl(b.data(), b.data() + m), gu(b.data(), b.data() + m);
-  IpoptProblem p = CreateIpoptProblem(n, xl.data(), xu.data(), m, gl.data(), gu.data(), n * m, n, 0, f_cb, g_cb,
-                                      grad_cb, jac_cb, h_cb);
-  AddIpoptIntOption(p, const_cast<char*>("print_level"), 0);
-  AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-12);
-  AddIpoptIntOption(p, const_cast<char*>("max_iter"), 3000);
-  AddIpoptStrOption(p, const_cast<char*>("sb"), const_cast<char*>("yes"));
-  AddIpoptStrOption(p, const_cast<char*>("hessian_constant"), const_cast<char*>("yes"));
-  AddIpoptNumOption(p, const_cast<char*>("constr_viol_tol"), 1e-10);
-  AddIpoptNumOption(p, const_cast<char*>("bound_relax_factor"), 0.0);  // exact bounds
-  x = Eigen::VectorXd::Constant(n, 0.5);
-  IpoptData data{&D, &A};
-  const int status = IpoptSolve(p, x.data(), nullptr, &obj, nullptr, nullptr, nullptr, &data);
-  FreeIpoptProblem(p);
-  return status;
 }
 
 // ------------------------------------------------------------ instances
@@ -263,12 +193,12 @@ TEST(QpSolver, TenThousandRandomInstancesAgainstGlpkAndIpopt) {
     // IPOPT on every other feasible instance with independent moment rows (it takes
     // milliseconds each, and with dependent rows it is not reliable: one reason for this solver).
     if (k % 2 == 0 && r.rank == in.A.rows()) {
-      Eigen::VectorXd x;
-      double obj = 0;
-      const int st = ipopt_solve(in.D, in.A, in.b, x, obj);
+      const IpoptQpResult ip = solve_qp_ipopt(in.D, in.A, in.b);
+      const Eigen::VectorXd& x = ip.u;
+      const double obj = ip.objective;
       const bool ipopt_feasible = (in.A * x - in.b).cwiseAbs().maxCoeff() <= 1e-7 * scale && x.minCoeff() >= -1e-12 &&
                                   x.maxCoeff() <= 1.0 + 1e-12;
-      if ((st == Solve_Succeeded || st == Solved_To_Acceptable_Level) && ipopt_feasible) {
+      if (ip.solved && ipopt_feasible) {
         ++compared_ipopt;
         // Ours is certified optimal by its KKT residual, so IPOPT (an interior-point method
         // stopping at its tolerance) can only be as good or slightly worse: never lower, and

@@ -16,6 +16,7 @@
 #include "posture/posture.hpp"
 #include "statics/passive_moments.hpp"
 #include "statics/statics.hpp"
+#include "optimization/ipopt_reference.hpp"
 #include "study/study.hpp"
 
 namespace trunkfes::cli {
@@ -197,6 +198,32 @@ void add_bench(CLI::App& app) {
     std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
               << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "Goldfarb-Idnani dual active set"
               << std::right << std::setw(10) << qp_us << " us   target <= 10 us  " << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
+    {  // IPOPT on the same QPs, in the same run.
+      QpWorkspace ws;
+      std::vector<double> ipopt_us;
+      double worst_rel = 0.0;
+      int both = 0, verdicts_differ = 0;
+      for (const Qp& q : *qps) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const IpoptQpResult ip = solve_qp_ipopt(q.D, q.A, q.b);
+        ipopt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+        const QpResult ours = solve_qp(q.D, q.A, q.b, ws);
+        const bool ip_ok = ip.solved && (q.A * ip.u - q.b).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, q.A.cwiseAbs().maxCoeff());
+        if (ip_ok != (ours.status == QpStatus::Optimal)) ++verdicts_differ;
+        if (ip_ok && ours.status == QpStatus::Optimal) {
+          ++both;
+          worst_rel = std::max(worst_rel, std::abs(ip.objective - ours.objective) / std::max(1e-9, std::abs(ours.objective)));
+        }
+      }
+      std::sort(ipopt_us.begin(), ipopt_us.end());
+      const double ipopt_median = ipopt_us[ipopt_us.size() / 2];
+      std::cout << "  " << std::left << std::setw(40) << "IPOPT (tol 1e-12), same QPs" << std::right << std::setw(10)
+                << ipopt_median << " us   ours " << std::setprecision(0) << ipopt_median / qp_us << std::setprecision(2)
+                << "x faster (target >= 300x)  " << (ipopt_median / qp_us >= 300 ? "met" : "MISSED") << "\n"
+                << "  objectives on the " << both << " QPs both solved: worst relative difference " << std::scientific
+                << worst_rel << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of "
+                << qps->size() << "\n";
+    }
   });
 }
 
