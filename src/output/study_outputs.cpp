@@ -192,12 +192,7 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
       for (int m : ch.muscles) muscles.push_back(m);
     for (int m : muscles) pc << ",force_N:" << model.muscles[m].name;
     static const char* kAxes[3] = {"flexion", "lateral_bend", "axial_twist"};
-    std::vector<std::string> levels;
-    for (const auto& p : c.grid)
-      if (p.feasible) {
-        for (Eigen::Index l = 0; l < p.constraint_moment.rows(); ++l) levels.push_back("level" + std::to_string(l));
-        break;
-      }
+    const std::vector<std::string>& levels = res.coupled_levels;
     const Eigen::Index nlev = static_cast<Eigen::Index>(levels.size());
     for (Eigen::Index l = 0; l < nlev; ++l)
       for (const char* a : kAxes) pc << ",constraint_moment_Nm:" << levels[static_cast<std::size_t>(l)] << "_" << a;

@@ -86,6 +86,7 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   }
   const SeatedSetup setup =
       make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
+  for (const auto& l : setup.coupled_levels) res.coupled_levels.push_back(l.name);
 
   const long per_case = static_cast<long>(np) * nr;
   const long total = per_case * static_cast<long>(res.cases.size());

@@ -26,6 +26,7 @@ struct StudyResult {
   std::vector<double> pitch_deg, roll_deg;
   std::vector<CaseResult> cases;
   int nominal_index = 0;  // grid index nearest to (0, 0)
+  std::vector<std::string> coupled_levels;  // joint names, the rows of PostureSolution::constraint_moment
 };
 
 // Runs the listed cases (all when empty). `progress(done, total)` is called
