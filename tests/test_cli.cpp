@@ -136,6 +136,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"posture REF --case 99 --pitch 0 --roll 0", "no case with id 99"},
                       BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite"},
                       BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
+                      BadRun{"study REF --cases 8 -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
+                      BadRun{"study REF --cases 8,x -o OUT", "expected ids like"},
                       BadRun{"frobnicate", "frobnicate"}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <set>
 #include <toml++/toml.h>
 
@@ -92,12 +94,20 @@ std::vector<double> GridAxis::values_deg() const {
 }
 
 StudyDefinition read_study_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyFileError(path + ": cannot open the study file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return read_study_string(ss.str(), path);
+}
+
+StudyDefinition read_study_string(const std::string& text, const std::string& path) {
   StudyDefinition s;
   s.file = path;
   const Reader R(path);
   toml::table doc;
   try {
-    doc = toml::parse_file(path);
+    doc = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
   }

@@ -44,6 +44,8 @@ struct StudyDefinition {
 };
 
 StudyDefinition read_study_file(const std::string& path);
+// The same from text; `path` names it in messages and anchors the model path.
+StudyDefinition read_study_string(const std::string& text, const std::string& path);
 
 // The case's channels as muscle indices of `model`: every segment name must
 // be defined and every muscle must exist (std::invalid_argument otherwise).

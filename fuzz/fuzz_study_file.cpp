@@ -1,0 +1,27 @@
+// libFuzzer target for the study-file (TOML) reader: any input either reads
+// or raises StudyFileError; a read study's cases are then built against the
+// built-in model (unknown segments and muscles must be reported, not crash).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "modelfile/osim_reader.hpp"
+#include "study/study_file.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const trunkfes::Model model =
+      trunkfes::read_osim_file(std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim");
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const trunkfes::StudyDefinition s = trunkfes::read_study_string(text, "fuzz.toml");
+    for (const auto& c : s.cases) {
+      try {
+        trunkfes::build_case(model, s, c);
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    (void)s.pitch.values_deg();
+  } catch (const trunkfes::StudyFileError&) {
+  }
+  return 0;
+}
