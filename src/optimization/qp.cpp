@@ -32,6 +32,16 @@ struct Problem {
   }
 };
 
+// Givens rotation of two distinct columns of J (contiguous, column-major):
+// a <- cc a + ss b, b <- xny (a_old + a_new) - b.
+void rotate_columns(double* __restrict a, double* __restrict b, int n, double cc, double ss, double xny) {
+  for (int k = 0; k < n; ++k) {
+    const double t1 = a[k], t2 = b[k];
+    a[k] = t1 * cc + t2 * ss;
+    b[k] = xny * (t1 + a[k]) - t2;
+  }
+}
+
 // J = L^-T Q and upper-triangular R: the factorization the dual method keeps
 // of the active constraints' normals (Goldfarb & Idnani). d = J' n_p.
 bool add_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, Eigen::VectorXd& d, int& iq, double& R_norm) {
@@ -51,11 +61,7 @@ bool add_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, Eigen::VectorXd& d, 
       d[j - 1] = h;
     }
     const double xny = ss / (1.0 + cc);
-    for (int k = 0; k < n; ++k) {
-      const double t1 = J(k, j - 1), t2 = J(k, j);
-      J(k, j - 1) = t1 * cc + t2 * ss;
-      J(k, j) = xny * (t1 + J(k, j - 1)) - t2;
-    }
+    rotate_columns(J.col(j - 1).data(), J.col(j).data(), n, cc, ss, xny);
   }
   ++iq;
   for (int i = 0; i < iq; ++i) R(i, iq - 1) = d[i];
@@ -101,11 +107,7 @@ void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>&
       R(j, k) = t1 * cc + t2 * ss;
       R(j + 1, k) = xny * (t1 + R(j, k)) - t2;
     }
-    for (int k = 0; k < n; ++k) {
-      const double t1 = J(k, j), t2 = J(k, j + 1);
-      J(k, j) = t1 * cc + t2 * ss;
-      J(k, j + 1) = xny * (J(k, j) + t1) - t2;
-    }
+    rotate_columns(J.col(j).data(), J.col(j + 1).data(), n, cc, ss, xny);
   }
 }
 
