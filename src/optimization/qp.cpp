@@ -123,6 +123,58 @@ void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen:
   }
 }
 
+// Fast path: semismooth Newton on the dual, lambda in R^rank. For diagonal D
+// and the box, u(lambda) = clamp(D^-1 A' lambda, 0, 1) satisfies
+// stationarity and dual feasibility by construction; if A u(lambda) = b to
+// round-off, u is the optimum (a KKT certificate). Returns false when it does
+// not certify quickly (infeasible problems always), and the exact dual
+// active-set method decides.
+bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& lambda,
+                 Eigen::VectorXd& u) {
+  const Eigen::Index r = A.rows(), n = A.cols();
+  const double tol = 1e-11 * std::max(1.0, b.cwiseAbs().maxCoeff());
+  Eigen::VectorXd v(n), res(r), step(r);
+  Eigen::MatrixXd M(r, r);
+  // Start from the multipliers of the problem without bounds: A D^-1 A' lambda = b.
+  M.noalias() = A * D.cwiseInverse().asDiagonal() * A.transpose();
+  lambda = M.ldlt().solve(b);
+  if (!lambda.allFinite()) return false;
+  auto dual = [&](const Eigen::VectorXd& l) {  // g(l) = b'l - sum phi_i((A'l)_i)
+    const Eigen::VectorXd s = A.transpose() * l;
+    double g = b.dot(l);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (s[i] <= 0.0) continue;
+      g -= s[i] < D[i] ? 0.5 * s[i] * s[i] / D[i] : s[i] - 0.5 * D[i];
+    }
+    return g;
+  };
+  double g = dual(lambda);
+  for (int it = 0; it < 30; ++it) {
+    v = (A.transpose() * lambda).cwiseQuotient(D);
+    u = v.cwiseMax(0.0).cwiseMin(1.0);
+    res = A * u - b;
+    if (res.cwiseAbs().maxCoeff() <= tol) return true;
+    M.setZero();
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (v[i] >= 0.0 && v[i] <= 1.0) M.noalias() += A.col(i) * A.col(i).transpose() / D[i];
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * std::max(1.0, M.diagonal().maxCoeff())))
+      return false;
+    step = ldlt.solve(-res);  // ascent direction of the concave dual
+    double t = 1.0;
+    for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
+      const double gn = dual(lambda + t * step);
+      if (gn >= g + 1e-4 * t * (-res).dot(step)) {
+        g = gn;
+        break;
+      }
+      if (ls == 29) return false;
+    }
+    lambda += t * step;
+  }
+  return false;
+}
+
 }  // namespace
 
 QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full,
@@ -180,6 +232,22 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
       }
   }
   const Problem P{D, ws.Arows, ws.brows, n, rank};
+
+  if (rank > 0 && opt.fast_path) {
+    Eigen::VectorXd lambda, u;
+    if (dual_newton(D, ws.Arows, ws.brows, lambda, u)) {
+      res.status = QpStatus::Optimal;
+      res.u = u;
+      res.lambda = Eigen::VectorXd::Zero(m_full);
+      for (int k = 0; k < rank; ++k) res.lambda[rows[k]] = lambda[k];
+      const Eigen::VectorXd s = ws.Arows.transpose() * lambda;
+      res.mu_lower = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
+      res.mu_upper = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
+      res.objective = 0.5 * u.dot(D.cwiseProduct(u));
+      res.iterations = 0;
+      return res;
+    }
+  }
 
   // 2. Goldfarb-Idnani. G = D: L = sqrt(D), J = L^-T; start at the unconstrained minimum x = 0.
   ws.J = Eigen::MatrixXd::Zero(n, n);
