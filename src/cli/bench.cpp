@@ -196,7 +196,7 @@ void add_bench(CLI::App& app) {
     }
     const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
     std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
-              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "Goldfarb-Idnani dual active set"
+              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "ours (dual Newton + Goldfarb-Idnani)"
               << std::right << std::setw(10) << qp_us << " us   target <= 10 us  " << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
     {  // IPOPT on the same QPs, in the same run.
       QpWorkspace ws;
