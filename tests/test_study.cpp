@@ -37,6 +37,8 @@ TEST(StudyFile, ReferenceStudyHasTheSpecCases) {
   EXPECT_EQ(s.pitch.values_deg().size(), 81u);
   EXPECT_EQ(s.roll.values_deg().size(), 21u);
   EXPECT_DOUBLE_EQ(s.subject.stimulated_force_factor, 0.5);
+  EXPECT_EQ(s.excitation_map_cases, (std::vector<int>{8, 12}));
+  EXPECT_TRUE(s.figures);
   const std::size_t per_side[30] = {0, 18, 15, 13, 12, 10, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 3, 5, 5, 5, 5, 5, 5};
   for (const auto& c : s.cases) EXPECT_EQ(c.channels.size(), per_side[c.id]) << "case " << c.id;
   const Case c1 = fx().case_of(1);
@@ -165,7 +167,9 @@ INSTANTIATE_TEST_SUITE_P(
                                "channels = [[\"ES\"], [\"EO\", \"IOO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]", "unknown segment 'IOO'"},
                       BadStudy{"hip_passive = \"sci\"", "hip_passive = \"paraplegic\"", "unknown hip passive moment model"},
                       BadStudy{"[grid]", "[grid\n", "not valid TOML"},
-                      BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"}));
+                      BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"},
+                      BadStudy{"excitation_maps = [8, 12]", "excitation_maps = [8, 99]", "outputs.excitation_maps: not a case id"},
+                      BadStudy{"figures = true", "figures = 3", "outputs.figures: expected true or false"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

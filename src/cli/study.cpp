@@ -36,14 +36,15 @@ std::vector<int> parse_cases(const std::string& list) {
 void add_study(CLI::App& app) {
   auto* cmd = app.add_subcommand("study", "Run a study: every case over the posture grid; tables, summaries, .sto");
   struct Options {
-    std::string file, out = "results", cases, excitations = "8,12";
+    std::string file, out = "results", cases, excitations;
     int threads = 0;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
   cmd->add_option("-o,--output", o->out, "Results folder");
   cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
-  cmd->add_option("--excitation-maps", o->excitations, "Cases whose channel excitation maps to draw (default 8,12)");
+  cmd->add_option("--excitation-maps", o->excitations,
+                  "Cases whose channel excitation maps to draw (default: the study file's [outputs], else 8,12)");
   cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
@@ -63,9 +64,11 @@ void add_study(CLI::App& app) {
                                     });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_study_results(r, model, o->out, text.str());
-    const std::vector<int> maps = o->excitations.empty() ? std::vector<int>{} : parse_cases(o->excitations);
-    write_study_figures(r, o->out, maps);
-    write_study_index(r, o->out, maps);
+    const std::vector<int> maps = o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations);
+    if (study.figures) {
+      write_study_figures(r, o->out, maps);
+      write_study_index(r, o->out, maps);
+    }
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s -> " << o->out << "\n";
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";

@@ -111,7 +111,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   } catch (const toml::parse_error& e) {
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "", {"study", "subject", "posture", "grid", "segments", "case"});
+  R.known_keys(doc, "", {"study", "subject", "posture", "grid", "segments", "case", "outputs"});
   const toml::table& study = R.table(doc, "study", "");
   R.known_keys(study, "study", {"name", "model"});
   s.name = R.string(study, "name", "study.", std::string("study"));
@@ -181,6 +181,24 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     }
     if (c.channels.empty()) R.fail(ch, "case " + std::to_string(c.id) + " channels", "a case needs at least one channel");
     s.cases.push_back(c);
+  }
+  if (const toml::node* out = doc.get("outputs")) {
+    if (!out->is_table()) R.fail(out, "outputs", "expected a table");
+    const toml::table& t = *out->as_table();
+    R.known_keys(t, "outputs", {"excitation_maps", "figures"});
+    if (const toml::node* f = t.get("figures")) {
+      if (!f->is_boolean()) R.fail(f, "outputs.figures", "expected true or false");
+      s.figures = *f->value<bool>();
+    }
+    if (const toml::node* e = t.get("excitation_maps")) {
+      if (!e->is_array()) R.fail(e, "outputs.excitation_maps", "expected an array of case ids");
+      s.excitation_map_cases.clear();
+      for (const auto& id : *e->as_array()) {
+        const auto v = id.value<int64_t>();
+        if (!v || !ids.count(static_cast<int>(*v))) R.fail(&id, "outputs.excitation_maps", "not a case id of this study");
+        s.excitation_map_cases.push_back(static_cast<int>(*v));
+      }
+    }
   }
   return s;
 }

@@ -41,6 +41,9 @@ struct StudyDefinition {
   std::map<std::string, std::vector<std::string>> segments;  // segment -> muscles, "{side}" expanded
   std::vector<std::string> segment_order;
   std::vector<CaseDefinition> cases;
+  // [outputs]
+  std::vector<int> excitation_map_cases = {8, 12};  // cases whose channel excitation maps are drawn
+  bool figures = true;                               // PNG/SVG figures and index.html
 };
 
 StudyDefinition read_study_file(const std::string& path);
