@@ -58,8 +58,16 @@ TEST(Verification, SpecificTensionsInRange) {
   EXPECT_LE(report().specific_tension_max, 100.0);
 }
 
+TEST(Verification, NonDisabledHoldsAmpleFlexedAndBentPostures) {
+  // SPEC section 3: with non-disabled parameters the model can hold ample flexed and laterally bent
+  // postures; criterion: the region connected to nominal reaches 45 deg flexion and 15 deg lateral bend.
+  EXPECT_GE(report().nd_max_flexion_deg, 45.0);
+  EXPECT_GE(report().nd_max_lateral_deg, 15.0);
+  EXPECT_GT(report().nd_feasible_fraction, 0.5);
+}
+
 TEST(Verification, ReportHasEveryCheckAndFigure) {
-  EXPECT_EQ(report().checks.size(), 15u);
+  EXPECT_EQ(report().checks.size(), 16u);
   EXPECT_EQ(report().figures.size(), 8u);
   for (const auto& f : report().figures) EXPECT_FALSE(f.plot.series.empty()) << f.name;
 }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "statics/statics.hpp"
+#include "study/seated_statics.hpp"
 
 namespace trunkfes {
 namespace {
@@ -306,6 +307,56 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
     rep.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2 (SPEC)",
                           fmt(rep.specific_tension_min) + " - " + fmt(rep.specific_tension_max) + " N/cm^2", "inside 22-100",
                           rep.specific_tension_min >= 22.0 && rep.specific_tension_max <= 100.0});
+  }
+  // ------------------------------- non-disabled: ample flexed and bent postures
+  {
+    SubjectSettings nd;
+    nd.stimulated_force_factor = 1.0;
+    nd.hip = hip_passive_non_disabled();
+    const SeatedSetup setup = make_seated_setup(model, settings.posture, nd, {"femur_angle_r", "femur_angle_l"},
+                                                {"knee_flexion_r", "knee_flexion_l"}, {});
+    Case all;
+    for (std::size_t i = 0; i < model.muscles.size(); ++i) all.channels.push_back({model.muscles[i].name, {static_cast<int>(i)}});
+    SeatedWorkspace ws(model);
+    const auto pitch = range(-25.0, 55.0, 1.0), roll = range(0.0, 20.0, 1.0);
+    std::vector<char> ok(pitch.size() * roll.size());
+    int count = 0;
+    for (std::size_t ip = 0; ip < pitch.size(); ++ip)
+      for (std::size_t ir = 0; ir < roll.size(); ++ir) {
+        ok[ip * roll.size() + ir] = solve_posture(model, setup, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, false).feasible;
+        count += ok[ip * roll.size() + ir];
+      }
+    rep.nd_feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());
+    // Extent of the region 4-connected to the nominal posture (pitch 0, roll 0).
+    const std::size_t nominal = 25 * roll.size();
+    std::vector<char> seen(ok.size(), 0);
+    std::vector<std::size_t> todo;
+    if (ok[nominal]) {
+      todo.push_back(nominal);
+      seen[nominal] = 1;
+    }
+    while (!todo.empty()) {
+      const std::size_t k = todo.back();
+      todo.pop_back();
+      const std::size_t ip = k / roll.size(), ir = k % roll.size();
+      rep.nd_max_flexion_deg = std::max(rep.nd_max_flexion_deg, pitch[ip]);
+      rep.nd_max_extension_deg = std::max(rep.nd_max_extension_deg, -pitch[ip]);
+      rep.nd_max_lateral_deg = std::max(rep.nd_max_lateral_deg, roll[ir]);
+      const long nb[4][2] = {{long(ip) + 1, long(ir)}, {long(ip) - 1, long(ir)}, {long(ip), long(ir) + 1}, {long(ip), long(ir) - 1}};
+      for (const auto& b : nb) {
+        if (b[0] < 0 || b[1] < 0 || b[0] >= long(pitch.size()) || b[1] >= long(roll.size())) continue;
+        const std::size_t j = std::size_t(b[0]) * roll.size() + std::size_t(b[1]);
+        if (seen[j] || !ok[j]) continue;
+        seen[j] = 1;
+        todo.push_back(j);
+      }
+    }
+    rep.checks.push_back({"non-disabled strength, every segment its own channel: holdable postures",
+                          "ample flexed and laterally bent postures (SPEC)",
+                          fmt(100 * rep.nd_feasible_fraction) + " % of the grid; flexion " + fmt(rep.nd_max_flexion_deg, 0) +
+                              ", extension " + fmt(rep.nd_max_extension_deg, 0) + ", lateral " + fmt(rep.nd_max_lateral_deg, 0) + " deg",
+                          "flexion >= 45 and lateral bend >= 15 deg connected to nominal",
+                          rep.nd_max_flexion_deg >= 45.0 && rep.nd_max_lateral_deg >= 15.0});
   }
   return rep;
 }

@@ -39,6 +39,10 @@ struct VerificationReport {
   double hip_extension_peak_deg_knee120 = 0;
   double hip_extension_peak_deg_knee0 = 0;
   double specific_tension_min = 0, specific_tension_max = 0;
+  // Non-disabled strength (full Fmax, non-disabled hip passive moments), every segment its own channel,
+  // over the reference grid (pitch -25..55, roll 0..20, 1 deg): fraction feasible and the extent of the
+  // feasible region connected to the nominal posture (deg).
+  double nd_feasible_fraction = 0, nd_max_flexion_deg = 0, nd_max_extension_deg = 0, nd_max_lateral_deg = 0;
 };
 
 struct VerificationSettings {
