@@ -1,6 +1,5 @@
 // `trunkfes verify`: the model against the published data of SPEC section 3.
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -36,13 +35,14 @@ void add_verify(CLI::App& app) {
     std::ostringstream csv;
     csv << "quantity,published,model,tolerance,verdict\n";
     int pass = 0;
-    std::cout << std::left << std::setw(70) << "quantity" << std::setw(28) << "model" << "verdict\n";
     for (const auto& c : rep.checks) {
       pass += c.pass;
       csv << csv_cell(c.quantity) << "," << csv_cell(c.published) << "," << csv_cell(c.model) << ","
           << csv_cell(c.tolerance) << "," << (c.pass ? "pass" : "MISS") << "\n";
-      std::cout << std::setw(70) << c.quantity << std::setw(28) << c.model << (c.pass ? "pass" : "MISS") << "\n"
-                << "    published: " << c.published << "; criterion: " << c.tolerance << "\n";
+      // Verdict first so the column stays aligned whatever the quantity's length.
+      std::cout << (c.pass ? "pass  " : "MISS  ") << c.quantity << "\n"
+                << "      model: " << c.model << "\n"
+                << "      published: " << c.published << "; criterion: " << c.tolerance << "\n";
     }
     write_file_atomically(dir / "verification.csv", csv.str());
     for (const auto& f : rep.figures) write_line_plot(f.plot, dir / f.name);
