@@ -38,6 +38,7 @@ add_library(trunkfes_core STATIC
   src/model/model.cpp
   src/posture/posture.cpp
   src/modelfile/osim_reader.cpp
+  src/modelfile/storage_reader.cpp
   src/kinematics/kinematics.cpp
   src/geometry/wrapping.cpp
   src/geometry/muscle_geometry.cpp
@@ -69,6 +70,7 @@ add_executable(trunkfes
   src/cli/verify.cpp
   src/cli/posture.cpp
   src/cli/study.cpp
+  src/cli/track.cpp
 )
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -86,6 +88,7 @@ if(TRUNKFES_TESTS)
     tests/test_kinematics.cpp
     tests/test_wrapping.cpp
     tests/test_osim_reader.cpp
+    tests/test_storage_reader.cpp
     tests/test_reference_models.cpp
     tests/test_statics.cpp
     tests/test_cli.cpp
@@ -115,4 +118,7 @@ if(TRUNKFES_FUZZ)
   target_link_options(fuzz_study_file PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_study_file PRIVATE trunkfes_core)
   target_compile_definitions(fuzz_study_file PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_executable(fuzz_storage_reader fuzz/fuzz_storage_reader.cpp)
+  target_link_options(fuzz_storage_reader PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_storage_reader PRIVATE trunkfes_core)
 endif()

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "modelfile/storage_reader.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -115,6 +116,8 @@ TEST_P(CliBadInput, FailsWithAClearMessage) {
   for (auto pos = args.find("OUT"); pos != std::string::npos; pos = args.find("OUT")) args.replace(pos, 3, dir.string());
   const std::string ref = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
   for (auto pos = args.find("REF"); pos != std::string::npos; pos = args.find("REF")) args.replace(pos, 3, ref);
+  const std::string mot = std::string(TRUNKFES_SOURCE_DIR) + "/studies/forward_reach.mot";
+  for (auto pos = args.find("MOT"); pos != std::string::npos; pos = args.find("MOT")) args.replace(pos, 3, mot);
   const CliResult r = run(args);
   EXPECT_NE(r.status, 0) << r.out;
   EXPECT_NE(r.out.find(GetParam().message), std::string::npos) << r.out;
@@ -138,6 +141,10 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
                       BadRun{"study REF --cases 8 -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
                       BadRun{"study REF --cases 8,x -o OUT", "expected ids like"},
+                      BadRun{"track MOT --study REF --case 8 --pitch-column flexion", "no column 'flexion'"},
+                      BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
+                      BadRun{"track MOT --study REF --case 99", "no case with id 99"},
+                      BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto", "/proc/trunkfes_cannot_write"},
                       BadRun{"frobnicate", "frobnicate"}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {
@@ -172,6 +179,37 @@ TEST(Cli, PostureReportsTheSolution) {
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* s : {"required active", "excitation", "ES_r", "lumbar constraint moments", "maximum hand load"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+}
+
+// The tracked frames' .sto reads back (our reader) with a row per frame, the
+// same bytes for 1 and 2 threads, and holdable frames have excitations in [0, 1].
+TEST(Cli, TrackWritesFramesAsStorage) {
+  const auto dir = fresh_dir("track");
+  const std::string src = TRUNKFES_SOURCE_DIR;
+  const std::string args = "track " + src + "/studies/forward_reach.mot --study " + src + "/studies/reference.toml --case 8 ";
+  const CliResult r = run(args + "--threads 2 -o " + (dir / "t2.sto").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  ASSERT_EQ(run(args + "--threads 1 -o " + (dir / "t1.sto").string()).status, 0);
+  EXPECT_EQ(slurp(dir / "t1.sto"), slurp(dir / "t2.sto"));
+  const StorageTable t = read_storage_file((dir / "t2.sto").string());
+  const StorageTable m = read_storage_file(src + "/studies/forward_reach.mot");
+  ASSERT_EQ(t.rows.size(), m.rows.size());
+  EXPECT_TRUE(t.in_degrees);
+  const int held = t.find_column("holdable"), es = t.find_column("ES_r");
+  ASSERT_GE(held, 0);
+  ASSERT_GE(es, 0);
+  int n_held = 0;
+  for (std::size_t f = 0; f < t.rows.size(); ++f) {
+    EXPECT_NEAR(t.rows[f][1], m.rows[f][1], 1e-9);  // pitch carried through
+    n_held += t.rows[f][static_cast<std::size_t>(held)] == 1.0;
+    for (std::size_t k = static_cast<std::size_t>(es); k < t.columns.size(); ++k) {
+      EXPECT_GE(t.rows[f][k], 0.0);
+      EXPECT_LE(t.rows[f][k], 1.0);
+    }
+  }
+  EXPECT_NE(r.out.find(std::to_string(n_held) + " of " + std::to_string(t.rows.size()) + " frames holdable"), std::string::npos)
+      << r.out;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

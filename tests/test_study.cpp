@@ -225,5 +225,51 @@ TEST(Study, DeterministicAcrossThreadsAndConsistent) {
     }
 }
 
+// A recorded motion is solved frame by frame exactly as the grid postures
+// are; radians and degrees files agree; mirrored frames swap the sides.
+TEST(Track, FramesMatchPostureSolvesAndMirror) {
+  StorageTable deg;
+  deg.in_degrees = true;
+  deg.columns = {"time", "flex", "bend"};
+  deg.rows = {{0.0, 0.0, 0.0}, {0.1, 20.0, 7.0}, {0.2, 20.0, -7.0}, {0.3, -10.0, 3.0}, {0.4, 60.0, 0.0}};
+  StorageTable rad = deg;
+  rad.in_degrees = false;
+  for (auto& r : rad.rows) r[1] *= kDeg, r[2] *= kDeg;
+  const TrackedMotion a = track_motion(fx().model, fx().study, 8, deg, "deg.mot", "flex", "bend", 1);
+  const TrackedMotion b = track_motion(fx().model, fx().study, 8, rad, "rad.mot", "flex", "bend", 2);
+  ASSERT_EQ(a.frames.size(), 5u);
+  const Case c8 = fx().case_of(8);
+  SeatedWorkspace ws(fx().model);
+  int feasible = 0;
+  for (std::size_t f = 0; f < 5; ++f) {
+    EXPECT_DOUBLE_EQ(a.time[f], deg.rows[f][0]);
+    const PostureSolution s =
+        solve_posture(fx().model, fx().setup, c8, deg.rows[f][1] * kDeg, deg.rows[f][2] * kDeg, ws);
+    ASSERT_EQ(a.frames[f].feasible, s.feasible) << f;
+    ASSERT_EQ(b.frames[f].feasible, s.feasible) << f;
+    feasible += s.feasible;
+    EXPECT_NEAR(a.frames[f].max_load, s.max_load, 1e-9);
+    EXPECT_NEAR(b.frames[f].max_load, s.max_load, 1e-6);
+    for (Eigen::Index k = 0; k < s.excitation.size() && s.feasible; ++k) {
+      EXPECT_EQ(a.frames[f].excitation[k], s.excitation[k]);
+      EXPECT_NEAR(b.frames[f].excitation[k], s.excitation[k], 1e-9);
+    }
+  }
+  EXPECT_GE(feasible, 3);  // nominal and the moderate postures
+  // Frames 1 and 2 are mirror images: channel k of one side <-> the same channel of the other.
+  const auto n = static_cast<Eigen::Index>(c8.channels.size()) / 2;
+  ASSERT_TRUE(a.frames[1].feasible && a.frames[2].feasible);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    EXPECT_NEAR(a.frames[1].excitation[k], a.frames[2].excitation[k + n], 1e-9) << c8.channels[static_cast<std::size_t>(k)].name;
+    EXPECT_NEAR(a.frames[1].excitation[k + n], a.frames[2].excitation[k], 1e-9);
+  }
+  try {
+    track_motion(fx().model, fx().study, 8, deg, "deg.mot", "pitch", "bend", 1);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("deg.mot: no column 'pitch' (columns: time, flex, bend)"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace trunkfes

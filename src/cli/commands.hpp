@@ -11,6 +11,7 @@ void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);
 void add_posture(CLI::App& app);
 void add_study(CLI::App& app);
+void add_track(CLI::App& app);
 
 // The project's own seated trunk-hip model.
 std::string builtin_model_path();

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   trunkfes::cli::add_verify(app);
   trunkfes::cli::add_posture(app);
   trunkfes::cli::add_study(app);
+  trunkfes::cli::add_track(app);
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
     bool known = false;

@@ -133,4 +133,41 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   return res;
 }
 
+TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
+                           const std::string& motion_label, const std::string& pitch_column,
+                           const std::string& roll_column, int threads) {
+  const CaseDefinition* def = nullptr;
+  for (const auto& c : study.cases)
+    if (c.id == case_id) def = &c;
+  if (!def) throw std::invalid_argument(study.file + ": no case with id " + std::to_string(case_id));
+  auto column = [&](const std::string& name) {
+    const int k = motion.find_column(name);
+    if (k >= 0) return static_cast<std::size_t>(k);
+    std::string present;
+    for (const auto& c : motion.columns) present += (present.empty() ? "" : ", ") + c;
+    throw std::invalid_argument(motion_label + ": no column '" + name + "' (columns: " + present + ")");
+  };
+  const std::size_t kp = column(pitch_column), kr = column(roll_column);
+  const double unit = motion.in_degrees ? kDeg : 1.0;
+
+  TrackedMotion out;
+  out.c = build_case(model, study, *def);
+  const SeatedSetup setup =
+      make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
+  const long n = static_cast<long>(motion.rows.size());
+  out.frames.resize(motion.rows.size());
+  for (const auto& r : motion.rows) out.time.push_back(r[0]);
+  if (threads > 0) omp_set_num_threads(threads);
+#pragma omp parallel
+  {
+    SeatedWorkspace ws(model);
+#pragma omp for schedule(dynamic, 16)
+    for (long f = 0; f < n; ++f) {
+      const auto& r = motion.rows[static_cast<std::size_t>(f)];
+      out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, r[kp] * unit, r[kr] * unit, ws);
+    }
+  }
+  return out;
+}
+
 }  // namespace trunkfes

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "modelfile/storage_reader.hpp"
 #include "study/study_file.hpp"
 
 namespace trunkfes {
@@ -33,5 +34,19 @@ struct StudyResult {
 // from one thread now and then; threads <= 0 uses OpenMP's default.
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress = {});
+
+// A recorded trunk motion evaluated posture by posture (`trunkfes track`):
+// the frames' trunk pitch and roll are read from the named columns (degrees
+// when the file says inDegrees=yes, else radians) and each frame is solved
+// for `case_id` as one grid posture would be. `motion_label` names the file
+// in errors (a missing column lists those present).
+struct TrackedMotion {
+  Case c;
+  std::vector<double> time;  // the table's first column
+  std::vector<PostureSolution> frames;
+};
+TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
+                           const std::string& motion_label, const std::string& pitch_column,
+                           const std::string& roll_column, int threads);
 
 }  // namespace trunkfes

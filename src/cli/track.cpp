@@ -1,0 +1,71 @@
+// `trunkfes track`: a recorded trunk motion (.sto/.mot), frame by frame: is
+// the posture holdable with the case's channels, and with which excitations.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "output/atomic_file.hpp"
+#include "output/study_outputs.hpp"
+#include "study/study.hpp"
+
+namespace trunkfes::cli {
+
+void add_track(CLI::App& app) {
+  auto* cmd = app.add_subcommand("track", "Evaluate a recorded trunk motion (.sto/.mot) frame by frame: holdable or not, "
+                                          "excitations, maximum hand load");
+  struct Options {
+    std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
+    int case_id = 1, threads = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("MOTION", o->motion, "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns")->required();
+  cmd->add_option("--case", o->case_id, "Case id")->required();
+  cmd->add_option("--study", o->study, "Study file (TOML) giving the model, subject and cases")->capture_default_str();
+  cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
+  cmd->add_option("--roll-column", o->roll_column, "Column of trunk roll (right lateral bend positive)")->capture_default_str();
+  cmd->add_option("-o,--output", o->out, "Write the frames as an OpenSim .sto file (angles in degrees)");
+  cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
+  cmd->callback([o] {
+    const StorageTable motion = read_storage_file(o->motion);
+    const StudyDefinition study = read_study_file(o->study);
+    const Model model = read_osim_file(study.model_path);
+    const TrackedMotion t = track_motion(model, study, o->case_id, motion, o->motion, o->pitch_column, o->roll_column, o->threads);
+    const double d = 180.0 / M_PI;
+    const std::size_t nch = t.c.channels.size();
+    std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << o->motion << "\n";
+    std::cout << std::fixed << std::setprecision(3) << std::right;
+    std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll" << "  holdable" << std::setw(10)
+              << "load N";
+    for (const auto& ch : t.c.channels) std::cout << " " << std::setw(std::max<int>(6, static_cast<int>(ch.name.size()))) << ch.name;
+    std::cout << "\n";
+    std::vector<std::vector<double>> rows;
+    int holdable = 0;
+    for (std::size_t f = 0; f < t.frames.size(); ++f) {
+      const PostureSolution& s = t.frames[f];
+      holdable += s.feasible;
+      std::cout << std::setw(10) << t.time[f] << std::setw(9) << s.trunk_pitch * d + 0.0 << std::setw(9) << s.trunk_roll * d + 0.0
+                << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
+      for (std::size_t k = 0; k < nch; ++k) {
+        const int w = std::max<int>(6, static_cast<int>(t.c.channels[k].name.size()));
+        if (s.feasible) std::cout << " " << std::setw(w) << s.excitation[static_cast<Eigen::Index>(k)];
+        else std::cout << " " << std::setw(w) << "-";
+      }
+      std::cout << "\n";
+      // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").
+      std::vector<double> row = {t.time[f], s.trunk_pitch * d, s.trunk_roll * d, s.feasible ? 1.0 : 0.0, s.max_load};
+      for (std::size_t k = 0; k < nch; ++k) row.push_back(s.feasible ? s.excitation[static_cast<Eigen::Index>(k)] : 0.0);
+      rows.push_back(row);
+    }
+    std::cout << holdable << " of " << t.frames.size() << " frames holdable\n";
+    if (!o->out.empty()) {
+      std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};
+      for (const auto& ch : t.c.channels) cols.push_back(ch.name);
+      write_file_atomically(o->out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, true));
+      std::cout << "frames written to " << o->out << "\n";
+    }
+  });
+}
+
+}  // namespace trunkfes::cli

@@ -1,0 +1,148 @@
+#include "modelfile/storage_reader.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "modelfile/osim_reader.hpp"
+
+namespace trunkfes {
+
+int StorageTable::find_column(const std::string& label) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == label) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// Fields separated by tabs; when a line has no tab, by runs of spaces
+// (hand-written and SIMM-era files). Labels may contain spaces only in
+// tab-separated files, as in OpenSim's own writer.
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out;
+  if (line.find('\t') != std::string::npos) {
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, '\t')) out.push_back(trim(f));
+    while (!out.empty() && out.back().empty()) out.pop_back();  // trailing tab
+  } else {
+    std::istringstream ss(line);
+    std::string f;
+    while (ss >> f) out.push_back(f);
+  }
+  return out;
+}
+
+std::optional<long> parse_count(const std::string& s) {
+  if (s.empty()) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (errno != 0 || *end != '\0' || v < 0) return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
+StorageTable read_storage_string(const std::string& text, const std::string& label) {
+  StorageTable t;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  std::optional<long> n_rows, n_columns;
+  bool ended = false;
+  auto fail = [&](const std::string& msg) -> void { throw ModelFileError(label, line_no, msg); };
+
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string s = trim(line);
+    if (s == "endheader") {
+      ended = true;
+      break;
+    }
+    if (line_no == 1 && s.find('=') == std::string::npos) {
+      t.name = s;
+      continue;
+    }
+    std::string key, value;
+    if (const auto eq = s.find('='); eq != std::string::npos) {
+      key = trim(s.substr(0, eq));
+      value = trim(s.substr(eq + 1));
+    } else {
+      std::istringstream ss(s);
+      ss >> key >> value;
+    }
+    if (key == "nRows" || key == "datarows") {
+      if (!(n_rows = parse_count(value))) fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
+    } else if (key == "nColumns" || key == "datacolumns") {
+      if (!(n_columns = parse_count(value))) fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
+    } else if (key == "inDegrees") {
+      if (value == "yes") t.in_degrees = true;
+      else if (value == "no") t.in_degrees = false;
+      else fail("header 'inDegrees' expects yes or no, got '" + value + "'");
+    }
+    // Other header lines (version, range, comments, blank lines) carry nothing the statics need.
+  }
+  if (!ended) throw ModelFileError(label, 0, "no 'endheader' line: not an OpenSim Storage (.sto/.mot) file");
+
+  // Column labels: the first non-blank line after the header.
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!trim(line).empty()) break;
+    line.clear();
+  }
+  t.columns = split_fields(line);
+  if (t.columns.empty()) fail("expected a line of column labels after 'endheader'");
+  std::set<std::string> seen;
+  for (const auto& c : t.columns) {
+    if (c.empty()) fail("empty column label");
+    if (!seen.insert(c).second) fail("column label '" + c + "' appears twice");
+  }
+  if (n_columns && static_cast<std::size_t>(*n_columns) != t.columns.size())
+    fail("header says nColumns=" + std::to_string(*n_columns) + " but the label line has " +
+         std::to_string(t.columns.size()) + " labels");
+
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const auto fields = split_fields(line);
+    if (fields.size() != t.columns.size())
+      fail("row has " + std::to_string(fields.size()) + " values, expected " + std::to_string(t.columns.size()) +
+           " (one per column label)");
+    std::vector<double> row(fields.size());
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      char* end = nullptr;
+      row[i] = std::strtod(fields[i].c_str(), &end);
+      if (fields[i].empty() || *end != '\0' || !std::isfinite(row[i]))
+        fail("column '" + t.columns[i] + "': expected a finite number, got '" + fields[i] + "'");
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (t.rows.empty()) fail("no data rows after the column labels");
+  if (n_rows && static_cast<std::size_t>(*n_rows) != t.rows.size())
+    throw ModelFileError(label, 0, "header says nRows=" + std::to_string(*n_rows) + " but the file has " +
+                                       std::to_string(t.rows.size()) + " data rows");
+  return t;
+}
+
+StorageTable read_storage_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ModelFileError(path, 0, "cannot open the file for reading");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return read_storage_string(ss.str(), path);
+}
+
+}  // namespace trunkfes
