@@ -20,9 +20,7 @@ struct Fixture {
   SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
                                         study.hand_frames);
   Case case_of(int id) const {
-    for (const auto& c : study.cases)
-      if (c.id == id) return build_case(model, study, c);
-    throw std::runtime_error("no case");
+    return build_case(model, study, find_case(study, id));
   }
 };
 

@@ -26,11 +26,7 @@ void add_posture(CLI::App& app) {
     if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw std::invalid_argument("--pitch and --roll must be finite numbers");
     const StudyDefinition study = read_study_file(o->study);
     const Model model = read_osim_file(study.model_path);
-    const CaseDefinition* def = nullptr;
-    for (const auto& c : study.cases)
-      if (c.id == o->case_id) def = &c;
-    if (!def) throw std::invalid_argument(o->study + ": no case with id " + std::to_string(o->case_id));
-    const Case c = build_case(model, study, *def);
+    const Case c = build_case(model, study, find_case(study, o->case_id));
     const SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
                                                 study.hand_frames);
     SeatedWorkspace ws(model);

@@ -75,12 +75,8 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
     for (const auto& c : study.cases) ids.push_back(c.id);
   if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
   for (int id : ids) {
-    const CaseDefinition* def = nullptr;
-    for (const auto& c : study.cases)
-      if (c.id == id) def = &c;
-    if (!def) throw std::invalid_argument(study.file + ": no case with id " + std::to_string(id));
     CaseResult cr;
-    cr.c = build_case(model, study, *def);
+    cr.c = build_case(model, study, find_case(study, id));
     cr.grid.resize(static_cast<std::size_t>(np) * static_cast<std::size_t>(nr));
     res.cases.push_back(std::move(cr));
   }
@@ -136,10 +132,7 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
 TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
                            const std::string& motion_label, const std::string& pitch_column,
                            const std::string& roll_column, int threads) {
-  const CaseDefinition* def = nullptr;
-  for (const auto& c : study.cases)
-    if (c.id == case_id) def = &c;
-  if (!def) throw std::invalid_argument(study.file + ": no case with id " + std::to_string(case_id));
+  const CaseDefinition& def = find_case(study, case_id);
   auto column = [&](const std::string& name) {
     const int k = motion.find_column(name);
     if (k >= 0) return static_cast<std::size_t>(k);
@@ -151,7 +144,7 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
   const double unit = motion.in_degrees ? kDeg : 1.0;
 
   TrackedMotion out;
-  out.c = build_case(model, study, *def);
+  out.c = build_case(model, study, def);
   const SeatedSetup setup =
       make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
   const long n = static_cast<long>(motion.rows.size());

@@ -226,4 +226,10 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
   return c;
 }
 
+const CaseDefinition& find_case(const StudyDefinition& study, int id) {
+  for (const auto& c : study.cases)
+    if (c.id == id) return c;
+  throw std::invalid_argument(study.file + ": no case with id " + std::to_string(id));
+}
+
 }  // namespace trunkfes

@@ -53,5 +53,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
 // The case's channels as muscle indices of `model`: every segment name must
 // be defined and every muscle must exist (std::invalid_argument otherwise).
 Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def);
+// The case with this id; std::invalid_argument naming the study file if none.
+const CaseDefinition& find_case(const StudyDefinition& study, int id);
 
 }  // namespace trunkfes
