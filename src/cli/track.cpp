@@ -38,7 +38,9 @@ void add_track(CLI::App& app) {
     std::cout << std::fixed << std::setprecision(3) << std::right;
     std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll" << "  holdable" << std::setw(10)
               << "load N";
-    for (const auto& ch : t.c.channels) std::cout << " " << std::setw(std::max<int>(6, static_cast<int>(ch.name.size()))) << ch.name;
+    std::vector<int> width;  // a channel's column: its name, at least 6 wide
+    for (const auto& ch : t.c.channels) width.push_back(std::max<int>(6, static_cast<int>(ch.name.size())));
+    for (std::size_t k = 0; k < nch; ++k) std::cout << " " << std::setw(width[k]) << t.c.channels[k].name;
     std::cout << "\n";
     std::vector<std::vector<double>> rows;
     int holdable = 0;
@@ -48,9 +50,9 @@ void add_track(CLI::App& app) {
       std::cout << std::setw(10) << t.time[f] << std::setw(9) << s.trunk_pitch * d + 0.0 << std::setw(9) << s.trunk_roll * d + 0.0
                 << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
       for (std::size_t k = 0; k < nch; ++k) {
-        const int w = std::max<int>(6, static_cast<int>(t.c.channels[k].name.size()));
-        if (s.feasible) std::cout << " " << std::setw(w) << s.excitation[static_cast<Eigen::Index>(k)];
-        else std::cout << " " << std::setw(w) << "-";
+        std::cout << " " << std::setw(width[k]);
+        if (s.feasible) std::cout << s.excitation[static_cast<Eigen::Index>(k)];
+        else std::cout << "-";
       }
       std::cout << "\n";
       // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").

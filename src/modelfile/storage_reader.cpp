@@ -101,7 +101,6 @@ StorageTable read_storage_string(const std::string& text, const std::string& lab
   while (std::getline(in, line)) {
     ++line_no;
     if (!trim(line).empty()) break;
-    line.clear();
   }
   t.columns = split_fields(line);
   if (t.columns.empty()) fail("expected a line of column labels after 'endheader'");
