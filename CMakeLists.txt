@@ -78,6 +78,7 @@ target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)
 target_link_libraries(make_seated_model PRIVATE trunkfes_core)
+target_compile_definitions(make_seated_model PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(TRUNKFES_TESTS)
   enable_testing()

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "posture/posture.hpp"
+#include "study/study_file.hpp"
 #include "statics/statics.hpp"
 #include "test_support.hpp"
 
@@ -154,7 +155,8 @@ TEST(SeatedModel, OptimalLengthsAndMomentArmSigns) {
   }
   {  // ES is at its optimal length at 40 deg trunk flexion (the generator's choice, see models/seated_trunk_hip.md).
     PoseWorkspace flexed = make_pose_workspace(m);
-    apply_posture(m, make_seated_posture_map(m), 40.0 * kDeg, 0.0, flexed.kin.q);
+    const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+    apply_posture(m, make_study_setup(m, study).configuration, 40.0 * kDeg, 0.0, flexed.kin.q);
     evaluate_pose(m, flexed);
     for (const char* n : {"ES_r", "ES_l"}) {
       const int i = m.find_muscle(n);

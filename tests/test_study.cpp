@@ -17,8 +17,7 @@ constexpr double kDeg = M_PI / 180.0;
 struct Fixture {
   StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
   Model model = read_osim_file(study.model_path);
-  SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
-                                        study.hand_frames);
+  SeatedSetup setup = make_study_setup(model, study);
   Case case_of(int id) const {
     return build_case(model, study, find_case(study, id));
   }
@@ -56,7 +55,8 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
       ++feasible;
       for (int j = 0; j < 4; ++j) {
         double M = 0;
-        for (Eigen::Index i = 0; i < s.force.size(); ++i) M += ws.pose.geometry.moment_arm(i, fx().setup.dofs[j]) * s.force[i];
+        for (Eigen::Index i = 0; i < s.force.size(); ++i)
+          for (const auto& [k, w] : fx().setup.dofs[j].direction.terms) M += w * ws.pose.geometry.moment_arm(i, k) * s.force[i];
         EXPECT_NEAR(M, s.required_moment[j], 1e-8 * std::max(1.0, std::abs(s.required_moment[j]))) << pitch << " " << roll << " dof " << j;
       }
       EXPECT_GE(s.excitation.minCoeff(), 0.0);
@@ -96,11 +96,12 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
       if (!s.feasible || s.max_load_unbounded) continue;
       // Step: the load's moment per newton, from the generalized force of the hand points.
       Eigen::Vector4d g = Eigen::Vector4d::Zero();
-      for (int h : fx().setup.hand_frames) {
-        const Frame& f = fx().model.frames[h];
-        const Vec3 x = ws.pose.kin.body_in_ground[f.body].apply(f.pose.p);
-        const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, f.body, x, Vec3(0, -0.5, 0));
-        for (int j = 0; j < 4; ++j) g[j] += Q[fx().setup.dofs[j]];
+      ASSERT_EQ(fx().setup.hand_points.size(), 2u);
+      for (const auto& h : fx().setup.hand_points) {
+        const Vec3 x = ws.pose.kin.body_in_ground[h.body].apply(h.point);
+        const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, h.body, x, Vec3(0, -0.5, 0));
+        for (int j = 0; j < 4; ++j)
+          for (const auto& [k, w] : fx().setup.dofs[j].direction.terms) g[j] += w * Q[k];
       }
       // The same channel QP solve_posture solved (its workspace holds it).
       const ChannelQp cq = channels_that_pull(ws);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "modelfile/osim_reader.hpp"
+#include "study/study_file.hpp"
 #include "verification/verification.hpp"
 
 namespace trunkfes {
@@ -13,7 +14,8 @@ namespace {
 
 const VerificationReport& report() {
   static const Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
-  static const VerificationReport r = verify_seated_model(m);
+  static const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  static const VerificationReport r = verify_seated_model(m, make_study_setup(m, study));
   return r;
 }
 

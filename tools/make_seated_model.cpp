@@ -21,6 +21,7 @@
 #include "geometry/muscle_geometry.hpp"
 #include "kinematics/kinematics.hpp"
 #include "posture/posture.hpp"
+#include "study/study_file.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "output/atomic_file.hpp"
 
@@ -777,7 +778,9 @@ int main(int argc, char** argv) {
     // thorax, so moving the insertion along it changes the length by exactly that much).
     const Model first = read_osim_string(build(0.0), "first pass");
     KinematicsData kin = make_kinematics_data(first);
-    apply_posture(first, make_seated_posture_map(first), kEsOptimalTrunkFlexionDeg * kDeg, 0.0, kin.q);
+    // The posture as the reference study maps it onto this model (its [seated] section).
+    const StudyDefinition reference = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+    apply_posture(first, make_study_setup(first, reference).configuration, kEsOptimalTrunkFlexionDeg * kDeg, 0.0, kin.q);
     compute_kinematics(first, kin, false);
     MusclePath path;
     compute_path(first, kin, first.find_muscle("ES_r"), path);

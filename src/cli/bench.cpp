@@ -104,25 +104,19 @@ void add_bench(CLI::App& app) {
     // The seated model: one full posture evaluation (posture -> coordinates, kinematics, all
     // 36 lengths, joint-level moment arms, gravity and passive moments).
     auto seated = std::make_shared<Model>(read_osim_file(builtin_model_path()));
+    const StudyDefinition reference = read_study_file(builtin_study_path());
+    auto seated_setup = std::make_shared<SeatedSetup>(make_study_setup(*seated, reference));
     const double seated_target_us = 20.0;
-    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model", [seated](benchmark::State& st) {
-      const Model& m = *seated;
-      const SeatedPostureMap map = make_seated_posture_map(m);
-      const HipPassiveMoment hip = hip_passive_sci();
-      const LumbosacralPassiveMoment l5s1 = lumbosacral_passive_default();
-      const int knee = m.find_coordinate("knee_flexion_r"), femur = m.find_coordinate("femur_angle_r");
-      PoseWorkspace ws = make_pose_workspace(m);
+    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model", [seated, seated_setup](benchmark::State& st) {
+      SeatedWorkspace ws(*seated);
+      PostureSolution sol;
       int i = 0;
       for (auto _ : st) {
         const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
         ++i;
-        apply_posture(m, map, pitch, roll, ws.kin.q);
-        evaluate_pose(m, ws);
-        const double passive = hip.moment(ws.kin.q[femur] + ws.kin.q[map.pelvic_pitch], ws.kin.q[knee]) +
-                               l5s1.flexion.moment(ws.kin.q[map.lumbar_flexion]) +
-                               l5s1.lateral_bend.moment(ws.kin.q[map.lumbar_lateral_bending]);
-        benchmark::DoNotOptimize(passive);
-        benchmark::DoNotOptimize(ws.geometry.moment_arm.data());
+        evaluate_seated_posture(*seated, *seated_setup, pitch, roll, ws, sol);
+        benchmark::DoNotOptimize(sol.required_moment.data());
+        benchmark::DoNotOptimize(ws.pose.geometry.moment_arm.data());
       }
     })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
     // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
@@ -132,10 +126,9 @@ void add_bench(CLI::App& app) {
     };
     auto qps = std::make_shared<std::vector<Qp>>();
     {
-      const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+      const StudyDefinition& study = reference;
       const Model& m = *seated;
-      const SeatedSetup setup = make_seated_setup(m, study.posture, study.subject, study.femur_angle, study.knee_flexion,
-                                                  study.hand_frames);
+      const SeatedSetup& setup = *seated_setup;
       SeatedWorkspace sw(m);
       for (int id : {1, 8}) {
         const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
@@ -181,7 +174,7 @@ void add_bench(CLI::App& app) {
               << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
               << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
     {  // The whole reference study on 2 threads (wall time, median of 3 runs).
-      const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+      const StudyDefinition study = read_study_file(builtin_study_path());
       std::vector<double> seconds;
       for (int rep = 0; rep < 3; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();

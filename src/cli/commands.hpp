@@ -15,6 +15,7 @@ void add_track(CLI::App& app);
 
 // The project's own seated trunk-hip model.
 std::string builtin_model_path();
+std::string builtin_study_path();  // studies/reference.toml
 
 
 }  // namespace trunkfes::cli

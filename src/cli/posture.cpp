@@ -27,20 +27,18 @@ void add_posture(CLI::App& app) {
     const StudyDefinition study = read_study_file(o->study);
     const Model model = read_osim_file(study.model_path);
     const Case c = build_case(model, study, find_case(study, o->case_id));
-    const SeatedSetup setup = make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion,
-                                                study.hand_frames);
+    const SeatedSetup setup = make_study_setup(model, study);
     SeatedWorkspace ws(model);
     const double d = M_PI / 180.0;
     const PostureSolution s = solve_posture(model, setup, c, o->pitch * d, o->roll * d, ws);
     std::cout << std::fixed << std::setprecision(3);
     std::cout << "case " << c.id << " (" << c.name << "), trunk pitch " << o->pitch << " deg, roll " << o->roll << " deg\n";
-    std::cout << "coordinates: pelvic pitch " << ws.pose.kin.q[setup.posture.pelvic_pitch] / d << " deg, L5-S1 flexion "
-              << ws.pose.kin.q[setup.posture.lumbar_flexion] / d << " deg, L5-S1 lateral bend "
-              << ws.pose.kin.q[setup.posture.lumbar_lateral_bending] / d << " deg\n";
-    const char* dof[4] = {"pelvic pitch", "L5-S1 flexion", "L5-S1 lateral bend", "L5-S1 axial twist"};
+    const TrunkPosture tp = posture_of(setup.configuration, ws.pose.kin.q);
+    std::cout << "posture: pelvic pitch " << tp.pelvic_pitch / d << " deg, lumbar pitch " << tp.lumbar_pitch / d
+              << " deg, lumbar lateral bend " << tp.roll / d << " deg\n";
     std::cout << "moments (N m)            gravity    passive   required active\n";
-    for (int j = 0; j < 4; ++j)
-      std::cout << "  " << std::left << std::setw(20) << dof[j] << std::right << std::setw(10) << s.gravity_moment[j]
+    for (std::size_t j = 0; j < setup.dofs.size(); ++j)
+      std::cout << "  " << std::left << std::setw(20) << setup.dofs[j].name << std::right << std::setw(10) << s.gravity_moment[j]
                 << std::setw(11) << s.passive_moment[j] << std::setw(14) << s.required_moment[j] << "\n";
     if (!s.feasible) {
       std::cout << "NOT FEASIBLE: the case's channels cannot produce these moments"

@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "output/atomic_file.hpp"
+#include "study/study_file.hpp"
 #include "verification/verification.hpp"
 
 namespace trunkfes::cli {
@@ -19,18 +20,21 @@ std::string csv_cell(const std::string& s) {
 }  // namespace
 
 std::string builtin_model_path() { return std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim"; }
+std::string builtin_study_path() { return std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml"; }
 
 void add_verify(CLI::App& app) {
   auto* cmd = app.add_subcommand("verify", "Check the seated model against published data (SPEC section 3): table and figures");
   struct Options {
-    std::string model = builtin_model_path(), out = "verification";
+    std::string model = builtin_model_path(), study = builtin_study_path(), out = "verification";
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--model", o->model, "Model file (default: the built-in seated trunk-hip model)");
+  cmd->add_option("--study", o->study, "Study file whose [seated] section maps postures to the model (default: the reference study)");
   cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
   cmd->callback([o] {
     const Model model = read_osim_file(o->model);
-    const VerificationReport rep = verify_seated_model(model);
+    const StudyDefinition study = read_study_file(o->study);
+    const VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));
     const std::filesystem::path dir(o->out);
     std::ostringstream csv;
     csv << "quantity,published,model,tolerance,verdict\n";

@@ -185,7 +185,7 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
     // Every posture.
     std::ostringstream pc;
     pc << "pitch_deg,roll_deg,feasible,objective,max_load_N,max_load_floor_N";
-    for (const char* m : {"pelvic_pitch", "L5S1_flexion", "L5S1_lateral_bend", "L5S1_axial_twist"}) pc << ",required_moment_Nm:" << m;
+    for (const auto& m : res.dof_names) pc << ",required_moment_Nm:" << m;
     for (const auto& ch : c.c.channels) pc << ",excitation:" << ch.name;
     std::vector<int> muscles;
     for (const auto& ch : c.c.channels)
@@ -203,7 +203,7 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
       const double pitch = res.pitch_deg[g / static_cast<std::size_t>(nr)], roll = res.roll_deg[g % static_cast<std::size_t>(nr)];
       pc << num(pitch) << "," << num(roll) << "," << (p.feasible ? 1 : 0) << "," << num(p.feasible ? p.objective : NAN)
          << "," << num(p.max_load) << "," << num(std::floor(p.max_load + 1e-9));
-      for (int j = 0; j < 4; ++j) pc << "," << num(p.required_moment[j]);
+      for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(res.dof_names.size()); ++j) pc << "," << num(p.required_moment[j]);
       for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(c.c.channels.size()); ++k) pc << "," << num(p.feasible ? p.excitation[k] : NAN);
       for (int m : muscles) pc << "," << num(p.feasible ? p.force[m] : NAN);
       for (Eigen::Index l = 0; l < nlev; ++l)

@@ -1,60 +1,148 @@
 #include "posture/posture.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace trunkfes {
 namespace {
 
-int required(const Model& m, const std::string& name) {
+int coordinate(const Model& m, const std::string& name, const std::string& role) {
   const int c = m.find_coordinate(name);
-  if (c < 0) throw std::invalid_argument(m.source_file + ": posture coordinate '" + name + "' is not in the model");
-  if (!m.coordinates[c].is_free())
-    throw std::invalid_argument(m.source_file + ": posture coordinate '" + name + "' is not free (locked or coupled)");
+  if (c < 0) throw std::invalid_argument(m.source_file + ": " + role + ": the model has no coordinate '" + name + "'");
   return c;
 }
 
-// Sum of d q_k / d q_independent over the coordinates whose name ends like the independent one's
-// suffix (e.g. every "*_flexion" driven by "L5_S1_flexion").
-double total_gain(const Model& m, int independent, const std::string& suffix) {
-  const Eigen::MatrixXd C = coupler_jacobian(m, m.default_coordinates());
+CoordinateCombination resolve(const Model& m, const CoordinateWeights& w, const std::string& role) {
+  CoordinateCombination c;
+  for (const auto& [name, weight] : w) c.terms.push_back({coordinate(m, name, role), weight});
+  return c;
+}
+
+// Gain of `sum` along the free-coordinate direction `move`, through the couplers' Jacobian C.
+double gain_of(const Eigen::MatrixXd& C, const CoordinateCombination& sum, const std::vector<std::pair<int, double>>& move) {
   double g = 0.0;
-  for (std::size_t k = 0; k < m.coordinates.size(); ++k) {
-    const std::string& n = m.coordinates[k].name;
-    if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
-      g += C(static_cast<Eigen::Index>(k), independent);
-  }
+  for (const auto& [k, s] : sum.terms)
+    for (const auto& [j, d] : move) g += s * C(k, j) * d;
   return g;
 }
 
-std::string suffix_of(const std::string& name) {
-  const auto pos = name.find('_', name.find('_') + 1);  // "L5_S1_flexion" -> "_flexion"
-  return pos == std::string::npos ? name : name.substr(pos);
+SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurationSettings::Angle& a, const std::string& role,
+                                         const Eigen::MatrixXd& C) {
+  SeatedConfiguration::Angle out;
+  if (a.sum.empty()) {
+    if (!a.move.empty()) throw std::invalid_argument(m.source_file + ": " + role + ": 'move' given without 'sum'");
+    return out;
+  }
+  out.set = true;
+  out.sum = resolve(m, a.sum, role + ".sum");
+  if (a.move.empty()) {
+    // The one free coordinate the sum depends on (a coupled term stands for its independent coordinate).
+    int driver = -1;
+    for (const auto& [k, w] : out.sum.terms) {
+      const Coordinate& c = m.coordinates[static_cast<std::size_t>(k)];
+      const int d = c.coupler >= 0 ? m.couplers[static_cast<std::size_t>(c.coupler)].independent : (c.is_free() ? k : -1);
+      if (d < 0) continue;
+      if (driver >= 0 && d != driver)
+        throw std::invalid_argument(m.source_file + ": " + role + ": the sum depends on more than one free coordinate ('" +
+                                    m.coordinates[driver].name + "', '" + m.coordinates[d].name + "'): say which to move with 'move'");
+      driver = d;
+    }
+    if (driver < 0) throw std::invalid_argument(m.source_file + ": " + role + ": no free coordinate moves this sum: give 'move'");
+    out.move.push_back({driver, 1.0});
+  } else {
+    for (const auto& [name, w] : a.move) {
+      const int k = coordinate(m, name, role + ".move");
+      if (!m.coordinates[k].is_free())
+        throw std::invalid_argument(m.source_file + ": " + role + ".move: coordinate '" + name +
+                                    "' is not free (locked or coupled): move the coordinate that drives it");
+      out.move.push_back({k, w});
+    }
+  }
+  out.gain = gain_of(C, out.sum, out.move);
+  if (!(std::abs(out.gain) > 1e-9))
+    throw std::invalid_argument(m.source_file + ": " + role + ": moving the 'move' coordinates does not change the sum");
+  return out;
 }
+
+constexpr int kMaxCorrections = 8;  // exact in one step when the couplers are linear
 
 }  // namespace
 
-SeatedPostureMap make_seated_posture_map(const Model& model, const SeatedPostureSettings& s) {
+SeatedConfiguration make_seated_configuration(const Model& model, const SeatedConfigurationSettings& s, double femur,
+                                              double knee) {
   if (!(s.lumbar_to_pelvic_ratio >= 0.0)) throw std::invalid_argument("lumbar-to-pelvic ratio must be >= 0");
-  SeatedPostureMap map;
-  map.pelvic_pitch = required(model, s.pelvic_pitch);
-  map.lumbar_flexion = required(model, s.lumbar_flexion);
-  map.lumbar_lateral_bending = required(model, s.lumbar_lateral_bending);
-  map.lumbar_axial_rotation = required(model, s.lumbar_axial_rotation);
-  map.lumbar_to_pelvic_ratio = s.lumbar_to_pelvic_ratio;
-  map.flexion_gain = total_gain(model, map.lumbar_flexion, suffix_of(s.lumbar_flexion));
-  map.lateral_gain = total_gain(model, map.lumbar_lateral_bending, suffix_of(s.lumbar_lateral_bending));
-  return map;
+  SeatedConfiguration c;
+  c.lumbar_to_pelvic_ratio = s.lumbar_to_pelvic_ratio;
+  c.base = model.default_coordinates();
+  if (!s.others_at_default)
+    for (std::size_t k = 0; k < c.base.size(); ++k)
+      if (!model.coordinates[k].locked) c.base[k] = 0.0;  // a locked coordinate keeps the value it is locked at
+  auto set_fixed = [&](const CoordinateWeights& w, double scale, const std::string& role, int rotational = -1) {
+    for (const auto& [name, v] : w) {
+      const int k = coordinate(model, name, role);
+      const bool is_rotational = model.coordinates[k].motion_type != MotionType::Translational;
+      if (rotational >= 0 && is_rotational != (rotational == 1))
+        throw std::invalid_argument(model.source_file + ": " + role + ": coordinate '" + name + "' is " +
+                                    (is_rotational ? "rotational: give it in fixed_deg" : "translational: give it in fixed_m"));
+      if (model.coordinates[k].coupler >= 0)
+        throw std::invalid_argument(model.source_file + ": " + role + ": coordinate '" + name +
+                                    "' is coupled: it follows its independent coordinate and cannot be fixed");
+      c.base[k] = v * scale;
+    }
+  };
+  set_fixed(s.femur_angle, femur, "femur_angle");
+  set_fixed(s.knee_flexion, knee, "knee_flexion");
+  set_fixed(s.fixed_deg, M_PI / 180.0, "fixed_deg", 1);
+  set_fixed(s.fixed_m, 1.0, "fixed_m", 0);
+  apply_couplers(model, c.base);
+
+  const Eigen::MatrixXd C = coupler_jacobian(model, c.base);
+  c.pelvic_pitch = resolve_angle(model, s.pelvic_pitch, "pelvic_pitch", C);
+  c.lumbar_pitch = resolve_angle(model, s.lumbar_pitch, "lumbar_pitch", C);
+  c.trunk_roll = resolve_angle(model, s.trunk_roll, "trunk_roll", C);
+  c.axial_twist = resolve_angle(model, s.axial_twist, "axial_twist", C);
+  if (!c.pelvic_pitch.set || !c.lumbar_pitch.set || !c.trunk_roll.set)
+    throw std::invalid_argument(model.source_file + ": the seated configuration needs pelvic_pitch, lumbar_pitch and trunk_roll");
+  // Each angle must be set independently of the others.
+  const std::pair<const char*, const SeatedConfiguration::Angle*> angles[] = {
+      {"pelvic_pitch", &c.pelvic_pitch}, {"lumbar_pitch", &c.lumbar_pitch}, {"trunk_roll", &c.trunk_roll}, {"axial_twist", &c.axial_twist}};
+  for (const auto& [na, a] : angles)
+    for (const auto& [nb, b] : angles)
+      if (a != b && a->set && b->set && std::abs(gain_of(C, a->sum, b->move)) > 1e-9 * std::abs(b->gain))
+        throw std::invalid_argument(model.source_file + ": setting " + std::string(nb) + " also changes " + na +
+                                    ": their coordinates must be independent");
+  return c;
 }
 
-double pelvic_pitch_of(const SeatedPostureMap& map, double pitch) { return pitch / (1.0 + map.lumbar_to_pelvic_ratio); }
+void set_posture_angle(const Model& model, const SeatedConfiguration::Angle& a, double value, std::vector<double>& q) {
+  if (!a.set) return;
+  for (int it = 0; it < kMaxCorrections; ++it) {
+    const double t = (value - a.sum.of(q)) / a.gain;
+    if (std::abs(t * a.gain) <= 1e-14 * std::max(1.0, std::abs(value))) break;
+    for (const auto& [k, d] : a.move) q[static_cast<std::size_t>(k)] += t * d;
+    apply_couplers(model, q);
+  }
+}
 
-void apply_posture(const Model& model, const SeatedPostureMap& map, double pitch, double roll, std::vector<double>& q) {
-  const double pelvic = pelvic_pitch_of(map, pitch);
-  q[map.pelvic_pitch] = pelvic;
-  q[map.lumbar_flexion] = (pitch - pelvic) / map.flexion_gain;
-  q[map.lumbar_lateral_bending] = roll / map.lateral_gain;
-  q[map.lumbar_axial_rotation] = 0.0;
-  apply_couplers(model, q);
+double pelvic_pitch_of(const SeatedConfiguration& c, double pitch) { return pitch / (1.0 + c.lumbar_to_pelvic_ratio); }
+
+void apply_posture(const Model& model, const SeatedConfiguration& c, double pitch, double roll, std::vector<double>& q) {
+  q = c.base;
+  const double pelvic = pelvic_pitch_of(c, pitch);
+  set_posture_angle(model, c.pelvic_pitch, pelvic, q);
+  set_posture_angle(model, c.lumbar_pitch, pitch - pelvic, q);
+  set_posture_angle(model, c.trunk_roll, roll, q);
+  set_posture_angle(model, c.axial_twist, 0.0, q);
+}
+
+TrunkPosture posture_of(const SeatedConfiguration& c, const std::vector<double>& q) {
+  TrunkPosture p;
+  p.pelvic_pitch = c.pelvic_pitch.sum.of(q);
+  p.lumbar_pitch = c.lumbar_pitch.sum.of(q);
+  p.pitch = p.pelvic_pitch + p.lumbar_pitch;
+  p.roll = c.trunk_roll.sum.of(q);
+  p.axial_twist = c.axial_twist.set ? c.axial_twist.sum.of(q) : 0.0;
+  return p;
 }
 
 }  // namespace trunkfes

@@ -1,37 +1,80 @@
-// Seated posture -> model coordinates (SPEC section 1, "Posture"): a posture
-// is (trunk pitch, trunk roll); trunk pitch = pelvic pitch + lumbar pitch with
-// a fixed lumbar-to-pelvic ratio; trunk roll is total lumbar lateral bend;
-// axial twist is zero. Lumbar totals follow the model's own couplers.
+// Seated posture -> model coordinates (SPEC section 1, "Posture"), for any
+// model: a posture is (trunk pitch, trunk roll); trunk pitch = pelvic pitch +
+// lumbar pitch split by the lumbar-to-pelvic ratio; trunk roll is the total
+// lumbar lateral bend; axial twist is zero. The study file says which model
+// coordinates measure each of these angles (a weighted sum of coordinates)
+// and which free coordinates move to set it (the model's own couplers then
+// drive the others); every other coordinate is held at a fixed value.
 #pragma once
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "model/model.hpp"
 
 namespace trunkfes {
 
-struct SeatedPostureSettings {
-  double lumbar_to_pelvic_ratio = 2.22;  // SPEC: pelvic pitch = pitch / (1 + ratio)
-  std::string pelvic_pitch = "pelvic_pitch";
-  std::string lumbar_flexion = "L5_S1_flexion";
-  std::string lumbar_lateral_bending = "L5_S1_lateral_bending";
-  std::string lumbar_axial_rotation = "L5_S1_axial_rotation";
+// A weighted sum of coordinates, by name (as a study file gives it) ...
+using CoordinateWeights = std::vector<std::pair<std::string, double>>;
+// ... and resolved to coordinate indices.
+struct CoordinateCombination {
+  std::vector<std::pair<int, double>> terms;
+  double of(const std::vector<double>& q) const {
+    double v = 0.0;
+    for (const auto& [k, w] : terms) v += w * q[static_cast<std::size_t>(k)];
+    return v;
+  }
 };
 
-struct SeatedPostureMap {
-  int pelvic_pitch = -1, lumbar_flexion = -1, lumbar_lateral_bending = -1, lumbar_axial_rotation = -1;
+struct SeatedConfigurationSettings {
+  // Coordinates not named below: the model's default values, or zero.
+  bool others_at_default = true;
+  // Coordinates set to weight x the subject's femur angle / knee flexion.
+  CoordinateWeights femur_angle, knee_flexion;
+  CoordinateWeights fixed_deg, fixed_m;  // rotational coordinate -> degrees, translational -> metres
+  // One posture angle: `sum` measures it (coupled coordinates included);
+  // `move` is the direction in free coordinates that sets it (empty: the one
+  // free coordinate the sum's terms depend on, with weight 1).
+  struct Angle {
+    CoordinateWeights sum, move;
+  };
+  Angle pelvic_pitch, lumbar_pitch, trunk_roll, axial_twist;  // axial twist may be left empty (not set)
+  double lumbar_to_pelvic_ratio = 2.22;  // SPEC: pelvic pitch = trunk pitch / (1 + ratio)
+};
+
+struct SeatedConfiguration {
+  std::vector<double> base;  // every coordinate at the nominal posture before the posture angles are applied
+  struct Angle {
+    CoordinateCombination sum;
+    std::vector<std::pair<int, double>> move;  // free coordinates
+    double gain = 1.0;                         // d sum / d (unit move), through the couplers
+    bool set = false;                          // false: not part of this configuration
+  };
+  Angle pelvic_pitch, lumbar_pitch, trunk_roll, axial_twist;
   double lumbar_to_pelvic_ratio = 2.22;
-  // Total lumbar flexion (lateral bend) per unit of the independent coordinate:
-  // the sum over every coordinate it drives about the same kind of axis.
-  double flexion_gain = 1.0, lateral_gain = 1.0;
 };
 
-// Throws std::invalid_argument naming a coordinate the model lacks.
-SeatedPostureMap make_seated_posture_map(const Model& model, const SeatedPostureSettings& settings = {});
+// Resolves the names; throws std::invalid_argument naming the coordinate or
+// angle that is unknown, not free where it must be, or cannot set its angle
+// (zero gain), or when moving one angle changes another.
+SeatedConfiguration make_seated_configuration(const Model& model, const SeatedConfigurationSettings& settings,
+                                              double femur_angle_rad, double knee_flexion_rad);
 
-// Writes the posture into q (other coordinates untouched) and applies the couplers.
-void apply_posture(const Model& model, const SeatedPostureMap& map, double trunk_pitch_rad, double trunk_roll_rad,
+// q = the configuration's coordinates at this posture, couplers applied.
+void apply_posture(const Model& model, const SeatedConfiguration& config, double trunk_pitch_rad, double trunk_roll_rad,
                    std::vector<double>& q);
 
-double pelvic_pitch_of(const SeatedPostureMap& map, double trunk_pitch_rad);
+// Sets one angle alone (the others as in q), couplers applied: for sweeps of a
+// single angle (verification).
+void set_posture_angle(const Model& model, const SeatedConfiguration::Angle& angle, double value_rad, std::vector<double>& q);
+
+double pelvic_pitch_of(const SeatedConfiguration& config, double trunk_pitch_rad);
+
+// The posture a coordinate vector (couplers applied) is in: trunk pitch =
+// pelvic + lumbar pitch, trunk roll. For recorded motions.
+struct TrunkPosture {
+  double pitch = 0, roll = 0, pelvic_pitch = 0, lumbar_pitch = 0, axial_twist = 0;  // rad
+};
+TrunkPosture posture_of(const SeatedConfiguration& config, const std::vector<double>& q);
 
 }  // namespace trunkfes

@@ -5,13 +5,17 @@
 namespace trunkfes {
 
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin) {
+  return gravity_generalized_force(model, kin, model.gravity);
+}
+
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin, const Vec3& gravity) {
   const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   Eigen::VectorXd Q = Eigen::VectorXd::Zero(nq);
   for (std::size_t b = 1; b < model.bodies.size(); ++b) {
     const Body& body = model.bodies[b];
     if (body.mass == 0.0) continue;
     const Vec3 c = kin.body_in_ground[b].apply(body.mass_center);
-    const Vec3 F = body.mass * model.gravity;
+    const Vec3 F = body.mass * gravity;
     // F . (v0 + w x c) = F . v0 + w . (c x F)
     const Vec3 M = c.cross(F);
     const BodyJacobian& J = kin.body_jacobian[b];

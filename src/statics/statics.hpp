@@ -13,6 +13,8 @@ namespace trunkfes {
 // moment of gravity of all bodies distal to the joint about that axis.
 // Generalized (couplers applied): coupler_jacobian(model, q)^T * Q.
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin);
+// The same for gravity of another direction (a seat tilted in ground).
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin, const Vec3& gravity);
 
 // Same for a force F (ground, N) applied at point x (ground) fixed on `body`.
 Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x_ground,

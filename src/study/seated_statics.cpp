@@ -8,9 +8,9 @@
 namespace trunkfes {
 namespace {
 
-int coordinate_or_throw(const Model& m, const std::string& n) {
+int coordinate_or_throw(const Model& m, const std::string& n, const std::string& role) {
   const int c = m.find_coordinate(n);
-  if (c < 0) throw std::invalid_argument(m.source_file + ": no coordinate '" + n + "'");
+  if (c < 0) throw std::invalid_argument(m.source_file + ": " + role + ": the model has no coordinate '" + n + "'");
   return c;
 }
 
@@ -58,35 +58,144 @@ double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eig
 
 }  // namespace
 
-SeatedSetup make_seated_setup(const Model& model, const SeatedPostureSettings& posture, const SubjectSettings& subject,
-                              const std::vector<std::string>& femur_angle, const std::vector<std::string>& knee_flexion,
-                              const std::vector<std::string>& hand_frames) {
+PassiveModel passive_model_by_name(const std::string& n) {
+  if (n == "none") return PassiveModel::None;
+  if (n == "hip") return PassiveModel::Hip;
+  if (n == "lumbosacral_flexion") return PassiveModel::LumbosacralFlexion;
+  if (n == "lumbosacral_lateral_bend") return PassiveModel::LumbosacralLateralBend;
+  if (n == "lumbosacral_axial_twist") return PassiveModel::LumbosacralAxialTwist;
+  throw std::invalid_argument("unknown passive model '" + n +
+                              "' (expected none, hip, lumbosacral_flexion, lumbosacral_lateral_bend or lumbosacral_axial_twist)");
+}
+
+SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject) {
   SeatedSetup s;
-  s.posture = make_seated_posture_map(model, posture);
   s.subject = subject;
-  for (const auto& n : femur_angle) s.femur_angle.push_back(coordinate_or_throw(model, n));
-  for (const auto& n : knee_flexion) s.knee_flexion.push_back(coordinate_or_throw(model, n));
-  for (const auto& f : hand_frames) {
-    const int i = model.find_frame(f);
-    if (i < 0) throw std::invalid_argument(model.source_file + ": no frame '" + f + "' for the hand load");
-    s.hand_frames.push_back(i);
+  s.configuration = make_seated_configuration(model, settings.configuration, subject.femur_angle_rad, subject.knee_flexion_rad);
+  s.seat_body = model.find_body(settings.seat_body);
+  if (s.seat_body < 0) throw std::invalid_argument(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
+  {
+    KinematicsData kin = make_kinematics_data(model);
+    apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
+    compute_kinematics(model, kin, false);
+    s.seat_orientation_nominal = kin.body_in_ground[s.seat_body].R;
   }
-  s.dofs = {s.posture.pelvic_pitch, s.posture.lumbar_flexion, s.posture.lumbar_lateral_bending,
-            s.posture.lumbar_axial_rotation};
-  // The coupled lumbar levels: joints whose three coordinates follow the L5-S1 ones.
+  for (const std::string& p : settings.hand_load_points) {
+    const int f = model.find_frame(p);
+    if (f >= 0) s.hand_points.push_back({model.frames[f].body, model.frames[f].pose.p});
+    else if (const int b = model.find_body(p); b > 0) s.hand_points.push_back({b, Vec3::Zero()});
+    else throw std::invalid_argument(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
+  }
+  if (settings.equilibrium.empty()) throw std::invalid_argument(model.source_file + ": no equilibrium DOFs given");
+  auto resolve = [&](const CoordinateWeights& w, const std::string& role) {
+    CoordinateCombination c;
+    for (const auto& [n, v] : w) c.terms.push_back({coordinate_or_throw(model, n, role), v});
+    return c;
+  };
+  for (const auto& d : settings.equilibrium) {
+    EquilibriumDof dof;
+    dof.name = d.name;
+    const std::string role = "equilibrium DOF '" + d.name + "'";
+    dof.direction = resolve(d.direction, role + " direction");
+    if (dof.direction.terms.empty()) throw std::invalid_argument(model.source_file + ": " + role + ": empty direction");
+    try {
+      dof.passive = passive_model_by_name(d.passive);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(model.source_file + ": " + role + ": " + e.what());
+    }
+    dof.hip_flexion = resolve(d.hip_flexion, role + " hip_flexion");
+    dof.knee_flexion = resolve(d.knee_flexion, role + " knee_flexion");
+    if (dof.passive == PassiveModel::Hip && dof.hip_flexion.terms.empty())
+      throw std::invalid_argument(model.source_file + ": " + role + ": the hip passive model needs 'hip_flexion'");
+    s.dofs.push_back(dof);
+  }
+  // The coupled lumbar levels: joints with one coordinate coupled to each of the
+  // three lumbosacral DOFs' coordinates (DOFs of one coordinate each).
+  int axis_coordinate[3] = {-1, -1, -1};
+  double axis_sign[3] = {1, 1, 1};
+  for (const EquilibriumDof& d : s.dofs) {
+    const int a = d.passive == PassiveModel::LumbosacralFlexion      ? 0
+                  : d.passive == PassiveModel::LumbosacralLateralBend ? 1
+                  : d.passive == PassiveModel::LumbosacralAxialTwist  ? 2
+                                                                      : -1;
+    if (a >= 0 && d.direction.terms.size() == 1) {
+      axis_coordinate[a] = d.direction.terms[0].first;
+      axis_sign[a] = d.direction.terms[0].second;
+    }
+  }
   for (const Joint& j : model.joints) {
-    if (j.coordinates.size() != 3) continue;
-    SeatedSetup::Level level{j.name, {-1, -1, -1}};
+    SeatedSetup::Level level{j.name, {-1, -1, -1}, {axis_sign[0], axis_sign[1], axis_sign[2]}};
     for (int c : j.coordinates) {
       const int cp = model.coordinates[c].coupler;
       if (cp < 0) continue;
-      const int ind = model.couplers[cp].independent;
       for (int a = 0; a < 3; ++a)
-        if (ind == s.dofs[1 + a]) level.coordinate[a] = c;
+        if (axis_coordinate[a] >= 0 && model.couplers[cp].independent == axis_coordinate[a]) level.coordinate[a] = c;
     }
     if (level.coordinate[0] >= 0 && level.coordinate[1] >= 0 && level.coordinate[2] >= 0) s.coupled_levels.push_back(level);
   }
   return s;
+}
+
+namespace {
+// Gravity as the seat sees it: fixed in the seat body's frame.
+Vec3 seat_gravity(const Model& model, const SeatedSetup& s, const KinematicsData& kin) {
+  if (s.seat_body == 0) return model.gravity;
+  return kin.body_in_ground[s.seat_body].R * s.seat_orientation_nominal.transpose() * model.gravity;
+}
+
+double along(const CoordinateCombination& d, const Eigen::VectorXd& Q) {
+  double v = 0.0;
+  for (const auto& [k, w] : d.terms) v += w * Q[k];
+  return v;
+}
+}  // namespace
+
+Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s, const KinematicsData& kin,
+                                       const Eigen::VectorXd& gravity_partial) {
+  Eigen::VectorXd Q;
+  if (s.seat_body == 0) {
+    Q = gravity_partial;
+  } else {
+    // Relative to the seat: minus the generalized force of the whole weight acting
+    // at the seat-fixed point where the centre of mass is (what moving the seat alone does).
+    const Vec3 g = seat_gravity(model, s, kin);
+    Q = (g - model.gravity).norm() <= 1e-12 * model.gravity.norm() ? gravity_partial : gravity_generalized_force(model, kin, g);
+    double mass = 0.0;
+    Vec3 moment = Vec3::Zero();
+    for (std::size_t b = 1; b < model.bodies.size(); ++b) {
+      mass += model.bodies[b].mass;
+      moment += model.bodies[b].mass * kin.body_in_ground[b].apply(model.bodies[b].mass_center);
+    }
+    if (mass > 0.0) Q -= point_force_generalized_force(kin, s.seat_body, moment / mass, mass * g);
+  }
+  return Q;
+}
+
+Eigen::VectorXd seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(s.dofs.size()));
+  for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = along(s.dofs[j].direction, Q);
+  return out;
+}
+
+Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsData& kin) {
+  const auto n = static_cast<Eigen::Index>(s.dofs.size());
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+  if (s.hand_points.empty()) return out;
+  const Vec3 g = seat_gravity(model, s, kin);
+  const Vec3 F = g / g.norm() / static_cast<double>(s.hand_points.size());
+  for (const auto& h : s.hand_points) {
+    const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
+    Eigen::VectorXd Q = point_force_generalized_force(kin, h.body, x, F);
+    if (s.seat_body != 0) Q -= point_force_generalized_force(kin, s.seat_body, x, F);
+    for (Eigen::Index j = 0; j < n; ++j) out[j] += along(s.dofs[static_cast<std::size_t>(j)].direction, Q);
+  }
+  return out;
+}
+
+double dof_moment_arm(const MuscleGeometryData& geometry, const EquilibriumDof& dof, int muscle) {
+  double r = 0.0;
+  for (const auto& [k, w] : dof.direction.terms) r += w * geometry.moment_arm(muscle, k);
+  return r;
 }
 
 ChannelQp channels_that_pull(const SeatedWorkspace& ws) {
@@ -102,31 +211,47 @@ ChannelQp channels_that_pull(const SeatedWorkspace& ws) {
   return qp;
 }
 
-PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Case& c, double pitch, double roll,
-                              SeatedWorkspace& ws, bool with_load) {
-  PostureSolution sol;
+void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pitch, double roll, SeatedWorkspace& ws,
+                             PostureSolution& sol) {
   sol.trunk_pitch = pitch;
   sol.trunk_roll = roll;
   std::vector<double>& q = ws.pose.kin.q;
-  q = model.default_coordinates();
-  for (int f : s.femur_angle) q[f] = s.subject.femur_angle_rad;
-  for (int k : s.knee_flexion) q[k] = s.subject.knee_flexion_rad;
-  apply_posture(model, s.posture, pitch, roll, q);
+  apply_posture(model, s.configuration, pitch, roll, q);
   evaluate_pose(model, ws.pose);
 
-  // Required active moments about each free DOF, that DOF alone (joint level).
-  const double hip = s.subject.femur_angle_rad + q[s.posture.pelvic_pitch];
-  const double knee = s.knee_flexion.empty() ? s.subject.knee_flexion_rad : q[s.knee_flexion.front()];
+  // Required active moments about each equilibrium DOF, that DOF alone (joint level).
+  const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const auto& L5 = s.subject.lumbosacral;
-  sol.passive_moment << s.subject.hip.moment(hip, knee),  // a flexing hip moment pitches the pelvis forward
-      L5.flexion.moment(q[s.dofs[1]]), L5.lateral_bend.moment(q[s.dofs[2]]), L5.axial_twist.moment(q[s.dofs[3]]);
-  for (int j = 0; j < 4; ++j) sol.gravity_moment[j] = ws.pose.gravity_partial[s.dofs[j]];
+  sol.passive_moment.setZero(nd);
+  for (Eigen::Index j = 0; j < nd; ++j) {
+    const EquilibriumDof& d = s.dofs[static_cast<std::size_t>(j)];
+    const double angle = d.direction.of(q);
+    switch (d.passive) {
+      case PassiveModel::None: break;
+      // A flexing hip moment pitches the pelvis forward.
+      case PassiveModel::Hip: sol.passive_moment[j] = s.subject.hip.moment(d.hip_flexion.of(q), d.knee_flexion.of(q)); break;
+      case PassiveModel::LumbosacralFlexion: sol.passive_moment[j] = L5.flexion.moment(angle); break;
+      case PassiveModel::LumbosacralLateralBend: sol.passive_moment[j] = L5.lateral_bend.moment(angle); break;
+      case PassiveModel::LumbosacralAxialTwist: sol.passive_moment[j] = L5.axial_twist.moment(angle); break;
+    }
+  }
+  ws.gravity = seated_gravity_partial(model, s, ws.pose.kin, ws.pose.gravity_partial);
+  sol.gravity_moment = seated_gravity_moment(s, ws.gravity);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);
 
+}
+
+PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Case& c, double pitch, double roll,
+                              SeatedWorkspace& ws, bool with_load) {
+  PostureSolution sol;
+  evaluate_seated_posture(model, s, pitch, roll, ws, sol);
+  const std::vector<double>& q = ws.pose.kin.q;
+  const auto nd = static_cast<Eigen::Index>(s.dofs.size());
+  const auto& L5 = s.subject.lumbosacral;
   // One column per channel: the moments of its muscles at full stimulation.
   const int nc = static_cast<int>(c.channels.size());
   const double sf = s.subject.stimulated_force_factor;
-  ws.A.setZero(4, nc);
+  ws.A.setZero(nd, nc);
   ws.D.setZero(nc);
   std::vector<double> fmax_active(model.muscles.size(), 0.0);
   for (int k = 0; k < nc; ++k)
@@ -135,7 +260,8 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
       fmax_active[i] = sf * st.max_active_force;
       const double ratio = fmax_active[i] / model.muscles[i].max_isometric_force;  // F / Fmax at full stimulation
       ws.D[k] += 2.0 * ratio * ratio;
-      for (int j = 0; j < 4; ++j) ws.A(j, k) += ws.pose.geometry.moment_arm(i, s.dofs[j]) * fmax_active[i];
+      for (Eigen::Index j = 0; j < nd; ++j)
+        ws.A(j, k) += dof_moment_arm(ws.pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * fmax_active[i];
     }
   // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
   const double tiny = 1e-12 * std::max(1.0, ws.A.cwiseAbs().maxCoeff());
@@ -166,20 +292,14 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
         const int coord = s.coupled_levels[l].coordinate[a];
         double muscle = 0.0;
         for (Eigen::Index i = 0; i < sol.force.size(); ++i) muscle += ws.pose.geometry.moment_arm(i, coord) * sol.force[i];
-        sol.constraint_moment(l, a) = -(ws.pose.gravity_partial[coord] + muscle);
-        sol.constraint_passive(l, a) = stiff[a]->moment(q[coord]);
+        const double sign = s.coupled_levels[l].sign[a];  // in the DOF's sense (e.g. + flexion)
+        sol.constraint_moment(l, a) = -sign * (ws.gravity[coord] + muscle);
+        sol.constraint_passive(l, a) = stiff[a]->moment(sign * q[coord]);
       }
   }
   if (with_load && sol.feasible) {
     // Generalized force on the DOFs of 1 N downwards, shared by the hands.
-    Eigen::Vector4d g = Eigen::Vector4d::Zero();
-    const double share = s.hand_frames.empty() ? 0.0 : 1.0 / static_cast<double>(s.hand_frames.size());
-    for (int h : s.hand_frames) {
-      const Frame& f = model.frames[h];
-      const Vec3 x = ws.pose.kin.body_in_ground[f.body].apply(f.pose.p);
-      const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, f.body, x, Vec3(0, -share, 0));
-      for (int j = 0; j < 4; ++j) g[j] += Q[s.dofs[j]];
-    }
+    const Eigen::VectorXd g = seated_hand_load_moment(model, s, ws.pose.kin);
     // The load adds its moment to gravity's: A u = -(G + P + L g) = required - L g.
     const double L = max_load_lp(A, g, sol.required_moment);
     sol.max_load_unbounded = std::isinf(L);

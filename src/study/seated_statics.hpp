@@ -23,19 +23,58 @@ struct SubjectSettings {
   double knee_flexion_rad = 64.0 * M_PI / 180.0;
 };
 
-// Which coordinates and frames of the model play which role (SPEC section 1).
+// An equilibrium degree of freedom (SPEC section 2, "Inverse statics"): a
+// direction in coordinate space, joint level (each coordinate moved alone,
+// couplers not applied), e.g. pelvic pitch about the hip axis = hip flexion
+// of both femurs together with the pelvis's own tilt. Its passive moment model.
+enum class PassiveModel { None, Hip, LumbosacralFlexion, LumbosacralLateralBend, LumbosacralAxialTwist };
+PassiveModel passive_model_by_name(const std::string& name);  // throws std::invalid_argument listing the names
+
+struct EquilibriumDof {
+  std::string name;
+  CoordinateCombination direction;  // its "angle" for a lumbosacral passive model: direction.of(q)
+  PassiveModel passive = PassiveModel::None;
+  CoordinateCombination hip_flexion, knee_flexion;  // the angles the hip passive model reads
+};
+
+// The seated setup by name, as a study file gives it.
+struct SeatedSetupSettings {
+  SeatedConfigurationSettings configuration;
+  // The body fixed to the seat (with the femurs): gravity and the hand load
+  // keep their direction in its frame, and it does not move.
+  std::string seat_body = "ground";
+  struct Dof {
+    std::string name;
+    CoordinateWeights direction;
+    std::string passive = "none";
+    CoordinateWeights hip_flexion, knee_flexion;
+  };
+  std::vector<Dof> equilibrium;
+  // Where the hand load acts: frame paths (or names), or body names (the body's origin).
+  std::vector<std::string> hand_load_points;
+};
+
+// Which coordinates, bodies and frames of the model play which role (SPEC section 1).
 struct SeatedSetup {
-  SeatedPostureMap posture;
-  std::vector<int> femur_angle, knee_flexion;  // locked coordinates set from the subject
-  std::vector<int> hand_frames;                // Model::frames indices; the load is shared equally
-  std::vector<int> dofs;                       // the equilibrium DOFs: pelvic pitch, L5-S1 flexion, bend, twist
-  // The coupled lumbar joints: their three coordinates (flexion, bend, twist), for constraint moments.
+  SeatedConfiguration configuration;
+  int seat_body = 0;
+  Mat3 seat_orientation_nominal = Mat3::Identity();  // seat body in ground at the nominal posture
+  std::vector<EquilibriumDof> dofs;
+  struct LoadPoint {
+    int body = 0;
+    Vec3 point = Vec3::Zero();  // in the body
+  };
+  std::vector<LoadPoint> hand_points;  // the load is shared equally
+  // The coupled lumbar joints: their coordinates coupled to the three lumbosacral
+  // DOFs (flexion, bend, twist), with the DOF's sign, for constraint moments.
   struct Level {
     std::string name;
     int coordinate[3];
+    double sign[3];
   };
   std::vector<Level> coupled_levels;
   SubjectSettings subject;
+  std::size_t dof_count() const { return dofs.size(); }
 };
 
 // Channel: one excitation driving the listed muscles (indices into Model::muscles).
@@ -54,8 +93,8 @@ struct PostureSolution {
   bool feasible = false;
   bool inconsistent_rows = false;
   double trunk_pitch = 0, trunk_roll = 0;  // rad
-  Eigen::Vector4d required_moment = Eigen::Vector4d::Zero();  // active moments the muscles must give, N m
-  Eigen::Vector4d gravity_moment = Eigen::Vector4d::Zero(), passive_moment = Eigen::Vector4d::Zero();
+  Eigen::VectorXd required_moment;  // per equilibrium DOF: active moment the muscles must give, N m
+  Eigen::VectorXd gravity_moment, passive_moment;
   Eigen::VectorXd excitation;  // per channel, [0, 1]
   Eigen::VectorXd force;       // per muscle, N (0 for muscles not in the case)
   std::vector<int> at_upper_bound, at_lower_bound;  // channels whose bound binds
@@ -67,15 +106,26 @@ struct PostureSolution {
   bool max_load_unbounded = false;
 };
 
-SeatedSetup make_seated_setup(const Model& model, const SeatedPostureSettings& posture, const SubjectSettings& subject,
-                              const std::vector<std::string>& femur_angle, const std::vector<std::string>& knee_flexion,
-                              const std::vector<std::string>& hand_frames);
+// Resolves the names; throws std::invalid_argument naming what the model lacks.
+SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject);
+
+// Generalized forces about the equilibrium DOFs, relative to the seat body, at
+// the pose in `kin` (Jacobians computed): of gravity (gravity_partial: the
+// model's gravity on every coordinate, from evaluate_pose), and of a unit
+// downward load shared by the hand points.
+Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& setup, const KinematicsData& kin,
+                                       const Eigen::VectorXd& gravity_partial);  // per coordinate
+Eigen::VectorXd seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_partial);  // per DOF
+Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsData& kin);
+// Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
+double dof_moment_arm(const MuscleGeometryData& geometry, const EquilibriumDof& dof, int muscle);
 
 // Per-thread workspace.
 struct SeatedWorkspace {
   PoseWorkspace pose;
   QpWorkspace qp;
   Eigen::VectorXd D, b;
+  Eigen::VectorXd gravity;  // seated_gravity_partial at the last posture
   Eigen::MatrixXd A;
   std::vector<double> q;
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
@@ -89,6 +139,12 @@ struct ChannelQp {
   std::vector<int> used;
 };
 ChannelQp channels_that_pull(const SeatedWorkspace& ws);
+
+// Posture -> coordinates, kinematics, muscle geometry (lengths, joint-level
+// moment arms), and the gravity, passive and required active moments about
+// the equilibrium DOFs, into sol (the part of solve_posture every case shares).
+void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, double trunk_pitch_rad, double trunk_roll_rad,
+                             SeatedWorkspace& ws, PostureSolution& sol);
 
 // Solves one posture for one case. `with_load` adds the maximum-load LP.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,

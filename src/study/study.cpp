@@ -81,8 +81,9 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
     res.cases.push_back(std::move(cr));
   }
   const SeatedSetup setup =
-      make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
+      make_study_setup(model, study);
   for (const auto& l : setup.coupled_levels) res.coupled_levels.push_back(l.name);
+  for (const auto& d : setup.dofs) res.dof_names.push_back(d.name);
 
   const long per_case = static_cast<long>(np) * nr;
   const long total = per_case * static_cast<long>(res.cases.size());
@@ -146,7 +147,7 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
   TrackedMotion out;
   out.c = build_case(model, study, def);
   const SeatedSetup setup =
-      make_seated_setup(model, study.posture, study.subject, study.femur_angle, study.knee_flexion, study.hand_frames);
+      make_study_setup(model, study);
   const long n = static_cast<long>(motion.rows.size());
   out.frames.resize(motion.rows.size());
   for (const auto& r : motion.rows) out.time.push_back(r[0]);

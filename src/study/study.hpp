@@ -28,6 +28,7 @@ struct StudyResult {
   std::vector<CaseResult> cases;
   int nominal_index = 0;  // grid index nearest to (0, 0)
   std::vector<std::string> coupled_levels;  // joint names, the rows of PostureSolution::constraint_moment
+  std::vector<std::string> dof_names;       // the equilibrium DOFs, the rows of PostureSolution::required_moment
 };
 
 // Runs the listed cases (all when empty). `progress(done, total)` is called

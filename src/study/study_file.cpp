@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <algorithm>
 #include <set>
 #include <toml++/toml.h>
 
@@ -67,6 +68,37 @@ class Reader {
     }
     return out;
   }
+  // { coordinate = weight, ... }
+  CoordinateWeights weights(const toml::node* n, const std::string& key, bool allow_missing = true) const {
+    CoordinateWeights out;
+    if (!n) {
+      if (allow_missing) return out;
+      fail(nullptr, key, "missing");
+    }
+    const toml::table* t = n->as_table();
+    if (!t) fail(n, key, "expected { coordinate = number, ... }");
+    for (const auto& [k, v] : *t) {
+      const std::optional<double> w = v.value<double>();
+      if (!w || !std::isfinite(*w)) fail(&v, key + "." + std::string(k.str()), "expected a finite number");
+      out.push_back({std::string(k.str()), *w});
+    }
+    return out;
+  }
+  SeatedConfigurationSettings::Angle angle(const toml::table& t, const char* key, bool required) const {
+    const std::string k = std::string("seated.") + key;
+    SeatedConfigurationSettings::Angle a;
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (required) fail(&t, k, "missing: give { sum = { coordinate = weight, ... } }");
+      return a;
+    }
+    if (!n->is_table()) fail(n, k, "expected { sum = { ... }, move = { ... } }");
+    known_keys(*n->as_table(), k, {"sum", "move"});
+    a.sum = weights(n->as_table()->get("sum"), k + ".sum", false);
+    if (a.sum.empty()) fail(n, k + ".sum", "empty");
+    a.move = weights(n->as_table()->get("move"), k + ".move");
+    return a;
+  }
   GridAxis axis(const toml::table& grid, const char* key) const {
     const std::string k = std::string("grid.") + key;
     const toml::node* n = grid.get(key);
@@ -111,7 +143,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   } catch (const toml::parse_error& e) {
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "", {"study", "subject", "posture", "grid", "segments", "case", "outputs"});
+  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs"});
   const toml::table& study = R.table(doc, "study", "");
   R.known_keys(study, "study", {"name", "model"});
   s.name = R.string(study, "name", "study.", std::string("study"));
@@ -131,20 +163,51 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   }
   s.subject.femur_angle_rad = R.number(subj, "femur_angle_deg", "subject.", 64.0) * kDeg;
   s.subject.knee_flexion_rad = R.number(subj, "knee_flexion_deg", "subject.", 64.0) * kDeg;
-  s.posture.lumbar_to_pelvic_ratio = R.number(subj, "lumbar_to_pelvic_ratio", "subject.", 2.22);
-  if (!(s.posture.lumbar_to_pelvic_ratio >= 0))
+  SeatedConfigurationSettings& cfg = s.seated.configuration;
+  cfg.lumbar_to_pelvic_ratio = R.number(subj, "lumbar_to_pelvic_ratio", "subject.", 2.22);
+  if (!(cfg.lumbar_to_pelvic_ratio >= 0))
     R.fail(subj.get("lumbar_to_pelvic_ratio"), "subject.lumbar_to_pelvic_ratio", "must be >= 0");
 
-  const toml::table& post = R.table(doc, "posture", "");
-  R.known_keys(post, "posture", {"pelvic_pitch", "lumbar_flexion", "lumbar_lateral_bending", "lumbar_axial_rotation",
-                                 "femur_angle", "knee_flexion", "hand_load_points"});
-  s.posture.pelvic_pitch = R.string(post, "pelvic_pitch", "posture.");
-  s.posture.lumbar_flexion = R.string(post, "lumbar_flexion", "posture.");
-  s.posture.lumbar_lateral_bending = R.string(post, "lumbar_lateral_bending", "posture.");
-  s.posture.lumbar_axial_rotation = R.string(post, "lumbar_axial_rotation", "posture.");
-  s.femur_angle = R.strings(post.get("femur_angle"), "posture.femur_angle");
-  s.knee_flexion = R.strings(post.get("knee_flexion"), "posture.knee_flexion");
-  s.hand_frames = R.strings(post.get("hand_load_points"), "posture.hand_load_points");
+  const toml::table& seat = R.table(doc, "seated", "");
+  R.known_keys(seat, "seated", {"seat_body", "others", "femur_angle", "knee_flexion", "fixed_deg", "fixed_m", "hand_load_points",
+                                "pelvic_pitch", "lumbar_pitch", "trunk_roll", "axial_twist", "equilibrium"});
+  s.seated.seat_body = R.string(seat, "seat_body", "seated.", std::string("ground"));
+  const std::string others = R.string(seat, "others", "seated.", std::string("default"));
+  if (others != "default" && others != "zero") R.fail(seat.get("others"), "seated.others", "expected \"default\" or \"zero\"");
+  cfg.others_at_default = others == "default";
+  cfg.femur_angle = R.weights(seat.get("femur_angle"), "seated.femur_angle");
+  cfg.knee_flexion = R.weights(seat.get("knee_flexion"), "seated.knee_flexion");
+  cfg.fixed_deg = R.weights(seat.get("fixed_deg"), "seated.fixed_deg");
+  cfg.fixed_m = R.weights(seat.get("fixed_m"), "seated.fixed_m");
+  if (seat.get("hand_load_points")) s.seated.hand_load_points = R.strings(seat.get("hand_load_points"), "seated.hand_load_points");
+  cfg.pelvic_pitch = R.angle(seat, "pelvic_pitch", true);
+  cfg.lumbar_pitch = R.angle(seat, "lumbar_pitch", true);
+  cfg.trunk_roll = R.angle(seat, "trunk_roll", true);
+  cfg.axial_twist = R.angle(seat, "axial_twist", false);
+  const toml::node* eq = seat.get("equilibrium");
+  if (!eq || !eq->is_array_of_tables()) R.fail(eq ? eq : &seat, "seated.equilibrium", "expected [[seated.equilibrium]] tables");
+  for (const auto& en : *eq->as_array()) {
+    const toml::table& t = *en.as_table();
+    R.known_keys(t, "seated.equilibrium", {"name", "direction", "passive", "hip_flexion", "knee_flexion"});
+    SeatedSetupSettings::Dof d;
+    d.name = R.string(t, "name", "seated.equilibrium.");
+    const std::string k = "seated.equilibrium '" + d.name + "'";
+    d.direction = R.weights(t.get("direction"), k + ".direction", false);
+    if (d.direction.empty()) R.fail(&t, k + ".direction", "empty");
+    d.passive = R.string(t, "passive", "seated.equilibrium.", std::string("none"));
+    try {
+      (void)passive_model_by_name(d.passive);
+    } catch (const std::invalid_argument& e) {
+      R.fail(t.get("passive"), k + ".passive", e.what());
+    }
+    d.hip_flexion = R.weights(t.get("hip_flexion"), k + ".hip_flexion");
+    d.knee_flexion = R.weights(t.get("knee_flexion"), k + ".knee_flexion");
+    if (d.passive == "hip" && d.hip_flexion.empty()) R.fail(&t, k + ".hip_flexion", "the hip passive model needs the hip flexion angle");
+    for (const auto& o : s.seated.equilibrium)
+      if (o.name == d.name) R.fail(&t, k, "duplicate equilibrium DOF name");
+    s.seated.equilibrium.push_back(d);
+  }
+  if (s.seated.equilibrium.empty()) R.fail(eq, "seated.equilibrium", "no equilibrium DOFs");
 
   const toml::table& grid = R.table(doc, "grid", "");
   R.known_keys(grid, "grid", {"pitch_deg", "roll_deg"});
@@ -203,27 +266,87 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   return s;
 }
 
+namespace {
+// Glob match with "*" (any run of characters).
+bool matches(const std::string& pattern, const std::string& name) {
+  std::size_t p = 0, n = 0, star = std::string::npos, mark = 0;
+  while (n < name.size()) {
+    if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      mark = n;
+    } else if (p < pattern.size() && pattern[p] == name[n]) {
+      ++p;
+      ++n;
+    } else if (star != std::string::npos) {
+      p = star + 1;
+      n = ++mark;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
+}  // namespace
+
+std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& seg, const std::string& side) {
+  std::vector<int> out;
+  for (std::string entry : study.segments.at(seg)) {
+    for (auto pos = entry.find("{side}"); pos != std::string::npos; pos = entry.find("{side}")) entry.replace(pos, 6, side);
+    std::size_t hits = 0;
+    if (entry.find('*') == std::string::npos) {
+      const int m = model.find_muscle(entry);
+      if (m >= 0) {
+        out.push_back(m);
+        hits = 1;
+      }
+    } else {
+      for (std::size_t m = 0; m < model.muscles.size(); ++m)
+        if (matches(entry, model.muscles[m].name)) {
+          out.push_back(static_cast<int>(m));
+          ++hits;
+        }
+    }
+    if (hits == 0)
+      throw std::invalid_argument(study.file + ": segment '" + seg + "': the model has no muscle " +
+                                  (entry.find('*') == std::string::npos ? "'" : "matching '") + entry + "'");
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def) {
   Case c;
   c.id = def.id;
   c.name = def.name;
+  std::vector<int> owner(model.muscles.size(), -1);
   for (const std::string& side : study.sides)
     for (const auto& segs : def.channels) {
       Channel ch;
       for (std::size_t i = 0; i < segs.size(); ++i) ch.name += (i ? "+" : "") + segs[i];
       ch.name += "_" + side;
       for (const auto& seg : segs)
-        for (std::string muscle : study.segments.at(seg)) {
-          const auto pos = muscle.find("{side}");
-          if (pos != std::string::npos) muscle.replace(pos, 6, side);
-          const int m = model.find_muscle(muscle);
-          if (m < 0)
-            throw std::invalid_argument(study.file + ": segment '" + seg + "': the model has no muscle '" + muscle + "'");
+        for (int m : segment_muscles(model, study, seg, side)) {
+          if (owner[m] >= 0)
+            throw std::invalid_argument(study.file + ": case " + std::to_string(def.id) + ": muscle '" + model.muscles[m].name +
+                                        "' is in two channels (" +
+                                        (owner[m] < static_cast<int>(c.channels.size()) ? c.channels[owner[m]].name : ch.name) +
+                                        ", " + ch.name + "): check the segments' patterns");
+          owner[m] = static_cast<int>(c.channels.size());
           ch.muscles.push_back(m);
         }
       c.channels.push_back(ch);
     }
   return c;
+}
+
+SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
+  try {
+    return make_seated_setup(model, study.seated, study.subject);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(study.file + ": [seated]: " + e.what());
+  }
 }
 
 const CaseDefinition& find_case(const StudyDefinition& study, int id) {

@@ -34,11 +34,11 @@ struct StudyDefinition {
   std::string model_path;  // resolved against the study file's folder
   SubjectSettings subject;
   std::string hip_passive = "sci";
-  SeatedPostureSettings posture;
-  std::vector<std::string> femur_angle, knee_flexion, hand_frames;
+  SeatedSetupSettings seated;  // [seated]: how a posture maps to the model, and the equilibrium DOFs
   GridAxis pitch, roll;
   std::vector<std::string> sides = {"r", "l"};
-  std::map<std::string, std::vector<std::string>> segments;  // segment -> muscles, "{side}" expanded
+  // segment -> muscle names or patterns ("*" any characters; "{side}" becomes each side)
+  std::map<std::string, std::vector<std::string>> segments;
   std::vector<std::string> segment_order;
   std::vector<CaseDefinition> cases;
   // [outputs]
@@ -51,9 +51,15 @@ StudyDefinition read_study_file(const std::string& path);
 StudyDefinition read_study_string(const std::string& text, const std::string& path);
 
 // The case's channels as muscle indices of `model`: every segment name must
-// be defined and every muscle must exist (std::invalid_argument otherwise).
+// be defined, every name or pattern must match a muscle, and no muscle may be
+// in two channels of one case (std::invalid_argument otherwise).
 Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def);
 // The case with this id; std::invalid_argument naming the study file if none.
 const CaseDefinition& find_case(const StudyDefinition& study, int id);
+// The muscles of `model` a segment's entries match on one side, in model order.
+std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& segment,
+                                 const std::string& side);
+// The study's seated setup on `model`, errors prefixed with the study file.
+SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study);
 
 }  // namespace trunkfes

@@ -93,10 +93,10 @@ const std::pair<const char*, double> kPcsa[] = {
 
 }  // namespace
 
-VerificationReport verify_seated_model(const Model& model, const VerificationSettings& settings) {
+VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings) {
   VerificationReport rep;
   Workspace w(model);
-  const SeatedPostureMap map = make_seated_posture_map(model, settings.posture);
+  const SeatedConfiguration& config = setup.configuration;
   const int femur = w.coordinate("femur_angle_r"), femur_l = w.coordinate("femur_angle_l");
   const int knee = w.coordinate("knee_flexion_r"), knee_l = w.coordinate("knee_flexion_l");
   const std::vector<double> q0 = model.default_coordinates();
@@ -167,8 +167,8 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
     const auto flex = range(0.0, 45.0, 1.0);
     std::vector<std::vector<double>> r(6);
     for (double f : flex) {
-      std::vector<double> q = q0;
-      apply_posture(model, map, f * kDeg, 0.0, q);
+      std::vector<double> q;
+      apply_posture(model, config, f * kDeg, 0.0, q);
       w.evaluate(q);
       for (int l = 0; l < 6; ++l) r[l].push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
     }
@@ -207,7 +207,8 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
       std::vector<double> q = q0;
       q[femur] = q[femur_l] = 0.0;  // standing hip, as in Bogduk's lumbar postures
       q[knee] = q[knee_l] = 0.0;
-      q[map.lumbar_flexion] = lumbar[k] * kDeg / map.flexion_gain;
+      apply_couplers(model, q);
+      set_posture_angle(model, config.lumbar_pitch, lumbar[k] * kDeg, q);
       w.evaluate(q);
       const int pm = w.muscle("PM_r");
       rep.psoas_l5s1_moment[k] = w.moment_arm(pm, l5) * w.max_force(pm);
@@ -233,8 +234,8 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
     const int l5 = w.coordinate("L5_S1_flexion");
     std::vector<double> flex, ext, ratio;
     for (double t : trunk) {
-      std::vector<double> q = q0;
-      apply_posture(model, map, t * kDeg, 0.0, q);
+      std::vector<double> q;
+      apply_posture(model, config, t * kDeg, 0.0, q);
       w.evaluate(q);
       flex.push_back(w.max_moment(l5, +1));
       ext.push_back(w.max_moment(l5, -1));
@@ -310,11 +311,9 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
   }
   // ------------------------------- non-disabled: ample flexed and bent postures
   {
-    SubjectSettings nd;
-    nd.stimulated_force_factor = 1.0;
-    nd.hip = hip_passive_non_disabled();
-    const SeatedSetup setup = make_seated_setup(model, settings.posture, nd, {"femur_angle_r", "femur_angle_l"},
-                                                {"knee_flexion_r", "knee_flexion_l"}, {});
+    SeatedSetup nd = setup;
+    nd.subject.stimulated_force_factor = 1.0;
+    nd.subject.hip = hip_passive_non_disabled();
     Case all;
     for (std::size_t i = 0; i < model.muscles.size(); ++i) all.channels.push_back({model.muscles[i].name, {static_cast<int>(i)}});
     SeatedWorkspace ws(model);
@@ -323,7 +322,7 @@ VerificationReport verify_seated_model(const Model& model, const VerificationSet
     int count = 0;
     for (std::size_t ip = 0; ip < pitch.size(); ++ip)
       for (std::size_t ir = 0; ir < roll.size(); ++ir) {
-        ok[ip * roll.size() + ir] = solve_posture(model, setup, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, false).feasible;
+        ok[ip * roll.size() + ir] = solve_posture(model, nd, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, false).feasible;
         count += ok[ip * roll.size() + ir];
       }
     rep.nd_feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());

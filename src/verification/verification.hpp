@@ -8,7 +8,7 @@
 
 #include "model/model.hpp"
 #include "output/plot.hpp"
-#include "posture/posture.hpp"
+#include "study/seated_statics.hpp"
 
 namespace trunkfes {
 
@@ -46,13 +46,13 @@ struct VerificationReport {
 };
 
 struct VerificationSettings {
-  SeatedPostureSettings posture;
   // Postures for the psoas moments of Bogduk et al. (1992): total lumbar flexion (deg), standing hip.
   double psoas_extended_deg = -20.0, psoas_erect_deg = 0.0, psoas_flexed_deg = 50.0;
 };
 
 // The model must have the seated model's coordinates and muscle names (SPEC
 // Table 1 segments with _r/_l); throws std::invalid_argument naming what is missing.
-VerificationReport verify_seated_model(const Model& model, const VerificationSettings& settings = {});
+// `setup` says how postures map to the model (the reference study's [seated]).
+VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings = {});
 
 }  // namespace trunkfes
