@@ -97,6 +97,7 @@ if(TRUNKFES_TESTS)
     tests/test_verification.cpp
     tests/test_qp.cpp
     tests/test_study.cpp
+    tests/test_seated_configuration.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE

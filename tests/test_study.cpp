@@ -168,7 +168,16 @@ INSTANTIATE_TEST_SUITE_P(
                       BadStudy{"[grid]", "[grid\n", "not valid TOML"},
                       BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"},
                       BadStudy{"excitation_maps = [8, 12]", "excitation_maps = [8, 99]", "outputs.excitation_maps: not a case id"},
-                      BadStudy{"figures = true", "figures = 3", "outputs.figures: expected true or false"}));
+                      BadStudy{"figures = true", "figures = 3", "outputs.figures: expected true or false"},
+                      BadStudy{"seat_body = \"ground\"", "seat_bdy = \"ground\"", "seated.seat_bdy: unknown key"},
+                      BadStudy{"others = \"default\"", "others = \"neutral\"", "seated.others: expected \"default\" or \"zero\""},
+                      BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "", "seated.pelvic_pitch: missing"},
+                      BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "pelvic_pitch = { sum = { pelvic_pitch = \"one\" } }",
+                               "seated.pelvic_pitch.sum.pelvic_pitch: expected a finite number"},
+                      BadStudy{"passive = \"lumbosacral_flexion\"", "passive = \"lumbar\"", "unknown passive model 'lumbar'"},
+                      BadStudy{"hip_flexion = { femur_angle_r = 1, pelvic_pitch = 1 }", "",
+                               "hip_flexion: the hip passive model needs the hip flexion angle"},
+                      BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

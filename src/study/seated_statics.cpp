@@ -109,8 +109,8 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
       throw std::invalid_argument(model.source_file + ": " + role + ": the hip passive model needs 'hip_flexion'");
     s.dofs.push_back(dof);
   }
-  // The coupled lumbar levels: joints with one coordinate coupled to each of the
-  // three lumbosacral DOFs' coordinates (DOFs of one coordinate each).
+  // The coupled lumbar levels: joints of three coordinates, one coupled to each of
+  // the three lumbosacral DOFs' coordinates (DOFs of one coordinate each).
   int axis_coordinate[3] = {-1, -1, -1};
   double axis_sign[3] = {1, 1, 1};
   for (const EquilibriumDof& d : s.dofs) {
@@ -124,6 +124,7 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
     }
   }
   for (const Joint& j : model.joints) {
+    if (j.coordinates.size() != 3) continue;  // an intervertebral joint: three rotations
     SeatedSetup::Level level{j.name, {-1, -1, -1}, {axis_sign[0], axis_sign[1], axis_sign[2]}};
     for (int c : j.coordinates) {
       const int cp = model.coordinates[c].coupler;

@@ -145,8 +145,12 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   }
   R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs"});
   const toml::table& study = R.table(doc, "study", "");
-  R.known_keys(study, "study", {"name", "model"});
+  R.known_keys(study, "study", {"name", "model", "sides"});
   s.name = R.string(study, "name", "study.", std::string("study"));
+  if (study.get("sides")) {
+    s.sides = R.strings(study.get("sides"), "study.sides");
+    if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");
+  }
   const std::filesystem::path model = R.string(study, "model", "study.");
   s.model_path = model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
 

@@ -36,7 +36,7 @@ struct StudyDefinition {
   std::string hip_passive = "sci";
   SeatedSetupSettings seated;  // [seated]: how a posture maps to the model, and the equilibrium DOFs
   GridAxis pitch, roll;
-  std::vector<std::string> sides = {"r", "l"};
+  std::vector<std::string> sides = {"r", "l"};  // [study] sides: each segment is one channel per side
   // segment -> muscle names or patterns ("*" any characters; "{side}" becomes each side)
   std::map<std::string, std::vector<std::string>> segments;
   std::vector<std::string> segment_order;
