@@ -39,6 +39,7 @@ add_library(trunkfes_core STATIC
   src/posture/posture.cpp
   src/modelfile/osim_reader.cpp
   src/modelfile/storage_reader.cpp
+  src/modelfile/osim_writer.cpp
   src/kinematics/kinematics.cpp
   src/geometry/wrapping.cpp
   src/geometry/muscle_geometry.cpp
@@ -71,6 +72,7 @@ add_executable(trunkfes
   src/cli/posture.cpp
   src/cli/study.cpp
   src/cli/track.cpp
+  src/cli/export_model.cpp
 )
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -98,6 +100,7 @@ if(TRUNKFES_TESTS)
     tests/test_qp.cpp
     tests/test_study.cpp
     tests/test_seated_configuration.cpp
+    tests/test_osim_writer.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE

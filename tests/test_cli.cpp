@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "modelfile/storage_reader.hpp"
+#include "study/study_file.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -145,6 +146,10 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
                       BadRun{"track MOT --study REF --case 99", "no case with id 99"},
                       BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto", "/proc/trunkfes_cannot_write"},
+                      BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
+                      BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study"},
+                      BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite"},
+                      BadRun{"export-model /nonexistent.osim -o OUT", "/nonexistent.osim"},
                       BadRun{"frobnicate", "frobnicate"}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {
@@ -171,6 +176,23 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   const std::string csv = slurp(dir / "case_08.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 81 * 21);
   EXPECT_NE(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 77 -o " + dir.string()).status, 0);
+  std::filesystem::remove_all(dir);
+}
+
+// export-model with a study: the study's posture becomes the default pose of the written model.
+TEST(Cli, ExportModelWritesTheStudyPosture) {
+  const auto dir = fresh_dir("export");
+  const std::string ref = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
+  const CliResult r = run("export-model --study " + ref + " --pitch 30 --roll 10 -o " + (dir / "seated.osim").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("36 muscles"), std::string::npos) << r.out;
+  const Model m = read_osim_file((dir / "seated.osim").string());
+  const StudyDefinition study = read_study_file(ref);
+  std::vector<double> q;
+  apply_posture(m, make_study_setup(m, study).configuration, 30 * M_PI / 180, 10 * M_PI / 180, q);
+  const std::vector<double> d = m.default_coordinates();
+  for (std::size_t k = 0; k < q.size(); ++k) EXPECT_NEAR(d[k], q[k], 1e-15) << m.coordinates[k].name;
+  EXPECT_NEAR(m.coordinates[m.find_coordinate("pelvic_pitch")].default_value, 30.0 / 3.22 * M_PI / 180, 1e-15);
   std::filesystem::remove_all(dir);
 }
 

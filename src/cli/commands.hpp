@@ -12,6 +12,7 @@ void add_verify(CLI::App& app);
 void add_posture(CLI::App& app);
 void add_study(CLI::App& app);
 void add_track(CLI::App& app);
+void add_export_model(CLI::App& app);
 
 // The project's own seated trunk-hip model.
 std::string builtin_model_path();

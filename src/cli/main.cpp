@@ -15,12 +15,13 @@ int main(int argc, char** argv) {
   trunkfes::cli::add_posture(app);
   trunkfes::cli::add_study(app);
   trunkfes::cli::add_track(app);
+  trunkfes::cli::add_export_model(app);
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known |= sub->get_name() == cmd;
     if (!known) {
-      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: inspect, muscle-analysis, verify, study, posture, bench; see --help)\n";
+      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: inspect, muscle-analysis, verify, study, posture, track, export-model, bench; see --help)\n";
       return 1;
     }
   }

@@ -126,6 +126,10 @@ class SineFunction final : public Function {
   double value(double x) const override;
   double derivative(double x) const override;
   std::string type_name() const override { return "Sine"; }
+  double amplitude() const { return A_; }
+  double omega() const { return w_; }
+  double phase() const { return phi_; }
+  double offset() const { return off_; }
 
  private:
   double A_, w_, phi_, off_;

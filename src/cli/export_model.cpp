@@ -1,0 +1,54 @@
+// `trunkfes export-model`: a model as an OpenSim 4 .osim file, optionally with a
+// study's seated posture as the coordinates' default values (what OpenSim shows
+// when it opens the file).
+#include <cmath>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "modelfile/osim_reader.hpp"
+#include "modelfile/osim_writer.hpp"
+#include "study/study_file.hpp"
+
+namespace trunkfes::cli {
+
+void add_export_model(CLI::App& app) {
+  auto* cmd = app.add_subcommand("export-model", "Write a model as an OpenSim 4 .osim file (the built-in one, or a study's model "
+                                                 "with the study's seated posture as the coordinates' defaults)");
+  struct Options {
+    std::string model, study, out;
+    double pitch = 0, roll = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("MODEL", o->model, "Model file (default: the study's model, else the built-in seated trunk-hip model)");
+  cmd->add_option("--study", o->study, "Study file: its [seated] posture becomes the coordinates' default values");
+  cmd->add_option("--pitch", o->pitch, "Trunk pitch of that posture (deg, with --study)");
+  cmd->add_option("--roll", o->roll, "Trunk roll of that posture (deg, with --study)");
+  cmd->add_option("-o,--output", o->out, "Output .osim file")->required();
+  cmd->callback([o] {
+    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw std::invalid_argument("--pitch and --roll must be finite numbers");
+    if (o->study.empty() && (o->pitch != 0 || o->roll != 0)) throw std::invalid_argument("--pitch and --roll need --study");
+    std::string path = o->model, credits;
+    Model model;
+    if (!o->study.empty()) {
+      const StudyDefinition study = read_study_file(o->study);
+      if (path.empty()) path = study.model_path;
+      model = read_osim_file(path);
+      const SeatedSetup setup = make_study_setup(model, study);
+      std::vector<double> q;
+      apply_posture(model, setup.configuration, o->pitch * M_PI / 180.0, o->roll * M_PI / 180.0, q);
+      for (std::size_t k = 0; k < q.size(); ++k) model.coordinates[k].default_value = q[k];
+      credits = "Written by trunkfes export-model from " + path + ", default pose: study " + o->study + " at trunk pitch " +
+                std::to_string(o->pitch) + " deg, roll " + std::to_string(o->roll) + " deg.";
+    } else {
+      if (path.empty()) path = builtin_model_path();
+      model = read_osim_file(path);
+      credits = "Written by trunkfes export-model from " + path + ".";
+    }
+    write_osim_file(model, o->out, credits);
+    std::cout << "wrote " << o->out << " (" << model.bodies.size() - 1 << " bodies, " << model.joints.size() << " joints, "
+              << model.coordinates.size() << " coordinates, " << model.couplers.size() << " couplers, "
+              << model.muscles.size() << " muscles)\n";
+  });
+}
+
+}  // namespace trunkfes::cli
