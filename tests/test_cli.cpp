@@ -175,6 +175,17 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   EXPECT_NE(sto.find("endheader\ntime\ttrunk_pitch\ttrunk_roll\tES_r"), std::string::npos);
   const std::string csv = slurp(dir / "case_08.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 81 * 21);
+  // Forces along the feasible postures, as OpenSim Storage: the same rows as the excitations, and
+  // each force the channel's excitation times the muscle's stimulated strength (> 0 when on).
+  const StorageTable forces = read_storage_file((dir / "case_08_forces.sto").string());
+  const StorageTable exc = read_storage_file((dir / "case_08_excitations.sto").string());
+  EXPECT_TRUE(forces.in_degrees);
+  ASSERT_EQ(forces.rows.size(), exc.rows.size());
+  ASSERT_GE(forces.find_column("ES_r"), 0);
+  for (std::size_t i = 0; i < forces.rows.size(); ++i) {
+    EXPECT_EQ(forces.rows[i][1], exc.rows[i][1]);
+    EXPECT_EQ(forces.rows[i][forces.find_column("ES_r")] > 0, exc.rows[i][exc.find_column("ES_r")] > 0) << i;
+  }
   EXPECT_NE(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 77 -o " + dir.string()).status, 0);
   std::filesystem::remove_all(dir);
 }

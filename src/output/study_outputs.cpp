@@ -197,7 +197,7 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
     for (Eigen::Index l = 0; l < nlev; ++l)
       for (const char* a : kAxes) pc << ",constraint_moment_Nm:" << levels[static_cast<std::size_t>(l)] << "_" << a;
     pc << "\n";
-    std::vector<std::vector<double>> sto_rows;
+    std::vector<std::vector<double>> sto_rows, force_rows;
     for (std::size_t g = 0; g < c.grid.size(); ++g) {
       const PostureSolution& p = c.grid[g];
       const double pitch = res.pitch_deg[g / static_cast<std::size_t>(nr)], roll = res.roll_deg[g % static_cast<std::size_t>(nr)];
@@ -211,8 +211,11 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
       pc << "\n";
       if (p.feasible) {
         std::vector<double> row = {static_cast<double>(sto_rows.size()), pitch, roll};
+        std::vector<double> forces = row;
         for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(c.c.channels.size()); ++k) row.push_back(p.excitation[k]);
         sto_rows.push_back(row);
+        for (int m : muscles) forces.push_back(p.force[m]);
+        force_rows.push_back(forces);
       }
     }
     write_file_atomically(dir / (case_stem(c.c.id) + ".csv"), pc.str());
@@ -220,6 +223,10 @@ void write_study_results(const StudyResult& res, const Model& model, const std::
     for (const auto& ch : c.c.channels) cols.push_back(ch.name);
     write_file_atomically(dir / (case_stem(c.c.id) + "_excitations.sto"),
                           storage_text(case_stem(c.c.id) + "_excitations", cols, sto_rows, true));
+    // Muscle forces (N) along the same feasible postures, one column per muscle of the case.
+    cols.resize(3);
+    for (int m : muscles) cols.push_back(model.muscles[m].name);
+    write_file_atomically(dir / (case_stem(c.c.id) + "_forces.sto"), storage_text(case_stem(c.c.id) + "_forces", cols, force_rows, true));
   }
   write_file_atomically(dir / "summary.csv", csv.str());
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
