@@ -275,8 +275,53 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
     track_motion(fx().model, fx().study, 8, deg, "deg.mot", "pitch", "bend", 1);
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("deg.mot: no column 'pitch' (columns: time, flex, bend)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("deg.mot: no column 'pitch', and no column names a coordinate of the study's posture "
+                                         "angles (columns: time, flex, bend)"),
+              std::string::npos)
+        << e.what();
   }
+}
+
+// A motion of model coordinates (as inverse kinematics writes it) gives the same frames as
+// its trunk pitch and roll: the [seated] sums map coordinates back to the posture.
+TEST(Track, ModelCoordinatesMapBackToThePosture) {
+  const std::vector<std::pair<double, double>> postures = {{0, 0}, {20, 7}, {-10, 3}, {45, 15}};
+  StorageTable angles, coords;
+  angles.in_degrees = coords.in_degrees = true;
+  angles.columns = {"time", "trunk_pitch", "trunk_roll"};
+  // The free coordinates and two coupled levels, as recorded.
+  coords.columns = {"time", "pelvic_pitch", "L5_S1_flexion", "L5_S1_lateral_bending", "L3_L4_flexion", "T12_L1_lateral_bending"};
+  for (std::size_t f = 0; f < postures.size(); ++f) {
+    angles.rows.push_back({0.1 * f, postures[f].first, postures[f].second});
+    std::vector<double> q;
+    apply_posture(fx().model, fx().setup.configuration, postures[f].first * kDeg, postures[f].second * kDeg, q);
+    std::vector<double> row = {0.1 * f};
+    for (std::size_t k = 1; k < coords.columns.size(); ++k) row.push_back(q[fx().model.find_coordinate(coords.columns[k])] / kDeg);
+    coords.rows.push_back(row);
+  }
+  const TrackedMotion a = track_motion(fx().model, fx().study, 8, angles, "angles.mot", "trunk_pitch", "trunk_roll", 1);
+  const TrackedMotion b = track_motion(fx().model, fx().study, 8, coords, "coords.mot", "trunk_pitch", "trunk_roll", 2);
+  EXPECT_FALSE(a.from_coordinates);
+  ASSERT_TRUE(b.from_coordinates);
+  int feasible = 0;
+  for (std::size_t f = 0; f < postures.size(); ++f) {
+    EXPECT_NEAR(b.frames[f].trunk_pitch, postures[f].first * kDeg, 1e-12);
+    EXPECT_NEAR(b.frames[f].trunk_roll, postures[f].second * kDeg, 1e-12);
+    EXPECT_NEAR(b.recorded[f].pelvic_pitch, postures[f].first / 3.22 * kDeg, 1e-12);
+    ASSERT_EQ(a.frames[f].feasible, b.frames[f].feasible) << f;
+    feasible += a.frames[f].feasible;
+    for (Eigen::Index k = 0; k < a.frames[f].excitation.size() && a.frames[f].feasible; ++k)
+      EXPECT_NEAR(a.frames[f].excitation[k], b.frames[f].excitation[k], 1e-9);
+  }
+  EXPECT_GE(feasible, 2);
+  // A recorded split unlike the rhythm (all pelvis) keeps its total: pitch = pelvic + lumbar.
+  StorageTable pelvis_only = coords;
+  pelvis_only.columns = {"time", "pelvic_pitch"};
+  pelvis_only.rows = {{0.0, 12.0}};
+  const TrackedMotion c = track_motion(fx().model, fx().study, 8, pelvis_only, "p.mot", "trunk_pitch", "trunk_roll", 1);
+  EXPECT_NEAR(c.frames[0].trunk_pitch, 12 * kDeg, 1e-12);
+  EXPECT_NEAR(c.recorded[0].pelvic_pitch, 12 * kDeg, 1e-12);
+  EXPECT_NEAR(c.recorded[0].lumbar_pitch, 0.0, 1e-12);
 }
 
 }  // namespace

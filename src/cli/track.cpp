@@ -20,7 +20,8 @@ void add_track(CLI::App& app) {
     int case_id = 1, threads = 0;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("MOTION", o->motion, "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns")->required();
+  cmd->add_option("MOTION", o->motion, "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
+                                        "coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")->required();
   cmd->add_option("--case", o->case_id, "Case id")->required();
   cmd->add_option("--study", o->study, "Study file (TOML) giving the model, subject and cases")->capture_default_str();
   cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
@@ -61,6 +62,14 @@ void add_track(CLI::App& app) {
       rows.push_back(row);
     }
     std::cout << holdable << " of " << t.frames.size() << " frames holdable\n";
+    if (t.from_coordinates) {
+      double worst = 0;  // recorded pelvic pitch against the study's rhythm
+      for (std::size_t f = 0; f < t.frames.size(); ++f)
+        worst = std::max(worst, std::abs(t.recorded[f].pelvic_pitch - t.recorded[f].pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
+      std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
+                   "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "
+                << worst * d << " deg\n";
+    }
     if (!o->out.empty()) {
       std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};
       for (const auto& ch : t.c.channels) cols.push_back(ch.name);

@@ -134,20 +134,50 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
                            const std::string& motion_label, const std::string& pitch_column,
                            const std::string& roll_column, int threads) {
   const CaseDefinition& def = find_case(study, case_id);
-  auto column = [&](const std::string& name) {
-    const int k = motion.find_column(name);
-    if (k >= 0) return static_cast<std::size_t>(k);
-    std::string present;
-    for (const auto& c : motion.columns) present += (present.empty() ? "" : ", ") + c;
-    throw std::invalid_argument(motion_label + ": no column '" + name + "' (columns: " + present + ")");
-  };
-  const std::size_t kp = column(pitch_column), kr = column(roll_column);
-  const double unit = motion.in_degrees ? kDeg : 1.0;
-
   TrackedMotion out;
   out.c = build_case(model, study, def);
-  const SeatedSetup setup =
-      make_study_setup(model, study);
+  const SeatedSetup setup = make_study_setup(model, study);
+  const double unit = motion.in_degrees ? kDeg : 1.0;
+  const int kp = motion.find_column(pitch_column), kr = motion.find_column(roll_column);
+  std::vector<std::pair<double, double>> posture;  // trunk pitch, roll per frame (rad)
+  if (kp >= 0 && kr >= 0) {
+    for (const auto& r : motion.rows) posture.push_back({r[kp] * unit, r[kr] * unit});
+  } else {
+    // No pitch/roll columns: the motion holds model coordinates (an inverse-kinematics result).
+    // Each frame's posture is what the study's [seated] sums give for them; recorded values of
+    // coupled coordinates are kept as recorded.
+    std::vector<std::pair<std::size_t, int>> columns;  // motion column -> coordinate
+    for (std::size_t k = 1; k < motion.columns.size(); ++k)
+      if (const int c = model.find_coordinate(motion.columns[k]); c >= 0) columns.push_back({k, c});
+    const SeatedConfiguration& cfg = setup.configuration;
+    int measured = 0;
+    for (const auto* a : {&cfg.pelvic_pitch, &cfg.lumbar_pitch, &cfg.trunk_roll})
+      for (const auto& [c, w] : a->sum.terms) {
+        const Coordinate& co = model.coordinates[c];
+        const int driver = co.coupler >= 0 ? model.couplers[co.coupler].independent : c;
+        for (const auto& col : columns) measured += col.second == c || col.second == driver;
+      }
+    if (measured == 0) {
+      std::string present;
+      for (const auto& c : motion.columns) present += (present.empty() ? "" : ", ") + c;
+      throw std::invalid_argument(motion_label + ": no column '" + (kp < 0 ? pitch_column : roll_column) +
+                                  "', and no column names a coordinate of the study's posture angles (columns: " + present + ")");
+    }
+    out.from_coordinates = true;
+    for (const auto& r : motion.rows) {
+      std::vector<double> q = cfg.base;
+      auto set = [&] {
+        for (const auto& [k, c] : columns)
+          q[c] = r[k] * (model.coordinates[c].motion_type == MotionType::Translational ? 1.0 : unit);
+      };
+      set();
+      apply_couplers(model, q);
+      set();
+      const TrunkPosture tp = posture_of(cfg, q);
+      out.recorded.push_back(tp);
+      posture.push_back({tp.pitch, tp.roll});
+    }
+  }
   const long n = static_cast<long>(motion.rows.size());
   out.frames.resize(motion.rows.size());
   for (const auto& r : motion.rows) out.time.push_back(r[0]);
@@ -157,8 +187,8 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
     SeatedWorkspace ws(model);
 #pragma omp for schedule(dynamic, 16)
     for (long f = 0; f < n; ++f) {
-      const auto& r = motion.rows[static_cast<std::size_t>(f)];
-      out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, r[kp] * unit, r[kr] * unit, ws);
+      const auto& [pitch, roll] = posture[static_cast<std::size_t>(f)];
+      out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, pitch, roll, ws);
     }
   }
   return out;

@@ -41,10 +41,17 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
 // when the file says inDegrees=yes, else radians) and each frame is solved
 // for `case_id` as one grid posture would be. `motion_label` names the file
 // in errors (a missing column lists those present).
+// A recorded motion frame by frame. The motion gives trunk pitch and roll
+// columns, or (when it has neither) model coordinates, from which the study's
+// [seated] sums give each frame's posture; the frame is then solved in the
+// study's posture (its pelvic-lumbar rhythm), and `recorded` keeps the split
+// the motion itself had.
 struct TrackedMotion {
   Case c;
   std::vector<double> time;  // the table's first column
   std::vector<PostureSolution> frames;
+  bool from_coordinates = false;
+  std::vector<TrunkPosture> recorded;  // per frame, when from_coordinates
 };
 TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
                            const std::string& motion_label, const std::string& pitch_column,
