@@ -149,6 +149,49 @@ void add_bench(CLI::App& app) {
         benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
       }
     })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+    // The reference cases on the 318-fascicle lumbar model (issue 5), when it is present.
+    struct Large {
+      StudyDefinition study;
+      std::shared_ptr<Model> model;
+      std::shared_ptr<SeatedSetup> setup;
+      std::vector<Case> cases;
+    };
+    std::shared_ptr<Large> large;
+    {
+      const std::string path = std::string(TRUNKFES_SOURCE_DIR) + "/studies/lumbar_fascicles.toml";
+      StudyDefinition study = read_study_file(path);
+      if (std::filesystem::exists(study.model_path)) {
+        large = std::make_shared<Large>();
+        large->study = study;
+        large->model = std::make_shared<Model>(read_osim_file(study.model_path));
+        large->setup = std::make_shared<SeatedSetup>(make_study_setup(*large->model, study));
+        for (int id : {1, 8}) large->cases.push_back(build_case(*large->model, study, find_case(study, id)));
+        benchmark::RegisterBenchmark("posture_evaluation/lumbar fascicles (318)", [large](benchmark::State& st) {
+          SeatedWorkspace ws(*large->model);
+          PostureSolution sol;
+          int i = 0;
+          for (auto _ : st) {
+            const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
+            ++i;
+            evaluate_seated_posture(*large->model, *large->setup, pitch, roll, ws, sol);
+            benchmark::DoNotOptimize(sol.required_moment.data());
+          }
+        })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+        for (int k : {0, 1})
+          benchmark::RegisterBenchmark(("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
+                                       [large, k](benchmark::State& st) {
+                                         SeatedWorkspace ws(*large->model);
+                                         int i = 0;
+                                         for (auto _ : st) {
+                                           const double pitch = (-25.0 + 5 * (i % 17)) * M_PI / 180.0, roll = 5 * ((i / 17) % 5) * M_PI / 180.0;
+                                           ++i;
+                                           const PostureSolution s = solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
+                                           benchmark::DoNotOptimize(s.max_load);
+                                         }
+                                       })
+              ->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+      }
+    }
     int argc = 1;
     char arg0[] = "trunkfes-bench";
     char* argv[] = {arg0, nullptr};
@@ -186,6 +229,25 @@ void add_bench(CLI::App& app) {
       std::cout << "Whole reference study (29 cases x 1701 postures: QP, constraint moments, maximum-load LP), 2 threads:\n  "
                 << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1]
                 << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
+    }
+    if (large) {
+      std::cout << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
+      for (const char* n : {"posture_evaluation/lumbar fascicles (318)", "posture_solve/lumbar fascicles (318), case 1",
+                            "posture_solve/lumbar fascicles (318), case 8"})
+        std::cout << "  " << std::left << std::setw(56) << std::string(n).substr(std::string(n).find('/') + 1) << std::right
+                  << std::setw(10) << reporter.median_us[n] << " us" << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
+      std::vector<double> seconds;
+      for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const StudyResult r = run_study(*large->model, large->study, {}, 2);
+        benchmark::DoNotOptimize(r.cases.size());
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::sort(seconds.begin(), seconds.end());
+      std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)" << std::right
+                << std::setw(10) << seconds[1] << " s    target <= 30 s  " << (seconds[1] <= 30.0 ? "met" : "MISSED") << "\n";
+    } else {
+      std::cout << "\n(the 318-fascicle lumbar model is absent: its figures are skipped)\n";
     }
     const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
     std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()

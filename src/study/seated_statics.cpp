@@ -246,6 +246,12 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
                               SeatedWorkspace& ws, bool with_load) {
   PostureSolution sol;
   evaluate_seated_posture(model, s, pitch, roll, ws, sol);
+  solve_evaluated_posture(model, s, c, ws, sol, with_load);
+  return sol;
+}
+
+void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws,
+                             PostureSolution& sol, bool with_load) {
   const std::vector<double>& q = ws.pose.kin.q;
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const auto& L5 = s.subject.lumbosacral;
@@ -306,7 +312,6 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
     sol.max_load_unbounded = std::isinf(L);
     sol.max_load = std::max(0.0, L);
   }
-  return sol;
 }
 
 }  // namespace trunkfes

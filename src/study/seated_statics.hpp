@@ -146,6 +146,11 @@ ChannelQp channels_that_pull(const SeatedWorkspace& ws);
 void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, double trunk_pitch_rad, double trunk_roll_rad,
                              SeatedWorkspace& ws, PostureSolution& sol);
 
+// The case's part of solve_posture, on the posture evaluate_seated_posture left
+// in ws and sol (so one evaluation serves every case of a study).
+void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const Case& c, SeatedWorkspace& ws,
+                             PostureSolution& sol, bool with_load = true);
+
 // Solves one posture for one case. `with_load` adds the maximum-load LP.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,
                               double trunk_roll_rad, SeatedWorkspace& ws, bool with_load = true);

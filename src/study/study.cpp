@@ -85,21 +85,27 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   for (const auto& l : setup.coupled_levels) res.coupled_levels.push_back(l.name);
   for (const auto& d : setup.dofs) res.dof_names.push_back(d.name);
 
+  // One posture evaluation (geometry, gravity, passive moments) serves every case.
   const long per_case = static_cast<long>(np) * nr;
-  const long total = per_case * static_cast<long>(res.cases.size());
+  const long ncases = static_cast<long>(res.cases.size());
+  const long total = per_case * ncases;
   std::atomic<long> done{0};
   if (threads > 0) omp_set_num_threads(threads);
 #pragma omp parallel
   {
     SeatedWorkspace ws(model);
-#pragma omp for schedule(dynamic, 64)
-    for (long k = 0; k < total; ++k) {
-      CaseResult& cr = res.cases[static_cast<std::size_t>(k / per_case)];
-      const long g = k % per_case;
+    PostureSolution evaluated;
+#pragma omp for schedule(dynamic, 4)
+    for (long g = 0; g < per_case; ++g) {
       const int ip = static_cast<int>(g / nr), ir = static_cast<int>(g % nr);
-      cr.grid[static_cast<std::size_t>(g)] = solve_posture(model, setup, cr.c, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws);
-      const long d = ++done;
-      if (progress && omp_get_thread_num() == 0 && (d % 256 == 0 || d == total)) progress(d, total);
+      evaluate_seated_posture(model, setup, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws, evaluated);
+      for (CaseResult& cr : res.cases) {
+        PostureSolution& sol = cr.grid[static_cast<std::size_t>(g)];
+        sol = evaluated;
+        solve_evaluated_posture(model, setup, cr.c, ws, sol);
+      }
+      const long d = done += ncases;
+      if (progress && omp_get_thread_num() == 0 && (d % 256 < ncases || d == total)) progress(d, total);
     }
   }
   if (progress) progress(total, total);
