@@ -1,6 +1,7 @@
 // libFuzzer target for the study-file (TOML) reader: any input either reads
 // or raises StudyFileError; a read study's cases are then built against the
-// built-in model (unknown segments and muscles must be reported, not crash).
+// built-in model (unknown segments and muscles must be reported, not crash),
+// and its seated configuration resolved and one posture evaluated.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -21,6 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
     }
     (void)s.pitch.values_deg();
+    // The seated configuration against the model: an error, or a posture that evaluates.
+    try {
+      const trunkfes::SeatedSetup setup = trunkfes::make_study_setup(model, s);
+      trunkfes::SeatedWorkspace ws(model);
+      trunkfes::PostureSolution sol;
+      trunkfes::evaluate_seated_posture(model, setup, 0.3, 0.1, ws, sol);
+      if (sol.required_moment.size() != static_cast<Eigen::Index>(setup.dofs.size())) __builtin_trap();
+    } catch (const std::invalid_argument&) {
+    }
   } catch (const trunkfes::StudyFileError&) {
   }
   return 0;
