@@ -41,6 +41,14 @@ TEST(Verification, ErectorSpinaeMomentArmConstantAboveL5S1) {
   for (std::size_t l = 1; l < 6; ++l) EXPECT_LE(std::abs(report().es_change_at_45[l]), 0.05) << report().es_levels[l];
 }
 
+TEST(Verification, ErectorSpinaeMomentArmFallsAtL5S1) {
+  // SPEC / reference study: at L5-S1 the ES moment arm falls about 10 % by 45 deg trunk flexion;
+  // asserted as a fall of 5-15 %.
+  ASSERT_EQ(report().es_levels.front(), "L5_S1");
+  EXPECT_LE(report().es_change_at_45.front(), -0.05);
+  EXPECT_GE(report().es_change_at_45.front(), -0.15);
+}
+
 TEST(Verification, PsoasMomentAboutL5S1) {
   // Bogduk et al. 1992: 13.6, 17.9 and 30.5 N m (extended, erect, flexed), one side; within 25 %.
   const double published[3] = {13.6, 17.9, 30.5};

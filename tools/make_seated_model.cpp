@@ -684,15 +684,23 @@ int main(int argc, char** argv) {
       std::vector<MuscleOut> ms;
       // Erector spinae: net line of the fascicles that span pelvis to thorax
       // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
-      // through their Fmax-weighted mean points on the pelvis (sacrum), L4, L3, L2
-      // and thorax, with via points on L5, L1 and the thorax at T12 (with_spine_vias).
+      // through their Fmax-weighted mean points on L4, L3, L2 and thorax, with via
+      // points on L1 and the thorax at T12 (with_spine_vias). Tuned (see
+      // models/seated_trunk_hip.md): the origin is the mean of the sacral
+      // attachments (longissimus to the sacrum) and there is no via point on L5,
+      // so the line crosses L5-S1 from well below the joint and its moment arm
+      // falls with flexion, as the reference study's wrap objects made it.
       const SpineHeights h = spine_heights(lum);
       auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
       {
-        const auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
+        auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
+        std::vector<std::string> sacral;  // fascicles whose origin is on the sacrum
+        for (const auto& n : names_with_prefix(lum, {"LTpT_", "IL_R"}, side))
+          if (lum.model.bodies[lum.muscle(n).points.front().body].name == "sacrum") sacral.push_back(n);
+        pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
         std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
         for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"}) line.push_back({b, ground_of(b, pts.at(b))});
-        MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
+        MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
         // The insertion: along the mean line beyond T12 (rigid on the thorax), placed so that the
         // path is lst + l0 cos(alpha) long -- optimal -- at kEsOptimalTrunkFlexionDeg.
         const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
