@@ -174,7 +174,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     }
     LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)", "trunk flexion (deg)",
                "change from neutral (%)", {}, {}, 0.0, 45.0, -20.0, 10.0, true};
-    p.bands.push_back({"SPEC: L5-S1 falls about 10 % by 45 deg (5-15 %)", -15.0, -5.0, 10});
+    p.bands.push_back({"SPEC: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
     bool others_constant = true;
     std::string l5s1_text, others_text;
     for (int l = 0; l < 6; ++l) {
