@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -150,6 +151,28 @@ TEST(SeatedConfiguration, ToyRootedAtThePelvisPitchesAboutTheHipAxis) {
       EXPECT_NEAR(load[0], k.body_in_ground[chest].p.x() - H.x(), 1e-12);
     }
   expect_moments_match_energy(x, {{-10, 0}, {25, 8}});
+}
+
+// A nonlinear coupler: setting an angle iterates until its sum is met.
+TEST(SeatedConfiguration, AnglesThroughANonlinearCouplerAreMet) {
+  std::string model = read_text(test::test_data("toy_leg.osim").string());
+  const std::string from = "<y> -0.3 0 0.3 </y>";
+  ASSERT_NE(model.find(from), std::string::npos);
+  model.replace(model.find(from), from.size(), "<y> -0.2 0 0.45 </y>");  // thoracic bend: a curved rhythm
+  const std::string path = (std::filesystem::temp_directory_path() / "trunkfes_toy_nonlinear.osim").string();
+  { std::ofstream(path) << model; }
+  std::string text = toy_study();
+  text.replace(text.find(test::test_data("toy_leg.osim").string()), test::test_data("toy_leg.osim").string().size(), path);
+  text.replace(text.find("trunk_roll = { sum = { lumbar_bending = 1 } }"), 45,
+               "trunk_roll = { sum = { lumbar_bending = 1, thoracic_bending = 1 } }");
+  const Seated x(read_study_string(text, "toy_nonlinear.toml"));
+  std::vector<double> q;
+  for (double roll : {-20.0, -5.0, 0.0, 7.0, 25.0}) {
+    apply_posture(x.model, x.setup.configuration, 10 * kDeg, roll * kDeg, q);
+    EXPECT_NEAR(posture_of(x.setup.configuration, q).roll, roll * kDeg, 1e-12) << roll;
+    EXPECT_NEAR(posture_of(x.setup.configuration, q).pitch, 10 * kDeg, 1e-12) << roll;
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(SeatedConfiguration, BuiltInModelMomentsMatchSeatFrameEnergy) {

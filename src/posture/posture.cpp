@@ -64,7 +64,7 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
   return out;
 }
 
-constexpr int kMaxCorrections = 8;  // exact in one step when the couplers are linear
+constexpr int kMaxCorrections = 20;  // exact in one step when the couplers are linear
 
 }  // namespace
 
@@ -116,11 +116,18 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
 
 void set_posture_angle(const Model& model, const SeatedConfiguration::Angle& a, double value, std::vector<double>& q) {
   if (!a.set) return;
-  for (int it = 0; it < kMaxCorrections; ++it) {
-    const double t = (value - a.sum.of(q)) / a.gain;
-    if (std::abs(t * a.gain) <= 1e-14 * std::max(1.0, std::abs(value))) break;
+  // Secant steps along `move`, starting from the gain at the nominal configuration: one step
+  // when the couplers are linear, superlinear convergence when they are not.
+  double gain = a.gain;
+  double residual = value - a.sum.of(q);
+  for (int it = 0; it < kMaxCorrections && std::abs(residual) > 1e-14 * std::max(1.0, std::abs(value)); ++it) {
+    const double t = residual / gain;
     for (const auto& [k, d] : a.move) q[static_cast<std::size_t>(k)] += t * d;
     apply_couplers(model, q);
+    const double next = value - a.sum.of(q);
+    const double observed = (residual - next) / t;
+    if (std::abs(observed) > 1e-9 * std::abs(a.gain)) gain = observed;
+    residual = next;
   }
 }
 
