@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -122,6 +123,33 @@ TEST(OsimWriter, BuiltInModelRoundTrips) {
 
 TEST(OsimWriter, ToyWithEveryElementKindRoundTrips) {
   expect_round_trip(read_osim_file(test::test_data("toy_leg.osim").string()));
+}
+
+// A moving path point on an offset frame (rotated and shifted) keeps its frame through the writer.
+TEST(OsimWriter, MovingPointOnAnOffsetFrameRoundTrips) {
+  std::ifstream in(test::test_data("toy_leg.osim"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string body = "<Body name=\"shank\">";
+  ASSERT_NE(text.find(body), std::string::npos);
+  text.insert(text.find(body) + body.size(),
+              "<components><PhysicalOffsetFrame name=\"tuberosity\"><socket_parent>..</socket_parent>"
+              "<translation>0.01 -0.02 0.003</translation><orientation>0.1 0.2 0.3</orientation>"
+              "</PhysicalOffsetFrame></components>");
+  const std::string point = "<MovingPathPoint name=\"quad-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/shank</socket_parent_frame>";
+  ASSERT_NE(text.find(point), std::string::npos);
+  text.replace(text.find(point), point.size(),
+               "<MovingPathPoint name=\"quad-P2\"><socket_parent_frame>/bodyset/shank/tuberosity</socket_parent_frame>");
+  const Model m = read_osim_string(text, "toy with an offset moving point");
+  const PathPoint& p = m.muscles[m.find_muscle("quad")].points[1];
+  ASSERT_EQ(p.kind, PathPointKind::Moving);
+  ASSERT_FALSE(p.frame.R.isIdentity());
+  expect_round_trip(m);
+  const Model back = read_osim_string(osim_text(m, "test"), "written");
+  const PathPoint& q = back.muscles[back.find_muscle("quad")].points[1];
+  EXPECT_LT((q.frame.R - p.frame.R).norm(), 1e-15);
+  EXPECT_LT((q.frame.p - p.frame.p).norm(), 1e-15);
 }
 
 class ReferenceRoundTrip : public ::testing::TestWithParam<const char*> {};

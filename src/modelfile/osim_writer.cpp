@@ -149,14 +149,26 @@ struct ExtraFrame {
   Transform pose;
 };
 
-std::string point_frame_name(const Muscle& mu, const PathPoint& p) { return mu.name + "-" + p.name + "-frame"; }
+std::string frame_leaf(const Frame& f) { return f.path.substr(f.path.find_last_of('/') + 1); }
+
+// A named frame of the model on the point's body with exactly the point's frame pose (the
+// reader resolved both from the same element), if there is one: the point is written on it.
+const Frame* named_frame_of(const Model& m, const PathPoint& p) {
+  for (const Frame& f : m.frames)
+    if (f.body == p.body && f.pose.p == p.frame.p && f.pose.R == p.frame.R) return &f;
+  return nullptr;
+}
+std::string point_frame_name(const Model& m, const Muscle& mu, const PathPoint& p) {
+  const Frame* f = named_frame_of(m, p);
+  return f ? frame_leaf(*f) : mu.name + "-" + p.name + "-frame";
+}
 
 void write_path_point(pugi::xml_node objs, const Model& m, const Muscle& mu, const PathPoint& p) {
   const char* type = p.kind == PathPointKind::Fixed ? "PathPoint" : p.kind == PathPointKind::Conditional ? "ConditionalPathPoint" : "MovingPathPoint";
   pugi::xml_node n = objs.append_child(type);
   n.append_attribute("name") = p.name.c_str();
   const bool offset = p.kind == PathPointKind::Moving && !is_identity(p.frame);
-  text_child(n, "socket_parent_frame", offset ? body_path(m, p.body) + "/" + point_frame_name(mu, p) : body_path(m, p.body));
+  text_child(n, "socket_parent_frame", offset ? body_path(m, p.body) + "/" + point_frame_name(m, mu, p) : body_path(m, p.body));
   if (p.kind != PathPointKind::Moving) {
     text_child(n, "location", vec(p.frame.apply(p.location)));
     if (p.kind == PathPointKind::Conditional) {
@@ -243,10 +255,11 @@ std::string osim_text(const Model& m, const std::string& credits) {
 
   // Offset frames per body: the model's named frames, and those moving path points need.
   std::map<int, std::vector<ExtraFrame>> frames;
-  for (const Frame& f : m.frames) frames[f.body].push_back({f.path.substr(f.path.find_last_of('/') + 1), f.pose});
+  for (const Frame& f : m.frames) frames[f.body].push_back({frame_leaf(f), f.pose});
   for (const Muscle& mu : m.muscles)
     for (const PathPoint& p : mu.points)
-      if (p.kind == PathPointKind::Moving && !is_identity(p.frame)) frames[p.body].push_back({point_frame_name(mu, p), p.frame});
+      if (p.kind == PathPointKind::Moving && !is_identity(p.frame) && !named_frame_of(m, p))
+        frames[p.body].push_back({point_frame_name(m, mu, p), p.frame});
 
   pugi::xml_node bodies = model.append_child("BodySet");
   bodies.append_attribute("name") = "bodyset";
