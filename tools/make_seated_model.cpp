@@ -113,11 +113,6 @@ std::string num(double v) {
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
 
-// Angles (a, b, c) with R = Rx(a) Ry(b) Rz(c), OpenSim's body-fixed X-Y-Z.
-Vec3 body_fixed_xyz(const Mat3& R) {
-  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
-  return {std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0))};
-}
 
 pugi::xml_node add(pugi::xml_node parent, const char* tag, const std::string& name = "") {
   pugi::xml_node n = parent.append_child(tag);
@@ -173,7 +168,7 @@ void offset_frame(pugi::xml_node frames, const std::string& name, const std::str
   auto f = add(frames, "PhysicalOffsetFrame", name);
   text(f, "socket_parent", parent);
   text(f, "translation", vec(X.p));
-  text(f, "orientation", vec(body_fixed_xyz(X.R)));
+  text(f, "orientation", vec(body_fixed_xyz_angles(X.R)));
 }
 
 struct Coord {
@@ -585,7 +580,7 @@ int main(int argc, char** argv) {
         const Transform pose = s == 0 ? src.pose : mirror(src.pose);
         auto e = add(thorax_wraps, "WrapEllipsoid", s == 0 ? "chest_r" : "chest_l");
         text(e, "active", "true");
-        text(e, "xyz_body_rotation", vec(body_fixed_xyz(pose.R)));
+        text(e, "xyz_body_rotation", vec(body_fixed_xyz_angles(pose.R)));
         text(e, "translation", vec(pose.p));
         text(e, "quadrant", (src.quadrant_sign > 0) == (s == 0) ? "+z" : "-z");
         text(e, "dimensions", vec(src.dimensions));

@@ -1,5 +1,7 @@
 // Rigid transforms and the rotation conventions OpenSim uses.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <Eigen/Dense>
 
 namespace trunkfes {
@@ -28,6 +30,14 @@ inline Mat3 rotation_body_fixed_xyz(const Vec3& angles) {
   return rotation_about_axis(Vec3::UnitX(), angles.x()) *
          rotation_about_axis(Vec3::UnitY(), angles.y()) *
          rotation_about_axis(Vec3::UnitZ(), angles.z());
+}
+
+// The angles (a, b, c) with R = Rx(a) Ry(b) Rz(c): the inverse of rotation_body_fixed_xyz (at
+// gimbal lock, |b| = 90 deg, all of the remaining rotation goes in a).
+inline Vec3 body_fixed_xyz_angles(const Mat3& R) {
+  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  if (std::abs(R(0, 2)) < 1.0 - 1e-12) return {std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0))};
+  return {std::atan2(R(2, 1), R(1, 1)), b, 0.0};
 }
 
 }  // namespace trunkfes

@@ -1,7 +1,6 @@
 #include "modelfile/osim_writer.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <map>
 #include <pugixml.hpp>
@@ -14,11 +13,7 @@ namespace trunkfes {
 namespace {
 
 // Shortest text that reads back to the same double.
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string num(double v) { return format_number(v); }
 std::string nums(const std::vector<double>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + num(v[i]);
@@ -26,12 +21,6 @@ std::string nums(const std::vector<double>& v) {
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
 
-// Body-fixed X-Y-Z angles of R = Rx(a) Ry(b) Rz(c) (OpenSim's "orientation").
-Vec3 xyz_angles(const Mat3& R) {
-  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
-  if (std::abs(R(0, 2)) < 1.0 - 1e-12) return {std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0))};
-  return {std::atan2(R(2, 1), R(1, 1)), b, 0.0};  // gimbal lock: put it all in the first angle
-}
 
 void text_child(pugi::xml_node n, const char* name, const std::string& value) {
   n.append_child(name).append_child(pugi::node_pcdata).set_value(value.c_str());
@@ -76,7 +65,7 @@ void write_offset_frame(pugi::xml_node parent, const std::string& name, const st
   f.append_attribute("name") = name.c_str();
   text_child(f, "socket_parent", socket);
   text_child(f, "translation", vec(X.p));
-  text_child(f, "orientation", vec(xyz_angles(X.R)));
+  text_child(f, "orientation", vec(body_fixed_xyz_angles(X.R)));
 }
 
 bool is_identity(const Transform& X) { return X.p == Vec3::Zero() && X.R == Mat3::Identity(); }
@@ -128,7 +117,7 @@ void write_wrap_objects(pugi::xml_node owner, const Model& m, int body) {
     pugi::xml_node n = objs.append_child(type);
     n.append_attribute("name") = w.name.c_str();
     text_child(n, "active", w.active ? "true" : "false");
-    text_child(n, "xyz_body_rotation", vec(xyz_angles(w.pose.R)));
+    text_child(n, "xyz_body_rotation", vec(body_fixed_xyz_angles(w.pose.R)));
     text_child(n, "translation", vec(w.pose.p));
     std::string quadrant = "all";
     if (w.quadrant_axis >= 0) quadrant = std::string(w.quadrant_sign < 0 ? "-" : "+") + static_cast<char>('x' + w.quadrant_axis);
