@@ -77,8 +77,11 @@ TEST(Verification, NonDisabledHoldsAmpleFlexedAndBentPostures) {
 }
 
 TEST(Verification, ReportHasEveryCheckAndFigure) {
-  EXPECT_EQ(report().checks.size(), 16u);
-  EXPECT_EQ(report().figures.size(), 8u);
+  EXPECT_EQ(report().checks.size(), 17u);  // 15 criteria and 2 reported lines
+  int reported = 0;
+  for (const auto& c : report().checks) reported += c.reported;
+  EXPECT_EQ(reported, 2);
+  EXPECT_EQ(report().figures.size(), 9u);
   for (const auto& f : report().figures) EXPECT_FALSE(f.plot.series.empty()) << f.name;
 }
 

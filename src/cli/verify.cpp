@@ -38,19 +38,21 @@ void add_verify(CLI::App& app) {
     const std::filesystem::path dir(o->out);
     std::ostringstream csv;
     csv << "quantity,published,model,tolerance,verdict\n";
-    int pass = 0;
+    int pass = 0, criteria = 0;
     for (const auto& c : rep.checks) {
-      pass += c.pass;
+      criteria += !c.reported;
+      pass += c.pass && !c.reported;
       csv << csv_cell(c.quantity) << "," << csv_cell(c.published) << "," << csv_cell(c.model) << ","
-          << csv_cell(c.tolerance) << "," << (c.pass ? "pass" : "MISS") << "\n";
+          << csv_cell(c.tolerance) << "," << (c.reported ? "note" : c.pass ? "pass" : "MISS") << "\n";
       // Verdict first so the column stays aligned whatever the quantity's length.
-      std::cout << (c.pass ? "pass  " : "MISS  ") << c.quantity << "\n"
+      std::cout << (c.reported ? "note  " : c.pass ? "pass  " : "MISS  ") << c.quantity << "\n"
                 << "      model: " << c.model << "\n"
                 << "      published: " << c.published << "; criterion: " << c.tolerance << "\n";
     }
     write_file_atomically(dir / "verification.csv", csv.str());
     for (const auto& f : rep.figures) write_line_plot(f.plot, dir / f.name);
-    std::cout << pass << " of " << rep.checks.size() << " checks pass; table and " << rep.figures.size()
+    std::cout << pass << " of " << criteria << " checks pass (" << rep.checks.size() - static_cast<std::size_t>(criteria)
+              << " more lines reported, not checked); table and " << rep.figures.size()
               << " figures (PNG, SVG) in " << dir.string() << "\n";
   });
 }

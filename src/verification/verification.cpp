@@ -97,6 +97,10 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   VerificationReport rep;
   Workspace w(model);
   const SeatedConfiguration& config = setup.configuration;
+  // The pelvic pitch DOF's coordinate (the built-in model pitches its pelvis with one coordinate).
+  if (setup.dofs.empty() || setup.dofs[0].direction.terms.size() != 1)
+    throw std::invalid_argument(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
+  const int map_pelvic_pitch = setup.dofs[0].direction.terms[0].first;
   const int femur = w.coordinate("femur_angle_r"), femur_l = w.coordinate("femur_angle_l");
   const int knee = w.coordinate("knee_flexion_r"), knee_l = w.coordinate("knee_flexion_l");
   const std::vector<double> q0 = model.default_coordinates();
@@ -229,30 +233,46 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   }
 
   // ------------------------------- maximum lumbar moments (Keller & Roy 2002)
-  {
-    const auto trunk = range(-20.0, 50.0, 1.0);
-    const int l5 = w.coordinate("L5_S1_flexion");
-    std::vector<double> flex, ext, ratio;
-    for (double t : trunk) {
+  // Strength curves against trunk angle (the seated posture mapping) about one coordinate, with the
+  // femur and knee at the given angles (deg).
+  struct StrengthCurves {
+    std::vector<double> trunk, flex, ext, ratio;
+    double flex_peak = 0, ext_peak = 0, gain = 0, r2 = 0;
+  };
+  auto strength_curves = [&](int coordinate, double femur_deg, double knee_deg) {
+    StrengthCurves c;
+    c.trunk = range(-20.0, 50.0, 1.0);
+    for (double t : c.trunk) {
       std::vector<double> q;
       apply_posture(model, config, t * kDeg, 0.0, q);
+      q[femur] = q[femur_l] = femur_deg * kDeg;
+      q[knee] = q[knee_l] = knee_deg * kDeg;
       w.evaluate(q);
-      flex.push_back(w.max_moment(l5, +1));
-      ext.push_back(w.max_moment(l5, -1));
-      ratio.push_back(ext.back() / flex.back());
+      c.flex.push_back(w.max_moment(coordinate, +1));
+      c.ext.push_back(w.max_moment(coordinate, -1));
+      c.ratio.push_back(c.ext.back() / c.flex.back());
     }
-    rep.lumbar_flexion_peak_deg = argmax_x(trunk, flex);
-    rep.lumbar_extension_peak_deg = argmax_x(trunk, ext);
-    rep.lumbar_ratio_gain = ratio.back() / ratio.front();
-    rep.lumbar_ratio_r2 = linear_r2(trunk, ratio);
+    c.flex_peak = argmax_x(c.trunk, c.flex);
+    c.ext_peak = argmax_x(c.trunk, c.ext);
+    c.gain = c.ratio.back() / c.ratio.front();
+    c.r2 = linear_r2(c.trunk, c.ratio);
+    return c;
+  };
+  {
+    const double seated_femur = config.base[femur] / kDeg, seated_knee = config.base[knee] / kDeg;
+    const StrengthCurves c = strength_curves(w.coordinate("L5_S1_flexion"), seated_femur, seated_knee);
+    rep.lumbar_flexion_peak_deg = c.flex_peak;
+    rep.lumbar_extension_peak_deg = c.ext_peak;
+    rep.lumbar_ratio_gain = c.gain;
+    rep.lumbar_ratio_r2 = c.r2;
     LinePlot p{"Maximum isometric moments about L5-S1 (non-disabled strength)", "trunk flexion (deg)",
                "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
-    p.series.push_back({"extension", trunk, ext});
-    p.series.push_back({"flexion", trunk, flex});
+    p.series.push_back({"extension", c.trunk, c.ext});
+    p.series.push_back({"flexion", c.trunk, c.flex});
     rep.figures.push_back({"lumbar_strength", p});
     LinePlot pr{"Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0,
                 0.0, {}, true};
-    pr.series.push_back({"this model", trunk, ratio});
+    pr.series.push_back({"this model", c.trunk, c.ratio});
     rep.figures.push_back({"lumbar_strength_ratio", pr});
     rep.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
                           fmt(rep.lumbar_flexion_peak_deg, 0) + " deg", "peak at 20-30 deg",
@@ -264,6 +284,22 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
                           "x" + fmt(rep.lumbar_ratio_gain, 2) + ", R^2 " + fmt(rep.lumbar_ratio_r2, 2),
                           "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9",
                           rep.lumbar_ratio_gain > 2.0 && rep.lumbar_ratio_r2 >= 0.9});
+  }
+  {  // The same curves about the hip axis (pelvic pitch) with standing hips: a protocol alternative,
+     // in case the dynamometer measured the trunk about the hips; reported, not asserted.
+    const StrengthCurves c = strength_curves(map_pelvic_pitch, 0.0, 0.0);
+    rep.hip_axis_flexion_peak_deg = c.flex_peak;
+    rep.hip_axis_extension_peak_deg = c.ext_peak;
+    rep.hip_axis_ratio_gain = c.gain;
+    LinePlot p{"Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)", "trunk flexion (deg)",
+               "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
+    p.series.push_back({"extension", c.trunk, c.ext});
+    p.series.push_back({"flexion", c.trunk, c.flex});
+    rep.figures.push_back({"trunk_strength_hip_axis", p});
+    rep.checks.push_back({"trunk strength about the hip axis, standing hips (protocol alternative)",
+                          "Keller & Roy 2002 criteria as above", "flexion peak " + fmt(c.flex_peak, 0) + " deg, extension peak " +
+                              fmt(c.ext_peak, 0) + " deg, ratio x" + fmt(c.gain, 2) + " (R^2 " + fmt(c.r2, 2) + ")",
+                          "reported, not asserted (SPEC: lumbar moments)", true, true});
   }
 
   // -------------------------------------------- maximum hip moments
@@ -292,7 +328,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
                           rep.hip_extension_peak_deg_knee120 >= 55 && rep.hip_extension_peak_deg_knee120 <= 85});
     rep.checks.push_back({"maximum hip extension moment, knee extended: angle of the peak",
                           "around 40-45 deg in other data (Jensen et al.)", fmt(rep.hip_extension_peak_deg_knee0, 0) + " deg",
-                          "reported, not asserted", true});
+                          "reported, not asserted", true, true});
   }
 
   // ---------------------------------------------------- specific tension

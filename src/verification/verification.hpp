@@ -18,6 +18,7 @@ struct VerificationCheck {
   std::string model;       // what the model gives
   std::string tolerance;   // the criterion asserted
   bool pass = false;
+  bool reported = false;   // shown for information, not a criterion (not counted)
 };
 
 struct VerificationFigure {
@@ -36,6 +37,8 @@ struct VerificationReport {
   double psoas_l5s1_moment[3] = {0, 0, 0};  // extended, erect, flexed
   double lumbar_flexion_peak_deg = 0, lumbar_extension_peak_deg = 0;
   double lumbar_ratio_gain = 0, lumbar_ratio_r2 = 0;  // ratio(+50)/ratio(-20), linearity of ratio
+  // The same curves about the hip axis with standing hips (reported, not a check).
+  double hip_axis_flexion_peak_deg = 0, hip_axis_extension_peak_deg = 0, hip_axis_ratio_gain = 0;
   double hip_extension_peak_deg_knee120 = 0;
   double hip_extension_peak_deg_knee0 = 0;
   double specific_tension_min = 0, specific_tension_max = 0;
