@@ -1,6 +1,7 @@
 // Inverse statics and static optimization at one seated posture (SPEC
-// section 2): required active moments about the 4 free DOFs (gravity, hand
-// load and passive moments, joint-level: each DOF alone), the QP over the
+// section 2): required active moments about the equilibrium DOFs (the 4 free
+// DOFs of SPEC section 1; gravity, hand load and passive moments, joint level:
+// each DOF alone), relative to the seat, the QP over the
 // case's channels, the lumbar constraint moments, and the exact maximum hand
 // load (an LP, GLPK's simplex).
 #pragma once
@@ -41,7 +42,8 @@ struct EquilibriumDof {
 struct SeatedSetupSettings {
   SeatedConfigurationSettings configuration;
   // The body fixed to the seat (with the femurs): gravity and the hand load
-  // keep their direction in its frame, and it does not move.
+  // keep their direction in its frame, and every moment is taken relative to it
+  // (as if it were ground), whatever the model's root.
   std::string seat_body = "ground";
   struct Dof {
     std::string name;
@@ -74,7 +76,6 @@ struct SeatedSetup {
   };
   std::vector<Level> coupled_levels;
   SubjectSettings subject;
-  std::size_t dof_count() const { return dofs.size(); }
 };
 
 // Channel: one excitation driving the listed muscles (indices into Model::muscles).
