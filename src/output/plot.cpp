@@ -176,11 +176,14 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
     pls.width(1.0);
   }
   if (p.marker) {
+    PLFLT def = 0, ht = 0;
+    pls.gchr(def, ht);
+    const PLFLT scale = def > 0 ? ht / def : 1.0;  // the caller's text scale, restored below
     pls.col0(1);
-    pls.schr(0, 1.6);
+    pls.schr(0, 1.6 * scale);
     const PLFLT mx = p.marker->first, my = p.marker->second;
     pls.string(1, &mx, &my, "+");
-    pls.schr(0, 1.0);
+    pls.schr(0, scale);
   }
   pls.col0(1);
   pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
@@ -238,13 +241,18 @@ void write_map_plot(const MapPlot& p, const std::filesystem::path& base) {
 
 void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::filesystem::path& base) {
   if (maps.empty() || columns < 1) throw std::invalid_argument(base.string() + ": no maps to draw");
+  columns = std::min(columns, static_cast<int>(maps.size()));
   const int rows = (static_cast<int>(maps.size()) + columns - 1) / columns;
   write_figure(base, [&](const char* device, const std::string& file) {
     plstream pls;
     map_page(pls, device, file, 300 * columns, 380 * rows);
     pls.ssub(columns, rows);
     pls.init();
-    pls.schr(0, 0.8);
+    // PLplot sizes text by the whole page ((width + height) / 2 / sqrt(rows)); scale it so that
+    // text has the same size in every layout's (equal) panels as in a 6 x 3 grid.
+    const double layout = 0.5 * (300.0 * columns + 380.0 * rows) / std::sqrt(static_cast<double>(rows));
+    const double reference = 0.5 * (300.0 * 6 + 380.0 * 3) / std::sqrt(3.0);
+    pls.schr(0, 0.8 * reference / layout);
     for (std::size_t i = 0; i < maps.size(); ++i) draw_map_panel(pls, maps[i], static_cast<int>(i) + 1);
   });
 }
