@@ -117,8 +117,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   {
     LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)", "hip flexion (deg)",
                  "extension moment arm (cm)", {}, {}, 0.0, 120.0, {}, {}, true};
-    ext.bands.push_back({"Arnold et al. 2000: ST max 7.1 +- 0.2 cm", 6.9, 7.3, 8});
-    ext.bands.push_back({"Arnold et al. 2000: SM max 5.7 +- 0.6 cm", 5.1, 6.3, 10});
+    ext.bands.push_back({"ST max 7.1 +- 0.2 cm (Arnold)", 6.9, 7.3, 8});
+    ext.bands.push_back({"SM max 5.7 +- 0.6 cm (Arnold)", 5.1, 6.3, 10});
     LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)", "hip flexion (deg)", "flexion moment arm (cm)",
                   {}, {}, 0.0, 120.0, {}, {}, false};
     std::vector<std::pair<std::string, std::vector<double>>> curves;
@@ -225,7 +225,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)", "posture (1 extended, 2 erect, 3 flexed)",
                "moment (N m)", {}, {}, 0.5, 3.5, 0.0, {}, true};
     p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, PlotStyle::Markers});
-    p.series.push_back({"reference model (Lambrecht et al. 2009)", {1, 2, 3}, {reference[0], reference[1], reference[2]},
+    p.series.push_back({"Lambrecht et al. 2009 model", {1, 2, 3}, {reference[0], reference[1], reference[2]},
                         PlotStyle::Markers});
     p.series.push_back({"this model", {1, 2, 3}, {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
                         PlotStyle::Markers});
