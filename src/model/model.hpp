@@ -146,6 +146,13 @@ struct Model {
   std::vector<int> free_coordinates() const;
 };
 
+// The coordinate that moves coordinate k: its coupler's independent coordinate
+// if a coupler drives it, else k itself.
+inline int driving_coordinate(const Model& model, int k) {
+  const int cp = model.coordinates[static_cast<std::size_t>(k)].coupler;
+  return cp >= 0 ? model.couplers[static_cast<std::size_t>(cp)].independent : k;
+}
+
 // Coordinates the couplers drive are overwritten from their independent ones.
 void apply_couplers(const Model& model, std::vector<double>& q);
 

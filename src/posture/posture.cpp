@@ -12,11 +12,6 @@ int coordinate(const Model& m, const std::string& name, const std::string& role)
   return c;
 }
 
-CoordinateCombination resolve(const Model& m, const CoordinateWeights& w, const std::string& role) {
-  CoordinateCombination c;
-  for (const auto& [name, weight] : w) c.terms.push_back({coordinate(m, name, role), weight});
-  return c;
-}
 
 // Gain of `sum` along the free-coordinate direction `move`, through the couplers' Jacobian C.
 double gain_of(const Eigen::MatrixXd& C, const CoordinateCombination& sum, const std::vector<std::pair<int, double>>& move) {
@@ -34,13 +29,13 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
     return out;
   }
   out.set = true;
-  out.sum = resolve(m, a.sum, role + ".sum");
+  out.sum = resolve_coordinates(m, a.sum, role + ".sum");
   if (a.move.empty()) {
     // The one free coordinate the sum depends on (a coupled term stands for its independent coordinate).
     int driver = -1;
     for (const auto& [k, w] : out.sum.terms) {
       const Coordinate& c = m.coordinates[static_cast<std::size_t>(k)];
-      const int d = c.coupler >= 0 ? m.couplers[static_cast<std::size_t>(c.coupler)].independent : (c.is_free() ? k : -1);
+      const int d = c.coupler >= 0 || c.is_free() ? driving_coordinate(m, k) : -1;
       if (d < 0) continue;
       if (driver >= 0 && d != driver)
         throw std::invalid_argument(m.source_file + ": " + role + ": the sum depends on more than one free coordinate ('" +
@@ -67,6 +62,12 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
 constexpr int kMaxCorrections = 20;  // exact in one step when the couplers are linear
 
 }  // namespace
+
+CoordinateCombination resolve_coordinates(const Model& m, const CoordinateWeights& w, const std::string& role) {
+  CoordinateCombination c;
+  for (const auto& [name, weight] : w) c.terms.push_back({coordinate(m, name, role), weight});
+  return c;
+}
 
 SeatedConfiguration make_seated_configuration(const Model& model, const SeatedConfigurationSettings& s, double femur,
                                               double knee) {

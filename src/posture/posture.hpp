@@ -19,12 +19,18 @@ using CoordinateWeights = std::vector<std::pair<std::string, double>>;
 // ... and resolved to coordinate indices.
 struct CoordinateCombination {
   std::vector<std::pair<int, double>> terms;
-  double of(const std::vector<double>& q) const {
-    double v = 0.0;
-    for (const auto& [k, w] : terms) v += w * q[static_cast<std::size_t>(k)];
-    return v;
+  // sum_k w_k v_k over any per-coordinate values (coordinates, generalized forces)
+  template <class Values>
+  double of(const Values& v) const {
+    double s = 0.0;
+    for (const auto& [k, w] : terms) s += w * v[k];
+    return s;
   }
 };
+
+// Resolves names to coordinate indices; throws std::invalid_argument naming the
+// model file, `role` and the coordinate the model lacks.
+CoordinateCombination resolve_coordinates(const Model& model, const CoordinateWeights& weights, const std::string& role);
 
 struct SeatedConfigurationSettings {
   // Coordinates not named below: the model's default values, or zero.

@@ -8,12 +8,6 @@
 namespace trunkfes {
 namespace {
 
-int coordinate_or_throw(const Model& m, const std::string& n, const std::string& role) {
-  const int c = m.find_coordinate(n);
-  if (c < 0) throw std::invalid_argument(m.source_file + ": " + role + ": the model has no coordinate '" + n + "'");
-  return c;
-}
-
 // Largest L >= 0 with A u + L g = tau, 0 <= u <= 1 (GLPK primal simplex).
 // Returns -1 when even L = 0 is infeasible, +inf when unbounded.
 double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau) {
@@ -87,11 +81,7 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
     else throw std::invalid_argument(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
   }
   if (settings.equilibrium.empty()) throw std::invalid_argument(model.source_file + ": no equilibrium DOFs given");
-  auto resolve = [&](const CoordinateWeights& w, const std::string& role) {
-    CoordinateCombination c;
-    for (const auto& [n, v] : w) c.terms.push_back({coordinate_or_throw(model, n, role), v});
-    return c;
-  };
+  auto resolve = [&](const CoordinateWeights& w, const std::string& role) { return resolve_coordinates(model, w, role); };
   for (const auto& d : settings.equilibrium) {
     EquilibriumDof dof;
     dof.name = d.name;
@@ -143,12 +133,6 @@ Vec3 seat_gravity(const Model& model, const SeatedSetup& s, const KinematicsData
   if (s.seat_body == 0) return model.gravity;
   return kin.body_in_ground[s.seat_body].R * s.seat_orientation_nominal.transpose() * model.gravity;
 }
-
-double along(const CoordinateCombination& d, const Eigen::VectorXd& Q) {
-  double v = 0.0;
-  for (const auto& [k, w] : d.terms) v += w * Q[k];
-  return v;
-}
 }  // namespace
 
 Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s, const KinematicsData& kin,
@@ -174,7 +158,7 @@ Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s,
 
 Eigen::VectorXd seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q) {
   Eigen::VectorXd out(static_cast<Eigen::Index>(s.dofs.size()));
-  for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = along(s.dofs[j].direction, Q);
+  for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = s.dofs[j].direction.of(Q);
   return out;
 }
 
@@ -188,7 +172,7 @@ Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s
     const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
     Eigen::VectorXd Q = point_force_generalized_force(kin, h.body, x, F);
     if (s.seat_body != 0) Q -= point_force_generalized_force(kin, s.seat_body, x, F);
-    for (Eigen::Index j = 0; j < n; ++j) out[j] += along(s.dofs[static_cast<std::size_t>(j)].direction, Q);
+    for (Eigen::Index j = 0; j < n; ++j) out[j] += s.dofs[static_cast<std::size_t>(j)].direction.of(Q);
   }
   return out;
 }

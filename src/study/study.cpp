@@ -159,8 +159,7 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
     int measured = 0;
     for (const auto* a : {&cfg.pelvic_pitch, &cfg.lumbar_pitch, &cfg.trunk_roll})
       for (const auto& [c, w] : a->sum.terms) {
-        const Coordinate& co = model.coordinates[c];
-        const int driver = co.coupler >= 0 ? model.couplers[co.coupler].independent : c;
+        const int driver = driving_coordinate(model, c);
         for (const auto& col : columns) measured += col.second == c || col.second == driver;
       }
     if (measured == 0) {

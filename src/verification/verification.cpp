@@ -238,6 +238,12 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   struct StrengthCurves {
     std::vector<double> trunk, flex, ext, ratio;
     double flex_peak = 0, ext_peak = 0, gain = 0, r2 = 0;
+    LinePlot moment_plot(const std::string& title) const {
+      LinePlot p{title, "trunk flexion (deg)", "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
+      p.series.push_back({"extension", trunk, ext});
+      p.series.push_back({"flexion", trunk, flex});
+      return p;
+    }
   };
   auto strength_curves = [&](int coordinate, double femur_deg, double knee_deg) {
     StrengthCurves c;
@@ -265,11 +271,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.lumbar_extension_peak_deg = c.ext_peak;
     rep.lumbar_ratio_gain = c.gain;
     rep.lumbar_ratio_r2 = c.r2;
-    LinePlot p{"Maximum isometric moments about L5-S1 (non-disabled strength)", "trunk flexion (deg)",
-               "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
-    p.series.push_back({"extension", c.trunk, c.ext});
-    p.series.push_back({"flexion", c.trunk, c.flex});
-    rep.figures.push_back({"lumbar_strength", p});
+    rep.figures.push_back({"lumbar_strength", c.moment_plot("Maximum isometric moments about L5-S1 (non-disabled strength)")});
     LinePlot pr{"Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0,
                 0.0, {}, true};
     pr.series.push_back({"this model", c.trunk, c.ratio});
@@ -291,11 +293,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.hip_axis_flexion_peak_deg = c.flex_peak;
     rep.hip_axis_extension_peak_deg = c.ext_peak;
     rep.hip_axis_ratio_gain = c.gain;
-    LinePlot p{"Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)", "trunk flexion (deg)",
-               "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
-    p.series.push_back({"extension", c.trunk, c.ext});
-    p.series.push_back({"flexion", c.trunk, c.flex});
-    rep.figures.push_back({"trunk_strength_hip_axis", p});
+    rep.figures.push_back(
+        {"trunk_strength_hip_axis", c.moment_plot("Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)")});
     rep.checks.push_back({"trunk strength about the hip axis, standing hips (protocol alternative)",
                           "Keller & Roy 2002 criteria as above", "flexion peak " + fmt(c.flex_peak, 0) + " deg, extension peak " +
                               fmt(c.ext_peak, 0) + " deg, ratio x" + fmt(c.gain, 2) + " (R^2 " + fmt(c.r2, 2) + ")",
