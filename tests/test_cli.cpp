@@ -30,12 +30,7 @@ CliResult run(const std::string& args) {
   return {WEXITSTATUS(rc), out};
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const std::filesystem::path& p) { return test::read_text(p); }
 
 const std::string kToy = test::test_data("toy_leg.osim").string();
 

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -127,10 +126,7 @@ TEST(OsimWriter, ToyWithEveryElementKindRoundTrips) {
 
 // A moving path point on an offset frame (rotated and shifted) keeps its frame through the writer.
 TEST(OsimWriter, MovingPointOnAnOffsetFrameRoundTrips) {
-  std::ifstream in(test::test_data("toy_leg.osim"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
+  std::string text = test::read_text(test::test_data("toy_leg.osim"));
   const std::string body = "<Body name=\"shank\">";
   ASSERT_NE(text.find(body), std::string::npos);
   text.insert(text.find(body) + body.size(),

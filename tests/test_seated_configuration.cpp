@@ -21,12 +21,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::read_text;
 
 // The toy's pelvis is its root (ground -> pelvis -> thigh): seated on the thigh.
 std::string toy_study() {
@@ -155,7 +150,7 @@ TEST(SeatedConfiguration, ToyRootedAtThePelvisPitchesAboutTheHipAxis) {
 
 // A nonlinear coupler: setting an angle iterates until its sum is met.
 TEST(SeatedConfiguration, AnglesThroughANonlinearCouplerAreMet) {
-  std::string model = read_text(test::test_data("toy_leg.osim").string());
+  std::string model = read_text(test::test_data("toy_leg.osim"));
   const std::string from = "<y> -0.3 0 0.3 </y>";
   ASSERT_NE(model.find(from), std::string::npos);
   model.replace(model.find(from), from.size(), "<y> -0.2 0 0.45 </y>");  // thoracic bend: a curved rhythm
@@ -222,12 +217,7 @@ TEST(SeatedConfiguration, LumbarFasciclesModelSeatedOnTheFemur) {
   EXPECT_EQ(c1.channels.size(), 36u);
 }
 
-struct BadSetup {
-  const char* from;
-  const char* to;
-  const char* message;
-};
-void PrintTo(const BadSetup& b, std::ostream* os) { *os << b.message; }
+using BadSetup = test::BadEdit;
 class SeatedSetupErrors : public ::testing::TestWithParam<BadSetup> {};
 
 // A configuration that parses but does not fit the model names the study file and what is wrong.

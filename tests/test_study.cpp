@@ -125,20 +125,9 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-std::string reference_text() {
-  std::ifstream in(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string reference_text() { return test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml"); }
 
-struct BadStudy {
-  const char* from;
-  const char* to;
-  const char* message;
-};
-void PrintTo(const BadStudy& b, std::ostream* os) { *os << b.message; }
-
+using BadStudy = test::BadEdit;
 class StudyFileErrors : public ::testing::TestWithParam<BadStudy> {};
 
 TEST_P(StudyFileErrors, NameKeyAndLine) {

@@ -1,6 +1,9 @@
 // Helpers shared by the tests.
 #pragma once
 #include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
 #include <string>
 
 #include "modelfile/osim_reader.hpp"
@@ -10,6 +13,22 @@ namespace trunkfes::test {
 inline std::filesystem::path reference_models_dir() {
   return std::filesystem::path(TRUNKFES_SHARED_DIR) / "reference" / "models";
 }
+
+// The whole file as text (empty if it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// An edit of a good input file (replace `from` by `to`) that must make it fail with `message`.
+struct BadEdit {
+  const char* from;
+  const char* to;
+  const char* message;
+};
+inline void PrintTo(const BadEdit& b, std::ostream* os) { *os << b.message; }
 
 inline std::filesystem::path test_data(const std::string& name) { return std::filesystem::path(TRUNKFES_TEST_DATA) / name; }
 
