@@ -80,8 +80,7 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
     cr.grid.resize(static_cast<std::size_t>(np) * static_cast<std::size_t>(nr));
     res.cases.push_back(std::move(cr));
   }
-  const SeatedSetup setup =
-      make_study_setup(model, study);
+  const SeatedSetup setup = make_study_setup(model, study);
   for (const auto& l : setup.coupled_levels) res.coupled_levels.push_back(l.name);
   for (const auto& d : setup.dofs) res.dof_names.push_back(d.name);
 
