@@ -151,7 +151,7 @@ TEST_P(ReferenceModel, MomentArmsEqualLengthDerivative) {
   const Model m = read_osim_file((test::reference_models_dir() / GetParam().file).string());
   PoseWorkspace ws = make_pose_workspace(m), wp = make_pose_workspace(m), wm = make_pose_workspace(m);
   std::mt19937_64 rng(7);
-  double worst = 0.0;
+  double worst = 0.0, worst_ellipsoid = 0.0;
   int compared = 0;
   for (int pose = 0; pose < 6; ++pose) {
     std::vector<double> q = m.default_coordinates();
@@ -163,38 +163,52 @@ TEST_P(ReferenceModel, MomentArmsEqualLengthDerivative) {
     apply_couplers(m, q);
     ws.kin.q = q;
     evaluate_pose(m, ws);
-    const double h = 1e-6;
-    for (std::size_t j = 0; j < ws.free.size(); ++j) {
-      std::vector<double> qp = q, qm = q;
-      qp[ws.free[j]] += h;
-      qm[ws.free[j]] -= h;
-      apply_couplers(m, qp);
-      apply_couplers(m, qm);
-      wp.kin.q = qp;
-      wm.kin.q = qm;
-      evaluate_pose(m, wp);
-      evaluate_pose(m, wm);
-      for (std::size_t i = 0; i < m.muscles.size(); ++i) {
-        const auto& a = ws.geometry.paths[i], &b = wp.geometry.paths[i], &c = wm.geometry.paths[i];
-        auto same = [](const MusclePath& x, const MusclePath& y) {
-          if (x.wrap_active != y.wrap_active || x.nodes.size() != y.nodes.size()) return false;
-          for (std::size_t k = 0; k < x.nodes.size(); ++k)
-            if (x.nodes[k].point != y.nodes[k].point) return false;
+    // Paths over an ellipsoid carry the geodesic's integration error (about
+    // 1e-8 m, changing with the step count), too rough for h = 1e-6: they are
+    // differenced with h = 1e-4 and held to the 1e-5 m of issue 10's section 5.
+    auto over_ellipsoid = [&](std::size_t i) {
+      for (std::size_t w = 0; w < ws.geometry.paths[i].wrap_active.size(); ++w)
+        if (ws.geometry.paths[i].wrap_active[w] &&
+            m.wrap_objects[m.muscles[i].wraps[w].wrap_object].shape == WrapShape::Ellipsoid)
           return true;
-        };
-        if (!same(a, b) || !same(a, c)) continue;
-        const double fd = -(wp.geometry.length[i] - wm.geometry.length[i]) / (2 * h);
-        const double an = ws.moment_arm_generalized(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
-        worst = std::max(worst, std::abs(fd - an));
-        EXPECT_NEAR(an, fd, 1e-6) << m.muscles[i].name << " about " << m.coordinates[ws.free[j]].name;
-        ++compared;
+      return false;
+    };
+    for (const bool ellipsoid : {false, true}) {
+      const double h = ellipsoid ? 1e-4 : 1e-6, tolerance = ellipsoid ? 1e-5 : 1e-6;
+      for (std::size_t j = 0; j < ws.free.size(); ++j) {
+        std::vector<double> qp = q, qm = q;
+        qp[ws.free[j]] += h;
+        qm[ws.free[j]] -= h;
+        apply_couplers(m, qp);
+        apply_couplers(m, qm);
+        wp.kin.q = qp;
+        wm.kin.q = qm;
+        evaluate_pose(m, wp);
+        evaluate_pose(m, wm);
+        for (std::size_t i = 0; i < m.muscles.size(); ++i) {
+          if (over_ellipsoid(i) != ellipsoid) continue;
+          const auto& a = ws.geometry.paths[i], &b = wp.geometry.paths[i], &c = wm.geometry.paths[i];
+          auto same = [](const MusclePath& x, const MusclePath& y) {
+            if (x.wrap_active != y.wrap_active || x.nodes.size() != y.nodes.size()) return false;
+            for (std::size_t k = 0; k < x.nodes.size(); ++k)
+              if (x.nodes[k].point != y.nodes[k].point) return false;
+            return true;
+          };
+          if (!same(a, b) || !same(a, c)) continue;
+          const double fd = -(wp.geometry.length[i] - wm.geometry.length[i]) / (2 * h);
+          const double an = ws.moment_arm_generalized(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+          worst = std::max(worst, std::abs(fd - an));
+          if (ellipsoid) worst_ellipsoid = std::max(worst_ellipsoid, std::abs(fd - an));
+          EXPECT_NEAR(an, fd, tolerance) << m.muscles[i].name << " about " << m.coordinates[ws.free[j]].name;
+          ++compared;
+        }
       }
     }
   }
   EXPECT_GT(compared, 100);
   RecordProperty("worst_abs_error_m", std::to_string(worst));
   std::cout << GetParam().file << ": " << compared << " moment arms compared, worst |analytic - FD| = " << worst
-            << " m\n";
+            << " m (over ellipsoids " << worst_ellipsoid << " m)\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ReferenceModel, ::testing::ValuesIn(kCases), [](const auto& info) {

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
+#include <vector>
 
+#include "discrete_shortest_path.hpp"
 #include "geometry/wrapping.hpp"
 
 namespace trunkfes {
@@ -176,9 +179,13 @@ TEST(EllipsoidWrap, EqualsSphereWhenRoundAndTangentOtherwise) {
   s.shape = WrapShape::Sphere;
   s.radius = 0.05;
   const Vec3 p1(-0.12, 0.02, 0.01), p2(0.11, 0.015, -0.02);
+  // On a round ellipsoid the geodesic is the sphere's great circle: equal to
+  // the integrator's accuracy (RK4, 16 steps per radian).
   const auto re = wrap_segment(e, p1, p2), rs = wrap_segment(s, p1, p2);
-  EXPECT_NEAR(wrapped_length(p1, p2, re), wrapped_length(p1, p2, rs), 1e-12);
-  EXPECT_FALSE(re.geodesic);
+  EXPECT_TRUE(re.converged);
+  EXPECT_NEAR(wrapped_length(p1, p2, re), wrapped_length(p1, p2, rs), 1e-8);
+  EXPECT_LT((re.tangent1 - rs.tangent1).norm(), 1e-7);
+  EXPECT_LT((re.tangent2 - rs.tangent2).norm(), 1e-7);
   // A flattened ellipsoid: contact points on the surface, lines tangent to it
   // (perpendicular to the surface normal), and the wrapped path is longer
   // than the straight line but shorter than going round its bounding sphere.
@@ -186,49 +193,76 @@ TEST(EllipsoidWrap, EqualsSphereWhenRoundAndTangentOtherwise) {
   const auto r = wrap_segment(e, p1, p2);
   ASSERT_TRUE(r.wraps());
   const Vec3 inv2 = e.dimensions.cwiseProduct(e.dimensions).cwiseInverse();
-  for (const Vec3& t : {r.tangent1, r.tangent2}) EXPECT_NEAR(t.cwiseProduct(t).dot(inv2), 1.0, 1e-12);
+  // T1 is exact; T2 ends a numerically integrated geodesic.
+  for (const Vec3& t : {r.tangent1, r.tangent2}) EXPECT_NEAR(t.cwiseProduct(t).dot(inv2), 1.0, 1e-9);
   EXPECT_NEAR((r.tangent1 - p1).normalized().dot(r.tangent1.cwiseProduct(inv2).normalized()), 0.0, 1e-12);
-  EXPECT_NEAR((p2 - r.tangent2).normalized().dot(r.tangent2.cwiseProduct(inv2).normalized()), 0.0, 1e-12);
+  EXPECT_NEAR((p2 - r.tangent2).normalized().dot(r.tangent2.cwiseProduct(inv2).normalized()), 0.0, 1e-9);
   EXPECT_GT(wrapped_length(p1, p2, r), (p2 - p1).norm());
 }
 
-}  // namespace
-}  // namespace trunkfes
+// The ellipsoid wrap is the true shortest path: its length equals a
+// converged discrete shortest path (an independent solver, tests/
+// discrete_shortest_path.hpp) within 1e-6 m, with and without quadrants, on
+// the Pose2Sim chest ellipsoid and a flattened one, and its length gradient
+// with respect to an end point is the unit tangent line (the envelope
+// theorem the moment arms rely on), against central differences of the
+// discrete length within 1e-5.
+std::vector<Vec3> start_on_our_side(const WrapObject& e, const Vec3& p1, const Vec3& p2, const WrapSegmentResult& r) {
+  // Only picks the discrete solver's basin (the side); it converges on its own.
+  std::vector<Vec3> guess{p1};
+  const Vec3 u1 = r.tangent1.cwiseQuotient(e.dimensions), u2 = r.tangent2.cwiseQuotient(e.dimensions);
+  for (int i = 0; i <= 16; ++i) guess.push_back(e.dimensions.cwiseProduct((u1 + (u2 - u1) * (i / 16.0)).normalized()));
+  guess.push_back(p2);
+  return guess;
+}
 
-namespace trunkfes {
-namespace {
-
-// The automatic-differentiation gradient of the ellipsoid wrap's length
-// equals central differences of wrap_segment's length.
-TEST(EllipsoidWrap, LengthGradientMatchesFiniteDifferences) {
-  WrapObject e;
-  e.shape = WrapShape::Ellipsoid;
-  e.dimensions = Vec3(0.08, 0.04, 0.06);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-0.02, 0.02);
-  int checked = 0;
-  for (int quadrant : {0, 1}) {
-    e.quadrant_axis = quadrant ? 2 : -1;
-    e.quadrant_sign = quadrant ? 1 : 0;
-    for (int i = 0; i < 40; ++i) {
-      const Vec3 p1(-0.12 + u(rng), 0.01 + u(rng), 0.015 + u(rng)), p2(0.11 + u(rng), 0.005 + u(rng), -0.02 + u(rng));
-      Vec3 g1, g2;
-      if (ellipsoid_length_gradient(e, p1, p2, g1, g2) != EllipsoidGradient::Wrapped) continue;
-      auto L = [&](const Vec3& a, const Vec3& b) { return wrapped_length(a, b, wrap_segment(e, a, b)); };
-      const double h = 1e-7;
-      for (int k = 0; k < 3; ++k) {
-        Vec3 d = Vec3::Zero();
-        d[k] = h;
-        EXPECT_NEAR(g1[k], (L(p1 + d, p2) - L(p1 - d, p2)) / (2 * h), 1e-6);
-        EXPECT_NEAR(g2[k], (L(p1, p2 + d) - L(p1, p2 - d)) / (2 * h), 1e-6);
+TEST(EllipsoidWrap, GeodesicIsTheConvergedDiscreteShortestPath) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0, gradients = 0;
+  double worst = 0.0, worst_gradient = 0.0;
+  for (const Vec3& axes : {Vec3(0.075, 0.17, 0.13), Vec3(0.08, 0.04, 0.06)}) {
+    for (int quadrant : {0, 1, -1}) {
+      WrapObject e;
+      e.shape = WrapShape::Ellipsoid;
+      e.dimensions = axes;
+      e.quadrant_axis = quadrant ? 2 : -1;
+      e.quadrant_sign = quadrant;
+      for (int k = 0; k < 12; ++k) {
+        const double reach = 1.5 * axes.y();
+        Vec3 p1(u(rng) * axes.x() * 1.3, reach + 0.1 * u(rng), u(rng) * axes.z() * 1.3);
+        Vec3 p2(u(rng) * axes.x() * 1.3, -reach + 0.1 * u(rng), u(rng) * axes.z() * 1.3);
+        if (k % 2) std::swap(p1, p2);
+        const auto r = wrap_segment(e, p1, p2);
+        if (!r.wraps()) continue;
+        EXPECT_TRUE(r.converged);
+        const auto ref = test::discrete_shortest_path(axes, p1, p2, start_on_our_side(e, p1, p2, r));
+        if (!ref.converged) continue;
+        const double diff = std::abs(wrapped_length(p1, p2, r) - ref.length);
+        worst = std::max(worst, diff);
+        EXPECT_LT(diff, 1e-6) << "axes " << axes.transpose() << " quadrant " << quadrant << " case " << k;
+        ++compared;
+        if (k % 4 != 0) continue;  // gradients: a few cases (six discrete solves each)
+        const double h = 2e-4;
+        const Vec3 e1 = (p1 - r.tangent1).normalized();
+        for (int a = 0; a < 3; ++a) {
+          Vec3 dp = Vec3::Zero();
+          dp[a] = h;
+          const auto lp = test::discrete_shortest_path(axes, p1 + dp, p2, start_on_our_side(e, p1, p2, r));
+          const auto lm = test::discrete_shortest_path(axes, p1 - dp, p2, start_on_our_side(e, p1, p2, r));
+          if (!lp.converged || !lm.converged) continue;
+          const double fd = (lp.length - lm.length) / (2 * h);
+          worst_gradient = std::max(worst_gradient, std::abs(fd - e1[a]));
+          EXPECT_NEAR(e1[a], fd, 1e-5);
+          ++gradients;
+        }
       }
-      ++checked;
     }
   }
-  EXPECT_GT(checked, 40);
-  // A segment that misses it has no wrap gradient.
-  Vec3 g1, g2;
-  EXPECT_EQ(ellipsoid_length_gradient(e, Vec3(-0.1, 0.2, 0), Vec3(0.1, 0.2, 0), g1, g2), EllipsoidGradient::NoWrap);
+  EXPECT_GE(compared, 40);
+  EXPECT_GE(gradients, 20);
+  std::cout << compared << " wraps against the discrete shortest path: worst length difference " << worst
+            << " m; " << gradients << " gradient components, worst " << worst_gradient << "\n";
 }
 
 }  // namespace

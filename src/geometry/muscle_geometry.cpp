@@ -117,7 +117,7 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
       t1.arc_to_next = best.arc_length;
       path.nodes.insert(path.nodes.begin() + best_at + 1, {t1, t2});
       path.wrap_active[w] = 1;
-      if (!best.geodesic) path.geodesic = false;
+      if (!best.converged) path.wraps_converged = false;
     }
     const double len = path_length(path.nodes);
     if (std::abs(len - last_length) < 1e-12) break;
@@ -135,10 +135,8 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
 
 // Generalized force of a unit path tension: each straight segment pulls its
 // end points along its unit vector; wrap contact points ride on the wrap body
-// (exact for shortest paths: the envelope theorem). A non-geodesic wrap is
-// handled as one segment whose length L(P1, P2) is differentiated exactly
-// (automatic differentiation) in the wrap frame; the wrap body takes the reaction.
-bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const Muscle& mu, const MusclePath& path,
+// (exact for shortest paths: the envelope theorem).
+void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const MusclePath& path,
                           std::vector<PointForce>& forces, std::vector<Vec3>& force,
                           Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> dl_dq) {
   dl_dq.setZero();
@@ -146,42 +144,7 @@ bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const M
   const auto& n = path.nodes;
   force.assign(n.size(), Vec3::Zero());  // per path node (workspace storage: no allocation per call)
   for (std::size_t i = 0; i + 1 < n.size(); ++i) {
-    if (is_wrap_arc(n, i)) {
-      const WrapObject& wo = model.wrap_objects[mu.wraps[n[i].wrap].wrap_object];
-      if (wo.shape != WrapShape::Ellipsoid) continue;  // rigid with the wrap body
-      // Non-geodesic: replace segments (i-1, i), arc, (i+1, i+2) by L(Pa, Pb).
-      if (i == 0 || i + 2 >= n.size() || n[i - 1].wrap >= 0 || n[i + 2].wrap >= 0) return false;
-      const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
-      const Transform X_WG = X_GW.inverse();
-      const Vec3 pa = X_WG.apply(n[i - 1].position), pb = X_WG.apply(n[i + 2].position);
-      Vec3 ga, gb;
-      if (ellipsoid_length_gradient(wo, pa, pb, ga, gb) != EllipsoidGradient::Wrapped) {
-        // Degenerate plane (end points in line with the centre): central differences.
-        auto L = [&](const Vec3& a, const Vec3& b) {
-          const WrapSegmentResult r = wrap_segment(wo, a, b);
-          if (!r.wraps()) return (b - a).norm();
-          return (r.tangent1 - a).norm() + r.arc_length + (b - r.tangent2).norm();
-        };
-        constexpr double h = 1e-7;
-        for (int k = 0; k < 3; ++k) {
-          Vec3 d = Vec3::Zero();
-          d[k] = h;
-          ga[k] = (L(pa + d, pb) - L(pa - d, pb)) / (2 * h);
-          gb[k] = (L(pa, pb + d) - L(pa, pb - d)) / (2 * h);
-        }
-      }
-      const Vec3 Ga = X_GW.R * ga, Gb = X_GW.R * gb;
-      // The neighbours get the gradient instead of straight-segment pulls.
-      force[i - 1] += Ga;
-      force[i + 2] += Gb;
-      forces.push_back({wo.body, n[i - 1].position, -Ga});
-      forces.push_back({wo.body, n[i + 2].position, -Gb});
-      ++i;  // skip (i+1, i+2): already covered, and (i-1, i) is skipped below
-      continue;
-    }
-    const bool before_nongeodesic = i + 2 < n.size() && n[i + 1].wrap_start &&
-                                    model.wrap_objects[mu.wraps[n[i + 1].wrap].wrap_object].shape == WrapShape::Ellipsoid;
-    if (before_nongeodesic) continue;
+    if (is_wrap_arc(n, i)) continue;  // rigid with the wrap body
     const Vec3 d = n[i + 1].position - n[i].position;
     const double len = d.norm();
     if (len <= 0.0) continue;
@@ -217,7 +180,6 @@ bool analytic_moment_arms(const Model& model, const KinematicsData& kin, const M
     const BodyJacobian& J = kin.body_jacobian[b];
     for (int k : kin.body_coordinates[b]) dl_dq[k] += M.dot(J.col(k).head<3>()) + F.dot(J.col(k).tail<3>());
   }
-  return true;
 }
 
 }  // namespace
@@ -228,15 +190,13 @@ MuscleGeometryData make_muscle_geometry_data(const Model& model) {
   d.moment_arm = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()),
                                        static_cast<Eigen::Index>(model.coordinates.size()));
   d.paths.resize(model.muscles.size());
-  d.perturbed = make_kinematics_data(model);
-  d.scratch_path.resize(1);
   return d;
 }
 
 void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path) {
   const Muscle& mu = model.muscles[muscle];
   path.nodes.clear();
-  path.geodesic = true;
+  path.wraps_converged = true;
   path.wrap_active.assign(mu.wraps.size(), 0);
   path.wrap_status.assign(mu.wraps.size(), WrapStatus::NoWrap);
   path.wrap_cut_by_ends.assign(mu.wraps.size(), 0);
@@ -257,36 +217,14 @@ void compute_path(const Model& model, const KinematicsData& kin, int muscle, Mus
 void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
                              bool with_moment_arms) {
   const int nm = static_cast<int>(model.muscles.size());
-  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
-  bool perturbed_ready = false;
   for (int m = 0; m < nm; ++m) {
     MusclePath& path = data.paths[m];
     compute_path(model, kin, m, path);
     data.length[m] = path.length;
     if (!with_moment_arms) continue;
     auto row = data.moment_arm.row(m);
-    if (analytic_moment_arms(model, kin, model.muscles[m], path, data.forces, data.node_forces, row)) {
-      row *= -1.0;
-      continue;
-    }
-    // A non-geodesic wrap next to another wrap: central differences of the
-    // whole path, each coordinate moved alone.
-    if (!perturbed_ready) {
-      data.perturbed = kin;
-      perturbed_ready = true;
-    }
-    for (Eigen::Index k = 0; k < nq; ++k) {
-      double lengths[2];
-      for (int s = 0; s < 2; ++s) {
-        data.perturbed.q[k] = kin.q[k] + (s == 0 ? kMomentArmStep : -kMomentArmStep);
-        compute_kinematics(model, data.perturbed, false);
-        compute_path(model, data.perturbed, m, data.scratch_path[0]);
-        lengths[s] = data.scratch_path[0].length;
-      }
-      data.perturbed.q[k] = kin.q[k];
-      row[k] = -(lengths[0] - lengths[1]) / (2.0 * kMomentArmStep);
-    }
-    compute_kinematics(model, data.perturbed, false);
+    analytic_moment_arms(kin, model.muscles[m], path, data.forces, data.node_forces, row);
+    row *= -1.0;
   }
 }
 

@@ -1,9 +1,8 @@
 // Muscle paths: active path points, wrapping, musculotendon length and moment
-// arms r = -dl/dq. Moment arms are analytic (each path segment's unit vector
+// arms r = -dl/dq. Moment arms are analytic: each path segment's unit vector
 // projected on the motion of its end points, wrap contact points moving with
-// the wrap body, which is exact for shortest paths) or, for a path over a
-// non-geodesic wrap (ellipsoid), the exact gradient of that wrap's length by
-// automatic differentiation.
+// the wrap body, which is exact because every wrapped path is a shortest path
+// (the envelope theorem).
 #pragma once
 #include <vector>
 
@@ -32,7 +31,6 @@ struct PointForce {
 struct MusclePath {
   double length = 0.0;
   std::vector<PathNode> nodes;
-  bool geodesic = true;
   std::vector<unsigned char> wrap_active;  // per PathWrap of the muscle
   // Why each wrap is on or off, for reporting switches: the status of the
   // chosen segment (or of the last segment tried), and whether a finite
@@ -41,6 +39,7 @@ struct MusclePath {
   std::vector<WrapStatus> wrap_status;
   std::vector<unsigned char> wrap_cut_by_ends;
   std::vector<signed char> wrap_direction;  // cylinders: side gone round
+  bool wraps_converged = true;  // false if an ellipsoid wrap found no shortest path (WrapSegmentResult)
 };
 
 // Scratch and results for all muscles, one per thread.
@@ -48,8 +47,6 @@ struct MuscleGeometryData {
   std::vector<double> length;          // per muscle
   Eigen::MatrixXd moment_arm;          // muscles x coordinates, partial (joint-level)
   std::vector<MusclePath> paths;       // per muscle
-  KinematicsData perturbed;            // scratch for finite differences
-  std::vector<MusclePath> scratch_path;
   std::vector<PointForce> forces;
   std::vector<Vec3> node_forces;
 };
@@ -64,8 +61,5 @@ void compute_path(const Model& model, const KinematicsData& kin, int muscle, Mus
 // arms about free coordinates are coupler_jacobian(model, q)^T applied to a row.
 void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
                              bool with_moment_arms = true);
-
-// Finite-difference step for non-geodesic paths (rad or m).
-inline constexpr double kMomentArmStep = 1e-6;
 
 }  // namespace trunkfes

@@ -1,7 +1,9 @@
 #include "geometry/wrapping.hpp"
 
 #include <cmath>
-#include <unsupported/Eigen/AutoDiff>
+#include <algorithm>
+#include <array>
+#include <limits>
 
 namespace trunkfes {
 namespace {
@@ -125,40 +127,6 @@ void wrap_plane(const Vec3& p1, const Vec3& p2, int preferred_axis, Vec3& e1, Ve
   e2 = n.normalized().cross(e1);
 }
 
-// Length of the arc t -> to_real (cos t e1 + sin t e2) (unit circle in the
-// scaled space) from angle1, going dir, over theta: composite 4-point
-// Gauss-Legendre on 8 panels, cos/sin by angle addition from a few trig calls.
-// Templated so the ellipsoid's length can be differentiated automatically.
-template <class T>
-T mapped_arc_length(const Vec3& scale, const Eigen::Matrix<T, 3, 1>& e1, const Eigen::Matrix<T, 3, 1>& e2, const T& angle1,
-                    int dir, const T& theta) {
-  using std::cos;
-  using std::sin;
-  static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
-  static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
-  constexpr int panels = 8;
-  const T h = theta / double(panels);
-  T co[4], so[4];
-  for (int g = 0; g < 4; ++g) {
-    co[g] = cos(double(dir) * h * (0.5 * (1.0 + gx[g])));
-    so[g] = sin(double(dir) * h * (0.5 * (1.0 + gx[g])));
-  }
-  const T ch = cos(double(dir) * h), sh = sin(double(dir) * h);
-  T cb = cos(angle1), sb = sin(angle1);
-  const Eigen::Matrix<T, 3, 1> u = scale.cast<T>().cwiseProduct(e1), v = scale.cast<T>().cwiseProduct(e2);
-  T len = T(0.0);
-  for (int p = 0; p < panels; ++p) {
-    for (int g = 0; g < 4; ++g) {
-      const T ct = cb * co[g] - sb * so[g], st = sb * co[g] + cb * so[g];
-      len += (0.5 * gw[g]) * h * (v * ct - u * st).norm();
-    }
-    const T cn = cb * ch - sb * sh;
-    sb = sb * ch + cb * sh;
-    cb = cn;
-  }
-  return len;
-}
-
 // The discrete part of a ball wrap (sphere, or unit sphere in the scaled
 // space of an ellipsoid): status, wrap plane and direction.
 struct BallChoice {
@@ -192,69 +160,335 @@ BallChoice choose_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, doub
   return b;
 }
 
-// Sphere of radius R in (possibly scaled) coordinates. `to_real` maps a point
-// of that space back to the wrap frame (identity for a true sphere).
-WrapSegmentResult wrap_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, double R,
-                            const Eigen::DiagonalMatrix<double, 3>& to_real, bool geodesic) {
+// Sphere of radius R at the origin: great-circle arc in the plane through
+// the centre and both end points.
+WrapSegmentResult wrap_sphere(const WrapObject& w, const Vec3& p1, const Vec3& p2) {
   WrapSegmentResult r;
-  r.geodesic = geodesic;
-  const BallChoice b = choose_ball(w, q1, q2, R);
+  const double R = w.radius;
+  const BallChoice b = choose_ball(w, p1, p2, R);
   r.status = b.status;
   if (!r.wraps()) return r;
   const CircleCandidate& c = b.c;
   auto point_at = [&](double ang) -> Vec3 { return R * (std::cos(ang) * b.e1 + std::sin(ang) * b.e2); };
-  r.tangent1 = to_real * point_at(c.angle1);
-  r.tangent2 = to_real * point_at(c.angle1 + c.dir * c.theta);
-  r.arc_length = geodesic ? R * c.theta : mapped_arc_length<double>(to_real.diagonal(), b.e1, b.e2, c.angle1, c.dir, c.theta);
+  r.tangent1 = point_at(c.angle1);
+  r.tangent2 = point_at(c.angle1 + c.dir * c.theta);
+  r.arc_length = R * c.theta;
+  return r;
+}
+
+// The ellipsoid's shortest path: tangent line, geodesic, tangent line.
+//
+// Semi-axes d, D = diag(1/d^2); the surface is x'Dx = 1, outward normal n ~ Dx.
+// A unit-speed geodesic obeys x' = t, t' = -(t'Dt / |Dx|^2) Dx (all its
+// curvature is normal). The path is found by shooting: the first contact
+// point T1(phi) runs round p1's circle of tangency (the affine image of the
+// unit sphere's), the geodesic leaves it along T1 - p1 and stops where p2
+// comes into its tangent plane, and phi is solved so that the last tangent
+// points at p2 (1-D Newton; the derivative from the normal Jacobi field,
+// J'' + K J = 0, integrated with the geodesic). Newton starts at the affine
+// solution (phi = 0) with coarse steps and finishes with fine ones.
+struct GeodesicState {
+  Vec3 x, t;      // point and unit tangent
+  double J, dJ;   // normal Jacobi field along b = n x t of the phi-variation, and dJ/ds
+};
+
+struct Ellipsoid {
+  Vec3 D;     // 1 / semi-axes^2
+  double k0;  // 1 / (a b c)^2: Gaussian curvature K = k0 / |Dx|^4
+  GeodesicState rate(const GeodesicState& s) const {
+    const Vec3 Dx = D.cwiseProduct(s.x);
+    const double inv_g2 = 1.0 / Dx.squaredNorm();  // one division: the step's latency is in this chain
+    return {s.t, -(s.t.cwiseProduct(D).dot(s.t) * inv_g2) * Dx, s.dJ, -k0 * inv_g2 * inv_g2 * s.J};
+  }
+  // Back onto the surface and its tangent plane after a step (the integrator
+  // drifts off both by about 1e-9; projecting cuts the length error about
+  // sevenfold). The drift is so small that first-order rescaling is exact to
+  // rounding. Returns the next step's length, `turn` radians of normal turning.
+  double project(GeodesicState& s, double turn) const {
+    s.x *= 1.5 - 0.5 * s.x.cwiseProduct(D).dot(s.x);
+    const Vec3 Dx = D.cwiseProduct(s.x);
+    const double g2 = Dx.squaredNorm();
+    s.t -= (Dx.dot(s.t) / g2) * Dx;
+    s.t *= 1.5 - 0.5 * s.t.squaredNorm();
+    return turn * std::sqrt(g2) / s.t.cwiseProduct(D).dot(s.t);
+  }
+  double step_length(const GeodesicState& s, double turn) const {
+    return turn * D.cwiseProduct(s.x).norm() / s.t.cwiseProduct(D).dot(s.t);
+  }
+  // Zero where p2 lies in the tangent plane at x; negative while p2 is hidden.
+  double visible(const Vec3& x, const Vec3& p2) const { return D.cwiseProduct(x).dot(p2 - x); }
+  double visible_rate(const GeodesicState& s, const Vec3& p2) const {
+    return D.cwiseProduct(s.t).dot(p2 - s.x) - D.cwiseProduct(s.x).dot(s.t);
+  }
+};
+
+GeodesicState axpy(const GeodesicState& s, double h, const GeodesicState& k) {
+  return {s.x + h * k.x, s.t + h * k.t, s.J + h * k.J, s.dJ + h * k.dJ};
+}
+
+GeodesicState rk4_step(const Ellipsoid& e, const GeodesicState& s, double h) {
+  const GeodesicState k1 = e.rate(s);
+  const GeodesicState k2 = e.rate(axpy(s, 0.5 * h, k1));
+  const GeodesicState k3 = e.rate(axpy(s, 0.5 * h, k2));
+  const GeodesicState k4 = e.rate(axpy(s, h, k3));
+  const double w = h / 6.0;
+  return {s.x + w * (k1.x + 2 * k2.x + 2 * k3.x + k4.x), s.t + w * (k1.t + 2 * k2.t + 2 * k3.t + k4.t),
+          s.J + w * (k1.J + 2 * k2.J + 2 * k3.J + k4.J), s.dJ + w * (k1.dJ + 2 * k2.dJ + 2 * k3.dJ + k4.dJ)};
+}
+
+// Root in [0, 1] of the cubic Hermite interpolant of values v0 < 0 <= v1 and
+// slopes m0, m1 (per unit parameter): Newton from the secant, kept in the bracket.
+double hermite_root(double v0, double m0, double v1, double m1) {
+  double u = v0 / (v0 - v1);
+  for (int it = 0; it < 6; ++it) {
+    const double u2 = u * u, u3 = u2 * u;
+    const double f = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * m1;
+    const double df = (6 * u2 - 6 * u) * (v0 - v1) + (3 * u2 - 4 * u + 1) * m0 + (3 * u2 - 2 * u) * m1;
+    if (!(df > 0)) break;
+    u = std::clamp(u - f / df, 0.0, 1.0);
+  }
+  return u;
+}
+
+// How a shot ended.
+enum class ShotEnd { Visible, Missed, TooLong };
+
+// Integrates the geodesic from s with steps of `turn` radians of normal
+// turning until p2 comes into view (Visible). When p2 lies close to the
+// surface its visible cap is small and a shot can pass beside it: the shot
+// then ends where p2 came nearest to view (Missed), which still tells Newton
+// which way to turn. TooLong: neither within max_length.
+ShotEnd shoot(const Ellipsoid& e, GeodesicState s, const Vec3& p2, double turn, bool refine_end, double max_length,
+              GeodesicState& end, double& length) {
+  length = 0.0;
+  end = s;
+  double v = e.visible(s.x, p2);
+  if (v >= 0.0) return ShotEnd::Visible;
+  double rate = e.visible_rate(s, p2);
+  if (rate <= 0.0) return ShotEnd::Missed;
+  double h = e.step_length(s, turn);
+  while (length < max_length) {
+    GeodesicState n = rk4_step(e, s, h);
+    const double h_next = e.project(n, turn);
+    const double vn = e.visible(n.x, p2), rate_n = e.visible_rate(n, p2);
+    if (vn < 0.0 && rate_n > 0.0) {
+      s = n;
+      v = vn;
+      rate = rate_n;
+      length += h;
+      h = h_next;
+      continue;
+    }
+    // p2 comes into view in this step, or v peaks in it. Past a peak, look
+    // before it only: p2's visible cap can be shorter than a step, and the
+    // path must leave the surface where p2 first comes into view.
+    double span = h;
+    GeodesicState far = n;
+    double v_far = vn, rate_far = rate_n;
+    if (rate_n <= 0.0) {
+      span = h * rate / (rate - rate_n);
+      far = rk4_step(e, s, span);
+      v_far = e.visible(far.x, p2);
+      rate_far = std::max(0.0, e.visible_rate(far, p2));
+      if (v_far < 0.0) {
+        e.project(far, 0.0);
+        end = far;
+        length += span;
+        return ShotEnd::Missed;
+      }
+    }
+    // A cubic through v and its rate at both ends, then one Newton correction
+    // kept inside the bracket.
+    double tau = span * hermite_root(v, span * rate, v_far, span * rate_far);
+    end = rk4_step(e, s, tau);
+    const double rate_end = e.visible_rate(end, p2);
+    if (refine_end && rate_end > 0.0) {
+      const double refined = tau - e.visible(end.x, p2) / rate_end;
+      if (refined > 0.0 && refined <= span) {
+        tau = refined;
+        end = rk4_step(e, s, tau);
+      }
+    }
+    e.project(end, 0.0);
+    length += tau;
+    return ShotEnd::Visible;
+  }
+  return ShotEnd::TooLong;
+}
+
+// The shooting problem of one wrap: p1's circle of tangency on the unit
+// sphere is cos a1 e1 + sin a1 (cos phi m1 + sin phi m2), phi = 0 the affine
+// solution's first contact point.
+struct EllipsoidShooting {
+  Ellipsoid e;
+  Vec3 d, p1, p2, e1, m1, m2;
+  double ca = 0, sa = 0, max_length = 0;
+  int quadrant_axis = -1, quadrant_sign = 0;
+
+  // One shot from phi: the geodesic, the residual g (the last tangent's miss
+  // of p2 along b, m) and its derivative dg/dphi from the Jacobi field.
+  struct Shot {
+    ShotEnd end = ShotEnd::TooLong;
+    double phi = 0, g = 0, dg = 0, length = 0;
+    Vec3 T1, dT1, t0;
+    GeodesicState last;
+  };
+  Vec3 contact1(double phi) const { return d.cwiseProduct(ca * e1 + sa * (std::cos(phi) * m1 + std::sin(phi) * m2)); }
+  Shot shoot_at(double phi, bool fine) const {
+    constexpr double kCoarseTurn = 0.25, kFineTurn = 1.0 / 16.0;  // radians of normal turning per step
+    Shot r;
+    r.phi = phi;
+    r.T1 = contact1(phi);
+    r.dT1 = d.cwiseProduct(sa * (-std::sin(phi) * m1 + std::cos(phi) * m2));
+    const Vec3 lead = r.T1 - p1;
+    const double lead_len = lead.norm();
+    GeodesicState s;
+    s.x = r.T1;
+    s.t = r.t0 = lead / lead_len;
+    const Vec3 b0 = e.D.cwiseProduct(r.T1).normalized().cross(s.t);
+    s.J = r.dT1.dot(b0);
+    s.dJ = (r.dT1 - s.t * s.t.dot(r.dT1)).dot(b0) / lead_len;  // the start direction turns with phi
+    r.end = shoot(e, s, p2, fine ? kFineTurn : kCoarseTurn, fine, max_length, r.last, r.length);
+    const Vec3 tail = p2 - r.last.x;
+    const Vec3 b2 = e.D.cwiseProduct(r.last.x).normalized().cross(r.last.t);
+    r.g = b2.dot(tail);
+    r.dg = -(tail.norm() * r.last.dJ + r.last.J);
+    return r;
+  }
+  // The converged wrap from the last shot and its Newton move dphi, applied
+  // to first order (the length is stationary in phi: its error is second order).
+  WrapSegmentResult finish(const Shot& s, double dphi) const {
+    WrapSegmentResult r;
+    r.status = WrapStatus::Mandatory;
+    const Vec3 tail = p2 - s.last.x, t2 = s.last.t;
+    const Vec3 b2 = e.D.cwiseProduct(s.last.x).normalized().cross(t2);
+    const double wt = e.D.cwiseProduct(t2).dot(tail), wb = e.D.cwiseProduct(b2).dot(tail);
+    r.tangent1 = contact1(s.phi + dphi);
+    r.tangent2 = s.last.x + dphi * s.last.J * (b2 - (wb / wt) * t2);
+    r.arc_length = s.length + dphi * (-s.dT1.dot(s.t0) - s.last.J * wb / wt);
+    return r;
+  }
+  // Newton (coarse shots, then fine) from phi; inside [lo, hi] when given a
+  // bracket of a sign change of g, g(lo) < 0 when lo_negative (bisection when
+  // Newton leaves it).
+  bool solve(double phi, double lo, double hi, bool lo_negative, WrapSegmentResult& out) {
+    constexpr double kFineFrom = 3e-3;    // m: coarse shots until Newton moves T1 less than this
+    constexpr double kAcceptMove = 5e-5;  // m: a fine Newton move this small is applied to first order
+    const bool bracketed = lo < hi;
+    bool fine = false;
+    for (int it = 0; it < 40; ++it) {
+      const Shot s = shoot_at(phi, fine);
+      if (s.end == ShotEnd::TooLong) return false;
+      if (s.end == ShotEnd::Visible && std::abs(s.g) < std::abs(nearest.g)) nearest = s;
+      if (bracketed && !fine) ((s.g < 0) == lo_negative ? lo : hi) = phi;
+      double dphi = std::clamp(-s.g / s.dg, -0.5, 0.5);
+      if (!std::isfinite(dphi)) dphi = 0.5;
+      const double move = std::abs(dphi) * s.dT1.norm();
+      // p2 must lie ahead of the last contact point, not behind it.
+      const bool ahead = s.last.t.dot(p2 - s.last.x) > 0.0;
+      if (fine && s.end == ShotEnd::Visible && ahead && move < kAcceptMove) {
+        // The family's length L(phi) has L' ~ -J g / |p2 - T2|, so at the root
+        // L'' ~ -J dg / |p2 - T2|: a path with J dg > 0 is a longest one in
+        // phi, not a shortest.
+        if (s.last.J * s.dg >= 0.0) return false;
+        out = finish(s, dphi);
+        return true;
+      }
+      fine = s.end == ShotEnd::Visible && move < kFineFrom;
+      phi += dphi;
+      if (bracketed && !(phi > lo && phi < hi)) {
+        phi = 0.5 * (lo + hi);
+        fine = false;
+      }
+    }
+    return false;
+  }
+  Shot nearest = [] {  // the visible shot of smallest |g| so far
+    Shot s;
+    s.g = std::numeric_limits<double>::infinity();
+    return s;
+  }();
+  // How far the arc lies on the quadrant's side (its contact points' mean).
+  double side(const WrapSegmentResult& r) const {
+    return quadrant_sign == 0 || quadrant_axis < 0 ? 0.0 : quadrant_sign * (r.tangent1 + r.tangent2)[quadrant_axis];
+  }
+};
+
+// Every geodesic path round p1's circle of tangency: coarse shots at 24
+// starts, Newton in each bracket of a sign change; the shortest on the
+// quadrant's side (the shortest of all when none is). For the rare wraps
+// whose Newton from the affine start fails or lands on the other side.
+bool scan_ellipsoid(EllipsoidShooting& P, WrapSegmentResult& out) {
+  constexpr int kStarts = 24;
+  std::array<EllipsoidShooting::Shot, kStarts> shots;
+  for (int k = 0; k < kStarts; ++k) shots[k] = P.shoot_at(2.0 * M_PI * k / kStarts, false);
+  bool found = false, found_on_side = false;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < kStarts; ++k) {
+    const auto& a = shots[k];
+    const auto& b = shots[(k + 1) % kStarts];
+    if (a.end == ShotEnd::TooLong || b.end == ShotEnd::TooLong || (a.g < 0) == (b.g < 0)) continue;
+    const double lo = a.phi, hi = k + 1 < kStarts ? b.phi : 2.0 * M_PI;
+    WrapSegmentResult r;
+    if (!P.solve(std::abs(a.g) < std::abs(b.g) ? lo : hi, lo, hi, a.g < 0, r)) continue;
+    const double len = (r.tangent1 - P.p1).norm() + r.arc_length + (P.p2 - r.tangent2).norm();
+    const bool on_side = P.side(r) >= 0.0;
+    if (found_on_side && !on_side) continue;
+    if ((on_side && !found_on_side) || len < best) {
+      best = len;
+      out = r;
+      found = true;
+      found_on_side = on_side;
+    }
+  }
+  return found;
+}
+
+WrapSegmentResult wrap_ellipsoid(const WrapObject& w, const Vec3& p1, const Vec3& p2) {
+  const Vec3& d = w.dimensions;
+  const BallChoice b = choose_ball(w, p1.cwiseQuotient(d), p2.cwiseQuotient(d), 1.0);
+  WrapSegmentResult r;
+  r.status = b.status;
+  if (!r.wraps()) return r;
+  EllipsoidShooting P;
+  P.e.D = d.cwiseProduct(d).cwiseInverse();
+  P.e.k0 = P.e.D.prod();
+  P.d = d;
+  P.p1 = p1;
+  P.p2 = p2;
+  P.e1 = b.e1;
+  P.m1 = double(b.c.dir) * b.e2;
+  P.m2 = P.e1.cross(P.m1);
+  const double a1 = std::acos(1.0 / p1.cwiseQuotient(d).norm());
+  P.ca = std::cos(a1);
+  P.sa = std::sin(a1);
+  P.max_length = 2.0 * M_PI * d.maxCoeff();
+  P.quadrant_axis = w.quadrant_axis;
+  P.quadrant_sign = w.quadrant_sign;
+  if (P.solve(0.0, 0.0, 0.0, true, r) && P.side(r) >= 0.0) return r;
+  if (scan_ellipsoid(P, r)) return r;
+  // No shortest path found (not seen on the reference models): the shot
+  // that came nearest, said so.
+  if (!std::isfinite(P.nearest.g)) {
+    r = {};
+    r.status = WrapStatus::NoWrap;
+  } else {
+    r = P.finish(P.nearest, 0.0);
+  }
+  r.converged = false;
   return r;
 }
 
 }  // namespace
-
-EllipsoidGradient ellipsoid_length_gradient(const WrapObject& w, const Vec3& p1, const Vec3& p2, Vec3& g1, Vec3& g2) {
-  using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
-  using V = Eigen::Matrix<AD, 3, 1>;
-  const Vec3& d = w.dimensions;
-  const BallChoice b = choose_ball(w, p1.cwiseQuotient(d), p2.cwiseQuotient(d), 1.0);
-  if (b.status != WrapStatus::Mandatory) return EllipsoidGradient::NoWrap;
-  if (b.degenerate_plane) return EllipsoidGradient::Degenerate;
-  // The same construction as wrap_ball, with the discrete choices frozen, in
-  // forward-mode automatic differentiation with respect to (p1, p2).
-  V P1, P2;
-  for (int i = 0; i < 3; ++i) {
-    P1[i] = AD(p1[i], 6, i);
-    P2[i] = AD(p2[i], 6, 3 + i);
-  }
-  const V q1 = P1.cwiseQuotient(d.cast<AD>()), q2 = P2.cwiseQuotient(d.cast<AD>());
-  const AD r1 = q1.norm(), r2 = q2.norm();
-  const V e1 = q1 / r1;
-  const V n = q1.cross(q2);
-  const V e2 = (n / n.norm()).cross(e1);
-  const AD phi2 = atan2(q2.dot(e2), q2.dot(e1));  // phi1 = 0: q1 lies along e1
-  const int dir = b.c.dir;
-  const double shift = b.c.sweep - dir * std::atan2(p2.cwiseQuotient(d).dot(b.e2), p2.cwiseQuotient(d).dot(b.e1));
-  const AD a1 = acos(AD(1.0) / r1), a2 = acos(AD(1.0) / r2);
-  const AD theta = AD(double(dir)) * phi2 + AD(shift) - a1 - a2;
-  const AD ang1 = AD(double(dir)) * a1, ang2 = ang1 + AD(double(dir)) * theta;
-  const V t1 = d.cast<AD>().cwiseProduct(e1 * cos(ang1) + e2 * sin(ang1));
-  const V t2 = d.cast<AD>().cwiseProduct(e1 * cos(ang2) + e2 * sin(ang2));
-  const AD length = (P1 - t1).norm() + mapped_arc_length<AD>(d, e1, e2, ang1, dir, theta) + (P2 - t2).norm();
-  g1 = length.derivatives().head<3>();
-  g2 = length.derivatives().tail<3>();
-  return EllipsoidGradient::Wrapped;
-}
 
 WrapSegmentResult wrap_segment(const WrapObject& w, const Vec3& p1, const Vec3& p2) {
   switch (w.shape) {
     case WrapShape::Cylinder:
       return wrap_cylinder(w, p1, p2);
     case WrapShape::Sphere:
-      return wrap_ball(w, p1, p2, w.radius, Eigen::DiagonalMatrix<double, 3>(1.0, 1.0, 1.0), true);
-    case WrapShape::Ellipsoid: {
-      const Vec3& d = w.dimensions;
-      const Vec3 q1 = p1.cwiseQuotient(d), q2 = p2.cwiseQuotient(d);
-      return wrap_ball(w, q1, q2, 1.0, Eigen::DiagonalMatrix<double, 3>(d.x(), d.y(), d.z()), false);
-    }
+      return wrap_sphere(w, p1, p2);
+    case WrapShape::Ellipsoid:
+      return wrap_ellipsoid(w, p1, p2);
   }
   return {};
 }
