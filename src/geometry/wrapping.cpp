@@ -22,20 +22,30 @@ struct CircleCandidate {
   double mid_angle() const { return angle1 + dir * 0.5 * theta; }
 };
 
-CircleCandidate circle_candidate(double x1, double y1, double x2, double y2, double R, int dir) {
+// Both directions' candidates (they share the distances and angles, the
+// costly part).
+struct CirclePair {
+  CircleCandidate ccw, cw;
+};
+
+CirclePair circle_candidates(double x1, double y1, double x2, double y2, double R) {
   const double d1 = std::hypot(x1, y1), d2 = std::hypot(x2, y2);
   const double a1 = std::acos(std::min(1.0, R / d1)), a2 = std::acos(std::min(1.0, R / d2));
   const double phi1 = std::atan2(y1, x1), phi2 = std::atan2(y2, x2);
-  double sweep = std::fmod(dir * (phi2 - phi1), kTwoPi);
-  if (sweep < 0) sweep += kTwoPi;
-  CircleCandidate c;
-  c.dir = dir;
-  c.sweep = sweep;
-  c.theta = sweep - a1 - a2;
-  c.angle1 = phi1 + dir * a1;
-  c.tangent1 = std::sqrt(std::max(0.0, d1 * d1 - R * R));
-  c.tangent2 = std::sqrt(std::max(0.0, d2 * d2 - R * R));
-  return c;
+  const double tangent1 = std::sqrt(std::max(0.0, d1 * d1 - R * R)), tangent2 = std::sqrt(std::max(0.0, d2 * d2 - R * R));
+  CirclePair pair;
+  for (int dir : {+1, -1}) {
+    double sweep = std::fmod(dir * (phi2 - phi1), kTwoPi);
+    if (sweep < 0) sweep += kTwoPi;
+    CircleCandidate& c = dir > 0 ? pair.ccw : pair.cw;
+    c.dir = dir;
+    c.sweep = sweep;
+    c.theta = sweep - a1 - a2;
+    c.angle1 = phi1 + dir * a1;
+    c.tangent1 = tangent1;
+    c.tangent2 = tangent2;
+  }
+  return pair;
 }
 
 // Does the segment p1-p2 pass strictly inside a circle/sphere of radius R at 0?
@@ -75,8 +85,7 @@ WrapSegmentResult wrap_cylinder(const WrapObject& w, const Vec3& p1, const Vec3&
   const bool hits = segment_hits_ball(a, b, R);
   // A quadrant on the cylinder axis (z) cannot choose a side: unconstrained.
   const bool constrained = w.quadrant_sign != 0 && w.quadrant_axis >= 0 && w.quadrant_axis < 2;
-  const auto ccw = circle_candidate(a.x(), a.y(), b.x(), b.y(), R, +1);
-  const auto cw = circle_candidate(a.x(), a.y(), b.x(), b.y(), R, -1);
+  const auto [ccw, cw] = circle_candidates(a.x(), a.y(), b.x(), b.y(), R);
   auto side = [&](double ang) {
     return w.quadrant_sign * (w.quadrant_axis == 0 ? std::cos(ang) : std::sin(ang));
   };
@@ -149,8 +158,7 @@ BallChoice choose_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, doub
   b.degenerate_plane = q1.cross(q2).norm() < 1e-12 * q1.norm() * q2.norm();
   wrap_plane(q1, q2, constrained ? w.quadrant_axis : -1, b.e1, b.e2);
   const double x1 = q1.dot(b.e1), y1 = q1.dot(b.e2), x2 = q2.dot(b.e1), y2 = q2.dot(b.e2);
-  const auto ccw = circle_candidate(x1, y1, x2, y2, R, +1);
-  const auto cw = circle_candidate(x1, y1, x2, y2, R, -1);
+  const auto [ccw, cw] = circle_candidates(x1, y1, x2, y2, R);
   // Scaling by positive semi-axes keeps signs, so the quadrant test can use q.
   auto side = [&](double ang) {
     return constrained ? w.quadrant_sign * (R * (std::cos(ang) * b.e1 + std::sin(ang) * b.e2))[w.quadrant_axis] : 0.0;

@@ -42,8 +42,16 @@ void compute_kinematics(const Model& model, KinematicsData& data, bool with_jaco
     Mat3 R_FM = Mat3::Identity();
     BodyJacobian* J = nullptr;
     if (with_jacobians) {
+      // Only the columns of the coordinates that move the body can be
+      // nonzero, and which ones is fixed by the tree: copy the parent's and
+      // reset the joint's own (the rest stays zero from make_kinematics_data).
       J = &data.body_jacobian[j.child_body];
-      *J = data.body_jacobian[j.parent_body];
+      const BodyJacobian& JP = data.body_jacobian[j.parent_body];
+      if (J->cols() != nq) J->setZero(6, nq);
+      for (const auto* axes : {&j.rotation, &j.translation})
+        for (const TransformAxis& a : *axes)
+          if (a.function && a.coordinate >= 0) J->col(a.coordinate).setZero();
+      for (int k : data.body_coordinates[j.parent_body]) J->col(k) = JP.col(k);
     }
     Vec3 w_cols[3];
     for (int i = 0; i < 3; ++i) {
