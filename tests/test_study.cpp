@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <stdexcept>
 
 #include "modelfile/osim_reader.hpp"
 #include "study/study.hpp"
@@ -26,6 +28,70 @@ struct Fixture {
 const Fixture& fx() {
   static const Fixture f;
   return f;
+}
+
+// No answer for a posture the model does not cover (issue 11): non-finite
+// angles or angles whose mapping leaves a coordinate's range are errors that
+// name the coordinate and its range, for one posture and, before any solve,
+// for a study grid.
+TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
+  const auto& f = fx();
+  SeatedWorkspace ws(f.model);
+  const Case c8 = f.case_of(8);
+  auto message = [&](double pitch, double roll) {
+    try {
+      solve_posture(f.model, f.setup, c8, pitch, roll, ws);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(1e10 * kDeg, 0.0).find("coordinate 'pelvic_pitch' at 3.10559e+09 deg, outside its range -45 to 45 deg"),
+            std::string::npos)
+      << message(1e10 * kDeg, 0.0);
+  EXPECT_NE(message(std::nan(""), 0.0).find("must be finite"), std::string::npos);
+  EXPECT_NE(message(0.0, std::numeric_limits<double>::infinity()).find("must be finite"), std::string::npos);
+  EXPECT_EQ(message(55 * kDeg, 20 * kDeg), "");  // the grid's corner is inside
+  EXPECT_EQ(posture_range_error(f.model, f.setup.configuration, 55 * kDeg, 20 * kDeg), "");
+  // A grid to 180 deg of flexion: refused before any posture is solved.
+  StudyDefinition wide = f.study;
+  wide.pitch.to_deg = 180;
+  try {
+    run_study(f.model, wide, {1}, 1);
+    ADD_FAILURE() << "a grid leaving the model ran";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos) << what;
+    EXPECT_NE(what.find("outside its range"), std::string::npos) << what;
+  }
+}
+
+// The invariant every feasible answer meets before it is reported: bounds
+// and moment equalities (a violation is an error, not a result).
+TEST(FeasibleSolution, InvariantCatchesWhatASolverCouldGetWrong) {
+  Eigen::MatrixXd A(2, 3);
+  A << 10, -5, 0, 0, 4, 8;
+  const Eigen::VectorXd u = (Eigen::VectorXd(3) << 0.5, 0.2, 0.25).finished();
+  const Eigen::VectorXd b = A * u;
+  EXPECT_EQ(feasible_solution_error(A, u, b), "");
+  Eigen::VectorXd over = u;
+  over[1] = 1.01;
+  EXPECT_NE(feasible_solution_error(A, over, A * over).find("excitation 1.01 on channel 1"), std::string::npos);
+  Eigen::VectorXd nan = u;
+  nan[2] = std::nan("");
+  EXPECT_NE(feasible_solution_error(A, nan, b).find("must be finite, in [0, 1]"), std::string::npos);
+  Eigen::VectorXd off = b;
+  off[1] += 1e-3;
+  EXPECT_NE(feasible_solution_error(A, u, off).find("misses the moment about DOF 1 by -0.001"), std::string::npos)
+      << feasible_solution_error(A, u, off);
+  off[1] = b[1] + 0.5e-6;  // within 1e-6 x max(1, |b|)
+  EXPECT_EQ(feasible_solution_error(A, u, off), "");
+  // Every feasible posture of the reference study's case 8 passes it (solve_posture would throw).
+  SeatedWorkspace ws(fx().model);
+  int feasible = 0;
+  for (double p = -25; p <= 55; p += 10)
+    for (double r = 0; r <= 20; r += 10) feasible += solve_posture(fx().model, fx().setup, fx().case_of(8), p * kDeg, r * kDeg, ws).feasible;
+  EXPECT_GT(feasible, 10);
 }
 
 TEST(StudyFile, ReferenceStudyHasTheSpecCases) {
@@ -270,6 +336,17 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
                                          "angles (columns: time, flex, bend)"),
               std::string::npos)
         << e.what();
+  }
+  // A frame the model does not cover (a value of 1e308, NaN) is an error naming the frame, not a NaN answer.
+  for (const double bad : {1e308, std::nan("")}) {
+    StorageTable wild = deg;
+    wild.rows[3][1] = bad;
+    try {
+      track_motion(fx().model, fx().study, 8, wild, "wild.mot", "flex", "bend", 2);
+      ADD_FAILURE() << "a frame at " << bad << " deg was solved";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("wild.mot: frame 4 (time 0.3): trunk pitch"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -84,6 +84,14 @@ void set_posture_angle(const Model& model, const SeatedConfiguration::Angle& ang
 
 double pelvic_pitch_of(const SeatedConfiguration& config, double trunk_pitch_rad);
 
+// Why this posture cannot be evaluated, or "" when it can: the angles must be
+// finite and, after the posture mapping, every coordinate inside the model's
+// range for it (Coordinate::range_min..range_max, 1e-9 slack). The message
+// names the posture, the coordinate, its value and its range (degrees for
+// rotational coordinates, metres otherwise).
+std::string posture_range_error(const Model& model, const SeatedConfiguration& config, double trunk_pitch_rad,
+                                double trunk_roll_rad);
+
 // The posture a coordinate vector (couplers applied) is in: trunk pitch =
 // pelvic + lumbar pitch, trunk roll. For recorded motions.
 struct TrunkPosture {

@@ -1,8 +1,11 @@
 #include "study/seated_statics.hpp"
 
+#include <sstream>
+
 #include <glpk.h>
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace trunkfes {
@@ -221,6 +224,15 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
   sol.trunk_roll = roll;
   std::vector<double>& q = ws.pose.kin.q;
   apply_posture(model, s.configuration, pitch, roll, q);
+  // No answer for a posture the model does not cover (NaN or out-of-range
+  // angles; a NaN angle would leave apply_posture's coordinates at nominal).
+  if (!std::isfinite(pitch) || !std::isfinite(roll))
+    throw std::invalid_argument(posture_range_error(model, s.configuration, pitch, roll));
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Coordinate& co = model.coordinates[i];
+    if (!(q[i] >= co.range_min - 1e-9 && q[i] <= co.range_max + 1e-9))
+      throw std::invalid_argument(posture_range_error(model, s.configuration, pitch, roll));
+  }
   // A seat fixed in ground sees one gravity: evaluate the pose with it (no second gravity pass).
   ws.pose.gravity = s.seat_body == 0 ? s.gravity_nominal : model.gravity;
   evaluate_pose_joint_level(model, ws.pose);
@@ -245,6 +257,23 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
   sol.gravity_moment = seated_gravity_moment(s, ws.gravity);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);
 
+}
+
+std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b) {
+  std::ostringstream os;
+  for (Eigen::Index k = 0; k < u.size(); ++k)
+    if (!(u[k] >= -kExcitationSlack && u[k] <= 1.0 + kExcitationSlack)) {
+      os << "has excitation " << u[k] << " on channel " << k << " (must be finite, in [0, 1])";
+      return os.str();
+    }
+  const double tolerance = kMomentTolerance * std::max(1.0, b.lpNorm<Eigen::Infinity>());
+  const Eigen::VectorXd residual = A * u - b;
+  for (Eigen::Index j = 0; j < residual.size(); ++j)
+    if (!(std::abs(residual[j]) <= tolerance)) {
+      os << "misses the moment about DOF " << j << " by " << residual[j] << " N m (tolerance " << tolerance << ")";
+      return os.str();
+    }
+  return "";
 }
 
 PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Case& c, double pitch, double roll,
@@ -287,6 +316,12 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   sol.excitation = Eigen::VectorXd::Zero(nc);
   sol.force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {
+    if (const std::string why = feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
+      std::ostringstream os;
+      os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * 180.0 / M_PI << " deg, roll "
+         << sol.trunk_roll * 180.0 / M_PI << " deg: the QP reported a solution that " << why;
+      throw std::runtime_error(os.str());
+    }
     for (std::size_t k = 0; k < used.size(); ++k) sol.excitation[used[k]] = r.u[static_cast<Eigen::Index>(k)];
     for (int k = 0; k < nc; ++k) {
       if (sol.excitation[k] >= 1.0 - 1e-9) sol.at_upper_bound.push_back(k);

@@ -149,6 +149,8 @@ ChannelQp channels_that_pull(const SeatedWorkspace& ws);
 // Posture -> coordinates, kinematics, muscle geometry (lengths, joint-level
 // moment arms), and the gravity, passive and required active moments about
 // the equilibrium DOFs, into sol (the part of solve_posture every case shares).
+// Throws std::invalid_argument (posture_range_error's message) for a posture
+// whose angles are not finite or leave a coordinate's range.
 void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, double trunk_pitch_rad, double trunk_roll_rad,
                              SeatedWorkspace& ws, PostureSolution& sol);
 
@@ -157,7 +159,15 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, doubl
 void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const Case& c, SeatedWorkspace& ws,
                              PostureSolution& sol, bool with_load = true);
 
+// The invariant every feasible answer is checked against before it is
+// reported (issue 11): excitations u (per channel) finite and in [0, 1]
+// (kExcitationSlack), and the moment equalities A u = b met within
+// kMomentTolerance x max(1, |b|) N m. Returns "" or what is violated.
+inline constexpr double kExcitationSlack = 1e-9, kMomentTolerance = 1e-6;
+std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b);
+
 // Solves one posture for one case. `with_load` adds the maximum-load LP.
+// Throws std::runtime_error if the QP's answer breaks that invariant.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,
                               double trunk_roll_rad, SeatedWorkspace& ws, bool with_load = true);
 

@@ -1,5 +1,7 @@
 #include "study/study.hpp"
 
+#include <sstream>
+
 #include <omp.h>
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace trunkfes {
@@ -49,6 +52,35 @@ void connected_extent(CaseResult& r, const StudyResult& s) {
 
 }  // namespace
 
+namespace {
+
+// The error of the lowest index raised inside a parallel loop, rethrown after
+// it: an exception must not leave an OpenMP region, and which error is told
+// must not depend on the thread count (every index runs).
+class ParallelError {
+ public:
+  void record(long index, const std::exception& e) {
+#pragma omp critical(trunkfes_parallel_error)
+    if (index < index_) {
+      index_ = index;
+      message_ = e.what();
+      invalid_input_ = dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
+    }
+  }
+  void rethrow() const {
+    if (index_ == std::numeric_limits<long>::max()) return;
+    if (invalid_input_) throw std::invalid_argument(message_);
+    throw std::runtime_error(message_);
+  }
+
+ private:
+  long index_ = std::numeric_limits<long>::max();
+  std::string message_;
+  bool invalid_input_ = false;
+};
+
+}  // namespace
+
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress) {
   StudyResult res;
@@ -82,6 +114,13 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
     res.cases.push_back(std::move(cr));
   }
   const SeatedSetup setup = make_study_setup(model, study);
+  // Every grid posture must map inside the model's coordinate ranges: checked
+  // before any solve (and an exception must not leave the parallel loop).
+  for (int ip = 0; ip < np; ++ip)
+    for (int ir = 0; ir < nr; ++ir) {
+      const std::string why = posture_range_error(model, setup.configuration, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg);
+      if (!why.empty()) throw std::invalid_argument(study.file + ": the posture grid leaves the model: " + why);
+    }
   for (const auto& l : setup.coupled_levels) res.coupled_levels.push_back(l.name);
   for (const auto& d : setup.dofs) res.dof_names.push_back(d.name);
 
@@ -90,6 +129,7 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   const long ncases = static_cast<long>(res.cases.size());
   const long total = per_case * ncases;
   std::atomic<long> done{0};
+  ParallelError error;
   if (threads > 0) omp_set_num_threads(threads);
 #pragma omp parallel
   {
@@ -98,16 +138,21 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
 #pragma omp for schedule(dynamic, 4)
     for (long g = 0; g < per_case; ++g) {
       const int ip = static_cast<int>(g / nr), ir = static_cast<int>(g % nr);
-      evaluate_seated_posture(model, setup, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws, evaluated);
-      for (CaseResult& cr : res.cases) {
-        PostureSolution& sol = cr.grid[static_cast<std::size_t>(g)];
-        sol = evaluated;
-        solve_evaluated_posture(model, setup, cr.c, ws, sol);
+      try {
+        evaluate_seated_posture(model, setup, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws, evaluated);
+        for (CaseResult& cr : res.cases) {
+          PostureSolution& sol = cr.grid[static_cast<std::size_t>(g)];
+          sol = evaluated;
+          solve_evaluated_posture(model, setup, cr.c, ws, sol);
+        }
+      } catch (const std::exception& e) {
+        error.record(g, e);
       }
       const long d = done += ncases;
       if (progress && omp_get_thread_num() == 0 && (d % 256 < ncases || d == total)) progress(d, total);
     }
   }
+  error.rethrow();
   if (progress) progress(total, total);
 
   // Per-case summaries (serial, in case order).
@@ -172,6 +217,17 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
       posture.push_back({tp.pitch, tp.roll});
     }
   }
+  // Every frame must be a posture the model covers: checked before the solves
+  // (an exception must not leave the parallel loop).
+  for (std::size_t f = 0; f < posture.size(); ++f) {
+    const std::string why = posture_range_error(model, setup.configuration, posture[f].first, posture[f].second);
+    if (!why.empty()) {
+      std::ostringstream os;
+      os << motion_label << ": frame " << f + 1 << " (time " << motion.rows[f][0] << "): " << why;
+      throw std::invalid_argument(os.str());
+    }
+  }
+  ParallelError error;
   const long n = static_cast<long>(motion.rows.size());
   out.frames.resize(motion.rows.size());
   for (const auto& r : motion.rows) out.time.push_back(r[0]);
@@ -182,9 +238,14 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
 #pragma omp for schedule(dynamic, 16)
     for (long f = 0; f < n; ++f) {
       const auto& [pitch, roll] = posture[static_cast<std::size_t>(f)];
-      out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, pitch, roll, ws);
+      try {
+        out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, pitch, roll, ws);
+      } catch (const std::exception& e) {
+        error.record(f, e);
+      }
     }
   }
+  error.rethrow();
   return out;
 }
 
