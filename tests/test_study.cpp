@@ -92,6 +92,14 @@ TEST(FeasibleSolution, InvariantCatchesWhatASolverCouldGetWrong) {
   for (double p = -25; p <= 55; p += 10)
     for (double r = 0; r <= 20; r += 10) feasible += solve_posture(fx().model, fx().setup, fx().case_of(8), p * kDeg, r * kDeg, ws).feasible;
   EXPECT_GT(feasible, 10);
+  // A case with no channel: nothing can pull, so a posture asking active moments is not held (it used to crash).
+  Case none;
+  none.id = 99;
+  const PostureSolution s = solve_posture(fx().model, fx().setup, none, 20 * kDeg, 0.0, ws);
+  EXPECT_GT(s.required_moment.lpNorm<Eigen::Infinity>(), 1.0);
+  EXPECT_FALSE(s.feasible);
+  EXPECT_EQ(s.excitation.size(), 0);
+  EXPECT_EQ(s.max_load, 0.0);
 }
 
 TEST(StudyFile, ReferenceStudyHasTheSpecCases) {

@@ -305,12 +305,21 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
         ws.A(j, k) += dof_moment_arm(ws.pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * fmax_active[i];
     }
   // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
-  const double tiny = 1e-12 * std::max(1.0, ws.A.cwiseAbs().maxCoeff());
+  const double tiny = 1e-12 * std::max(1.0, ws.A.size() > 0 ? ws.A.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty matrix is undefined
   ws.A = ws.A.unaryExpr([tiny](double v) { return std::abs(v) < tiny ? 0.0 : v; });
   const ChannelQp qp = channels_that_pull(ws);
   const std::vector<int>& used = qp.used;
   const Eigen::MatrixXd& A = qp.A;
-  const QpResult r = solve_qp(qp.D, A, sol.required_moment, ws.qp);
+  // No channel can pull (or the case has none): no QP to solve (the solver
+  // needs a variable); the posture holds only if it asks no active moment.
+  QpResult r;
+  if (used.empty()) {
+    r.status = sol.required_moment.lpNorm<Eigen::Infinity>() <= kMomentTolerance ? QpStatus::Optimal : QpStatus::Infeasible;
+    r.u.resize(0);
+    with_load = false;  // no channel to hold a load with
+  } else {
+    r = solve_qp(qp.D, A, sol.required_moment, ws.qp);
+  }
   sol.feasible = r.status == QpStatus::Optimal;
   sol.inconsistent_rows = r.inconsistent_rows;
   sol.excitation = Eigen::VectorXd::Zero(nc);
