@@ -46,6 +46,7 @@ add_library(trunkfes_core STATIC
   src/statics/statics.cpp
   src/statics/passive_moments.cpp
   src/output/atomic_file.cpp
+  src/output/results_folder.cpp
   src/output/plot.cpp
   src/optimization/qp.cpp
   src/study/seated_statics.cpp

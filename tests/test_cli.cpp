@@ -1,7 +1,14 @@
 // The command line: outputs, determinism, and clear failures on bad input.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
+#include <chrono>
+#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -247,6 +254,98 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   EXPECT_NE(r.out.find(std::to_string(n_held) + " of " + std::to_string(t.rows.size()) + " frames holdable"), std::string::npos)
       << r.out;
   std::filesystem::remove_all(dir);
+}
+
+// A results folder is complete or absent (issue 11): a run killed at any
+// point (SIGINT or SIGTERM, during the solves or the figures) leaves the
+// previous results byte for byte and no staging folder; a finished rerun
+// replaces the folder whole; targets that are not results folders are refused.
+std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files[e.path().filename().string()] = slurp(e.path());
+  return files;
+}
+
+std::vector<std::string> strays(const std::filesystem::path& parent) {
+  std::vector<std::string> found;
+  for (const auto& e : std::filesystem::directory_iterator(parent))
+    if (e.path().filename().string().find(".staging-") != std::string::npos ||
+        e.path().filename().string().find(".old-") != std::string::npos)
+      found.push_back(e.path().filename().string());
+  return found;
+}
+
+TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
+  const auto parent = fresh_dir("killed");
+  std::filesystem::create_directories(parent);
+  const auto out = parent / "out";
+  const std::string study = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
+  auto launch = [&] {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+      execl(TRUNKFES_CLI, TRUNKFES_CLI, "study", study.c_str(), "-o", out.c_str(), "--cases", "8", "--threads", "2",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return pid;
+  };
+  // A killed first run leaves nothing.
+  {
+    const pid_t pid = launch();
+    usleep(200000);
+    kill(pid, SIGINT);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+    EXPECT_FALSE(std::filesystem::exists(out));
+    EXPECT_TRUE(strays(parent).empty());
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  waitpid(launch(), &status, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const auto complete = folder_bytes(out);
+  ASSERT_GT(complete.size(), 20u);
+  EXPECT_EQ(complete.count(".trunkfes-results"), 1u);
+  // Reruns into it, killed early (solves) to late (figures, index.html).
+  int killed = 0;
+  for (const double at : {0.05, 0.3, 0.6, 0.85}) {
+    for (const int sig : {SIGINT, SIGTERM}) {
+      const pid_t pid = launch();
+      usleep(static_cast<useconds_t>(at * seconds * 1e6));
+      kill(pid, sig);
+      waitpid(pid, &status, 0);
+      killed += WIFSIGNALED(status);
+      EXPECT_TRUE(folder_bytes(out) == complete) << "killed at " << at << " of the run by signal " << sig;
+      EXPECT_TRUE(strays(parent).empty()) << "killed at " << at << " by signal " << sig;
+    }
+  }
+  EXPECT_GE(killed, 6);  // (the last ones may finish first; their folder is then the same complete one)
+  // A finished rerun with other cases replaces the folder whole: no case 8 files stay.
+  EXPECT_EQ(run("study " + study + " -o " + out.string() + " --cases 12").status, 0);
+  EXPECT_FALSE(std::filesystem::exists(out / "case_08.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out / "case_12.csv"));
+  // Targets that are not results folders, checked before any work.
+  std::ofstream(parent / "afile") << "x";
+  const auto a = run("study " + study + " -o " + (parent / "afile").string());
+  EXPECT_EQ(a.status, 1);
+  EXPECT_NE(a.out.find("afile: exists and is not a folder"), std::string::npos) << a.out;
+  std::filesystem::create_directories(parent / "mine");
+  std::ofstream(parent / "mine" / "notes.txt") << "keep";
+  const auto m = run("study " + study + " -o " + (parent / "mine").string());
+  EXPECT_EQ(m.status, 1);
+  EXPECT_NE(m.out.find("is not a trunkfes results folder"), std::string::npos) << m.out;
+  EXPECT_EQ(slurp(parent / "mine" / "notes.txt"), "keep");
+  const auto e = run("study " + study + " -o ''");
+  EXPECT_NE(e.out.find("the output folder is empty"), std::string::npos) << e.out;
+  const auto self = run("study " + study + " -o " + std::string(TRUNKFES_SOURCE_DIR) + "/studies");
+  EXPECT_NE(self.out.find("holds the input"), std::string::npos) << self.out;
+  EXPECT_TRUE(strays(parent).empty());
+  std::filesystem::remove_all(parent);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "output/atomic_file.hpp"
+#include "output/results_folder.hpp"
 #include "statics/statics.hpp"
 
 namespace trunkfes::cli {
@@ -81,6 +82,7 @@ void add_muscle_analysis(CLI::App& app) {
   cmd->add_option("-o,--output", o->out, "Output folder (muscles.csv, gravity.csv, wrapping_events.csv)");
   cmd->callback([o] {
     const Model model = read_osim_file(o->file);
+    ResultsFolder folder(o->out, {o->file});  // checked before the work; filled, then swapped in whole
     std::vector<std::pair<int, double>> fixed;
     std::vector<double> fixed_user;
     for (const std::string& s : o->sets) {
@@ -165,10 +167,11 @@ void add_muscle_analysis(CLI::App& app) {
         for (int c : unlocked) gravity << "," << format_number(ws.gravity_partial[c]);
       gravity << "\n";
     }
-    const std::filesystem::path dir(o->out);
-    write_file_atomically(dir / "muscles.csv", muscles.str());
-    write_file_atomically(dir / "gravity.csv", gravity.str());
-    write_file_atomically(dir / "wrapping_events.csv", events.str());
+    write_file_atomically(folder.staging() / "muscles.csv", muscles.str());
+    write_file_atomically(folder.staging() / "gravity.csv", gravity.str());
+    write_file_atomically(folder.staging() / "wrapping_events.csv", events.str());
+    folder.commit();
+    const std::filesystem::path& dir = folder.target();
     std::cout << "muscle-analysis: " << model.muscles.size() << " muscles x " << poses << " pose(s), " << ws.free.size()
               << " free coordinates -> " << (dir / "muscles.csv").string() << ", " << (dir / "gravity.csv").string()
               << ", " << (dir / "wrapping_events.csv").string() << "\n";

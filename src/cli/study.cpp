@@ -8,6 +8,7 @@
 
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
+#include "output/results_folder.hpp"
 #include "output/study_outputs.hpp"
 
 namespace trunkfes::cli {
@@ -49,6 +50,7 @@ void add_study(CLI::App& app) {
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
     const Model model = read_osim_file(study.model_path);
+    ResultsFolder folder(o->out, {o->file, study.model_path});  // checked before the work; filled, then swapped in whole
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
@@ -63,14 +65,15 @@ void add_study(CLI::App& app) {
                                       if (done == total) std::cerr << "\n";
                                     });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_study_results(r, model, o->out, text.str());
+    write_study_results(r, model, folder.staging(), text.str());
     const std::vector<int> maps = o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations);
     if (study.figures) {
-      write_study_figures(r, o->out, maps);
-      write_study_index(r, o->out, maps);
+      write_study_figures(r, folder.staging(), maps);
+      write_study_index(r, folder.staging(), maps);
     }
+    folder.commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-              << " postures in " << seconds << " s -> " << o->out << "\n";
+              << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
     for (const auto& c : r.cases)
       std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, c.c.channels.size() / 2,

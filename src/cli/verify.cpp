@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "output/atomic_file.hpp"
+#include "output/results_folder.hpp"
 #include "study/study_file.hpp"
 #include "verification/verification.hpp"
 
@@ -34,8 +35,9 @@ void add_verify(CLI::App& app) {
   cmd->callback([o] {
     const Model model = read_osim_file(o->model);
     const StudyDefinition study = read_study_file(o->study);
+    ResultsFolder folder(o->out, {o->model, o->study});  // checked before the work; filled, then swapped in whole
     const VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));
-    const std::filesystem::path dir(o->out);
+    const std::filesystem::path& dir = folder.staging();
     std::ostringstream csv;
     csv << "quantity,published,model,tolerance,verdict,accepted\n";
     int pass = 0, criteria = 0, failed = 0;
@@ -54,9 +56,10 @@ void add_verify(CLI::App& app) {
     }
     write_file_atomically(dir / "verification.csv", csv.str());
     for (const auto& f : rep.figures) write_line_plot(f.plot, dir / f.name);
+    folder.commit();
     std::cout << pass << " of " << criteria << " checks pass (" << rep.checks.size() - static_cast<std::size_t>(criteria)
               << " more lines reported, not checked); table and " << rep.figures.size()
-              << " figures (PNG, SVG) in " << dir.string() << "\n";
+              << " figures (PNG, SVG) in " << folder.target().string() << "\n";
     // Exit status 3: everything was written, but an asserted check missed (1 is an error).
     if (failed > 0) {
       std::cout << failed << " asserted check" << (failed == 1 ? "" : "s") << " missed: exit status 3\n";

@@ -1,0 +1,124 @@
+#include "output/results_folder.hpp"
+
+#include <fcntl.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace trunkfes {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The staging folder of the live ResultsFolder, for the signal handler (one
+// per process: the commands write one results folder each).
+char g_staging[4096] = {0};
+struct sigaction g_previous_int, g_previous_term;
+
+// Removes the staging folder's files (it is flat) and the folder with
+// async-signal-safe calls only, then dies of the signal as it would have.
+extern "C" void remove_staging_and_reraise(int sig) {
+  if (g_staging[0] != 0) {
+    const int fd = open(g_staging, O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+      alignas(8) static char buf[8192];
+      long n;
+      while ((n = syscall(SYS_getdents64, fd, buf, sizeof buf)) > 0)
+        for (long off = 0; off < n;) {
+          // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
+          unsigned short reclen;
+          std::memcpy(&reclen, buf + off + 16, sizeof reclen);
+          const char* name = buf + off + 19;
+          if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0) unlinkat(fd, name, 0);
+          off += reclen;
+        }
+      close(fd);
+    }
+    rmdir(g_staging);
+  }
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+bool contains(const fs::path& folder, const fs::path& file) {
+  std::error_code ec;
+  const fs::path f = fs::weakly_canonical(fs::absolute(file), ec).parent_path();
+  const fs::path d = fs::weakly_canonical(fs::absolute(folder), ec);
+  return !ec && f == d;
+}
+
+}  // namespace
+
+ResultsFolder::ResultsFolder(const std::string& target, const std::vector<fs::path>& inputs) {
+  if (target.empty()) throw std::invalid_argument("the output folder is empty (-o \"\")");
+  target_ = fs::absolute(fs::path(target)).lexically_normal();
+  if (target_.has_filename() == false) target_ = target_.parent_path();  // a trailing slash
+  std::error_code ec;
+  const auto st = fs::status(target_, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st))
+      throw std::invalid_argument(target_.string() + ": exists and is not a folder (expected a results folder)");
+    for (const fs::path& in : inputs)
+      if (contains(target_, in))
+        throw std::invalid_argument(target_.string() + ": holds the input " + in.string() +
+                                    " (a run replaces its output folder whole; choose another -o)");
+    if (!fs::exists(target_ / kResultsMarker) && !fs::is_empty(target_, ec))
+      throw std::invalid_argument(target_.string() + ": exists and is not a trunkfes results folder (no " +
+                                  std::string(kResultsMarker) + "); a run replaces its output folder whole, so it "
+                                  "writes only into a new, empty or earlier results folder");
+  }
+  const fs::path parent = target_.parent_path();
+  fs::create_directories(parent, ec);
+  if (ec || access(parent.c_str(), W_OK | X_OK) != 0)
+    throw std::runtime_error(parent.string() + ": cannot create or write the folder for " + target_.filename().string());
+  staging_ = parent / ("." + target_.filename().string() + ".staging-" + std::to_string(getpid()));
+  fs::remove_all(staging_, ec);
+  if (!fs::create_directory(staging_, ec) || ec)
+    throw std::runtime_error(target_.string() + ": cannot create the results folder (its staging folder " +
+                             staging_.filename().string() + ": " + ec.message() + ")");
+  std::strncpy(g_staging, staging_.c_str(), sizeof g_staging - 1);
+  struct sigaction sa {};
+  sa.sa_handler = remove_staging_and_reraise;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &g_previous_int);
+  sigaction(SIGTERM, &sa, &g_previous_term);
+  std::ofstream(staging_ / kResultsMarker) << "written by trunkfes; this folder is replaced whole by the next run\n";
+}
+
+ResultsFolder::~ResultsFolder() {
+  sigaction(SIGINT, &g_previous_int, nullptr);
+  sigaction(SIGTERM, &g_previous_term, nullptr);
+  g_staging[0] = 0;
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+}
+
+void ResultsFolder::commit() {
+  // Signals now would leave a half-swapped folder: block them for the two renames.
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  sigprocmask(SIG_BLOCK, &block, &old);
+  std::error_code ec;
+  const fs::path aside = target_.parent_path() / ("." + target_.filename().string() + ".old-" + std::to_string(getpid()));
+  const bool had_old = fs::exists(target_, ec);
+  if (had_old) fs::rename(target_, aside, ec);
+  if (!ec) fs::rename(staging_, target_, ec);
+  const std::error_code failed = ec;
+  if (failed && had_old) fs::rename(aside, target_, ec);  // put the old results back
+  sigprocmask(SIG_SETMASK, &old, nullptr);
+  if (failed) throw std::runtime_error(target_.string() + ": cannot move the results into place (" + failed.message() + ")");
+  committed_ = true;
+  g_staging[0] = 0;
+  if (had_old) fs::remove_all(aside, ec);
+}
+
+}  // namespace trunkfes
