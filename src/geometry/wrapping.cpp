@@ -343,7 +343,7 @@ struct EllipsoidShooting {
   };
   Vec3 contact1(double phi) const { return d.cwiseProduct(ca * e1 + sa * (std::cos(phi) * m1 + std::sin(phi) * m2)); }
   Shot shoot_at(double phi, bool fine) const {
-    constexpr double kCoarseTurn = 0.25, kFineTurn = 1.0 / 16.0;  // radians of normal turning per step
+    constexpr double kCoarseTurn = 3.0 / 16.0, kFineTurn = 1.0 / 16.0;  // radians of normal turning per step
     Shot r;
     r.phi = phi;
     r.T1 = contact1(phi);
@@ -373,6 +373,7 @@ struct EllipsoidShooting {
     const double wt = e.D.cwiseProduct(t2).dot(tail), wb = e.D.cwiseProduct(b2).dot(tail);
     r.tangent1 = contact1(s.phi + dphi);
     r.tangent2 = s.last.x + dphi * s.last.J * (b2 - (wb / wt) * t2);
+    r.tangent2 *= 1.5 - 0.5 * r.tangent2.cwiseProduct(e.D).dot(r.tangent2);  // back onto the surface (second order)
     r.arc_length = s.length + dphi * (-s.dT1.dot(s.t0) - s.last.J * wb / wt);
     return r;
   }
@@ -380,7 +381,7 @@ struct EllipsoidShooting {
   // bracket of a sign change of g, g(lo) < 0 when lo_negative (bisection when
   // Newton leaves it).
   bool solve(double phi, double lo, double hi, bool lo_negative, WrapSegmentResult& out) {
-    constexpr double kFineFrom = 3e-3;    // m: coarse shots until Newton moves T1 less than this
+    constexpr double kFineFrom = 4e-2;    // m: coarse shots until Newton moves T1 less than this
     constexpr double kAcceptMove = 5e-5;  // m: a fine Newton move this small is applied to first order
     const bool bracketed = lo < hi;
     bool fine = false;
@@ -421,6 +422,26 @@ struct EllipsoidShooting {
     return quadrant_sign == 0 || quadrant_axis < 0 ? 0.0 : quadrant_sign * (r.tangent1 + r.tangent2)[quadrant_axis];
   }
 };
+
+// A start better than the affine solution (phi = 0), whose arc is a plane
+// section through the centre: a geodesic's osculating plane holds the surface
+// normal, so take the plane through p1 and p2 that holds the normal at the
+// affine arc's midpoint, and start where it cuts p1's circle of tangency
+// (the cut nearer phi = 0). Falls back to 0 when the plane misses the circle.
+double normal_section_start(const EllipsoidShooting& P, const BallChoice& b) {
+  const double mid = b.c.angle1 + b.c.dir * 0.5 * b.c.theta;
+  const Vec3 m = P.d.cwiseProduct(std::cos(mid) * b.e1 + std::sin(mid) * b.e2);
+  const Vec3 N = (P.p2 - P.p1).cross(P.e.D.cwiseProduct(m));
+  // In the scaled space the plane is N'.u = N'.q1 with N' = N o d.
+  const Vec3 Ns = N.cwiseProduct(P.d);
+  const double rhs = Ns.dot(P.p1.cwiseQuotient(P.d)) - P.ca * Ns.dot(P.e1);
+  const double A = P.sa * Ns.dot(P.m1), B = P.sa * Ns.dot(P.m2), R = std::hypot(A, B);
+  if (!(R > 0.0) || std::abs(rhs) > R) return 0.0;
+  const double base = std::atan2(B, A), half = std::acos(rhs / R);
+  auto wrap = [](double a) { return std::remainder(a, 2.0 * M_PI); };
+  const double c1 = wrap(base + half), c2 = wrap(base - half);
+  return std::abs(c1) < std::abs(c2) ? c1 : c2;
+}
 
 // Every geodesic path round p1's circle of tangency: coarse shots at 24
 // starts, Newton in each bracket of a sign change; the shortest on the
@@ -473,7 +494,7 @@ WrapSegmentResult wrap_ellipsoid(const WrapObject& w, const Vec3& p1, const Vec3
   P.max_length = 2.0 * M_PI * d.maxCoeff();
   P.quadrant_axis = w.quadrant_axis;
   P.quadrant_sign = w.quadrant_sign;
-  if (P.solve(0.0, 0.0, 0.0, true, r) && P.side(r) >= 0.0) return r;
+  if (P.solve(normal_section_start(P, b), 0.0, 0.0, true, r) && P.side(r) >= 0.0) return r;
   if (scan_ellipsoid(P, r)) return r;
   // No shortest path found (not seen on the reference models): the shot
   // that came nearest, said so.
