@@ -253,6 +253,25 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   }
   EXPECT_NE(r.out.find(std::to_string(n_held) + " of " + std::to_string(t.rows.size()) + " frames holdable"), std::string::npos)
       << r.out;
+  // Units never guessed (issue 11): the same motion without its inDegrees line is refused unless
+  // --degrees or --radians says which; a contradiction, or radians beyond 2 pi, are errors.
+  std::string text = slurp(src + "/studies/forward_reach.mot");
+  const auto at = text.find("inDegrees=yes\n");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(dir / "bare.mot") << text.substr(0, at) + text.substr(at + 14);
+  const std::string bare = "track " + (dir / "bare.mot").string() + " --study " + src + "/studies/reference.toml --case 8 ";
+  const CliResult unknown = run(bare);
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_NE(unknown.out.find("bare.mot: no 'inDegrees' line in the header"), std::string::npos) << unknown.out;
+  EXPECT_EQ(run(bare + "--degrees -o " + (dir / "t3.sto").string()).status, 0);
+  EXPECT_EQ(slurp(dir / "t3.sto"), slurp(dir / "t2.sto"));
+  const CliResult as_radians = run(bare + "--radians");
+  EXPECT_EQ(as_radians.status, 1);
+  EXPECT_NE(as_radians.out.find("is beyond 2 pi, impossible in radians"), std::string::npos) << as_radians.out;
+  const CliResult contradiction = run(args + "--radians");
+  EXPECT_EQ(contradiction.status, 1);
+  EXPECT_NE(contradiction.out.find("its header says inDegrees=yes, but --radians was given"), std::string::npos)
+      << contradiction.out;
   std::filesystem::remove_all(dir);
 }
 

@@ -46,6 +46,7 @@ TEST(StorageReader, ReadsOpenSimAndSimmHeaders) {
       "time\tlumbar_flex\tpelvis_tilt\n0\t0.1\t-0.2\n0.01\t0.2\t-0.3\n",
       "a.mot");
   EXPECT_FALSE(a.in_degrees);
+  EXPECT_TRUE(a.units_declared);
   ASSERT_EQ(a.rows.size(), 2u);
   EXPECT_DOUBLE_EQ(a.rows[1][1], 0.2);
   EXPECT_DOUBLE_EQ(a.rows[1][2], -0.3);
@@ -55,6 +56,7 @@ TEST(StorageReader, ReadsOpenSimAndSimmHeaders) {
   ASSERT_EQ(b.columns.size(), 2u);
   EXPECT_EQ(b.columns[1], "hip_flexion");
   EXPECT_DOUBLE_EQ(b.rows[2][1], 30.5);
+  EXPECT_FALSE(b.units_declared);  // no inDegrees line: the unit is not known (not "radians")
 }
 
 TEST(StorageReader, MalformedInputNamesTheLine) {

@@ -18,6 +18,7 @@ void add_track(CLI::App& app) {
   struct Options {
     std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
     int case_id = 1, threads = 0;
+    bool degrees = false, radians = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("MOTION", o->motion, "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
@@ -28,8 +29,17 @@ void add_track(CLI::App& app) {
   cmd->add_option("--roll-column", o->roll_column, "Column of trunk roll (right lateral bend positive)")->capture_default_str();
   cmd->add_option("-o,--output", o->out, "Write the frames as an OpenSim .sto file (angles in degrees)");
   cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
+  auto* deg = cmd->add_flag("--degrees", o->degrees, "The motion's angles are in degrees (for a file with no inDegrees line)");
+  cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
   cmd->callback([o] {
-    const StorageTable motion = read_storage_file(o->motion);
+    StorageTable motion = read_storage_file(o->motion);
+    if (o->degrees || o->radians) {
+      if (motion.units_declared && motion.in_degrees != o->degrees)
+        throw std::invalid_argument(o->motion + ": its header says inDegrees=" + (motion.in_degrees ? "yes" : "no") +
+                                    ", but " + (o->degrees ? "--degrees" : "--radians") + " was given");
+      motion.in_degrees = o->degrees;
+      motion.units_declared = true;
+    }
     const StudyDefinition study = read_study_file(o->study);
     const Model model = read_osim_file(study.model_path);
     const TrackedMotion t = track_motion(model, study, o->case_id, motion, o->motion, o->pitch_column, o->roll_column, o->threads);

@@ -58,6 +58,7 @@ std::optional<long> parse_count(const std::string& s) {
 
 StorageTable read_storage_string(const std::string& text, const std::string& label) {
   StorageTable t;
+  t.units_declared = false;
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
@@ -89,9 +90,9 @@ StorageTable read_storage_string(const std::string& text, const std::string& lab
     } else if (key == "nColumns" || key == "datacolumns") {
       if (!(n_columns = parse_count(value))) fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
     } else if (key == "inDegrees") {
-      if (value == "yes") t.in_degrees = true;
-      else if (value == "no") t.in_degrees = false;
-      else fail("header 'inDegrees' expects yes or no, got '" + value + "'");
+      if (value != "yes" && value != "no") fail("header 'inDegrees' expects yes or no, got '" + value + "'");
+      t.in_degrees = value == "yes";
+      t.units_declared = true;
     }
     // Other header lines (version, range, comments, blank lines) carry nothing the statics need.
   }

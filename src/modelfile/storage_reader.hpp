@@ -14,6 +14,7 @@ namespace trunkfes {
 struct StorageTable {
   std::string name;                      // first header line
   bool in_degrees = false;               // inDegrees=yes
+  bool units_declared = true;            // false: the file has no inDegrees line (the reader sets it)
   std::vector<std::string> columns;      // labels, the first usually "time"
   std::vector<std::vector<double>> rows;  // each of columns.size() values
 

@@ -188,11 +188,27 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
   TrackedMotion out;
   out.c = build_case(model, study, def);
   const SeatedSetup setup = make_study_setup(model, study);
+  // Units are never guessed (issue 11): the file says, or the caller does.
+  if (!motion.units_declared)
+    throw std::invalid_argument(motion_label + ": no 'inDegrees' line in the header, so its angles' unit is unknown "
+                                "(add inDegrees=yes or inDegrees=no, or say --degrees or --radians)");
   const double unit = motion.in_degrees ? kDeg : 1.0;
+  // An angle beyond a full turn cannot be meant in radians: degrees mislabelled.
+  auto angle = [&](std::size_t row, std::size_t column) {
+    const double v = motion.rows[row][column];
+    if (!motion.in_degrees && std::abs(v) > 2.0 * M_PI) {
+      std::ostringstream os;
+      os << motion_label << ": row " << row + 1 << " (time " << motion.rows[row][0] << "), column '" << motion.columns[column]
+         << "': " << v << " is beyond 2 pi, impossible in radians (inDegrees=no); degrees? say inDegrees=yes or --degrees";
+      throw std::invalid_argument(os.str());
+    }
+    return v * unit;
+  };
   const int kp = motion.find_column(pitch_column), kr = motion.find_column(roll_column);
   std::vector<std::pair<double, double>> posture;  // trunk pitch, roll per frame (rad)
   if (kp >= 0 && kr >= 0) {
-    for (const auto& r : motion.rows) posture.push_back({r[kp] * unit, r[kr] * unit});
+    for (std::size_t i = 0; i < motion.rows.size(); ++i)
+      posture.push_back({angle(i, static_cast<std::size_t>(kp)), angle(i, static_cast<std::size_t>(kr))});
   } else {
     // No pitch/roll columns: the motion holds model coordinates (an inverse-kinematics result).
     // Each frame's posture is what the study's [seated] sums give for them; recorded values of
@@ -208,10 +224,10 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
                                   "', and no column names a coordinate of the study's posture angles (columns: " + present + ")");
     }
     out.from_coordinates = true;
-    for (const auto& r : motion.rows) {
+    for (std::size_t i = 0; i < motion.rows.size(); ++i) {
       std::vector<std::pair<int, double>> recorded;
       for (const auto& [k, c] : columns)
-        recorded.push_back({c, r[k] * (model.coordinates[c].motion_type == MotionType::Translational ? 1.0 : unit)});
+        recorded.push_back({c, model.coordinates[c].motion_type == MotionType::Translational ? motion.rows[i][k] : angle(i, k)});
       const TrunkPosture tp = posture_of_recorded(model, cfg, recorded);
       out.recorded.push_back(tp);
       posture.push_back({tp.pitch, tp.roll});
