@@ -111,6 +111,7 @@ TEST(Cli, VerifyWritesTableAndFiguresDeterministically) {
 struct BadRun {
   const char* args;
   const char* message;
+  int status = 1;  // 1 a run error, 2 a command-line error (see trunkfes --help)
 };
 void PrintTo(const BadRun& c, std::ostream* os) { *os << c.args; }
 
@@ -127,8 +128,9 @@ TEST_P(CliBadInput, FailsWithAClearMessage) {
   const std::string mot = std::string(TRUNKFES_SOURCE_DIR) + "/studies/forward_reach.mot";
   for (auto pos = args.find("MOT"); pos != std::string::npos; pos = args.find("MOT")) args.replace(pos, 3, mot);
   const CliResult r = run(args);
-  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_EQ(r.status, GetParam().status) << r.out;
   EXPECT_NE(r.out.find(GetParam().message), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.rfind("trunkfes: error: ", 0), 0u) << r.out;  // every error says whose it is
   EXPECT_FALSE(std::filesystem::exists(dir / "muscles.csv"));
   std::filesystem::remove_all(dir);
 }
@@ -145,19 +147,30 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:10 -o OUT", "COORD:FROM:TO:STEP"},
                       BadRun{"muscle-analysis TOY -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
                       BadRun{"posture REF --case 99 --pitch 0 --roll 0", "no case with id 99"},
-                      BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite"},
+                      BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite", 2},
+                      BadRun{"posture REF --case 8 --pitch 1e10 --roll 0", "'pelvic_pitch' at 3.10559e+09 deg, outside its range -45 to 45 deg"},
                       BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
                       BadRun{"study REF --cases 8 -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
-                      BadRun{"study REF --cases 8,x -o OUT", "expected ids like"},
+                      BadRun{"study REF --cases 8,x -o OUT", "--cases '8,x': expected case ids like", 2},
+                      BadRun{"study REF --cases 8,8 -o OUT", "--cases '8,8': case 8 is listed twice", 2},
+                      BadRun{"study REF --cases 99 -o OUT", "has no case 99", 2},
+                      BadRun{"study REF --excitation-maps abc -o OUT", "--excitation-maps 'abc': expected case ids", 2},
+                      BadRun{"study REF --excitation-maps 99 -o OUT", "--excitation-maps '99':", 2},
+                      BadRun{"study REF --cases 8 --excitation-maps 12 -o OUT", "case 12 is not run", 2},
+                      BadRun{"study REF --threads -1 -o OUT", "--threads: Value -1 not in range 0 to 256", 2},
+                      BadRun{"study REF --threads 1000 -o OUT", "not in range 0 to 256", 2},
+                      BadRun{"study REF -o ''", "the output folder is empty"},
+                      BadRun{"", "A subcommand is required (commands: inspect, muscle-analysis", 2},
+                      BadRun{"study", "FILE is required", 2},
                       BadRun{"track MOT --study REF --case 8 --pitch-column flexion", "no column 'flexion'"},
                       BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
                       BadRun{"track MOT --study REF --case 99", "no case with id 99"},
                       BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
-                      BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study"},
-                      BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite"},
+                      BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study", 2},
+                      BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite", 2},
                       BadRun{"export-model /nonexistent.osim -o OUT", "/nonexistent.osim"},
-                      BadRun{"frobnicate", "frobnicate"}));
+                      BadRun{"frobnicate", "unknown command 'frobnicate'", 2}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
@@ -269,10 +282,19 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   EXPECT_EQ(as_radians.status, 1);
   EXPECT_NE(as_radians.out.find("is beyond 2 pi, impossible in radians"), std::string::npos) << as_radians.out;
   const CliResult contradiction = run(args + "--radians");
-  EXPECT_EQ(contradiction.status, 1);
+  EXPECT_EQ(contradiction.status, 2);
   EXPECT_NE(contradiction.out.find("its header says inDegrees=yes, but --radians was given"), std::string::npos)
       << contradiction.out;
   std::filesystem::remove_all(dir);
+}
+
+// bench at one repetition reports the run's own time (it printed "0.00 us ... met" and "infx faster").
+TEST(Cli, BenchReportsTimesAtOneRepetition) {
+  const CliResult r = run("bench --repetitions 1 --min-time 0.01");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find(" 0.00 us"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("infx"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seated trunk-hip model"), std::string::npos) << r.out;
 }
 
 // A results folder is complete or absent (issue 11): a run killed at any

@@ -46,7 +46,9 @@ class MedianReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
-      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")
+      // With one repetition Google Benchmark reports the run itself and no aggregates.
+      if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") ||
+          (r.run_type == Run::RT_Iteration && r.repetitions <= 1))
         median_us[r.run_name.function_name] = r.GetAdjustedRealTime();  // in the run's unit: us
   }
 };

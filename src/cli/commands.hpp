@@ -1,9 +1,16 @@
 // The command line is thin: each command parses its options and calls the engine.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 #include <string>
 
 namespace trunkfes::cli {
+
+// A command line that names something it cannot mean (a duplicate case id, a
+// flag contradicting the file): exit status 2, like CLI11's own parse errors.
+struct UsageError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 void add_inspect(CLI::App& app);
 void add_muscle_analysis(CLI::App& app);

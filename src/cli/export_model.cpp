@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "output/atomic_file.hpp"
 #include "modelfile/osim_reader.hpp"
 #include "modelfile/osim_writer.hpp"
 #include "study/study_file.hpp"
@@ -25,8 +26,9 @@ void add_export_model(CLI::App& app) {
   cmd->add_option("--roll", o->roll, "Trunk roll of that posture (deg, with --study)");
   cmd->add_option("-o,--output", o->out, "Output .osim file")->required();
   cmd->callback([o] {
-    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw std::invalid_argument("--pitch and --roll must be finite numbers");
-    if (o->study.empty() && (o->pitch != 0 || o->roll != 0)) throw std::invalid_argument("--pitch and --roll need --study");
+    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw UsageError("--pitch and --roll must be finite numbers");
+    if (o->study.empty() && (o->pitch != 0 || o->roll != 0)) throw UsageError("--pitch and --roll need --study");
+    check_output_file(o->out);  // before the work
     std::string path = o->model, credits;
     Model model;
     if (!o->study.empty()) {

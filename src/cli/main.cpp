@@ -4,8 +4,16 @@
 
 #include "cli/commands.hpp"
 
+namespace {
+constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, posture, track, export-model, bench";
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"trunkfes: design a seated-posture neuroprosthesis (FES of trunk and hip muscles)"};
+  app.footer(
+      "Exit status: 0 done (an infeasible posture or frame is an answer, not an error); 1 the run failed (a file,\n"
+      "model, study or output folder that cannot be used: the message names it); 2 the command line is wrong;\n"
+      "3 verify wrote everything but an asserted check missed.");
   app.set_version_flag("--version", std::string("trunkfes ") + TRUNKFES_VERSION);
   app.require_subcommand(1);
   trunkfes::cli::add_inspect(app);
@@ -21,14 +29,26 @@ int main(int argc, char** argv) {
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known |= sub->get_name() == cmd;
     if (!known) {
-      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: inspect, muscle-analysis, verify, study, posture, track, export-model, bench; see --help)\n";
-      return 1;
+      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: " << kCommands << "; see --help)\n";
+      return 2;
     }
   }
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own status (verify: 3), its message already printed
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "trunkfes: error: " << e.what() << " (commands: " << kCommands << "; see trunkfes --help or trunkfes COMMAND --help)\n";
+    return 2;
+  } catch (const trunkfes::cli::UsageError& e) {
+    std::cerr << "trunkfes: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "trunkfes: error: " << e.what() << "\n";
     return 1;

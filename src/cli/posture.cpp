@@ -23,7 +23,7 @@ void add_posture(CLI::App& app) {
   cmd->add_option("--pitch", o->pitch, "Trunk pitch (deg, flexion positive)")->required();
   cmd->add_option("--roll", o->roll, "Trunk roll (deg, right lateral bend positive)")->required();
   cmd->callback([o] {
-    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw std::invalid_argument("--pitch and --roll must be finite numbers");
+    if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw UsageError("--pitch and --roll must be finite numbers");
     const StudyDefinition study = read_study_file(o->study);
     const Model model = read_osim_file(study.model_path);
     const Case c = build_case(model, study, find_case(study, o->case_id));

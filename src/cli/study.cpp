@@ -1,6 +1,7 @@
 // `trunkfes study`: every case over the posture grid, into a results folder.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -13,22 +14,38 @@
 
 namespace trunkfes::cli {
 namespace {
-std::vector<int> parse_cases(const std::string& list) {
+// Case ids like "1,8,12-16" for `flag`; every id once and defined in the study.
+std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study) {
   std::vector<int> ids;
   std::stringstream in(list);
+  auto number = [&](const std::string& text) {
+    std::size_t used = 0;
+    const int v = std::stoi(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+    return v;
+  };
   for (std::string item; std::getline(in, item, ',');) {
-    const auto dash = item.find('-');
+    const auto dash = item.find('-', 1);
     try {
       if (dash == std::string::npos) {
-        ids.push_back(std::stoi(item));
+        ids.push_back(number(item));
       } else {
-        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
-        if (b < a) throw std::invalid_argument("");
+        const int a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
+        if (b < a) throw std::invalid_argument(item);
         for (int i = a; i <= b; ++i) ids.push_back(i);
       }
     } catch (const std::exception&) {
-      throw std::invalid_argument("--cases '" + list + "': expected ids like 1,8,12-16");
+      throw UsageError(flag + " '" + list + "': expected case ids like 1,8,12-16");
     }
+  }
+  std::string known;
+  for (const auto& c : study.cases) known += (known.empty() ? "" : ",") + std::to_string(c.id);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (std::find(ids.begin(), ids.begin() + static_cast<std::ptrdiff_t>(i), ids[i]) != ids.begin() + static_cast<std::ptrdiff_t>(i))
+      throw UsageError(flag + " '" + list + "': case " + std::to_string(ids[i]) + " is listed twice");
+    if (std::none_of(study.cases.begin(), study.cases.end(), [&](const auto& c) { return c.id == ids[i]; }))
+      throw UsageError(flag + " '" + list + "': " + study.file + " has no case " + std::to_string(ids[i]) +
+                                  " (its cases: " + known + ")");
   }
   return ids;
 }
@@ -46,17 +63,26 @@ void add_study(CLI::App& app) {
   cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
   cmd->add_option("--excitation-maps", o->excitations,
                   "Cases whose channel excitation maps to draw (default: the study file's [outputs], else 8,12)");
-  cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
+      ->check(CLI::Range(0, 256));
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
     const Model model = read_osim_file(study.model_path);
-    ResultsFolder folder(o->out, {o->file, study.model_path});  // checked before the work; filled, then swapped in whole
+    // Everything the command line says is checked before the work.
+    const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
+    const std::vector<int> maps =
+        o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations, "--excitation-maps", study);
+    if (!o->excitations.empty() && !cases.empty())
+      for (int id : maps)
+        if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
+          throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
+    ResultsFolder folder(o->out, {o->file, study.model_path});  // filled, then swapped in whole
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
     const bool tty = isatty(2) && !std::getenv("CI");
     const auto t0 = std::chrono::steady_clock::now();
-    const StudyResult r = run_study(model, study, o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases), o->threads,
+    const StudyResult r = run_study(model, study, cases, o->threads,
                                     [tty](long done, long total) {
                                       if (!tty) return;
                                       const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
@@ -66,7 +92,6 @@ void add_study(CLI::App& app) {
                                     });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_study_results(r, model, folder.staging(), text.str());
-    const std::vector<int> maps = o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations);
     if (study.figures) {
       write_study_figures(r, folder.staging(), maps);
       write_study_index(r, folder.staging(), maps);

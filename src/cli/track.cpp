@@ -28,14 +28,16 @@ void add_track(CLI::App& app) {
   cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
   cmd->add_option("--roll-column", o->roll_column, "Column of trunk roll (right lateral bend positive)")->capture_default_str();
   cmd->add_option("-o,--output", o->out, "Write the frames as an OpenSim .sto file (angles in degrees)");
-  cmd->add_option("--threads", o->threads, "Threads (default: all cores); results do not depend on it")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
+      ->check(CLI::Range(0, 256));
   auto* deg = cmd->add_flag("--degrees", o->degrees, "The motion's angles are in degrees (for a file with no inDegrees line)");
   cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
   cmd->callback([o] {
+    if (!o->out.empty()) check_output_file(o->out);  // before the work
     StorageTable motion = read_storage_file(o->motion);
     if (o->degrees || o->radians) {
       if (motion.units_declared && motion.in_degrees != o->degrees)
-        throw std::invalid_argument(o->motion + ": its header says inDegrees=" + (motion.in_degrees ? "yes" : "no") +
+        throw UsageError(o->motion + ": its header says inDegrees=" + (motion.in_degrees ? "yes" : "no") +
                                     ", but " + (o->degrees ? "--degrees" : "--radians") + " was given");
       motion.in_degrees = o->degrees;
       motion.units_declared = true;

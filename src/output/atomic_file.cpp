@@ -9,6 +9,17 @@
 
 namespace trunkfes {
 
+void check_output_file(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || !path.has_filename()) throw std::invalid_argument("the output file name is empty");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw std::invalid_argument(path.string() + ": is a folder (expected an output file)");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  fs::create_directories(dir, ec);
+  if (ec || ::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw std::runtime_error(path.string() + ": cannot write there (folder " + dir.string() + " cannot be created or written)");
+}
+
 void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
   namespace fs = std::filesystem;
   std::error_code ec;

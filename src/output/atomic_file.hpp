@@ -10,6 +10,10 @@ namespace trunkfes {
 // path when it cannot be written.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 
+// Checks before any work that `path` can be written as a file (its folder
+// created and writable, the path not a folder); throws naming it.
+void check_output_file(const std::filesystem::path& path);
+
 // Formats a double with 17 significant digits at most (round-trip exact,
 // locale independent, identical on every run).
 std::string format_number(double v);
