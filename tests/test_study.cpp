@@ -64,6 +64,16 @@ TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
     EXPECT_NE(what.find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos) << what;
     EXPECT_NE(what.find("outside its range"), std::string::npos) << what;
   }
+  // A grid without (0, 0): "at nominal" would be another posture's answer (it said nominal_feasible = yes).
+  StudyDefinition shifted = f.study;
+  shifted.pitch.from_deg = 0.5;
+  try {
+    run_study(f.model, shifted, {1}, 1);
+    ADD_FAILURE() << "a grid without the nominal posture ran";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("does not contain the nominal posture (pitch 0, roll 0)"), std::string::npos)
+        << e.what();
+  }
 }
 
 // The invariant every feasible answer meets before it is reported: bounds

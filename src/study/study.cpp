@@ -100,6 +100,11 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
         best = ip * nr + ir;
       }
     }
+  // Every region and load "at nominal" is about (0, 0) itself: a grid without it would answer for
+  // another posture under that name.
+  if (best_d > 1e-9)
+    throw std::invalid_argument(study.file + ": the posture grid does not contain the nominal posture (pitch 0, roll 0); "
+                                "its nearest point is " + std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
   res.nominal_index = best;
 
   // Case 1 is always run: it is the reference feasible set.
