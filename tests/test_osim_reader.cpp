@@ -160,6 +160,38 @@ TEST(OsimReader, MissingFileNamesIt) {
   }
 }
 
+// Muscles a designer should not trust are named at load (issue 11): the toy
+// model has none; a hamstring whose path points all sit on the pelvis at one
+// place (length 0, pennation 90 deg: "Warnings: 0" before), an impossible
+// optimal fibre length, each a warning naming the muscle.
+TEST(OsimReader, DegenerateMusclesAreWarnedAtLoad) {
+  std::string text = toy_text();
+  for (const auto& w : read_osim_string(text, "toy.osim").warnings) EXPECT_EQ(w.find("muscle '"), std::string::npos) << w;
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("<ConditionalPathPoint name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/thigh</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.05 -0.2 0.01</location>",
+          "<ConditionalPathPoint name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/pelvis</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.1 -0.1 0.07</location>");
+  replace("<socket_parent_frame>/bodyset/shank</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.03 -0.05 0.0</location>",
+          "<socket_parent_frame>/bodyset/pelvis</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.1 -0.1 0.07</location>");
+  replace("<optimal_fiber_length>0.09</optimal_fiber_length>", "<optimal_fiber_length>9</optimal_fiber_length>");
+  {
+    const auto at = text.find("<PathWrap name=\"pathwrap\">");
+    const auto end = text.find("</PathWrap>", at);
+    ASSERT_NE(end, std::string::npos);
+    text.erase(at, end + 11 - at);  // the hamstring's wrap: its path would otherwise be pushed by the shank's roller
+  }
+  const Model m = read_osim_string(text, "degenerate.osim");
+  std::string all;
+  for (const auto& w : m.warnings) all += w + "\n";
+  EXPECT_NE(all.find("muscle 'hamstring': path points 'hamstring-P1' and 'hamstring-P2' coincide on body 'pelvis'"),
+            std::string::npos) << all;
+  EXPECT_NE(all.find("muscle 'hamstring': every path point is on body 'pelvis'"), std::string::npos) << all;
+  EXPECT_NE(all.find("optimal fibre length 9.000000 m is outside any muscle's"), std::string::npos) << all;
+}
+
 // Any prefix of a valid file, and random byte damage, either loads or gives a
 // ModelFileError; no other exception, no crash (the fuzz target goes further).
 TEST(OsimReader, TruncatedAndDamagedFilesNeverCrash) {

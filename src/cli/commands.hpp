@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace trunkfes::cli {
 
@@ -11,6 +12,10 @@ namespace trunkfes::cli {
 struct UsageError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
+
+// The model's load warnings (skipped elements, degenerate muscles) on stderr,
+// each as "trunkfes: warning: ...".
+void print_model_warnings(const std::vector<std::string>& warnings);
 
 void add_inspect(CLI::App& app);
 void add_muscle_analysis(CLI::App& app);

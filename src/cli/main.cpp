@@ -4,6 +4,12 @@
 
 #include "cli/commands.hpp"
 
+namespace trunkfes::cli {
+void print_model_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::cerr << "trunkfes: warning: " << w << "\n";
+}
+}  // namespace trunkfes::cli
+
 namespace {
 constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, posture, track, export-model, bench";
 }

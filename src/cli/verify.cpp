@@ -34,6 +34,7 @@ void add_verify(CLI::App& app) {
   cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
   cmd->callback([o] {
     const Model model = read_osim_file(o->model);
+    print_model_warnings(model.warnings);
     const StudyDefinition study = read_study_file(o->study);
     ResultsFolder folder(o->out, {o->model, o->study});  // checked before the work; filled, then swapped in whole
     const VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));

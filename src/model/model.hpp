@@ -164,4 +164,12 @@ Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& 
 // muscle parameters); throws std::invalid_argument naming the element.
 void validate(const Model& model);
 
+// Muscles a designer should not trust, each named with what is wrong (issue
+// 11): consecutive path points that coincide on one body, a path whose points
+// and wraps all ride on one body (its length never changes: no moment arm about
+// any coordinate), optimal fibre length outside 2 mm-1 m, tendon slack length
+// outside 0-1 m, maximum isometric force not positive. The reader adds these to
+// Model::warnings.
+std::vector<std::string> degenerate_muscle_warnings(const Model& model);
+
 }  // namespace trunkfes

@@ -62,6 +62,7 @@ class Reader {
     finish_warnings();
     try {
       validate(model_);
+      for (std::string& w : degenerate_muscle_warnings(model_)) model_.warnings.push_back(std::move(w));
     } catch (const std::invalid_argument& e) {
       throw ModelFileError(label_, 0, e.what());
     }
