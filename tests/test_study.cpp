@@ -53,27 +53,25 @@ TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
   EXPECT_NE(message(0.0, std::numeric_limits<double>::infinity()).find("must be finite"), std::string::npos);
   EXPECT_EQ(message(55 * kDeg, 20 * kDeg), "");  // the grid's corner is inside
   EXPECT_EQ(posture_range_error(f.model, f.setup.configuration, 55 * kDeg, 20 * kDeg), "");
-  // A grid to 180 deg of flexion: refused before any posture is solved.
-  StudyDefinition wide = f.study;
+  // Grids the study cannot answer for are refused before any posture is solved.
+  auto refusal = [&](const StudyDefinition& study) {
+    try {
+      run_study(f.model, study, {1}, 1);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(it ran)");
+  };
+  StudyDefinition wide = f.study;  // to 180 deg of flexion
   wide.pitch.to_deg = 180;
-  try {
-    run_study(f.model, wide, {1}, 1);
-    ADD_FAILURE() << "a grid leaving the model ran";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos) << what;
-    EXPECT_NE(what.find("outside its range"), std::string::npos) << what;
-  }
-  // A grid without (0, 0): "at nominal" would be another posture's answer (it said nominal_feasible = yes).
+  const std::string what = refusal(wide);
+  EXPECT_NE(what.find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos) << what;
+  EXPECT_NE(what.find("outside its range"), std::string::npos) << what;
+  // Without (0, 0) "at nominal" would be another posture's answer (it said nominal_feasible = yes).
   StudyDefinition shifted = f.study;
   shifted.pitch.from_deg = 0.5;
-  try {
-    run_study(f.model, shifted, {1}, 1);
-    ADD_FAILURE() << "a grid without the nominal posture ran";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("does not contain the nominal posture (pitch 0, roll 0)"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(refusal(shifted).find("does not contain the nominal posture (pitch 0, roll 0)"), std::string::npos)
+      << refusal(shifted);
 }
 
 // The invariant every feasible answer meets before it is reported: bounds

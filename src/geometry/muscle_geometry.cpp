@@ -117,7 +117,6 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
       t1.arc_to_next = best.arc_length;
       path.nodes.insert(path.nodes.begin() + best_at + 1, {t1, t2});
       path.wrap_active[w] = 1;
-      if (!best.converged) path.wraps_converged = false;
     }
     const double len = path_length(path.nodes);
     if (std::abs(len - last_length) < 1e-12) break;
@@ -196,7 +195,6 @@ MuscleGeometryData make_muscle_geometry_data(const Model& model) {
 void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path) {
   const Muscle& mu = model.muscles[muscle];
   path.nodes.clear();
-  path.wraps_converged = true;
   path.wrap_active.assign(mu.wraps.size(), 0);
   path.wrap_status.assign(mu.wraps.size(), WrapStatus::NoWrap);
   path.wrap_cut_by_ends.assign(mu.wraps.size(), 0);

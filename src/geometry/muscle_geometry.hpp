@@ -39,7 +39,6 @@ struct MusclePath {
   std::vector<WrapStatus> wrap_status;
   std::vector<unsigned char> wrap_cut_by_ends;
   std::vector<signed char> wrap_direction;  // cylinders: side gone round
-  bool wraps_converged = true;  // false if an ellipsoid wrap found no shortest path (WrapSegmentResult)
 };
 
 // Scratch and results for all muscles, one per thread.

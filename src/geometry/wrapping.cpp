@@ -142,7 +142,6 @@ struct BallChoice {
   WrapStatus status = WrapStatus::NoWrap;
   Vec3 e1 = Vec3::Zero(), e2 = Vec3::Zero();  // the plane through the centre, q1 and q2
   CircleCandidate c;
-  bool degenerate_plane = false;  // q1, q2 and the centre in a line
 };
 
 BallChoice choose_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, double R) {
@@ -155,7 +154,6 @@ BallChoice choose_ball(const WrapObject& w, const Vec3& q1, const Vec3& q2, doub
   // OpenSim's WrapEllipsoid); the quadrant only picks the side to go round.
   if (!segment_hits_ball(q1, q2, R)) return b;
   const bool constrained = w.quadrant_sign != 0 && w.quadrant_axis >= 0;
-  b.degenerate_plane = q1.cross(q2).norm() < 1e-12 * q1.norm() * q2.norm();
   wrap_plane(q1, q2, constrained ? w.quadrant_axis : -1, b.e1, b.e2);
   const double x1 = q1.dot(b.e1), y1 = q1.dot(b.e2), x2 = q2.dot(b.e1), y2 = q2.dot(b.e2);
   const auto [ccw, cw] = circle_candidates(x1, y1, x2, y2, R);
@@ -193,8 +191,8 @@ WrapSegmentResult wrap_sphere(const WrapObject& w, const Vec3& p1, const Vec3& p
 // unit sphere's), the geodesic leaves it along T1 - p1 and stops where p2
 // comes into its tangent plane, and phi is solved so that the last tangent
 // points at p2 (1-D Newton; the derivative from the normal Jacobi field,
-// J'' + K J = 0, integrated with the geodesic). Newton starts at the affine
-// solution (phi = 0) with coarse steps and finishes with fine ones.
+// J'' + K J = 0, integrated with the geodesic). Newton starts from the normal
+// section (normal_section_start) with a coarse shot and finishes with fine ones.
 struct GeodesicState {
   Vec3 x, t;      // point and unit tangent
   double J, dJ;   // normal Jacobi field along b = n x t of the phi-variation, and dJ/ds
@@ -218,10 +216,12 @@ struct Ellipsoid {
     const double g2 = Dx.squaredNorm();
     s.t -= (Dx.dot(s.t) / g2) * Dx;
     s.t *= 1.5 - 0.5 * s.t.squaredNorm();
-    return turn * std::sqrt(g2) / s.t.cwiseProduct(D).dot(s.t);
+    return step_for(g2, s, turn);
   }
-  double step_length(const GeodesicState& s, double turn) const {
-    return turn * D.cwiseProduct(s.x).norm() / s.t.cwiseProduct(D).dot(s.t);
+  double step_length(const GeodesicState& s, double turn) const { return step_for(D.cwiseProduct(s.x).squaredNorm(), s, turn); }
+  // `turn` radians of normal turning: kappa_n = t'Dt / |Dx|, g2 = |Dx|^2.
+  double step_for(double g2, const GeodesicState& s, double turn) const {
+    return turn * std::sqrt(g2) / s.t.cwiseProduct(D).dot(s.t);
   }
   // Zero where p2 lies in the tangent plane at x; negative while p2 is hidden.
   double visible(const Vec3& x, const Vec3& p2) const { return D.cwiseProduct(x).dot(p2 - x); }

@@ -57,7 +57,7 @@ bool contains(const fs::path& folder, const fs::path& file) {
 ResultsFolder::ResultsFolder(const std::string& target, const std::vector<fs::path>& inputs) {
   if (target.empty()) throw std::invalid_argument("the output folder is empty (-o \"\")");
   target_ = fs::absolute(fs::path(target)).lexically_normal();
-  if (target_.has_filename() == false) target_ = target_.parent_path();  // a trailing slash
+  if (!target_.has_filename()) target_ = target_.parent_path();  // a trailing slash
   std::error_code ec;
   const auto st = fs::status(target_, ec);
   if (fs::exists(st)) {

@@ -147,6 +147,15 @@ void apply_posture(const Model& model, const SeatedConfiguration& c, double pitc
   set_posture_angle(model, c.axial_twist, 0.0, q);
 }
 
+int coordinate_out_of_range(const Model& model, const std::vector<double>& q) {
+  constexpr double kSlack = 1e-9;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Coordinate& co = model.coordinates[i];
+    if (!(q[i] >= co.range_min - kSlack && q[i] <= co.range_max + kSlack)) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 std::string posture_range_error(const Model& model, const SeatedConfiguration& c, double pitch, double roll) {
   constexpr double kDeg = 180.0 / M_PI;
   auto posture = [&] {
@@ -157,19 +166,16 @@ std::string posture_range_error(const Model& model, const SeatedConfiguration& c
   if (!std::isfinite(pitch) || !std::isfinite(roll)) return posture() + ": posture angles must be finite";
   std::vector<double> q;
   apply_posture(model, c, pitch, roll, q);
-  constexpr double kSlack = 1e-9;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const Coordinate& co = model.coordinates[i];
-    if (std::isfinite(q[i]) && q[i] >= co.range_min - kSlack && q[i] <= co.range_max + kSlack) continue;
-    const bool rotational = co.motion_type != MotionType::Translational;
-    const double u = rotational ? kDeg : 1.0;
-    const char* unit = rotational ? " deg" : " m";
-    std::ostringstream os;
-    os << posture() << " puts coordinate '" << co.name << "' at " << q[i] * u << unit << ", outside its range "
-       << co.range_min * u << " to " << co.range_max * u << unit;
-    return os.str();
-  }
-  return "";
+  const int i = coordinate_out_of_range(model, q);
+  if (i < 0) return "";
+  const Coordinate& co = model.coordinates[static_cast<std::size_t>(i)];
+  const bool rotational = co.motion_type != MotionType::Translational;
+  const double u = rotational ? kDeg : 1.0;
+  const char* unit = rotational ? " deg" : " m";
+  std::ostringstream os;
+  os << posture() << " puts coordinate '" << co.name << "' at " << q[static_cast<std::size_t>(i)] * u << unit
+     << ", outside its range " << co.range_min * u << " to " << co.range_max * u << unit;
+  return os.str();
 }
 
 TrunkPosture posture_of(const SeatedConfiguration& c, const std::vector<double>& q) {

@@ -84,6 +84,10 @@ void set_posture_angle(const Model& model, const SeatedConfiguration::Angle& ang
 
 double pelvic_pitch_of(const SeatedConfiguration& config, double trunk_pitch_rad);
 
+// The first coordinate of q (couplers applied) that is not finite or lies
+// outside the model's range for it (1e-9 slack), or -1.
+int coordinate_out_of_range(const Model& model, const std::vector<double>& q);
+
 // Why this posture cannot be evaluated, or "" when it can: the angles must be
 // finite and, after the posture mapping, every coordinate inside the model's
 // range for it (Coordinate::range_min..range_max, 1e-9 slack). The message

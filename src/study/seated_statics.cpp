@@ -1,7 +1,5 @@
 #include "study/seated_statics.hpp"
 
-#include <sstream>
-
 #include <glpk.h>
 
 #include <cmath>
@@ -226,13 +224,8 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
   apply_posture(model, s.configuration, pitch, roll, q);
   // No answer for a posture the model does not cover (NaN or out-of-range
   // angles; a NaN angle would leave apply_posture's coordinates at nominal).
-  if (!std::isfinite(pitch) || !std::isfinite(roll))
+  if (!std::isfinite(pitch) || !std::isfinite(roll) || coordinate_out_of_range(model, q) >= 0)
     throw std::invalid_argument(posture_range_error(model, s.configuration, pitch, roll));
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const Coordinate& co = model.coordinates[i];
-    if (!(q[i] >= co.range_min - 1e-9 && q[i] <= co.range_max + 1e-9))
-      throw std::invalid_argument(posture_range_error(model, s.configuration, pitch, roll));
-  }
   // A seat fixed in ground sees one gravity: evaluate the pose with it (no second gravity pass).
   ws.pose.gravity = s.seat_body == 0 ? s.gravity_nominal : model.gravity;
   evaluate_pose_joint_level(model, ws.pose);

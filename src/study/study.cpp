@@ -120,7 +120,7 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   }
   const SeatedSetup setup = make_study_setup(model, study);
   // Every grid posture must map inside the model's coordinate ranges: checked
-  // before any solve (and an exception must not leave the parallel loop).
+  // before any solve (a grid that leaves the model is refused, not half solved).
   for (int ip = 0; ip < np; ++ip)
     for (int ir = 0; ir < nr; ++ir) {
       const std::string why = posture_range_error(model, setup.configuration, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg);
@@ -239,7 +239,7 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
     }
   }
   // Every frame must be a posture the model covers: checked before the solves
-  // (an exception must not leave the parallel loop).
+  // (a motion that leaves the model is refused, not half solved).
   for (std::size_t f = 0; f < posture.size(); ++f) {
     const std::string why = posture_range_error(model, setup.configuration, posture[f].first, posture[f].second);
     if (!why.empty()) {
