@@ -37,33 +37,54 @@ if(TRUNKFES_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The engine, one folder per stage in data-flow order (see README).
-add_library(trunkfes_core STATIC
+# The library, in four layers the build enforces (each links only the layers below it); the folders
+# under src/ and include/trunkfes/ are the stages, in data-flow order (see README and docs/api.md).
+#   engine:  model, kinematics, geometry, statics, optimization (Eigen only)
+#   io:      model files (.osim read and written), motion files (.sto), atomic files, results folders
+#   seated:  posture, seat, cases, study (GLPK for the load LP, toml++ for study files, OpenMP)
+#   report:  figures, study outputs, verification (PLplot, nlohmann::json)
+add_library(trunkfes_engine STATIC
   src/model/functions.cpp
   src/model/muscle_curves.cpp
   src/model/model.cpp
-  src/posture/posture.cpp
-  src/modelfile/osim_reader.cpp
-  src/modelfile/storage_reader.cpp
-  src/modelfile/osim_writer.cpp
   src/kinematics/kinematics.cpp
   src/geometry/wrapping.cpp
   src/geometry/muscle_geometry.cpp
   src/statics/statics.cpp
   src/statics/passive_moments.cpp
-  src/output/atomic_file.cpp
-  src/output/results_folder.cpp
-  src/output/plot.cpp
   src/optimization/qp.cpp
+)
+target_include_directories(trunkfes_engine PUBLIC include)
+target_link_libraries(trunkfes_engine PUBLIC Eigen3::Eigen)
+
+add_library(trunkfes_io STATIC
+  src/io/osim_reader.cpp
+  src/io/osim_writer.cpp
+  src/io/storage.cpp
+  src/io/atomic_file.cpp
+  src/io/results_folder.cpp
+)
+target_link_libraries(trunkfes_io PUBLIC trunkfes_engine PRIVATE pugixml::pugixml)
+
+add_library(trunkfes_seated STATIC
+  src/posture/posture.cpp
   src/study/seated_statics.cpp
   src/study/study_file.cpp
   src/study/study.cpp
-  src/output/study_outputs.cpp
+)
+target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE ${GLPK_LIBRARY} OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+
+add_library(trunkfes_report STATIC
+  src/report/plot.cpp
+  src/report/study_outputs.cpp
   src/verification/verification.cpp
 )
-target_include_directories(trunkfes_core PUBLIC src)
-target_link_libraries(trunkfes_core PUBLIC Eigen3::Eigen pugixml::pugixml ${GLPK_LIBRARY} OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE PkgConfig::PLPLOT tomlplusplus::tomlplusplus)
-target_compile_definitions(trunkfes_core PUBLIC TRUNKFES_VERSION="${PROJECT_VERSION}")
+target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_compile_definitions(trunkfes_report PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
+
+# Everything, for the command line, the tests and the fuzz targets.
+add_library(trunkfes_core INTERFACE)
+target_link_libraries(trunkfes_core INTERFACE trunkfes_report trunkfes_seated trunkfes_io trunkfes_engine)
 
 # IPOPT as the reference QP solver (tests and bench only; the study does not use it).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -81,8 +102,9 @@ add_executable(trunkfes
   src/cli/track.cpp
   src/cli/export_model.cpp
 )
+target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
-target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TRUNKFES_VERSION="${PROJECT_VERSION}")
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)
@@ -98,7 +120,7 @@ if(TRUNKFES_TESTS)
     tests/test_kinematics.cpp
     tests/test_wrapping.cpp
     tests/test_osim_reader.cpp
-    tests/test_storage_reader.cpp
+    tests/test_storage.cpp
     tests/test_reference_models.cpp
     tests/test_statics.cpp
     tests/test_cli.cpp
@@ -118,6 +140,8 @@ if(TRUNKFES_TESTS)
     TRUNKFES_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
     TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(trunkfes_tests trunkfes make_seated_model)
+  # The layers' include rules (cmake/check_layers.cmake): no stage includes one above it.
+  add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
   # The long QP test (issue 11): label `long`, left out of the default run (scripts/test.sh runs

@@ -10,9 +10,9 @@
 
 #include <cmath>
 
-#include "modelfile/osim_reader.hpp"
-#include "modelfile/osim_writer.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/osim_writer.hpp>
+#include <trunkfes/statics/statics.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

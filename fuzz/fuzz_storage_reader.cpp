@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "modelfile/storage_reader.hpp"
+#include <trunkfes/io/storage.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

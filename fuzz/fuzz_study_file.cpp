@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "modelfile/osim_reader.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/study_file.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const trunkfes::Model model =

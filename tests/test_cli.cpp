@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "modelfile/storage_reader.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/io/storage.hpp>
+#include <trunkfes/study/study_file.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "model/functions.hpp"
+#include <trunkfes/model/functions.hpp>
 
 namespace trunkfes {
 namespace {

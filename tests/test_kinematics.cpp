@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "kinematics/kinematics.hpp"
+#include <trunkfes/kinematics/kinematics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

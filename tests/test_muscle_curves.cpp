@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "model/muscle_curves.hpp"
+#include <trunkfes/model/muscle_curves.hpp>
 
 namespace trunkfes {
 namespace {

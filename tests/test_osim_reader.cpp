@@ -7,7 +7,7 @@
 #include <random>
 #include <sstream>
 
-#include "statics/statics.hpp"
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

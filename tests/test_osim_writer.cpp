@@ -9,8 +9,8 @@
 #include <random>
 #include <sstream>
 
-#include "modelfile/osim_writer.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/io/osim_writer.hpp>
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -11,8 +11,8 @@
 #include <iostream>
 #include <random>
 
-#include "optimization/ipopt_reference.hpp"
-#include "optimization/qp.hpp"
+#include <trunkfes/optimization/ipopt_reference.hpp>
+#include <trunkfes/optimization/qp.hpp>
 
 namespace trunkfes {
 namespace {

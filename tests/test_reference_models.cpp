@@ -9,7 +9,7 @@
 #include <regex>
 #include <sstream>
 
-#include "statics/statics.hpp"
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -11,15 +11,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "kinematics/kinematics.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/kinematics/kinematics.hpp>
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/study_file.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 using test::read_text;
 

@@ -8,15 +8,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "posture/posture.hpp"
-#include "study/study_file.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/posture/posture.hpp>
+#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 const Model& seated() {
   static const Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");

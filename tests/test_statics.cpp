@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "statics/passive_moments.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/statics/passive_moments.hpp>
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

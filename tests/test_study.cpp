@@ -7,14 +7,13 @@
 #include <limits>
 #include <stdexcept>
 
-#include "modelfile/osim_reader.hpp"
-#include "study/study.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/study.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 struct Fixture {
   StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
@@ -386,18 +385,27 @@ TEST(Study, DeterministicAcrossThreadsAndConsistent) {
     }
 }
 
+// `trunkfes track`'s two stages, case 8.
+TrackedMotion track(const RecordedMotion& motion, const std::string& pitch_column, const std::string& roll_column,
+                    int threads) {
+  return track_motion(fx().model, fx().study, 8, motion_frames(fx().model, fx().study, motion, pitch_column, roll_column),
+                      threads);
+}
+
 // A recorded motion is solved frame by frame exactly as the grid postures
 // are; radians and degrees files agree; mirrored frames swap the sides.
 TEST(Track, FramesMatchPostureSolvesAndMirror) {
-  StorageTable deg;
-  deg.in_degrees = true;
+  RecordedMotion deg;
+  deg.label = "deg.mot";
+  deg.angles = AngleUnit::Degrees;
   deg.columns = {"time", "flex", "bend"};
   deg.rows = {{0.0, 0.0, 0.0}, {0.1, 20.0, 7.0}, {0.2, 20.0, -7.0}, {0.3, -10.0, 3.0}, {0.4, 60.0, 0.0}};
-  StorageTable rad = deg;
-  rad.in_degrees = false;
+  RecordedMotion rad = deg;
+  rad.label = "rad.mot";
+  rad.angles = AngleUnit::Radians;
   for (auto& r : rad.rows) r[1] *= kDeg, r[2] *= kDeg;
-  const TrackedMotion a = track_motion(fx().model, fx().study, 8, deg, "deg.mot", "flex", "bend", 1);
-  const TrackedMotion b = track_motion(fx().model, fx().study, 8, rad, "rad.mot", "flex", "bend", 2);
+  const TrackedMotion a = track(deg, "flex", "bend", 1);
+  const TrackedMotion b = track(rad, "flex", "bend", 2);
   ASSERT_EQ(a.frames.size(), 5u);
   const Case c8 = fx().case_of(8);
   SeatedWorkspace ws(fx().model);
@@ -425,7 +433,7 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
     EXPECT_NEAR(a.frames[1].excitation[k + n], a.frames[2].excitation[k], 1e-9);
   }
   try {
-    track_motion(fx().model, fx().study, 8, deg, "deg.mot", "pitch", "bend", 1);
+    track(deg, "pitch", "bend", 1);
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("deg.mot: no column 'pitch', and no column names a coordinate of the study's posture "
@@ -435,10 +443,11 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
   }
   // A frame the model does not cover (a value of 1e308, NaN) is an error naming the frame, not a NaN answer.
   for (const double bad : {1e308, std::nan("")}) {
-    StorageTable wild = deg;
+    RecordedMotion wild = deg;
+    wild.label = "wild.mot";
     wild.rows[3][1] = bad;
     try {
-      track_motion(fx().model, fx().study, 8, wild, "wild.mot", "flex", "bend", 2);
+      track(wild, "flex", "bend", 2);
       ADD_FAILURE() << "a frame at " << bad << " deg was solved";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("wild.mot: frame 4 (time 0.3): trunk pitch"), std::string::npos) << e.what();
@@ -450,8 +459,10 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
 // its trunk pitch and roll: the [seated] sums map coordinates back to the posture.
 TEST(Track, ModelCoordinatesMapBackToThePosture) {
   const std::vector<std::pair<double, double>> postures = {{0, 0}, {20, 7}, {-10, 3}, {45, 15}};
-  StorageTable angles, coords;
-  angles.in_degrees = coords.in_degrees = true;
+  RecordedMotion angles, coords;
+  angles.angles = coords.angles = AngleUnit::Degrees;
+  angles.label = "angles.mot";
+  coords.label = "coords.mot";
   angles.columns = {"time", "trunk_pitch", "trunk_roll"};
   // The free coordinates and two coupled levels, as recorded.
   coords.columns = {"time", "pelvic_pitch", "L5_S1_flexion", "L5_S1_lateral_bending", "L3_L4_flexion", "T12_L1_lateral_bending"};
@@ -463,8 +474,8 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
     for (std::size_t k = 1; k < coords.columns.size(); ++k) row.push_back(q[fx().model.find_coordinate(coords.columns[k])] / kDeg);
     coords.rows.push_back(row);
   }
-  const TrackedMotion a = track_motion(fx().model, fx().study, 8, angles, "angles.mot", "trunk_pitch", "trunk_roll", 1);
-  const TrackedMotion b = track_motion(fx().model, fx().study, 8, coords, "coords.mot", "trunk_pitch", "trunk_roll", 2);
+  const TrackedMotion a = track(angles, "trunk_pitch", "trunk_roll", 1);
+  const TrackedMotion b = track(coords, "trunk_pitch", "trunk_roll", 2);
   EXPECT_FALSE(a.from_coordinates);
   ASSERT_TRUE(b.from_coordinates);
   int feasible = 0;
@@ -479,10 +490,11 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
   }
   EXPECT_GE(feasible, 2);
   // A recorded split unlike the rhythm (all pelvis) keeps its total: pitch = pelvic + lumbar.
-  StorageTable pelvis_only = coords;
+  RecordedMotion pelvis_only = coords;
   pelvis_only.columns = {"time", "pelvic_pitch"};
+  pelvis_only.label = "p.mot";
   pelvis_only.rows = {{0.0, 12.0}};
-  const TrackedMotion c = track_motion(fx().model, fx().study, 8, pelvis_only, "p.mot", "trunk_pitch", "trunk_roll", 1);
+  const TrackedMotion c = track(pelvis_only, "trunk_pitch", "trunk_roll", 1);
   EXPECT_NEAR(c.frames[0].trunk_pitch, 12 * kDeg, 1e-12);
   EXPECT_NEAR(c.recorded[0].pelvic_pitch, 12 * kDeg, 1e-12);
   EXPECT_NEAR(c.recorded[0].lumbar_pitch, 0.0, 1e-12);

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "modelfile/osim_reader.hpp"
+#include <trunkfes/io/osim_reader.hpp>
 
 namespace trunkfes::test {
 

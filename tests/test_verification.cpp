@@ -6,11 +6,11 @@
 #include <cmath>
 #include <functional>
 
-#include "modelfile/osim_reader.hpp"
-#include "statics/statics.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/study_file.hpp>
 #include "test_support.hpp"
-#include "verification/verification.hpp"
+#include <trunkfes/verification/verification.hpp>
 
 namespace trunkfes {
 namespace {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "discrete_shortest_path.hpp"
-#include "geometry/wrapping.hpp"
+#include <trunkfes/geometry/wrapping.hpp>
 
 namespace trunkfes {
 namespace {

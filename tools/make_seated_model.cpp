@@ -18,18 +18,17 @@
 #include <pugixml.hpp>
 #include <sstream>
 
-#include "geometry/muscle_geometry.hpp"
-#include "kinematics/kinematics.hpp"
-#include "posture/posture.hpp"
-#include "statics/statics.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "output/atomic_file.hpp"
+#include <trunkfes/geometry/muscle_geometry.hpp>
+#include <trunkfes/kinematics/kinematics.hpp>
+#include <trunkfes/posture/posture.hpp>
+#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/atomic_file.hpp>
 
 using namespace trunkfes;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 // ------------------------------------------------------------ SPEC Table 1
 struct MuscleParameters {

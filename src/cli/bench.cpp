@@ -12,12 +12,12 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "posture/posture.hpp"
-#include "statics/passive_moments.hpp"
-#include "statics/statics.hpp"
-#include "optimization/ipopt_reference.hpp"
-#include "study/study.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/posture/posture.hpp>
+#include <trunkfes/statics/passive_moments.hpp>
+#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/optimization/ipopt_reference.hpp>
+#include <trunkfes/study/study.hpp>
 
 namespace trunkfes::cli {
 namespace {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes::cli {
 

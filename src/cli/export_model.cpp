@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "output/atomic_file.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "modelfile/osim_writer.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/osim_writer.hpp>
+#include <trunkfes/study/study_file.hpp>
 
 namespace trunkfes::cli {
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
+#include <trunkfes/io/osim_reader.hpp>
 
 namespace trunkfes::cli {
 namespace {

@@ -3,8 +3,8 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/statics/statics.hpp>
 
 namespace trunkfes::cli {
 Model load_model(const std::string& path) {

@@ -4,10 +4,10 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "output/atomic_file.hpp"
-#include "output/results_folder.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/statics/statics.hpp>
 
 namespace trunkfes::cli {
 namespace {

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/study_file.hpp>
 
 namespace trunkfes::cli {
 

@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "output/results_folder.hpp"
-#include "output/study_outputs.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/report/study_outputs.hpp>
 
 namespace trunkfes::cli {
 namespace {

@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "output/atomic_file.hpp"
-#include "output/study_outputs.hpp"
-#include "study/study.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/storage.hpp>
+#include <trunkfes/study/study.hpp>
 
 namespace trunkfes::cli {
 
@@ -34,18 +34,21 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
   cmd->callback([o] {
     if (!o->out.empty()) check_output_file(o->out);  // before the work
-    StorageTable motion = read_storage_file(o->motion);
+    StorageTable table = read_storage_file(o->motion);
+    std::optional<AngleUnit> angles;
+    if (table.units_declared) angles = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
     if (o->degrees || o->radians) {
-      if (motion.units_declared && motion.in_degrees != o->degrees)
-        throw UsageError(o->motion + ": its header says inDegrees=" + (motion.in_degrees ? "yes" : "no") +
+      if (table.units_declared && table.in_degrees != o->degrees)
+        throw UsageError(o->motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") +
                                     ", but " + (o->degrees ? "--degrees" : "--radians") + " was given");
-      motion.in_degrees = o->degrees;
-      motion.units_declared = true;
+      angles = o->degrees ? AngleUnit::Degrees : AngleUnit::Radians;
     }
     const StudyDefinition study = read_study_file(o->study);
     const Model model = load_model(study.model_path);
     print_model_warnings(model.warnings);
-    const TrackedMotion t = track_motion(model, study, o->case_id, motion, o->motion, o->pitch_column, o->roll_column, o->threads);
+    const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
+    const TrackedMotion t = track_motion(model, study, o->case_id,
+                                         motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
     const double d = 180.0 / M_PI;
     const std::size_t nch = t.c.channels.size();
     std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << o->motion << "\n";
@@ -86,7 +89,7 @@ void add_track(CLI::App& app) {
     if (!o->out.empty()) {
       std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};
       for (const auto& ch : t.c.channels) cols.push_back(ch.name);
-      write_file_atomically(o->out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, true));
+      write_file_atomically(o->out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, AngleUnit::Degrees));
       std::cout << "frames written to " << o->out << "\n";
     }
   });

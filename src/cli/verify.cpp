@@ -4,11 +4,11 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
-#include "modelfile/osim_reader.hpp"
-#include "output/atomic_file.hpp"
-#include "output/results_folder.hpp"
-#include "study/study_file.hpp"
-#include "verification/verification.hpp"
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/verification/verification.hpp>
 
 namespace trunkfes::cli {
 namespace {

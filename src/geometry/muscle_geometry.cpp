@@ -1,4 +1,4 @@
-#include "geometry/muscle_geometry.hpp"
+#include <trunkfes/geometry/muscle_geometry.hpp>
 
 #include <algorithm>
 #include <cmath>

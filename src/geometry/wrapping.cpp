@@ -1,4 +1,4 @@
-#include "geometry/wrapping.hpp"
+#include <trunkfes/geometry/wrapping.hpp>
 
 #include <cmath>
 #include <algorithm>

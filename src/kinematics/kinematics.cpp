@@ -1,4 +1,4 @@
-#include "kinematics/kinematics.hpp"
+#include <trunkfes/kinematics/kinematics.hpp>
 
 #include <algorithm>
 

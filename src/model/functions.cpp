@@ -1,4 +1,4 @@
-#include "model/functions.hpp"
+#include <trunkfes/model/functions.hpp>
 
 #include <algorithm>
 #include <cmath>

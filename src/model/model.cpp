@@ -1,4 +1,4 @@
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "model/muscle_curves.hpp"
+#include <trunkfes/model/muscle_curves.hpp>
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "optimization/ipopt_reference.hpp"
+#include <trunkfes/optimization/ipopt_reference.hpp>
 
 #include <IpStdCInterface.h>
 

@@ -1,4 +1,4 @@
-#include "optimization/qp.hpp"
+#include <trunkfes/optimization/qp.hpp>
 
 #include <cmath>
 #include <limits>

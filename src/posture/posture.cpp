@@ -1,4 +1,4 @@
-#include "posture/posture.hpp"
+#include <trunkfes/posture/posture.hpp>
 
 #include <cmath>
 #include <sstream>
@@ -157,10 +157,10 @@ int coordinate_out_of_range(const Model& model, const std::vector<double>& q) {
 }
 
 std::string posture_range_error(const Model& model, const SeatedConfiguration& c, double pitch, double roll) {
-  constexpr double kDeg = 180.0 / M_PI;
+  constexpr double kDegPerRad = 180.0 / M_PI;
   auto posture = [&] {
     std::ostringstream os;
-    os << "trunk pitch " << pitch * kDeg << " deg, roll " << roll * kDeg << " deg";
+    os << "trunk pitch " << pitch * kDegPerRad << " deg, roll " << roll * kDegPerRad << " deg";
     return os.str();
   };
   if (!std::isfinite(pitch) || !std::isfinite(roll)) return posture() + ": posture angles must be finite";
@@ -170,7 +170,7 @@ std::string posture_range_error(const Model& model, const SeatedConfiguration& c
   if (i < 0) return "";
   const Coordinate& co = model.coordinates[static_cast<std::size_t>(i)];
   const bool rotational = co.motion_type != MotionType::Translational;
-  const double u = rotational ? kDeg : 1.0;
+  const double u = rotational ? kDegPerRad : 1.0;
   const char* unit = rotational ? " deg" : " m";
   std::ostringstream os;
   os << posture() << " puts coordinate '" << co.name << "' at " << q[static_cast<std::size_t>(i)] * u << unit

@@ -1,11 +1,12 @@
-#include "statics/passive_moments.hpp"
+#include <trunkfes/statics/passive_moments.hpp>
+
+#include <trunkfes/model/units.hpp>
 
 #include <cmath>
 #include <stdexcept>
 
 namespace trunkfes {
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 }
 
 double HipPassiveMoment::moment(double th, double knee) const {

@@ -1,4 +1,4 @@
-#include "statics/statics.hpp"
+#include <trunkfes/statics/statics.hpp>
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "study/seated_statics.hpp"
+#include <trunkfes/study/seated_statics.hpp>
 
 #include <glpk.h>
 

@@ -1,4 +1,4 @@
-#include "study/study.hpp"
+#include <trunkfes/study/study.hpp>
 
 #include <sstream>
 
@@ -16,7 +16,6 @@
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 // Extent of the feasible region 4-connected to the nominal posture; `feasible` per grid index.
 void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<bool>& feasible) {
@@ -145,11 +144,12 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
   std::vector<std::vector<PostureSolution>> solved(ncases);
   long done = 0;
   ParallelError error;
-  if (threads > 0) omp_set_num_threads(threads);
+  // The team size is this region's own (num_threads), never the process-wide setting.
+  const int team = threads > 0 ? threads : omp_get_max_threads();
   for (long first = 0; first < per_case; first += block) {
     const long count = std::min(block, per_case - first);
     for (auto& v : solved) v.resize(static_cast<std::size_t>(count));
-#pragma omp parallel
+#pragma omp parallel num_threads(team)
     {
       SeatedWorkspace ws(model);
       PostureSolution evaluated;
@@ -254,22 +254,20 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   return res;
 }
 
-TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
-                           const std::string& motion_label, const std::string& pitch_column,
-                           const std::string& roll_column, int threads) {
-  const CaseDefinition& def = find_case(study, case_id);
-  TrackedMotion out;
-  out.c = build_case(model, study, def);
+MotionFrames motion_frames(const Model& model, const StudyDefinition& study, const RecordedMotion& motion,
+                           const std::string& pitch_column, const std::string& roll_column) {
+  const std::string& motion_label = motion.label;
   const SeatedSetup setup = make_study_setup(model, study);
   // Units are never guessed (issue 11): the file says, or the caller does.
-  if (!motion.units_declared)
+  if (!motion.angles)
     throw std::invalid_argument(motion_label + ": no 'inDegrees' line in the header, so its angles' unit is unknown "
                                 "(add inDegrees=yes or inDegrees=no, or say --degrees or --radians)");
-  const double unit = motion.in_degrees ? kDeg : 1.0;
+  const bool in_degrees = *motion.angles == AngleUnit::Degrees;
+  const double unit = in_degrees ? kDeg : 1.0;
   // An angle beyond a full turn cannot be meant in radians: degrees mislabelled.
   auto angle = [&](std::size_t row, std::size_t column) {
     const double v = motion.rows[row][column];
-    if (!motion.in_degrees && std::abs(v) > 2.0 * M_PI) {
+    if (!in_degrees && std::abs(v) > 2.0 * M_PI) {
       std::ostringstream os;
       os << motion_label << ": row " << row + 1 << " (time " << motion.rows[row][0] << "), column '" << motion.columns[column]
          << "': " << v << " is beyond 2 pi, impossible in radians (inDegrees=no); degrees? say inDegrees=yes or --degrees";
@@ -277,11 +275,17 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
     }
     return v * unit;
   };
-  const int kp = motion.find_column(pitch_column), kr = motion.find_column(roll_column);
-  std::vector<std::pair<double, double>> posture;  // trunk pitch, roll per frame (rad)
+  auto find_column = [&](const std::string& label) {
+    const auto it = std::find(motion.columns.begin(), motion.columns.end(), label);
+    return it == motion.columns.end() ? -1 : static_cast<int>(it - motion.columns.begin());
+  };
+  MotionFrames out;
+  const int kp = find_column(pitch_column), kr = find_column(roll_column);
   if (kp >= 0 && kr >= 0) {
-    for (std::size_t i = 0; i < motion.rows.size(); ++i)
-      posture.push_back({angle(i, static_cast<std::size_t>(kp)), angle(i, static_cast<std::size_t>(kr))});
+    for (std::size_t i = 0; i < motion.rows.size(); ++i) {
+      out.pitch.push_back(angle(i, static_cast<std::size_t>(kp)));
+      out.roll.push_back(angle(i, static_cast<std::size_t>(kr)));
+    }
   } else {
     // No pitch/roll columns: the motion holds model coordinates (an inverse-kinematics result).
     // Each frame's posture is what the study's [seated] sums give for them; recorded values of
@@ -303,32 +307,49 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
         recorded.push_back({c, model.coordinates[c].motion_type == MotionType::Translational ? motion.rows[i][k] : angle(i, k)});
       const TrunkPosture tp = posture_of_recorded(model, cfg, recorded);
       out.recorded.push_back(tp);
-      posture.push_back({tp.pitch, tp.roll});
+      out.pitch.push_back(tp.pitch);
+      out.roll.push_back(tp.roll);
     }
   }
   // Every frame must be a posture the model covers: checked before the solves
   // (a motion that leaves the model is refused, not half solved).
-  for (std::size_t f = 0; f < posture.size(); ++f) {
-    const std::string why = posture_range_error(model, setup.configuration, posture[f].first, posture[f].second);
+  for (std::size_t f = 0; f < out.pitch.size(); ++f) {
+    const std::string why = posture_range_error(model, setup.configuration, out.pitch[f], out.roll[f]);
     if (!why.empty()) {
       std::ostringstream os;
       os << motion_label << ": frame " << f + 1 << " (time " << motion.rows[f][0] << "): " << why;
       throw std::invalid_argument(os.str());
     }
   }
+  for (const auto& r : motion.rows) out.time.push_back(r.empty() ? 0.0 : r[0]);
+  return out;
+}
+
+TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
+                           int threads) {
+  if (frames.pitch.size() != frames.time.size() || frames.roll.size() != frames.time.size())
+    throw std::invalid_argument("track_motion: " + std::to_string(frames.time.size()) + " times but " +
+                                std::to_string(frames.pitch.size()) + " pitches and " + std::to_string(frames.roll.size()) +
+                                " rolls");
+  const CaseDefinition& def = find_case(study, case_id);
+  TrackedMotion out;
+  out.c = build_case(model, study, def);
+  const SeatedSetup setup = make_study_setup(model, study);
+  out.time = frames.time;
+  out.from_coordinates = frames.from_coordinates;
+  out.recorded = frames.recorded;
   ParallelError error;
-  const long n = static_cast<long>(motion.rows.size());
-  out.frames.resize(motion.rows.size());
-  for (const auto& r : motion.rows) out.time.push_back(r[0]);
-  if (threads > 0) omp_set_num_threads(threads);
-#pragma omp parallel
+  const long n = static_cast<long>(frames.time.size());
+  out.frames.resize(frames.time.size());
+  const int team = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel num_threads(team)
   {
     SeatedWorkspace ws(model);
 #pragma omp for schedule(dynamic, 16)
     for (long f = 0; f < n; ++f) {
-      const auto& [pitch, roll] = posture[static_cast<std::size_t>(f)];
+      const auto i = static_cast<std::size_t>(f);
       try {
-        out.frames[static_cast<std::size_t>(f)] = solve_posture(model, setup, out.c, pitch, roll, ws);
+        out.frames[i] = solve_posture(model, setup, out.c, frames.pitch[i], frames.roll[i], ws);
       } catch (const std::exception& e) {
         error.record(f, e);
       }

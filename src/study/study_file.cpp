@@ -1,4 +1,4 @@
-#include "study/study_file.hpp"
+#include <trunkfes/study/study_file.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -11,7 +11,6 @@
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 class Reader {
  public:

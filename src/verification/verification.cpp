@@ -1,17 +1,16 @@
-#include "verification/verification.hpp"
+#include <trunkfes/verification/verification.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-#include "statics/statics.hpp"
-#include "study/seated_statics.hpp"
+#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/seated_statics.hpp>
 
 namespace trunkfes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 std::string fmt(double v, int digits = 1) {
   std::ostringstream o;

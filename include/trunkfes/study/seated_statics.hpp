@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "optimization/qp.hpp"
-#include "posture/posture.hpp"
-#include "statics/passive_moments.hpp"
-#include "statics/statics.hpp"
+#include <trunkfes/optimization/qp.hpp>
+#include <trunkfes/posture/posture.hpp>
+#include <trunkfes/statics/passive_moments.hpp>
+#include <trunkfes/statics/statics.hpp>
 
 namespace trunkfes {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 

@@ -1,4 +1,4 @@
-#include "output/plot.hpp"
+#include <trunkfes/report/plot.hpp>
 
 #include <plstream.h>
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "model/functions.hpp"
+#include <trunkfes/model/functions.hpp>
 
 namespace trunkfes {
 

@@ -8,9 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "model/functions.hpp"
-#include "model/muscle_curves.hpp"
-#include "model/transform.hpp"
+#include <trunkfes/model/functions.hpp>
+#include <trunkfes/model/muscle_curves.hpp>
+#include <trunkfes/model/transform.hpp>
+#include <trunkfes/model/units.hpp>
 
 namespace trunkfes {
 

@@ -1,4 +1,4 @@
-#include "modelfile/osim_writer.hpp"
+#include <trunkfes/io/osim_writer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "output/atomic_file.hpp"
+#include <trunkfes/io/atomic_file.hpp>
 
 namespace trunkfes {
 namespace {

@@ -5,7 +5,7 @@
 // geodesic found by shooting), so moment arms follow from the envelope
 // theorem: the contact points ride on the wrap body.
 #pragma once
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 

@@ -2,8 +2,8 @@
 // generalized force of a point load, and the musculotendon state (rigid
 // tendon at slack length, constant-thickness pennation, maximum active force).
 #pragma once
-#include "geometry/muscle_geometry.hpp"
-#include "kinematics/kinematics.hpp"
+#include <trunkfes/geometry/muscle_geometry.hpp>
+#include <trunkfes/kinematics/kinematics.hpp>
 
 namespace trunkfes {
 

@@ -6,8 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "modelfile/storage_reader.hpp"
-#include "output/study_outputs.hpp"
+#include <trunkfes/io/storage.hpp>
 
 namespace trunkfes {
 namespace {
@@ -28,7 +27,7 @@ TEST(StorageReader, RoundTripsWhatTheStudyWrites) {
   for (auto& r : rows)
     for (auto& v : r) v = u(rng);
   const std::vector<std::string> cols{"time", "trunk_pitch", "trunk roll", "ES"};
-  const StorageTable t = read_storage_string(storage_text("excitations", cols, rows, true), "x.sto");
+  const StorageTable t = read_storage_string(storage_text("excitations", cols, rows, AngleUnit::Degrees), "x.sto");
   EXPECT_EQ(t.name, "excitations");
   EXPECT_TRUE(t.in_degrees);
   EXPECT_EQ(t.columns, cols);  // a label with a space survives tab separation

@@ -6,8 +6,8 @@
 #pragma once
 #include <vector>
 
-#include "geometry/wrapping.hpp"
-#include "kinematics/kinematics.hpp"
+#include <trunkfes/geometry/wrapping.hpp>
+#include <trunkfes/kinematics/kinematics.hpp>
 
 namespace trunkfes {
 

@@ -9,7 +9,7 @@
 #pragma once
 #include <string>
 
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 

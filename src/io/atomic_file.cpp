@@ -1,4 +1,4 @@
-#include "output/atomic_file.hpp"
+#include <trunkfes/io/atomic_file.hpp>
 
 #include <charconv>
 #include <cstdio>

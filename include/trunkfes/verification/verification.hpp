@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "model/model.hpp"
-#include "output/plot.hpp"
-#include "study/seated_statics.hpp"
+#include <trunkfes/model/model.hpp>
+#include <trunkfes/report/plot.hpp>
+#include <trunkfes/study/seated_statics.hpp>
 
 namespace trunkfes {
 

@@ -1,4 +1,4 @@
-#include "output/results_folder.hpp"
+#include <trunkfes/io/results_folder.hpp>
 
 #include <fcntl.h>
 #include <sys/syscall.h>

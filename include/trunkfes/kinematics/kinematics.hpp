@@ -4,7 +4,7 @@
 #pragma once
 #include <vector>
 
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 

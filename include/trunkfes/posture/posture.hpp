@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "model/model.hpp"
+#include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 

@@ -1,4 +1,4 @@
-#include "modelfile/storage_reader.hpp"
+#include <trunkfes/io/storage.hpp>
 
 #include <cerrno>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "modelfile/osim_reader.hpp"
+#include <trunkfes/io/atomic_file.hpp>  // format_number
 
 namespace trunkfes {
 
@@ -143,6 +143,31 @@ StorageTable read_storage_file(const std::string& path) {
   std::ostringstream ss;
   ss << f.rdbuf();
   return read_storage_string(ss.str(), path);
+}
+
+std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows,
+                           AngleUnit angles) {
+  std::ostringstream s;
+  s << name << "\nversion=1\nnRows=" << rows << "\nnColumns=" << columns.size()
+    << "\ninDegrees=" << (angles == AngleUnit::Degrees ? "yes" : "no") << "\nendheader\n";
+  for (std::size_t i = 0; i < columns.size(); ++i) s << (i ? "\t" : "") << columns[i];
+  s << "\n";
+  return s.str();
+}
+
+void append_storage_row(std::string& out, const std::vector<double>& row) {
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    if (i) out += '\t';
+    out += std::isnan(row[i]) ? "nan" : format_number(row[i]);
+  }
+  out += '\n';
+}
+
+std::string storage_text(const std::string& name, const std::vector<std::string>& columns,
+                         const std::vector<std::vector<double>>& rows, AngleUnit angles) {
+  std::string s = storage_header(name, columns, rows.size(), angles);
+  for (const auto& r : rows) append_storage_row(s, r);
+  return s;
 }
 
 }  // namespace trunkfes

@@ -1,4 +1,4 @@
-#include "modelfile/osim_reader.hpp"
+#include <trunkfes/io/osim_reader.hpp>
 
 #include <algorithm>
 #include <cerrno>

@@ -1,13 +1,15 @@
-// Reader for OpenSim Storage files (.sto, .mot): a header ended by
+// OpenSim Storage files (.sto, .mot), read and written. A header ended by
 // "endheader" (name line, key=value lines such as version, nRows, nColumns,
 // inDegrees; SIMM-era "datarows N" / "datacolumns N" are accepted too), one
 // line of column labels, then rows of numbers separated by tabs or spaces.
 // Angles are returned as stored; `in_degrees` says which unit they are in.
+// Written files are read back by OpenSim 4 and by read_storage_file.
 #pragma once
 #include <string>
 #include <vector>
 
-#include "modelfile/osim_reader.hpp"  // ModelFileError
+#include <trunkfes/io/osim_reader.hpp>  // ModelFileError
+#include <trunkfes/model/units.hpp>
 
 namespace trunkfes {
 
@@ -27,5 +29,17 @@ struct StorageTable {
 // non-numeric or non-finite values, duplicate labels, no rows.
 StorageTable read_storage_file(const std::string& path);
 StorageTable read_storage_string(const std::string& text, const std::string& label);
+
+// OpenSim Storage text: header (name, version=1, nRows, nColumns, inDegrees, endheader), the
+// tab-separated column labels (the first "time"), then `rows` (each of columns.size() values,
+// shortest round-trip decimals, NaN as "nan"). `angles` is the unit of the rotational columns.
+std::string storage_text(const std::string& name, const std::vector<std::string>& columns,
+                         const std::vector<std::vector<double>>& rows, AngleUnit angles);
+
+// The parts of storage_text, for a writer that streams rows: the header and label line for
+// `rows` rows, and one row appended to `out`.
+std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows,
+                           AngleUnit angles);
+void append_storage_row(std::string& out, const std::vector<double>& row);
 
 }  // namespace trunkfes

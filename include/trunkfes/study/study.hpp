@@ -3,11 +3,12 @@
 // fixed slots: the results are identical whatever the thread count.
 #pragma once
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "modelfile/storage_reader.hpp"
-#include "study/study_file.hpp"
+#include <trunkfes/model/units.hpp>
+#include <trunkfes/study/study_file.hpp>
 
 namespace trunkfes {
 
@@ -70,25 +71,40 @@ double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress = {});
 
-// A recorded trunk motion evaluated posture by posture (`trunkfes track`):
-// the frames' trunk pitch and roll are read from the named columns (degrees
-// when the file says inDegrees=yes, else radians) and each frame is solved
-// for `case_id` as one grid posture would be. `motion_label` names the file
-// in errors (a missing column lists those present).
-// A recorded motion frame by frame. The motion gives trunk pitch and roll
-// columns, or (when it has neither) model coordinates, from which the study's
-// [seated] sums give each frame's posture; the frame is then solved in the
-// study's posture (its pelvic-lumbar rhythm), and `recorded` keeps the split
-// the motion itself had.
+// A recorded motion as numbers, whatever it was read from (an OpenSim Storage file, an array).
+struct RecordedMotion {
+  std::string label;                      // names the source in errors (its file name)
+  std::vector<std::string> columns;       // labels; the first is time (s)
+  std::vector<std::vector<double>> rows;  // one per frame, each of columns.size() values
+  std::optional<AngleUnit> angles;        // unit of its angles; empty when the source does not say (refused)
+};
+
+// The seated postures of a motion's frames (`trunkfes track`). The motion gives trunk pitch and
+// roll columns (`pitch_column`, `roll_column`), or, when it has neither, model coordinates (e.g. an
+// inverse-kinematics result), from which the study's [seated] sums give each frame's posture.
+// Throws std::invalid_argument naming motion.label, the frame and the column: an unknown unit, an
+// angle beyond 2 pi in radians (degrees mislabelled), no usable column (those present are listed),
+// a frame outside the model's coordinate ranges.
+struct MotionFrames {
+  std::vector<double> time;                   // s, per frame
+  std::vector<double> pitch, roll;            // trunk pitch and roll (rad), per frame
+  bool from_coordinates = false;              // read from model coordinates
+  std::vector<TrunkPosture> recorded;         // per frame when from_coordinates: the motion's own split
+};
+MotionFrames motion_frames(const Model& model, const StudyDefinition& study, const RecordedMotion& motion,
+                           const std::string& pitch_column, const std::string& roll_column);
+
+// A motion solved frame by frame for `case_id`, each frame as one grid posture would be, in the
+// study's posture (its pelvic-lumbar rhythm). Results do not depend on `threads` (<= 0: OpenMP's
+// default).
 struct TrackedMotion {
   Case c;
-  std::vector<double> time;  // the table's first column
+  std::vector<double> time;  // s, per frame
   std::vector<PostureSolution> frames;
   bool from_coordinates = false;
   std::vector<TrunkPosture> recorded;  // per frame, when from_coordinates
 };
-TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const StorageTable& motion,
-                           const std::string& motion_label, const std::string& pitch_column,
-                           const std::string& roll_column, int threads);
+TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
+                           int threads);
 
 }  // namespace trunkfes

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "study/seated_statics.hpp"
+#include <trunkfes/study/seated_statics.hpp>
 
 namespace trunkfes {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "study/study.hpp"
+#include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
 
@@ -48,10 +48,5 @@ StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std:
 // Bytes the results folder takes per posture of a case (its table row, and its .sto rows when
 // the posture is feasible), estimated from the column counts: for the estimate before a run.
 double estimated_bytes_per_posture(const StudyResult& header, std::size_t case_index);
-
-// OpenSim Storage (.sto) text: header (name, version=1, nRows, nColumns,
-// inDegrees, endheader), then tab-separated columns, the first named "time".
-std::string storage_text(const std::string& name, const std::vector<std::string>& columns,
-                         const std::vector<std::vector<double>>& rows, bool in_degrees);
 
 }  // namespace trunkfes

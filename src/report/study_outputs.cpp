@@ -1,4 +1,4 @@
-#include "output/study_outputs.hpp"
+#include <trunkfes/report/study_outputs.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "output/atomic_file.hpp"
-#include "output/plot.hpp"
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/storage.hpp>
+#include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {
 namespace {
@@ -29,34 +30,6 @@ std::string channel_list(const Case& c) {
 }
 
 }  // namespace
-
-namespace {
-
-std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows, bool in_degrees) {
-  std::ostringstream s;
-  s << name << "\nversion=1\nnRows=" << rows << "\nnColumns=" << columns.size() << "\ninDegrees=" << (in_degrees ? "yes" : "no")
-    << "\nendheader\n";
-  for (std::size_t i = 0; i < columns.size(); ++i) s << (i ? "\t" : "") << columns[i];
-  s << "\n";
-  return s.str();
-}
-
-void append_storage_row(std::string& out, const std::vector<double>& r) {
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    if (i) out += '\t';
-    out += num(r[i]);
-  }
-  out += '\n';
-}
-
-}  // namespace
-
-std::string storage_text(const std::string& name, const std::vector<std::string>& columns,
-                         const std::vector<std::vector<double>>& rows, bool in_degrees) {
-  std::string s = storage_header(name, columns, rows.size(), in_degrees);
-  for (const auto& r : rows) append_storage_row(s, r);
-  return s;
-}
 
 namespace {
 
@@ -337,7 +310,7 @@ namespace {
 void write_storage_file(const std::filesystem::path& path, const std::string& name, const std::vector<std::string>& columns,
                         long rows, const std::filesystem::path& body) {
   std::ofstream out = open_output(path);
-  out << storage_header(name, columns, static_cast<std::size_t>(rows), true);
+  out << storage_header(name, columns, static_cast<std::size_t>(rows), AngleUnit::Degrees);
   {
     std::ifstream in(body, std::ios::binary);
     if (!in) throw std::runtime_error(body.string() + ": cannot read back the rows written");
