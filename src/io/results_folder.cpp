@@ -18,8 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The staging folder of the live ResultsFolder, for the signal handler (one
-// per process: the commands write one results folder each).
+// What the signal handler removes: the live ResultsFolder's staging folder, or, once committed,
+// the earlier results being deleted (one per process: the commands write one results folder each).
 char g_staging[4096] = {0};
 struct sigaction g_previous_int, g_previous_term;
 
@@ -144,11 +144,17 @@ void ResultsFolder::commit() {
   if (!ec) fs::rename(staging_, target_, ec);
   const std::error_code failed = ec;
   if (failed && had_old) fs::rename(aside, target_, ec);  // put the old results back
+  if (!failed) {
+    // The earlier results (a flat folder too) are what a signal from now on must clean up: the
+    // handler removes them, so an interrupt while they are deleted leaves no .old folder behind.
+    committed_ = true;
+    g_staging[0] = 0;
+    if (had_old) std::strncpy(g_staging, aside.c_str(), sizeof g_staging - 1);
+  }
   sigprocmask(SIG_SETMASK, &old, nullptr);
   if (failed) throw std::runtime_error(target_.string() + ": cannot move the results into place (" + failed.message() + ")");
-  committed_ = true;
-  g_staging[0] = 0;
   if (had_old) fs::remove_all(aside, ec);
+  g_staging[0] = 0;
 }
 
 }  // namespace trunkfes
