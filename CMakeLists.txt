@@ -25,7 +25,13 @@ find_package(OpenMP REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
+# Warnings are errors (GCC and Clang); -DTRUNKFES_WERROR=OFF only to try a new compiler.
+option(TRUNKFES_WERROR "Treat compiler warnings as errors" ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(TRUNKFES_WERROR)
+  add_compile_options(-Werror)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(TRUNKFES_SANITIZE)
   # Any report is an error: UBSan aborts instead of printing and going on.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)

@@ -239,13 +239,14 @@ TEST(SeatedConfiguration, LumbarFasciclesModelSeatedOnTheFemur) {
   const int hip_r = m.find_coordinate("hip_flexion_r"), hip_l = m.find_coordinate("hip_flexion_l");
   const int tilt = m.find_coordinate("pelvis_tilt"), femur = m.find_body("femur_r"), femur_l = m.find_body("femur_l");
   SeatedWorkspace ws(m);
-  Mat3 femur_l_first = Mat3::Zero();
+  PostureSolution first;
+  evaluate_seated_posture(m, x.setup, -25.0 * kDeg, 0.0, ws, first);
+  const Mat3 femur_l_first = ws.pose.kin.body_in_ground[femur_l].R;  // every posture keeps it
   for (double pitch : {-25.0, 0.0, 30.0, 55.0})
     for (double roll : {0.0, 20.0}) {
       PostureSolution sol;
       evaluate_seated_posture(m, x.setup, pitch * kDeg, roll * kDeg, ws, sol);
       const auto& q = ws.pose.kin.q;
-      if (pitch == -25.0 && roll == 0.0) femur_l_first = ws.pose.kin.body_in_ground[femur_l].R;
       const double pelvic = pitch / 3.22 * kDeg;
       EXPECT_NEAR(-q[tilt], pelvic, 1e-12);  // pelvis_tilt is positive backwards in this model
       EXPECT_NEAR(q[hip_r], 64 * kDeg + pelvic, 1e-12);

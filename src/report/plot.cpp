@@ -15,7 +15,7 @@ namespace {
 const PLINT kR[] = {255, 0, 0, 213, 0, 230, 86, 204, 240, 150, 200};
 const PLINT kG[] = {255, 0, 114, 94, 158, 159, 180, 121, 228, 150, 200};
 const PLINT kB[] = {255, 0, 178, 0, 115, 0, 233, 167, 66, 150, 200};
-constexpr int kFirstSeriesColor = 2, kSeriesColors = 7, kGrey = 9, kLightGrey = 10;
+constexpr int kFirstSeriesColor = 2, kSeriesColors = 7, kLightGrey = 10;  // 9: grey
 
 void draw(const LinePlot& p, const char* device, const std::string& file) {
   plstream pls;
