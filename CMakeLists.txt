@@ -76,6 +76,7 @@ add_library(trunkfes_seated STATIC
   src/posture/posture.cpp
   src/study/seated_statics.cpp
   src/study/study_file.cpp
+  src/study/resolve.cpp
   src/study/study.cpp
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE ${GLPK_LIBRARY} OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)

@@ -7,7 +7,7 @@
 #include <string>
 
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const trunkfes::Model model =

@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include <trunkfes/io/storage.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -344,6 +344,23 @@ std::vector<std::string> strays(const std::filesystem::path& parent) {
         e.path().filename().string().find(".old-") != std::string::npos)
       found.push_back(e.path().filename().string());
   return found;
+}
+
+// A study with one side ([study] sides = ["r"]): each channel is one per side, in the printed
+// table, summary.csv and summary.json (the table once divided by two whatever the sides).
+TEST(Cli, ChannelsPerSideFollowTheStudysSides) {
+  const auto dir = fresh_dir("one_side");
+  std::filesystem::create_directories(dir);
+  const auto study = dir / "toy.toml";
+  std::ofstream(study) << test::toy_study();
+  const CliResult r = run("study " + study.string() + " --threads 1 -o " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  // case 1 has two channels (back, flexor) on its one side
+  EXPECT_NE(r.out.find("\n   1              2 "), std::string::npos) << r.out;
+  const std::string csv = slurp(dir / "out" / "summary.csv");
+  EXPECT_NE(csv.find("\n1,\"\",2,\"back_r flexor_r\","), std::string::npos) << csv;
+  EXPECT_NE(slurp(dir / "out" / "summary.json").find("\"channels_per_side\": 2"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Cli, ResultsFolderIsCompleteOrAbsent) {

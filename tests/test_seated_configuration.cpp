@@ -13,7 +13,7 @@
 
 #include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -22,39 +22,7 @@ namespace {
 
 using test::read_text;
 
-// The toy's pelvis is its root (ground -> pelvis -> thigh): seated on the thigh.
-std::string toy_study() {
-  return std::string("[study]\nmodel = \"") + test::test_data("toy_leg.osim").string() + R"("
-sides = ["r"]
-[subject]
-[seated]
-seat_body = "thigh"
-femur_angle = { hip_flexion = 1 }
-hand_load_points = ["chest"]
-pelvic_pitch = { sum = { pelvis_tilt = -1 }, move = { pelvis_tilt = -1, hip_flexion = 1 } }
-lumbar_pitch = { sum = { lumbar_flexion = 1 } }
-trunk_roll = { sum = { lumbar_bending = 1 } }
-[[seated.equilibrium]]
-name = "pelvic_pitch"
-direction = { pelvis_tilt = -1, hip_flexion = 1 }
-passive = "hip"
-hip_flexion = { hip_flexion = 1 }
-knee_flexion = { knee_angle = -1 }
-[[seated.equilibrium]]
-name = "lumbar_flexion"
-direction = { lumbar_flexion = 1 }
-passive = "lumbosacral_flexion"
-[grid]
-pitch_deg = { from = -10, to = 30, step = 10 }
-roll_deg = { from = 0, to = 10, step = 10 }
-[segments]
-back = ["back_extensor"]
-flexor = ["hip_flexor"]
-[[case]]
-id = 1
-channels = [["back"], ["flexor"]]
-)";
-}
+using test::toy_study;
 
 struct Seated {
   StudyDefinition study;

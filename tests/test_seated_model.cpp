@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include <trunkfes/posture/posture.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 

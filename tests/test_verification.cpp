@@ -8,7 +8,7 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 #include <trunkfes/verification/verification.hpp>
 

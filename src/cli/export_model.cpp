@@ -8,7 +8,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/osim_writer.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 
 namespace trunkfes::cli {
 

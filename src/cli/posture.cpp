@@ -5,7 +5,7 @@
 
 #include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 
 namespace trunkfes::cli {
 

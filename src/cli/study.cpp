@@ -16,40 +16,13 @@
 
 namespace trunkfes::cli {
 namespace {
-// Case ids like "1,8,12-16" for `flag`; every id once and defined in the study.
+// A case list given as `flag`: its errors are usage errors naming the flag and the list.
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study) {
-  std::vector<int> ids;
-  std::stringstream in(list);
-  auto number = [&](const std::string& text) {
-    std::size_t used = 0;
-    const int v = std::stoi(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
-    return v;
-  };
-  for (std::string item; std::getline(in, item, ',');) {
-    const auto dash = item.find('-', 1);
-    try {
-      if (dash == std::string::npos) {
-        ids.push_back(number(item));
-      } else {
-        const int a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
-        if (b < a) throw std::invalid_argument(item);
-        for (int i = a; i <= b; ++i) ids.push_back(i);
-      }
-    } catch (const std::exception&) {
-      throw UsageError(flag + " '" + list + "': expected case ids like 1,8,12-16");
-    }
+  try {
+    return parse_case_list(list, study);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag + " '" + list + "': " + e.what());
   }
-  std::string known;
-  for (const auto& c : study.cases) known += (known.empty() ? "" : ",") + std::to_string(c.id);
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (std::find(ids.begin(), ids.begin() + static_cast<std::ptrdiff_t>(i), ids[i]) != ids.begin() + static_cast<std::ptrdiff_t>(i))
-      throw UsageError(flag + " '" + list + "': case " + std::to_string(ids[i]) + " is listed twice");
-    if (std::none_of(study.cases.begin(), study.cases.end(), [&](const auto& c) { return c.id == ids[i]; }))
-      throw UsageError(flag + " '" + list + "': " + study.file + " has no case " + std::to_string(ids[i]) +
-                                  " (its cases: " + known + ")");
-  }
-  return ids;
 }
 // Bytes of memory available (MemAvailable), or a negative number when unknown.
 double available_memory_bytes() {
@@ -170,7 +143,7 @@ void add_study(CLI::App& app) {
               << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
     for (const auto& c : r.cases)
-      std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, c.c.channels.size() / 2,
+      std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, channels_per_side(c.c, study),
                   c.feasible_percent_of_case1, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg,
                   c.load_at_nominal);
   });

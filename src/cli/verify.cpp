@@ -7,7 +7,7 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/results_folder.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include <trunkfes/verification/verification.hpp>
 
 namespace trunkfes::cli {

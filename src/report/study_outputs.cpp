@@ -129,7 +129,7 @@ void write_study_index(const StudyResult& res, const std::filesystem::path& dir,
        "<th>max extension (deg)</th><th>max lateral bend (deg)</th><th>load at nominal (N)</th><th>max load (N)</th></tr>\n";
   for (const auto& c : res.cases)
     h << "<tr><td>" << c.c.id << "</td><td class=l>" << html_escape(c.c.name) << "</td><td>"
-      << c.c.channels.size() / res.definition.sides.size() << "</td><td>" << num(std::round(c.feasible_percent_of_case1 * 10) / 10)
+      << channels_per_side(c.c, res.definition) << "</td><td>" << num(std::round(c.feasible_percent_of_case1 * 10) / 10)
       << "</td><td>" << num(c.max_flexion_deg) << "</td><td>" << num(c.max_extension_deg) << "</td><td>"
       << num(c.max_lateral_bend_deg) << "</td><td>" << num(std::floor(c.load_at_nominal + 1e-9)) << "</td><td>"
       << num(std::floor(c.max_load + 1e-9)) << "</td></tr>\n";
@@ -162,7 +162,7 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   summary["grid"] = {{"pitch_deg", res.pitch_deg}, {"roll_deg", res.roll_deg}};
   auto jnum = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   for (const CaseResult& c : res.cases) {
-    const auto per_side = c.c.channels.size() / res.definition.sides.size();
+    const auto per_side = channels_per_side(c.c, res.definition);
     csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count
         << "," << num(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
         << num(c.max_flexion_deg) << "," << num(c.max_extension_deg) << "," << num(c.max_lateral_bend_deg) << ","

@@ -13,6 +13,7 @@
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/case.hpp>
 
 namespace trunkfes {
 
@@ -82,34 +83,6 @@ struct SeatedSetup {
 };
 
 // Channel: one excitation driving the listed muscles (indices into Model::muscles).
-struct Channel {
-  std::string name;
-  std::vector<int> muscles;
-};
-
-struct Case {
-  int id = 0;
-  std::string name;
-  std::vector<Channel> channels;
-};
-
-struct PostureSolution {
-  bool feasible = false;
-  bool inconsistent_rows = false;
-  double trunk_pitch = 0, trunk_roll = 0;  // rad
-  Eigen::VectorXd required_moment;  // per equilibrium DOF: active moment the muscles must give, N m
-  Eigen::VectorXd gravity_moment, passive_moment;
-  Eigen::VectorXd excitation;  // per channel, [0, 1]
-  Eigen::VectorXd force;       // per muscle, N (0 for muscles not in the case)
-  std::vector<int> at_upper_bound, at_lower_bound;  // channels whose bound binds
-  double objective = 0;        // sum over muscles of (F / Fmax)^2
-  // Lumbar constraint moments (N m) at the coupled levels, per level and axis, with the passive
-  // moment the L5-S1 stiffness model would give at that level's angle.
-  Eigen::MatrixXd constraint_moment, constraint_passive;
-  double max_load = 0;         // N, largest hand load still holdable (0 if not even unloaded)
-  bool max_load_unbounded = false;
-};
-
 // Resolves the names; throws std::invalid_argument naming what the model lacks.
 SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject);
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include <trunkfes/model/units.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/resolve.hpp>
 
 namespace trunkfes {
 

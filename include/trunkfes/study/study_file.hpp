@@ -50,16 +50,4 @@ StudyDefinition read_study_file(const std::string& path);
 // The same from text; `path` names it in messages and anchors the model path.
 StudyDefinition read_study_string(const std::string& text, const std::string& path);
 
-// The case's channels as muscle indices of `model`: every segment name must
-// be defined, every name or pattern must match a muscle, and no muscle may be
-// in two channels of one case (std::invalid_argument otherwise).
-Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def);
-// The case with this id; std::invalid_argument naming the study file if none.
-const CaseDefinition& find_case(const StudyDefinition& study, int id);
-// The muscles of `model` a segment's entries match on one side, in model order.
-std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& segment,
-                                 const std::string& side);
-// The study's seated setup on `model`, errors prefixed with the study file.
-SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study);
-
 }  // namespace trunkfes

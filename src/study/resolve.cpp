@@ -1,0 +1,140 @@
+#include <trunkfes/study/resolve.hpp>
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace trunkfes {
+
+namespace {
+// Glob match with "*" (any run of characters).
+bool matches(const std::string& pattern, const std::string& name) {
+  std::size_t p = 0, n = 0, star = std::string::npos, mark = 0;
+  while (n < name.size()) {
+    if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      mark = n;
+    } else if (p < pattern.size() && pattern[p] == name[n]) {
+      ++p;
+      ++n;
+    } else if (star != std::string::npos) {
+      p = star + 1;
+      n = ++mark;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
+}  // namespace
+
+std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& seg, const std::string& side) {
+  std::vector<int> out;
+  for (std::string entry : study.segments.at(seg)) {
+    for (auto pos = entry.find("{side}"); pos != std::string::npos; pos = entry.find("{side}")) entry.replace(pos, 6, side);
+    std::size_t hits = 0;
+    if (entry.find('*') == std::string::npos) {
+      const int m = model.find_muscle(entry);
+      if (m >= 0) {
+        out.push_back(m);
+        hits = 1;
+      }
+    } else {
+      for (std::size_t m = 0; m < model.muscles.size(); ++m)
+        if (matches(entry, model.muscles[m].name)) {
+          out.push_back(static_cast<int>(m));
+          ++hits;
+        }
+    }
+    if (hits == 0)
+      throw std::invalid_argument(study.file + ": segment '" + seg + "': the model has no muscle " +
+                                  (entry.find('*') == std::string::npos ? "'" : "matching '") + entry + "'");
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def) {
+  Case c;
+  c.id = def.id;
+  c.name = def.name;
+  std::vector<int> owner(model.muscles.size(), -1);
+  for (const std::string& side : study.sides)
+    for (const auto& segs : def.channels) {
+      Channel ch;
+      for (std::size_t i = 0; i < segs.size(); ++i) ch.name += (i ? "+" : "") + segs[i];
+      ch.name += "_" + side;
+      for (const auto& seg : segs)
+        for (int m : segment_muscles(model, study, seg, side)) {
+          if (owner[m] >= 0)
+            throw std::invalid_argument(study.file + ": case " + std::to_string(def.id) + ": muscle '" + model.muscles[m].name +
+                                        "' is in two channels (" +
+                                        (owner[m] < static_cast<int>(c.channels.size()) ? c.channels[owner[m]].name : ch.name) +
+                                        ", " + ch.name + "): check the segments' patterns");
+          // A muscle the model cannot make act would give an answer without a word: refused.
+          if (const auto why = muscle_degeneracies(model, model.muscles[m]); !why.empty())
+            throw std::invalid_argument(study.file + ": case " + std::to_string(def.id) + ", channel " + ch.name + ": muscle '" +
+                                        model.muscles[m].name + "' of " + model.source_file + " cannot be used: " + why.front());
+          owner[m] = static_cast<int>(c.channels.size());
+          ch.muscles.push_back(m);
+        }
+      c.channels.push_back(ch);
+    }
+  return c;
+}
+
+SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
+  try {
+    return make_seated_setup(model, study.seated, study.subject);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(study.file + ": [seated]: " + e.what());
+  }
+}
+
+const CaseDefinition& find_case(const StudyDefinition& study, int id) {
+  for (const auto& c : study.cases)
+    if (c.id == id) return c;
+  throw std::invalid_argument(study.file + ": no case with id " + std::to_string(id));
+}
+
+std::size_t channels_per_side(const Case& c, const StudyDefinition& study) {
+  return study.sides.empty() ? c.channels.size() : c.channels.size() / study.sides.size();
+}
+
+std::vector<int> parse_case_list(const std::string& list, const StudyDefinition& study) {
+  std::vector<int> ids;
+  std::stringstream in(list);
+  auto number = [&](const std::string& text) {
+    std::size_t used = 0;
+    const int v = std::stoi(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+    return v;
+  };
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto dash = item.find('-', 1);
+    try {
+      if (dash == std::string::npos) {
+        ids.push_back(number(item));
+      } else {
+        const int a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
+        if (b < a) throw std::invalid_argument(item);
+        for (int i = a; i <= b; ++i) ids.push_back(i);
+      }
+    } catch (const std::exception&) {
+      throw std::invalid_argument("expected case ids like 1,8,12-16");
+    }
+  }
+  std::string known;
+  for (const auto& c : study.cases) known += (known.empty() ? "" : ",") + std::to_string(c.id);
+  for (auto i = ids.begin(); i != ids.end(); ++i) {
+    if (std::find(ids.begin(), i, *i) != i) throw std::invalid_argument("case " + std::to_string(*i) + " is listed twice");
+    if (std::none_of(study.cases.begin(), study.cases.end(), [&](const auto& c) { return c.id == *i; }))
+      throw std::invalid_argument(study.file + " has no case " + std::to_string(*i) + " (its cases: " + known + ")");
+  }
+  return ids;
+}
+
+}  // namespace trunkfes
