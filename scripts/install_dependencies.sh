@@ -3,6 +3,7 @@
 set -euo pipefail
 packages=(
   cmake ninja-build g++ pkg-config
+  clang-format         # scripts/format.sh (the test command checks the format)
   libeigen3-dev        # linear algebra
   libpugixml-dev       # XML parser for .osim model files
   nlohmann-json3-dev   # JSON output

@@ -101,9 +101,8 @@ inline std::vector<V3> resample(const std::vector<V3>& guess, int m) {
 }  // namespace detail
 
 // `guess`: a polyline from p1 to p2 on the side to converge on.
-inline DiscretePath discrete_shortest_path(const Eigen::Vector3d& semi_axes, const Eigen::Vector3d& p1,
-                                           const Eigen::Vector3d& p2, const std::vector<Eigen::Vector3d>& guess,
-                                           int M = 256) {
+inline DiscretePath discrete_shortest_path(const Eigen::Vector3d& semi_axes, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                                           const std::vector<Eigen::Vector3d>& guess, int M = 256) {
   const Eigen::Vector3d D = semi_axes.cwiseProduct(semi_axes).cwiseInverse();
   double L[3];
   DiscretePath out;

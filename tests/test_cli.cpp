@@ -8,10 +8,10 @@
 
 #include <array>
 #include <chrono>
-#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -97,8 +97,8 @@ TEST(Cli, VerifyWritesTableAndFiguresDeterministically) {
   EXPECT_NE(r.out.find("checks pass"), std::string::npos);
   EXPECT_EQ(missed, r.out.find("missed: exit status 3") != std::string::npos);
   ASSERT_EQ(run("verify -o " + b.string()).status, r.status);
-  for (const char* f : {"verification.csv", "hip_extensor_moment_arms.png", "hip_extensor_moment_arms.svg",
-                        "es_moment_arms.png", "lumbar_strength.svg", "psoas_l5s1_moment.png"}) {
+  for (const char* f : {"verification.csv", "hip_extensor_moment_arms.png", "hip_extensor_moment_arms.svg", "es_moment_arms.png",
+                        "lumbar_strength.svg", "psoas_l5s1_moment.png"}) {
     ASSERT_TRUE(std::filesystem::exists(a / f)) << f;
     EXPECT_GT(std::filesystem::file_size(a / f), 1000u) << f;
     EXPECT_EQ(slurp(a / f), slurp(b / f)) << f << " differs between runs";
@@ -114,7 +114,6 @@ struct BadRun {
   int status = 1;  // 1 a run error, 2 a command-line error (see trunkfes --help)
 };
 void PrintTo(const BadRun& c, std::ostream* os) { *os << c.args; }
-
 
 class CliBadInput : public ::testing::TestWithParam<BadRun> {};
 
@@ -148,7 +147,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"muscle-analysis TOY -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
                       BadRun{"posture REF --case 99 --pitch 0 --roll 0", "no case with id 99"},
                       BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite", 2},
-                      BadRun{"posture REF --case 8 --pitch 1e10 --roll 0", "'pelvic_pitch' at 3.10559e+09 deg, outside its range -45 to 45 deg"},
+                      BadRun{"posture REF --case 8 --pitch 1e10 --roll 0",
+                             "'pelvic_pitch' at 3.10559e+09 deg, outside its range -45 to 45 deg"},
                       BadRun{"posture /nonexistent.toml --case 1 --pitch 0 --roll 0", "/nonexistent.toml"},
                       BadRun{"study REF --cases 8 -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
                       BadRun{"study REF --cases 8,x -o OUT", "--cases '8,x': expected case ids like", 2},
@@ -165,7 +165,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"track MOT --study REF --case 8 --pitch-column flexion", "no column 'flexion'"},
                       BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
                       BadRun{"track MOT --study REF --case 99", "no case with id 99"},
-                      BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto", "/proc/trunkfes_cannot_write"},
+                      BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto",
+                             "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study", 2},
                       BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite", 2},
@@ -174,17 +175,21 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
-  const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 2 -o " + dir.string());
+  const CliResult r =
+      run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 2 -o " + dir.string());
   ASSERT_EQ(r.status, 0) << r.out;
   // Same bytes with one thread, figures included.
-  ASSERT_EQ(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 1 -o " + dir1.string()).status, 0);
+  ASSERT_EQ(
+      run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 1 -o " + dir1.string())
+          .status,
+      0);
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(slurp(e.path()), slurp(dir1 / e.path().filename())) << e.path().filename() << " differs with 1 and 2 threads";
   std::filesystem::remove_all(dir1);
-  for (const char* f : {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv",
-                        "case_08_excitations.sto", "index.html", "feasible_case_08.png", "feasible_case_08.svg",
-                        "load_case_12.png", "excitation_case_08_ES_r.png", "summary_feasible.svg",
-                        "feasible_eight_channel_cases.png"})
+  for (const char* f :
+       {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv", "case_08_excitations.sto",
+        "index.html", "feasible_case_08.png", "feasible_case_08.svg", "load_case_12.png", "excitation_case_08_ES_r.png",
+        "summary_feasible.svg", "feasible_eight_channel_cases.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   EXPECT_NE(slurp(dir / "index.html").find("<img src=\"feasible_case_12.png\""), std::string::npos);
   const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
@@ -222,7 +227,8 @@ TEST(Cli, StudySaysItsSizeAndRefusesWhatCannotFit) {
   // 8e9 postures: the figures' maps alone would take terabytes.
   std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
   text.replace(text.find("model = \"../models/"), 19, "model = \"" + std::string(TRUNKFES_MODELS_DIR) + "/");
-  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 0.001 }");
+  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45,
+               "pitch_deg = { from = -25, to = 55, step = 0.001 }");
   text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 0.0002 }");
   const auto study = std::filesystem::temp_directory_path() / ("trunkfes_huge_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(study) << text;

@@ -72,8 +72,7 @@ TEST(NaturalCubicSpline, ZeroEndCurvatureAndInterpolation) {
   auto second = [&](double t) { return (s.value(t + h) - 2 * s.value(t) + s.value(t - h)) / (h * h); };
   EXPECT_NEAR(second(0.0 + 2 * h), 0.0, 1e-2);
   EXPECT_NEAR(second(4.0 - 2 * h), 0.0, 1e-2);
-  for (double t = 0.05; t < 4.0; t += 0.1)
-    EXPECT_NEAR(s.derivative(t), (s.value(t + 1e-6) - s.value(t - 1e-6)) / 2e-6, 1e-6);
+  for (double t = 0.05; t < 4.0; t += 0.1) EXPECT_NEAR(s.derivative(t), (s.value(t + 1e-6) - s.value(t - 1e-6)) / 2e-6, 1e-6);
 }
 
 TEST(OtherFunctions, ValuesAndDerivatives) {

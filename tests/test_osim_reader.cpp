@@ -47,8 +47,7 @@ TEST(OsimReader, ReadsTheToyModel) {
   // A path point in an offset frame (translated, rotated 90 deg about z) on the pelvis.
   const Muscle& flexor = m.muscles[m.find_muscle("hip_flexor")];
   EXPECT_TRUE(flexor.points[0].frame.apply(flexor.points[0].location).isApprox(Vec3(0.01, 0.07, 0.03), 1e-12));
-  EXPECT_NEAR(flexor.active_force_length->value(1.0 + 1.5 * 0.2),
-              DeGrooteFreglyActiveForceLength(1.0).value(1.2), 1e-14);
+  EXPECT_NEAR(flexor.active_force_length->value(1.0 + 1.5 * 0.2), DeGrooteFreglyActiveForceLength(1.0).value(1.2), 1e-14);
   const Muscle& ham = m.muscles[m.find_muscle("hamstring")];
   EXPECT_EQ(ham.points[1].kind, PathPointKind::Conditional);
   EXPECT_DOUBLE_EQ(ham.points[1].range_min, -2.0);
@@ -79,12 +78,11 @@ struct BadCase {
   const char* from;
   const char* to;
   const char* expect_in_message;
-  const char* line_of;  // text whose line the error must name ("" = no line check)
+  const char* line_of;          // text whose line the error must name ("" = no line check)
   const char* from2 = nullptr;  // optional second replacement (closing tags)
   const char* to2 = nullptr;
 };
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.what; }
-
 
 const BadCase kBadCases[] = {
     {"old version", "Version=\"40000\"", "Version=\"20101\"", "older than OpenSim 4", "<OpenSimDocument"},
@@ -102,11 +100,11 @@ const BadCase kBadCases[] = {
     {"unsupported force", "<CoordinateActuator name=\"hip_motor\">", "<CoordinateLimitForce name=\"hip_motor\">",
      "unsupported force element", "<CoordinateLimitForce", "</CoordinateActuator>", "</CoordinateLimitForce>"},
     {"unsupported function", "<SimmSpline><x> -2.0 -1.0 0 0.1</x><y> 0.02 0.04 0.06 0.062</y></SimmSpline>",
-     "<GCVSpline><x> -2.0 -1.0 0 0.1</x><y> 0.02 0.04 0.06 0.062</y></GCVSpline>", "unsupported function type",
-     "<GCVSpline>"},
+     "<GCVSpline><x> -2.0 -1.0 0 0.1</x><y> 0.02 0.04 0.06 0.062</y></GCVSpline>", "unsupported function type", "<GCVSpline>"},
     {"missing fibre length", "<optimal_fiber_length>0.09</optimal_fiber_length>", "", "missing <optimal_fiber_length>",
      "<Millard2012EquilibriumMuscle name=\"quad\">"},
-    {"duplicate body", "<Body name=\"chest\">", "<Body name=\"trunk\">", "duplicate body name", "<Body name=\"trunk\">\n\t\t\t\t\t<mass>12"},
+    {"duplicate body", "<Body name=\"chest\">", "<Body name=\"trunk\">", "duplicate body name",
+     "<Body name=\"trunk\">\n\t\t\t\t\t<mass>12"},
     {"millimetres", "<length_units>meters</length_units>", "<length_units>millimeters</length_units>",
      "length units must be meters", "<length_units>"},
     {"enforced weld", "<CoordinateCouplerConstraint name=\"thoracic_rhythm\">", "<WeldConstraint name=\"thoracic_rhythm\">",
@@ -119,8 +117,13 @@ const BadCase kBadCases[] = {
     {"closed loop", "<socket_child_frame>/bodyset/chest</socket_child_frame>",
      "<socket_child_frame>/bodyset/thigh</socket_child_frame>", "child of two joints", "<UniversalJoint name"},
     {"bad quadrant", "<quadrant>-x</quadrant>", "<quadrant>left</quadrant>", "quadrant must be", "<quadrant>left"},
-    {"wrap range", "<range>-1 -1</range>\n\t\t\t\t\t\t\t\t</PathWrap>\n\t\t\t\t\t\t\t</objects>\n\t\t\t\t\t\t</PathWrapSet>\n\t\t\t\t\t</GeometryPath>\n\t\t\t\t\t<max_isometric_force>1000",
-     "<range>1 7</range>\n\t\t\t\t\t\t\t\t</PathWrap>\n\t\t\t\t\t\t\t</objects>\n\t\t\t\t\t\t</PathWrapSet>\n\t\t\t\t\t</GeometryPath>\n\t\t\t\t\t<max_isometric_force>1000",
+    {"wrap range",
+     "<range>-1 "
+     "-1</range>\n\t\t\t\t\t\t\t\t</PathWrap>\n\t\t\t\t\t\t\t</objects>\n\t\t\t\t\t\t</PathWrapSet>\n\t\t\t\t\t</"
+     "GeometryPath>\n\t\t\t\t\t<max_isometric_force>1000",
+     "<range>1 "
+     "7</range>\n\t\t\t\t\t\t\t\t</PathWrap>\n\t\t\t\t\t\t\t</objects>\n\t\t\t\t\t\t</PathWrapSet>\n\t\t\t\t\t</"
+     "GeometryPath>\n\t\t\t\t\t<max_isometric_force>1000",
      "outside 1..3", "<range>1 7"},
     {"not XML", "</OpenSimDocument>", "</OpenSimDoc>", "not well-formed XML", ""},
 };
@@ -147,7 +150,8 @@ TEST_P(BadModel, ClearErrorNamingFileLineAndElement) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadModel, ::testing::ValuesIn(kBadCases), [](const auto& info) {
   std::string n = info.param.what;
-  for (char& ch : n) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return n;
 });
 
@@ -172,8 +176,13 @@ TEST(OsimReader, DegenerateMusclesAreWarnedAtLoad) {
     ASSERT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), to);
   };
-  replace("<ConditionalPathPoint name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/thigh</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.05 -0.2 0.01</location>",
-          "<ConditionalPathPoint name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/pelvis</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.1 -0.1 0.07</location>");
+  replace(
+      "<ConditionalPathPoint "
+      "name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/thigh</"
+      "socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.05 -0.2 0.01</location>",
+      "<ConditionalPathPoint "
+      "name=\"hamstring-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/pelvis</"
+      "socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.1 -0.1 0.07</location>");
   replace("<socket_parent_frame>/bodyset/shank</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.03 -0.05 0.0</location>",
           "<socket_parent_frame>/bodyset/pelvis</socket_parent_frame>\n\t\t\t\t\t\t\t\t\t<location>-0.1 -0.1 0.07</location>");
   replace("<optimal_fiber_length>0.09</optimal_fiber_length>", "<optimal_fiber_length>9</optimal_fiber_length>");
@@ -187,7 +196,8 @@ TEST(OsimReader, DegenerateMusclesAreWarnedAtLoad) {
   std::string all;
   for (const auto& w : m.warnings) all += w + "\n";
   EXPECT_NE(all.find("muscle 'hamstring': path points 'hamstring-P1' and 'hamstring-P2' coincide on body 'pelvis'"),
-            std::string::npos) << all;
+            std::string::npos)
+      << all;
   EXPECT_NE(all.find("muscle 'hamstring': every path point is on body 'pelvis'"), std::string::npos) << all;
   EXPECT_NE(all.find("optimal fibre length 9.000000 m is outside any muscle's"), std::string::npos) << all;
 }

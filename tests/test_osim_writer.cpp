@@ -54,7 +54,8 @@ RoundTrip expect_round_trip(const Model& a) {
     int line = 0, differing = 0;
     while (std::getline(x, lx) && std::getline(y, ly)) {
       ++line;
-      if (!same_up_to_rounding(lx, ly) && differing++ < 3) ADD_FAILURE() << "line " << line << ": '" << lx << "' became '" << ly << "'";
+      if (!same_up_to_rounding(lx, ly) && differing++ < 3)
+        ADD_FAILURE() << "line " << line << ": '" << lx << "' became '" << ly << "'";
     }
     EXPECT_EQ(differing, 0);
   }
@@ -102,7 +103,8 @@ RoundTrip expect_round_trip(const Model& a) {
     for (std::size_t i = 0; i < a.muscles.size(); ++i) {
       r.worst_length = std::max(r.worst_length, std::abs(wa.geometry.length[i] - wb.geometry.length[muscle[i]]));
       for (std::size_t k = 0; k < q.size(); ++k)
-        r.worst_moment_arm = std::max(r.worst_moment_arm, std::abs(wa.geometry.moment_arm(i, k) - wb.geometry.moment_arm(muscle[i], coord[k])));
+        r.worst_moment_arm =
+            std::max(r.worst_moment_arm, std::abs(wa.geometry.moment_arm(i, k) - wb.geometry.moment_arm(muscle[i], coord[k])));
     }
     for (std::size_t k = 0; k < q.size(); ++k)
       r.worst_gravity = std::max(r.worst_gravity, std::abs(wa.gravity_partial[k] - wb.gravity_partial[coord[k]]) /
@@ -133,7 +135,8 @@ TEST(OsimWriter, MovingPointOnAnOffsetFrameRoundTrips) {
               "<components><PhysicalOffsetFrame name=\"tuberosity\"><socket_parent>..</socket_parent>"
               "<translation>0.01 -0.02 0.003</translation><orientation>0.1 0.2 0.3</orientation>"
               "</PhysicalOffsetFrame></components>");
-  const std::string point = "<MovingPathPoint name=\"quad-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/shank</socket_parent_frame>";
+  const std::string point =
+      "<MovingPathPoint name=\"quad-P2\">\n\t\t\t\t\t\t\t\t\t<socket_parent_frame>/bodyset/shank</socket_parent_frame>";
   ASSERT_NE(text.find(point), std::string::npos);
   text.replace(text.find(point), point.size(),
                "<MovingPathPoint name=\"quad-P2\"><socket_parent_frame>/bodyset/shank/tuberosity</socket_parent_frame>");
@@ -156,7 +159,8 @@ TEST_P(ReferenceRoundTrip, SameLengthsMomentArmsAndGravity) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ReferenceRoundTrip,
-                         ::testing::Values("gait2392_thelen2003muscle.osim", "Rajagopal2016.osim", "Model_Pose2Sim_muscles_flex.osim"));
+                         ::testing::Values("gait2392_thelen2003muscle.osim", "Rajagopal2016.osim",
+                                           "Model_Pose2Sim_muscles_flex.osim"));
 
 TEST(OsimWriter, UnwritablePathFailsNamingIt) {
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());

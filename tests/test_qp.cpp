@@ -237,11 +237,11 @@ RandomRun check_random_instances(long first, long end, long stride, long ipopt_e
   EXPECT_LE(run.ipopt_short, std::max(1L, run.compared_ipopt / 1000)) << "IPOPT short of our optimum too often";
   std::cout << "QP instances " << first << ".." << end << " step " << stride << ": " << run.feasible << " feasible, "
             << run.infeasible << " infeasible (GLPK's verdict compared on all), " << run.known
-            << " with a verdict known by construction; " << run.compared_ipopt << " compared with IPOPT ("
-            << run.within_1e6 << " equal within 1e-6, worst relative difference " << run.worst_obj
+            << " with a verdict known by construction; " << run.compared_ipopt << " compared with IPOPT (" << run.within_1e6
+            << " equal within 1e-6, worst relative difference " << run.worst_obj
             << " on the others, never lower than ours; IPOPT stopped short of ours on " << run.ipopt_short << " (worst "
-            << run.worst_short << ") and failed on " << run.ipopt_failed << "); worst scaled KKT residual "
-            << run.worst_kkt << "\n";
+            << run.worst_short << ") and failed on " << run.ipopt_failed << "); worst scaled KKT residual " << run.worst_kkt
+            << "\n";
   return run;
 }
 
@@ -260,7 +260,8 @@ TEST(QpSolverLong, DISABLED_MillionRandomInstancesAgainstGlpkAndIpopt) {
     const char* v = std::getenv(name);
     return v ? std::atol(v) : fallback;
   };
-  const long n = env("TRUNKFES_QP_INSTANCES", 1000000), shards = env("TRUNKFES_QP_SHARDS", 1), shard = env("TRUNKFES_QP_SHARD", 0);
+  const long n = env("TRUNKFES_QP_INSTANCES", 1000000), shards = env("TRUNKFES_QP_SHARDS", 1),
+             shard = env("TRUNKFES_QP_SHARD", 0);
   const RandomRun run = check_random_instances(shard, n, shards, 1);
   EXPECT_GT(run.feasible, n / shards / 4);
   EXPECT_GT(run.infeasible, n / shards / 10);

@@ -89,15 +89,16 @@ TEST_P(ReferenceModel, DefaultPoseLengthsFinitePositive) {
 // off at its ends, or an attachment point entering a wrap object.
 bool explained_switch(const MusclePath& a, const MusclePath& b) {
   std::vector<int> pa, pb;
-  for (const auto& n : a.nodes) if (n.point >= 0) pa.push_back(n.point);
-  for (const auto& n : b.nodes) if (n.point >= 0) pb.push_back(n.point);
+  for (const auto& n : a.nodes)
+    if (n.point >= 0) pa.push_back(n.point);
+  for (const auto& n : b.nodes)
+    if (n.point >= 0) pb.push_back(n.point);
   if (pa != pb) return true;
   for (std::size_t w = 0; w < a.wrap_active.size(); ++w) {
     if (a.wrap_active[w] && b.wrap_active[w] && a.wrap_direction[w] != b.wrap_direction[w]) return true;
     if (a.wrap_active[w] == b.wrap_active[w]) continue;
     for (const MusclePath* p : {&a, &b})
-      if (p->wrap_status[w] == WrapStatus::Wrapped || p->wrap_status[w] == WrapStatus::InsideRadius ||
-          p->wrap_cut_by_ends[w])
+      if (p->wrap_status[w] == WrapStatus::Wrapped || p->wrap_status[w] == WrapStatus::InsideRadius || p->wrap_cut_by_ends[w])
         return true;
   }
   return false;
@@ -129,8 +130,8 @@ TEST_P(ReferenceModel, LengthsContinuousAlongSweeps) {
           if (jump <= 1.5 * r * h + 2e-3 * h + 1e-9) continue;
           const bool ok = explained_switch(prev_paths[i], ws.geometry.paths[i]);
           explained += ok;
-          EXPECT_TRUE(ok) << GetParam().file << ": " << m.muscles[i].name << " jumps " << jump << " m at "
-                          << co.name << " = " << (lo + h * s) << " with no reported switch";
+          EXPECT_TRUE(ok) << GetParam().file << ": " << m.muscles[i].name << " jumps " << jump << " m at " << co.name << " = "
+                          << (lo + h * s) << " with no reported switch";
         }
       prev = ws.geometry.length;
       prev_paths = ws.geometry.paths;
@@ -187,7 +188,7 @@ TEST_P(ReferenceModel, MomentArmsEqualLengthDerivative) {
         evaluate_pose(m, wm);
         for (std::size_t i = 0; i < m.muscles.size(); ++i) {
           if (over_ellipsoid(i) != ellipsoid) continue;
-          const auto& a = ws.geometry.paths[i], &b = wp.geometry.paths[i], &c = wm.geometry.paths[i];
+          const auto &a = ws.geometry.paths[i], &b = wp.geometry.paths[i], &c = wm.geometry.paths[i];
           auto same = [](const MusclePath& x, const MusclePath& y) {
             if (x.wrap_active != y.wrap_active || x.nodes.size() != y.nodes.size()) return false;
             for (std::size_t k = 0; k < x.nodes.size(); ++k)

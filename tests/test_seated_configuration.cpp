@@ -11,14 +11,13 @@
 #include <fstream>
 #include <sstream>
 
-#include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
-
 
 using test::read_text;
 
@@ -28,7 +27,8 @@ struct Seated {
   StudyDefinition study;
   Model model;
   SeatedSetup setup;
-  explicit Seated(const StudyDefinition& s) : study(s), model(read_osim_file(s.model_path)), setup(make_study_setup(model, study)) {}
+  explicit Seated(const StudyDefinition& s)
+      : study(s), model(read_osim_file(s.model_path)), setup(make_study_setup(model, study)) {}
 };
 
 // Seat-frame potential energy of gravity and work of a unit hand load, for finite differences.
@@ -82,7 +82,8 @@ void expect_moments_match_energy(const Seated& x, const std::vector<std::pair<do
 TEST(SeatedConfiguration, ToyRootedAtThePelvisPitchesAboutTheHipAxis) {
   const Seated x(read_study_string(toy_study(), "toy_study.toml"));
   const Model& m = x.model;
-  const int pelvis = m.find_body("pelvis"), thigh = m.find_body("thigh"), trunk = m.find_body("trunk"), chest = m.find_body("chest");
+  const int pelvis = m.find_body("pelvis"), thigh = m.find_body("thigh"), trunk = m.find_body("trunk"),
+            chest = m.find_body("chest");
   const int hip = m.find_coordinate("hip_flexion");
   SeatedWorkspace ws(m);
   Mat3 seat0 = Mat3::Zero();
@@ -268,7 +269,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "lumbar_pitch.move: coordinate 'L4_L5_flexion' is not free"},
         BadSetup{"trunk_roll = { sum = {", "trunk_roll = { move = { L5_S1_axial_rotation = 1 }, sum = {",
                  "trunk_roll: moving the 'move' coordinates does not change the sum"},
-        BadSetup{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "pelvic_pitch = { sum = { pelvic_pitch = 1, L5_S1_flexion = 1 } }",
+        BadSetup{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }",
+                 "pelvic_pitch = { sum = { pelvic_pitch = 1, L5_S1_flexion = 1 } }",
                  "pelvic_pitch: the sum depends on more than one free coordinate"},
         BadSetup{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }",
                  "pelvic_pitch = { sum = { pelvic_pitch = 1, L5_S1_flexion = 1 }, move = { pelvic_pitch = 1 } }",
@@ -279,7 +281,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "fixed_deg: coordinate 'L4_L5_flexion' is coupled"},
         BadSetup{"direction = { L5_S1_flexion = 1 }", "direction = { L5_S1_flex = 1 }",
                  "equilibrium DOF 'L5S1_flexion' direction: the model has no coordinate 'L5_S1_flex'"},
-        BadSetup{"\"/bodyset/arm_l/hand_load_point\"]", "\"/bodyset/arm_l/palm\"]", "hand_load_points: no frame or body '/bodyset/arm_l/palm'"},
+        BadSetup{"\"/bodyset/arm_l/hand_load_point\"]", "\"/bodyset/arm_l/palm\"]",
+                 "hand_load_points: no frame or body '/bodyset/arm_l/palm'"},
         BadSetup{"ES = [\"ES_{side}\"]", "ES = [\"ES_*_{side}\"]", "segment 'ES': the model has no muscle matching 'ES_*_r'"},
         BadSetup{"LD1 = [\"LD1_{side}\"]", "LD1 = [\"LD*_{side}\"]", "muscle 'LD2_r' is in two channels (LD1_r, LD2_r)"}));
 

@@ -9,13 +9,12 @@
 #include <sstream>
 
 #include <trunkfes/posture/posture.hpp>
-#include <trunkfes/study/resolve.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
-
 
 const Model& seated() {
   static const Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
@@ -37,8 +36,8 @@ const Row kTable1[] = {{"ES", 0.127, 0.325, 13.0, 1497.0}, {"LD1", 0.328, 0.111,
 TEST(SeatedModel, SegmentsJointsAndCoordinates) {
   const Model& m = seated();
   EXPECT_EQ(m.bodies.size(), 17u);  // 16 segments + ground
-  for (const char* b : {"head_neck", "arm_r", "arm_l", "thorax", "lumbar1", "lumbar2", "lumbar3", "lumbar4", "lumbar5",
-                        "pelvis", "femur_r", "femur_l", "tibia_r", "tibia_l", "patella_r", "patella_l"})
+  for (const char* b : {"head_neck", "arm_r", "arm_l", "thorax", "lumbar1", "lumbar2", "lumbar3", "lumbar4", "lumbar5", "pelvis",
+                        "femur_r", "femur_l", "tibia_r", "tibia_l", "patella_r", "patella_l"})
     EXPECT_GE(m.find_body(b), 0) << b;
   std::vector<std::string> free;
   for (int c : m.free_coordinates()) free.push_back(m.coordinates[c].name);
@@ -61,12 +60,11 @@ struct TunedRow {
   const char* name;
   double tendon_change, specific_tension, pcsa;
 };
-const TunedRow kDeviations[] = {{"G1", 0.0275, 57.5, 15.01}, {"G2", 0.0275, 57.5, 21.51}, {"G3", 0.0275, 57.5, 14.43},
-                                {"AM", 0, 57.5, 17.41},      {"SM", 0, 57.5, 16.86},      {"ST", 0, 57.5, 5.37},
-                                {"BF", 0, 57.5, 11.74},      {"IL", -0.015, 51.5, 8.50},  {"PM", -0.015, 51.5, 14.70},
-                                {"ES", 0, 72.0, 26.00},      {"LD1", 0, 72.0, 2.00},      {"LD2", 0, 72.0, 2.10},
-                                {"QL", 0, 72.0, 6.40},       {"RA", 0, 30.0, 6.80},       {"EO", 0, 30.0, 6.85},
-                                {"IO", 0, 30.0, 5.68}};
+const TunedRow kDeviations[] = {
+    {"G1", 0.0275, 57.5, 15.01}, {"G2", 0.0275, 57.5, 21.51}, {"G3", 0.0275, 57.5, 14.43}, {"AM", 0, 57.5, 17.41},
+    {"SM", 0, 57.5, 16.86},      {"ST", 0, 57.5, 5.37},       {"BF", 0, 57.5, 11.74},      {"IL", -0.015, 51.5, 8.50},
+    {"PM", -0.015, 51.5, 14.70}, {"ES", 0, 72.0, 26.00},      {"LD1", 0, 72.0, 2.00},      {"LD2", 0, 72.0, 2.10},
+    {"QL", 0, 72.0, 6.40},       {"RA", 0, 30.0, 6.80},       {"EO", 0, 30.0, 6.85},       {"IO", 0, 30.0, 5.68}};
 
 TEST(SeatedModel, MuscleParametersAreTable1WithTheListedDeviations) {
   const Model& m = seated();
@@ -128,8 +126,8 @@ TEST(SeatedModel, NominalPostureAndSigns) {
   const Vec3 thorax_tilted = moved("pelvic_pitch", 10, thorax).p;
   set_coordinates(m, d, {});
   compute_kinematics(m, d);
-  EXPECT_GT(thorax_tilted.x(), d.body_in_ground[thorax].p.x());  // anterior pelvic pitch: trunk forward
-  EXPECT_GT(moved("L5_S1_flexion", 5, head).p.x(), head0.x() + 0.05);      // flexion: forward
+  EXPECT_GT(thorax_tilted.x(), d.body_in_ground[thorax].p.x());                // anterior pelvic pitch: trunk forward
+  EXPECT_GT(moved("L5_S1_flexion", 5, head).p.x(), head0.x() + 0.05);          // flexion: forward
   EXPECT_GT(moved("L5_S1_lateral_bending", 2, head).p.z(), head0.z() + 0.02);  // right bend: towards +z
   const Transform tw = moved("L5_S1_axial_rotation", 5, thorax);
   EXPECT_LT(tw.R.col(0).z(), -0.05);  // counter-clockwise from above: anterior axis turns to -z
@@ -147,7 +145,9 @@ TEST(SeatedModel, OptimalLengthsAndMomentArmSigns) {
   const Model& m = seated();
   PoseWorkspace ws = make_pose_workspace(m);
   evaluate_pose(m, ws);
-  auto state = [&](const std::string& n) { return musculotendon_state(m.muscles[m.find_muscle(n)], ws.geometry.length[m.find_muscle(n)]); };
+  auto state = [&](const std::string& n) {
+    return musculotendon_state(m.muscles[m.find_muscle(n)], ws.geometry.length[m.find_muscle(n)]);
+  };
   for (const char* n : {"EO_r", "IO_r", "EO_l", "IO_l"}) EXPECT_NEAR(state(n).normalized_fiber_length, 1.0, 1e-9) << n;
   auto r = [&](const std::string& n, const char* coord) {
     const auto j = std::find(ws.free.begin(), ws.free.end(), m.find_coordinate(coord)) - ws.free.begin();
@@ -160,7 +160,8 @@ TEST(SeatedModel, OptimalLengthsAndMomentArmSigns) {
     for (const char* ext : {"G1", "G2", "G3", "AM", "SM", "ST", "BF"}) EXPECT_LT(r(ext + s, "pelvic_pitch"), 0.0) << ext << s;
     for (const char* flx : {"RF", "SA", "IL", "PM"}) EXPECT_GT(r(flx + s, "pelvic_pitch"), 0.0) << flx << s;
     const double sign = s == "_r" ? 1.0 : -1.0;  // a right muscle bends to the right (positive)
-    for (const char* lat : {"ES", "QL", "EO", "IO", "LD1"}) EXPECT_GT(sign * r(lat + s, "L5_S1_lateral_bending"), 0.0) << lat << s;
+    for (const char* lat : {"ES", "QL", "EO", "IO", "LD1"})
+      EXPECT_GT(sign * r(lat + s, "L5_S1_lateral_bending"), 0.0) << lat << s;
   }
   // Mirror symmetry: equal lengths and flexion moment arms, opposite lateral ones.
   for (const Row& row : kTable1) {
@@ -211,7 +212,8 @@ TEST(SeatedModel, ErectorSpinaeOperatesWhereItsSourceFasciclesDo) {
   for (std::size_t i = 0; i < src.muscles.size(); ++i) {
     const std::string& name = src.muscles[i].name;
     if ((name.rfind("LTpT_", 0) == 0 || name.rfind("IL_R", 0) == 0) && name.substr(name.size() - 2) == "_r") {
-      sum += src.muscles[i].max_isometric_force * musculotendon_state(src.muscles[i], s.geometry.length[i]).normalized_fiber_length;
+      sum +=
+          src.muscles[i].max_isometric_force * musculotendon_state(src.muscles[i], s.geometry.length[i]).normalized_fiber_length;
       weight += src.muscles[i].max_isometric_force;
       ++n;
     }
@@ -231,7 +233,8 @@ TEST(SeatedModel, ErectorSpinaeOperatesWhereItsSourceFasciclesDo) {
 TEST(SeatedModel, GeneratorReproducesTheCommittedFile) {
   TRUNKFES_REQUIRE_REFERENCE("Model_Pose2Sim_muscles_flex.osim");
   const auto out = std::filesystem::temp_directory_path() / ("seated_regenerated_" + std::to_string(::getpid()) + ".osim");
-  const std::string cmd = std::string(TRUNKFES_GENERATOR) + " " + test::reference_models_dir().string() + " " + out.string() + " > /dev/null";
+  const std::string cmd =
+      std::string(TRUNKFES_GENERATOR) + " " + test::reference_models_dir().string() + " " + out.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   auto slurp = [](const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);

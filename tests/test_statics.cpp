@@ -91,8 +91,8 @@ TEST(Musculotendon, ConstantThicknessPennation) {
   const auto t = musculotendon_state(mu, 0.35);
   EXPECT_NEAR(t.fiber_length * std::sin(t.pennation_angle), 0.1 * std::sin(0.3), 1e-15);
   EXPECT_NEAR(t.fiber_length * std::cos(t.pennation_angle), 0.15, 1e-15);
-  EXPECT_NEAR(t.max_active_force, 1000.0 * std::exp(-std::pow(t.normalized_fiber_length - 1, 2) / 0.45) *
-                                      std::cos(t.pennation_angle), 1e-9);
+  EXPECT_NEAR(t.max_active_force,
+              1000.0 * std::exp(-std::pow(t.normalized_fiber_length - 1, 2) / 0.45) * std::cos(t.pennation_angle), 1e-9);
   // Shorter than the tendon: no force along the line.
   EXPECT_EQ(musculotendon_state(mu, 0.15).max_active_force, 0.0);
   // Without pennation the fibre is the musculotendon length minus the tendon.
@@ -155,10 +155,12 @@ TEST(DefaultPoseWarnings, NearZeroPathsAndNoMomentArms) {
   EXPECT_NE(w[0].find("mm at the default pose (near zero)"), std::string::npos) << w[0];
   // The quadriceps crosses the hip and knee only: with those locked its length cannot change.
   Model locked = read_osim_file(test::test_data("toy_leg.osim").string());
-  for (const char* c : {"hip_flexion", "knee_angle"}) locked.coordinates[static_cast<std::size_t>(locked.find_coordinate(c))].locked = true;
+  for (const char* c : {"hip_flexion", "knee_angle"})
+    locked.coordinates[static_cast<std::size_t>(locked.find_coordinate(c))].locked = true;
   w = default_pose_muscle_warnings(locked);
   bool quad = false;
-  for (const auto& s : w) quad = quad || s == "muscle 'quad': no moment arm about any free coordinate at the default pose (all below 1 micrometre)";
+  for (const auto& s : w)
+    quad = quad || s == "muscle 'quad': no moment arm about any free coordinate at the default pose (all below 1 micrometre)";
   EXPECT_TRUE(quad) << (w.empty() ? "no warning" : w[0]);
 }
 

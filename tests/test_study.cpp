@@ -14,14 +14,11 @@
 namespace trunkfes {
 namespace {
 
-
 struct Fixture {
   StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
   Model model = read_osim_file(study.model_path);
   SeatedSetup setup = make_study_setup(model, study);
-  Case case_of(int id) const {
-    return build_case(model, study, find_case(study, id));
-  }
+  Case case_of(int id) const { return build_case(model, study, find_case(study, id)); }
 };
 
 const Fixture& fx() {
@@ -97,7 +94,8 @@ TEST(FeasibleSolution, InvariantCatchesWhatASolverCouldGetWrong) {
   SeatedWorkspace ws(fx().model);
   int feasible = 0;
   for (double p = -25; p <= 55; p += 10)
-    for (double r = 0; r <= 20; r += 10) feasible += solve_posture(fx().model, fx().setup, fx().case_of(8), p * kDeg, r * kDeg, ws).feasible;
+    for (double r = 0; r <= 20; r += 10)
+      feasible += solve_posture(fx().model, fx().setup, fx().case_of(8), p * kDeg, r * kDeg, ws).feasible;
   EXPECT_GT(feasible, 10);
   // A case with no channel: nothing can pull, so a posture asking active moments is not held (it used to crash).
   Case none;
@@ -117,7 +115,8 @@ TEST(StudyFile, ReferenceStudyHasTheSpecCases) {
   EXPECT_DOUBLE_EQ(s.subject.stimulated_force_factor, 0.5);
   EXPECT_EQ(s.excitation_map_cases, (std::vector<int>{8, 12}));
   EXPECT_TRUE(s.figures);
-  const std::size_t per_side[30] = {0, 18, 15, 13, 12, 10, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 3, 5, 5, 5, 5, 5, 5};
+  const std::size_t per_side[30] = {0, 18, 15, 13, 12, 10, 4, 4, 4, 4, 4, 4, 4, 4, 4,
+                                    4, 4,  4,  4,  4,  4,  4, 4, 3, 5, 5, 5, 5, 5, 5};
   for (const auto& c : s.cases) EXPECT_EQ(c.channels.size(), per_side[c.id]) << "case " << c.id;
   const Case c1 = fx().case_of(1);
   EXPECT_EQ(c1.channels.size(), 36u);  // left and right are separate channels
@@ -138,13 +137,15 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
         double M = 0;
         for (Eigen::Index i = 0; i < s.force.size(); ++i)
           for (const auto& [k, w] : fx().setup.dofs[j].direction.terms) M += w * ws.pose.geometry.moment_arm(i, k) * s.force[i];
-        EXPECT_NEAR(M, s.required_moment[j], 1e-8 * std::max(1.0, std::abs(s.required_moment[j]))) << pitch << " " << roll << " dof " << j;
+        EXPECT_NEAR(M, s.required_moment[j], 1e-8 * std::max(1.0, std::abs(s.required_moment[j])))
+            << pitch << " " << roll << " dof " << j;
       }
       EXPECT_GE(s.excitation.minCoeff(), 0.0);
       EXPECT_LE(s.excitation.maxCoeff(), 1.0);
       if (roll == 0.0) {  // symmetric posture, symmetric model: equal left and right excitations
         for (std::size_t k = 0; k < c.channels.size() / 2; ++k) {
-          EXPECT_NEAR(s.excitation[static_cast<Eigen::Index>(k)], s.excitation[static_cast<Eigen::Index>(k + c.channels.size() / 2)], 1e-7)
+          EXPECT_NEAR(s.excitation[static_cast<Eigen::Index>(k)],
+                      s.excitation[static_cast<Eigen::Index>(k + c.channels.size() / 2)], 1e-7)
               << c.channels[k].name;
         }
       }
@@ -163,7 +164,8 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
   const Case c23 = fx().case_of(23);
   const PostureSolution s23 = solve_posture(fx().model, fx().setup, c23, 0.0, 0.0, ws, false);
   ASSERT_TRUE(s23.feasible);
-  for (const char* n : {"RA_r", "EO_l", "QL_r", "LD1_r", "AM_l", "SM_r"}) EXPECT_EQ(s23.force[fx().model.find_muscle(n)], 0.0) << n;
+  for (const char* n : {"RA_r", "EO_l", "QL_r", "LD1_r", "AM_l", "SM_r"})
+    EXPECT_EQ(s23.force[fx().model.find_muscle(n)], 0.0) << n;
 }
 
 // The exact maximum load floored to 1 N equals the last load that 1 N stepping finds feasible.
@@ -196,7 +198,8 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
         if (solve_qp(D, A, s.required_moment - L * g, qw).status != QpStatus::Optimal) break;
         last = L;
       }
-      EXPECT_EQ(last, static_cast<int>(std::floor(s.max_load + 1e-9))) << "case " << id << " pitch " << pitch << " exact " << s.max_load;
+      EXPECT_EQ(last, static_cast<int>(std::floor(s.max_load + 1e-9)))
+          << "case " << id << " pitch " << pitch << " exact " << s.max_load;
       ++compared;
     }
   EXPECT_GE(compared, 5);
@@ -231,25 +234,27 @@ TEST_P(StudyFileErrors, NameKeyAndLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, StudyFileErrors,
-    ::testing::Values(BadStudy{"stimulated_force_factor = 0.5", "stimulated_force_factr = 0.5", "subject.stimulated_force_factr: unknown key"},
-                      BadStudy{"pitch_deg = { from = -25, to = 55, step = 1 }", "pitch_deg = { from = 55, to = -25, step = 1 }", "grid would be empty"},
-                      BadStudy{"roll_deg = { from = 0, to = 20, step = 1 }", "roll_deg = { from = 0, to = 20, step = 0 }", "grid.roll_deg.step: must be positive"},
-                      BadStudy{"channels = [[\"ES\"], [\"EO\", \"IO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]",
-                               "channels = [[\"ES\"], [\"EO\", \"IOO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]", "unknown segment 'IOO'"},
-                      BadStudy{"hip_passive = \"sci\"", "hip_passive = \"paraplegic\"", "unknown hip passive moment model"},
-                      BadStudy{"[grid]", "[grid\n", "not valid TOML"},
-                      BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"},
-                      BadStudy{"excitation_maps = [8, 12]", "excitation_maps = [8, 99]", "outputs.excitation_maps: not a case id"},
-                      BadStudy{"figures = true", "figures = 3", "outputs.figures: expected true or false"},
-                      BadStudy{"seat_body = \"ground\"", "seat_bdy = \"ground\"", "seated.seat_bdy: unknown key"},
-                      BadStudy{"others = \"default\"", "others = \"neutral\"", "seated.others: expected \"default\" or \"zero\""},
-                      BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "", "seated.pelvic_pitch: missing"},
-                      BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "pelvic_pitch = { sum = { pelvic_pitch = \"one\" } }",
-                               "seated.pelvic_pitch.sum.pelvic_pitch: expected a finite number"},
-                      BadStudy{"passive = \"lumbosacral_flexion\"", "passive = \"lumbar\"", "unknown passive model 'lumbar'"},
-                      BadStudy{"hip_flexion = { femur_angle_r = 1, pelvic_pitch = 1 }", "",
-                               "hip_flexion: the hip passive model needs the hip flexion angle"},
-                      BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"}));
+    ::testing::Values(
+        BadStudy{"stimulated_force_factor = 0.5", "stimulated_force_factr = 0.5", "subject.stimulated_force_factr: unknown key"},
+        BadStudy{"pitch_deg = { from = -25, to = 55, step = 1 }", "pitch_deg = { from = 55, to = -25, step = 1 }",
+                 "grid would be empty"},
+        BadStudy{"roll_deg = { from = 0, to = 20, step = 1 }", "roll_deg = { from = 0, to = 20, step = 0 }",
+                 "grid.roll_deg.step: must be positive"},
+        BadStudy{"channels = [[\"ES\"], [\"EO\", \"IO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]",
+                 "channels = [[\"ES\"], [\"EO\", \"IOO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"]]", "unknown segment 'IOO'"},
+        BadStudy{"hip_passive = \"sci\"", "hip_passive = \"paraplegic\"", "unknown hip passive moment model"},
+        BadStudy{"[grid]", "[grid\n", "not valid TOML"}, BadStudy{"id = 2\n", "id = 1\n", "duplicate case id 1"},
+        BadStudy{"excitation_maps = [8, 12]", "excitation_maps = [8, 99]", "outputs.excitation_maps: not a case id"},
+        BadStudy{"figures = true", "figures = 3", "outputs.figures: expected true or false"},
+        BadStudy{"seat_body = \"ground\"", "seat_bdy = \"ground\"", "seated.seat_bdy: unknown key"},
+        BadStudy{"others = \"default\"", "others = \"neutral\"", "seated.others: expected \"default\" or \"zero\""},
+        BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "", "seated.pelvic_pitch: missing"},
+        BadStudy{"pelvic_pitch = { sum = { pelvic_pitch = 1 } }", "pelvic_pitch = { sum = { pelvic_pitch = \"one\" } }",
+                 "seated.pelvic_pitch.sum.pelvic_pitch: expected a finite number"},
+        BadStudy{"passive = \"lumbosacral_flexion\"", "passive = \"lumbar\"", "unknown passive model 'lumbar'"},
+        BadStudy{"hip_flexion = { femur_angle_r = 1, pelvic_pitch = 1 }", "",
+                 "hip_flexion: the hip passive model needs the hip flexion angle"},
+        BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();
@@ -386,8 +391,7 @@ TEST(Study, DeterministicAcrossThreadsAndConsistent) {
 }
 
 // `trunkfes track`'s two stages, case 8.
-TrackedMotion track(const RecordedMotion& motion, const std::string& pitch_column, const std::string& roll_column,
-                    int threads) {
+TrackedMotion track(const RecordedMotion& motion, const std::string& pitch_column, const std::string& roll_column, int threads) {
   return track_motion(fx().model, fx().study, 8, motion_frames(fx().model, fx().study, motion, pitch_column, roll_column),
                       threads);
 }
@@ -412,8 +416,7 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
   int feasible = 0;
   for (std::size_t f = 0; f < 5; ++f) {
     EXPECT_DOUBLE_EQ(a.time[f], deg.rows[f][0]);
-    const PostureSolution s =
-        solve_posture(fx().model, fx().setup, c8, deg.rows[f][1] * kDeg, deg.rows[f][2] * kDeg, ws);
+    const PostureSolution s = solve_posture(fx().model, fx().setup, c8, deg.rows[f][1] * kDeg, deg.rows[f][2] * kDeg, ws);
     ASSERT_EQ(a.frames[f].feasible, s.feasible) << f;
     ASSERT_EQ(b.frames[f].feasible, s.feasible) << f;
     feasible += s.feasible;
@@ -471,7 +474,8 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
     std::vector<double> q;
     apply_posture(fx().model, fx().setup.configuration, postures[f].first * kDeg, postures[f].second * kDeg, q);
     std::vector<double> row = {0.1 * f};
-    for (std::size_t k = 1; k < coords.columns.size(); ++k) row.push_back(q[fx().model.find_coordinate(coords.columns[k])] / kDeg);
+    for (std::size_t k = 1; k < coords.columns.size(); ++k)
+      row.push_back(q[fx().model.find_coordinate(coords.columns[k])] / kDeg);
     coords.rows.push_back(row);
   }
   const TrackedMotion a = track(angles, "trunk_pitch", "trunk_roll", 1);

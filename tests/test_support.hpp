@@ -33,11 +33,11 @@ inline void PrintTo(const BadEdit& b, std::ostream* os) { *os << b.message; }
 inline std::filesystem::path test_data(const std::string& name) { return std::filesystem::path(TRUNKFES_TEST_DATA) / name; }
 
 // Skips the calling test (saying why) when the reference model is absent.
-#define TRUNKFES_REQUIRE_REFERENCE(file)                                                                  \
-  do {                                                                                                    \
-    if (!std::filesystem::exists(::trunkfes::test::reference_models_dir() / (file)))                     \
-      GTEST_SKIP() << "reference model " << (file) << " not found in "                                   \
-                   << ::trunkfes::test::reference_models_dir() << " (../shared is absent): skipped";     \
+#define TRUNKFES_REQUIRE_REFERENCE(file)                                                                           \
+  do {                                                                                                             \
+    if (!std::filesystem::exists(::trunkfes::test::reference_models_dir() / (file)))                               \
+      GTEST_SKIP() << "reference model " << (file) << " not found in " << ::trunkfes::test::reference_models_dir() \
+                   << " (../shared is absent): skipped";                                                           \
   } while (0)
 
 // The toy's pelvis is its root (ground -> pelvis -> thigh): seated on the thigh.

@@ -9,8 +9,8 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/resolve.hpp>
-#include "test_support.hpp"
 #include <trunkfes/verification/verification.hpp>
+#include "test_support.hpp"
 
 namespace trunkfes {
 namespace {
@@ -202,7 +202,8 @@ TEST(Verification, RajagopalGluteusTableIsWhatThePublicModelGives) {
     for (int i = 0; i < 3; ++i) {
       const int mi = m.find_muscle(names[i]);
       ASSERT_GE(mi, 0);
-      EXPECT_NEAR(-1000.0 * ws.geometry.moment_arm(mi, hip), kRajagopalGluteusMomentArmMm[i][k], 0.006) << names[i] << " " << 5 * k;
+      EXPECT_NEAR(-1000.0 * ws.geometry.moment_arm(mi, hip), kRajagopalGluteusMomentArmMm[i][k], 0.006)
+          << names[i] << " " << 5 * k;
       if (k == 0) {
         EXPECT_NEAR(m.muscles[mi].max_isometric_force, kRajagopalGluteusMaxForce[i], 0.01);
       }
@@ -255,7 +256,9 @@ TEST(Verification, RajagopalIliopsoasTableIsWhatThePublicModelGives) {
     for (int i = 0; i < 2; ++i) {
       const int mi = m.find_muscle(names[i]);
       ASSERT_GE(mi, 0);
-      const double l = musculotendon_state(m.muscles[static_cast<std::size_t>(mi)], ws.geometry.length[static_cast<std::size_t>(mi)]).normalized_fiber_length;
+      const double l =
+          musculotendon_state(m.muscles[static_cast<std::size_t>(mi)], ws.geometry.length[static_cast<std::size_t>(mi)])
+              .normalized_fiber_length;
       EXPECT_NEAR(l, kRajagopalIliopsoasFiberLength[i][k], 5.01e-5) << names[i] << " " << 5 * k;
       if (k == 0) {
         EXPECT_NEAR(m.muscles[static_cast<std::size_t>(mi)].max_isometric_force, kRajagopalIliopsoasMaxForce[i], 0.01);

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "discrete_shortest_path.hpp"
 #include <trunkfes/geometry/wrapping.hpp>
+#include "discrete_shortest_path.hpp"
 
 namespace trunkfes {
 namespace {
@@ -115,7 +115,7 @@ TEST(CylinderWrap, QuadrantForcesTheSide) {
 
 TEST(CylinderWrap, FiniteLengthCutsOffBeyondTheEnds) {
   const Vec3 p1(-0.1, 0.01, 0.3), p2(0.1, 0.01, 0.32);
-  EXPECT_TRUE(wrap_segment(cylinder(0.05, 0.0), p1, p2).wraps());   // length 0: infinite
+  EXPECT_TRUE(wrap_segment(cylinder(0.05, 0.0), p1, p2).wraps());  // length 0: infinite
   EXPECT_TRUE(wrap_segment(cylinder(0.05, 1.0), p1, p2).wraps());
   const auto cut = wrap_segment(cylinder(0.05, 0.2), p1, p2);
   EXPECT_EQ(cut.status, WrapStatus::NoWrap);
@@ -261,8 +261,8 @@ TEST(EllipsoidWrap, GeodesicIsTheConvergedDiscreteShortestPath) {
   }
   EXPECT_GE(compared, 30);  // the cases where the reference solver converged
   EXPECT_GE(gradients, 15);
-  std::cout << compared << " wraps against the discrete shortest path: worst length difference " << worst
-            << " m; " << gradients << " gradient components, worst " << worst_gradient << "\n";
+  std::cout << compared << " wraps against the discrete shortest path: worst length difference " << worst << " m; " << gradients
+            << " gradient components, worst " << worst_gradient << "\n";
 }
 
 }  // namespace

@@ -19,16 +19,15 @@
 #include <sstream>
 
 #include <trunkfes/geometry/muscle_geometry.hpp>
+#include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/io/atomic_file.hpp>
 
 using namespace trunkfes;
 
 namespace {
-
 
 // ------------------------------------------------------------ SPEC Table 1
 struct MuscleParameters {
@@ -57,8 +56,8 @@ struct Level {
   double flexion, lateral, axial;
 };
 const Level kLevels[] = {
-    {"L5_S1", "pelvis", "lumbar5", "L5_S1_IVDjnt", 17, 3, 1}, {"L4_L5", "lumbar5", "lumbar4", "L4_L5_IVDjnt", 16, 6, 2},
-    {"L3_L4", "lumbar4", "lumbar3", "L3_L4_IVDjnt", 15, 8, 2}, {"L2_L3", "lumbar3", "lumbar2", "L2_L3_IVD_jnt", 14, 6, 2},
+    {"L5_S1", "pelvis", "lumbar5", "L5_S1_IVDjnt", 17, 3, 1},   {"L4_L5", "lumbar5", "lumbar4", "L4_L5_IVDjnt", 16, 6, 2},
+    {"L3_L4", "lumbar4", "lumbar3", "L3_L4_IVDjnt", 15, 8, 2},  {"L2_L3", "lumbar3", "lumbar2", "L2_L3_IVD_jnt", 14, 6, 2},
     {"L1_L2", "lumbar2", "lumbar1", "L1_L2_IVD_jnt", 12, 6, 2}, {"T12_L1", "lumbar1", "thorax", "L1_T12_IVD_jnt", 12, 8, 2},
 };
 
@@ -85,9 +84,11 @@ const WrapCylinderSpec kHipWraps[] = {
     {"iliopsoas_femoral_head", "pelvis", {0.0, 0.0, 0.0}, 0.027, 0.08, "+x"},
 };
 // Which muscle goes over which (the segment from path point 2 to 3, the one that crosses the hip).
-const std::pair<const char*, const char*> kHipWrapUse[] = {
-    {"G1", "glut_max_femoral_neck"}, {"G2", "glut_max_ilium"}, {"G3", "glut_max_ischium"},
-    {"IL", "iliopsoas_femoral_head"}, {"PM", "iliopsoas_femoral_head"}};
+const std::pair<const char*, const char*> kHipWrapUse[] = {{"G1", "glut_max_femoral_neck"},
+                                                           {"G2", "glut_max_ilium"},
+                                                           {"G3", "glut_max_ischium"},
+                                                           {"IL", "iliopsoas_femoral_head"},
+                                                           {"PM", "iliopsoas_femoral_head"}};
 
 // How far the ES line lies behind the Fmax-weighted mean attachment points of its fascicles (m).
 constexpr double kErectorSpinaeBellyOffset = 0.010;
@@ -134,10 +135,9 @@ Source load(const std::string& path, const std::vector<std::pair<std::string, do
 // ---------------------------------------------------------- XML writing
 std::string num(double v) {
   if (std::abs(v) < 1e-15) v = 0.0;  // no "-0" or round-off dust in the file
-  return format_number(v);             // shortest text that reads back exactly
+  return format_number(v);           // shortest text that reads back exactly
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
-
 
 pugi::xml_node add(pugi::xml_node parent, const char* tag, const std::string& name = "") {
   pugi::xml_node n = parent.append_child(tag);
@@ -218,7 +218,7 @@ pugi::xml_node coordinates(pugi::xml_node joint, const std::vector<Coord>& cs) {
 // A CustomJoint whose six axes are given: rotation (axis, coordinate or "") x3, translation x3.
 struct Axis {
   Vec3 axis;
-  std::string coordinate;  // empty: zero displacement
+  std::string coordinate;              // empty: zero displacement
   const Function* mirrored = nullptr;  // translation as a mirrored spline of `coordinate`
 };
 
@@ -335,13 +335,13 @@ struct MuscleOut {
 };
 
 // Our body for a source body, and the source body whose frame it uses.
-const std::map<std::string, std::string> kLumbarBodyMap = {
-    {"pelvis", "pelvis"}, {"sacrum", "pelvis"}, {"Abdomen", "pelvis"}, {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"},
-    {"lumbar3", "lumbar3"}, {"lumbar2", "lumbar2"}, {"lumbar1", "lumbar1"}, {"torso", "thorax"},
-    {"humerus_r", "arm_r"}, {"humerus_l", "arm_l"}};
+const std::map<std::string, std::string> kLumbarBodyMap = {{"pelvis", "pelvis"},   {"sacrum", "pelvis"},   {"Abdomen", "pelvis"},
+                                                           {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"}, {"lumbar3", "lumbar3"},
+                                                           {"lumbar2", "lumbar2"}, {"lumbar1", "lumbar1"}, {"torso", "thorax"},
+                                                           {"humerus_r", "arm_r"}, {"humerus_l", "arm_l"}};
 const std::map<std::string, std::string> kOurFrameSource = {
-    {"pelvis", "pelvis"}, {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"}, {"lumbar3", "lumbar3"},
-    {"lumbar2", "lumbar2"}, {"lumbar1", "lumbar1"}, {"thorax", "torso"}, {"arm_r", "humerus_r"}, {"arm_l", "humerus_l"}};
+    {"pelvis", "pelvis"},   {"lumbar5", "lumbar5"}, {"lumbar4", "lumbar4"}, {"lumbar3", "lumbar3"}, {"lumbar2", "lumbar2"},
+    {"lumbar1", "lumbar1"}, {"thorax", "torso"},    {"arm_r", "humerus_r"}, {"arm_l", "humerus_l"}};
 
 // Fmax-weighted mean, per our body, of the fixed points of the source fascicles on it.
 std::map<std::string, Vec3> weighted_points(const Source& s, const std::vector<std::string>& fascicles) {
@@ -404,7 +404,7 @@ struct Deviation {
   double specific_tension;  // 0: Table 1's
 };
 const Deviation kDeviations[] = {
-    {{"G1", "G2", "G3"}, 0.0275, 0.0},                       // hip extension strength against hip angle
+    {{"G1", "G2", "G3"}, 0.0275, 0.0},                        // hip extension strength against hip angle
     {{"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, 0.0, 57.5},  // hip extension strength magnitude (Table 1: 32)
     {{"IL", "PM"}, -0.015, 51.5},                             // hip flexion strength, angle and magnitude (Table 1: 50)
     {{"ES", "LD1", "LD2", "QL"}, 0.0, 72.0},                  // lumbar extension strength magnitude (Table 1: 57.6)
@@ -529,7 +529,8 @@ void write_muscle(pugi::xml_node forces, const MuscleOut& m, const std::string& 
       auto cp = add(pps, "ConditionalPathPoint", pn);
       text(cp, "socket_parent_frame", "/bodyset/" + p.body);
       text(cp, "location", vec(p.location));
-      text(cp, "socket_coordinate", "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
+      text(cp, "socket_coordinate",
+           "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
       text(cp, "range", num(p.lo) + " " + num(p.hi));
     } else {
       auto pp = add(pps, "PathPoint", pn);
@@ -574,306 +575,322 @@ int main(int argc, char** argv) {
 
     // The document, for a given extension (m) of the ES insertion beyond the mean insertion.
     auto build = [&](double es_extension) -> std::string {
-    pugi::xml_document doc;
-    auto decl = doc.append_child(pugi::node_declaration);
-    decl.append_attribute("version") = "1.0";
-    decl.append_attribute("encoding") = "UTF-8";
-    doc.append_child(pugi::node_comment)
-        .set_value(" trunkfes seated trunk-hip model (SPEC section 1). Generated by tools/make_seated_model.cpp; "
-                   "sources and choices: models/seated_trunk_hip.md ");
-    auto root = doc.append_child("OpenSimDocument");
-    root.append_attribute("Version") = "40000";
-    auto model = add(root, "Model", "seated_trunk_hip");
-    auto ground = add(model, "Ground", "ground");
-    add(ground, "WrapObjectSet", "wrapobjectset").append_child("objects");
-    text(model, "gravity", "0 -9.80665 0");
-    text(model, "credits",
-         "trunkfes project. Geometry from Delp et al. 1990 (gait2392, lower limb and hip muscles), "
-         "Christophy et al. 2012, Raabe & Chaudhari 2016 and Beaucage-Gauvreau et al. 2019 (lumbar spine, trunk "
-         "muscles, segment inertias), Holzbaur et al. 2005 / Rajagopal et al. 2016 (arms); muscle parameters and "
-         "method from Lambrecht et al. 2009.");
-    text(model, "publications",
-         "Lambrecht JM, Audu ML, Triolo RJ, Kirsch RF. Musculoskeletal model of trunk and hips for development of "
-         "seated-posture-control neuroprosthesis. J Rehabil Res Dev 2009;46(4):515-28.");
-    text(model, "length_units", "meters");
-    text(model, "force_units", "N");
+      pugi::xml_document doc;
+      auto decl = doc.append_child(pugi::node_declaration);
+      decl.append_attribute("version") = "1.0";
+      decl.append_attribute("encoding") = "UTF-8";
+      doc.append_child(pugi::node_comment)
+          .set_value(
+              " trunkfes seated trunk-hip model (SPEC section 1). Generated by tools/make_seated_model.cpp; "
+              "sources and choices: models/seated_trunk_hip.md ");
+      auto root = doc.append_child("OpenSimDocument");
+      root.append_attribute("Version") = "40000";
+      auto model = add(root, "Model", "seated_trunk_hip");
+      auto ground = add(model, "Ground", "ground");
+      add(ground, "WrapObjectSet", "wrapobjectset").append_child("objects");
+      text(model, "gravity", "0 -9.80665 0");
+      text(model, "credits",
+           "trunkfes project. Geometry from Delp et al. 1990 (gait2392, lower limb and hip muscles), "
+           "Christophy et al. 2012, Raabe & Chaudhari 2016 and Beaucage-Gauvreau et al. 2019 (lumbar spine, trunk "
+           "muscles, segment inertias), Holzbaur et al. 2005 / Rajagopal et al. 2016 (arms); muscle parameters and "
+           "method from Lambrecht et al. 2009.");
+      text(model, "publications",
+           "Lambrecht JM, Audu ML, Triolo RJ, Kirsch RF. Musculoskeletal model of trunk and hips for development of "
+           "seated-posture-control neuroprosthesis. J Rehabil Res Dev 2009;46(4):515-28.");
+      text(model, "length_units", "meters");
+      text(model, "force_units", "N");
 
-    // ---------------------------------------------------------- bodies
-    auto bodies = add(model, "BodySet", "bodyset").append_child("objects");
-    pugi::xml_node thorax_wraps, arm_components[2];
-    // Central segments lie on the sagittal plane: any lateral offset of a source mass centre
-    // (lumbar1 has 1.3 mm) and the lateral products of inertia are set to zero (symmetry).
-    auto central = [](BodySpec b) {
-      b.com.z() = 0.0;
-      b.inertia[4] = b.inertia[5] = 0.0;
-      return b;
-    };
-    pugi::xml_node pelvis_wraps, femur_wraps[2];
-    body(bodies, central(body_from(gait, "pelvis", "pelvis")), &pelvis_wraps);
-    for (const char* l : {"lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1"}) body(bodies, central(body_from(lum, l, l)));
-    body(bodies, central(body_from(lum, "torso", "thorax")), &thorax_wraps);
-    body(bodies, central(body_from(lum, "head", "head_neck")));
-    // Right-side segments from the sources; left ones are their mirror images.
-    const BodySpec arm_r = combine(lum, {"humerus_r", "ulna_r", "radius_r", "hand_r"}, "humerus_r", "arm_r");
-    Transform hand_point;  // the hand's mass centre with the forearm forward: the load point
-    hand_point.p = lum.express("hand_r", lum.model.bodies[lum.model.find_body("hand_r")].mass_center, "humerus_r");
-    const Body& pat = lum.model.bodies[lum.model.find_body("patella_r")];
-    const std::vector<BodySpec> right_legs = {body_from(gait, "femur_r", "femur_r"), body_from(gait, "tibia_r", "tibia_r"),
-                                              {"patella_r", pat.mass, Vec3::Zero(), pat.inertia}};
-    for (int s = 0; s < 2; ++s) {
-      BodySpec arm = arm_r;
-      Transform hp = hand_point;
-      if (s == 1) {
-        arm = {"arm_l", arm_r.mass, mirror(arm_r.com), mirror_inertia(arm_r.inertia)};
-        hp = mirror(hand_point);
-      }
-      body(bodies, arm, nullptr, &arm_components[s]);
-      offset_frame(arm_components[s], "hand_load_point", "..", hp);
-    }
-    for (int s = 0; s < 2; ++s)
-      for (const BodySpec& b : right_legs)
-        body(bodies, s == 0 ? b : BodySpec{left(b.name), b.mass, mirror(b.com), mirror_inertia(b.inertia)},
-             b.name == "femur_r" ? &femur_wraps[s] : nullptr);
-    // Gluteus maximus and iliopsoas wrap cylinders, both sides.
-    {
-      const Vec3 hip_centre = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
-      for (const WrapCylinderSpec& w : kHipWraps)
-        for (int s = 0; s < 2; ++s) {
-          const bool pelvis = std::string(w.body) == "pelvis";
-          Vec3 centre = w.centre + (pelvis ? hip_centre : Vec3::Zero());
-          if (s == 1) centre = mirror(centre);
-          auto c = add(pelvis ? pelvis_wraps : femur_wraps[s], "WrapCylinder", std::string(w.name) + (s == 0 ? "_r" : "_l"));
-          text(c, "active", "true");
-          text(c, "xyz_body_rotation", "0 0 0");
-          text(c, "translation", vec(centre));
-          text(c, "quadrant", w.quadrant);  // x and y quadrants are their own mirror images
-          text(c, "radius", num(w.radius));
-          text(c, "length", num(w.length));
-        }
-    }
-    // LD wraps over the chest: the Pose2Sim Chest_r ellipsoid on the torso, and its mirror image.
-    {
-      auto find_wrap = [&]() -> const WrapObject& {
-        for (const WrapObject& o : lum.model.wrap_objects)
-          if (o.name == "Chest_r") return o;
-        throw std::runtime_error("no wrap object Chest_r");
+      // ---------------------------------------------------------- bodies
+      auto bodies = add(model, "BodySet", "bodyset").append_child("objects");
+      pugi::xml_node thorax_wraps, arm_components[2];
+      // Central segments lie on the sagittal plane: any lateral offset of a source mass centre
+      // (lumbar1 has 1.3 mm) and the lateral products of inertia are set to zero (symmetry).
+      auto central = [](BodySpec b) {
+        b.com.z() = 0.0;
+        b.inertia[4] = b.inertia[5] = 0.0;
+        return b;
       };
-      const WrapObject& src = find_wrap();
+      pugi::xml_node pelvis_wraps, femur_wraps[2];
+      body(bodies, central(body_from(gait, "pelvis", "pelvis")), &pelvis_wraps);
+      for (const char* l : {"lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1"}) body(bodies, central(body_from(lum, l, l)));
+      body(bodies, central(body_from(lum, "torso", "thorax")), &thorax_wraps);
+      body(bodies, central(body_from(lum, "head", "head_neck")));
+      // Right-side segments from the sources; left ones are their mirror images.
+      const BodySpec arm_r = combine(lum, {"humerus_r", "ulna_r", "radius_r", "hand_r"}, "humerus_r", "arm_r");
+      Transform hand_point;  // the hand's mass centre with the forearm forward: the load point
+      hand_point.p = lum.express("hand_r", lum.model.bodies[lum.model.find_body("hand_r")].mass_center, "humerus_r");
+      const Body& pat = lum.model.bodies[lum.model.find_body("patella_r")];
+      const std::vector<BodySpec> right_legs = {body_from(gait, "femur_r", "femur_r"),
+                                                body_from(gait, "tibia_r", "tibia_r"),
+                                                {"patella_r", pat.mass, Vec3::Zero(), pat.inertia}};
       for (int s = 0; s < 2; ++s) {
-        const Transform pose = s == 0 ? src.pose : mirror(src.pose);
-        auto e = add(thorax_wraps, "WrapEllipsoid", s == 0 ? "chest_r" : "chest_l");
-        text(e, "active", "true");
-        text(e, "xyz_body_rotation", vec(body_fixed_xyz_angles(pose.R)));
-        text(e, "translation", vec(pose.p));
-        text(e, "quadrant", (src.quadrant_sign > 0) == (s == 0) ? "+z" : "-z");
-        text(e, "dimensions", vec(src.dimensions));
+        BodySpec arm = arm_r;
+        Transform hp = hand_point;
+        if (s == 1) {
+          arm = {"arm_l", arm_r.mass, mirror(arm_r.com), mirror_inertia(arm_r.inertia)};
+          hp = mirror(hand_point);
+        }
+        body(bodies, arm, nullptr, &arm_components[s]);
+        offset_frame(arm_components[s], "hand_load_point", "..", hp);
       }
-    }
+      for (int s = 0; s < 2; ++s)
+        for (const BodySpec& b : right_legs)
+          body(bodies, s == 0 ? b : BodySpec{left(b.name), b.mass, mirror(b.com), mirror_inertia(b.inertia)},
+               b.name == "femur_r" ? &femur_wraps[s] : nullptr);
+      // Gluteus maximus and iliopsoas wrap cylinders, both sides.
+      {
+        const Vec3 hip_centre = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
+        for (const WrapCylinderSpec& w : kHipWraps)
+          for (int s = 0; s < 2; ++s) {
+            const bool pelvis = std::string(w.body) == "pelvis";
+            Vec3 centre = w.centre + (pelvis ? hip_centre : Vec3::Zero());
+            if (s == 1) centre = mirror(centre);
+            auto c = add(pelvis ? pelvis_wraps : femur_wraps[s], "WrapCylinder", std::string(w.name) + (s == 0 ? "_r" : "_l"));
+            text(c, "active", "true");
+            text(c, "xyz_body_rotation", "0 0 0");
+            text(c, "translation", vec(centre));
+            text(c, "quadrant", w.quadrant);  // x and y quadrants are their own mirror images
+            text(c, "radius", num(w.radius));
+            text(c, "length", num(w.length));
+          }
+      }
+      // LD wraps over the chest: the Pose2Sim Chest_r ellipsoid on the torso, and its mirror image.
+      {
+        auto find_wrap = [&]() -> const WrapObject& {
+          for (const WrapObject& o : lum.model.wrap_objects)
+            if (o.name == "Chest_r") return o;
+          throw std::runtime_error("no wrap object Chest_r");
+        };
+        const WrapObject& src = find_wrap();
+        for (int s = 0; s < 2; ++s) {
+          const Transform pose = s == 0 ? src.pose : mirror(src.pose);
+          auto e = add(thorax_wraps, "WrapEllipsoid", s == 0 ? "chest_r" : "chest_l");
+          text(e, "active", "true");
+          text(e, "xyz_body_rotation", vec(body_fixed_xyz_angles(pose.R)));
+          text(e, "translation", vec(pose.p));
+          text(e, "quadrant", (src.quadrant_sign > 0) == (s == 0) ? "+z" : "-z");
+          text(e, "dimensions", vec(src.dimensions));
+        }
+      }
 
-    // ----------------------------------------------------------- joints
-    auto joints = add(model, "JointSet", "jointset").append_child("objects");
-    const Vec3 hip_r = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
-    const Vec3 mid_hip(hip_r.x(), hip_r.y(), 0.0);
-    Transform X_pelvis_hip;
-    X_pelvis_hip.p = mid_hip;
-    // Pelvic pitch about the line through both hip centres; anterior pitch positive (about -z).
-    custom_joint(joints, "seat_pelvis", "ground", Transform{}, "pelvis", X_pelvis_hip,
-                 {{"pelvic_pitch", 0.0, -45 * kDeg, 45 * kDeg, false}},
-                 {Axis{-Vec3::UnitZ(), "pelvic_pitch"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                  Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
-    // Lumbar levels: frames from the Pose2Sim lumbar model, coordinates in the SPEC's signs.
-    const Level& l5s1 = kLevels[0];
-    for (const Level& L : kLevels) {
-      const Joint& src = lum.model.joints[lum.model.find_joint(L.source)];
-      const std::string parent_src = lum.model.bodies[src.parent_body].name;
-      // Parent frame re-expressed in our parent body (the sacrum is part of our pelvis).
-      Transform X_PF = src.parent_offset;
-      X_PF.p = lum.express(parent_src, src.parent_offset.p, kOurFrameSource.at(L.parent));
-      // L5-S1 ranges allow the whole posture grid with margin; coupled levels scale with their ratio.
-      const std::string j = L.joint;
-      const double fr = 15 * kDeg * L.flexion / l5s1.flexion, lr = 6 * kDeg * L.lateral / l5s1.lateral,
-                   ar = 6 * kDeg * L.axial / l5s1.axial;
-      custom_joint(joints, j, L.parent, X_PF, L.child, src.child_offset,
-                   {{j + "_flexion", 0, -fr, fr, false},
-                    {j + "_lateral_bending", 0, -lr, lr, false},
-                    {j + "_axial_rotation", 0, -ar, ar, false}},
-                   {Axis{-Vec3::UnitZ(), j + "_flexion"}, Axis{Vec3::UnitX(), j + "_lateral_bending"},
-                    Axis{Vec3::UnitY(), j + "_axial_rotation"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                    Axis{Vec3::UnitZ(), ""}});
-    }
-    {
-      const Joint& neck = lum.model.joints[lum.model.find_joint("head_torso")];
-      weld_joint(joints, "neck", "thorax", neck.parent_offset, "head_neck", neck.child_offset);
-      const Joint& sh = lum.model.joints[lum.model.find_joint("acromial_r")];
-      weld_joint(joints, "shoulder_r", "thorax", sh.parent_offset, "arm_r", sh.child_offset);
-      weld_joint(joints, "shoulder_l", "thorax", mirror(sh.parent_offset), "arm_l", mirror(sh.child_offset));
-    }
-    {
-      const Joint& hip = gait.model.joints[gait.model.find_joint("hip_r")];
-      const Joint& knee = gait.model.joints[gait.model.find_joint("knee_r")];
-      // Patella welded to the tibia where gait2392 inserts rectus femoris at the nominal knee angle.
-      const PathPoint& ins = gait.muscle("rect_fem_r").points.back();
-      Transform X_TP;
-      for (int a = 0; a < 3; ++a) X_TP.p[a] = ins.functions[a]->value(-kKneeFlexionDeg * kDeg);
-      for (int m = 0; m < 2; ++m) {
-        const std::string s = m == 0 ? "r" : "l";
-        auto side = [&](const Transform& X) { return m == 0 ? X : mirror(X); };
-        Transform X_GF;
-        X_GF.p = hip.parent_offset.p - mid_hip;
-        // Rotations about z (flexion) are their own mirror image.
-        custom_joint(joints, "seat_femur_" + s, "ground", side(X_GF), "femur_" + s, side(hip.child_offset),
-                     {{"femur_angle_" + s, kFemurAngleDeg * kDeg, 0, 120 * kDeg, true}},
-                     {Axis{Vec3::UnitZ(), "femur_angle_" + s}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                      Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
-        custom_joint(joints, "knee_" + s, "femur_" + s, side(knee.parent_offset), "tibia_" + s, side(knee.child_offset),
-                     {{"knee_flexion_" + s, kKneeFlexionDeg * kDeg, -10 * kDeg, 120 * kDeg, true}},
-                     {Axis{-Vec3::UnitZ(), "knee_flexion_" + s}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitX(), ""},
-                      Axis{knee.translation[0].axis, "knee_flexion_" + s, knee.translation[0].function.get()},
-                      Axis{knee.translation[1].axis, "knee_flexion_" + s, knee.translation[1].function.get()},
+      // ----------------------------------------------------------- joints
+      auto joints = add(model, "JointSet", "jointset").append_child("objects");
+      const Vec3 hip_r = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
+      const Vec3 mid_hip(hip_r.x(), hip_r.y(), 0.0);
+      Transform X_pelvis_hip;
+      X_pelvis_hip.p = mid_hip;
+      // Pelvic pitch about the line through both hip centres; anterior pitch positive (about -z).
+      custom_joint(joints, "seat_pelvis", "ground", Transform{}, "pelvis", X_pelvis_hip,
+                   {{"pelvic_pitch", 0.0, -45 * kDeg, 45 * kDeg, false}},
+                   {Axis{-Vec3::UnitZ(), "pelvic_pitch"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
+                    Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
+      // Lumbar levels: frames from the Pose2Sim lumbar model, coordinates in the SPEC's signs.
+      const Level& l5s1 = kLevels[0];
+      for (const Level& L : kLevels) {
+        const Joint& src = lum.model.joints[lum.model.find_joint(L.source)];
+        const std::string parent_src = lum.model.bodies[src.parent_body].name;
+        // Parent frame re-expressed in our parent body (the sacrum is part of our pelvis).
+        Transform X_PF = src.parent_offset;
+        X_PF.p = lum.express(parent_src, src.parent_offset.p, kOurFrameSource.at(L.parent));
+        // L5-S1 ranges allow the whole posture grid with margin; coupled levels scale with their ratio.
+        const std::string j = L.joint;
+        const double fr = 15 * kDeg * L.flexion / l5s1.flexion, lr = 6 * kDeg * L.lateral / l5s1.lateral,
+                     ar = 6 * kDeg * L.axial / l5s1.axial;
+        custom_joint(joints, j, L.parent, X_PF, L.child, src.child_offset,
+                     {{j + "_flexion", 0, -fr, fr, false},
+                      {j + "_lateral_bending", 0, -lr, lr, false},
+                      {j + "_axial_rotation", 0, -ar, ar, false}},
+                     {Axis{-Vec3::UnitZ(), j + "_flexion"}, Axis{Vec3::UnitX(), j + "_lateral_bending"},
+                      Axis{Vec3::UnitY(), j + "_axial_rotation"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
                       Axis{Vec3::UnitZ(), ""}});
-        weld_joint(joints, "patellar_" + s, "tibia_" + s, side(X_TP), "patella_" + s, Transform{});
       }
-    }
-
-    // ------------------------------------------------------ couplers
-    auto constraints = add(model, "ConstraintSet", "constraintset").append_child("objects");
-    for (const Level& L : kLevels) {
-      if (&L == &l5s1) continue;
-      const struct {
-        const char* dof;
-        double ratio;
-      } dofs[3] = {{"_flexion", L.flexion / l5s1.flexion}, {"_lateral_bending", L.lateral / l5s1.lateral},
-                   {"_axial_rotation", L.axial / l5s1.axial}};
-      for (const auto& d : dofs) {
-        auto c = add(constraints, "CoordinateCouplerConstraint", std::string(L.joint) + d.dof + "_rhythm");
-        text(c, "isEnforced", "true");
-        linear(c.append_child("coupled_coordinates_function"), d.ratio, 0.0, "function");
-        text(c, "independent_coordinate_names", std::string("L5_S1") + d.dof);
-        text(c, "dependent_coordinate_name", std::string(L.joint) + d.dof);
-        text(c, "scale_factor", "1");
-      }
-    }
-
-    // ------------------------------------------------------- muscles
-    auto forces = add(model, "ForceSet", "forceset").append_child("objects");
-    {
-      const char side = 'r';
-      const std::string s(1, side);
-      std::vector<MuscleOut> ms;
-      // Erector spinae: net line of the fascicles that span pelvis to thorax
-      // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
-      // through their Fmax-weighted mean points on L4, L3, L2 and thorax, with via
-      // points on L1 and the thorax at T12 (with_spine_vias). Tuned (see
-      // models/seated_trunk_hip.md): the origin is the mean of the sacral
-      // attachments (longissimus to the sacrum) and there is no via point on L5,
-      // so the line crosses L5-S1 from well below the joint and its moment arm
-      // falls with flexion, as the reference study's wrap objects made it.
-      const SpineHeights h = spine_heights(lum);
-      auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
       {
-        auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
-        std::vector<std::string> sacral;  // fascicles whose origin is on the sacrum
-        for (const auto& n : names_with_prefix(lum, {"LTpT_", "IL_R"}, side))
-          if (lum.model.bodies[lum.muscle(n).points.front().body].name == "sacrum") sacral.push_back(n);
-        pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
-        // The line of action runs through the muscle's belly, behind the attachment points on the
-        // transverse processes and ribs: the whole line is moved kErectorSpinaeBellyOffset
-        // posterior (ground -x at the neutral posture; issue 10, imaging moment arms).
-        std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
-        for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"})
-          line.push_back({b, ground_of(b, pts.at(b)) - kErectorSpinaeBellyOffset * Vec3::UnitX()});
-        MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
-        // The insertion: along the mean line beyond T12 (rigid on the thorax), `es_extension` beyond
-        // the mean insertion (placed in main: ES's operating point upright).
-        const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
-        const Vec3 dir = (line.back().second - t12).normalized();
-        es.points.back().location = lum.pose("torso").inverse().apply(line.back().second + es_extension * dir);
-        ms.push_back(es);
+        const Joint& neck = lum.model.joints[lum.model.find_joint("head_torso")];
+        weld_joint(joints, "neck", "thorax", neck.parent_offset, "head_neck", neck.child_offset);
+        const Joint& sh = lum.model.joints[lum.model.find_joint("acromial_r")];
+        weld_joint(joints, "shoulder_r", "thorax", sh.parent_offset, "arm_r", sh.child_offset);
+        weld_joint(joints, "shoulder_l", "thorax", mirror(sh.parent_offset), "arm_l", mirror(sh.child_offset));
       }
-      // Latissimus dorsi: lateral part from the iliac crest; medial part from
-      // the thoracolumbar fascia (pelvis, then via the lumbar spinous
-      // processes), both to the humerus over the chest ellipsoid.
       {
-        const auto lat = weighted_points(lum, {"LD_Il_" + s});
-        ms.push_back({"LD1_" + s, &params("LD1"), {{"pelvis", lat.at("pelvis")}, {"arm_" + s, lat.at("arm_" + s)}},
-                      {WrapUse{"chest_" + s}}});
-        MuscleOut med{"LD2_" + s, &params("LD2"), {}, {WrapUse{"chest_" + s}}};
-        const auto l5 = weighted_points(lum, {"LD_L5_" + s});
-        const Source& L = lum;
-        med.points.push_back({"pelvis", L.express("lumbar5", l5.at("lumbar5"), "pelvis")});
-        for (const char* lv : {"L3", "L1"}) {
-          const auto p = weighted_points(lum, {std::string("LD_") + lv + "_" + s});
-          const std::string body = std::string("lumbar") + lv[1];
-          med.points.push_back({body, p.at(body)});
+        const Joint& hip = gait.model.joints[gait.model.find_joint("hip_r")];
+        const Joint& knee = gait.model.joints[gait.model.find_joint("knee_r")];
+        // Patella welded to the tibia where gait2392 inserts rectus femoris at the nominal knee angle.
+        const PathPoint& ins = gait.muscle("rect_fem_r").points.back();
+        Transform X_TP;
+        for (int a = 0; a < 3; ++a) X_TP.p[a] = ins.functions[a]->value(-kKneeFlexionDeg * kDeg);
+        for (int m = 0; m < 2; ++m) {
+          const std::string s = m == 0 ? "r" : "l";
+          auto side = [&](const Transform& X) { return m == 0 ? X : mirror(X); };
+          Transform X_GF;
+          X_GF.p = hip.parent_offset.p - mid_hip;
+          // Rotations about z (flexion) are their own mirror image.
+          custom_joint(joints, "seat_femur_" + s, "ground", side(X_GF), "femur_" + s, side(hip.child_offset),
+                       {{"femur_angle_" + s, kFemurAngleDeg * kDeg, 0, 120 * kDeg, true}},
+                       {Axis{Vec3::UnitZ(), "femur_angle_" + s}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
+                        Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
+          custom_joint(
+              joints, "knee_" + s, "femur_" + s, side(knee.parent_offset), "tibia_" + s, side(knee.child_offset),
+              {{"knee_flexion_" + s, kKneeFlexionDeg * kDeg, -10 * kDeg, 120 * kDeg, true}},
+              {Axis{-Vec3::UnitZ(), "knee_flexion_" + s}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitX(), ""},
+               Axis{knee.translation[0].axis, "knee_flexion_" + s, knee.translation[0].function.get()},
+               Axis{knee.translation[1].axis, "knee_flexion_" + s, knee.translation[1].function.get()}, Axis{Vec3::UnitZ(), ""}});
+          weld_joint(joints, "patellar_" + s, "tibia_" + s, side(X_TP), "patella_" + s, Transform{});
         }
-        const auto ins = weighted_points(lum, names_with_prefix(lum, {"LD_L"}, side));
-        med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
-        ms.push_back(med);
       }
-      // Rectus abdominis: pubis to the lower ribs, held to the abdominal wall by via points on
-      // L5, L3 and L1 at its neutral line (a straight line would bowstring forward in flexion;
-      // the Pose2Sim model holds it with its massless Abdomen body, which this model does not have).
-      {
-        const auto p = weighted_points(lum, {"rect_abd_" + s});
-        const std::vector<std::pair<std::string, Vec3>> line = {{"pelvis", ground_of("pelvis", p.at("pelvis"))},
-                                                                {"thorax", ground_of("thorax", p.at("thorax"))}};
-        ms.push_back({"RA_" + s, &params("RA"),
-                      with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar3", h.L3}, {"lumbar1", h.L1}}), {}});
-      }
-      // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
-      for (const char* ob : {"EO", "IO"}) {
-        const auto& prm = params(ob);
-        const auto [lo, hi] =
-            mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side), prm.lst + prm.l0, "pelvis", "thorax");
-        ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
-      }
-      // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
-      {
-        const auto p = weighted_points(lum, names_with_prefix(lum, {"QL_ant_I_"}, side));
-        ms.push_back({"QL_" + s, &params("QL"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
-      }
-      // Hip muscles (Delp 1990).
-      for (const auto& [src, ours] : std::vector<std::pair<std::string, std::string>>{
-               {"glut_max1", "G1"}, {"glut_max2", "G2"}, {"glut_max3", "G3"}, {"add_mag3", "AM"}, {"semimem", "SM"},
-               {"semiten", "ST"}, {"bifemlh", "BF"}, {"rect_fem", "RF"}, {"sar", "SA"}, {"iliacus", "IL"}})
-        ms.push_back(delp_muscle(gait, src, ours, side));
-      // Psoas major: one line from L3 (mean origin of the Pose2Sim L3 fascicles)
-      // over the pelvic brim to the lesser trochanter (gait2392 psoas after its lumbar origin).
-      {
-        MuscleOut pm = delp_muscle(gait, "psoas", "PM", side);
-        const auto o = weighted_points(lum, names_with_prefix(lum, {"Ps_L3_"}, side));
-        pm.points.front() = {"lumbar3", o.at("lumbar3")};
-        ms.push_back(pm);
-      }
-      // The iliopsoas goes over the femoral head wrap instead of Delp's via point on the front of
-      // the femoral neck (which passes in front of the brim point past 100 deg and turns the line
-      // into an extensor); then every hip wrap on the segment crossing the hip.
-      for (MuscleOut& m : ms) {
-        const std::string seg = m.name.substr(0, m.name.size() - 2);
-        if (seg == "IL" || seg == "PM") {
-          auto first_femoral = std::find_if(m.points.begin(), m.points.end(), [&](const PointOut& p) { return p.body == "femur_" + s; });
-          if (first_femoral == m.points.end() || first_femoral + 1 == m.points.end()) throw std::runtime_error(m.name + ": expected two femoral points");
-          m.points.erase(first_femoral);
-        }
-        for (const auto& [muscle, wrap] : kHipWrapUse)
-          if (seg == muscle) m.wraps.push_back({std::string(wrap) + "_" + s, 2, 3});
-      }
-      for (const auto& m : ms) write_muscle(forces, m, "knee_flexion_r");
-      for (MuscleOut m : ms) {  // the left side: mirror images
-        m.name = left(m.name);
-        for (PointOut& p : m.points) {
-          p.body = left(p.body);
-          p.location = mirror(p.location);
-          p.mirrored = true;
-        }
-        for (auto& w : m.wraps) w.object = left(w.object);
-        write_muscle(forces, m, "knee_flexion_l");
-      }
-    }
 
-    std::ostringstream out;
-    doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
-    return out.str();
+      // ------------------------------------------------------ couplers
+      auto constraints = add(model, "ConstraintSet", "constraintset").append_child("objects");
+      for (const Level& L : kLevels) {
+        if (&L == &l5s1) continue;
+        const struct {
+          const char* dof;
+          double ratio;
+        } dofs[3] = {{"_flexion", L.flexion / l5s1.flexion},
+                     {"_lateral_bending", L.lateral / l5s1.lateral},
+                     {"_axial_rotation", L.axial / l5s1.axial}};
+        for (const auto& d : dofs) {
+          auto c = add(constraints, "CoordinateCouplerConstraint", std::string(L.joint) + d.dof + "_rhythm");
+          text(c, "isEnforced", "true");
+          linear(c.append_child("coupled_coordinates_function"), d.ratio, 0.0, "function");
+          text(c, "independent_coordinate_names", std::string("L5_S1") + d.dof);
+          text(c, "dependent_coordinate_name", std::string(L.joint) + d.dof);
+          text(c, "scale_factor", "1");
+        }
+      }
+
+      // ------------------------------------------------------- muscles
+      auto forces = add(model, "ForceSet", "forceset").append_child("objects");
+      {
+        const char side = 'r';
+        const std::string s(1, side);
+        std::vector<MuscleOut> ms;
+        // Erector spinae: net line of the fascicles that span pelvis to thorax
+        // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
+        // through their Fmax-weighted mean points on L4, L3, L2 and thorax, with via
+        // points on L1 and the thorax at T12 (with_spine_vias). Tuned (see
+        // models/seated_trunk_hip.md): the origin is the mean of the sacral
+        // attachments (longissimus to the sacrum) and there is no via point on L5,
+        // so the line crosses L5-S1 from well below the joint and its moment arm
+        // falls with flexion, as the reference study's wrap objects made it.
+        const SpineHeights h = spine_heights(lum);
+        auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
+        {
+          auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
+          std::vector<std::string> sacral;  // fascicles whose origin is on the sacrum
+          for (const auto& n : names_with_prefix(lum, {"LTpT_", "IL_R"}, side))
+            if (lum.model.bodies[lum.muscle(n).points.front().body].name == "sacrum") sacral.push_back(n);
+          pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
+          // The line of action runs through the muscle's belly, behind the attachment points on the
+          // transverse processes and ribs: the whole line is moved kErectorSpinaeBellyOffset
+          // posterior (ground -x at the neutral posture; issue 10, imaging moment arms).
+          std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
+          for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"})
+            line.push_back({b, ground_of(b, pts.at(b)) - kErectorSpinaeBellyOffset * Vec3::UnitX()});
+          MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
+          // The insertion: along the mean line beyond T12 (rigid on the thorax), `es_extension` beyond
+          // the mean insertion (placed in main: ES's operating point upright).
+          const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
+          const Vec3 dir = (line.back().second - t12).normalized();
+          es.points.back().location = lum.pose("torso").inverse().apply(line.back().second + es_extension * dir);
+          ms.push_back(es);
+        }
+        // Latissimus dorsi: lateral part from the iliac crest; medial part from
+        // the thoracolumbar fascia (pelvis, then via the lumbar spinous
+        // processes), both to the humerus over the chest ellipsoid.
+        {
+          const auto lat = weighted_points(lum, {"LD_Il_" + s});
+          ms.push_back({"LD1_" + s,
+                        &params("LD1"),
+                        {{"pelvis", lat.at("pelvis")}, {"arm_" + s, lat.at("arm_" + s)}},
+                        {WrapUse{"chest_" + s}}});
+          MuscleOut med{"LD2_" + s, &params("LD2"), {}, {WrapUse{"chest_" + s}}};
+          const auto l5 = weighted_points(lum, {"LD_L5_" + s});
+          const Source& L = lum;
+          med.points.push_back({"pelvis", L.express("lumbar5", l5.at("lumbar5"), "pelvis")});
+          for (const char* lv : {"L3", "L1"}) {
+            const auto p = weighted_points(lum, {std::string("LD_") + lv + "_" + s});
+            const std::string body = std::string("lumbar") + lv[1];
+            med.points.push_back({body, p.at(body)});
+          }
+          const auto ins = weighted_points(lum, names_with_prefix(lum, {"LD_L"}, side));
+          med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
+          ms.push_back(med);
+        }
+        // Rectus abdominis: pubis to the lower ribs, held to the abdominal wall by via points on
+        // L5, L3 and L1 at its neutral line (a straight line would bowstring forward in flexion;
+        // the Pose2Sim model holds it with its massless Abdomen body, which this model does not have).
+        {
+          const auto p = weighted_points(lum, {"rect_abd_" + s});
+          const std::vector<std::pair<std::string, Vec3>> line = {{"pelvis", ground_of("pelvis", p.at("pelvis"))},
+                                                                  {"thorax", ground_of("thorax", p.at("thorax"))}};
+          ms.push_back({"RA_" + s,
+                        &params("RA"),
+                        with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar3", h.L3}, {"lumbar1", h.L1}}),
+                        {}});
+        }
+        // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
+        for (const char* ob : {"EO", "IO"}) {
+          const auto& prm = params(ob);
+          const auto [lo, hi] =
+              mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side), prm.lst + prm.l0, "pelvis", "thorax");
+          ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
+        }
+        // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
+        {
+          const auto p = weighted_points(lum, names_with_prefix(lum, {"QL_ant_I_"}, side));
+          ms.push_back({"QL_" + s, &params("QL"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
+        }
+        // Hip muscles (Delp 1990).
+        for (const auto& [src, ours] : std::vector<std::pair<std::string, std::string>>{{"glut_max1", "G1"},
+                                                                                        {"glut_max2", "G2"},
+                                                                                        {"glut_max3", "G3"},
+                                                                                        {"add_mag3", "AM"},
+                                                                                        {"semimem", "SM"},
+                                                                                        {"semiten", "ST"},
+                                                                                        {"bifemlh", "BF"},
+                                                                                        {"rect_fem", "RF"},
+                                                                                        {"sar", "SA"},
+                                                                                        {"iliacus", "IL"}})
+          ms.push_back(delp_muscle(gait, src, ours, side));
+        // Psoas major: one line from L3 (mean origin of the Pose2Sim L3 fascicles)
+        // over the pelvic brim to the lesser trochanter (gait2392 psoas after its lumbar origin).
+        {
+          MuscleOut pm = delp_muscle(gait, "psoas", "PM", side);
+          const auto o = weighted_points(lum, names_with_prefix(lum, {"Ps_L3_"}, side));
+          pm.points.front() = {"lumbar3", o.at("lumbar3")};
+          ms.push_back(pm);
+        }
+        // The iliopsoas goes over the femoral head wrap instead of Delp's via point on the front of
+        // the femoral neck (which passes in front of the brim point past 100 deg and turns the line
+        // into an extensor); then every hip wrap on the segment crossing the hip.
+        for (MuscleOut& m : ms) {
+          const std::string seg = m.name.substr(0, m.name.size() - 2);
+          if (seg == "IL" || seg == "PM") {
+            auto first_femoral =
+                std::find_if(m.points.begin(), m.points.end(), [&](const PointOut& p) { return p.body == "femur_" + s; });
+            if (first_femoral == m.points.end() || first_femoral + 1 == m.points.end())
+              throw std::runtime_error(m.name + ": expected two femoral points");
+            m.points.erase(first_femoral);
+          }
+          for (const auto& [muscle, wrap] : kHipWrapUse)
+            if (seg == muscle) m.wraps.push_back({std::string(wrap) + "_" + s, 2, 3});
+        }
+        for (const auto& m : ms) write_muscle(forces, m, "knee_flexion_r");
+        for (MuscleOut m : ms) {  // the left side: mirror images
+          m.name = left(m.name);
+          for (PointOut& p : m.points) {
+            p.body = left(p.body);
+            p.location = mirror(p.location);
+            p.mirrored = true;
+          }
+          for (auto& w : m.wraps) w.object = left(w.object);
+          write_muscle(forces, m, "knee_flexion_l");
+        }
+      }
+
+      std::ostringstream out;
+      doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
+      return out.str();
     };
 
     // Where ES works on its force-length curve. The mean fascicle line is shorter than the SPEC's

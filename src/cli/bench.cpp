@@ -4,20 +4,20 @@
 #include <algorithm>
 #include <chrono>
 
+#include <unistd.h>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <random>
-#include <unistd.h>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/study/study.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -92,16 +92,21 @@ void add_bench(CLI::App& app) {
       models.push_back(std::make_unique<Model>(read_osim_file(c.file)));
       const Model* m = models.back().get();
       auto poses = std::make_shared<std::vector<std::vector<double>>>(random_poses(*m, 64));
-      benchmark::RegisterBenchmark(("pose_evaluation/" + c.label).c_str(), [m, poses](benchmark::State& st) {
-        PoseWorkspace ws = make_pose_workspace(*m);
-        std::size_t i = 0;
-        for (auto _ : st) {
-          ws.kin.q = (*poses)[i++ % poses->size()];
-          evaluate_pose(*m, ws);
-          benchmark::DoNotOptimize(ws.moment_arm_generalized.data());
-          benchmark::DoNotOptimize(ws.gravity_generalized.data());
-        }
-      })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+      benchmark::RegisterBenchmark(("pose_evaluation/" + c.label).c_str(),
+                                   [m, poses](benchmark::State& st) {
+                                     PoseWorkspace ws = make_pose_workspace(*m);
+                                     std::size_t i = 0;
+                                     for (auto _ : st) {
+                                       ws.kin.q = (*poses)[i++ % poses->size()];
+                                       evaluate_pose(*m, ws);
+                                       benchmark::DoNotOptimize(ws.moment_arm_generalized.data());
+                                       benchmark::DoNotOptimize(ws.gravity_generalized.data());
+                                     }
+                                   })
+          ->Unit(benchmark::kMicrosecond)
+          ->MinTime(o->min_time)
+          ->Repetitions(o->repetitions)
+          ->ReportAggregatesOnly(true);
     }
     // The seated model: one full posture evaluation (posture -> coordinates, kinematics, all
     // 36 lengths, joint-level moment arms, gravity and passive moments).
@@ -109,18 +114,24 @@ void add_bench(CLI::App& app) {
     const StudyDefinition reference = read_study_file(builtin_study_path());
     auto seated_setup = std::make_shared<SeatedSetup>(make_study_setup(*seated, reference));
     const double seated_target_us = 20.0;
-    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model", [seated, seated_setup](benchmark::State& st) {
-      SeatedWorkspace ws(*seated);
-      PostureSolution sol;
-      int i = 0;
-      for (auto _ : st) {
-        const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
-        ++i;
-        evaluate_seated_posture(*seated, *seated_setup, pitch, roll, ws, sol);
-        benchmark::DoNotOptimize(sol.required_moment.data());
-        benchmark::DoNotOptimize(ws.pose.geometry.moment_arm.data());
-      }
-    })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model",
+                                 [seated, seated_setup](benchmark::State& st) {
+                                   SeatedWorkspace ws(*seated);
+                                   PostureSolution sol;
+                                   int i = 0;
+                                   for (auto _ : st) {
+                                     const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0,
+                                                  roll = ((i / 81) % 21) * M_PI / 180.0;
+                                     ++i;
+                                     evaluate_seated_posture(*seated, *seated_setup, pitch, roll, ws, sol);
+                                     benchmark::DoNotOptimize(sol.required_moment.data());
+                                     benchmark::DoNotOptimize(ws.pose.geometry.moment_arm.data());
+                                   }
+                                 })
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(o->min_time)
+        ->Repetitions(o->repetitions)
+        ->ReportAggregatesOnly(true);
     // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
     struct Qp {
       Eigen::VectorXd D, b;
@@ -143,14 +154,19 @@ void add_bench(CLI::App& app) {
           }
       }
     }
-    benchmark::RegisterBenchmark("qp_solve/seated postures (cases 1 and 8)", [qps](benchmark::State& st) {
-      QpWorkspace ws;
-      std::size_t i = 0;
-      for (auto _ : st) {
-        const Qp& q = (*qps)[i++ % qps->size()];
-        benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
-      }
-    })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+    benchmark::RegisterBenchmark("qp_solve/seated postures (cases 1 and 8)",
+                                 [qps](benchmark::State& st) {
+                                   QpWorkspace ws;
+                                   std::size_t i = 0;
+                                   for (auto _ : st) {
+                                     const Qp& q = (*qps)[i++ % qps->size()];
+                                     benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
+                                   }
+                                 })
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(o->min_time)
+        ->Repetitions(o->repetitions)
+        ->ReportAggregatesOnly(true);
     // The reference cases on the 318-fascicle lumbar model (issue 5), when it is present.
     struct Large {
       StudyDefinition study;
@@ -168,30 +184,40 @@ void add_bench(CLI::App& app) {
         large->model = std::make_shared<Model>(read_osim_file(study.model_path));
         large->setup = std::make_shared<SeatedSetup>(make_study_setup(*large->model, study));
         for (int id : {1, 8}) large->cases.push_back(build_case(*large->model, study, find_case(study, id)));
-        benchmark::RegisterBenchmark("posture_evaluation/lumbar fascicles (318)", [large](benchmark::State& st) {
-          SeatedWorkspace ws(*large->model);
-          PostureSolution sol;
-          int i = 0;
-          for (auto _ : st) {
-            const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
-            ++i;
-            evaluate_seated_posture(*large->model, *large->setup, pitch, roll, ws, sol);
-            benchmark::DoNotOptimize(sol.required_moment.data());
-          }
-        })->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+        benchmark::RegisterBenchmark("posture_evaluation/lumbar fascicles (318)",
+                                     [large](benchmark::State& st) {
+                                       SeatedWorkspace ws(*large->model);
+                                       PostureSolution sol;
+                                       int i = 0;
+                                       for (auto _ : st) {
+                                         const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0,
+                                                      roll = ((i / 81) % 21) * M_PI / 180.0;
+                                         ++i;
+                                         evaluate_seated_posture(*large->model, *large->setup, pitch, roll, ws, sol);
+                                         benchmark::DoNotOptimize(sol.required_moment.data());
+                                       }
+                                     })
+            ->Unit(benchmark::kMicrosecond)
+            ->MinTime(o->min_time)
+            ->Repetitions(o->repetitions)
+            ->ReportAggregatesOnly(true);
         for (int k : {0, 1})
-          benchmark::RegisterBenchmark(("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
-                                       [large, k](benchmark::State& st) {
-                                         SeatedWorkspace ws(*large->model);
-                                         int i = 0;
-                                         for (auto _ : st) {
-                                           const double pitch = (-25.0 + 5 * (i % 17)) * M_PI / 180.0, roll = 5 * ((i / 17) % 5) * M_PI / 180.0;
-                                           ++i;
-                                           const PostureSolution s = solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
-                                           benchmark::DoNotOptimize(s.max_load);
-                                         }
-                                       })
-              ->Unit(benchmark::kMicrosecond)->MinTime(o->min_time)->Repetitions(o->repetitions)->ReportAggregatesOnly(true);
+          benchmark::RegisterBenchmark(
+              ("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
+              [large, k](benchmark::State& st) {
+                SeatedWorkspace ws(*large->model);
+                int i = 0;
+                for (auto _ : st) {
+                  const double pitch = (-25.0 + 5 * (i % 17)) * M_PI / 180.0, roll = 5 * ((i / 17) % 5) * M_PI / 180.0;
+                  ++i;
+                  const PostureSolution s = solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
+                  benchmark::DoNotOptimize(s.max_load);
+                }
+              })
+              ->Unit(benchmark::kMicrosecond)
+              ->MinTime(o->min_time)
+              ->Repetitions(o->repetitions)
+              ->ReportAggregatesOnly(true);
       }
     }
     int argc = 1;
@@ -233,11 +259,13 @@ void add_bench(CLI::App& app) {
                 << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
     }
     if (large) {
-      std::cout << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
+      std::cout
+          << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
       for (const char* n : {"posture_evaluation/lumbar fascicles (318)", "posture_solve/lumbar fascicles (318), case 1",
                             "posture_solve/lumbar fascicles (318), case 8"})
         std::cout << "  " << std::left << std::setw(56) << std::string(n).substr(std::string(n).find('/') + 1) << std::right
-                  << std::setw(10) << reporter.median_us[n] << " us" << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
+                  << std::setw(10) << reporter.median_us[n] << " us"
+                  << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
       std::vector<double> seconds;
       for (int rep = 0; rep < 3; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -246,15 +274,17 @@ void add_bench(CLI::App& app) {
         seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       }
       std::sort(seconds.begin(), seconds.end());
-      std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)" << std::right
-                << std::setw(10) << seconds[1] << " s    target <= 30 s  " << (seconds[1] <= 30.0 ? "met" : "MISSED") << "\n";
+      std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)"
+                << std::right << std::setw(10) << seconds[1] << " s    target <= 30 s  "
+                << (seconds[1] <= 30.0 ? "met" : "MISSED") << "\n";
     } else {
       std::cout << "\n(the 318-fascicle lumbar model is absent: its figures are skipped)\n";
     }
     const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
     std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
-              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40) << "ours (dual Newton + Goldfarb-Idnani)"
-              << std::right << std::setw(10) << qp_us << " us   target <= 10 us  " << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
+              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40)
+              << "ours (dual Newton + Goldfarb-Idnani)" << std::right << std::setw(10) << qp_us << " us   target <= 10 us  "
+              << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
     {  // IPOPT on the same QPs, in the same run.
       QpWorkspace ws;
       std::vector<double> ipopt_us;
@@ -265,7 +295,8 @@ void add_bench(CLI::App& app) {
         const IpoptQpResult ip = solve_qp_ipopt(q.D, q.A, q.b);
         ipopt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
         const QpResult ours = solve_qp(q.D, q.A, q.b, ws);
-        const bool ip_ok = ip.solved && (q.A * ip.u - q.b).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, q.A.cwiseAbs().maxCoeff());
+        const bool ip_ok =
+            ip.solved && (q.A * ip.u - q.b).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, q.A.cwiseAbs().maxCoeff());
         if (ip_ok != (ours.status == QpStatus::Optimal)) ++verdicts_differ;
         if (ip_ok && ours.status == QpStatus::Optimal) {
           ++both;
@@ -278,8 +309,8 @@ void add_bench(CLI::App& app) {
                 << ipopt_median << " us   ours " << std::setprecision(0) << ipopt_median / qp_us << std::setprecision(2)
                 << "x faster (target >= 300x)  " << (ipopt_median / qp_us >= 300 ? "met" : "MISSED") << "\n"
                 << "  objectives on the " << both << " QPs both solved: worst relative difference " << std::scientific
-                << worst_rel << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of "
-                << qps->size() << "\n";
+                << worst_rel << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of " << qps->size()
+                << "\n";
     }
   });
 }

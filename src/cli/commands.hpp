@@ -36,5 +36,4 @@ void add_export_model(CLI::App& app);
 std::string builtin_model_path();
 std::string builtin_study_path();  // studies/reference.toml
 
-
 }  // namespace trunkfes::cli

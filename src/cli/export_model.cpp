@@ -4,17 +4,18 @@
 #include <cmath>
 #include <iostream>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/osim_writer.hpp>
 #include <trunkfes/study/resolve.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 
 void add_export_model(CLI::App& app) {
-  auto* cmd = app.add_subcommand("export-model", "Write a model as an OpenSim 4 .osim file (the built-in one, or a study's model "
-                                                 "with the study's seated posture as the coordinates' defaults)");
+  auto* cmd = app.add_subcommand("export-model",
+                                 "Write a model as an OpenSim 4 .osim file (the built-in one, or a study's model "
+                                 "with the study's seated posture as the coordinates' defaults)");
   struct Options {
     std::string model, study, out;
     double pitch = 0, roll = 0;
@@ -43,7 +44,8 @@ void add_export_model(CLI::App& app) {
       // the seated user as the study has them; a study run on this file would turn it again.
       model.gravity = nominal_seat_gravity(model, setup);
       credits = "Written by trunkfes export-model from " + path + ", default pose: study " + o->study + " at trunk pitch " +
-                std::to_string(o->pitch) + " deg, roll " + std::to_string(o->roll) + " deg; gravity turned by the study's seated pelvic tilt (" +
+                std::to_string(o->pitch) + " deg, roll " + std::to_string(o->roll) +
+                " deg; gravity turned by the study's seated pelvic tilt (" +
                 std::to_string(setup.configuration.pelvic_tilt * 180.0 / M_PI) + " deg).";
     } else {
       if (path.empty()) path = builtin_model_path();
@@ -52,8 +54,8 @@ void add_export_model(CLI::App& app) {
     }
     write_osim_file(model, o->out, credits);
     std::cout << "wrote " << o->out << " (" << model.bodies.size() - 1 << " bodies, " << model.joints.size() << " joints, "
-              << model.coordinates.size() << " coordinates, " << model.couplers.size() << " couplers, "
-              << model.muscles.size() << " muscles)\n";
+              << model.coordinates.size() << " coordinates, " << model.couplers.size() << " couplers, " << model.muscles.size()
+              << " muscles)\n";
   });
 }
 

@@ -4,25 +4,31 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
 
 const char* motion_name(MotionType t) {
   switch (t) {
-    case MotionType::Rotational: return "rotational";
-    case MotionType::Translational: return "translational";
-    case MotionType::Coupled: return "coupled";
+    case MotionType::Rotational:
+      return "rotational";
+    case MotionType::Translational:
+      return "translational";
+    case MotionType::Coupled:
+      return "coupled";
   }
   return "?";
 }
 const char* shape_name(WrapShape s) {
   switch (s) {
-    case WrapShape::Cylinder: return "cylinder";
-    case WrapShape::Sphere: return "sphere";
-    case WrapShape::Ellipsoid: return "ellipsoid";
+    case WrapShape::Cylinder:
+      return "cylinder";
+    case WrapShape::Sphere:
+      return "sphere";
+    case WrapShape::Ellipsoid:
+      return "ellipsoid";
   }
   return "?";
 }
@@ -55,18 +61,24 @@ nlohmann::json to_json(const Model& m) {
   j["total_mass_kg"] = m.total_mass();
   j["gravity"] = {m.gravity.x(), m.gravity.y(), m.gravity.z()};
   for (const Body& b : m.bodies)
-    j["bodies"].push_back({{"name", b.name}, {"mass_kg", b.mass},
-                           {"parent_joint", b.parent_joint >= 0 ? m.joints[b.parent_joint].name : ""}});
+    j["bodies"].push_back(
+        {{"name", b.name}, {"mass_kg", b.mass}, {"parent_joint", b.parent_joint >= 0 ? m.joints[b.parent_joint].name : ""}});
   for (const Joint& jt : m.joints) {
     json c = json::array();
     for (int k : jt.coordinates) c.push_back(m.coordinates[k].name);
-    j["joints"].push_back({{"name", jt.name}, {"type", jt.type}, {"parent", m.bodies[jt.parent_body].name},
-                           {"child", m.bodies[jt.child_body].name}, {"coordinates", c}});
+    j["joints"].push_back({{"name", jt.name},
+                           {"type", jt.type},
+                           {"parent", m.bodies[jt.parent_body].name},
+                           {"child", m.bodies[jt.child_body].name},
+                           {"coordinates", c}});
   }
   for (const Coordinate& c : m.coordinates) {
-    j["coordinates"].push_back({{"name", c.name}, {"motion_type", motion_name(c.motion_type)},
-                                {"default", c.default_value}, {"range", {c.range_min, c.range_max}},
-                                {"status", status_of(m, c)}, {"clamped", c.clamped}});
+    j["coordinates"].push_back({{"name", c.name},
+                                {"motion_type", motion_name(c.motion_type)},
+                                {"default", c.default_value},
+                                {"range", {c.range_min, c.range_max}},
+                                {"status", status_of(m, c)},
+                                {"clamped", c.clamped}});
   }
   const CoordinateCounts n = count_coordinates(m);
   j["coordinate_counts"] = {{"total", m.coordinates.size()}, {"free", n.free}, {"coupled", n.coupled}, {"locked", n.locked}};
@@ -75,8 +87,8 @@ nlohmann::json to_json(const Model& m) {
   j["muscles_by_class"] = by_class;
   j["muscle_count"] = m.muscles.size();
   for (const WrapObject& w : m.wrap_objects)
-    j["wrap_objects"].push_back({{"name", w.name}, {"shape", shape_name(w.shape)}, {"body", m.bodies[w.body].name},
-                                 {"active", w.active}});
+    j["wrap_objects"].push_back(
+        {{"name", w.name}, {"shape", shape_name(w.shape)}, {"body", m.bodies[w.body].name}, {"active", w.active}});
   if (m.wrap_objects.empty()) j["wrap_objects"] = json::array();
   j["warnings"] = m.warnings;
   return j;
@@ -91,8 +103,8 @@ void print_text(const Model& m) {
               << (b.parent_joint >= 0 ? "  joint " + m.joints[b.parent_joint].name : std::string("  (ground)")) << "\n";
   std::cout << "Joints: " << m.joints.size() << "\n";
   for (const Joint& j : m.joints) {
-    std::cout << "  " << std::left << std::setw(22) << j.name << std::setw(15) << j.type << m.bodies[j.parent_body].name
-              << " -> " << m.bodies[j.child_body].name;
+    std::cout << "  " << std::left << std::setw(22) << j.name << std::setw(15) << j.type << m.bodies[j.parent_body].name << " -> "
+              << m.bodies[j.child_body].name;
     for (int k : j.coordinates) std::cout << (k == j.coordinates.front() ? "  [" : ", ") << m.coordinates[k].name;
     std::cout << (j.coordinates.empty() ? "" : "]") << "\n";
   }
@@ -102,8 +114,8 @@ void print_text(const Model& m) {
   std::cout << std::setprecision(2);
   for (const Coordinate& c : m.coordinates)
     std::cout << "  " << std::left << std::setw(26) << c.name << std::setw(14) << motion_name(c.motion_type) << std::right
-              << "default " << std::setw(8) << shown(c, c.default_value) << " " << unit(c) << "  range ["
-              << shown(c, c.range_min) << ", " << shown(c, c.range_max) << "]  " << status_of(m, c) << "\n";
+              << "default " << std::setw(8) << shown(c, c.default_value) << " " << unit(c) << "  range [" << shown(c, c.range_min)
+              << ", " << shown(c, c.range_max) << "]  " << status_of(m, c) << "\n";
   std::map<std::string, int> by_class;
   for (const Muscle& mu : m.muscles) ++by_class[mu.type];
   std::cout << "Muscles: " << m.muscles.size() << "\n";

@@ -2,9 +2,9 @@
 #include <iostream>
 #include <string>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 Model load_model(const std::string& path) {
@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a command's own status (verify: 3), its message already printed
   } catch (const CLI::ParseError& e) {
-    std::cerr << "trunkfes: error: " << e.what() << " (commands: " << kCommands << "; see trunkfes --help or trunkfes COMMAND --help)\n";
+    std::cerr << "trunkfes: error: " << e.what() << " (commands: " << kCommands
+              << "; see trunkfes --help or trunkfes COMMAND --help)\n";
     return 2;
   } catch (const trunkfes::cli::UsageError& e) {
     std::cerr << "trunkfes: error: " << e.what() << "\n";

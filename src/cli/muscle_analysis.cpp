@@ -3,11 +3,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/commands.hpp"
-#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -23,8 +23,7 @@ double parse_number(const std::string& s, const std::string& what) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != s.size() || !std::isfinite(v))
-    throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
+  if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
   return v;
 }
 
@@ -139,9 +138,9 @@ void add_muscle_analysis(CLI::App& app) {
         const Muscle& mu = model.muscles[m];
         const MusculotendonState st = musculotendon_state(mu, ws.geometry.length[m]);
         pose_cells(muscles);
-        muscles << "," << mu.name << "," << format_number(st.musculotendon_length) << ","
-                << format_number(st.fiber_length) << "," << format_number(st.normalized_fiber_length) << ","
-                << format_number(st.pennation_angle * 180.0 / M_PI) << "," << format_number(st.max_active_force) << ",";
+        muscles << "," << mu.name << "," << format_number(st.musculotendon_length) << "," << format_number(st.fiber_length) << ","
+                << format_number(st.normalized_fiber_length) << "," << format_number(st.pennation_angle * 180.0 / M_PI) << ","
+                << format_number(st.max_active_force) << ",";
         const auto& active = ws.geometry.paths[m].wrap_active;
         bool first = true;
         for (std::size_t w = 0; w < active.size(); ++w)
@@ -157,8 +156,8 @@ void add_muscle_analysis(CLI::App& app) {
         if (p > 0)
           for (std::size_t w = 0; w < active.size(); ++w)
             if (active[w] != last_wraps[m][w])
-              events << mu.name << "," << model.wrap_objects[mu.wraps[w].wrap_object].name << ","
-                     << (active[w] ? "on" : "off") << "," << p - 1 << "," << p << "\n";
+              events << mu.name << "," << model.wrap_objects[mu.wraps[w].wrap_object].name << "," << (active[w] ? "on" : "off")
+                     << "," << p - 1 << "," << p << "\n";
         last_wraps[m] = active;
       }
       pose_cells(gravity);
@@ -173,8 +172,8 @@ void add_muscle_analysis(CLI::App& app) {
     folder.commit();
     const std::filesystem::path& dir = folder.target();
     std::cout << "muscle-analysis: " << model.muscles.size() << " muscles x " << poses << " pose(s), " << ws.free.size()
-              << " free coordinates -> " << (dir / "muscles.csv").string() << ", " << (dir / "gravity.csv").string()
-              << ", " << (dir / "wrapping_events.csv").string() << "\n";
+              << " free coordinates -> " << (dir / "muscles.csv").string() << ", " << (dir / "gravity.csv").string() << ", "
+              << (dir / "wrapping_events.csv").string() << "\n";
     for (const auto& w : model.warnings) std::cout << "warning: " << w << "\n";
   });
 }

@@ -3,15 +3,16 @@
 #include <iomanip>
 #include <iostream>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/study/resolve.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 
 void add_posture(CLI::App& app) {
-  auto* cmd = app.add_subcommand("posture", "Solve one posture of one case: excitations, forces, moments, binding bounds, "
-                                            "constraint moments, maximum hand load");
+  auto* cmd = app.add_subcommand("posture",
+                                 "Solve one posture of one case: excitations, forces, moments, binding bounds, "
+                                 "constraint moments, maximum hand load");
   struct Options {
     std::string study;
     int case_id = 1;
@@ -38,7 +39,8 @@ void add_posture(CLI::App& app) {
     std::cout << "posture: pelvic pitch " << tp.pelvic_pitch / d << " deg, lumbar pitch " << tp.lumbar_pitch / d
               << " deg, lumbar lateral bend " << tp.roll / d << " deg";
     if (setup.configuration.pelvic_tilt != 0.0)  // angles are from nominal; say where nominal sits
-      std::cout << " (from nominal: pelvis leaning back " << setup.configuration.pelvic_tilt / d << " deg, lumbar spine flexed as much)";
+      std::cout << " (from nominal: pelvis leaning back " << setup.configuration.pelvic_tilt / d
+                << " deg, lumbar spine flexed as much)";
     std::cout << "\n";
     std::cout << "moments (N m)            gravity    passive   required active\n";
     for (std::size_t j = 0; j < setup.dofs.size(); ++j)
@@ -55,11 +57,16 @@ void add_posture(CLI::App& app) {
       const bool up = std::find(s.at_upper_bound.begin(), s.at_upper_bound.end(), int(k)) != s.at_upper_bound.end();
       const bool lo = std::find(s.at_lower_bound.begin(), s.at_lower_bound.end(), int(k)) != s.at_lower_bound.end();
       std::cout << "  " << std::left << std::setw(28) << c.channels[k].name << std::right << std::setw(10)
-                << s.excitation[static_cast<Eigen::Index>(k)] << "   " << (up ? "saturated (1)" : lo ? "off (0)" : "") << "\n";
+                << s.excitation[static_cast<Eigen::Index>(k)] << "   "
+                << (up   ? "saturated (1)"
+                    : lo ? "off (0)"
+                         : "")
+                << "\n";
     }
     std::cout << "muscle forces (N):";
     for (std::size_t i = 0; i < model.muscles.size(); ++i)
-      if (s.force[static_cast<Eigen::Index>(i)] > 0) std::cout << " " << model.muscles[i].name << " " << s.force[static_cast<Eigen::Index>(i)];
+      if (s.force[static_cast<Eigen::Index>(i)] > 0)
+        std::cout << " " << model.muscles[i].name << " " << s.force[static_cast<Eigen::Index>(i)];
     std::cout << "\nlumbar constraint moments (N m, carried by passive tissue) vs the L5-S1 stiffness model at that angle:\n";
     for (std::size_t l = 0; l < setup.coupled_levels.size(); ++l) {
       std::cout << "  " << std::left << std::setw(8) << setup.coupled_levels[l].name << std::right;

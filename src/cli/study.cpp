@@ -9,10 +9,10 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/commands.hpp"
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/study_outputs.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -46,17 +46,22 @@ double resident_bytes() {
 std::string megabytes(double bytes) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
-  if (bytes >= 1e9) s << bytes / 1e9 << " GB";
-  else s << bytes / 1e6 << " MB";
+  if (bytes >= 1e9)
+    s << bytes / 1e9 << " GB";
+  else
+    s << bytes / 1e6 << " MB";
   return s.str();
 }
 
 std::string duration(double seconds) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(seconds < 10 ? 2 : 1);
-  if (seconds >= 7200) s << seconds / 3600 << " h";
-  else if (seconds >= 120) s << seconds / 60 << " min";
-  else s << seconds << " s";
+  if (seconds >= 7200)
+    s << seconds / 3600 << " h";
+  else if (seconds >= 120)
+    s << seconds / 60 << " min";
+  else
+    s << seconds << " s";
   return s.str();
 }
 
@@ -72,8 +77,8 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
   const double disk = outputs.disk_bytes;
   const double memory = resident_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
   std::cout << "study " << h.definition.name << ": " << h.cases.size() << " cases x " << static_cast<long>(postures)
-            << " postures; estimated " << duration(seconds) << " on " << used_threads << " thread" << (used_threads == 1 ? "" : "s")
-            << ", " << megabytes(memory) << " of memory, " << megabytes(disk) << " on disk\n"
+            << " postures; estimated " << duration(seconds) << " on " << used_threads << " thread"
+            << (used_threads == 1 ? "" : "s") << ", " << megabytes(memory) << " of memory, " << megabytes(disk) << " on disk\n"
             << std::flush;
   const double free_memory = available_memory_bytes();
   std::error_code ec;
@@ -85,7 +90,8 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
     why = "needs an estimated " + megabytes(disk) + " on disk and " + megabytes(static_cast<double>(space.available)) +
           " is free where " + target.string() + " goes";
   if (!why.empty() && !force)
-    throw std::runtime_error("study " + h.definition.name + " " + why + ": shrink the grid or the cases, or say --force to run it anyway");
+    throw std::runtime_error("study " + h.definition.name + " " + why +
+                             ": shrink the grid or the cases, or say --force to run it anyway");
   if (!why.empty()) std::cerr << "trunkfes: warning: study " << h.definition.name << " " << why << " (--force: running anyway)\n";
 }
 
@@ -144,8 +150,7 @@ void add_study(CLI::App& app) {
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
     for (const auto& c : r.cases)
       std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, channels_per_side(c.c, study),
-                  c.feasible_percent_of_case1, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg,
-                  c.load_at_nominal);
+                  c.feasible_percent_of_case1, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg, c.load_at_nominal);
   });
 }
 

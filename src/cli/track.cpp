@@ -4,25 +4,28 @@
 #include <iomanip>
 #include <iostream>
 
-#include "cli/commands.hpp"
-#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/study/study.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 
 void add_track(CLI::App& app) {
-  auto* cmd = app.add_subcommand("track", "Evaluate a recorded trunk motion (.sto/.mot) frame by frame: holdable or not, "
-                                          "excitations, maximum hand load");
+  auto* cmd = app.add_subcommand("track",
+                                 "Evaluate a recorded trunk motion (.sto/.mot) frame by frame: holdable or not, "
+                                 "excitations, maximum hand load");
   struct Options {
     std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
     int case_id = 1, threads = 0;
     bool degrees = false, radians = false;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("MOTION", o->motion, "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
-                                        "coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")->required();
+  cmd->add_option("MOTION", o->motion,
+                  "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
+                  "coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")
+      ->required();
   cmd->add_option("--case", o->case_id, "Case id")->required();
   cmd->add_option("--study", o->study, "Study file (TOML) giving the model, subject and cases")->capture_default_str();
   cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
@@ -39,22 +42,22 @@ void add_track(CLI::App& app) {
     if (table.units_declared) angles = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
     if (o->degrees || o->radians) {
       if (table.units_declared && table.in_degrees != o->degrees)
-        throw UsageError(o->motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") +
-                                    ", but " + (o->degrees ? "--degrees" : "--radians") + " was given");
+        throw UsageError(o->motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but " +
+                         (o->degrees ? "--degrees" : "--radians") + " was given");
       angles = o->degrees ? AngleUnit::Degrees : AngleUnit::Radians;
     }
     const StudyDefinition study = read_study_file(o->study);
     const Model model = load_model(study.model_path);
     print_model_warnings(model.warnings);
     const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
-    const TrackedMotion t = track_motion(model, study, o->case_id,
-                                         motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
+    const TrackedMotion t =
+        track_motion(model, study, o->case_id, motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
     const double d = 180.0 / M_PI;
     const std::size_t nch = t.c.channels.size();
     std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << o->motion << "\n";
     std::cout << std::fixed << std::setprecision(3) << std::right;
-    std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll" << "  holdable" << std::setw(10)
-              << "load N";
+    std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll"
+              << "  holdable" << std::setw(10) << "load N";
     std::vector<int> width;  // a channel's column: its name, at least 6 wide
     for (const auto& ch : t.c.channels) width.push_back(std::max<int>(6, static_cast<int>(ch.name.size())));
     for (std::size_t k = 0; k < nch; ++k) std::cout << " " << std::setw(width[k]) << t.c.channels[k].name;
@@ -68,8 +71,10 @@ void add_track(CLI::App& app) {
                 << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
       for (std::size_t k = 0; k < nch; ++k) {
         std::cout << " " << std::setw(width[k]);
-        if (s.feasible) std::cout << s.excitation[static_cast<Eigen::Index>(k)];
-        else std::cout << "-";
+        if (s.feasible)
+          std::cout << s.excitation[static_cast<Eigen::Index>(k)];
+        else
+          std::cout << "-";
       }
       std::cout << "\n";
       // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").
@@ -81,7 +86,8 @@ void add_track(CLI::App& app) {
     if (t.from_coordinates) {
       double worst = 0;  // recorded pelvic pitch against the study's rhythm
       for (std::size_t f = 0; f < t.frames.size(); ++f)
-        worst = std::max(worst, std::abs(t.recorded[f].pelvic_pitch - t.recorded[f].pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
+        worst = std::max(worst, std::abs(t.recorded[f].pelvic_pitch -
+                                         t.recorded[f].pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
       std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
                    "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "
                 << worst * d << " deg\n";

@@ -3,12 +3,12 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/commands.hpp"
-#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include <trunkfes/verification/verification.hpp>
+#include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -30,7 +30,8 @@ void add_verify(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--model", o->model, "Model file (default: the built-in seated trunk-hip model)");
-  cmd->add_option("--study", o->study, "Study file whose [seated] section maps postures to the model (default: the reference study)");
+  cmd->add_option("--study", o->study,
+                  "Study file whose [seated] section maps postures to the model (default: the reference study)");
   cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
   cmd->callback([o] {
     const Model model = load_model(o->model);
@@ -47,8 +48,8 @@ void add_verify(CLI::App& app) {
       pass += c.pass && !c.reported;
       failed += c.fails();
       const char* verdict = c.reported ? "note" : c.pass ? "pass" : c.fails() ? "MISS" : "miss";
-      csv << csv_cell(c.quantity) << "," << csv_cell(c.published) << "," << csv_cell(c.model) << ","
-          << csv_cell(c.tolerance) << "," << verdict << "," << csv_cell(c.pass ? "" : c.accepted_miss) << "\n";
+      csv << csv_cell(c.quantity) << "," << csv_cell(c.published) << "," << csv_cell(c.model) << "," << csv_cell(c.tolerance)
+          << "," << verdict << "," << csv_cell(c.pass ? "" : c.accepted_miss) << "\n";
       // Verdict first so the column stays aligned whatever the quantity's length.
       std::cout << verdict << "  " << c.quantity << "\n"
                 << "      model: " << c.model << "\n"
@@ -59,8 +60,8 @@ void add_verify(CLI::App& app) {
     for (const auto& f : rep.figures) write_line_plot(f.plot, dir / f.name);
     folder.commit();
     std::cout << pass << " of " << criteria << " checks pass (" << rep.checks.size() - static_cast<std::size_t>(criteria)
-              << " more lines reported, not checked); table and " << rep.figures.size()
-              << " figures (PNG, SVG) in " << folder.target().string() << "\n";
+              << " more lines reported, not checked); table and " << rep.figures.size() << " figures (PNG, SVG) in "
+              << folder.target().string() << "\n";
     // Exit status 3: everything was written, but an asserted check missed (1 is an error).
     if (failed > 0) {
       std::cout << failed << " asserted check" << (failed == 1 ? "" : "s") << " missed: exit status 3\n";

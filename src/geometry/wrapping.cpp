@@ -1,8 +1,8 @@
 #include <trunkfes/geometry/wrapping.hpp>
 
-#include <cmath>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 
 namespace trunkfes {
@@ -15,9 +15,9 @@ constexpr double kTwoPi = 2.0 * M_PI;
 // already clears the circle on that side.
 struct CircleCandidate {
   int dir = 1;
-  double sweep = 0.0;   // angle swept round the centre from p1 to p2 in direction dir, [0, 2 pi)
-  double theta = 0.0;   // wrap angle on the circle
-  double angle1 = 0.0;  // polar angle of the first tangent point
+  double sweep = 0.0;                     // angle swept round the centre from p1 to p2 in direction dir, [0, 2 pi)
+  double theta = 0.0;                     // wrap angle on the circle
+  double angle1 = 0.0;                    // polar angle of the first tangent point
   double tangent1 = 0.0, tangent2 = 0.0;  // straight tangent lengths
   double mid_angle() const { return angle1 + dir * 0.5 * theta; }
 };
@@ -62,11 +62,14 @@ bool segment_hits_ball(const V& p1, const V& p2, double R) {
 // Chooses the wrap direction and the status. `side` scores a polar angle on
 // the circle for a quadrant constraint (larger = more on the active side).
 template <class SideScore>
-WrapStatus choose(const CircleCandidate& ccw, const CircleCandidate& cw, bool constrained, bool hits,
-                  const SideScore& side, CircleCandidate& chosen) {
+WrapStatus choose(const CircleCandidate& ccw, const CircleCandidate& cw, bool constrained, bool hits, const SideScore& side,
+                  CircleCandidate& chosen) {
   if (!constrained) {
     if (!hits) return WrapStatus::NoWrap;
-    if (ccw.theta >= 0 && (cw.theta < 0 || ccw.theta <= cw.theta)) chosen = ccw; else chosen = cw;
+    if (ccw.theta >= 0 && (cw.theta < 0 || ccw.theta <= cw.theta))
+      chosen = ccw;
+    else
+      chosen = cw;
     return chosen.theta > 0 ? WrapStatus::Mandatory : WrapStatus::NoWrap;
   }
   chosen = side(ccw.mid_angle()) >= side(cw.mid_angle()) ? ccw : cw;
@@ -86,9 +89,7 @@ WrapSegmentResult wrap_cylinder(const WrapObject& w, const Vec3& p1, const Vec3&
   // A quadrant on the cylinder axis (z) cannot choose a side: unconstrained.
   const bool constrained = w.quadrant_sign != 0 && w.quadrant_axis >= 0 && w.quadrant_axis < 2;
   const auto [ccw, cw] = circle_candidates(a.x(), a.y(), b.x(), b.y(), R);
-  auto side = [&](double ang) {
-    return w.quadrant_sign * (w.quadrant_axis == 0 ? std::cos(ang) : std::sin(ang));
-  };
+  auto side = [&](double ang) { return w.quadrant_sign * (w.quadrant_axis == 0 ? std::cos(ang) : std::sin(ang)); };
   CircleCandidate c;
   r.status = choose(ccw, cw, constrained, hits, side, c);
   if (!r.wraps()) return r;
@@ -194,8 +195,8 @@ WrapSegmentResult wrap_sphere(const WrapObject& w, const Vec3& p1, const Vec3& p
 // J'' + K J = 0, integrated with the geodesic). Newton starts from the normal
 // section (normal_section_start) with a coarse shot and finishes with fine ones.
 struct GeodesicState {
-  Vec3 x, t;      // point and unit tangent
-  double J, dJ;   // normal Jacobi field along b = n x t of the phi-variation, and dJ/ds
+  Vec3 x, t;     // point and unit tangent
+  double J, dJ;  // normal Jacobi field along b = n x t of the phi-variation, and dJ/ds
 };
 
 struct Ellipsoid {

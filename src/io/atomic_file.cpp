@@ -1,11 +1,11 @@
 #include <trunkfes/io/atomic_file.hpp>
 
+#include <unistd.h>
 #include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
-#include <unistd.h>
 
 namespace trunkfes {
 

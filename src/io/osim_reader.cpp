@@ -14,20 +14,33 @@ namespace trunkfes {
 namespace {
 
 // Elements that do not change statics; skipped and counted in one warning.
-const std::set<std::string> kNonMechanicalSets = {"MarkerSet", "ContactGeometrySet", "ControllerSet", "ProbeSet",
-                                                 "AnalysisSet"};
+const std::set<std::string> kNonMechanicalSets = {"MarkerSet", "ContactGeometrySet", "ControllerSet", "ProbeSet", "AnalysisSet"};
 const std::set<std::string> kIdleForces = {
     // Actuators produce no force without a control; contact needs contact.
-    "CoordinateActuator", "PointActuator", "TorqueActuator", "BodyActuator", "ActivationCoordinateActuator",
-    "PathActuator", "HuntCrossleyForce", "ElasticFoundationForce", "SmoothSphereHalfSpaceForce",
-    "ContactForce", "MeyerFregly2016Force", "EspositoMiller2018Force", "AckermannVanDenBogert2010Force"};
-const std::set<std::string> kMuscleTypes = {"Thelen2003Muscle",          "Thelen2003Muscle_Deprecated",
-                                            "DeGrooteFregly2016Muscle",  "Millard2012EquilibriumMuscle",
-                                            "Millard2012AccelerationMuscle", "Delp1990Muscle_Deprecated",
-                                            "Schutte1993Muscle_Deprecated", "RigidTendonMuscle"};
-const std::set<std::string> kFunctionTypes = {"Constant", "LinearFunction", "SimmSpline", "NaturalCubicSpline",
-                                              "PiecewiseLinearFunction", "PolynomialFunction", "MultiplierFunction",
-                                              "Sine"};
+    "CoordinateActuator",
+    "PointActuator",
+    "TorqueActuator",
+    "BodyActuator",
+    "ActivationCoordinateActuator",
+    "PathActuator",
+    "HuntCrossleyForce",
+    "ElasticFoundationForce",
+    "SmoothSphereHalfSpaceForce",
+    "ContactForce",
+    "MeyerFregly2016Force",
+    "EspositoMiller2018Force",
+    "AckermannVanDenBogert2010Force"};
+const std::set<std::string> kMuscleTypes = {"Thelen2003Muscle",
+                                            "Thelen2003Muscle_Deprecated",
+                                            "DeGrooteFregly2016Muscle",
+                                            "Millard2012EquilibriumMuscle",
+                                            "Millard2012AccelerationMuscle",
+                                            "Delp1990Muscle_Deprecated",
+                                            "Schutte1993Muscle_Deprecated",
+                                            "RigidTendonMuscle"};
+const std::set<std::string> kFunctionTypes = {
+    "Constant",           "LinearFunction",     "SimmSpline", "NaturalCubicSpline", "PiecewiseLinearFunction",
+    "PolynomialFunction", "MultiplierFunction", "Sine"};
 
 struct FrameDef {
   std::string parent;  // resolved absolute path of the socket_parent
@@ -74,7 +87,8 @@ class Reader {
   int line_at(std::ptrdiff_t offset) const {
     if (offset < 0) return 0;
     return static_cast<int>(std::upper_bound(newlines_.begin(), newlines_.end(), static_cast<std::size_t>(offset)) -
-                            newlines_.begin()) + 1;
+                            newlines_.begin()) +
+           1;
   }
   int line_of(const pugi::xml_node& n) const { return line_at(n.offset_debug()); }
   static std::string describe(const pugi::xml_node& n) {
@@ -193,13 +207,14 @@ class Reader {
         return std::make_shared<MultiplierFunction>(function(inner), number(n, "scale", 1.0));
       }
       if (t == "Sine")
-        return std::make_shared<SineFunction>(number(n, "amplitude", 1.0), number(n, "omega", 1.0),
-                                              number(n, "phase", 0.0), number(n, "offset", 0.0));
+        return std::make_shared<SineFunction>(number(n, "amplitude", 1.0), number(n, "omega", 1.0), number(n, "phase", 0.0),
+                                              number(n, "offset", 0.0));
     } catch (const std::invalid_argument& e) {
       fail(n, e.what());
     }
-    fail(n, "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
-            "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
+    fail(n,
+         "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
+         "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
   }
   // The function element of a property: its one element child that is not
   // one of the owner's other properties (`others`), possibly wrapped in a
@@ -218,8 +233,9 @@ class Reader {
           }
         return {};
       }
-      fail(c, "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
-              "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
+      fail(c,
+           "unsupported function type (supported: Constant, LinearFunction, SimmSpline, NaturalCubicSpline, "
+           "PiecewiseLinearFunction, PolynomialFunction, MultiplierFunction, Sine)");
     }
     return {};
   }
@@ -258,9 +274,15 @@ class Reader {
     int hits = 0;
     std::string found;
     for (const auto& [p, b] : body_paths_)
-      if (p.substr(p.find_last_of('/') + 1) == leaf) { ++hits; found = p; }
+      if (p.substr(p.find_last_of('/') + 1) == leaf) {
+        ++hits;
+        found = p;
+      }
     for (const auto& [p, f] : frames_)
-      if (p.substr(p.find_last_of('/') + 1) == leaf) { ++hits; found = p; }
+      if (p.substr(p.find_last_of('/') + 1) == leaf) {
+        ++hits;
+        found = p;
+      }
     if (hits == 1) return resolve_frame(found, where, depth + 1);
     fail(where, "frame '" + path + "' is not a body or offset frame of this model");
   }
@@ -462,7 +484,8 @@ class Reader {
         if (used[i] || !placed[pending[i].joint.parent_body]) continue;
         const int child = pending[i].joint.child_body;
         if (placed[child])
-          fail(pending[i].node, "body '" + model_.bodies[child].name + "' is the child of two joints (closed loops are not supported)");
+          fail(pending[i].node,
+               "body '" + model_.bodies[child].name + "' is the child of two joints (closed loops are not supported)");
         placed[child] = true;
         used[i] = true;
         progress = true;
@@ -473,7 +496,8 @@ class Reader {
     }
     for (std::size_t i = 0; i < pending.size(); ++i)
       if (!used[i])
-        fail(pending[i].node, "joint is not connected to ground through its parent (reversed or floating joints are not supported)");
+        fail(pending[i].node,
+             "joint is not connected to ground through its parent (reversed or floating joints are not supported)");
     for (Coordinate& c : model_.coordinates) c.joint = old_to_new[c.joint];
     for (std::size_t b = 1; b < model_.bodies.size(); ++b)
       if (model_.bodies[b].parent_joint < 0)
@@ -524,15 +548,17 @@ class Reader {
       trans(0, X, cs[1]);
       trans(1, Y, cs[2]);
     } else {
-      fail(jn, "unsupported joint type (supported: CustomJoint, PinJoint, SliderJoint, WeldJoint, UniversalJoint, "
-               "BallJoint, GimbalJoint, FreeJoint, PlanarJoint)");
+      fail(jn,
+           "unsupported joint type (supported: CustomJoint, PinJoint, SliderJoint, WeldJoint, UniversalJoint, "
+           "BallJoint, GimbalJoint, FreeJoint, PlanarJoint)");
     }
     // Motion type of each coordinate from the axes it drives.
     for (int c : j.coordinates) {
       bool r = false, tr = false;
       for (const auto& a : j.rotation) r |= a.coordinate == c;
       for (const auto& a : j.translation) tr |= a.coordinate == c;
-      model_.coordinates[c].motion_type = r && tr ? MotionType::Coupled : (tr ? MotionType::Translational : MotionType::Rotational);
+      model_.coordinates[c].motion_type =
+          r && tr ? MotionType::Coupled : (tr ? MotionType::Translational : MotionType::Rotational);
     }
   }
 
@@ -641,9 +667,10 @@ class Reader {
         continue;
       }
       if (!kMuscleTypes.count(t))
-        fail(f, "unsupported force element: it would change the statics (supported muscles: Thelen2003Muscle, "
-                "DeGrooteFregly2016Muscle, Millard2012EquilibriumMuscle, Millard2012AccelerationMuscle, "
-                "Delp1990Muscle_Deprecated, Schutte1993Muscle_Deprecated, RigidTendonMuscle)");
+        fail(f,
+             "unsupported force element: it would change the statics (supported muscles: Thelen2003Muscle, "
+             "DeGrooteFregly2016Muscle, Millard2012EquilibriumMuscle, Millard2012AccelerationMuscle, "
+             "Delp1990Muscle_Deprecated, Schutte1993Muscle_Deprecated, RigidTendonMuscle)");
       model_.muscles.push_back(read_muscle(f));
       if (!model_.muscles.back().applies_force) skipped("muscles with appliesForce=false (kept, flagged)");
     }
@@ -685,7 +712,8 @@ class Reader {
               1.0 > p.transition_norm_fiber_length && p.max_norm_active_fiber_length > 1.0 && p.minimum_value >= 0 &&
               p.shallow_ascending_slope >= 0 &&
               p.shallow_ascending_slope < (1 - p.minimum_value) / (1.0 - p.transition_norm_fiber_length)))
-          fail(c, "inconsistent curve parameters (need 0 <= min < transition < 1 < max, 0 <= slope < (1-min value)/(1-transition))");
+          fail(c,
+               "inconsistent curve parameters (need 0 <= min < transition < 1 < max, 0 <= slope < (1-min value)/(1-transition))");
       }
       m.active_force_length = std::make_shared<MillardActiveForceLength>(p);
     } else {
@@ -693,9 +721,11 @@ class Reader {
       const pugi::xml_node c = f.child("active_force_length_curve");
       const pugi::xml_node fn = c ? function_node(c) : pugi::xml_node();
       if (fn)
-        m.active_force_length = std::make_shared<FunctionActiveForceLength>(function(fn), t + " active_force_length_curve (" + fn.name() + ")");
+        m.active_force_length =
+            std::make_shared<FunctionActiveForceLength>(function(fn), t + " active_force_length_curve (" + fn.name() + ")");
       else
-        m.active_force_length = std::make_shared<FunctionActiveForceLength>(delp_generic_active_force_length_function(), "Delp 1990 generic (default)");
+        m.active_force_length = std::make_shared<FunctionActiveForceLength>(delp_generic_active_force_length_function(),
+                                                                            "Delp 1990 generic (default)");
     }
     const pugi::xml_node gp = f.child("GeometryPath");
     if (!gp) fail(f, "muscle has no <GeometryPath>");

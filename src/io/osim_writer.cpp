@@ -21,7 +21,6 @@ std::string nums(const std::vector<double>& v) {
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
 
-
 void text_child(pugi::xml_node n, const char* name, const std::string& value) {
   n.append_child(name).append_child(pugi::node_pcdata).set_value(value.c_str());
 }
@@ -102,8 +101,10 @@ void write_transform_axes(pugi::xml_node st, const Model& m, const std::array<Tr
     ta.append_attribute("name") = (std::string(kind) + std::to_string(i + 1)).c_str();
     text_child(ta, "coordinates", axes[i].coordinate >= 0 ? m.coordinates[axes[i].coordinate].name : "");
     text_child(ta, "axis", vec(dirs[i]));
-    if (axes[i].function) write_function(ta, *axes[i].function);
-    else write_function(ta, ConstantFunction(0.0));
+    if (axes[i].function)
+      write_function(ta, *axes[i].function);
+    else
+      write_function(ta, ConstantFunction(0.0));
   }
 }
 
@@ -113,7 +114,9 @@ void write_wrap_objects(pugi::xml_node owner, const Model& m, int body) {
   pugi::xml_node objs = set.append_child("objects");
   for (const WrapObject& w : m.wrap_objects) {
     if (w.body != body) continue;
-    const char* type = w.shape == WrapShape::Cylinder ? "WrapCylinder" : w.shape == WrapShape::Sphere ? "WrapSphere" : "WrapEllipsoid";
+    const char* type = w.shape == WrapShape::Cylinder ? "WrapCylinder"
+                       : w.shape == WrapShape::Sphere ? "WrapSphere"
+                                                      : "WrapEllipsoid";
     pugi::xml_node n = objs.append_child(type);
     n.append_attribute("name") = w.name.c_str();
     text_child(n, "active", w.active ? "true" : "false");
@@ -153,7 +156,9 @@ std::string point_frame_name(const Model& m, const Muscle& mu, const PathPoint& 
 }
 
 void write_path_point(pugi::xml_node objs, const Model& m, const Muscle& mu, const PathPoint& p) {
-  const char* type = p.kind == PathPointKind::Fixed ? "PathPoint" : p.kind == PathPointKind::Conditional ? "ConditionalPathPoint" : "MovingPathPoint";
+  const char* type = p.kind == PathPointKind::Fixed         ? "PathPoint"
+                     : p.kind == PathPointKind::Conditional ? "ConditionalPathPoint"
+                                                            : "MovingPathPoint";
   pugi::xml_node n = objs.append_child(type);
   n.append_attribute("name") = p.name.c_str();
   const bool offset = p.kind == PathPointKind::Moving && !is_identity(p.frame);
@@ -273,7 +278,8 @@ std::string osim_text(const Model& m, const std::string& credits) {
   joints.append_attribute("name") = "jointset";
   pugi::xml_node jobjs = joints.append_child("objects");
   for (const Joint& j : m.joints) {
-    const bool weld = j.coordinates.empty() && std::none_of(j.rotation.begin(), j.rotation.end(), [](const auto& a) { return bool(a.function); }) &&
+    const bool weld = j.coordinates.empty() &&
+                      std::none_of(j.rotation.begin(), j.rotation.end(), [](const auto& a) { return bool(a.function); }) &&
                       std::none_of(j.translation.begin(), j.translation.end(), [](const auto& a) { return bool(a.function); });
     pugi::xml_node n = jobjs.append_child(weld ? "WeldJoint" : "CustomJoint");
     n.append_attribute("name") = j.name.c_str();

@@ -72,12 +72,14 @@ void recover_after_kill(const fs::path& target) {
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
     const pid_t p = static_cast<pid_t>(std::stol(pid));
     if (p == getpid() || kill(p, 0) == 0 || errno != ESRCH) continue;  // its run is still going
-    if (!fs::exists(e.path() / kResultsMarker, ec)) continue;           // not ours: leave it
+    if (!fs::exists(e.path() / kResultsMarker, ec)) continue;          // not ours: leave it
     left.push_back({e.path(), is_aside});
   }
   for (const auto& [path, is_aside] : left) {
-    if (is_aside && !fs::exists(target, ec)) fs::rename(path, target, ec);
-    else fs::remove_all(path, ec);
+    if (is_aside && !fs::exists(target, ec))
+      fs::rename(path, target, ec);
+    else
+      fs::remove_all(path, ec);
   }
 }
 
@@ -99,7 +101,8 @@ ResultsFolder::ResultsFolder(const std::string& target, const std::vector<fs::pa
                                     " (a run replaces its output folder whole; choose another -o)");
     if (!fs::exists(target_ / kResultsMarker) && !fs::is_empty(target_, ec))
       throw std::invalid_argument(target_.string() + ": exists and is not a trunkfes results folder (no " +
-                                  std::string(kResultsMarker) + "); a run replaces its output folder whole, so it "
+                                  std::string(kResultsMarker) +
+                                  "); a run replaces its output folder whole, so it "
                                   "writes only into a new, empty or earlier results folder");
   }
   const fs::path parent = target_.parent_path();

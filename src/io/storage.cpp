@@ -111,8 +111,8 @@ StorageTable read_storage_string(const std::string& text, const std::string& lab
     if (!seen.insert(c).second) fail("column label '" + c + "' appears twice");
   }
   if (n_columns && static_cast<std::size_t>(*n_columns) != t.columns.size())
-    fail("header says nColumns=" + std::to_string(*n_columns) + " but the label line has " +
-         std::to_string(t.columns.size()) + " labels");
+    fail("header says nColumns=" + std::to_string(*n_columns) + " but the label line has " + std::to_string(t.columns.size()) +
+         " labels");
 
   while (std::getline(in, line)) {
     ++line_no;
@@ -132,8 +132,9 @@ StorageTable read_storage_string(const std::string& text, const std::string& lab
   }
   if (t.rows.empty()) fail("no data rows after the column labels");
   if (n_rows && static_cast<std::size_t>(*n_rows) != t.rows.size())
-    throw ModelFileError(label, 0, "header says nRows=" + std::to_string(*n_rows) + " but the file has " +
-                                       std::to_string(t.rows.size()) + " data rows");
+    throw ModelFileError(
+        label, 0,
+        "header says nRows=" + std::to_string(*n_rows) + " but the file has " + std::to_string(t.rows.size()) + " data rows");
   return t;
 }
 
@@ -145,8 +146,7 @@ StorageTable read_storage_file(const std::string& path) {
   return read_storage_string(ss.str(), path);
 }
 
-std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows,
-                           AngleUnit angles) {
+std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows, AngleUnit angles) {
   std::ostringstream s;
   s << name << "\nversion=1\nnRows=" << rows << "\nnColumns=" << columns.size()
     << "\ninDegrees=" << (angles == AngleUnit::Degrees ? "yes" : "no") << "\nendheader\n";

@@ -11,14 +11,11 @@ namespace {
 constexpr double kMinKnotSpacing = 1e-7;
 
 void check_knots(const std::vector<double>& x, const std::vector<double>& y, const char* what) {
-  if (x.size() != y.size())
-    throw std::invalid_argument(std::string(what) + ": x and y have different lengths");
+  if (x.size() != y.size()) throw std::invalid_argument(std::string(what) + ": x and y have different lengths");
   if (x.size() < 2) throw std::invalid_argument(std::string(what) + ": needs at least 2 points");
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
-      throw std::invalid_argument(std::string(what) + ": non-finite knot value");
-    if (i > 0 && x[i] < x[i - 1])
-      throw std::invalid_argument(std::string(what) + ": x values must be non-decreasing");
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) throw std::invalid_argument(std::string(what) + ": non-finite knot value");
+    if (i > 0 && x[i] < x[i - 1]) throw std::invalid_argument(std::string(what) + ": x values must be non-decreasing");
   }
 }
 
@@ -32,8 +29,7 @@ std::size_t find_interval(const std::vector<double>& xs, double x) {
 }  // namespace
 
 // --------------------------------------------------------------- CubicSpline
-CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, const char* what)
-    : x_(std::move(x)), y_(std::move(y)) {
+CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, const char* what) : x_(std::move(x)), y_(std::move(y)) {
   check_knots(x_, y_, what);
   b_.assign(x_.size(), 0.0);
   c_.assign(x_.size(), 0.0);
@@ -59,8 +55,7 @@ double CubicSpline::derivative(double x) const {
 }
 
 // ---------------------------------------------------------------- SimmSpline
-SimmSpline::SimmSpline(std::vector<double> x, std::vector<double> y)
-    : CubicSpline(std::move(x), std::move(y), "SimmSpline") {
+SimmSpline::SimmSpline(std::vector<double> x, std::vector<double> y) : CubicSpline(std::move(x), std::move(y), "SimmSpline") {
   const std::size_t n = x_.size();
   if (n == 2) {
     const double slope = (y_[1] - y_[0]) / std::max(kMinKnotSpacing, x_[1] - x_[0]);
@@ -123,8 +118,7 @@ NaturalCubicSpline::NaturalCubicSpline(std::vector<double> x, std::vector<double
   const std::size_t n = x_.size();
   std::vector<double> h(n - 1), alpha(n, 0.0), l(n, 1.0), mu(n, 0.0), z(n, 0.0);
   for (std::size_t i = 0; i + 1 < n; ++i) h[i] = std::max(kMinKnotSpacing, x_[i + 1] - x_[i]);
-  for (std::size_t i = 1; i + 1 < n; ++i)
-    alpha[i] = 3.0 * ((y_[i + 1] - y_[i]) / h[i] - (y_[i] - y_[i - 1]) / h[i - 1]);
+  for (std::size_t i = 1; i + 1 < n; ++i) alpha[i] = 3.0 * ((y_[i + 1] - y_[i]) / h[i] - (y_[i] - y_[i - 1]) / h[i - 1]);
   for (std::size_t i = 1; i + 1 < n; ++i) {
     l[i] = 2.0 * (x_[i + 1] - x_[i - 1]) - h[i - 1] * mu[i - 1];
     mu[i] = h[i] / l[i];

@@ -52,8 +52,7 @@ std::vector<int> Model::free_coordinates() const {
 }
 
 void apply_couplers(const Model& model, std::vector<double>& q) {
-  for (const CouplerConstraint& c : model.couplers)
-    q[c.dependent] = c.scale_factor * c.function->value(q[c.independent]);
+  for (const CouplerConstraint& c : model.couplers) q[c.dependent] = c.scale_factor * c.function->value(q[c.independent]);
 }
 
 Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& q) {

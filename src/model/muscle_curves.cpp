@@ -66,9 +66,8 @@ double bezier5(double u, const std::array<double, 6>& p) {
 
 double bezier5_du(double u, const std::array<double, 6>& p) {
   const double v = 1.0 - u;
-  return 5.0 * (v * v * v * v * (p[1] - p[0]) + 4.0 * u * v * v * v * (p[2] - p[1]) +
-                6.0 * u * u * v * v * (p[3] - p[2]) + 4.0 * u * u * u * v * (p[4] - p[3]) +
-                u * u * u * u * (p[5] - p[4]));
+  return 5.0 * (v * v * v * v * (p[1] - p[0]) + 4.0 * u * v * v * v * (p[2] - p[1]) + 6.0 * u * u * v * v * (p[3] - p[2]) +
+                4.0 * u * u * u * v * (p[4] - p[3]) + u * u * u * u * (p[5] - p[4]));
 }
 
 }  // namespace
@@ -92,12 +91,11 @@ MillardActiveForceLength::MillardActiveForceLength(const MillardActiveForceLengt
   struct Knot {
     double x, y, s;
   };
-  const Knot knots[6] = {{x0, ylow, 0.0}, {x01, y01, dydx01}, {x1s, y1s, dydx}, {x2, y2, 0.0},
-                         {x23, y23, dydx23}, {x3, ylow, 0.0}};
+  const Knot knots[6] = {{x0, ylow, 0.0}, {x01, y01, dydx01}, {x1s, y1s, dydx},
+                         {x2, y2, 0.0},   {x23, y23, dydx23}, {x3, ylow, 0.0}};
   for (int i = 0; i < 5; ++i) {
     Segment s;
-    corner_control_points(knots[i].x, knots[i].y, knots[i].s, knots[i + 1].x, knots[i + 1].y, knots[i + 1].s, c,
-                          s.x, s.y);
+    corner_control_points(knots[i].x, knots[i].y, knots[i].s, knots[i + 1].x, knots[i + 1].y, knots[i + 1].s, c, s.x, s.y);
     segments_.push_back(s);
   }
 }
@@ -111,11 +109,17 @@ double MillardActiveForceLength::value(double l) const {
     for (int it = 0; it < 60; ++it) {
       const double fx = bezier5(u, s.x) - l;
       if (std::abs(fx) < 1e-15) break;
-      if (fx > 0) hi = u; else lo = u;
+      if (fx > 0)
+        hi = u;
+      else
+        lo = u;
       const double dx = bezier5_du(u, s.x);
       double next = (dx > 0) ? u - fx / dx : 0.5 * (lo + hi);
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-      if (std::abs(next - u) < 1e-16) { u = next; break; }
+      if (std::abs(next - u) < 1e-16) {
+        u = next;
+        break;
+      }
       u = next;
     }
     return bezier5(u, s.y);
@@ -132,19 +136,17 @@ std::vector<double> MillardActiveForceLength::joins() const {
 
 std::string MillardActiveForceLength::describe() const {
   std::ostringstream s;
-  s << "Millard2012 quintic Bezier (" << p_.min_norm_active_fiber_length << ", " << p_.transition_norm_fiber_length
-    << ", 1, " << p_.max_norm_active_fiber_length << "; slope " << p_.shallow_ascending_slope << ", min "
-    << p_.minimum_value << ")";
+  s << "Millard2012 quintic Bezier (" << p_.min_norm_active_fiber_length << ", " << p_.transition_norm_fiber_length << ", 1, "
+    << p_.max_norm_active_fiber_length << "; slope " << p_.shallow_ascending_slope << ", min " << p_.minimum_value << ")";
   return s.str();
 }
 
 FunctionPtr delp_generic_active_force_length_function() {
   // Delp (1990) generic normalised active force-length curve (SIMM dynamic_params).
   static const FunctionPtr f = std::make_shared<SimmSpline>(
-      std::vector<double>{-5, 0, 0.401, 0.402, 0.4035, 0.52725, 0.62875, 0.71875, 0.86125, 1.045, 1.2175, 1.43875,
-                          1.61875, 1.62, 1.621, 2.2, 5},
-      std::vector<double>{0, 0, 0, 0, 0, 0.226667, 0.636667, 0.856667, 0.95, 0.993333, 0.77, 0.246667, 0, 0, 0, 0,
-                          0});
+      std::vector<double>{-5, 0, 0.401, 0.402, 0.4035, 0.52725, 0.62875, 0.71875, 0.86125, 1.045, 1.2175, 1.43875, 1.61875, 1.62,
+                          1.621, 2.2, 5},
+      std::vector<double>{0, 0, 0, 0, 0, 0.226667, 0.636667, 0.856667, 0.95, 0.993333, 0.77, 0.246667, 0, 0, 0, 0, 0});
   return f;
 }
 

@@ -35,7 +35,8 @@ Bool jac_cb(Index n, Number*, Bool, Index m, Index, Index* rows, Index* cols, Nu
   Index k = 0;
   for (Index i = 0; i < m; ++i)
     for (Index j = 0; j < n; ++j, ++k) {
-      if (values) values[k] = (*d->A)(i, j);
+      if (values)
+        values[k] = (*d->A)(i, j);
       else {
         rows[k] = i;
         cols[k] = j;
@@ -43,12 +44,14 @@ Bool jac_cb(Index n, Number*, Bool, Index m, Index, Index* rows, Index* cols, Nu
     }
   return true;
 }
-Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols,
-          Number* values, UserDataPtr u) {
+Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols, Number* values,
+          UserDataPtr u) {
   const auto* d = static_cast<IpoptData*>(u);
   for (Index i = 0; i < n; ++i) {
-    if (values) values[i] = sigma * (*d->D)[i];
-    else rows[i] = cols[i] = i;
+    if (values)
+      values[i] = sigma * (*d->D)[i];
+    else
+      rows[i] = cols[i] = i;
   }
   return true;
 }
@@ -58,8 +61,8 @@ Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Ind
 IpoptQpResult solve_qp_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
   const Index n = static_cast<Index>(D.size()), m = static_cast<Index>(A.rows());
   std::vector<Number> xl(n, 0.0), xu(n, 1.0), gl(b.data(), b.data() + m), gu(b.data(), b.data() + m);
-  IpoptProblem p = CreateIpoptProblem(n, xl.data(), xu.data(), m, gl.data(), gu.data(), n * m, n, 0, f_cb, g_cb,
-                                      grad_cb, jac_cb, h_cb);
+  IpoptProblem p =
+      CreateIpoptProblem(n, xl.data(), xu.data(), m, gl.data(), gu.data(), n * m, n, 0, f_cb, g_cb, grad_cb, jac_cb, h_cb);
   AddIpoptIntOption(p, const_cast<char*>("print_level"), 0);
   AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-12);
   AddIpoptIntOption(p, const_cast<char*>("max_iter"), 3000);

@@ -72,8 +72,8 @@ bool add_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, Eigen::VectorXd& d, 
 
 // Removes active constraint number `pos` (0-based among the first iq) and
 // restores R to triangular form with Givens rotations.
-void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>& active, Eigen::VectorXd& mult,
-                       int& iq, int pos) {
+void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>& active, Eigen::VectorXd& mult, int& iq,
+                       int pos) {
   const int n = static_cast<int>(J.rows());
   for (int i = pos; i < iq - 1; ++i) {
     active[i] = active[i + 1];
@@ -112,8 +112,8 @@ void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>&
 }
 
 // z = J2 d2 (primal step direction), r = R^-1 d1 (change of the active multipliers).
-void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen::VectorXd& d, int iq,
-                Eigen::VectorXd& z, Eigen::VectorXd& r) {
+void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen::VectorXd& d, int iq, Eigen::VectorXd& z,
+                Eigen::VectorXd& r) {
   const int n = static_cast<int>(d.size());
   z = J.rightCols(n - iq) * d.tail(n - iq);
   for (int i = iq - 1; i >= 0; --i) {
@@ -177,8 +177,8 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
 
 }  // namespace
 
-QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full,
-                  QpWorkspace& ws, const QpOptions& opt) {
+QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, QpWorkspace& ws,
+                  const QpOptions& opt) {
   QpResult res;
   const int n = static_cast<int>(D.size());
   const int m_full = static_cast<int>(A_full.rows());
@@ -304,9 +304,12 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
       res.mu_upper = Eigen::VectorXd::Zero(n);
       for (int i = 0; i < iq; ++i) {
         const int id = ws.active[i];
-        if (id < 0) res.lambda[rows[-1 - id]] = ws.mult[i];
-        else if (id < n) res.mu_lower[id] = ws.mult[i];
-        else res.mu_upper[id - n] = ws.mult[i];
+        if (id < 0)
+          res.lambda[rows[-1 - id]] = ws.mult[i];
+        else if (id < n)
+          res.mu_lower[id] = ws.mult[i];
+        else
+          res.mu_upper[id - n] = ws.mult[i];
       }
       res.objective = 0.5 * res.u.dot(D.cwiseProduct(res.u));
       return res;
@@ -316,8 +319,10 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
     ws.active[iq] = p;
     for (;;) {  // step 2: move towards satisfying constraint p
       // d = J' n_p; n_p = +-e_i for a bound, so d is a row of J.
-      if (p < n) ws.d = ws.J.row(p).transpose();
-      else ws.d = -ws.J.row(p - n).transpose();
+      if (p < n)
+        ws.d = ws.J.row(p).transpose();
+      else
+        ws.d = -ws.J.row(p - n).transpose();
       directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
       // Partial step: the largest dual step keeping the active inequalities' multipliers >= 0.
       double t1 = kInf;

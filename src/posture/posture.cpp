@@ -13,7 +13,6 @@ int coordinate(const Model& m, const std::string& name, const std::string& role)
   return c;
 }
 
-
 // Gain of `sum` along the free-coordinate direction `move`, through the couplers' Jacobian C.
 double gain_of(const Eigen::MatrixXd& C, const CoordinateCombination& sum, const std::vector<std::pair<int, double>>& move) {
   double g = 0.0;
@@ -40,7 +39,8 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
       if (d < 0) continue;
       if (driver >= 0 && d != driver)
         throw std::invalid_argument(m.source_file + ": " + role + ": the sum depends on more than one free coordinate ('" +
-                                    m.coordinates[driver].name + "', '" + m.coordinates[d].name + "'): say which to move with 'move'");
+                                    m.coordinates[driver].name + "', '" + m.coordinates[d].name +
+                                    "'): say which to move with 'move'");
       driver = d;
     }
     if (driver < 0) throw std::invalid_argument(m.source_file + ": " + role + ": no free coordinate moves this sum: give 'move'");
@@ -107,8 +107,10 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
   if (!c.pelvic_pitch.set || !c.lumbar_pitch.set || !c.trunk_roll.set)
     throw std::invalid_argument(model.source_file + ": the seated configuration needs pelvic_pitch, lumbar_pitch and trunk_roll");
   // Each angle must be set independently of the others.
-  const std::pair<const char*, const SeatedConfiguration::Angle*> angles[] = {
-      {"pelvic_pitch", &c.pelvic_pitch}, {"lumbar_pitch", &c.lumbar_pitch}, {"trunk_roll", &c.trunk_roll}, {"axial_twist", &c.axial_twist}};
+  const std::pair<const char*, const SeatedConfiguration::Angle*> angles[] = {{"pelvic_pitch", &c.pelvic_pitch},
+                                                                              {"lumbar_pitch", &c.lumbar_pitch},
+                                                                              {"trunk_roll", &c.trunk_roll},
+                                                                              {"axial_twist", &c.axial_twist}};
   for (const auto& [na, a] : angles)
     for (const auto& [nb, b] : angles)
       if (a != b && a->set && b->set && std::abs(gain_of(C, a->sum, b->move)) > 1e-9 * std::abs(b->gain))

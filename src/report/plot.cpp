@@ -2,11 +2,11 @@
 
 #include <plstream.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <system_error>
-#include <unistd.h>
 
 namespace trunkfes {
 namespace {
@@ -37,8 +37,14 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
     ymin = std::min(ymin, b.y_low);
     ymax = std::max(ymax, b.y_high);
   }
-  if (!(xmax > xmin)) { xmin -= 1; xmax += 1; }
-  if (!(ymax > ymin)) { ymin -= 1; ymax += 1; }
+  if (!(xmax > xmin)) {
+    xmin -= 1;
+    xmax += 1;
+  }
+  if (!(ymax > ymin)) {
+    ymin -= 1;
+    ymax += 1;
+  }
   const double ym = 0.08 * (ymax - ymin), xm = 0.02 * (xmax - xmin);
   xmin = p.x_min.value_or(xmin - xm);
   xmax = p.x_max.value_or(xmax + xm);
@@ -114,11 +120,11 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
   if (!opts.empty()) {
     PLFLT w = 0, h = 0;
     pls.schr(0, 0.9);
-    pls.legend(&w, &h, PL_LEGEND_BACKGROUND, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02, 0.0, 0.05,
-               0, 1, 1, 0, 0, static_cast<PLINT>(opts.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
-               text_colors.data(), texts.data(), box_colors.data(), box_patterns.data(), box_scales.data(),
-               box_widths.data(), line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
-               symbol_scales.data(), symbol_numbers.data(), symbols.data());
+    pls.legend(&w, &h, PL_LEGEND_BACKGROUND, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02, 0.0, 0.05, 0,
+               1, 1, 0, 0, static_cast<PLINT>(opts.size()), opts.data(), 0.8, 0.75, 1.8, 0.0, text_colors.data(), texts.data(),
+               box_colors.data(), box_patterns.data(), box_scales.data(), box_widths.data(), line_colors.data(),
+               line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(),
+               symbols.data());
   }
 }
 
@@ -198,9 +204,8 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
     const PLFLT* values[1] = {vals};
     PLINT label_opts[1] = {PL_COLORBAR_LABEL_TOP};
     const char* labels[1] = {p.colorbar_label.c_str()};
-    pls.colorbar(&w, &h, PL_COLORBAR_GRADIENT, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.06, 0.0,
-                 0.05, 0.9, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values,
-                 values);
+    pls.colorbar(&w, &h, PL_COLORBAR_GRADIENT, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.06, 0.0, 0.05,
+                 0.9, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
   }
 }
 

@@ -71,8 +71,8 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     const CaseMaps maps = maps_of(ci);
     const std::string stem = case_stem(c.c.id);
     MapPlot f;
-    f.title = "Case " + std::to_string(c.c.id) + ": feasible " + format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) +
-              " % of case 1 (line: case 1)";
+    f.title = "Case " + std::to_string(c.c.id) + ": feasible " +
+              format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) + " % of case 1 (line: case 1)";
     f.x_label = "trunk roll (deg)";
     f.y_label = "trunk pitch (deg, flexion +)";
     f.x = res.roll_deg;
@@ -106,8 +106,16 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
       }
   }
   if (!eight_channel.empty()) write_map_grid(eight_channel, 6, dir / "feasible_eight_channel_cases");
-  LinePlot summary{"Feasible postures per case, relative to case 1", "case", "feasible (% of case 1)", {}, {}, 0.0,
-                   static_cast<double>(res.cases.back().c.id) + 1.0, 0.0, 105.0, false};
+  LinePlot summary{"Feasible postures per case, relative to case 1",
+                   "case",
+                   "feasible (% of case 1)",
+                   {},
+                   {},
+                   0.0,
+                   static_cast<double>(res.cases.back().c.id) + 1.0,
+                   0.0,
+                   105.0,
+                   false};
   std::vector<double> ids, pct;
   for (const auto& c : res.cases) {
     ids.push_back(c.c.id);
@@ -125,7 +133,8 @@ void write_study_index(const StudyResult& res, const std::filesystem::path& dir,
   h << "<h1>Study " << html_escape(res.definition.name) << "</h1>\n<p>trunkfes " << TRUNKFES_VERSION << "; study file "
     << "<a href=\"study.toml\">study.toml</a>; tables <a href=\"summary.csv\">summary.csv</a>, "
     << "<a href=\"summary.json\">summary.json</a>.</p>\n";
-  h << "<table><tr><th>case</th><th class=l>name</th><th>channels/side</th><th>feasible % of case 1</th><th>max flexion (deg)</th>"
+  h << "<table><tr><th>case</th><th class=l>name</th><th>channels/side</th><th>feasible % of case 1</th><th>max flexion "
+       "(deg)</th>"
        "<th>max extension (deg)</th><th>max lateral bend (deg)</th><th>load at nominal (N)</th><th>max load (N)</th></tr>\n";
   for (const auto& c : res.cases)
     h << "<tr><td>" << c.c.id << "</td><td class=l>" << html_escape(c.c.name) << "</td><td>"
@@ -134,7 +143,8 @@ void write_study_index(const StudyResult& res, const std::filesystem::path& dir,
       << num(c.max_lateral_bend_deg) << "</td><td>" << num(std::floor(c.load_at_nominal + 1e-9)) << "</td><td>"
       << num(std::floor(c.max_load + 1e-9)) << "</td></tr>\n";
   h << "</table>\n<h2>Summary</h2>\n<img src=\"summary_feasible.png\" alt=\"feasible per case\">\n";
-  h << "<h2>Eight-channel cases</h2>\n<img style=\"max-width:100%\" src=\"feasible_eight_channel_cases.png\" alt=\"eight-channel cases\">\n";
+  h << "<h2>Eight-channel cases</h2>\n<img style=\"max-width:100%\" src=\"feasible_eight_channel_cases.png\" alt=\"eight-channel "
+       "cases\">\n";
   h << "<h2>Feasible postures</h2>\n";
   for (const auto& c : res.cases) h << "<img src=\"feasible_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
   h << "<h2>Maximum hand load</h2>\n";
@@ -150,7 +160,8 @@ void write_study_index(const StudyResult& res, const std::filesystem::path& dir,
 }
 
 // summary.csv, summary.json (one row per case) and study.toml.
-void write_study_summaries(const StudyResult& res, const Model& model, const std::filesystem::path& dir, const std::string& study_text) {
+void write_study_summaries(const StudyResult& res, const Model& model, const std::filesystem::path& dir,
+                           const std::string& study_text) {
   std::ostringstream csv;
   csv << "case,name,channels_per_side,channels,feasible_postures,feasible_percent_of_case1,nominal_feasible,"
          "max_flexion_deg,max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,load_at_nominal_floor_N,"
@@ -163,16 +174,22 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   auto jnum = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   for (const CaseResult& c : res.cases) {
     const auto per_side = channels_per_side(c.c, res.definition);
-    csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count
-        << "," << num(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
-        << num(c.max_flexion_deg) << "," << num(c.max_extension_deg) << "," << num(c.max_lateral_bend_deg) << ","
-        << num(c.load_at_nominal) << "," << num(std::floor(c.load_at_nominal + 1e-9)) << "," << num(c.max_load) << ","
-        << num(std::floor(c.max_load + 1e-9)) << "," << num(c.max_load_pitch_deg) << "," << num(c.max_load_roll_deg) << "\n";
-    nlohmann::json j = {{"case", c.c.id}, {"name", c.c.name}, {"channels_per_side", per_side},
-                        {"feasible_postures", c.feasible_count}, {"feasible_percent_of_case1", c.feasible_percent_of_case1},
-                        {"nominal_feasible", c.nominal_feasible}, {"max_flexion_deg", jnum(c.max_flexion_deg)},
-                        {"max_extension_deg", jnum(c.max_extension_deg)}, {"max_lateral_bend_deg", jnum(c.max_lateral_bend_deg)},
-                        {"load_at_nominal_N", c.load_at_nominal}, {"max_load_N", c.max_load},
+    csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count << ","
+        << num(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << "," << num(c.max_flexion_deg) << ","
+        << num(c.max_extension_deg) << "," << num(c.max_lateral_bend_deg) << "," << num(c.load_at_nominal) << ","
+        << num(std::floor(c.load_at_nominal + 1e-9)) << "," << num(c.max_load) << "," << num(std::floor(c.max_load + 1e-9)) << ","
+        << num(c.max_load_pitch_deg) << "," << num(c.max_load_roll_deg) << "\n";
+    nlohmann::json j = {{"case", c.c.id},
+                        {"name", c.c.name},
+                        {"channels_per_side", per_side},
+                        {"feasible_postures", c.feasible_count},
+                        {"feasible_percent_of_case1", c.feasible_percent_of_case1},
+                        {"nominal_feasible", c.nominal_feasible},
+                        {"max_flexion_deg", jnum(c.max_flexion_deg)},
+                        {"max_extension_deg", jnum(c.max_extension_deg)},
+                        {"max_lateral_bend_deg", jnum(c.max_lateral_bend_deg)},
+                        {"load_at_nominal_N", c.load_at_nominal},
+                        {"max_load_N", c.max_load},
                         {"max_load_at", {{"pitch_deg", c.max_load_pitch_deg}, {"roll_deg", c.max_load_roll_deg}}}};
     for (const auto& ch : c.c.channels) j["channels"].push_back(ch.name);
     summary["cases"].push_back(j);
@@ -204,7 +221,8 @@ void append_case_row(std::string& out, const StudyResult& res, const Case& c, co
   pc << num(pitch) << "," << num(roll) << "," << (p.feasible ? 1 : 0) << "," << num(p.feasible ? p.objective : NAN) << ","
      << num(p.max_load) << "," << num(std::floor(p.max_load + 1e-9));
   for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(res.dof_names.size()); ++j) pc << "," << num(p.required_moment[j]);
-  for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(c.channels.size()); ++k) pc << "," << num(p.feasible ? p.excitation[k] : NAN);
+  for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(c.channels.size()); ++k)
+    pc << "," << num(p.feasible ? p.excitation[k] : NAN);
   for (int m : muscles) pc << "," << num(p.feasible ? p.force[m] : NAN);
   const Eigen::Index nlev = static_cast<Eigen::Index>(res.coupled_levels.size());
   for (Eigen::Index l = 0; l < nlev; ++l)
@@ -239,7 +257,8 @@ struct StudyWriter::CaseFiles {
   long feasible_rows = 0;  // the .sto "time" column
 };
 
-StudyWriter::StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases)
+StudyWriter::StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir,
+                         std::vector<int> excitation_cases)
     : model_(model), dir_(std::move(dir)), excitation_cases_(std::move(excitation_cases)), header_(header) {
   for (CaseResult& cr : header_.cases) cr.grid.clear();
   for (const CaseResult& cr : header.cases) {
@@ -331,7 +350,8 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
     check_written(f.table, f.table_path);
     std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll"};
     for (const auto& ch : f.c.channels) cols.push_back(ch.name);
-    write_storage_file(dir_ / (f.stem + "_excitations.sto"), f.stem + "_excitations", cols, f.feasible_rows, f.excitations_body_path);
+    write_storage_file(dir_ / (f.stem + "_excitations.sto"), f.stem + "_excitations", cols, f.feasible_rows,
+                       f.excitations_body_path);
     // Muscle forces (N) along the same feasible postures, one column per muscle of the case.
     cols.resize(3);
     for (int m : f.muscles) cols.push_back(model_.muscles[static_cast<std::size_t>(m)].name);

@@ -6,8 +6,7 @@
 #include <stdexcept>
 
 namespace trunkfes {
-namespace {
-}
+namespace {}
 
 double HipPassiveMoment::moment(double th, double knee) const {
   return a1 * std::exp(b1 * th + c1 * knee) - a2 * std::exp(b2 * th + c2 * knee);

@@ -30,7 +30,8 @@ bool matches(const std::string& pattern, const std::string& name) {
 }
 }  // namespace
 
-std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& seg, const std::string& side) {
+std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& seg,
+                                 const std::string& side) {
   std::vector<int> out;
   for (std::string entry : study.segments.at(seg)) {
     for (auto pos = entry.find("{side}"); pos != std::string::npos; pos = entry.find("{side}")) entry.replace(pos, 6, side);

@@ -45,8 +45,10 @@ double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eig
   const int rc = glp_simplex(lp, &parm);
   double L = -1.0;
   const int status = rc == 0 ? glp_get_status(lp) : GLP_UNDEF;
-  if (status == GLP_OPT) L = glp_get_obj_val(lp);
-  else if (status == GLP_UNBND) L = std::numeric_limits<double>::infinity();
+  if (status == GLP_OPT)
+    L = glp_get_obj_val(lp);
+  else if (status == GLP_UNBND)
+    L = std::numeric_limits<double>::infinity();
   glp_delete_prob(lp);
   return L;
 }
@@ -68,7 +70,8 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   s.subject = subject;
   s.configuration = make_seated_configuration(model, settings.configuration, subject.femur_angle_rad, subject.knee_flexion_rad);
   s.seat_body = model.find_body(settings.seat_body);
-  if (s.seat_body < 0) throw std::invalid_argument(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
+  if (s.seat_body < 0)
+    throw std::invalid_argument(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
   {
     KinematicsData kin = make_kinematics_data(model);
     apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
@@ -78,7 +81,9 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
     if (s.configuration.pelvic_tilt != 0.0) {
       // The pelvic pitch axis in ground: the relative rotation seat -> pelvis for a small pelvic pitch.
       const auto& pitch = s.configuration.pelvic_pitch;
-      const int pelvis = model.joints[static_cast<std::size_t>(model.coordinates[static_cast<std::size_t>(pitch.move.front().first)].joint)].child_body;
+      const int pelvis =
+          model.joints[static_cast<std::size_t>(model.coordinates[static_cast<std::size_t>(pitch.move.front().first)].joint)]
+              .child_body;
       auto relative = [&](double angle) {
         KinematicsData k = make_kinematics_data(model);
         apply_posture(model, s.configuration, 0.0, 0.0, k.q);
@@ -96,9 +101,12 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   }
   for (const std::string& p : settings.hand_load_points) {
     const int f = model.find_frame(p);
-    if (f >= 0) s.hand_points.push_back({model.frames[f].body, model.frames[f].pose.p});
-    else if (const int b = model.find_body(p); b > 0) s.hand_points.push_back({b, Vec3::Zero()});
-    else throw std::invalid_argument(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
+    if (f >= 0)
+      s.hand_points.push_back({model.frames[f].body, model.frames[f].pose.p});
+    else if (const int b = model.find_body(p); b > 0)
+      s.hand_points.push_back({b, Vec3::Zero()});
+    else
+      throw std::invalid_argument(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
   }
   if (settings.equilibrium.empty()) throw std::invalid_argument(model.source_file + ": no equilibrium DOFs given");
   auto resolve = [&](const CoordinateWeights& w, const std::string& role) { return resolve_coordinates(model, w, role); };
@@ -124,7 +132,7 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   int axis_coordinate[3] = {-1, -1, -1};
   double axis_sign[3] = {1, 1, 1};
   for (const EquilibriumDof& d : s.dofs) {
-    const int a = d.passive == PassiveModel::LumbosacralFlexion      ? 0
+    const int a = d.passive == PassiveModel::LumbosacralFlexion       ? 0
                   : d.passive == PassiveModel::LumbosacralLateralBend ? 1
                   : d.passive == PassiveModel::LumbosacralAxialTwist  ? 2
                                                                       : -1;
@@ -238,18 +246,26 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
     const EquilibriumDof& d = s.dofs[static_cast<std::size_t>(j)];
     const double angle = d.direction.of(q);
     switch (d.passive) {
-      case PassiveModel::None: break;
+      case PassiveModel::None:
+        break;
       // A flexing hip moment pitches the pelvis forward.
-      case PassiveModel::Hip: sol.passive_moment[j] = s.subject.hip.moment(d.hip_flexion.of(q), d.knee_flexion.of(q)); break;
-      case PassiveModel::LumbosacralFlexion: sol.passive_moment[j] = L5.flexion.moment(angle); break;
-      case PassiveModel::LumbosacralLateralBend: sol.passive_moment[j] = L5.lateral_bend.moment(angle); break;
-      case PassiveModel::LumbosacralAxialTwist: sol.passive_moment[j] = L5.axial_twist.moment(angle); break;
+      case PassiveModel::Hip:
+        sol.passive_moment[j] = s.subject.hip.moment(d.hip_flexion.of(q), d.knee_flexion.of(q));
+        break;
+      case PassiveModel::LumbosacralFlexion:
+        sol.passive_moment[j] = L5.flexion.moment(angle);
+        break;
+      case PassiveModel::LumbosacralLateralBend:
+        sol.passive_moment[j] = L5.lateral_bend.moment(angle);
+        break;
+      case PassiveModel::LumbosacralAxialTwist:
+        sol.passive_moment[j] = L5.axial_twist.moment(angle);
+        break;
     }
   }
   ws.gravity = seated_gravity_partial(model, s, ws.pose.kin, ws.pose.gravity_partial, ws.pose.gravity);
   sol.gravity_moment = seated_gravity_moment(s, ws.gravity);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);
-
 }
 
 std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b) {
@@ -277,8 +293,8 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
   return sol;
 }
 
-void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws,
-                             PostureSolution& sol, bool with_load) {
+void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws, PostureSolution& sol,
+                             bool with_load) {
   const std::vector<double>& q = ws.pose.kin.q;
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const auto& L5 = s.subject.lumbosacral;
@@ -298,7 +314,8 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
         ws.A(j, k) += dof_moment_arm(ws.pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * fmax_active[i];
     }
   // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
-  const double tiny = 1e-12 * std::max(1.0, ws.A.size() > 0 ? ws.A.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty matrix is undefined
+  const double tiny =
+      1e-12 * std::max(1.0, ws.A.size() > 0 ? ws.A.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty matrix is undefined
   ws.A = ws.A.unaryExpr([tiny](double v) { return std::abs(v) < tiny ? 0.0 : v; });
   const ChannelQp qp = channels_that_pull(ws);
   const std::vector<int>& used = qp.used;
@@ -326,8 +343,10 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
     }
     for (std::size_t k = 0; k < used.size(); ++k) sol.excitation[used[k]] = r.u[static_cast<Eigen::Index>(k)];
     for (int k = 0; k < nc; ++k) {
-      if (sol.excitation[k] >= 1.0 - 1e-9) sol.at_upper_bound.push_back(k);
-      else if (sol.excitation[k] <= 1e-12) sol.at_lower_bound.push_back(k);
+      if (sol.excitation[k] >= 1.0 - 1e-9)
+        sol.at_upper_bound.push_back(k);
+      else if (sol.excitation[k] <= 1e-12)
+        sol.at_lower_bound.push_back(k);
       for (int i : c.channels[k].muscles) sol.force[i] = sol.excitation[k] * fmax_active[i];
     }
     sol.objective = r.objective;

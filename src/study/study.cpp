@@ -5,17 +5,16 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 namespace trunkfes {
 namespace {
-
 
 // Extent of the feasible region 4-connected to the nominal posture; `feasible` per grid index.
 void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<bool>& feasible) {
@@ -99,8 +98,10 @@ StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std
   // Every region and load "at nominal" is about (0, 0) itself: a grid without it would answer for
   // another posture under that name.
   if (best_d > 1e-9)
-    throw std::invalid_argument(study.file + ": the posture grid does not contain the nominal posture (pitch 0, roll 0); "
-                                "its nearest point is " + std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
+    throw std::invalid_argument(study.file +
+                                ": the posture grid does not contain the nominal posture (pitch 0, roll 0); "
+                                "its nearest point is " +
+                                std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
   res.nominal_index = best;
 
   // Case 1 is always run: it is the reference feasible set.
@@ -119,7 +120,9 @@ StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std
   return plan;
 }
 
-long default_block_postures(std::size_t cases) { return std::max(16L, 8192L / static_cast<long>(std::max<std::size_t>(1, cases))); }
+long default_block_postures(std::size_t cases) {
+  return std::max(16L, 8192L / static_cast<long>(std::max<std::size_t>(1, cases)));
+}
 
 StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int threads, const PostureBlockSink& sink,
                                const std::function<void(long, long)>& progress, long block_postures) {
@@ -260,7 +263,8 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
   const SeatedSetup setup = make_study_setup(model, study);
   // Units are never guessed (issue 11): the file says, or the caller does.
   if (!motion.angles)
-    throw std::invalid_argument(motion_label + ": no 'inDegrees' line in the header, so its angles' unit is unknown "
+    throw std::invalid_argument(motion_label +
+                                ": no 'inDegrees' line in the header, so its angles' unit is unknown "
                                 "(add inDegrees=yes or inDegrees=no, or say --degrees or --radians)");
   const bool in_degrees = *motion.angles == AngleUnit::Degrees;
   const double unit = in_degrees ? kDeg : 1.0;

@@ -1,16 +1,15 @@
 #include <trunkfes/study/study_file.hpp>
 
+#include <toml++/toml.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <algorithm>
 #include <set>
-#include <toml++/toml.h>
+#include <sstream>
 
 namespace trunkfes {
 namespace {
-
 
 class Reader {
  public:
@@ -45,7 +44,8 @@ class Reader {
     if (!std::isfinite(*v)) fail(n, where + key, "must be a finite number");
     return *v;
   }
-  std::string string(const toml::table& t, const char* key, const std::string& where, std::optional<std::string> fallback = {}) const {
+  std::string string(const toml::table& t, const char* key, const std::string& where,
+                     std::optional<std::string> fallback = {}) const {
     const toml::node* n = t.get(key);
     if (!n) {
       if (fallback) return *fallback;
@@ -140,7 +140,8 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   try {
     doc = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
-    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
+    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
+                         ": not valid TOML: " + std::string(e.description()));
   }
   R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs"});
   const toml::table& study = R.table(doc, "study", "");
@@ -151,11 +152,13 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");
   }
   const std::filesystem::path model = R.string(study, "model", "study.");
-  s.model_path = model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
+  s.model_path =
+      model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
 
   const toml::table& subj = R.table(doc, "subject", "");
   R.known_keys(subj, "subject",
-               {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio", "seated_pelvic_tilt_deg"});
+               {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio",
+                "seated_pelvic_tilt_deg"});
   s.subject.stimulated_force_factor = R.number(subj, "stimulated_force_factor", "subject.", 0.5);
   if (!(s.subject.stimulated_force_factor > 0 && s.subject.stimulated_force_factor <= 1))
     R.fail(subj.get("stimulated_force_factor"), "subject.stimulated_force_factor", "must be in (0, 1]");
@@ -177,8 +180,9 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   cfg.pelvic_tilt = tilt_deg * kDeg;
 
   const toml::table& seat = R.table(doc, "seated", "");
-  R.known_keys(seat, "seated", {"seat_body", "others", "femur_angle", "knee_flexion", "fixed_deg", "fixed_m", "hand_load_points",
-                                "pelvic_pitch", "lumbar_pitch", "trunk_roll", "axial_twist", "equilibrium"});
+  R.known_keys(seat, "seated",
+               {"seat_body", "others", "femur_angle", "knee_flexion", "fixed_deg", "fixed_m", "hand_load_points", "pelvic_pitch",
+                "lumbar_pitch", "trunk_roll", "axial_twist", "equilibrium"});
   s.seated.seat_body = R.string(seat, "seat_body", "seated.", std::string("ground"));
   const std::string others = R.string(seat, "others", "seated.", std::string("default"));
   if (others != "default" && others != "zero") R.fail(seat.get("others"), "seated.others", "expected \"default\" or \"zero\"");
@@ -187,7 +191,8 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   cfg.knee_flexion = R.weights(seat.get("knee_flexion"), "seated.knee_flexion");
   cfg.fixed_deg = R.weights(seat.get("fixed_deg"), "seated.fixed_deg");
   cfg.fixed_m = R.weights(seat.get("fixed_m"), "seated.fixed_m");
-  if (seat.get("hand_load_points")) s.seated.hand_load_points = R.strings(seat.get("hand_load_points"), "seated.hand_load_points");
+  if (seat.get("hand_load_points"))
+    s.seated.hand_load_points = R.strings(seat.get("hand_load_points"), "seated.hand_load_points");
   cfg.pelvic_pitch = R.angle(seat, "pelvic_pitch", true);
   cfg.lumbar_pitch = R.angle(seat, "lumbar_pitch", true);
   cfg.trunk_roll = R.angle(seat, "trunk_roll", true);
@@ -210,7 +215,8 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     }
     d.hip_flexion = R.weights(t.get("hip_flexion"), k + ".hip_flexion");
     d.knee_flexion = R.weights(t.get("knee_flexion"), k + ".knee_flexion");
-    if (d.passive == "hip" && d.hip_flexion.empty()) R.fail(&t, k + ".hip_flexion", "the hip passive model needs the hip flexion angle");
+    if (d.passive == "hip" && d.hip_flexion.empty())
+      R.fail(&t, k + ".hip_flexion", "the hip passive model needs the hip flexion angle");
     for (const auto& o : s.seated.equilibrium)
       if (o.name == d.name) R.fail(&t, k, "duplicate equilibrium DOF name");
     s.seated.equilibrium.push_back(d);

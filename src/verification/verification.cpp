@@ -11,7 +11,6 @@
 namespace trunkfes {
 namespace {
 
-
 std::string fmt(double v, int digits = 1) {
   std::ostringstream o;
   o.setf(std::ios::fixed);
@@ -93,10 +92,10 @@ std::vector<double> range(double from, double to, double step) {
 }
 
 // SPEC Table 1 PCSA (cm^2), for the specific-tension check.
-const std::pair<const char*, double> kPcsa[] = {
-    {"ES", 26.00}, {"LD1", 2.00}, {"LD2", 2.10}, {"RA", 6.80},  {"EO", 6.85},  {"IO", 5.68},
-    {"QL", 6.40},  {"G1", 15.01}, {"G2", 21.51}, {"G3", 14.43}, {"AM", 17.41}, {"SM", 16.86},
-    {"ST", 5.37},  {"BF", 11.74}, {"RF", 12.73}, {"SA", 1.70},  {"IL", 8.50},  {"PM", 14.70}};
+const std::pair<const char*, double> kPcsa[] = {{"ES", 26.00}, {"LD1", 2.00}, {"LD2", 2.10}, {"RA", 6.80},  {"EO", 6.85},
+                                                {"IO", 5.68},  {"QL", 6.40},  {"G1", 15.01}, {"G2", 21.51}, {"G3", 14.43},
+                                                {"AM", 17.41}, {"SM", 16.86}, {"ST", 5.37},  {"BF", 11.74}, {"RF", 12.73},
+                                                {"SA", 1.70},  {"IL", 8.50},  {"PM", 14.70}};
 
 // The hip joints, both sides, for the strength and moment-arm sweeps: hip flexion = femur angle
 // with the pelvis at zero pitch.
@@ -166,7 +165,9 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
     for (int i = 0; i < 5; ++i) {
       const int m = muscles[i];
       const double L = w.ws.geometry.length[m], r = -w.moment_arm(m, hip.femur_r);  // extension positive
-      if (h > 0) g.worst_length_mismatch = std::max(g.worst_length_mismatch, std::abs(L - prev_length[i] - 0.5 * (r + prev_arm[i]) * kDeg));
+      if (h > 0)
+        g.worst_length_mismatch =
+            std::max(g.worst_length_mismatch, std::abs(L - prev_length[i] - 0.5 * (r + prev_arm[i]) * kDeg));
       prev_length[i] = L;
       prev_arm[i] = r;
       if (i < 3) {
@@ -181,8 +182,16 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
     }
     if (h % 5 == 0) g.hip_deg.push_back(h);
   }
-  LinePlot p{"Gluteus maximus hip extension moment arms (right side, knee " + fmt(knee_deg, 0) + " deg)", "hip flexion (deg)",
-             "extension moment arm (cm)", {}, {}, 0.0, 100.0, 0.0, {}, false};
+  LinePlot p{"Gluteus maximus hip extension moment arms (right side, knee " + fmt(knee_deg, 0) + " deg)",
+             "hip flexion (deg)",
+             "extension moment arm (cm)",
+             {},
+             {},
+             0.0,
+             100.0,
+             0.0,
+             {},
+             false};
   std::string text;
   bool within = true;
   for (int i = 0; i < 3; ++i) {
@@ -191,7 +200,8 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
       model_cm.push_back(100.0 * g.moment_arm[i][k]);
       raj_cm.push_back(0.1 * kRajagopalGluteusMomentArmMm[i][k]);
       if (g.hip_deg[k] >= settings.hip_check_from_deg - 1 && g.hip_deg[k] <= settings.hip_check_to_deg)
-        g.worst_difference[i] = std::max(g.worst_difference[i], std::abs(g.moment_arm[i][k] - 1e-3 * kRajagopalGluteusMomentArmMm[i][k]));
+        g.worst_difference[i] =
+            std::max(g.worst_difference[i], std::abs(g.moment_arm[i][k] - 1e-3 * kRajagopalGluteusMomentArmMm[i][k]));
     }
     within = within && g.worst_difference[i] <= 0.01;
     p.series.push_back({std::string("G") + char('1' + i) + ", this model", g.hip_deg, model_cm});
@@ -210,14 +220,15 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
   }
   text += "; Fmax-weighted at 65 deg " + fmt(100 * ours / ours_w, 2) + " cm (Rajagopal " + fmt(100 * raj / raj_w, 2) + ")";
   rep.figures.push_back({"gluteus_maximus_moment_arms", p});
-  rep.checks.push_back({"gluteus maximus hip extension moment arms (G1-G3), hip flexion 55-85 deg",
-                        "Rajagopal et al. 2016's wrapped glmax1-3 (computed on the public model; Nemeth & Ohlsen 1985 not reachable here)",
-                        text, "each part within 1 cm at every 5 deg", within});
+  rep.checks.push_back(
+      {"gluteus maximus hip extension moment arms (G1-G3), hip flexion 55-85 deg",
+       "Rajagopal et al. 2016's wrapped glmax1-3 (computed on the public model; Nemeth & Ohlsen 1985 not reachable here)", text,
+       "each part within 1 cm at every 5 deg", within});
   rep.checks.push_back({"gluteus maximus and iliopsoas paths over 0-100 deg hip flexion",
                         "SPEC: wraps keep usable paths in sitting",
-                        "wraps " + std::string(g.wraps_constant_in_seated_range ? "do not switch" : "switch") + " at 56-85 deg; length jump at most " +
-                            fmt(1000 * g.worst_length_mismatch, 2) + " mm per deg; smallest G1-G3 moment arm " +
-                            fmt(100 * g.min_moment_arm_to_100, 1) + " cm",
+                        "wraps " + std::string(g.wraps_constant_in_seated_range ? "do not switch" : "switch") +
+                            " at 56-85 deg; length jump at most " + fmt(1000 * g.worst_length_mismatch, 2) +
+                            " mm per deg; smallest G1-G3 moment arm " + fmt(100 * g.min_moment_arm_to_100, 1) + " cm",
                         "no switch 56-85 deg, no jump (< 0.1 mm per deg beyond the moment arm), G1-G3 extensors to 100 deg",
                         g.wraps_constant_in_seated_range && g.worst_length_mismatch < 1e-4 && g.min_moment_arm_to_100 > 0});
 }
@@ -258,8 +269,16 @@ void check_iliopsoas_operating_length(Workspace& w, const HipCoordinates& hip, d
     g.shortest_seated = std::min({g.shortest_seated, part[0], part[1]});
     g.longest_seated = std::max({g.longest_seated, part[0], part[1]});
   }
-  LinePlot p{"Iliopsoas operating length (IL+PM: Fmax-weighted; right side, knee " + fmt(knee_deg, 0) + " deg)", "hip flexion (deg)",
-             "normalized fibre length (of optimal)", {}, {}, 0.0, 100.0, 0.4, 1.3, false};
+  LinePlot p{"Iliopsoas operating length (IL+PM: Fmax-weighted; right side, knee " + fmt(knee_deg, 0) + " deg)",
+             "hip flexion (deg)",
+             "normalized fibre length (of optimal)",
+             {},
+             {},
+             0.0,
+             100.0,
+             0.4,
+             1.3,
+             false};
   static const char* kLabels[3] = {"IL", "PM", "IL+PM"};
   static const char* kRajLabels[3] = {"iliacus", "psoas", "iliacus+psoas"};
   for (int i = 0; i < 3; ++i) {
@@ -272,13 +291,14 @@ void check_iliopsoas_operating_length(Workspace& w, const HipCoordinates& hip, d
   rep.figures.push_back({"iliopsoas_fiber_length", p});
   const bool together = std::abs(g.worst_difference[2]) <= 0.05;
   const bool ascending = g.shortest_seated >= 0.5 && g.longest_seated <= 1.05;
-  rep.checks.push_back({"iliopsoas operating length, hip flexion 55-85 deg",
-                        "Rajagopal et al. 2016's iliacus and psoas (computed on the public model; fibres from Ward et al. 2009)",
-                        "IL+PM off by at most " + fmt(g.worst_difference[2], 3) + " of optimal (IL " + fmt(g.worst_difference[0], 2) +
-                            ", PM " + fmt(g.worst_difference[1], 2) + " on their own); IL and PM at " + fmt(g.shortest_seated, 2) + "-" +
-                            fmt(g.longest_seated, 2) + " of optimal",
-                        "IL+PM (Fmax-weighted) within 0.05 of optimal at every 5 deg; IL and PM each on the ascending limb (0.5-1.05)",
-                        together && ascending});
+  rep.checks.push_back(
+      {"iliopsoas operating length, hip flexion 55-85 deg",
+       "Rajagopal et al. 2016's iliacus and psoas (computed on the public model; fibres from Ward et al. 2009)",
+       "IL+PM off by at most " + fmt(g.worst_difference[2], 3) + " of optimal (IL " + fmt(g.worst_difference[0], 2) + ", PM " +
+           fmt(g.worst_difference[1], 2) + " on their own); IL and PM at " + fmt(g.shortest_seated, 2) + "-" +
+           fmt(g.longest_seated, 2) + " of optimal",
+       "IL+PM (Fmax-weighted) within 0.05 of optimal at every 5 deg; IL and PM each on the ascending limb (0.5-1.05)",
+       together && ascending});
 }
 
 // Both hips' maximum moment in one direction at 1 deg steps over [from, to], split into the part
@@ -313,7 +333,8 @@ HipStrengthFit fit_hip_group(const Model& model, const HipCoordinates& hip, doub
   std::vector<double> mean, sd;
   for (double h = from; h <= to + 1e-9; h += 1.0) {
     mean.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, model.total_mass(), settings.subject_height_m));
-    sd.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, model.total_mass(), settings.subject_height_m, 1.0) - mean.back());
+    sd.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, model.total_mass(), settings.subject_height_m, 1.0) -
+                 mean.back());
   }
   double best = 1e300;
   for (int step = -24; step <= 24; ++step) {
@@ -363,24 +384,27 @@ std::string segment_list(const std::vector<std::string>& v) {
 // slack lengths and specific tensions fit Anderson et al. 2007 best over the seated range.
 void report_hip_strength_fits(Workspace& w, const HipCoordinates& hip, double knee_deg, const VerificationSettings& settings,
                               VerificationReport& rep) {
-  rep.hip_extensor_fit = fit_hip_group(w.model, hip, knee_deg, true, {"G1", "G2", "G3"}, {"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, settings);
+  rep.hip_extensor_fit =
+      fit_hip_group(w.model, hip, knee_deg, true, {"G1", "G2", "G3"}, {"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, settings);
   rep.hip_flexor_fit = fit_hip_group(w.model, hip, knee_deg, false, {"IL", "PM"}, {"IL", "PM"}, settings);
   for (const HipStrengthFit* f : {&rep.hip_extensor_fit, &rep.hip_flexor_fit}) {
     const bool ext = f == &rep.hip_extensor_fit;
-    rep.checks.push_back({std::string("hip ") + (ext ? "extensors" : "flexors") + ": best fit of tendon slack length and specific tension",
-                          "Anderson et al. 2007 mean, hip flexion " + fmt(settings.hip_check_from_deg, 0) + "-" +
-                              fmt(settings.hip_check_to_deg, 0) + " deg, weighted by 1/SD^2",
-                          "tendon slack length of " + segment_list(f->tendon_segments) + " " + fmt(100 * f->tendon_change_m, 2) +
-                              " cm, specific tension of " + segment_list(f->force_segments) + " x" + fmt(f->force_scale, 3) +
-                              " (misfit " + fmt(f->rms_sd, 2) + " SD rms, worst " + fmt(f->worst_sd, 2) + " SD; as is " +
-                              fmt(f->rms_sd_unchanged, 2) + " SD rms)",
-                          "reported: a tuned model sits at 0 cm, x1", true, true});
+    rep.checks.push_back(
+        {std::string("hip ") + (ext ? "extensors" : "flexors") + ": best fit of tendon slack length and specific tension",
+         "Anderson et al. 2007 mean, hip flexion " + fmt(settings.hip_check_from_deg, 0) + "-" +
+             fmt(settings.hip_check_to_deg, 0) + " deg, weighted by 1/SD^2",
+         "tendon slack length of " + segment_list(f->tendon_segments) + " " + fmt(100 * f->tendon_change_m, 2) +
+             " cm, specific tension of " + segment_list(f->force_segments) + " x" + fmt(f->force_scale, 3) + " (misfit " +
+             fmt(f->rms_sd, 2) + " SD rms, worst " + fmt(f->worst_sd, 2) + " SD; as is " + fmt(f->rms_sd_unchanged, 2) +
+             " SD rms)",
+         "reported: a tuned model sits at 0 cm, x1", true, true});
   }
 }
 
 // Maximum moment about a coordinate in one direction (+1 flexing / -1 extending), split into the
 // part of `segments` (both sides) and the rest, at the pose already evaluated.
-std::pair<double, double> moment_parts(const Workspace& w, int coordinate, int direction, const std::vector<std::string>& segments) {
+std::pair<double, double> moment_parts(const Workspace& w, int coordinate, int direction,
+                                       const std::vector<std::string>& segments) {
   double a = 0, b = 0;
   for (std::size_t m = 0; m < w.model.muscles.size(); ++m) {
     const double r = direction * w.moment_arm(static_cast<int>(m), coordinate);
@@ -415,8 +439,8 @@ void report_trunk_strength_fit(Workspace& w, const SeatedConfiguration& config, 
   fit.flexor_scale = ((fit.extensor_scale * e + e_rest) / 2.1 - f_rest) / f;
   rep.checks.push_back({"trunk: best fit of specific tensions about L5-S1",
                         "Chaffin et al. 1999 extension at 20/40/60 deg; Kocjan & Sarabon 2014 ratio 2.1 at neutral",
-                        "specific tension of " + segment_list(fit.extensor_segments) + " x" + fmt(fit.extensor_scale, 3) + ", of " +
-                            segment_list(fit.flexor_segments) + " x" + fmt(fit.flexor_scale, 3),
+                        "specific tension of " + segment_list(fit.extensor_segments) + " x" + fmt(fit.extensor_scale, 3) +
+                            ", of " + segment_list(fit.flexor_segments) + " x" + fmt(fit.flexor_scale, 3),
                         "reported: a tuned model sits at x1", true, true});
 }
 
@@ -474,7 +498,8 @@ void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationR
   for (const MassFraction& f : kDeLeva1996Male) {
     double m = 0;
     for (const char* b : f.bodies) m += model.bodies[model.find_body(b)].mass;
-    fractions += std::string(fractions.empty() ? "" : "; ") + f.segment + " " + fmt(100 * m / total) + " (" + fmt(f.percent, 2) + ")";
+    fractions +=
+        std::string(fractions.empty() ? "" : "; ") + f.segment + " " + fmt(100 * m / total) + " (" + fmt(f.percent, 2) + ")";
   }
   rep.hat_mass_fraction = hat / total;
   rep.above_l5s1_mass = above;
@@ -491,8 +516,7 @@ void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationR
                         "de Leva 1996, adult males; HAT (head, arms, trunk) 67.8 % (Dempster via Winter 2009)",
                         fractions + "; HAT " + fmt(100 * rep.hat_mass_fraction) + " %; above L5-S1 " + fmt(above, 1) + " kg",
                         "reported (gravity moments depend on HAT; it agrees with Dempster's)", true, true});
-  rep.checks.push_back({"mass centres and gravity at the nominal posture",
-                        "no published seated values found here",
+  rep.checks.push_back({"mass centres and gravity at the nominal posture", "no published seated values found here",
                         "HAT mass centre " + fmt(100 * rep.hat_com_from_hip.x(), 1) + " cm ahead of and " +
                             fmt(100 * rep.hat_com_from_hip.y(), 1) + " cm above the hip axis; mass above L5-S1 " +
                             fmt(100 * rep.above_l5s1_com_from_l5s1.x(), 1) + " cm ahead of and " +
@@ -501,7 +525,8 @@ void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationR
                             fmt(rep.nominal_gravity_l5s1_moment, 1) + " N m about L5-S1 (flexing +)",
                         "reported", true, true});
   rep.checks.push_back({"hip axis relative to L5-S1 at the nominal posture",
-                        "pelvic tilt standing 6.4 (J Orthop Sci 2012;17:682, n 50), 12.1 +- 6.3 (Orthop Traumatol Surg Res 2018;104:565), 15.7 deg (Moon et al., Clin Orthop Surg 2018;10:322)",
+                        "pelvic tilt standing 6.4 (J Orthop Sci 2012;17:682, n 50), 12.1 +- 6.3 (Orthop Traumatol Surg Res "
+                        "2018;104:565), 15.7 deg (Moon et al., Clin Orthop Surg 2018;10:322)",
                         "L5-S1 " + fmt(100 * rep.l5s1_from_hip.y(), 1) + " cm above and " + fmt(-100 * rep.l5s1_from_hip.x(), 1) +
                             " cm behind the hip axis (" + fmt(100 * rep.l5s1_from_hip.norm(), 1) + " cm)",
                         "reported", true, true});
@@ -514,8 +539,8 @@ void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationR
 
 // SPEC section 3, "magnitudes against current data": maximum hip and lumbar moments, non-disabled.
 // `config`: trunk angles from the spine's neutral; `seated`: the seated posture (neutral sitting).
-void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, const SeatedConfiguration& seated, const HipCoordinates& hip,
-                               const VerificationSettings& settings, VerificationReport& rep) {
+void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, const SeatedConfiguration& seated,
+                               const HipCoordinates& hip, const VerificationSettings& settings, VerificationReport& rep) {
   const Model& model = w.model;
   const std::vector<double> q0 = model.default_coordinates();
   const double seated_knee = config.base[hip.knee_r] / kDeg;
@@ -540,15 +565,23 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
   for (StrengthComparison* c : {&ext, &flx}) {
     compare_strength(*c, settings.hip_check_from_deg, settings.hip_check_to_deg, 0.0);
     const bool extension = c == &ext;
-    rep.checks.push_back({std::string("maximum hip ") + (extension ? "extension" : "flexion") +
-                              " moment, both hips, knee " + fmt(seated_knee, 0) + " deg, hip flexion 56/64/81/85 deg",
+    rep.checks.push_back({std::string("maximum hip ") + (extension ? "extension" : "flexion") + " moment, both hips, knee " +
+                              fmt(seated_knee, 0) + " deg, hip flexion 56/64/81/85 deg",
                           source + " (mean +- 1 SD)", strength_text(*c, shown),
                           "within 1 SD at every hip angle " + fmt(settings.hip_check_from_deg, 0) + "-" +
                               fmt(settings.hip_check_to_deg, 0) + " deg",
                           c->within_spread});
   }
-  LinePlot p{"Maximum hip moments, both hips, knee " + fmt(seated_knee, 0) + " deg (non-disabled)", "hip flexion (deg)",
-             "moment (N m)", {}, {}, 0.0, 100.0, 0.0, {}, false};
+  LinePlot p{"Maximum hip moments, both hips, knee " + fmt(seated_knee, 0) + " deg (non-disabled)",
+             "hip flexion (deg)",
+             "moment (N m)",
+             {},
+             {},
+             0.0,
+             100.0,
+             0.0,
+             {},
+             false};
   for (StrengthComparison* c : {&ext, &flx}) {
     const std::string what = c == &ext ? "extension" : "flexion";
     const int color = c == &ext ? 0 : 1;
@@ -661,12 +694,28 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   const HipCoordinates hip_coordinates{femur, femur_l, knee, knee_l};
   auto hip_pose = [&](double hip_deg, double knee_deg) { return hip_coordinates.pose(q0, hip_deg, knee_deg); };
   {
-    LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)", "hip flexion (deg)",
-                 "extension moment arm (cm)", {}, {}, 0.0, 120.0, {}, {}, true};
+    LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)",
+                 "hip flexion (deg)",
+                 "extension moment arm (cm)",
+                 {},
+                 {},
+                 0.0,
+                 120.0,
+                 {},
+                 {},
+                 true};
     ext.bands.push_back({"ST max 7.1 +- 0.2 cm (Arnold)", 6.9, 7.3, 8});
     ext.bands.push_back({"SM max 5.7 +- 0.6 cm (Arnold)", 5.1, 6.3, 10});
-    LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)", "hip flexion (deg)", "flexion moment arm (cm)",
-                  {}, {}, 0.0, 120.0, {}, {}, false};
+    LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)",
+                  "hip flexion (deg)",
+                  "flexion moment arm (cm)",
+                  {},
+                  {},
+                  0.0,
+                  120.0,
+                  {},
+                  {},
+                  false};
     std::vector<std::pair<std::string, std::vector<double>>> curves;
     for (const char* n : {"G1", "G2", "G3", "AM", "SM", "ST", "BF", "IL", "PM"}) curves.push_back({n, {}});
     for (double h : hip) {
@@ -707,8 +756,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
                           rep.hamstring_max_moment_arm >= 0.06 && rep.hamstring_max_moment_arm <= 0.09});
     rep.checks.push_back({"iliopsoas hip flexion moment arms, 0-90 deg", "flexor over the range (Arnold et al. 2000)",
                           fmt(rep.iliopsoas_min_moment_arm * 100) + " to " + fmt(rep.iliopsoas_max_moment_arm * 100) + " cm",
-                          "positive, below 5 cm",
-                          rep.iliopsoas_min_moment_arm > 0.0 && rep.iliopsoas_max_moment_arm < 0.05});
+                          "positive, below 5 cm", rep.iliopsoas_min_moment_arm > 0.0 && rep.iliopsoas_max_moment_arm < 0.05});
   }
 
   // ------------------------------------------- ES moment arm vs flexion
@@ -720,10 +768,19 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
       std::vector<double> q;
       apply_posture(model, config, f * kDeg, 0.0, q);
       w.evaluate(q);
-      for (int l = 0; l < 6; ++l) r[l].push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
+      for (int l = 0; l < 6; ++l)
+        r[l].push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
     }
-    LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)", "trunk flexion (deg)",
-               "change from neutral (%)", {}, {}, 0.0, 45.0, -20.0, 10.0, true};
+    LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)",
+               "trunk flexion (deg)",
+               "change from neutral (%)",
+               {},
+               {},
+               0.0,
+               45.0,
+               -20.0,
+               10.0,
+               true};
     p.bands.push_back({"SPEC: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
     bool others_constant = true;
     std::string l5s1_text, others_text;
@@ -734,7 +791,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
       rep.es_change_at_45.push_back(change);
       rep.es_levels.push_back(kLevels[l]);
       p.series.push_back({std::string(kLevels[l]) + " (" + fmt(r[l][0] * 100) + " cm at neutral)", flex, pct});
-      if (l == 0) l5s1_text = fmt(change * 100) + " %";
+      if (l == 0)
+        l5s1_text = fmt(change * 100) + " %";
       else {
         others_text += (others_text.empty() ? "" : ", ") + fmt(change * 100) + " %";
         others_constant = others_constant && std::abs(change) <= 0.05;
@@ -743,8 +801,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.figures.push_back({"es_moment_arms", p});
     rep.checks.push_back({"ES moment arm at L5-S1, neutral to 45 deg trunk flexion", "falls about 10 % (reference study)",
                           l5s1_text, "falls 5-15 %", rep.es_change_at_45[0] <= -0.05 && rep.es_change_at_45[0] >= -0.15});
-    rep.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)",
-                          others_text, "within +-5 %", others_constant});
+    rep.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)", others_text,
+                          "within +-5 %", others_constant});
     // Magnitudes at neutral: imaging puts the erector spinae mass 5-7 cm behind the lumbosacral
     // joint in men (Nemeth & Ohlsen 1986, about 7 cm at L5-S1, as quoted in issue 10; 5 cm is the
     // value biomechanical models commonly assume, Gungor 2013); lateral: reported.
@@ -754,18 +812,19 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     std::string ext_text, lat_text;
     for (int l = 0; l < 6; ++l) {
       rep.es_extension_moment_arm.push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
-      rep.es_lateral_moment_arm.push_back(w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_lateral_bending")));
+      rep.es_lateral_moment_arm.push_back(
+          w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_lateral_bending")));
       ext_text += (l ? ", " : "") + fmt(100 * rep.es_extension_moment_arm[l]);
       lat_text += (l ? ", " : "") + fmt(100 * rep.es_lateral_moment_arm[l]);
     }
     rep.checks.push_back({"ES extension moment arm at L5-S1, neutral sitting",
                           "5-7 cm (imaging: Nemeth & Ohlsen 1986 about 7 cm; models commonly 5 cm, Gungor 2013)",
-                          fmt(100 * rep.es_extension_moment_arm[0], 2) + " cm (L5-S1 ... T12-L1: " + ext_text + " cm)",
-                          "5-7 cm", rep.es_extension_moment_arm[0] >= 0.05 && rep.es_extension_moment_arm[0] <= 0.07});
+                          fmt(100 * rep.es_extension_moment_arm[0], 2) + " cm (L5-S1 ... T12-L1: " + ext_text + " cm)", "5-7 cm",
+                          rep.es_extension_moment_arm[0] >= 0.05 && rep.es_extension_moment_arm[0] <= 0.07});
     rep.checks.push_back({"ES lateral bend moment arm per level, neutral sitting",
                           "its source fascicles (Pose2Sim LTpT, IL_R): about 2.2 cm at L5-S1, 2.3-3.0 cm above",
-                          "L5-S1 ... T12-L1: " + lat_text + " cm", "reported, not asserted: the single line keeps the sagittal shape (see the model notes)",
-                          true, true});
+                          "L5-S1 ... T12-L1: " + lat_text + " cm",
+                          "reported, not asserted: the single line keeps the sagittal shape (see the model notes)", true, true});
   }
 
   // ------------------------------------------- psoas moment about L5-S1
@@ -789,12 +848,22 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
                             fmt(published[k]) + " N m (Bogduk et al. 1992; reference model " + fmt(reference[k]) + ")",
                             fmt(rep.psoas_l5s1_moment[k]) + " N m", "within 25 %", std::abs(rel) <= 0.25});
     }
-    LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)", "posture (1 extended, 2 erect, 3 flexed)",
-               "moment (N m)", {}, {}, 0.5, 3.5, 0.0, {}, true};
+    LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)",
+               "posture (1 extended, 2 erect, 3 flexed)",
+               "moment (N m)",
+               {},
+               {},
+               0.5,
+               3.5,
+               0.0,
+               {},
+               true};
     p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, PlotStyle::Markers});
-    p.series.push_back({"Lambrecht et al. 2009 model", {1, 2, 3}, {reference[0], reference[1], reference[2]},
-                        PlotStyle::Markers});
-    p.series.push_back({"this model", {1, 2, 3}, {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
+    p.series.push_back(
+        {"Lambrecht et al. 2009 model", {1, 2, 3}, {reference[0], reference[1], reference[2]}, PlotStyle::Markers});
+    p.series.push_back({"this model",
+                        {1, 2, 3},
+                        {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
                         PlotStyle::Markers});
     rep.figures.push_back({"psoas_l5s1_moment", p});
   }
@@ -846,8 +915,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.lumbar_ratio_gain = c.gain;
     rep.lumbar_ratio_r2 = c.r2;
     rep.figures.push_back({"lumbar_strength", c.moment_plot("Maximum isometric moments about L5-S1 (non-disabled strength)")});
-    LinePlot pr{"Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0,
-                0.0, {}, true};
+    LinePlot pr{
+        "Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0, 0.0, {}, true};
     pr.series.push_back({"this model", c.trunk, c.ratio});
     rep.figures.push_back({"lumbar_strength_ratio", pr});
     rep.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
@@ -856,14 +925,15 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     // Decided in issue 10: after the strength work this miss is accepted, not tuned for on its own
     // (it needs a psoas about 2 cm longer in sitting than SPEC Table 1 gives; see the sensitivity
     // line and models/seated_trunk_hip.md).
-    rep.checks.back().accepted_miss = "accepted (issue 10): after the strength tuning, not tuned for on its own; the sensitivity note says what it would take";
+    rep.checks.back().accepted_miss =
+        "accepted (issue 10): after the strength tuning, not tuned for on its own; the sensitivity note says what it would take";
     rep.checks.push_back({"maximum lumbar extension moment: angle of the peak", "near 50 deg flexion (Keller & Roy 2002)",
                           fmt(rep.lumbar_extension_peak_deg, 0) + " deg", "peak at 40-50 deg",
                           meets_extension_peak(rep.lumbar_extension_peak_deg)});
-    rep.checks.push_back({"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",
-                          "x" + fmt(rep.lumbar_ratio_gain, 2) + ", R^2 " + fmt(rep.lumbar_ratio_r2, 2),
-                          "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9",
-                          meets_ratio(rep.lumbar_ratio_gain, rep.lumbar_ratio_r2)});
+    rep.checks.push_back(
+        {"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",
+         "x" + fmt(rep.lumbar_ratio_gain, 2) + ", R^2 " + fmt(rep.lumbar_ratio_r2, 2),
+         "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9", meets_ratio(rep.lumbar_ratio_gain, rep.lumbar_ratio_r2)});
   }
   {  // The same curves about the hip axis (pelvic pitch) with standing hips: a protocol alternative,
      // in case the dynamometer measured the trunk about the hips; reported, not asserted.
@@ -871,11 +941,12 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.hip_axis_flexion_peak_deg = c.flex_peak;
     rep.hip_axis_extension_peak_deg = c.ext_peak;
     rep.hip_axis_ratio_gain = c.gain;
-    rep.figures.push_back(
-        {"trunk_strength_hip_axis", c.moment_plot("Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)")});
+    rep.figures.push_back({"trunk_strength_hip_axis",
+                           c.moment_plot("Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)")});
     rep.checks.push_back({"trunk strength about the hip axis, standing hips (protocol alternative)",
-                          "Keller & Roy 2002 criteria as above", "flexion peak " + fmt(c.flex_peak, 0) + " deg, extension peak " +
-                              fmt(c.ext_peak, 0) + " deg, ratio x" + fmt(c.gain, 2) + " (R^2 " + fmt(c.r2, 2) + ")",
+                          "Keller & Roy 2002 criteria as above",
+                          "flexion peak " + fmt(c.flex_peak, 0) + " deg, extension peak " + fmt(c.ext_peak, 0) + " deg, ratio x" +
+                              fmt(c.gain, 2) + " (R^2 " + fmt(c.r2, 2) + ")",
                           "reported, not asserted (SPEC: lumbar moments)", true, true});
   }
 
@@ -901,7 +972,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
         on.evaluate(upright);
         const int m = on.muscle(std::string(segment) + "_r");
         into->tendon_change_m.push_back(segment[0] == 'E' ? es_tendon_m : pm_tendon_m);
-        into->upright_fiber_length.push_back(musculotendon_state(changed.muscles[m], on.ws.geometry.length[m]).normalized_fiber_length);
+        into->upright_fiber_length.push_back(
+            musculotendon_state(changed.muscles[m], on.ws.geometry.length[m]).normalized_fiber_length);
         into->flexion_peak_deg.push_back(c.flex_peak);
         into->extension_peak_deg.push_back(c.ext_peak);
         into->ratio_gain.push_back(c.gain);
@@ -943,7 +1015,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     std::string both_text = "all three together: no pair of changes within 4 cm", tension_text;
     std::vector<std::size_t> by_size(steps.size());
     for (std::size_t i = 0; i < steps.size(); ++i) by_size[i] = i;
-    std::stable_sort(by_size.begin(), by_size.end(), [&](std::size_t a, std::size_t b) { return std::abs(steps[a]) < std::abs(steps[b]); });
+    std::stable_sort(by_size.begin(), by_size.end(),
+                     [&](std::size_t a, std::size_t b) { return std::abs(steps[a]) < std::abs(steps[b]); });
     for (std::size_t ip : by_size) {
       if (!meets_flexion_peak(pm.flexion_peak_deg[ip]) && steps[ip] != 0.0) continue;
       int found = -1;
@@ -1024,28 +1097,44 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
       for (int k = 0, c = best_gain_index; k < kGroups && c >= 0; ++k, c /= kLevels)
         best += std::string(k ? ", " : "") + kShaping[k] + " " + fmt(22.0 + (100.0 - 22.0) * (c % kLevels) / (kLevels - 1), 0);
       tension_text = "specific tensions of ES, RA, EO, IO, PM over 22-100 N/cm^2 (" +
-                 std::to_string(rep.specific_tension_combinations) + " combinations): ratio at most x" +
-                 fmt(rep.specific_tension_best_gain, 2) + " (" + best + "), both peaks in range in " +
-                 std::to_string(rep.specific_tension_both_peaks) + ", all three in " +
-                 std::to_string(rep.specific_tension_all_three);
+                     std::to_string(rep.specific_tension_combinations) + " combinations): ratio at most x" +
+                     fmt(rep.specific_tension_best_gain, 2) + " (" + best + "), both peaks in range in " +
+                     std::to_string(rep.specific_tension_both_peaks) + ", all three in " +
+                     std::to_string(rep.specific_tension_all_three);
     }
-    rep.checks.push_back({"Keller & Roy shapes against the ES and psoas operating lengths (sensitivity)",
-                          "Keller & Roy 2002 criteria as above",
-                          es_text + "; " + pm_text + "; " + both_text + "; " + tension_text, "reported, not asserted", true, true});
+    rep.checks.push_back(
+        {"Keller & Roy shapes against the ES and psoas operating lengths (sensitivity)", "Keller & Roy 2002 criteria as above",
+         es_text + "; " + pm_text + "; " + both_text + "; " + tension_text, "reported, not asserted", true, true});
     auto cm = [](const std::vector<double>& v, double sign) {
       std::vector<double> out;
       for (double x : v) out.push_back(sign * 100.0 * x);
       return out;
     };
     const std::string x_label = "tendon slack length change (cm): + fibres shorter, - longer";
-    LinePlot g{"Extension/flexion ratio gain (-20 to 50 deg) against the ES and psoas operating lengths", x_label,
-               "ratio(50) / ratio(-20)", {}, {}, -4.0, 4.0, 0.0, {}, true};
+    LinePlot g{"Extension/flexion ratio gain (-20 to 50 deg) against the ES and psoas operating lengths",
+               x_label,
+               "ratio(50) / ratio(-20)",
+               {},
+               {},
+               -4.0,
+               4.0,
+               0.0,
+               {},
+               true};
     g.bands.push_back({"Keller & Roy: more than doubles", 2.0, 8.0, 10});
     g.series.push_back({"ES changed", cm(es.tendon_change_m, 1.0), es.ratio_gain});
     g.series.push_back({"psoas changed", cm(pm.tendon_change_m, 1.0), pm.ratio_gain});
     rep.figures.push_back({"keller_roy_sensitivity_ratio", g});
-    LinePlot a{"Angles of the strength peaks against the ES and psoas operating lengths", x_label,
-               "peak angle (deg)", {}, {}, -4.0, 4.0, -20.0, 50.0, true};
+    LinePlot a{"Angles of the strength peaks against the ES and psoas operating lengths",
+               x_label,
+               "peak angle (deg)",
+               {},
+               {},
+               -4.0,
+               4.0,
+               -20.0,
+               50.0,
+               true};
     a.bands.push_back({"flexion peak 20-30 deg", 20.0, 30.0, 8});
     a.bands.push_back({"extension peak 40-50 deg", 40.0, 50.0, 10});
     a.series.push_back({"extension peak, ES changed", cm(es.tendon_change_m, 1.0), es.extension_peak_deg});
@@ -1064,10 +1153,26 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   // -------------------------------------------- maximum hip moments
   {
     const int hip_coord = femur;
-    LinePlot pe{"Maximum hip extension moment (right side, non-disabled)", "hip flexion (deg)", "moment (N m)", {}, {},
-                0.0, 120.0, 0.0, {}, true};
-    LinePlot pf{"Maximum hip flexion moment (right side, non-disabled)", "hip flexion (deg)", "moment (N m)", {}, {},
-                0.0, 120.0, 0.0, {}, false};
+    LinePlot pe{"Maximum hip extension moment (right side, non-disabled)",
+                "hip flexion (deg)",
+                "moment (N m)",
+                {},
+                {},
+                0.0,
+                120.0,
+                0.0,
+                {},
+                true};
+    LinePlot pf{"Maximum hip flexion moment (right side, non-disabled)",
+                "hip flexion (deg)",
+                "moment (N m)",
+                {},
+                {},
+                0.0,
+                120.0,
+                0.0,
+                {},
+                false};
     for (double k : {0.0, 60.0, 90.0, 120.0}) {
       std::vector<double> e, f;
       for (double h : hip) {
@@ -1082,8 +1187,9 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     }
     rep.figures.push_back({"hip_extension_strength", pe});
     rep.figures.push_back({"hip_flexion_strength", pf});
-    rep.checks.push_back({"maximum hip extension moment, knee 120 deg: angle of the peak", "near 70 deg hip flexion (Inman et al. 1981)",
-                          fmt(rep.hip_extension_peak_deg_knee120, 0) + " deg", "peak at 55-85 deg",
+    rep.checks.push_back({"maximum hip extension moment, knee 120 deg: angle of the peak",
+                          "near 70 deg hip flexion (Inman et al. 1981)", fmt(rep.hip_extension_peak_deg_knee120, 0) + " deg",
+                          "peak at 55-85 deg",
                           rep.hip_extension_peak_deg_knee120 >= 55 && rep.hip_extension_peak_deg_knee120 <= 85});
     rep.checks.push_back({"maximum hip extension moment, knee extended: angle of the peak",
                           "around 40-45 deg in other data (Jensen et al.)", fmt(rep.hip_extension_peak_deg_knee0, 0) + " deg",
@@ -1136,7 +1242,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
       rep.nd_max_flexion_deg = std::max(rep.nd_max_flexion_deg, pitch[ip]);
       rep.nd_max_extension_deg = std::max(rep.nd_max_extension_deg, -pitch[ip]);
       rep.nd_max_lateral_deg = std::max(rep.nd_max_lateral_deg, roll[ir]);
-      const long nb[4][2] = {{long(ip) + 1, long(ir)}, {long(ip) - 1, long(ir)}, {long(ip), long(ir) + 1}, {long(ip), long(ir) - 1}};
+      const long nb[4][2] = {
+          {long(ip) + 1, long(ir)}, {long(ip) - 1, long(ir)}, {long(ip), long(ir) + 1}, {long(ip), long(ir) - 1}};
       for (const auto& b : nb) {
         if (b[0] < 0 || b[1] < 0 || b[0] >= long(pitch.size()) || b[1] >= long(roll.size())) continue;
         const std::size_t j = std::size_t(b[0]) * roll.size() + std::size_t(b[1]);
@@ -1148,7 +1255,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     rep.checks.push_back({"non-disabled strength, every segment its own channel: holdable postures",
                           "ample flexed and laterally bent postures (SPEC)",
                           fmt(100 * rep.nd_feasible_fraction) + " % of the grid; flexion " + fmt(rep.nd_max_flexion_deg, 0) +
-                              ", extension " + fmt(rep.nd_max_extension_deg, 0) + ", lateral " + fmt(rep.nd_max_lateral_deg, 0) + " deg",
+                              ", extension " + fmt(rep.nd_max_extension_deg, 0) + ", lateral " + fmt(rep.nd_max_lateral_deg, 0) +
+                              " deg",
                           "flexion >= 45 and lateral bend >= 15 deg connected to nominal",
                           rep.nd_max_flexion_deg >= 45.0 && rep.nd_max_lateral_deg >= 15.0});
   }

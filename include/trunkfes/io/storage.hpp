@@ -14,10 +14,10 @@
 namespace trunkfes {
 
 struct StorageTable {
-  std::string name;                      // first header line
-  bool in_degrees = false;               // inDegrees=yes
-  bool units_declared = true;            // false: the file has no inDegrees line (the reader sets it)
-  std::vector<std::string> columns;      // labels, the first usually "time"
+  std::string name;                       // first header line
+  bool in_degrees = false;                // inDegrees=yes
+  bool units_declared = true;             // false: the file has no inDegrees line (the reader sets it)
+  std::vector<std::string> columns;       // labels, the first usually "time"
   std::vector<std::vector<double>> rows;  // each of columns.size() values
 
   // Index of the column labelled `label`, or -1.
@@ -38,8 +38,7 @@ std::string storage_text(const std::string& name, const std::vector<std::string>
 
 // The parts of storage_text, for a writer that streams rows: the header and label line for
 // `rows` rows, and one row appended to `out`.
-std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows,
-                           AngleUnit angles);
+std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows, AngleUnit angles);
 void append_storage_row(std::string& out, const std::vector<double>& row);
 
 }  // namespace trunkfes

@@ -1,8 +1,8 @@
 // Rigid transforms and the rotation conventions OpenSim uses.
 #pragma once
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <Eigen/Dense>
 
 namespace trunkfes {
 
@@ -27,8 +27,7 @@ inline Mat3 rotation_about_axis(const Vec3& unit_axis, double angle) {
 // OpenSim's "orientation" / "xyz_body_rotation": body-fixed X-Y-Z sequence,
 // R = Rx(a) * Ry(b) * Rz(c).
 inline Mat3 rotation_body_fixed_xyz(const Vec3& angles) {
-  return rotation_about_axis(Vec3::UnitX(), angles.x()) *
-         rotation_about_axis(Vec3::UnitY(), angles.y()) *
+  return rotation_about_axis(Vec3::UnitX(), angles.x()) * rotation_about_axis(Vec3::UnitY(), angles.y()) *
          rotation_about_axis(Vec3::UnitZ(), angles.z());
 }
 

@@ -19,13 +19,13 @@ enum class QpStatus { Optimal, Infeasible };
 
 struct QpResult {
   QpStatus status = QpStatus::Infeasible;
-  Eigen::VectorXd u;       // activations (Optimal only)
-  Eigen::VectorXd lambda;  // multipliers of the m equalities (zero for dropped rows)
+  Eigen::VectorXd u;                   // activations (Optimal only)
+  Eigen::VectorXd lambda;              // multipliers of the m equalities (zero for dropped rows)
   Eigen::VectorXd mu_lower, mu_upper;  // multipliers of u >= 0 and u <= 1, both >= 0
-  double objective = 0.0;  // 1/2 u' D u
-  int iterations = 0;      // dual active-set iterations (0: certified by the dual Newton fast path)
-  int rank = 0;            // independent moment rows used
-  bool inconsistent_rows = false;  // infeasible because dependent rows disagree
+  double objective = 0.0;              // 1/2 u' D u
+  int iterations = 0;                  // dual active-set iterations (0: certified by the dual Newton fast path)
+  int rank = 0;                        // independent moment rows used
+  bool inconsistent_rows = false;      // infeasible because dependent rows disagree
 };
 
 // Per-thread scratch, reused between solves (no allocation once sized).
@@ -36,7 +36,7 @@ struct QpWorkspace {
 };
 
 struct QpOptions {
-  double rank_tolerance = 1e-10;      // relative, for dropping dependent moment rows
+  double rank_tolerance = 1e-10;         // relative, for dropping dependent moment rows
   double feasibility_tolerance = 1e-12;  // absolute slack on the bounds
   // Try a semismooth Newton step on the 4-dimensional dual first; it is used
   // only when it yields a KKT certificate (moment residual <= 1e-11 relative),

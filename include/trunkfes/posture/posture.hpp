@@ -45,7 +45,7 @@ struct SeatedConfigurationSettings {
     CoordinateWeights sum, move;
   };
   Angle pelvic_pitch, lumbar_pitch, trunk_roll, axial_twist;  // axial twist may be left empty (not set)
-  double lumbar_to_pelvic_ratio = 2.22;  // SPEC: pelvic pitch = trunk pitch / (1 + ratio)
+  double lumbar_to_pelvic_ratio = 2.22;                       // SPEC: pelvic pitch = trunk pitch / (1 + ratio)
   // Posterior tilt of the pelvis (and of the seat and femurs with it) relative to gravity at the
   // nominal posture, compared with the model's own orientation; the lumbar spine takes the same
   // flexion at nominal so that the thorax is upright (SPEC). rad.

@@ -45,9 +45,9 @@ void write_line_plot(const LinePlot& plot, const std::filesystem::path& base);
 // between its cells > 0.5 and the rest; `marker` puts a "+" at a point.
 struct MapPlot {
   std::string title, x_label, y_label, colorbar_label;
-  std::vector<double> x, y;        // cell centres, equally spaced
-  std::vector<double> values;      // values[ix * y.size() + iy]
-  std::vector<double> outline;     // optional, same layout
+  std::vector<double> x, y;     // cell centres, equally spaced
+  std::vector<double> values;   // values[ix * y.size() + iy]
+  std::vector<double> outline;  // optional, same layout
   bool binary = false;
   double value_min = 0.0, value_max = 1.0;
   std::optional<std::pair<double, double>> marker;

@@ -24,9 +24,9 @@ struct MusculotendonState {
   double musculotendon_length = 0.0;  // m
   double fiber_length = 0.0;          // m
   double normalized_fiber_length = 0.0;
-  double pennation_angle = 0.0;       // rad
-  double active_force_length = 0.0;   // fL(l~)
-  double max_active_force = 0.0;      // Fmax fL cos(alpha): the force at full activation, along the tendon
+  double pennation_angle = 0.0;      // rad
+  double active_force_length = 0.0;  // fL(l~)
+  double max_active_force = 0.0;     // Fmax fL cos(alpha): the force at full activation, along the tendon
 };
 
 // Rigid tendon at slack length; fibre of constant thickness l0 sin(alpha0).
@@ -42,11 +42,11 @@ namespace trunkfes {
 struct PoseWorkspace {
   KinematicsData kin;
   MuscleGeometryData geometry;
-  std::vector<int> free;                   // free coordinate indices (columns below)
-  Eigen::MatrixXd coupler;                 // dq/dq, nq x nq
-  Eigen::MatrixXd moment_arm_generalized;  // muscles x free coordinates
-  Eigen::VectorXd gravity_partial;         // per coordinate, each moved alone
-  Eigen::VectorXd gravity_generalized;     // per free coordinate
+  std::vector<int> free;                    // free coordinate indices (columns below)
+  Eigen::MatrixXd coupler;                  // dq/dq, nq x nq
+  Eigen::MatrixXd moment_arm_generalized;   // muscles x free coordinates
+  Eigen::VectorXd gravity_partial;          // per coordinate, each moved alone
+  Eigen::VectorXd gravity_generalized;      // per free coordinate
   Vec3 gravity = Vec3(0.0, -9.80665, 0.0);  // the gravity those use (m/s^2, ground): the model's, or a seat's
 };
 

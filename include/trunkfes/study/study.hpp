@@ -27,7 +27,7 @@ struct StudyResult {
   StudyDefinition definition;
   std::vector<double> pitch_deg, roll_deg;
   std::vector<CaseResult> cases;
-  long nominal_index = 0;  // grid index of (0, 0)
+  long nominal_index = 0;                   // grid index of (0, 0)
   std::vector<std::string> coupled_levels;  // joint names, the rows of PostureSolution::constraint_moment
   std::vector<std::string> dof_names;       // the equilibrium DOFs, the rows of PostureSolution::required_moment
 };
@@ -86,10 +86,10 @@ struct RecordedMotion {
 // angle beyond 2 pi in radians (degrees mislabelled), no usable column (those present are listed),
 // a frame outside the model's coordinate ranges.
 struct MotionFrames {
-  std::vector<double> time;                   // s, per frame
-  std::vector<double> pitch, roll;            // trunk pitch and roll (rad), per frame
-  bool from_coordinates = false;              // read from model coordinates
-  std::vector<TrunkPosture> recorded;         // per frame when from_coordinates: the motion's own split
+  std::vector<double> time;            // s, per frame
+  std::vector<double> pitch, roll;     // trunk pitch and roll (rad), per frame
+  bool from_coordinates = false;       // read from model coordinates
+  std::vector<TrunkPosture> recorded;  // per frame when from_coordinates: the motion's own split
 };
 MotionFrames motion_frames(const Model& model, const StudyDefinition& study, const RecordedMotion& motion,
                            const std::string& pitch_column, const std::string& roll_column);

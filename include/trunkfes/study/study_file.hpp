@@ -29,7 +29,7 @@ struct CaseDefinition {
 };
 
 struct StudyDefinition {
-  std::string file;        // the study file
+  std::string file;  // the study file
   std::string name;
   std::string model_path;  // resolved against the study file's folder
   SubjectSettings subject;
@@ -43,7 +43,7 @@ struct StudyDefinition {
   std::vector<CaseDefinition> cases;
   // [outputs]
   std::vector<int> excitation_map_cases = {8, 12};  // cases whose channel excitation maps are drawn
-  bool figures = true;                               // PNG/SVG figures and index.html
+  bool figures = true;                              // PNG/SVG figures and index.html
 };
 
 StudyDefinition read_study_file(const std::string& path);

@@ -15,14 +15,18 @@ namespace trunkfes {
 
 struct VerificationCheck {
   VerificationCheck(std::string q, std::string pub, std::string mod, std::string tol, bool passes, bool note = false)
-      : quantity(std::move(q)), published(std::move(pub)), model(std::move(mod)), tolerance(std::move(tol)),
-        pass(passes), reported(note) {}
+      : quantity(std::move(q)),
+        published(std::move(pub)),
+        model(std::move(mod)),
+        tolerance(std::move(tol)),
+        pass(passes),
+        reported(note) {}
   std::string quantity;
-  std::string published;   // the published value or range, with its source
-  std::string model;       // what the model gives
-  std::string tolerance;   // the criterion asserted
+  std::string published;  // the published value or range, with its source
+  std::string model;      // what the model gives
+  std::string tolerance;  // the criterion asserted
   bool pass = false;
-  bool reported = false;   // shown for information, not a criterion (not counted)
+  bool reported = false;  // shown for information, not a criterion (not counted)
   // A miss accepted by a recorded decision, with why: still shown as a miss, but it does not make
   // `verify` fail. Empty: a miss fails.
   std::string accepted_miss;
@@ -67,9 +71,9 @@ inline constexpr double kRajagopalIliopsoasMaxForce[2] = {1021.14, 1426.79};  //
 // The iliopsoas operating length in sitting: IL, PM and the two together (weighted by each model's
 // own Fmax), normalized fibre length at the Rajagopal table's angles (right side, seated knee).
 struct IliopsoasOperatingLength {
-  std::vector<double> hip_deg;                // 0, 5, ..., 100
-  std::vector<double> fiber_length[3];        // IL, PM, Fmax-weighted IL+PM (of optimal)
-  double worst_difference[3] = {0, 0, 0};     // model - Rajagopal of largest size, seated range (signed)
+  std::vector<double> hip_deg;                     // 0, 5, ..., 100
+  std::vector<double> fiber_length[3];             // IL, PM, Fmax-weighted IL+PM (of optimal)
+  double worst_difference[3] = {0, 0, 0};          // model - Rajagopal of largest size, seated range (signed)
   double shortest_seated = 0, longest_seated = 0;  // IL and PM over the seated range (of optimal)
 };
 
@@ -81,7 +85,7 @@ struct GluteusMaximusPaths {
   double worst_difference[3] = {0, 0, 0};       // |model - Rajagopal| over the checked range (m)
   double min_moment_arm_to_100 = 0;             // smallest G1-G3 extension moment arm, 0-100 deg (m)
   bool wraps_constant_in_seated_range = false;  // no wrap switches on or off at 1 deg steps 56-85
-  double worst_length_mismatch = 0;  // max |dL + r dtheta| per 1 deg step, 0-100 deg (m): a jump shows here
+  double worst_length_mismatch = 0;             // max |dL + r dtheta| per 1 deg step, 0-100 deg (m): a jump shows here
 };
 
 // The tuning step of SPEC section 3 for one hip muscle group, as the reference study did it: the
@@ -93,8 +97,8 @@ struct GluteusMaximusPaths {
 struct HipStrengthFit {
   std::vector<std::string> tendon_segments, force_segments;
   double tendon_change_m = 0, force_scale = 1;
-  double rms_sd = 0, worst_sd = 0;           // misfit of the best, in published SDs, over the range
-  double rms_sd_unchanged = 0;               // misfit with no change at all
+  double rms_sd = 0, worst_sd = 0;  // misfit of the best, in published SDs, over the range
+  double rms_sd_unchanged = 0;      // misfit with no change at all
 };
 
 // The same step for the trunk, about L5-S1 in the seated posture: the back extensors' specific
