@@ -3,7 +3,10 @@
 
 #include <cmath>
 
+#include <trunkfes/geometry/muscle_geometry.hpp>
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/kinematics/kinematics.hpp>
+#include <trunkfes/statics/statics.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -63,8 +66,7 @@ TEST(Kinematics, CustomJointRotationsAreBodyFixedXYZ) {
   j.parent_body = 0;
   j.child_body = 1;
   auto id = std::make_shared<LinearFunction>(1.0, 0.0);
-  j.rotation = {TransformAxis{Vec3::UnitX(), id, 0}, TransformAxis{Vec3::UnitY(), id, 1},
-                TransformAxis{Vec3::UnitZ(), id, 2}};
+  j.rotation = {TransformAxis{Vec3::UnitX(), id, 0}, TransformAxis{Vec3::UnitY(), id, 1}, TransformAxis{Vec3::UnitZ(), id, 2}};
   j.translation[0] = {Vec3(1, 1, 0).normalized(), std::make_shared<LinearFunction>(0.5, 0.1), 0};
   j.coordinates = {0, 1, 2};
   m.joints = {j};
@@ -102,6 +104,54 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
           << m.bodies[b].name << " wrt " << m.coordinates[k].name;
     }
   }
+}
+
+// Data made for another model, a coordinate or body index outside the model: an error naming the
+// stage and both sizes, never a read past the end (as Pinocchio's model.check(data)).
+TEST(Kinematics, DataForAnotherModelIsRefused) {
+  const Model toy = read_osim_file(test::test_data("toy_leg.osim").string());
+  const Model seated = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
+  KinematicsData kin = make_kinematics_data(toy);
+  MuscleGeometryData geometry = make_muscle_geometry_data(toy);
+  auto message = [](const auto& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string sizes = "(model '" + seated.name + "': " + std::to_string(seated.coordinates.size()) + " coordinates, " +
+                            std::to_string(seated.bodies.size()) + " bodies; data: q of " +
+                            std::to_string(toy.coordinates.size()) + " values";
+  EXPECT_NE(message([&] {
+              compute_kinematics(seated, kin);
+            }).find("compute_kinematics: the kinematics data was not made for this model " + sizes),
+            std::string::npos);
+  EXPECT_NE(message([&] { compute_muscle_geometry(seated, kin, geometry); }).find("compute_muscle_geometry: the kinematics data"),
+            std::string::npos);
+  KinematicsData right = make_kinematics_data(seated);
+  compute_kinematics(seated, right);
+  EXPECT_NE(message([&] { compute_muscle_geometry(seated, right, geometry); }).find("the muscle geometry data was not made"),
+            std::string::npos);
+  kin.q.push_back(0.0);  // a wrong-length coordinate vector on its own model
+  EXPECT_NE(message([&] { compute_kinematics(toy, kin); }).find("q of " + std::to_string(toy.coordinates.size() + 1)),
+            std::string::npos);
+  MusclePath path;
+  EXPECT_NE(message([&] { compute_path(seated, right, 36, path); }).find("muscle index 36 outside the model's 36 muscles"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              set_coordinates(seated, right, {{23, 0.0}});
+            }).find("coordinate index 23 outside 0-22"),
+            std::string::npos);
+  const int nb = static_cast<int>(seated.bodies.size());
+  EXPECT_NE(message([&] {
+              point_force_generalized_force(right, nb, Vec3::Zero(), Vec3::UnitX());
+            }).find("body " + std::to_string(nb) + " outside"),
+            std::string::npos);
+  // The same calls with data for their own model work.
+  MuscleGeometryData own = make_muscle_geometry_data(seated);
+  EXPECT_EQ(message([&] { compute_muscle_geometry(seated, right, own); }), "no error");
 }
 
 TEST(Couplers, ValuesAndJacobian) {

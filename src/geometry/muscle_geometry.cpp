@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace trunkfes {
 namespace {
@@ -68,9 +70,15 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
       const int last = pw.range_end < 1 ? npoints - 1 : std::min(pw.range_end - 1, npoints - 1);
       int smp = -1, emp = -1;
       for (int j = first; j <= last; ++j)
-        if (point_active(mu.points[j], kin.q)) { smp = j; break; }
+        if (point_active(mu.points[j], kin.q)) {
+          smp = j;
+          break;
+        }
       for (int j = last; j >= first; --j)
-        if (point_active(mu.points[j], kin.q)) { emp = j; break; }
+        if (point_active(mu.points[j], kin.q)) {
+          emp = j;
+          break;
+        }
       if (smp < 0 || emp < 0) continue;
       int start = -1, end = -1;
       for (std::size_t j = 0; j < path.nodes.size(); ++j) {
@@ -136,8 +144,8 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
 // Generalized force of a unit path tension: each straight segment pulls its
 // end points along its unit vector; wrap contact points ride on the wrap body
 // (exact for shortest paths: the envelope theorem).
-void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const MusclePath& path,
-                          std::vector<PointForce>& forces, std::vector<Vec3>& force, std::vector<double>& dl_dq) {
+void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const MusclePath& path, std::vector<PointForce>& forces,
+                          std::vector<Vec3>& force, std::vector<double>& dl_dq) {
   std::fill(dl_dq.begin(), dl_dq.end(), 0.0);
   forces.clear();
   const auto& n = path.nodes;
@@ -186,13 +194,17 @@ void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const Mus
 MuscleGeometryData make_muscle_geometry_data(const Model& model) {
   MuscleGeometryData d;
   d.length.assign(model.muscles.size(), 0.0);
-  d.moment_arm = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()),
-                                       static_cast<Eigen::Index>(model.coordinates.size()));
+  d.moment_arm =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()), static_cast<Eigen::Index>(model.coordinates.size()));
   d.paths.resize(model.muscles.size());
   return d;
 }
 
 void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path) {
+  if (muscle < 0 || static_cast<std::size_t>(muscle) >= model.muscles.size())
+    throw std::invalid_argument("compute_path: muscle index " + std::to_string(muscle) + " outside the model's " +
+                                std::to_string(model.muscles.size()) + " muscles");
+  check_kinematics_data(model, kin, "compute_path");
   const Muscle& mu = model.muscles[muscle];
   path.nodes.clear();
   path.wrap_active.assign(mu.wraps.size(), 0);
@@ -212,8 +224,16 @@ void compute_path(const Model& model, const KinematicsData& kin, int muscle, Mus
   path.length = path_length(path.nodes);
 }
 
-void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
-                             bool with_moment_arms) {
+void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data, bool with_moment_arms) {
+  check_kinematics_data(model, kin, "compute_muscle_geometry");
+  if (data.length.size() != model.muscles.size() || data.paths.size() != model.muscles.size() ||
+      data.moment_arm.rows() != static_cast<Eigen::Index>(model.muscles.size()) ||
+      data.moment_arm.cols() != static_cast<Eigen::Index>(model.coordinates.size()))
+    throw std::invalid_argument("compute_muscle_geometry: the muscle geometry data was not made for this model (model '" +
+                                model.name + "': " + std::to_string(model.muscles.size()) + " muscles, " +
+                                std::to_string(model.coordinates.size()) +
+                                " coordinates; data: " + std::to_string(data.length.size()) + " muscles, " +
+                                std::to_string(data.moment_arm.cols()) + " coordinates)");
   const int nm = static_cast<int>(model.muscles.size());
   for (int m = 0; m < nm; ++m) {
     MusclePath& path = data.paths[m];

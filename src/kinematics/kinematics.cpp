@@ -1,6 +1,8 @@
 #include <trunkfes/kinematics/kinematics.hpp>
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace trunkfes {
 
@@ -22,14 +24,31 @@ KinematicsData make_kinematics_data(const Model& model) {
   return d;
 }
 
+void check_kinematics_data(const Model& model, const KinematicsData& data, const char* where) {
+  const std::size_t nq = model.coordinates.size(), nb = model.bodies.size();
+  if (data.q.size() == nq && data.body_in_ground.size() == nb && data.body_jacobian.size() == nb &&
+      data.body_coordinates.size() == nb)
+    return;
+  throw std::invalid_argument(std::string(where) + ": the kinematics data was not made for this model (model '" + model.name +
+                              "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) + " bodies; data: q of " +
+                              std::to_string(data.q.size()) + " values, " + std::to_string(data.body_in_ground.size()) +
+                              " bodies)");
+}
+
 void set_coordinates(const Model& model, KinematicsData& data, const std::vector<std::pair<int, double>>& values) {
   data.q.resize(model.coordinates.size());
   for (std::size_t i = 0; i < data.q.size(); ++i) data.q[i] = model.coordinates[i].default_value;
-  for (const auto& [c, v] : values) data.q[c] = v;
+  for (const auto& [c, v] : values) {
+    if (c < 0 || static_cast<std::size_t>(c) >= data.q.size())
+      throw std::invalid_argument("set_coordinates: coordinate index " + std::to_string(c) + " outside 0-" +
+                                  std::to_string(data.q.size() - 1) + " (model '" + model.name + "')");
+    data.q[static_cast<std::size_t>(c)] = v;
+  }
   apply_couplers(model, data.q);
 }
 
 void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians) {
+  check_kinematics_data(model, data, "compute_kinematics");
   const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   data.body_in_ground[0] = Transform{};
   if (with_jacobians) data.body_jacobian[0].setZero(6, nq);

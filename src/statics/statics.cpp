@@ -1,6 +1,8 @@
 #include <trunkfes/statics/statics.hpp>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace trunkfes {
 
@@ -25,6 +27,9 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsDa
 }
 
 Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x, const Vec3& F) {
+  if (body < 0 || static_cast<std::size_t>(body) >= kin.body_jacobian.size() || !kin.has_jacobians)
+    throw std::invalid_argument("point_force_generalized_force: body " + std::to_string(body) + " outside the data's " +
+                                std::to_string(kin.body_jacobian.size()) + " bodies, or no Jacobians computed");
   const BodyJacobian& J = kin.body_jacobian[body];
   return J.topRows<3>().transpose() * x.cross(F) + J.bottomRows<3>().transpose() * F;
 }
@@ -45,8 +50,7 @@ MusculotendonState musculotendon_state(const Muscle& m, double lmt) {
   }
   s.normalized_fiber_length = s.fiber_length / l0;
   s.active_force_length = m.active_force_length ? m.active_force_length->value(s.normalized_fiber_length) : 0.0;
-  s.max_active_force =
-      along > 0.0 ? m.max_isometric_force * s.active_force_length * (along / s.fiber_length) : 0.0;
+  s.max_active_force = along > 0.0 ? m.max_isometric_force * s.active_force_length * (along / s.fiber_length) : 0.0;
   return s;
 }
 

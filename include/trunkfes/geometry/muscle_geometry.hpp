@@ -15,8 +15,8 @@ namespace trunkfes {
 struct PathNode {
   Vec3 position = Vec3::Zero();  // ground
   int body = -1;
-  int point = -1;  // index into Muscle::points, or -1 for a wrap contact point
-  int wrap = -1;   // index into Muscle::wraps for contact points
+  int point = -1;            // index into Muscle::points, or -1 for a wrap contact point
+  int wrap = -1;             // index into Muscle::wraps for contact points
   bool wrap_start = false;   // first contact point of a wrap: the surface arc follows
   double arc_to_next = 0.0;  // surface length to the next node (set on the first contact point)
 };
@@ -43,9 +43,9 @@ struct MusclePath {
 
 // Scratch and results for all muscles, one per thread.
 struct MuscleGeometryData {
-  std::vector<double> length;          // per muscle
-  Eigen::MatrixXd moment_arm;          // muscles x coordinates, partial (joint-level)
-  std::vector<MusclePath> paths;       // per muscle
+  std::vector<double> length;     // per muscle
+  Eigen::MatrixXd moment_arm;     // muscles x coordinates, partial (joint-level)
+  std::vector<MusclePath> paths;  // per muscle
   std::vector<PointForce> forces;
   std::vector<Vec3> node_forces;
   std::vector<double> length_gradient;  // scratch: dl/dq of one muscle, per coordinate (m/rad or m/m)
@@ -53,12 +53,14 @@ struct MuscleGeometryData {
 
 MuscleGeometryData make_muscle_geometry_data(const Model& model);
 
-// Path of one muscle at the pose in `kin` (kinematics must be current).
+// Path of one muscle (index 0 to muscles - 1) at the pose in `kin` (kinematics must be current).
+// Throws std::invalid_argument for an index outside the model or data made for another model.
 void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path);
 
 // Lengths of all muscles and, when `with_moment_arms`, partial moment arms
 // about every coordinate (kin must then hold Jacobians). Generalized moment
-// arms about free coordinates are coupler_jacobian(model, q)^T applied to a row.
+// arms about free coordinates are coupler_jacobian(model, q)^T applied to a row. `kin` and `data`
+// must be made for `model` (std::invalid_argument otherwise).
 void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
                              bool with_moment_arms = true);
 

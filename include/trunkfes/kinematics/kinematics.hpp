@@ -26,6 +26,11 @@ struct KinematicsData {
 
 KinematicsData make_kinematics_data(const Model& model);
 
+// Entry check (as Pinocchio's model.check(data)): `data` was made for a model of this one's sizes
+// (q of nq values, one pose and one Jacobian per body). Throws std::invalid_argument naming `where`
+// and both sizes; every stage that takes a KinematicsData calls it first.
+void check_kinematics_data(const Model& model, const KinematicsData& data, const char* where);
+
 // Fills body_in_ground (and body_jacobian when with_jacobians) from data.q.
 void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians = true);
 
@@ -37,7 +42,6 @@ inline Vec3 point_jacobian_column(const KinematicsData& data, int body, const Ve
 
 // Sets data.q to the model's defaults, then each (coordinate, value) pair,
 // then applies the couplers.
-void set_coordinates(const Model& model, KinematicsData& data,
-                     const std::vector<std::pair<int, double>>& values);
+void set_coordinates(const Model& model, KinematicsData& data, const std::vector<std::pair<int, double>>& values);
 
 }  // namespace trunkfes

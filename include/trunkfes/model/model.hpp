@@ -1,6 +1,7 @@
 // The immutable musculoskeletal model: bodies, joints, coordinates, coupler
 // constraints, wrap objects and muscles. Built by a model-file reader (or in
-// code), then only read: per-thread scratch lives in kinematics::Data.
+// code), then only read: per-thread scratch lives in the workspaces (KinematicsData,
+// MuscleGeometryData, PoseWorkspace, SeatedWorkspace), made for one model and checked against it.
 // Units: metres, kilograms, newtons, radians (degrees only at the edges).
 #pragma once
 #include <array>
@@ -73,12 +74,12 @@ struct WrapObject {
   std::string name;
   WrapShape shape = WrapShape::Cylinder;
   int body = -1;
-  Transform pose;         // wrap frame in the body frame
-  double radius = 0.0;    // cylinder, sphere
-  double length = 0.0;    // cylinder (axis z, centred)
+  Transform pose;                  // wrap frame in the body frame
+  double radius = 0.0;             // cylinder, sphere
+  double length = 0.0;             // cylinder (axis z, centred)
   Vec3 dimensions = Vec3::Zero();  // ellipsoid semi-axes
-  int quadrant_axis = -1;  // 0,1,2 for x,y,z; -1 = "all"
-  int quadrant_sign = 0;   // +1/-1, 0 = unconstrained
+  int quadrant_axis = -1;          // 0,1,2 for x,y,z; -1 = "all"
+  int quadrant_sign = 0;           // +1/-1, 0 = unconstrained
   bool active = true;
 };
 
@@ -88,7 +89,7 @@ struct PathPoint {
   std::string name;
   PathPointKind kind = PathPointKind::Fixed;
   int body = -1;
-  Transform frame;  // point's parent frame in the body (offset frames resolved)
+  Transform frame;               // point's parent frame in the body (offset frames resolved)
   Vec3 location = Vec3::Zero();  // in `frame`
   // Conditional: active iff range_min <= q[coordinate] <= range_max.
   int coordinate = -1;
@@ -107,9 +108,9 @@ struct Muscle {
   std::string name;
   std::string type;  // OpenSim class (Thelen2003Muscle, ...)
   bool applies_force = true;
-  double max_isometric_force = 0.0;  // N
-  double optimal_fiber_length = 0.0;  // m
-  double tendon_slack_length = 0.0;   // m
+  double max_isometric_force = 0.0;         // N
+  double optimal_fiber_length = 0.0;        // m
+  double tendon_slack_length = 0.0;         // m
   double pennation_angle_at_optimal = 0.0;  // rad
   ActiveForceLengthCurvePtr active_force_length;
   std::vector<PathPoint> points;
@@ -127,13 +128,13 @@ struct Model {
   std::string name;
   std::string source_file;
   Vec3 gravity{0.0, -9.80665, 0.0};
-  std::vector<Body> bodies;  // [0] is ground
+  std::vector<Body> bodies;   // [0] is ground
   std::vector<Joint> joints;  // topological order: a joint's parent body is placed before its child
   std::vector<Coordinate> coordinates;
   std::vector<CouplerConstraint> couplers;  // in evaluation order
   std::vector<WrapObject> wrap_objects;
   std::vector<Muscle> muscles;
-  std::vector<Frame> frames;  // offset frames attached to bodies (not the joints' own frames)
+  std::vector<Frame> frames;          // offset frames attached to bodies (not the joints' own frames)
   std::vector<std::string> warnings;  // from reading the file
 
   int find_body(const std::string& n) const;
