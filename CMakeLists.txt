@@ -72,7 +72,19 @@ add_library(trunkfes_io STATIC
 )
 target_link_libraries(trunkfes_io PUBLIC trunkfes_engine PRIVATE pugixml::pugixml)
 
+# The built-in model and reference study, compiled in (include/trunkfes/study/builtin.hpp).
+set(builtin_files ${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim ${CMAKE_SOURCE_DIR}/studies/reference.toml)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
+          -DMODEL=${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim -DSTUDY=${CMAKE_SOURCE_DIR}/studies/reference.toml
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${builtin_files} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the built-in model and reference study"
+  VERBATIM)
 add_library(trunkfes_seated STATIC
+  ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
   src/posture/posture.cpp
   src/study/seated_statics.cpp
   src/study/study_file.cpp
@@ -111,7 +123,7 @@ add_executable(trunkfes
 )
 target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
-target_compile_definitions(trunkfes PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TRUNKFES_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)

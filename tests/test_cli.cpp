@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/study/builtin.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include "test_support.hpp"
 
@@ -243,6 +244,33 @@ TEST(Cli, StudySaysItsSizeAndRefusesWhatCannotFit) {
   for (const auto& e : std::filesystem::directory_iterator(huge.parent_path()))
     EXPECT_EQ(e.path().filename().string().find("." + huge.filename().string() + ".staging"), std::string::npos) << e.path();
   std::filesystem::remove(study);
+  std::filesystem::remove_all(dir);
+}
+
+// The built-in model and study are compiled in, byte for byte the committed files, and the binary
+// needs no source tree: export-model and verify run from an empty folder elsewhere, and the model
+// written from the built-in one equals the one written from the file (its credits line aside).
+TEST(Cli, BuiltinModelIsCompiledInAndNeedsNoSourceTree) {
+  EXPECT_EQ(std::string(builtin_seated_model_osim()), slurp(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim"));
+  EXPECT_EQ(std::string(builtin_reference_study_toml()), slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml"));
+  const auto dir = fresh_dir("builtin");
+  std::filesystem::create_directories(dir);
+  const std::string in_dir = "cd " + dir.string() + " && " + TRUNKFES_CLI + " ";
+  auto shell = [](const std::string& cmd) { return WEXITSTATUS(std::system((cmd + " > /dev/null 2>&1").c_str())); };
+  ASSERT_EQ(shell(in_dir + "export-model -o builtin.osim"), 0);
+  ASSERT_EQ(run("export-model " + std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim -o " + (dir / "file.osim").string())
+                .status,
+            0);
+  auto without_credits = [](std::string text) {
+    const auto a = text.find("<credits>"), b = text.find("</credits>");
+    return a == std::string::npos || b == std::string::npos ? text : text.erase(a, b - a);
+  };
+  const std::string builtin = slurp(dir / "builtin.osim");
+  EXPECT_NE(builtin.find("<credits>Written by trunkfes export-model from the built-in seated trunk-hip model"),
+            std::string::npos);
+  EXPECT_EQ(without_credits(builtin), without_credits(slurp(dir / "file.osim")));
+  EXPECT_EQ(shell(in_dir + "verify -o v"), 0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "v" / "verification.csv"));
   std::filesystem::remove_all(dir);
 }
 

@@ -55,7 +55,7 @@ class MedianReporter : public benchmark::ConsoleReporter {
 
 std::filesystem::path default_reference_dir() {
   if (const char* env = std::getenv("TRUNKFES_REFERENCE_MODELS")) return env;
-  return std::filesystem::path(TRUNKFES_SOURCE_DIR) / ".." / "shared" / "reference" / "models";
+  return std::filesystem::path("..") / "shared" / "reference" / "models";  // run from the repository
 }
 
 }  // namespace
@@ -110,8 +110,8 @@ void add_bench(CLI::App& app) {
     }
     // The seated model: one full posture evaluation (posture -> coordinates, kinematics, all
     // 36 lengths, joint-level moment arms, gravity and passive moments).
-    auto seated = std::make_shared<Model>(read_osim_file(builtin_model_path()));
-    const StudyDefinition reference = read_study_file(builtin_study_path());
+    auto seated = std::make_shared<Model>(load_model_or_builtin(""));
+    const StudyDefinition reference = read_study_or_builtin("");
     auto seated_setup = std::make_shared<SeatedSetup>(make_study_setup(*seated, reference));
     const double seated_target_us = 20.0;
     benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model",
@@ -176,9 +176,9 @@ void add_bench(CLI::App& app) {
     };
     std::shared_ptr<Large> large;
     {
-      const std::string path = std::string(TRUNKFES_SOURCE_DIR) + "/studies/lumbar_fascicles.toml";
-      StudyDefinition study = read_study_file(path);
-      if (std::filesystem::exists(study.model_path)) {
+      const std::string path = "studies/lumbar_fascicles.toml";  // run from the repository
+      StudyDefinition study = std::filesystem::exists(path) ? read_study_file(path) : StudyDefinition{};
+      if (!study.model_path.empty() && std::filesystem::exists(study.model_path)) {
         large = std::make_shared<Large>();
         large->study = study;
         large->model = std::make_shared<Model>(read_osim_file(study.model_path));
@@ -245,7 +245,7 @@ void add_bench(CLI::App& app) {
               << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
               << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
     {  // The whole reference study on 2 threads (wall time, median of 3 runs).
-      const StudyDefinition study = read_study_file(builtin_study_path());
+      const StudyDefinition study = read_study_or_builtin("");
       std::vector<double> seconds;
       for (int rep = 0; rep < 3; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <trunkfes/model/model.hpp>
+#include <trunkfes/study/study_file.hpp>
 
 namespace trunkfes::cli {
 
@@ -32,8 +33,9 @@ void add_study(CLI::App& app);
 void add_track(CLI::App& app);
 void add_export_model(CLI::App& app);
 
-// The project's own seated trunk-hip model.
-std::string builtin_model_path();
-std::string builtin_study_path();  // studies/reference.toml
+// A model file as load_model reads it, or the built-in seated trunk-hip model when `path` is
+// empty; the reference study file, or the built-in one when `path` is empty.
+Model load_model_or_builtin(const std::string& path);
+StudyDefinition read_study_or_builtin(const std::string& path);
 
 }  // namespace trunkfes::cli

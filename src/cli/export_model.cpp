@@ -7,6 +7,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/osim_writer.hpp>
+#include <trunkfes/study/builtin.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include "cli/commands.hpp"
 
@@ -48,9 +49,8 @@ void add_export_model(CLI::App& app) {
                 " deg; gravity turned by the study's seated pelvic tilt (" +
                 std::to_string(setup.configuration.pelvic_tilt * 180.0 / M_PI) + " deg).";
     } else {
-      if (path.empty()) path = builtin_model_path();
-      model = read_osim_file(path);
-      credits = "Written by trunkfes export-model from " + path + ".";
+      model = path.empty() ? load_model_or_builtin("") : read_osim_file(path);
+      credits = "Written by trunkfes export-model from " + (path.empty() ? std::string(kBuiltinModelLabel) : path) + ".";
     }
     write_osim_file(model, o->out, credits);
     std::cout << "wrote " << o->out << " (" << model.bodies.size() - 1 << " bodies, " << model.joints.size() << " joints, "

@@ -4,6 +4,7 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/builtin.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
@@ -11,6 +12,18 @@ Model load_model(const std::string& path) {
   Model model = read_osim_file(path);
   for (std::string& w : default_pose_muscle_warnings(model)) model.warnings.push_back(std::move(w));
   return model;
+}
+
+Model load_model_or_builtin(const std::string& path) {
+  if (!path.empty()) return load_model(path);
+  Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  for (std::string& w : default_pose_muscle_warnings(model)) model.warnings.push_back(std::move(w));
+  return model;
+}
+
+StudyDefinition read_study_or_builtin(const std::string& path) {
+  if (!path.empty()) return read_study_file(path);
+  return read_study_string(std::string(builtin_reference_study_toml()), "studies/reference.toml (built-in)");
 }
 
 void print_model_warnings(const std::vector<std::string>& warnings) {

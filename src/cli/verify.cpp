@@ -20,13 +20,10 @@ std::string csv_cell(const std::string& s) {
 }
 }  // namespace
 
-std::string builtin_model_path() { return std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim"; }
-std::string builtin_study_path() { return std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml"; }
-
 void add_verify(CLI::App& app) {
   auto* cmd = app.add_subcommand("verify", "Check the seated model against published data (SPEC section 3): table and figures");
   struct Options {
-    std::string model = builtin_model_path(), study = builtin_study_path(), out = "verification";
+    std::string model, study, out = "verification";  // empty: the built-in ones
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--model", o->model, "Model file (default: the built-in seated trunk-hip model)");
@@ -34,10 +31,13 @@ void add_verify(CLI::App& app) {
                   "Study file whose [seated] section maps postures to the model (default: the reference study)");
   cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
   cmd->callback([o] {
-    const Model model = load_model(o->model);
+    const Model model = load_model_or_builtin(o->model);
     print_model_warnings(model.warnings);
-    const StudyDefinition study = read_study_file(o->study);
-    ResultsFolder folder(o->out, {o->model, o->study});  // checked before the work; filled, then swapped in whole
+    const StudyDefinition study = read_study_or_builtin(o->study);
+    std::vector<std::filesystem::path> inputs;
+    for (const std::string* f : {&o->model, &o->study})
+      if (!f->empty()) inputs.emplace_back(*f);
+    ResultsFolder folder(o->out, inputs);  // checked before the work; filled, then swapped in whole
     const VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));
     const std::filesystem::path& dir = folder.staging();
     std::ostringstream csv;
