@@ -42,7 +42,7 @@ Model two_link_arm(double L1, double L2) {
 TEST(Kinematics, TwoLinkArmMatchesClosedForm) {
   const double L1 = 0.3, L2 = 0.25;
   const Model m = two_link_arm(L1, L2);
-  KinematicsData d = make_kinematics_data(m);
+  KinematicsWorkspace d = make_kinematics_workspace(m);
   for (double q1 : {-1.0, 0.0, 0.4, 2.0})
     for (double q2 : {-0.7, 0.0, 1.3}) {
       d.q = {q1, q2};
@@ -72,7 +72,7 @@ TEST(Kinematics, CustomJointRotationsAreBodyFixedXYZ) {
   m.joints = {j};
   m.bodies[1].parent_joint = 0;
   m.coordinates = {Coordinate{"a", 0}, Coordinate{"b", 0}, Coordinate{"c", 0}};
-  KinematicsData d = make_kinematics_data(m);
+  KinematicsWorkspace d = make_kinematics_workspace(m);
   d.q = {0.3, -0.8, 1.1};
   compute_kinematics(m, d);
   const Mat3 expected = rotation_body_fixed_xyz(Vec3(0.3, -0.8, 1.1));
@@ -85,7 +85,7 @@ TEST(Kinematics, CustomJointRotationsAreBodyFixedXYZ) {
 // position, in a model with splines, offsets and non-trivial axes.
 TEST(Kinematics, JacobiansMatchFiniteDifferences) {
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());
-  KinematicsData d = make_kinematics_data(m), dp = d, dm = d;
+  KinematicsWorkspace d = make_kinematics_workspace(m), dp = d, dm = d;
   d.q = {0.2, 0.9, 0.7, -1.1, 0.3, -0.2, -0.15, 0.1};
   compute_kinematics(m, d);
   const Vec3 local(0.03, -0.12, 0.05);
@@ -95,8 +95,8 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
     dm.q = d.q;
     dp.q[k] += h;
     dm.q[k] -= h;
-    compute_kinematics(m, dp, false);
-    compute_kinematics(m, dm, false);
+    compute_kinematics(m, dp, KinematicsLevel::Poses);
+    compute_kinematics(m, dm, KinematicsLevel::Poses);
     for (std::size_t b = 1; b < m.bodies.size(); ++b) {
       const Vec3 x = d.body_in_ground[b].apply(local);
       const Vec3 fd = (dp.body_in_ground[b].apply(local) - dm.body_in_ground[b].apply(local)) / (2 * h);
@@ -111,8 +111,8 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
 TEST(Kinematics, DataForAnotherModelIsRefused) {
   const Model toy = read_osim_file(test::test_data("toy_leg.osim").string());
   const Model seated = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
-  KinematicsData kin = make_kinematics_data(toy);
-  MuscleGeometryData geometry = make_muscle_geometry_data(toy);
+  KinematicsWorkspace kin = make_kinematics_workspace(toy);
+  MuscleGeometryWorkspace geometry = make_muscle_geometry_workspace(toy);
   auto message = [](const auto& f) {
     try {
       f();
@@ -122,17 +122,18 @@ TEST(Kinematics, DataForAnotherModelIsRefused) {
     return std::string("no error");
   };
   const std::string sizes = "(model '" + seated.name + "': " + std::to_string(seated.coordinates.size()) + " coordinates, " +
-                            std::to_string(seated.bodies.size()) + " bodies; data: q of " +
+                            std::to_string(seated.bodies.size()) + " bodies; workspace: q of " +
                             std::to_string(toy.coordinates.size()) + " values";
   EXPECT_NE(message([&] {
               compute_kinematics(seated, kin);
-            }).find("compute_kinematics: the kinematics data was not made for this model " + sizes),
+            }).find("compute_kinematics: the kinematics workspace was not made for this model " + sizes),
             std::string::npos);
-  EXPECT_NE(message([&] { compute_muscle_geometry(seated, kin, geometry); }).find("compute_muscle_geometry: the kinematics data"),
-            std::string::npos);
-  KinematicsData right = make_kinematics_data(seated);
+  EXPECT_NE(
+      message([&] { compute_muscle_geometry(seated, kin, geometry); }).find("compute_muscle_geometry: the kinematics workspace"),
+      std::string::npos);
+  KinematicsWorkspace right = make_kinematics_workspace(seated);
   compute_kinematics(seated, right);
-  EXPECT_NE(message([&] { compute_muscle_geometry(seated, right, geometry); }).find("the muscle geometry data was not made"),
+  EXPECT_NE(message([&] { compute_muscle_geometry(seated, right, geometry); }).find("the muscle geometry workspace was not made"),
             std::string::npos);
   kin.q.push_back(0.0);  // a wrong-length coordinate vector on its own model
   EXPECT_NE(message([&] { compute_kinematics(toy, kin); }).find("q of " + std::to_string(toy.coordinates.size() + 1)),
@@ -150,7 +151,7 @@ TEST(Kinematics, DataForAnotherModelIsRefused) {
             }).find("body " + std::to_string(nb) + " outside"),
             std::string::npos);
   // The same calls with data for their own model work.
-  MuscleGeometryData own = make_muscle_geometry_data(seated);
+  MuscleGeometryWorkspace own = make_muscle_geometry_workspace(seated);
   EXPECT_EQ(message([&] { compute_muscle_geometry(seated, right, own); }), "no error");
 }
 

@@ -65,7 +65,7 @@ TEST(OsimReader, ReadsTheToyModel) {
   EXPECT_NE(m.warnings[0].find("CoordinateActuator (1)"), std::string::npos);
   EXPECT_NE(m.warnings[0].find("MarkerSet (1)"), std::string::npos);
   // The knee translates along its spline while it rotates.
-  KinematicsData d = make_kinematics_data(m);
+  KinematicsWorkspace d = make_kinematics_workspace(m);
   d.q[m.find_coordinate("knee_angle")] = -1.0;
   d.q[m.find_coordinate("hip_flexion")] = 0.0;
   compute_kinematics(m, d);

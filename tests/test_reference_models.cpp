@@ -239,8 +239,8 @@ namespace {
 TEST(ReferenceModels, JointLevelMomentArmsOfCoupledSpine) {
   TRUNKFES_REQUIRE_REFERENCE("Model_Pose2Sim_muscles_flex.osim");
   const Model m = read_osim_file((test::reference_models_dir() / "Model_Pose2Sim_muscles_flex.osim").string());
-  MuscleGeometryData g = make_muscle_geometry_data(m), gp = g, gm = g;
-  KinematicsData k = make_kinematics_data(m), kp = k, km = k;
+  MuscleGeometryWorkspace g = make_muscle_geometry_workspace(m), gp = g, gm = g;
+  KinematicsWorkspace k = make_kinematics_workspace(m), kp = k, km = k;
   k.q[m.find_coordinate("L5_S1_Flex_Ext")] = 0.2;
   k.q[m.find_coordinate("L5_S1_Lat_Bending")] = 0.05;
   apply_couplers(m, k.q);
@@ -255,10 +255,10 @@ TEST(ReferenceModels, JointLevelMomentArmsOfCoupledSpine) {
     km.q = k.q;
     kp.q[c] += h;
     km.q[c] -= h;
-    compute_kinematics(m, kp, false);
-    compute_kinematics(m, km, false);
-    compute_muscle_geometry(m, kp, gp, false);
-    compute_muscle_geometry(m, km, gm, false);
+    compute_kinematics(m, kp, KinematicsLevel::Poses);
+    compute_kinematics(m, km, KinematicsLevel::Poses);
+    compute_muscle_geometry(m, kp, gp, GeometryLevel::Lengths);
+    compute_muscle_geometry(m, km, gm, GeometryLevel::Lengths);
     for (std::size_t i = 0; i < m.muscles.size(); ++i) {
       if (gp.paths[i].wrap_active != gm.paths[i].wrap_active) continue;
       EXPECT_NEAR(g.moment_arm(static_cast<Eigen::Index>(i), c), -(gp.length[i] - gm.length[i]) / (2 * h), 1e-6)

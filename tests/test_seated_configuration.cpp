@@ -36,9 +36,9 @@ struct SeatFrameEnergy {
   double gravity = 0, hand = 0;
 };
 SeatFrameEnergy seat_frame_energy(const Model& m, const SeatedSetup& s, const std::vector<double>& q) {
-  KinematicsData k = make_kinematics_data(m);
+  KinematicsWorkspace k = make_kinematics_workspace(m);
   k.q = q;
-  compute_kinematics(m, k, false);
+  compute_kinematics(m, k, KinematicsLevel::Poses);
   const Transform seat = k.body_in_ground[s.seat_body];
   const Vec3 g_seat = s.seat_orientation_nominal.transpose() * s.gravity_nominal;  // gravity, fixed in the seat's frame
   SeatFrameEnergy e;
@@ -158,13 +158,13 @@ TEST(SeatedConfiguration, SeatedPelvicTiltLeansThePelvisBackAndKeepsTheThoraxUpr
   EXPECT_NEAR(std::acos(g.dot(m.gravity) / g.squaredNorm()) / kDeg, 18.3, 1e-9);
   EXPECT_NEAR(g.z(), 0.0, 1e-12);
   EXPECT_LT(g.x(), 0.0);
-  KinematicsData k = make_kinematics_data(m);
+  KinematicsWorkspace k = make_kinematics_workspace(m);
   apply_posture(m, x.setup.configuration, 0.0, 0.0, k.q);
-  compute_kinematics(m, k, false);
+  compute_kinematics(m, k, KinematicsLevel::Poses);
   const Mat3 thorax = k.body_in_ground[m.find_body("thorax")].R;
-  KinematicsData k0 = make_kinematics_data(m);
+  KinematicsWorkspace k0 = make_kinematics_workspace(m);
   k0.q = m.default_coordinates();
-  compute_kinematics(m, k0, false);
+  compute_kinematics(m, k0, KinematicsLevel::Poses);
   const Mat3 thorax_neutral = k0.body_in_ground[m.find_body("thorax")].R;
   // The thorax's long axis against gravity, tilted model vs untilted at neutral.
   const Vec3 axis = thorax.col(1), axis0 = thorax_neutral.col(1);

@@ -111,7 +111,7 @@ TEST(SeatedModel, LumbarRhythm) {
 // Nominal posture: thorax upright; signs as SPEC section 1 defines them.
 TEST(SeatedModel, NominalPostureAndSigns) {
   const Model& m = seated();
-  KinematicsData d = make_kinematics_data(m);
+  KinematicsWorkspace d = make_kinematics_workspace(m);
   compute_kinematics(m, d);
   const int thorax = m.find_body("thorax"), head = m.find_body("head_neck"), pelvis = m.find_body("pelvis");
   EXPECT_TRUE(d.body_in_ground[thorax].R.isApprox(Mat3::Identity(), 1e-12));

@@ -10,7 +10,7 @@
 namespace trunkfes {
 namespace {
 
-double potential_energy(const Model& m, const KinematicsData& d) {
+double potential_energy(const Model& m, const KinematicsWorkspace& d) {
   double V = 0.0;
   for (std::size_t b = 1; b < m.bodies.size(); ++b)
     V -= m.bodies[b].mass * m.gravity.dot(d.body_in_ground[b].apply(m.bodies[b].mass_center));
@@ -24,14 +24,14 @@ TEST(Gravity, EqualsMinusPotentialGradient) {
   ws.kin.q = {0.3, 0.9, 0.6, -0.9, 0.25, -0.15, 0, 0};
   apply_couplers(m, ws.kin.q);
   evaluate_pose(m, ws);
-  KinematicsData d = make_kinematics_data(m);
+  KinematicsWorkspace d = make_kinematics_workspace(m);
   const double h = 1e-6;
   for (std::size_t k = 0; k < ws.kin.q.size(); ++k) {
     double V[2];
     for (int s = 0; s < 2; ++s) {
       d.q = ws.kin.q;
       d.q[k] += s == 0 ? h : -h;
-      compute_kinematics(m, d, false);
+      compute_kinematics(m, d, KinematicsLevel::Poses);
       V[s] = potential_energy(m, d);
     }
     EXPECT_NEAR(ws.gravity_partial[static_cast<Eigen::Index>(k)], -(V[0] - V[1]) / (2 * h), 1e-6) << m.coordinates[k].name;
@@ -42,7 +42,7 @@ TEST(Gravity, EqualsMinusPotentialGradient) {
       d.q = ws.kin.q;
       d.q[ws.free[j]] += s == 0 ? h : -h;
       apply_couplers(m, d.q);
-      compute_kinematics(m, d, false);
+      compute_kinematics(m, d, KinematicsLevel::Poses);
       V[s] = potential_energy(m, d);
     }
     EXPECT_NEAR(ws.gravity_generalized[static_cast<Eigen::Index>(j)], -(V[0] - V[1]) / (2 * h), 1e-6);
@@ -143,9 +143,9 @@ TEST(DefaultPoseWarnings, NearZeroPathsAndNoMomentArms) {
   mu.wraps.clear();
   ASSERT_NE(mu.points[0].body, mu.points[1].body);
   ASSERT_NE(mu.points[1].kind, PathPointKind::Moving);
-  KinematicsData kin = make_kinematics_data(m);
+  KinematicsWorkspace kin = make_kinematics_workspace(m);
   kin.q = m.default_coordinates();
-  compute_kinematics(m, kin, false);
+  compute_kinematics(m, kin, KinematicsLevel::Poses);
   const Vec3 start = kin.body_in_ground[mu.points[0].body].apply(mu.points[0].frame.apply(mu.points[0].location));
   PathPoint& end = mu.points[1];
   end.location = end.frame.inverse().apply(kin.body_in_ground[end.body].inverse().apply(start + Vec3(0, 2e-4, 0)));

@@ -130,7 +130,7 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
   int feasible = 0;
   for (double pitch : {-20.0, 0.0, 15.0, 30.0})
     for (double roll : {0.0, 5.0}) {
-      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, roll * kDeg, ws, false);
+      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, roll * kDeg, ws, HandLoad::Skip);
       if (!s.feasible) continue;
       ++feasible;
       for (int j = 0; j < 4; ++j) {
@@ -153,7 +153,7 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
   EXPECT_GE(feasible, 6);
   // Tied segments share one excitation: their forces are that excitation times their strength.
   const Case c2 = fx().case_of(2);
-  const PostureSolution s2 = solve_posture(fx().model, fx().setup, c2, 10 * kDeg, 0.0, ws, false);
+  const PostureSolution s2 = solve_posture(fx().model, fx().setup, c2, 10 * kDeg, 0.0, ws, HandLoad::Skip);
   ASSERT_TRUE(s2.feasible);
   for (std::size_t k = 0; k < c2.channels.size(); ++k)
     for (int i : c2.channels[k].muscles) {
@@ -162,7 +162,7 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
     }
   // Muscles outside a case stay silent.
   const Case c23 = fx().case_of(23);
-  const PostureSolution s23 = solve_posture(fx().model, fx().setup, c23, 0.0, 0.0, ws, false);
+  const PostureSolution s23 = solve_posture(fx().model, fx().setup, c23, 0.0, 0.0, ws, HandLoad::Skip);
   ASSERT_TRUE(s23.feasible);
   for (const char* n : {"RA_r", "EO_l", "QL_r", "LD1_r", "AM_l", "SM_r"})
     EXPECT_EQ(s23.force[fx().model.find_muscle(n)], 0.0) << n;
@@ -175,7 +175,7 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
   for (int id : {1, 8, 12})
     for (double pitch : {-10.0, 0.0, 20.0}) {
       const Case c = fx().case_of(id);
-      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, 0.0, ws, true);
+      const PostureSolution s = solve_posture(fx().model, fx().setup, c, pitch * kDeg, 0.0, ws, HandLoad::Maximize);
       if (!s.feasible || s.max_load_unbounded) continue;
       // Step: the load's moment per newton, from the generalized force of the hand points (the
       // load pulls along gravity as the tilted seat sees it, half on each hand).

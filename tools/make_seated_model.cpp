@@ -99,7 +99,7 @@ constexpr double kKneeFlexionDeg = 64.0;
 // --------------------------------------------------------- source geometry
 struct Source {
   Model model;
-  KinematicsData kin;
+  KinematicsWorkspace kin;
   Transform pose(const std::string& body) const {
     const int b = model.find_body(body);
     if (b < 0) throw std::runtime_error(model.source_file + ": no body " + body);
@@ -118,7 +118,7 @@ struct Source {
 
 Source load(const std::string& path, const std::vector<std::pair<std::string, double>>& pose_deg) {
   Source s{read_osim_file(path), {}};
-  s.kin = make_kinematics_data(s.model);
+  s.kin = make_kinematics_workspace(s.model);
   std::vector<std::pair<int, double>> values;
   for (const auto& [c, v] : pose_deg) values.emplace_back(s.model.find_coordinate(c), v * kDeg);
   for (std::size_t c = 0; c < s.model.coordinates.size(); ++c)
@@ -128,7 +128,7 @@ Source load(const std::string& path, const std::vector<std::pair<std::string, do
       if (!set) values.emplace_back(static_cast<int>(c), 0.0);  // neutral: every angle 0
     }
   set_coordinates(s.model, s.kin, values);
-  compute_kinematics(s.model, s.kin, false);
+  compute_kinematics(s.model, s.kin, KinematicsLevel::Poses);
   return s;
 }
 
@@ -913,11 +913,11 @@ int main(int argc, char** argv) {
       return sum / weight;
     }();
     const Model first = read_osim_string(build(0.0), "first pass");
-    KinematicsData kin = make_kinematics_data(first);
+    KinematicsWorkspace kin = make_kinematics_workspace(first);
     // The lumbar spine at its neutral posture (every lumbar angle zero), as the source's neutral
     // posture is; the ES line does not cross the hips.
     kin.q = first.default_coordinates();
-    compute_kinematics(first, kin, false);
+    compute_kinematics(first, kin, KinematicsLevel::Poses);
     MusclePath path;
     compute_path(first, kin, first.find_muscle("ES_r"), path);
     const auto& es = params("ES");

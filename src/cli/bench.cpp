@@ -147,7 +147,7 @@ void add_bench(CLI::App& app) {
         const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
         for (double pitch = -25; pitch <= 55; pitch += 5)
           for (double roll = 0; roll <= 20; roll += 5) {
-            const PostureSolution sol = solve_posture(m, setup, c, pitch * M_PI / 180, roll * M_PI / 180, sw, false);
+            const PostureSolution sol = solve_posture(m, setup, c, pitch * M_PI / 180, roll * M_PI / 180, sw, HandLoad::Skip);
             const ChannelQp cq = channels_that_pull(sw);
             Qp q{cq.D, sol.required_moment, cq.A};
             qps->push_back(q);

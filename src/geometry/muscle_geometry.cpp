@@ -46,7 +46,7 @@ void remove_wrap_nodes(std::vector<PathNode>& nodes, int wrap) {
 // tries every segment of its point range; a segment passing through the
 // object wins at once, otherwise the constrained wrap that lengthens the path
 // least. With two or more wraps the pass is repeated until the length settles.
-void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu, MusclePath& path) {
+void apply_wraps(const Model& model, const KinematicsWorkspace& kin, const Muscle& mu, MusclePath& path) {
   const int nw = static_cast<int>(mu.wraps.size());
   std::vector<int> order(nw);
   for (int i = 0; i < nw; ++i) order[i] = i;
@@ -144,8 +144,8 @@ void apply_wraps(const Model& model, const KinematicsData& kin, const Muscle& mu
 // Generalized force of a unit path tension: each straight segment pulls its
 // end points along its unit vector; wrap contact points ride on the wrap body
 // (exact for shortest paths: the envelope theorem).
-void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const MusclePath& path, std::vector<PointForce>& forces,
-                          std::vector<Vec3>& force, std::vector<double>& dl_dq) {
+void analytic_moment_arms(const KinematicsWorkspace& kin, const Muscle& mu, const MusclePath& path,
+                          std::vector<PointForce>& forces, std::vector<Vec3>& force, std::vector<double>& dl_dq) {
   std::fill(dl_dq.begin(), dl_dq.end(), 0.0);
   forces.clear();
   const auto& n = path.nodes;
@@ -191,8 +191,8 @@ void analytic_moment_arms(const KinematicsData& kin, const Muscle& mu, const Mus
 
 }  // namespace
 
-MuscleGeometryData make_muscle_geometry_data(const Model& model) {
-  MuscleGeometryData d;
+MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model) {
+  MuscleGeometryWorkspace d;
   d.length.assign(model.muscles.size(), 0.0);
   d.moment_arm =
       Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()), static_cast<Eigen::Index>(model.coordinates.size()));
@@ -200,11 +200,11 @@ MuscleGeometryData make_muscle_geometry_data(const Model& model) {
   return d;
 }
 
-void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path) {
+void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle, MusclePath& path) {
   if (muscle < 0 || static_cast<std::size_t>(muscle) >= model.muscles.size())
     throw std::invalid_argument("compute_path: muscle index " + std::to_string(muscle) + " outside the model's " +
                                 std::to_string(model.muscles.size()) + " muscles");
-  check_kinematics_data(model, kin, "compute_path");
+  check_kinematics_workspace(model, kin, "compute_path");
   const Muscle& mu = model.muscles[muscle];
   path.nodes.clear();
   path.wrap_active.assign(mu.wraps.size(), 0);
@@ -224,15 +224,17 @@ void compute_path(const Model& model, const KinematicsData& kin, int muscle, Mus
   path.length = path_length(path.nodes);
 }
 
-void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data, bool with_moment_arms) {
-  check_kinematics_data(model, kin, "compute_muscle_geometry");
+void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
+                             GeometryLevel level) {
+  const bool with_moment_arms = level == GeometryLevel::LengthsAndMomentArms;
+  check_kinematics_workspace(model, kin, "compute_muscle_geometry");
   if (data.length.size() != model.muscles.size() || data.paths.size() != model.muscles.size() ||
       data.moment_arm.rows() != static_cast<Eigen::Index>(model.muscles.size()) ||
       data.moment_arm.cols() != static_cast<Eigen::Index>(model.coordinates.size()))
-    throw std::invalid_argument("compute_muscle_geometry: the muscle geometry data was not made for this model (model '" +
+    throw std::invalid_argument("compute_muscle_geometry: the muscle geometry workspace was not made for this model (model '" +
                                 model.name + "': " + std::to_string(model.muscles.size()) + " muscles, " +
                                 std::to_string(model.coordinates.size()) +
-                                " coordinates; data: " + std::to_string(data.length.size()) + " muscles, " +
+                                " coordinates; workspace: " + std::to_string(data.length.size()) + " muscles, " +
                                 std::to_string(data.moment_arm.cols()) + " coordinates)");
   const int nm = static_cast<int>(model.muscles.size());
   for (int m = 0; m < nm; ++m) {

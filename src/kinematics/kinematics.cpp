@@ -6,8 +6,8 @@
 
 namespace trunkfes {
 
-KinematicsData make_kinematics_data(const Model& model) {
-  KinematicsData d;
+KinematicsWorkspace make_kinematics_workspace(const Model& model) {
+  KinematicsWorkspace d;
   d.q = model.default_coordinates();
   d.body_in_ground.assign(model.bodies.size(), Transform{});
   d.body_jacobian.assign(model.bodies.size(), BodyJacobian::Zero(6, static_cast<Eigen::Index>(model.coordinates.size())));
@@ -24,18 +24,18 @@ KinematicsData make_kinematics_data(const Model& model) {
   return d;
 }
 
-void check_kinematics_data(const Model& model, const KinematicsData& data, const char* where) {
+void check_kinematics_workspace(const Model& model, const KinematicsWorkspace& data, const char* where) {
   const std::size_t nq = model.coordinates.size(), nb = model.bodies.size();
   if (data.q.size() == nq && data.body_in_ground.size() == nb && data.body_jacobian.size() == nb &&
       data.body_coordinates.size() == nb)
     return;
-  throw std::invalid_argument(std::string(where) + ": the kinematics data was not made for this model (model '" + model.name +
-                              "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) + " bodies; data: q of " +
-                              std::to_string(data.q.size()) + " values, " + std::to_string(data.body_in_ground.size()) +
-                              " bodies)");
+  throw std::invalid_argument(std::string(where) + ": the kinematics workspace was not made for this model (model '" +
+                              model.name + "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) +
+                              " bodies; workspace: q of " + std::to_string(data.q.size()) + " values, " +
+                              std::to_string(data.body_in_ground.size()) + " bodies)");
 }
 
-void set_coordinates(const Model& model, KinematicsData& data, const std::vector<std::pair<int, double>>& values) {
+void set_coordinates(const Model& model, KinematicsWorkspace& data, const std::vector<std::pair<int, double>>& values) {
   data.q.resize(model.coordinates.size());
   for (std::size_t i = 0; i < data.q.size(); ++i) data.q[i] = model.coordinates[i].default_value;
   for (const auto& [c, v] : values) {
@@ -47,8 +47,9 @@ void set_coordinates(const Model& model, KinematicsData& data, const std::vector
   apply_couplers(model, data.q);
 }
 
-void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians) {
-  check_kinematics_data(model, data, "compute_kinematics");
+void compute_kinematics(const Model& model, KinematicsWorkspace& data, KinematicsLevel level) {
+  const bool with_jacobians = level == KinematicsLevel::PosesAndJacobians;
+  check_kinematics_workspace(model, data, "compute_kinematics");
   const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   data.body_in_ground[0] = Transform{};
   if (with_jacobians) data.body_jacobian[0].setZero(6, nq);
@@ -63,7 +64,7 @@ void compute_kinematics(const Model& model, KinematicsData& data, bool with_jaco
     if (with_jacobians) {
       // Only the columns of the coordinates that move the body can be
       // nonzero, and which ones is fixed by the tree: copy the parent's and
-      // reset the joint's own (the rest stays zero from make_kinematics_data).
+      // reset the joint's own (the rest stays zero from make_kinematics_workspace).
       J = &data.body_jacobian[j.child_body];
       const BodyJacobian& JP = data.body_jacobian[j.parent_body];
       if (J->cols() != nq) J->setZero(6, nq);

@@ -6,11 +6,11 @@
 
 namespace trunkfes {
 
-Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin) {
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin) {
   return gravity_generalized_force(model, kin, model.gravity);
 }
 
-Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin, const Vec3& gravity) {
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity) {
   const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   Eigen::VectorXd Q = Eigen::VectorXd::Zero(nq);
   for (std::size_t b = 1; b < model.bodies.size(); ++b) {
@@ -26,7 +26,7 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsDa
   return Q;
 }
 
-Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x, const Vec3& F) {
+Eigen::VectorXd point_force_generalized_force(const KinematicsWorkspace& kin, int body, const Vec3& x, const Vec3& F) {
   if (body < 0 || static_cast<std::size_t>(body) >= kin.body_jacobian.size() || !kin.has_jacobians)
     throw std::invalid_argument("point_force_generalized_force: body " + std::to_string(body) + " outside the data's " +
                                 std::to_string(kin.body_jacobian.size()) + " bodies, or no Jacobians computed");
@@ -60,8 +60,8 @@ namespace trunkfes {
 
 PoseWorkspace make_pose_workspace(const Model& model) {
   PoseWorkspace ws;
-  ws.kin = make_kinematics_data(model);
-  ws.geometry = make_muscle_geometry_data(model);
+  ws.kin = make_kinematics_workspace(model);
+  ws.geometry = make_muscle_geometry_workspace(model);
   ws.free = model.free_coordinates();
   ws.gravity = model.gravity;
   return ws;
@@ -89,8 +89,8 @@ std::vector<std::string> default_pose_muscle_warnings(const Model& model) {
 }
 
 void evaluate_pose_joint_level(const Model& model, PoseWorkspace& ws) {
-  compute_kinematics(model, ws.kin, true);
-  compute_muscle_geometry(model, ws.kin, ws.geometry, true);
+  compute_kinematics(model, ws.kin, KinematicsLevel::PosesAndJacobians);
+  compute_muscle_geometry(model, ws.kin, ws.geometry, GeometryLevel::LengthsAndMomentArms);
   ws.gravity_partial = gravity_generalized_force(model, ws.kin, ws.gravity);
 }
 

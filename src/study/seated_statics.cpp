@@ -73,9 +73,9 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   if (s.seat_body < 0)
     throw std::invalid_argument(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
   {
-    KinematicsData kin = make_kinematics_data(model);
+    KinematicsWorkspace kin = make_kinematics_workspace(model);
     apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
-    compute_kinematics(model, kin, false);
+    compute_kinematics(model, kin, KinematicsLevel::Poses);
     s.seat_orientation_nominal = kin.body_in_ground[s.seat_body].R;
     s.gravity_nominal = model.gravity;
     if (s.configuration.pelvic_tilt != 0.0) {
@@ -85,10 +85,10 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
           model.joints[static_cast<std::size_t>(model.coordinates[static_cast<std::size_t>(pitch.move.front().first)].joint)]
               .child_body;
       auto relative = [&](double angle) {
-        KinematicsData k = make_kinematics_data(model);
+        KinematicsWorkspace k = make_kinematics_workspace(model);
         apply_posture(model, s.configuration, 0.0, 0.0, k.q);
         set_posture_angle(model, pitch, pitch.sum.of(k.q) + angle, k.q);
-        compute_kinematics(model, k, false);
+        compute_kinematics(model, k, KinematicsLevel::Poses);
         return Mat3(k.body_in_ground[s.seat_body].R.transpose() * k.body_in_ground[pelvis].R);
       };
       constexpr double h = 1e-4;
@@ -157,7 +157,7 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
 
 namespace {
 // Gravity as the seat sees it: fixed in the seat body's frame.
-Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsData& kin) {
+Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsWorkspace& kin) {
   if (s.seat_body == 0) return s.gravity_nominal;
   return kin.body_in_ground[s.seat_body].R * s.seat_orientation_nominal.transpose() * s.gravity_nominal;
 }
@@ -165,7 +165,7 @@ Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsData& kin)
 
 Vec3 nominal_seat_gravity(const Model&, const SeatedSetup& setup) { return setup.gravity_nominal; }
 
-Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s, const KinematicsData& kin,
+Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin,
                                        const Eigen::VectorXd& gravity_partial, const Vec3& pose_gravity) {
   Eigen::VectorXd Q;
   const Vec3 g = seat_gravity(model, s, kin);
@@ -190,7 +190,7 @@ Eigen::VectorXd seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorX
   return out;
 }
 
-Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsData& kin) {
+Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin) {
   const auto n = static_cast<Eigen::Index>(s.dofs.size());
   Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
   if (s.hand_points.empty()) return out;
@@ -205,7 +205,7 @@ Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s
   return out;
 }
 
-double dof_moment_arm(const MuscleGeometryData& geometry, const EquilibriumDof& dof, int muscle) {
+double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle) {
   double r = 0.0;
   for (const auto& [k, w] : dof.direction.terms) r += w * geometry.moment_arm(muscle, k);
   return r;
@@ -286,15 +286,16 @@ std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::Vecto
 }
 
 PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Case& c, double pitch, double roll,
-                              SeatedWorkspace& ws, bool with_load) {
+                              SeatedWorkspace& ws, HandLoad load) {
   PostureSolution sol;
   evaluate_seated_posture(model, s, pitch, roll, ws, sol);
-  solve_evaluated_posture(model, s, c, ws, sol, with_load);
+  solve_evaluated_posture(model, s, c, ws, sol, load);
   return sol;
 }
 
 void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws, PostureSolution& sol,
-                             bool with_load) {
+                             HandLoad load) {
+  bool with_load = load == HandLoad::Maximize;
   const std::vector<double>& q = ws.pose.kin.q;
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const auto& L5 = s.subject.lumbosacral;

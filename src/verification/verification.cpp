@@ -1223,7 +1223,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     int count = 0;
     for (std::size_t ip = 0; ip < pitch.size(); ++ip)
       for (std::size_t ir = 0; ir < roll.size(); ++ir) {
-        ok[ip * roll.size() + ir] = solve_posture(model, nd, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, false).feasible;
+        ok[ip * roll.size() + ir] = solve_posture(model, nd, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, HandLoad::Skip).feasible;
         count += ok[ip * roll.size() + ir];
       }
     rep.nd_feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());

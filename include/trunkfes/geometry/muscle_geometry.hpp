@@ -42,7 +42,7 @@ struct MusclePath {
 };
 
 // Scratch and results for all muscles, one per thread.
-struct MuscleGeometryData {
+struct MuscleGeometryWorkspace {
   std::vector<double> length;     // per muscle
   Eigen::MatrixXd moment_arm;     // muscles x coordinates, partial (joint-level)
   std::vector<MusclePath> paths;  // per muscle
@@ -51,17 +51,20 @@ struct MuscleGeometryData {
   std::vector<double> length_gradient;  // scratch: dl/dq of one muscle, per coordinate (m/rad or m/m)
 };
 
-MuscleGeometryData make_muscle_geometry_data(const Model& model);
+MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model);
 
 // Path of one muscle (index 0 to muscles - 1) at the pose in `kin` (kinematics must be current).
 // Throws std::invalid_argument for an index outside the model or data made for another model.
-void compute_path(const Model& model, const KinematicsData& kin, int muscle, MusclePath& path);
+void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle, MusclePath& path);
 
-// Lengths of all muscles and, when `with_moment_arms`, partial moment arms
+// What compute_muscle_geometry computes: lengths only, or lengths and partial moment arms.
+enum class GeometryLevel { Lengths, LengthsAndMomentArms };
+
+// Lengths of all muscles and, at LengthsAndMomentArms, partial moment arms
 // about every coordinate (kin must then hold Jacobians). Generalized moment
 // arms about free coordinates are coupler_jacobian(model, q)^T applied to a row. `kin` and `data`
 // must be made for `model` (std::invalid_argument otherwise).
-void compute_muscle_geometry(const Model& model, const KinematicsData& kin, MuscleGeometryData& data,
-                             bool with_moment_arms = true);
+void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
+                             GeometryLevel level = GeometryLevel::LengthsAndMomentArms);
 
 }  // namespace trunkfes

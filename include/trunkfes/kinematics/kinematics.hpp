@@ -1,6 +1,6 @@
 // Forward kinematics over the joint tree, with the derivative of every body's
 // pose with respect to every coordinate ("partial" Jacobians: each coordinate
-// moved alone, couplers not applied). Free functions over (Model, Data).
+// moved alone, couplers not applied). Free functions over (Model, workspace).
 #pragma once
 #include <vector>
 
@@ -11,7 +11,7 @@ namespace trunkfes {
 using BodyJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 // Per-thread kinematic state and scratch.
-struct KinematicsData {
+struct KinematicsWorkspace {
   std::vector<double> q;                  // every coordinate (rad or m), couplers applied by the caller
   std::vector<Transform> body_in_ground;  // X_GB per body
   // Column k: d/dq_k of the body's motion as a twist at the ground origin:
@@ -24,24 +24,28 @@ struct KinematicsData {
   std::vector<std::vector<int>> body_coordinates;
 };
 
-KinematicsData make_kinematics_data(const Model& model);
+KinematicsWorkspace make_kinematics_workspace(const Model& model);
 
 // Entry check (as Pinocchio's model.check(data)): `data` was made for a model of this one's sizes
 // (q of nq values, one pose and one Jacobian per body). Throws std::invalid_argument naming `where`
-// and both sizes; every stage that takes a KinematicsData calls it first.
-void check_kinematics_data(const Model& model, const KinematicsData& data, const char* where);
+// and both sizes; every stage that takes a KinematicsWorkspace calls it first.
+void check_kinematics_workspace(const Model& model, const KinematicsWorkspace& data, const char* where);
 
-// Fills body_in_ground (and body_jacobian when with_jacobians) from data.q.
-void compute_kinematics(const Model& model, KinematicsData& data, bool with_jacobians = true);
+// What compute_kinematics computes: body poses only, or poses and the partial Jacobians.
+enum class KinematicsLevel { Poses, PosesAndJacobians };
+
+// Fills body_in_ground (and body_jacobian at PosesAndJacobians) from data.q.
+void compute_kinematics(const Model& model, KinematicsWorkspace& data,
+                        KinematicsLevel level = KinematicsLevel::PosesAndJacobians);
 
 // d x / d q_k for a point x (in ground) fixed on `body`.
-inline Vec3 point_jacobian_column(const KinematicsData& data, int body, const Vec3& x, Eigen::Index k) {
+inline Vec3 point_jacobian_column(const KinematicsWorkspace& data, int body, const Vec3& x, Eigen::Index k) {
   const auto col = data.body_jacobian[body].col(k);
   return col.tail<3>() + col.head<3>().cross(x);
 }
 
 // Sets data.q to the model's defaults, then each (coordinate, value) pair,
 // then applies the couplers.
-void set_coordinates(const Model& model, KinematicsData& data, const std::vector<std::pair<int, double>>& values);
+void set_coordinates(const Model& model, KinematicsWorkspace& data, const std::vector<std::pair<int, double>>& values);
 
 }  // namespace trunkfes

@@ -1,7 +1,7 @@
 // The immutable musculoskeletal model: bodies, joints, coordinates, coupler
 // constraints, wrap objects and muscles. Built by a model-file reader (or in
-// code), then only read: per-thread scratch lives in the workspaces (KinematicsData,
-// MuscleGeometryData, PoseWorkspace, SeatedWorkspace), made for one model and checked against it.
+// code), then only read: per-thread scratch lives in the workspaces (KinematicsWorkspace,
+// MuscleGeometryWorkspace, PoseWorkspace, SeatedWorkspace), made for one model and checked against it.
 // Units: metres, kilograms, newtons, radians (degrees only at the edges).
 #pragma once
 #include <array>

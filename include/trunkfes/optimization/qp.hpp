@@ -38,7 +38,7 @@ struct QpWorkspace {
 struct QpOptions {
   double rank_tolerance = 1e-10;         // relative, for dropping dependent moment rows
   double feasibility_tolerance = 1e-12;  // absolute slack on the bounds
-  // Try a semismooth Newton step on the 4-dimensional dual first; it is used
+  // Try a semismooth Newton step on the dual (one variable per equality row) first; it is used
   // only when it yields a KKT certificate (moment residual <= 1e-11 relative),
   // otherwise the dual active-set method decides (always, when infeasible).
   bool fast_path = true;

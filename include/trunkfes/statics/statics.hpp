@@ -12,12 +12,12 @@ namespace trunkfes {
 // Positive Q_k: gravity pushes q_k up. For a joint coordinate this is the
 // moment of gravity of all bodies distal to the joint about that axis.
 // Generalized (couplers applied): coupler_jacobian(model, q)^T * Q.
-Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin);
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin);
 // The same for gravity of another direction (a seat tilted in ground).
-Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsData& kin, const Vec3& gravity);
+Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity);
 
 // Same for a force F (ground, N) applied at point x (ground) fixed on `body`.
-Eigen::VectorXd point_force_generalized_force(const KinematicsData& kin, int body, const Vec3& x_ground,
+Eigen::VectorXd point_force_generalized_force(const KinematicsWorkspace& kin, int body, const Vec3& x_ground,
                                               const Vec3& force_ground);
 
 struct MusculotendonState {
@@ -40,8 +40,8 @@ namespace trunkfes {
 // generalized (couplers applied) moment arms about the free coordinates and
 // gravity forces. Set ws.kin.q (with couplers applied), then evaluate_pose.
 struct PoseWorkspace {
-  KinematicsData kin;
-  MuscleGeometryData geometry;
+  KinematicsWorkspace kin;
+  MuscleGeometryWorkspace geometry;
   std::vector<int> free;                    // free coordinate indices (columns below)
   Eigen::MatrixXd coupler;                  // dq/dq, nq x nq
   Eigen::MatrixXd moment_arm_generalized;   // muscles x free coordinates

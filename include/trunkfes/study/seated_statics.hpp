@@ -90,14 +90,14 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
 // the pose in `kin` (Jacobians computed): of gravity (gravity_partial: gravity
 // `pose_gravity` on every coordinate, from evaluate_pose; reused when it is
 // the seat's), and of a unit downward load shared by the hand points.
-Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& setup, const KinematicsData& kin,
+Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin,
                                        const Eigen::VectorXd& gravity_partial, const Vec3& pose_gravity);  // per coordinate
 // Gravity (m/s^2, ground frame) as the seat sees it at the nominal posture.
 Vec3 nominal_seat_gravity(const Model& model, const SeatedSetup& setup);
 Eigen::VectorXd seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_partial);  // per DOF
-Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsData& kin);
+Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
-double dof_moment_arm(const MuscleGeometryData& geometry, const EquilibriumDof& dof, int muscle);
+double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
 // Per-thread workspace.
 struct SeatedWorkspace {
@@ -127,10 +127,13 @@ ChannelQp channels_that_pull(const SeatedWorkspace& ws);
 void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, double trunk_pitch_rad, double trunk_roll_rad,
                              SeatedWorkspace& ws, PostureSolution& sol);
 
+// Whether a solve also finds the maximum hand load (an LP per posture).
+enum class HandLoad { Skip, Maximize };
+
 // The case's part of solve_posture, on the posture evaluate_seated_posture left
 // in ws and sol (so one evaluation serves every case of a study).
 void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const Case& c, SeatedWorkspace& ws,
-                             PostureSolution& sol, bool with_load = true);
+                             PostureSolution& sol, HandLoad load = HandLoad::Maximize);
 
 // The invariant every feasible answer is checked against before it is
 // reported (issue 11): excitations u (per channel) finite and in [0, 1]
@@ -139,9 +142,9 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const
 inline constexpr double kExcitationSlack = 1e-9, kMomentTolerance = 1e-6;
 std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b);
 
-// Solves one posture for one case. `with_load` adds the maximum-load LP.
+// Solves one posture for one case; HandLoad::Maximize adds the maximum-load LP.
 // Throws std::runtime_error if the QP's answer breaks that invariant.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,
-                              double trunk_roll_rad, SeatedWorkspace& ws, bool with_load = true);
+                              double trunk_roll_rad, SeatedWorkspace& ws, HandLoad load = HandLoad::Maximize);
 
 }  // namespace trunkfes
