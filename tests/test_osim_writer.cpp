@@ -107,8 +107,8 @@ RoundTrip expect_round_trip(const Model& a) {
             std::max(r.worst_moment_arm, std::abs(wa.geometry.moment_arm(i, k) - wb.geometry.moment_arm(muscle[i], coord[k])));
     }
     for (std::size_t k = 0; k < q.size(); ++k)
-      r.worst_gravity = std::max(r.worst_gravity, std::abs(wa.gravity_partial[k] - wb.gravity_partial[coord[k]]) /
-                                                      std::max(1.0, std::abs(wa.gravity_partial[k])));
+      r.worst_gravity = std::max(r.worst_gravity, std::abs(wa.gravity_joint_level[k] - wb.gravity_joint_level[coord[k]]) /
+                                                      std::max(1.0, std::abs(wa.gravity_joint_level[k])));
   }
   EXPECT_LE(r.worst_length, 1e-9);
   EXPECT_LE(r.worst_moment_arm, 1e-9);

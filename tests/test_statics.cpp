@@ -17,7 +17,7 @@ double potential_energy(const Model& m, const KinematicsWorkspace& d) {
   return V;
 }
 
-// Q = -dV/dq, partial (each coordinate alone) and generalized (couplers on).
+// Q = -dV/dq, joint-level (each coordinate alone) and generalized (couplers on).
 TEST(Gravity, EqualsMinusPotentialGradient) {
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());
   PoseWorkspace ws = make_pose_workspace(m);
@@ -34,7 +34,7 @@ TEST(Gravity, EqualsMinusPotentialGradient) {
       compute_kinematics(m, d, KinematicsLevel::Poses);
       V[s] = potential_energy(m, d);
     }
-    EXPECT_NEAR(ws.gravity_partial[static_cast<Eigen::Index>(k)], -(V[0] - V[1]) / (2 * h), 1e-6) << m.coordinates[k].name;
+    EXPECT_NEAR(ws.gravity_joint_level[static_cast<Eigen::Index>(k)], -(V[0] - V[1]) / (2 * h), 1e-6) << m.coordinates[k].name;
   }
   for (std::size_t j = 0; j < ws.free.size(); ++j) {
     double V[2];

@@ -163,7 +163,7 @@ void add_muscle_analysis(CLI::App& app) {
       pose_cells(gravity);
       for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << format_number(ws.gravity_generalized[f]);
       if (coupled)
-        for (int c : unlocked) gravity << "," << format_number(ws.gravity_partial[c]);
+        for (int c : unlocked) gravity << "," << format_number(ws.gravity_joint_level[c]);
       gravity << "\n";
     }
     write_file_atomically(folder.staging() / "muscles.csv", muscles.str());

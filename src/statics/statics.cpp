@@ -91,7 +91,7 @@ std::vector<std::string> default_pose_muscle_warnings(const Model& model) {
 void evaluate_pose_joint_level(const Model& model, PoseWorkspace& ws) {
   compute_kinematics(model, ws.kin, KinematicsLevel::PosesAndJacobians);
   compute_muscle_geometry(model, ws.kin, ws.geometry, GeometryLevel::LengthsAndMomentArms);
-  ws.gravity_partial = gravity_generalized_force(model, ws.kin, ws.gravity);
+  ws.gravity_joint_level = gravity_generalized_force(model, ws.kin, ws.gravity);
 }
 
 void evaluate_pose(const Model& model, PoseWorkspace& ws) {
@@ -102,26 +102,26 @@ void evaluate_pose(const Model& model, PoseWorkspace& ws) {
     ws.gravity_generalized.resize(nf);
     for (Eigen::Index j = 0; j < nf; ++j) {
       ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(ws.free[j]);
-      ws.gravity_generalized[j] = ws.gravity_partial[ws.free[j]];
+      ws.gravity_generalized[j] = ws.gravity_joint_level[ws.free[j]];
     }
     return;
   }
-  // Generalized = partial about the free coordinate plus, for each coupled
-  // coordinate, its partial times dq_dependent/dq_free (C is sparse).
+  // Generalized = joint-level about the free coordinate plus, for each coupled
+  // coordinate, its joint-level value times dq_dependent/dq_free (C is sparse).
   ws.coupler = coupler_jacobian(model, ws.kin.q);
   ws.moment_arm_generalized.resize(ws.geometry.moment_arm.rows(), nf);
   ws.gravity_generalized.resize(nf);
   for (Eigen::Index j = 0; j < nf; ++j) {
     const int f = ws.free[j];
     ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(f);
-    ws.gravity_generalized[j] = ws.gravity_partial[f];
+    ws.gravity_generalized[j] = ws.gravity_joint_level[f];
   }
   for (const CouplerConstraint& c : model.couplers)
     for (Eigen::Index j = 0; j < nf; ++j) {
       const double dq = ws.coupler(c.dependent, ws.free[j]);
       if (dq == 0.0) continue;
       ws.moment_arm_generalized.col(j) += dq * ws.geometry.moment_arm.col(c.dependent);
-      ws.gravity_generalized[j] += dq * ws.gravity_partial[c.dependent];
+      ws.gravity_generalized[j] += dq * ws.gravity_joint_level[c.dependent];
     }
 }
 

@@ -165,11 +165,11 @@ Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsWorkspace&
 
 Vec3 nominal_seat_gravity(const Model&, const SeatedSetup& setup) { return setup.gravity_nominal; }
 
-Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin,
-                                       const Eigen::VectorXd& gravity_partial, const Vec3& pose_gravity) {
+Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin,
+                                           const Eigen::VectorXd& gravity_joint_level, const Vec3& pose_gravity) {
   Eigen::VectorXd Q;
   const Vec3 g = seat_gravity(model, s, kin);
-  Q = (g - pose_gravity).norm() <= 1e-12 * g.norm() ? gravity_partial : gravity_generalized_force(model, kin, g);
+  Q = (g - pose_gravity).norm() <= 1e-12 * g.norm() ? gravity_joint_level : gravity_generalized_force(model, kin, g);
   if (s.seat_body != 0) {
     // Relative to the seat: minus the generalized force of the whole weight acting
     // at the seat-fixed point where the centre of mass is (what moving the seat alone does).
@@ -263,7 +263,7 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
         break;
     }
   }
-  ws.gravity = seated_gravity_partial(model, s, ws.pose.kin, ws.pose.gravity_partial, ws.pose.gravity);
+  ws.gravity = seated_gravity_joint_level(model, s, ws.pose.kin, ws.pose.gravity_joint_level, ws.pose.gravity);
   sol.gravity_moment = seated_gravity_moment(s, ws.gravity);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);
 }

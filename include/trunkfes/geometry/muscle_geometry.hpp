@@ -44,7 +44,7 @@ struct MusclePath {
 // Scratch and results for all muscles, one per thread.
 struct MuscleGeometryWorkspace {
   std::vector<double> length;     // per muscle
-  Eigen::MatrixXd moment_arm;     // muscles x coordinates, partial (joint-level)
+  Eigen::MatrixXd moment_arm;     // muscles x coordinates, joint-level (each coordinate moved alone)
   std::vector<MusclePath> paths;  // per muscle
   std::vector<PointForce> forces;
   std::vector<Vec3> node_forces;
@@ -57,10 +57,10 @@ MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model);
 // Throws std::invalid_argument for an index outside the model or data made for another model.
 void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle, MusclePath& path);
 
-// What compute_muscle_geometry computes: lengths only, or lengths and partial moment arms.
+// What compute_muscle_geometry computes: lengths only, or lengths and joint-level moment arms.
 enum class GeometryLevel { Lengths, LengthsAndMomentArms };
 
-// Lengths of all muscles and, at LengthsAndMomentArms, partial moment arms
+// Lengths of all muscles and, at LengthsAndMomentArms, joint-level moment arms
 // about every coordinate (kin must then hold Jacobians). Generalized moment
 // arms about free coordinates are coupler_jacobian(model, q)^T applied to a row. `kin` and `data`
 // must be made for `model` (std::invalid_argument otherwise).

@@ -159,7 +159,7 @@ inline int driving_coordinate(const Model& model, int k) {
 void apply_couplers(const Model& model, std::vector<double>& q);
 
 // dq/dq_free: nq x nq matrix, identity on free/locked coordinates, coupler
-// derivatives on dependent ones. Generalized quantities = C^T * partials.
+// derivatives on dependent ones. Generalized quantities = C^T * joint-level ones.
 Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& q);
 
 // Checks the model's internal consistency (indices, tree order, positive

@@ -7,7 +7,7 @@
 
 namespace trunkfes {
 
-// Generalized gravity force on every coordinate, partial (each coordinate
+// Generalized gravity force on every coordinate, joint-level (each coordinate
 // moved alone, couplers not applied): Q_k = sum_b m_b g . d c_b / d q_k.
 // Positive Q_k: gravity pushes q_k up. For a joint coordinate this is the
 // moment of gravity of all bodies distal to the joint about that axis.
@@ -45,7 +45,7 @@ struct PoseWorkspace {
   std::vector<int> free;                    // free coordinate indices (columns below)
   Eigen::MatrixXd coupler;                  // dq/dq, nq x nq
   Eigen::MatrixXd moment_arm_generalized;   // muscles x free coordinates
-  Eigen::VectorXd gravity_partial;          // per coordinate, each moved alone
+  Eigen::VectorXd gravity_joint_level;      // per coordinate, each moved alone
   Eigen::VectorXd gravity_generalized;      // per free coordinate
   Vec3 gravity = Vec3(0.0, -9.80665, 0.0);  // the gravity those use (m/s^2, ground): the model's, or a seat's
 };
@@ -57,7 +57,7 @@ std::vector<std::string> default_pose_muscle_warnings(const Model& model);
 
 PoseWorkspace make_pose_workspace(const Model& model);  // gravity = the model's
 void evaluate_pose(const Model& model, PoseWorkspace& ws);
-// The joint-level part only (kinematics, lengths, partial moment arms, gravity_partial): what
+// The joint-level part only (kinematics, lengths, joint-level moment arms, gravity_joint_level): what
 // seated statics uses; moment_arm_generalized and gravity_generalized are left as they were.
 void evaluate_pose_joint_level(const Model& model, PoseWorkspace& ws);
 

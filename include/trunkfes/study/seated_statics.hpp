@@ -87,14 +87,15 @@ struct SeatedSetup {
 SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject);
 
 // Generalized forces about the equilibrium DOFs, relative to the seat body, at
-// the pose in `kin` (Jacobians computed): of gravity (gravity_partial: gravity
+// the pose in `kin` (Jacobians computed): of gravity (gravity_joint_level: gravity
 // `pose_gravity` on every coordinate, from evaluate_pose; reused when it is
 // the seat's), and of a unit downward load shared by the hand points.
-Eigen::VectorXd seated_gravity_partial(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin,
-                                       const Eigen::VectorXd& gravity_partial, const Vec3& pose_gravity);  // per coordinate
+Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin,
+                                           const Eigen::VectorXd& gravity_joint_level,
+                                           const Vec3& pose_gravity);  // per coordinate
 // Gravity (m/s^2, ground frame) as the seat sees it at the nominal posture.
 Vec3 nominal_seat_gravity(const Model& model, const SeatedSetup& setup);
-Eigen::VectorXd seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_partial);  // per DOF
+Eigen::VectorXd seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_joint_level);  // per DOF
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
@@ -104,7 +105,7 @@ struct SeatedWorkspace {
   PoseWorkspace pose;
   QpWorkspace qp;
   Eigen::VectorXd D, b;
-  Eigen::VectorXd gravity;  // seated_gravity_partial at the last posture
+  Eigen::VectorXd gravity;  // seated_gravity_joint_level at the last posture
   Eigen::MatrixXd A;
   std::vector<double> q;
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
