@@ -23,6 +23,29 @@ namespace trunkfes::cli {
 namespace {
 
 // Poses drawn uniformly inside each free coordinate's range (seeded: repeatable).
+// Times one full seated posture evaluation (posture to coordinates, kinematics, every length,
+// joint-level moment arms, gravity, passive moments), walking the reference grid (81 x 21).
+void register_posture_evaluation(const std::string& name, std::shared_ptr<const Model> model,
+                                 std::shared_ptr<const SeatedSetup> setup, double min_time, int repetitions) {
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [model, setup](benchmark::State& st) {
+                                 SeatedWorkspace ws(*model);
+                                 PostureSolution sol;
+                                 int i = 0;
+                                 for (auto _ : st) {
+                                   const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
+                                   ++i;
+                                   evaluate_seated_posture(*model, *setup, pitch, roll, ws, sol);
+                                   benchmark::DoNotOptimize(sol.required_moment.data());
+                                   benchmark::DoNotOptimize(ws.pose.geometry.moment_arm.data());
+                                 }
+                               })
+      ->Unit(benchmark::kMicrosecond)
+      ->MinTime(min_time)
+      ->Repetitions(repetitions)
+      ->ReportAggregatesOnly(true);
+}
+
 std::vector<std::vector<double>> random_poses(const Model& m, int n) {
   std::mt19937_64 rng(12345);
   std::vector<std::vector<double>> out;
@@ -114,24 +137,7 @@ void add_bench(CLI::App& app) {
     const StudyDefinition reference = read_study_or_builtin("");
     auto seated_setup = std::make_shared<SeatedSetup>(make_study_setup(*seated, reference));
     const double seated_target_us = 20.0;
-    benchmark::RegisterBenchmark("posture_evaluation/seated trunk-hip model",
-                                 [seated, seated_setup](benchmark::State& st) {
-                                   SeatedWorkspace ws(*seated);
-                                   PostureSolution sol;
-                                   int i = 0;
-                                   for (auto _ : st) {
-                                     const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0,
-                                                  roll = ((i / 81) % 21) * M_PI / 180.0;
-                                     ++i;
-                                     evaluate_seated_posture(*seated, *seated_setup, pitch, roll, ws, sol);
-                                     benchmark::DoNotOptimize(sol.required_moment.data());
-                                     benchmark::DoNotOptimize(ws.pose.geometry.moment_arm.data());
-                                   }
-                                 })
-        ->Unit(benchmark::kMicrosecond)
-        ->MinTime(o->min_time)
-        ->Repetitions(o->repetitions)
-        ->ReportAggregatesOnly(true);
+    register_posture_evaluation("posture_evaluation/seated trunk-hip model", seated, seated_setup, o->min_time, o->repetitions);
     // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
     struct Qp {
       Eigen::VectorXd D, b;
@@ -184,23 +190,8 @@ void add_bench(CLI::App& app) {
         large->model = std::make_shared<Model>(read_osim_file(study.model_path));
         large->setup = std::make_shared<SeatedSetup>(make_study_setup(*large->model, study));
         for (int id : {1, 8}) large->cases.push_back(build_case(*large->model, study, find_case(study, id)));
-        benchmark::RegisterBenchmark("posture_evaluation/lumbar fascicles (318)",
-                                     [large](benchmark::State& st) {
-                                       SeatedWorkspace ws(*large->model);
-                                       PostureSolution sol;
-                                       int i = 0;
-                                       for (auto _ : st) {
-                                         const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0,
-                                                      roll = ((i / 81) % 21) * M_PI / 180.0;
-                                         ++i;
-                                         evaluate_seated_posture(*large->model, *large->setup, pitch, roll, ws, sol);
-                                         benchmark::DoNotOptimize(sol.required_moment.data());
-                                       }
-                                     })
-            ->Unit(benchmark::kMicrosecond)
-            ->MinTime(o->min_time)
-            ->Repetitions(o->repetitions)
-            ->ReportAggregatesOnly(true);
+        register_posture_evaluation("posture_evaluation/lumbar fascicles (318)", large->model, large->setup, o->min_time,
+                                    o->repetitions);
         for (int k : {0, 1})
           benchmark::RegisterBenchmark(
               ("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
