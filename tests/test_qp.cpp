@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <iomanip>
 #include <iostream>
 #include <random>
 
@@ -196,6 +197,10 @@ RandomRun check_random_instances(long first, long end, long stride, long ipopt_e
       EXPECT_EQ(ours, in.expect_feasible) << "instance " << k << " (" << in.kind << ")";
     }
     EXPECT_EQ(ours, glpk_feasible(in.A, in.b)) << "instance " << k << " (" << in.kind << ")";
+    if (std::getenv("TRUNKFES_QP_DUMP"))
+      std::cout << std::setprecision(17) << "instance " << k << ": status " << static_cast<int>(r.status) << " rank " << r.rank
+                << " iterations " << r.iterations << "\nD " << in.D.transpose() << "\nA\n"
+                << in.A << "\nb " << in.b.transpose() << "\nu " << r.u.transpose() << "\n";
     if (!ours) {
       ++run.infeasible;
       continue;
@@ -222,7 +227,16 @@ RandomRun check_random_instances(long first, long end, long stride, long ipopt_e
     // feasible point (counted, and bounded below); by strong convexity |x - u|^2 <= 2 (f_ipopt -
     // f_ours) / min(D) holds either way.
     const double rel = std::abs(obj - r.objective) / std::max(1e-3, std::abs(obj));
-    EXPECT_LE(r.objective, obj * (1 + 1e-9) + 1e-12) << "instance " << k << ": IPOPT found a lower objective";
+    // Neither point meets the moments exactly: ours is the exact optimum of the moments it meets
+    // (b' = A u; its KKT residual is ~1e-13), IPOPT's meets its own within its tolerance. Weak
+    // duality with our multipliers bounds how much lower IPOPT's objective can be:
+    //   f(x) >= f(u) + lambda'A(x - u) - mu_lower'(-x)+ - mu_upper'(x - 1)+.
+    // On an ill-conditioned square system (the moments fix u) that is all the difference there is.
+    const double allowance = std::abs(r.lambda.dot(in.A * (x - r.u))) + r.mu_lower.dot((-x).cwiseMax(0.0)) +
+                             r.mu_upper.dot((x.array() - 1.0).cwiseMax(0.0).matrix());
+    EXPECT_LE(r.objective, obj + allowance + 1e-9 * std::abs(obj) + 1e-12)
+        << "instance " << k << ": IPOPT found a lower objective than weak duality allows (by " << r.objective - obj
+        << ", allowance " << allowance << ")";
     if (rel > 1e-5 && obj > r.objective) {
       ++run.ipopt_short;
       run.worst_short = std::max(run.worst_short, rel);
@@ -260,9 +274,11 @@ TEST(QpSolverLong, DISABLED_MillionRandomInstancesAgainstGlpkAndIpopt) {
     const char* v = std::getenv(name);
     return v ? std::atol(v) : fallback;
   };
+  // TRUNKFES_QP_FIRST re-runs a stretch (one instance: FIRST=k, INSTANCES=k+1).
   const long n = env("TRUNKFES_QP_INSTANCES", 1000000), shards = env("TRUNKFES_QP_SHARDS", 1),
-             shard = env("TRUNKFES_QP_SHARD", 0);
-  const RandomRun run = check_random_instances(shard, n, shards, 1);
+             shard = env("TRUNKFES_QP_SHARD", 0), first = env("TRUNKFES_QP_FIRST", 0);
+  const RandomRun run = check_random_instances(first + shard, n, shards, 1);
+  if (n - first < 1000) return;  // a re-run stretch: the counts below are for whole runs
   EXPECT_GT(run.feasible, n / shards / 4);
   EXPECT_GT(run.infeasible, n / shards / 10);
   EXPECT_GT(run.compared_ipopt, n / shards / 5);

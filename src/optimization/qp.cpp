@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace trunkfes {
 namespace {
@@ -282,6 +283,7 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
   }
 
   std::vector<char> is_active(2 * n, 0);
+  std::vector<int> held;  // bounds held within held_bound_margin, outside the factorization
   const int max_iterations = 50 * (2 * n + rank) + 100;
   for (int it = 0; it < max_iterations; ++it) {
     res.iterations = it + 1;
@@ -294,6 +296,17 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
       if (sl < worst) {
         worst = sl;
         p = c;
+      }
+    }
+    if (p < 0) {
+      // Bounds held by rounding must still hold after the later steps; one that moved past its
+      // margin is considered again.
+      bool moved = false;
+      for (const int h : held)
+        if (-P.slack(h, ws.x) > opt.held_bound_margin) is_active[h] = 0, moved = true;
+      if (moved) {
+        std::erase_if(held, [&](int h) { return !is_active[h]; });
+        continue;
       }
     }
     if (p < 0) {  // optimal
@@ -339,7 +352,12 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
       const double zn = ws.z.dot(np);
       const double t2 = std::abs(zn) > kEps * std::max(1.0, np.squaredNorm()) ? -P.slack(p, ws.x) / zn : kInf;
       const double t = std::min(t1, t2);
-      if (t == kInf) {  // no primal and no dual step: the constraints cannot all hold
+      if (t == kInf) {                                     // no primal and no dual step: the constraints cannot all hold ...
+        if (-P.slack(p, ws.x) <= opt.held_bound_margin) {  // ... unless p misses only by rounding
+          is_active[p] = 1;  // held out of the factorization; checked again before the optimum is accepted
+          held.push_back(p);
+          break;
+        }
         res.status = QpStatus::Infeasible;
         return res;
       }

@@ -38,6 +38,10 @@ struct QpWorkspace {
 struct QpOptions {
   double rank_tolerance = 1e-10;         // relative, for dropping dependent moment rows
   double feasibility_tolerance = 1e-12;  // absolute slack on the bounds
+  // A bound the active constraints leave no step to satisfy (they fix u along it, as a square
+  // system whose solution lies on the bound) counts as holding when violated by no more than this:
+  // the rounding of the equality solve, not infeasibility. The returned u is clamped to [0, 1].
+  double held_bound_margin = 1e-9;
   // Try a semismooth Newton step on the dual (one variable per equality row) first; it is used
   // only when it yields a KKT certificate (moment residual <= 1e-11 relative),
   // otherwise the dual active-set method decides (always, when infeasible).
