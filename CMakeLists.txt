@@ -35,6 +35,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(TRUNKFES_SANITIZE)
   # Any report is an error: UBSan aborts instead of printing and going on.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s std::regex when instrumented (a
+  # false positive in the standard library's headers): off for this build only; the release build
+  # keeps it, as an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(TRUNKFES_FUZZ)
