@@ -24,32 +24,33 @@ const VerificationReport& report() {
 
 TEST(Verification, HamstringMomentArms) {
   // Arnold et al. 2000: maximum moment arms SM 5.7 +- 0.6 cm, ST 7.1 +- 0.2 cm; within two SD.
-  EXPECT_NEAR(report().sm_max_moment_arm, 0.057, 2 * 0.006);
-  EXPECT_NEAR(report().st_max_moment_arm, 0.071, 2 * 0.002);
+  EXPECT_NEAR(report().hip_moment_arms.semimembranosus_max, 0.057, 2 * 0.006);
+  EXPECT_NEAR(report().hip_moment_arms.semitendinosus_max, 0.071, 2 * 0.002);
   // Nemeth & Ohlsen 1985: hamstring moment arms up to about 8 cm.
-  EXPECT_GE(report().hamstring_max_moment_arm, 0.06);
-  EXPECT_LE(report().hamstring_max_moment_arm, 0.09);
+  EXPECT_GE(report().hip_moment_arms.hamstring_max, 0.06);
+  EXPECT_LE(report().hip_moment_arms.hamstring_max, 0.09);
 }
 
 TEST(Verification, IliopsoasIsAHipFlexorOverTheRange) {
   // Arnold et al. 2000: iliopsoas flexes the hip from 0 to 90 deg; moment arms of a few cm.
-  EXPECT_GT(report().iliopsoas_min_moment_arm, 0.0);
-  EXPECT_LT(report().iliopsoas_max_moment_arm, 0.05);
+  EXPECT_GT(report().hip_moment_arms.iliopsoas_min, 0.0);
+  EXPECT_LT(report().hip_moment_arms.iliopsoas_max, 0.05);
 }
 
 TEST(Verification, ErectorSpinaeMomentArmConstantAboveL5S1) {
   // Reference study: ES moment arm about constant from neutral to 45 deg trunk flexion at every
   // lumbar level but L5-S1 (checked separately); "about constant" taken as within 5 %.
-  ASSERT_EQ(report().es_change_at_45.size(), 6u);
-  for (std::size_t l = 1; l < 6; ++l) EXPECT_LE(std::abs(report().es_change_at_45[l]), 0.05) << report().es_levels[l];
+  ASSERT_EQ(report().es_moment_arms.change_at_45.size(), 6u);
+  for (std::size_t l = 1; l < 6; ++l)
+    EXPECT_LE(std::abs(report().es_moment_arms.change_at_45[l]), 0.05) << report().es_moment_arms.levels[l];
 }
 
 TEST(Verification, ErectorSpinaeMomentArmFallsAtL5S1) {
   // SPEC / reference study: at L5-S1 the ES moment arm falls about 10 % by 45 deg trunk flexion;
   // asserted as a fall of 5-15 %.
-  ASSERT_EQ(report().es_levels.front(), "L5_S1");
-  EXPECT_LE(report().es_change_at_45.front(), -0.05);
-  EXPECT_GE(report().es_change_at_45.front(), -0.15);
+  ASSERT_EQ(report().es_moment_arms.levels.front(), "L5_S1");
+  EXPECT_LE(report().es_moment_arms.change_at_45.front(), -0.05);
+  EXPECT_GE(report().es_moment_arms.change_at_45.front(), -0.15);
 }
 
 TEST(Verification, PsoasMomentAboutL5S1) {
@@ -64,21 +65,21 @@ TEST(Verification, LumbarExtensionStrengthPeaksInFlexion) {
   // Keller & Roy 2002: the maximum lumbar extension moment peaks near 50 deg of trunk flexion;
   // asserted as a peak at 40-50 deg (the curves run from -20 to 50 deg), about L5-S1, seated,
   // non-disabled strength.
-  EXPECT_GE(report().lumbar_extension_peak_deg, 40.0);
-  EXPECT_LE(report().lumbar_extension_peak_deg, 50.0);
+  EXPECT_GE(report().lumbar_strength_shape.extension_peak_deg, 40.0);
+  EXPECT_LE(report().lumbar_strength_shape.extension_peak_deg, 50.0);
 }
 
 TEST(Verification, LumbarExtensionFlexionRatioMoreThanDoubles) {
   // Keller & Roy 2002: the extension/flexion strength ratio rises about linearly from -20 to 50 deg,
   // more than doubling; asserted as ratio(50)/ratio(-20) > 2 with a linear fit R^2 >= 0.9.
-  EXPECT_GT(report().lumbar_ratio_gain, 2.0);
-  EXPECT_GE(report().lumbar_ratio_r2, 0.9);
+  EXPECT_GT(report().lumbar_strength_shape.ratio_gain, 2.0);
+  EXPECT_GE(report().lumbar_strength_shape.ratio_r2, 0.9);
 }
 
 TEST(Verification, HipExtensionStrengthPeak) {
   // Inman et al. 1981: highest extension moment near 70 deg hip flexion with the knee at 120 deg.
-  EXPECT_GE(report().hip_extension_peak_deg_knee120, 55.0);
-  EXPECT_LE(report().hip_extension_peak_deg_knee120, 85.0);
+  EXPECT_GE(report().hip_strength_peaks.extension_peak_deg_knee120, 55.0);
+  EXPECT_LE(report().hip_strength_peaks.extension_peak_deg_knee120, 85.0);
 }
 
 TEST(Verification, SpecificTensionsInRange) {
@@ -89,20 +90,20 @@ TEST(Verification, SpecificTensionsInRange) {
 TEST(Verification, NonDisabledHoldsAmpleFlexedAndBentPostures) {
   // SPEC section 3: with non-disabled parameters the model can hold ample flexed and laterally bent
   // postures; criterion: the region connected to nominal reaches 45 deg flexion and 15 deg lateral bend.
-  EXPECT_GE(report().nd_max_flexion_deg, 45.0);
-  EXPECT_GE(report().nd_max_lateral_deg, 15.0);
-  EXPECT_GT(report().nd_feasible_fraction, 0.5);
+  EXPECT_GE(report().non_disabled.max_flexion_deg, 45.0);
+  EXPECT_GE(report().non_disabled.max_lateral_deg, 15.0);
+  EXPECT_GT(report().non_disabled.feasible_fraction, 0.5);
 }
 
 TEST(Verification, KellerRoySensitivityStartsFromTheModel) {
   // With no tendon change the sensitivity curves give the lumbar strength criteria of the model itself.
-  for (const StrengthSensitivity* s : {&report().es_sensitivity, &report().psoas_sensitivity}) {
+  for (const StrengthSensitivity* s : {&report().keller_roy_sensitivity.es, &report().keller_roy_sensitivity.psoas}) {
     ASSERT_EQ(s->ratio_gain.size(), 33u);  // -4 to 4 cm in 0.25 cm steps
     EXPECT_EQ(s->tendon_change_m[16], 0.0);
-    EXPECT_EQ(s->flexion_peak_deg[16], report().lumbar_flexion_peak_deg);
-    EXPECT_EQ(s->extension_peak_deg[16], report().lumbar_extension_peak_deg);
-    EXPECT_EQ(s->ratio_gain[16], report().lumbar_ratio_gain);
-    EXPECT_EQ(s->ratio_r2[16], report().lumbar_ratio_r2);
+    EXPECT_EQ(s->flexion_peak_deg[16], report().lumbar_strength_shape.flexion_peak_deg);
+    EXPECT_EQ(s->extension_peak_deg[16], report().lumbar_strength_shape.extension_peak_deg);
+    EXPECT_EQ(s->ratio_gain[16], report().lumbar_strength_shape.ratio_gain);
+    EXPECT_EQ(s->ratio_r2[16], report().lumbar_strength_shape.ratio_r2);
   }
 }
 
@@ -115,10 +116,10 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
     for (std::size_t i = 0; i < s.tendon_change_m.size(); ++i)
       EXPECT_NEAR(s.upright_fiber_length[i], std::hypot(x0 - s.tendon_change_m[i], h) / l0, 1e-12) << i;
   };
-  expect_fibre(report().es_sensitivity, 0.127, 13.0);
-  expect_fibre(report().psoas_sensitivity, 0.137, 8.0);
-  const StrengthSensitivity& es = report().es_sensitivity;
-  const StrengthSensitivity& pm = report().psoas_sensitivity;
+  expect_fibre(report().keller_roy_sensitivity.es, 0.127, 13.0);
+  expect_fibre(report().keller_roy_sensitivity.psoas, 0.137, 8.0);
+  const StrengthSensitivity& es = report().keller_roy_sensitivity.es;
+  const StrengthSensitivity& pm = report().keller_roy_sensitivity.psoas;
   for (std::size_t i = 1; i < es.ratio_gain.size(); ++i) {
     // ES on the ascending limb: shorter fibres lose more force at -20 deg than at 50 deg, so the
     // extension/flexion ratio gains more -- up to +2 cm, where ES at -20 deg reaches the lower end
@@ -141,21 +142,22 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
   }
   // The finding reported (issue 10, after the strength tuning): the model misses the flexion peak
   // (accepted), and a slightly longer psoas would meet all three criteria with ES nearly unchanged.
-  EXPECT_FALSE(report().lumbar_flexion_peak_deg >= 20 && report().lumbar_flexion_peak_deg <= 30);
-  ASSERT_FALSE(std::isnan(report().keller_roy_psoas_tendon_change_m));
-  EXPECT_LT(report().keller_roy_psoas_tendon_change_m, 0.0);
-  EXPECT_GE(report().keller_roy_psoas_tendon_change_m, -0.01);
-  EXPECT_LE(std::abs(report().keller_roy_es_tendon_change_m), 0.005);
+  EXPECT_FALSE(report().lumbar_strength_shape.flexion_peak_deg >= 20 && report().lumbar_strength_shape.flexion_peak_deg <= 30);
+  ASSERT_FALSE(std::isnan(report().keller_roy_sensitivity.psoas_tendon_change_m));
+  EXPECT_LT(report().keller_roy_sensitivity.psoas_tendon_change_m, 0.0);
+  EXPECT_GE(report().keller_roy_sensitivity.psoas_tendon_change_m, -0.01);
+  EXPECT_LE(std::abs(report().keller_roy_sensitivity.es_tendon_change_m), 0.005);
 }
 
 TEST(Verification, KellerRoyCriteriaOverTheSpecificTensionGrid) {
   // Specific tension of ES, RA, EO, IO and PM on 11 levels each over 22-100 N/cm^2 (SPEC's range):
   // every combination counted; meeting all three criteria implies meeting both peak criteria; the
   // grid moves the ratio gain beyond the model's own.
-  EXPECT_EQ(report().specific_tension_combinations, 161051);
-  EXPECT_LE(report().specific_tension_all_three, report().specific_tension_both_peaks);
-  EXPECT_GT(report().specific_tension_both_peaks, 0);  // after the strength tuning some do (issue 10)
-  EXPECT_GT(report().specific_tension_best_gain, report().lumbar_ratio_gain);
+  EXPECT_EQ(report().keller_roy_sensitivity.specific_tension_combinations, 161051);
+  EXPECT_LE(report().keller_roy_sensitivity.specific_tension_all_three,
+            report().keller_roy_sensitivity.specific_tension_both_peaks);
+  EXPECT_GT(report().keller_roy_sensitivity.specific_tension_both_peaks, 0);  // after the strength tuning some do (issue 10)
+  EXPECT_GT(report().keller_roy_sensitivity.specific_tension_best_gain, report().lumbar_strength_shape.ratio_gain);
 }
 
 TEST(Verification, GluteusMaximusOverItsWrapsFollowsRajagopal) {
@@ -284,13 +286,13 @@ TEST(Verification, StrengthMagnitudesWithinThePublishedSpread) {
   // Issue 10 section 3: non-disabled, full activation. Both hips within 1 SD of Anderson et al. 2007
   // (young men) over hip flexion 56-85 deg; lumbar extension within 30 % of Chaffin et al. 1999 at
   // 20/40/60 deg; extension/flexion ratio at neutral sitting within 1 SD of Kocjan & Sarabon 2014.
-  EXPECT_TRUE(report().hip_extension_strength.within_spread);
-  EXPECT_TRUE(report().hip_flexion_strength.within_spread);
-  EXPECT_TRUE(report().lumbar_extension_strength.within_spread);
-  EXPECT_NEAR(report().neutral_ratio, 2.1, 0.4);
+  EXPECT_TRUE(report().strength.hip_extension.within_spread);
+  EXPECT_TRUE(report().strength.hip_flexion.within_spread);
+  EXPECT_TRUE(report().strength.lumbar_extension.within_spread);
+  EXPECT_NEAR(report().strength.neutral_ratio, 2.1, 0.4);
   // ES magnitude at L5-S1 within the imaging band, 5-7 cm.
-  EXPECT_GE(report().es_extension_moment_arm.front(), 0.05);
-  EXPECT_LE(report().es_extension_moment_arm.front(), 0.07);
+  EXPECT_GE(report().es_moment_arms.extension_at_neutral.front(), 0.05);
+  EXPECT_LE(report().es_moment_arms.extension_at_neutral.front(), 0.07);
 }
 
 TEST(Verification, NominalGravityReportFollowsTheModel) {
@@ -300,12 +302,13 @@ TEST(Verification, NominalGravityReportFollowsTheModel) {
   double legs = 0;
   for (const Body& b : m.bodies)
     if (b.name.rfind("femur", 0) == 0 || b.name.rfind("tibia", 0) == 0 || b.name.rfind("patella", 0) == 0) legs += b.mass;
-  EXPECT_NEAR(report().hat_mass_fraction, 1.0 - legs / m.total_mass(), 1e-12);
-  const double tilt = std::atan2(-report().l5s1_from_hip.x(), report().l5s1_from_hip.y()) * 180 / M_PI;
-  EXPECT_NEAR(report().nominal_pelvic_tilt_deg, tilt, 1e-9);
-  EXPECT_NEAR(report().l5s1_from_hip.norm(), 0.121, 0.001);  // the pelvis geometry does not depend on the seat
+  EXPECT_NEAR(report().nominal_gravity.hat_mass_fraction, 1.0 - legs / m.total_mass(), 1e-12);
+  const double tilt =
+      std::atan2(-report().nominal_gravity.l5s1_from_hip.x(), report().nominal_gravity.l5s1_from_hip.y()) * 180 / M_PI;
+  EXPECT_NEAR(report().nominal_gravity.pelvic_tilt_deg, tilt, 1e-9);
+  EXPECT_NEAR(report().nominal_gravity.l5s1_from_hip.norm(), 0.121, 0.001);  // the pelvis geometry does not depend on the seat
   // Dempster's HAT fraction (Winter): 0.678.
-  EXPECT_NEAR(report().hat_mass_fraction, 0.678, 0.01);
+  EXPECT_NEAR(report().nominal_gravity.hat_mass_fraction, 0.678, 0.01);
 }
 
 TEST(Verification, Anderson2007HipMomentReproducesItsTable) {
@@ -343,11 +346,12 @@ TEST(Verification, StrengthVerdictsFollowTheirNumbers) {
     EXPECT_DOUBLE_EQ(c.ratio_min, lo);
     EXPECT_DOUBLE_EQ(c.ratio_max, hi);
   };
-  check(report().hip_extension_strength, 56, 85, 0);
-  check(report().hip_flexion_strength, 56, 85, 0);
-  check(report().lumbar_extension_strength, 20, 60, 0.3);
-  ASSERT_EQ(report().hip_extension_strength.angle_deg.size(), 101u);  // 0-100 deg, 1 deg steps
-  EXPECT_DOUBLE_EQ(report().neutral_ratio, report().neutral_extension_moment / report().neutral_flexion_moment);
+  check(report().strength.hip_extension, 56, 85, 0);
+  check(report().strength.hip_flexion, 56, 85, 0);
+  check(report().strength.lumbar_extension, 20, 60, 0.3);
+  ASSERT_EQ(report().strength.hip_extension.angle_deg.size(), 101u);  // 0-100 deg, 1 deg steps
+  EXPECT_DOUBLE_EQ(report().strength.neutral_ratio,
+                   report().strength.neutral_extension_moment / report().strength.neutral_flexion_moment);
 }
 
 TEST(Verification, ReportHasEveryCheckAndFigure) {

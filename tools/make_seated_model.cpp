@@ -24,27 +24,14 @@
 #include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/spec_table1.hpp>
 
 using namespace trunkfes;
 
 namespace {
 
-// ------------------------------------------------------------ SPEC Table 1
-struct MuscleParameters {
-  const char* name;
-  double l0, lst, alpha_deg, pcsa_cm2, specific_tension, fmax;
-};
-const MuscleParameters kTable1[] = {
-    {"ES", 0.127, 0.325, 13.0, 26.00, 57.6, 1497.0}, {"LD1", 0.328, 0.111, 0.0, 2.00, 57.6, 115.2},
-    {"LD2", 0.321, 0.142, 0.0, 2.10, 57.6, 121.0},   {"RA", 0.280, 0.076, 0.0, 6.80, 22.0, 149.6},
-    {"EO", 0.129, 0.029, 0.0, 6.85, 22.0, 150.7},    {"IO", 0.091, 0.031, 0.0, 5.68, 22.0, 125.0},
-    {"QL", 0.073, 0.045, 7.4, 6.40, 57.6, 368.6},    {"G1", 0.156, 0.144, 5.0, 15.01, 32.0, 480.4},
-    {"G2", 0.162, 0.146, 0.0, 21.51, 32.0, 688.2},   {"G3", 0.158, 0.167, 5.0, 14.43, 32.0, 461.8},
-    {"AM", 0.131, 0.260, 5.0, 17.41, 32.0, 557.1},   {"SM", 0.080, 0.359, 15.0, 16.86, 32.0, 539.5},
-    {"ST", 0.201, 0.262, 5.0, 5.37, 32.0, 171.8},    {"BF", 0.109, 0.341, 0.0, 11.74, 32.0, 375.7},
-    {"RF", 0.084, 0.346, 5.0, 12.73, 32.0, 778.0},   {"SA", 0.579, 0.040, 0.0, 1.70, 32.0, 103.9},
-    {"IL", 0.100, 0.090, 7.0, 8.50, 50.0, 425.0},    {"PM", 0.137, 0.183, 8.0, 14.70, 50.0, 735.0},
-};
+// SPEC Table 1 (include/trunkfes/study/spec_table1.hpp), with the tuning deviations below.
+using MuscleParameters = SegmentParameters;
 
 // White & Panjabi representative ranges per level (flexion+extension, lateral bend one side,
 // axial rotation one side), degrees; coupling ratio = range / range at L5-S1 (SPEC section 1).
@@ -413,15 +400,15 @@ const Deviation kDeviations[] = {
 
 const MuscleParameters& params(const std::string& n) {
   static const std::vector<MuscleParameters> tuned = [] {
-    std::vector<MuscleParameters> t(std::begin(kTable1), std::end(kTable1));
+    std::vector<MuscleParameters> t(kSpecTable1.begin(), kSpecTable1.end());
     for (const Deviation& d : kDeviations)
       for (const char* seg : d.segments)
         for (MuscleParameters& p : t)
-          if (std::string(p.name) == seg) {
-            p.lst += d.tendon_change_m;
+          if (p.name == seg) {
+            p.tendon_slack_length += d.tendon_change_m;
             if (d.specific_tension > 0) {
-              p.specific_tension = d.specific_tension;
-              p.fmax = p.pcsa_cm2 * d.specific_tension;
+              p.specific_tension_n_per_cm2 = d.specific_tension;
+              p.max_isometric_force = p.pcsa_cm2 * d.specific_tension;
             }
           }
     return t;
@@ -545,10 +532,10 @@ void write_muscle(pugi::xml_node forces, const MuscleOut& m, const std::string& 
     text(pw, "method", "hybrid");
     text(pw, "range", std::to_string(w.from) + " " + std::to_string(w.to));
   }
-  text(n, "max_isometric_force", num(m.p->fmax));
-  text(n, "optimal_fiber_length", num(m.p->l0));
-  text(n, "tendon_slack_length", num(m.p->lst));
-  text(n, "pennation_angle_at_optimal", num(m.p->alpha_deg * kDeg));
+  text(n, "max_isometric_force", num(m.p->max_isometric_force));
+  text(n, "optimal_fiber_length", num(m.p->optimal_fiber_length));
+  text(n, "tendon_slack_length", num(m.p->tendon_slack_length));
+  text(n, "pennation_angle_at_optimal", num(m.p->pennation_angle_deg * kDeg));
   text(n, "max_contraction_velocity", "10");
   // Delp (1990) generic curves; no passive fibre force (SPEC: lumped at the joints).
   const auto* afl = dynamic_cast<const SimmSpline*>(delp_generic_active_force_length_function().get());
@@ -831,8 +818,8 @@ int main(int argc, char** argv) {
         // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
         for (const char* ob : {"EO", "IO"}) {
           const auto& prm = params(ob);
-          const auto [lo, hi] =
-              mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side), prm.lst + prm.l0, "pelvis", "thorax");
+          const auto [lo, hi] = mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side),
+                                          prm.tendon_slack_length + prm.optimal_fiber_length, "pelvis", "thorax");
           ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
         }
         // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
@@ -922,8 +909,9 @@ int main(int argc, char** argv) {
     compute_path(first, kin, first.find_muscle("ES_r"), path);
     const auto& es = params("ES");
     // Constant-thickness pennation: fibre l, height l0 sin(alpha0), along the tendon sqrt(l^2 - h^2).
-    const double fiber = source_fiber_length * es.l0, height = es.l0 * std::sin(es.alpha_deg * kDeg);
-    const double extension = es.lst + std::sqrt(fiber * fiber - height * height) - path.length;
+    const double fiber = source_fiber_length * es.optimal_fiber_length,
+                 height = es.optimal_fiber_length * std::sin(es.pennation_angle_deg * kDeg);
+    const double extension = es.tendon_slack_length + std::sqrt(fiber * fiber - height * height) - path.length;
     std::cout << "ES source fascicles: normalised fibre length " << source_fiber_length << " at neutral\n";
     write_file_atomically(argv[2], build(extension));
     std::cout << "wrote " << argv[2] << "\n";

@@ -1,12 +1,15 @@
 #include <trunkfes/verification/verification.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/seated_statics.hpp>
+#include <trunkfes/study/spec_table1.hpp>
 
 namespace trunkfes {
 namespace {
@@ -91,11 +94,12 @@ std::vector<double> range(double from, double to, double step) {
   return v;
 }
 
-// SPEC Table 1 PCSA (cm^2), for the specific-tension check.
-const std::pair<const char*, double> kPcsa[] = {{"ES", 26.00}, {"LD1", 2.00}, {"LD2", 2.10}, {"RA", 6.80},  {"EO", 6.85},
-                                                {"IO", 5.68},  {"QL", 6.40},  {"G1", 15.01}, {"G2", 21.51}, {"G3", 14.43},
-                                                {"AM", 17.41}, {"SM", 16.86}, {"ST", 5.37},  {"BF", 11.74}, {"RF", 12.73},
-                                                {"SA", 1.70},  {"IL", 8.50},  {"PM", 14.70}};
+// SPEC Table 1's PCSA (cm^2) of a segment.
+double table1_pcsa_cm2(std::string_view segment) {
+  for (const SegmentParameters& p : kSpecTable1)
+    if (p.name == segment) return p.pcsa_cm2;
+  throw std::logic_error("SPEC Table 1 has no segment " + std::string(segment));
+}
 
 // The hip joints, both sides, for the strength and moment-arm sweeps: hip flexion = femur angle
 // with the pelvis at zero pitch.
@@ -107,6 +111,23 @@ struct HipCoordinates {
     q[knee_r] = q[knee_l] = knee_deg * kDeg;
     return q;
   }
+};
+
+// What every family of checks works from.
+struct Context {
+  const Model& model;
+  const SeatedSetup& setup;
+  const VerificationSettings& settings;
+  // Curves against trunk angle (ES moment arms, Keller & Roy, Chaffin) start from the spine's
+  // neutral, as the imaging and dynamometer studies measured them (upright standing): `config`;
+  // "neutral sitting" (Kocjan & Sarabon, lateral bend and twist, gravity, the holdable region) is
+  // the seated posture, with its pelvic tilt: `seated`.
+  const SeatedConfiguration& seated;
+  SeatedConfiguration config;
+  HipCoordinates hip;
+  int pelvic_pitch;  // the pelvic pitch DOF's coordinate
+  std::vector<double> q0;
+  double seated_femur_deg, seated_knee_deg;
 };
 
 // Whether a muscle is one of a segment's two sides (the seated model names them SEGMENT_r/_l).
@@ -148,14 +169,14 @@ std::string strength_text(const StrengthComparison& c, const std::vector<double>
 // gluteus maximus (Nemeth & Ohlsen 1985's in vivo values are not reachable here), with the
 // conditions for a usable seated path: no wrap switching in the seated range, no length jump, no
 // part turning flexor below 100 deg. Also checks the iliopsoas paths for jumps.
-void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_deg, const VerificationSettings& settings,
-                           VerificationReport& rep) {
-  const std::vector<double> q0 = w.model.default_coordinates();
-  GluteusMaximusPaths& g = rep.gluteus_maximus;
-  static const char* kNames[] = {"G1_r", "G2_r", "G3_r", "IL_r", "PM_r"};
-  int muscles[5];
-  for (int i = 0; i < 5; ++i) muscles[i] = w.muscle(kNames[i]);
-  // 1 deg steps 0-100: lengths, moment arms and which wraps are on.
+// The paths of G1-G3, IL and PM (`muscles`, right side) at 1 deg steps of hip flexion 0-100: the
+// G1-G3 moment arms every 5 deg, which wraps are on in the seated range, the worst length jump.
+GluteusMaximusPaths sweep_hip_paths(const Context& c, Workspace& w, const int (&muscles)[5]) {
+  const HipCoordinates& hip = c.hip;
+  const double knee_deg = c.seated_knee_deg;
+  const VerificationSettings& settings = c.settings;
+  const std::vector<double>& q0 = c.q0;
+  GluteusMaximusPaths g;
   std::vector<double> prev_length(5), prev_arm(5);
   std::vector<std::vector<unsigned char>> seated_wraps(5);
   g.min_moment_arm_to_100 = 1e300;
@@ -182,6 +203,16 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
     }
     if (h % 5 == 0) g.hip_deg.push_back(h);
   }
+  return g;
+}
+
+GluteusMaximusPaths check_gluteus_maximus(const Context& c, Workspace& w, VerificationFindings& out) {
+  const double knee_deg = c.seated_knee_deg;
+  const VerificationSettings& settings = c.settings;
+  static const char* kNames[] = {"G1_r", "G2_r", "G3_r", "IL_r", "PM_r"};
+  int muscles[5];
+  for (int i = 0; i < 5; ++i) muscles[i] = w.muscle(kNames[i]);
+  GluteusMaximusPaths g = sweep_hip_paths(c, w, muscles);
   LinePlot p{"Gluteus maximus hip extension moment arms (right side, knee " + fmt(knee_deg, 0) + " deg)",
              "hip flexion (deg)",
              "extension moment arm (cm)",
@@ -219,18 +250,19 @@ void check_gluteus_maximus(Workspace& w, const HipCoordinates& hip, double knee_
     raj_w += kRajagopalGluteusMaxForce[i];
   }
   text += "; Fmax-weighted at 65 deg " + fmt(100 * ours / ours_w, 2) + " cm (Rajagopal " + fmt(100 * raj / raj_w, 2) + ")";
-  rep.figures.push_back({"gluteus_maximus_moment_arms", p});
-  rep.checks.push_back(
+  out.figures.push_back({"gluteus_maximus_moment_arms", p});
+  out.checks.push_back(
       {"gluteus maximus hip extension moment arms (G1-G3), hip flexion 55-85 deg",
        "Rajagopal et al. 2016's wrapped glmax1-3 (computed on the public model; Nemeth & Ohlsen 1985 not reachable here)", text,
        "each part within 1 cm at every 5 deg", within});
-  rep.checks.push_back({"gluteus maximus and iliopsoas paths over 0-100 deg hip flexion",
+  out.checks.push_back({"gluteus maximus and iliopsoas paths over 0-100 deg hip flexion",
                         "SPEC: wraps keep usable paths in sitting",
                         "wraps " + std::string(g.wraps_constant_in_seated_range ? "do not switch" : "switch") +
                             " at 56-85 deg; length jump at most " + fmt(1000 * g.worst_length_mismatch, 2) +
                             " mm per deg; smallest G1-G3 moment arm " + fmt(100 * g.min_moment_arm_to_100, 1) + " cm",
                         "no switch 56-85 deg, no jump (< 0.1 mm per deg beyond the moment arm), G1-G3 extensors to 100 deg",
                         g.wraps_constant_in_seated_range && g.worst_length_mismatch < 1e-4 && g.min_moment_arm_to_100 > 0});
+  return g;
 }
 
 // SPEC section 3 (issue 10 section 2): where on its force-length curve the iliopsoas works in
@@ -245,10 +277,12 @@ double rajagopal_iliopsoas(int part, int k) {
   return part == 0 ? a : part == 1 ? b : (f[0] * a + f[1] * b) / (f[0] + f[1]);
 }
 
-void check_iliopsoas_operating_length(Workspace& w, const HipCoordinates& hip, double knee_deg,
-                                      const VerificationSettings& settings, VerificationReport& rep) {
-  const std::vector<double> q0 = w.model.default_coordinates();
-  IliopsoasOperatingLength& g = rep.iliopsoas_length;
+IliopsoasOperatingLength check_iliopsoas_operating_length(const Context& c, Workspace& w, VerificationFindings& out) {
+  const HipCoordinates& hip = c.hip;
+  const double knee_deg = c.seated_knee_deg;
+  const VerificationSettings& settings = c.settings;
+  const std::vector<double>& q0 = c.q0;
+  IliopsoasOperatingLength g;
   const int muscles[2] = {w.muscle("IL_r"), w.muscle("PM_r")};
   const double fmax[2] = {w.model.muscles[muscles[0]].max_isometric_force, w.model.muscles[muscles[1]].max_isometric_force};
   g.shortest_seated = 1e300;
@@ -288,10 +322,10 @@ void check_iliopsoas_operating_length(Workspace& w, const HipCoordinates& hip, d
     p.series.push_back({std::string(kRajLabels[i]) + ", Rajagopal 2016", g.hip_deg, raj, PlotStyle::Dashed});
     p.series.back().color = p.series[p.series.size() - 2].color = i;
   }
-  rep.figures.push_back({"iliopsoas_fiber_length", p});
+  out.figures.push_back({"iliopsoas_fiber_length", p});
   const bool together = std::abs(g.worst_difference[2]) <= 0.05;
   const bool ascending = g.shortest_seated >= 0.5 && g.longest_seated <= 1.05;
-  rep.checks.push_back(
+  out.checks.push_back(
       {"iliopsoas operating length, hip flexion 55-85 deg",
        "Rajagopal et al. 2016's iliacus and psoas (computed on the public model; fibres from Ward et al. 2009)",
        "IL+PM off by at most " + fmt(g.worst_difference[2], 3) + " of optimal (IL " + fmt(g.worst_difference[0], 2) + ", PM " +
@@ -299,6 +333,7 @@ void check_iliopsoas_operating_length(Workspace& w, const HipCoordinates& hip, d
            fmt(g.longest_seated, 2) + " of optimal",
        "IL+PM (Fmax-weighted) within 0.05 of optimal at every 5 deg; IL and PM each on the ascending limb (0.5-1.05)",
        together && ascending});
+  return g;
 }
 
 // Both hips' maximum moment in one direction at 1 deg steps over [from, to], split into the part
@@ -382,14 +417,16 @@ std::string segment_list(const std::vector<std::string>& v) {
 
 // SPEC section 3's tuning step, recomputed on the model (reported): where the hip groups' tendon
 // slack lengths and specific tensions fit Anderson et al. 2007 best over the seated range.
-void report_hip_strength_fits(Workspace& w, const HipCoordinates& hip, double knee_deg, const VerificationSettings& settings,
-                              VerificationReport& rep) {
-  rep.hip_extensor_fit =
-      fit_hip_group(w.model, hip, knee_deg, true, {"G1", "G2", "G3"}, {"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, settings);
-  rep.hip_flexor_fit = fit_hip_group(w.model, hip, knee_deg, false, {"IL", "PM"}, {"IL", "PM"}, settings);
-  for (const HipStrengthFit* f : {&rep.hip_extensor_fit, &rep.hip_flexor_fit}) {
-    const bool ext = f == &rep.hip_extensor_fit;
-    rep.checks.push_back(
+// Extensors first, then flexors.
+std::pair<HipStrengthFit, HipStrengthFit> report_hip_strength_fits(const Context& c, VerificationFindings& out) {
+  const VerificationSettings& settings = c.settings;
+  std::pair<HipStrengthFit, HipStrengthFit> fits = {
+      fit_hip_group(c.model, c.hip, c.seated_knee_deg, true, {"G1", "G2", "G3"}, {"G1", "G2", "G3", "AM", "SM", "ST", "BF"},
+                    settings),
+      fit_hip_group(c.model, c.hip, c.seated_knee_deg, false, {"IL", "PM"}, {"IL", "PM"}, settings)};
+  for (const HipStrengthFit* f : {&fits.first, &fits.second}) {
+    const bool ext = f == &fits.first;
+    out.checks.push_back(
         {std::string("hip ") + (ext ? "extensors" : "flexors") + ": best fit of tendon slack length and specific tension",
          "Anderson et al. 2007 mean, hip flexion " + fmt(settings.hip_check_from_deg, 0) + "-" +
              fmt(settings.hip_check_to_deg, 0) + " deg, weighted by 1/SD^2",
@@ -399,6 +436,7 @@ void report_hip_strength_fits(Workspace& w, const HipCoordinates& hip, double kn
              " SD rms)",
          "reported: a tuned model sits at 0 cm, x1", true, true});
   }
+  return fits;
 }
 
 // Maximum moment about a coordinate in one direction (+1 flexing / -1 extending), split into the
@@ -415,11 +453,13 @@ std::pair<double, double> moment_parts(const Workspace& w, int coordinate, int d
 }
 
 // `config`: trunk angles from the spine's neutral (Chaffin's protocol); `seated`: the seated posture.
-void report_trunk_strength_fit(Workspace& w, const SeatedConfiguration& config, const SeatedConfiguration& seated,
-                               VerificationReport& rep) {
-  TrunkStrengthFit& fit = rep.trunk_fit;
+// `chaffin`: the lumbar extension strengths compared (check_strength_magnitudes).
+TrunkStrengthFit report_trunk_strength_fit(const Context& c, Workspace& w, const StrengthComparison& chaffin,
+                                           VerificationFindings& out) {
+  const SeatedConfiguration& config = c.config;
+  const SeatedConfiguration& seated = c.seated;
+  TrunkStrengthFit fit;
   const int l5 = w.coordinate("L5_S1_flexion");
-  const StrengthComparison& chaffin = rep.lumbar_extension_strength;
   double num = 0, den = 0;
   for (std::size_t i = 0; i < chaffin.angle_deg.size(); ++i) {
     std::vector<double> q;
@@ -437,11 +477,12 @@ void report_trunk_strength_fit(Workspace& w, const SeatedConfiguration& config, 
   const auto [e, e_rest] = moment_parts(w, l5, -1, fit.extensor_segments);
   const auto [f, f_rest] = moment_parts(w, l5, +1, fit.flexor_segments);
   fit.flexor_scale = ((fit.extensor_scale * e + e_rest) / 2.1 - f_rest) / f;
-  rep.checks.push_back({"trunk: best fit of specific tensions about L5-S1",
+  out.checks.push_back({"trunk: best fit of specific tensions about L5-S1",
                         "Chaffin et al. 1999 extension at 20/40/60 deg; Kocjan & Sarabon 2014 ratio 2.1 at neutral",
                         "specific tension of " + segment_list(fit.extensor_segments) + " x" + fmt(fit.extensor_scale, 3) +
                             ", of " + segment_list(fit.flexor_segments) + " x" + fmt(fit.flexor_scale, 3),
                         "reported: a tuned model sits at x1", true, true});
+  return fit;
 }
 
 // Segment mass fractions of an average adult male, de Leva 1996 (J Biomech 29:1223, adjusting
@@ -463,8 +504,10 @@ const MassFraction kDeLeva1996Male[] = {
 // Issue 10 section 2b: what gravity asks of the muscles at the nominal posture, and whether the
 // segments, their mass centres and the seated pelvis agree with published anthropometry. Reported,
 // except the seated pelvic tilt, which published radiographs contradict or not.
-void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationReport& rep) {
-  const Model& model = w.model;
+NominalGravity check_nominal_gravity(const Context& c, Workspace& w, VerificationFindings& out) {
+  const Model& model = c.model;
+  const SeatedSetup& setup = c.setup;
+  NominalGravity g;
   std::vector<double> q;
   apply_posture(model, setup.configuration, 0.0, 0.0, q);
   w.evaluate(q);
@@ -501,53 +544,54 @@ void check_nominal_gravity(Workspace& w, const SeatedSetup& setup, VerificationR
     fractions +=
         std::string(fractions.empty() ? "" : "; ") + f.segment + " " + fmt(100 * m / total) + " (" + fmt(f.percent, 2) + ")";
   }
-  rep.hat_mass_fraction = hat / total;
-  rep.above_l5s1_mass = above;
-  rep.hat_com_from_hip = in_gravity_frame(hat_sum / hat - hip_axis);
-  rep.above_l5s1_com_from_l5s1 = in_gravity_frame(above_sum / above - l5s1);
-  rep.l5s1_from_hip = in_gravity_frame(l5s1 - hip_axis);
-  rep.nominal_pelvic_tilt_deg = std::atan2(-rep.l5s1_from_hip.x(), rep.l5s1_from_hip.y()) / kDeg;
+  g.hat_mass_fraction = hat / total;
+  g.above_l5s1_mass = above;
+  g.hat_com_from_hip = in_gravity_frame(hat_sum / hat - hip_axis);
+  g.above_l5s1_com_from_l5s1 = in_gravity_frame(above_sum / above - l5s1);
+  g.l5s1_from_hip = in_gravity_frame(l5s1 - hip_axis);
+  g.pelvic_tilt_deg = std::atan2(-g.l5s1_from_hip.x(), g.l5s1_from_hip.y()) / kDeg;
   SeatedWorkspace sw(model);
   PostureSolution sol;
   evaluate_seated_posture(model, setup, 0.0, 0.0, sw, sol);
-  rep.nominal_gravity_hip_moment = sol.gravity_moment[0];
-  rep.nominal_gravity_l5s1_moment = sol.gravity_moment[1];
-  rep.checks.push_back({"segment masses, % of body mass (" + fmt(total, 1) + " kg; the model has no feet)",
+  g.hip_moment = sol.gravity_moment[0];
+  g.l5s1_moment = sol.gravity_moment[1];
+  out.checks.push_back({"segment masses, % of body mass (" + fmt(total, 1) + " kg; the model has no feet)",
                         "de Leva 1996, adult males; HAT (head, arms, trunk) 67.8 % (Dempster via Winter 2009)",
-                        fractions + "; HAT " + fmt(100 * rep.hat_mass_fraction) + " %; above L5-S1 " + fmt(above, 1) + " kg",
+                        fractions + "; HAT " + fmt(100 * g.hat_mass_fraction) + " %; above L5-S1 " + fmt(above, 1) + " kg",
                         "reported (gravity moments depend on HAT; it agrees with Dempster's)", true, true});
-  rep.checks.push_back({"mass centres and gravity at the nominal posture", "no published seated values found here",
-                        "HAT mass centre " + fmt(100 * rep.hat_com_from_hip.x(), 1) + " cm ahead of and " +
-                            fmt(100 * rep.hat_com_from_hip.y(), 1) + " cm above the hip axis; mass above L5-S1 " +
-                            fmt(100 * rep.above_l5s1_com_from_l5s1.x(), 1) + " cm ahead of and " +
-                            fmt(100 * rep.above_l5s1_com_from_l5s1.y(), 1) + " cm above L5-S1; gravity's moment " +
-                            fmt(rep.nominal_gravity_hip_moment, 1) + " N m about the hips, " +
-                            fmt(rep.nominal_gravity_l5s1_moment, 1) + " N m about L5-S1 (flexing +)",
-                        "reported", true, true});
-  rep.checks.push_back({"hip axis relative to L5-S1 at the nominal posture",
+  out.checks.push_back(
+      {"mass centres and gravity at the nominal posture", "no published seated values found here",
+       "HAT mass centre " + fmt(100 * g.hat_com_from_hip.x(), 1) + " cm ahead of and " + fmt(100 * g.hat_com_from_hip.y(), 1) +
+           " cm above the hip axis; mass above L5-S1 " + fmt(100 * g.above_l5s1_com_from_l5s1.x(), 1) + " cm ahead of and " +
+           fmt(100 * g.above_l5s1_com_from_l5s1.y(), 1) + " cm above L5-S1; gravity's moment " + fmt(g.hip_moment, 1) +
+           " N m about the hips, " + fmt(g.l5s1_moment, 1) + " N m about L5-S1 (flexing +)",
+       "reported", true, true});
+  out.checks.push_back({"hip axis relative to L5-S1 at the nominal posture",
                         "pelvic tilt standing 6.4 (J Orthop Sci 2012;17:682, n 50), 12.1 +- 6.3 (Orthop Traumatol Surg Res "
                         "2018;104:565), 15.7 deg (Moon et al., Clin Orthop Surg 2018;10:322)",
-                        "L5-S1 " + fmt(100 * rep.l5s1_from_hip.y(), 1) + " cm above and " + fmt(-100 * rep.l5s1_from_hip.x(), 1) +
-                            " cm behind the hip axis (" + fmt(100 * rep.l5s1_from_hip.norm(), 1) + " cm)",
+                        "L5-S1 " + fmt(100 * g.l5s1_from_hip.y(), 1) + " cm above and " + fmt(-100 * g.l5s1_from_hip.x(), 1) +
+                            " cm behind the hip axis (" + fmt(100 * g.l5s1_from_hip.norm(), 1) + " cm)",
                         "reported", true, true});
-  rep.checks.push_back({"pelvic tilt of the nominal seated posture",
+  out.checks.push_back({"pelvic tilt of the nominal seated posture",
                         "sitting: 24.7 (J Orthop Sci 2012;17:682, n 50: +18.3 deg from standing), 28.2 (Moon et al. 2018, "
                         "chair), 37.7 +- 10.4 deg (Orthop Traumatol Surg Res 2018)",
-                        fmt(rep.nominal_pelvic_tilt_deg, 1) + " deg", "within the published means, 24.7-37.7 deg",
-                        rep.nominal_pelvic_tilt_deg >= 24.7 && rep.nominal_pelvic_tilt_deg <= 37.7});
+                        fmt(g.pelvic_tilt_deg, 1) + " deg", "within the published means, 24.7-37.7 deg",
+                        g.pelvic_tilt_deg >= 24.7 && g.pelvic_tilt_deg <= 37.7});
+  return g;
 }
 
-// SPEC section 3, "magnitudes against current data": maximum hip and lumbar moments, non-disabled.
-// `config`: trunk angles from the spine's neutral; `seated`: the seated posture (neutral sitting).
-void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, const SeatedConfiguration& seated,
-                               const HipCoordinates& hip, const VerificationSettings& settings, VerificationReport& rep) {
-  const Model& model = w.model;
-  const std::vector<double> q0 = model.default_coordinates();
+// Both hips against Anderson et al. 2007 (into s.hip_extension, s.hip_flexion).
+void check_hip_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMagnitudes& s, VerificationFindings& out) {
+  const Model& model = ctx.model;
+  const SeatedConfiguration& config = ctx.config;
+  const HipCoordinates& hip = ctx.hip;
+  const VerificationSettings& settings = ctx.settings;
+  const std::vector<double>& q0 = ctx.q0;
   const double seated_knee = config.base[hip.knee_r] / kDeg;
   const double mass = model.total_mass(), height = settings.subject_height_m;
   // Both hips at the seated knee angle (Anderson's protocol knee angle is not known here).
-  StrengthComparison& ext = rep.hip_extension_strength;
-  StrengthComparison& flx = rep.hip_flexion_strength;
+  StrengthComparison& ext = s.hip_extension;
+  StrengthComparison& flx = s.hip_flexion;
   for (double h : range(0.0, 100.0, 1.0)) {
     w.evaluate(hip.pose(q0, h, seated_knee));
     for (StrengthComparison* c : {&ext, &flx}) {
@@ -565,7 +609,7 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
   for (StrengthComparison* c : {&ext, &flx}) {
     compare_strength(*c, settings.hip_check_from_deg, settings.hip_check_to_deg, 0.0);
     const bool extension = c == &ext;
-    rep.checks.push_back({std::string("maximum hip ") + (extension ? "extension" : "flexion") + " moment, both hips, knee " +
+    out.checks.push_back({std::string("maximum hip ") + (extension ? "extension" : "flexion") + " moment, both hips, knee " +
                               fmt(seated_knee, 0) + " deg, hip flexion 56/64/81/85 deg",
                           source + " (mean +- 1 SD)", strength_text(*c, shown),
                           "within 1 SD at every hip angle " + fmt(settings.hip_check_from_deg, 0) + "-" +
@@ -596,14 +640,21 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
     p.series.push_back({"", c->angle_deg, hi, PlotStyle::Dashed});
     for (std::size_t k = p.series.size() - 4; k < p.series.size(); ++k) p.series[k].color = color;
   }
-  rep.figures.push_back({"hip_strength_magnitude", p});
+  out.figures.push_back({"hip_strength_magnitude", p});
+}
 
+// About L5-S1: against Chaffin et al. 1999, and at neutral sitting (into s.lumbar_extension and
+// the neutral moments).
+void check_lumbar_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMagnitudes& s, VerificationFindings& out) {
+  const Model& model = ctx.model;
+  const SeatedConfiguration& config = ctx.config;
+  const SeatedConfiguration& seated = ctx.seated;
   // Lumbar extension about L5-S1 at 20, 40, 60 deg trunk flexion: Chaffin et al. 1999 Table 4.5,
   // men, 288, 232, 171 N m (as tabulated by J Electromyogr Kinesiol 2012;22:814, Table 2). No spread
   // is given there; the tolerance is 30 %, the between-subject SD of sitting trunk extension
   // strength relative to its mean in Kocjan & Sarabon 2014 (910.5 +- 271.5 N).
   const int l5 = w.coordinate("L5_S1_flexion");
-  StrengthComparison& lum = rep.lumbar_extension_strength;
+  StrengthComparison& lum = s.lumbar_extension;
   lum.angle_deg = {20.0, 40.0, 60.0};
   lum.published = {288.0, 232.0, 171.0};
   for (double t : lum.angle_deg) {
@@ -613,7 +664,7 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
     lum.model.push_back(w.max_moment(l5, -1));
   }
   compare_strength(lum, 20.0, 60.0, 0.30);
-  for (VerificationFigure& f : rep.figures)
+  for (VerificationFigure& f : out.figures)
     if (f.name == "lumbar_strength") {  // Chaffin's points, +-30 %, on the Keller & Roy curves' figure
       PlotSeries pts("Chaffin 1999 +- 30 %", lum.angle_deg, lum.published, PlotStyle::MarkersWithErrorBars);
       for (double v : lum.published) pts.y_error.push_back(0.3 * v);
@@ -621,7 +672,7 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
       f.plot.series.push_back(pts);
       f.plot.x_max = 65.0;
     }
-  rep.checks.push_back({"maximum lumbar extension moment about L5-S1, trunk flexion 20/40/60 deg",
+  out.checks.push_back({"maximum lumbar extension moment about L5-S1, trunk flexion 20/40/60 deg",
                         "288 / 232 / 171 N m (Chaffin et al. 1999, men)", strength_text(lum, lum.angle_deg),
                         "within 30 % at each angle", lum.within_spread});
   // At neutral sitting: the extension/flexion ratio (Kocjan & Sarabon 2014, sitting, 2.1 +- 0.4),
@@ -629,21 +680,622 @@ void check_strength_magnitudes(Workspace& w, const SeatedConfiguration& config, 
   std::vector<double> q;
   apply_posture(model, seated, 0.0, 0.0, q);
   w.evaluate(q);
-  rep.neutral_extension_moment = w.max_moment(l5, -1);
-  rep.neutral_flexion_moment = w.max_moment(l5, +1);
-  rep.neutral_ratio = rep.neutral_extension_moment / rep.neutral_flexion_moment;
-  rep.neutral_lateral_bend_moment = w.max_moment(w.coordinate("L5_S1_lateral_bending"), +1);
-  rep.neutral_axial_twist_moment = w.max_moment(w.coordinate("L5_S1_axial_rotation"), +1);
-  rep.checks.push_back({"lumbar extension/flexion strength ratio at neutral sitting",
+  s.neutral_extension_moment = w.max_moment(l5, -1);
+  s.neutral_flexion_moment = w.max_moment(l5, +1);
+  s.neutral_ratio = s.neutral_extension_moment / s.neutral_flexion_moment;
+  s.neutral_lateral_bend_moment = w.max_moment(w.coordinate("L5_S1_lateral_bending"), +1);
+  s.neutral_axial_twist_moment = w.max_moment(w.coordinate("L5_S1_axial_rotation"), +1);
+  out.checks.push_back({"lumbar extension/flexion strength ratio at neutral sitting",
                         "2.1 +- 0.4 (Kocjan & Sarabon 2014, sitting)",
-                        "x" + fmt(rep.neutral_ratio, 2) + " (" + fmt(rep.neutral_extension_moment, 0) + " / " +
-                            fmt(rep.neutral_flexion_moment, 0) + " N m)",
-                        "within 1 SD: 1.7-2.5", std::abs(rep.neutral_ratio - 2.1) <= 0.4});
-  rep.checks.push_back({"lumbar lateral bend and axial twist strength about L5-S1 at neutral sitting",
+                        "x" + fmt(s.neutral_ratio, 2) + " (" + fmt(s.neutral_extension_moment, 0) + " / " +
+                            fmt(s.neutral_flexion_moment, 0) + " N m)",
+                        "within 1 SD: 1.7-2.5", std::abs(s.neutral_ratio - 2.1) <= 0.4});
+  out.checks.push_back({"lumbar lateral bend and axial twist strength about L5-S1 at neutral sitting",
                         "no published moment in sitting found here (Kocjan & Sarabon 2014 report forces only)",
-                        "lateral bend " + fmt(rep.neutral_lateral_bend_moment, 0) + " N m, axial twist " +
-                            fmt(rep.neutral_axial_twist_moment, 0) + " N m (one direction)",
+                        "lateral bend " + fmt(s.neutral_lateral_bend_moment, 0) + " N m, axial twist " +
+                            fmt(s.neutral_axial_twist_moment, 0) + " N m (one direction)",
                         "reported, not asserted", true, true});
+}
+
+// SPEC section 3, "magnitudes against current data": maximum hip and lumbar moments, non-disabled.
+StrengthMagnitudes check_strength_magnitudes(const Context& ctx, Workspace& w, VerificationFindings& out) {
+  StrengthMagnitudes s;
+  check_hip_strength_magnitudes(ctx, w, s, out);
+  check_lumbar_strength_magnitudes(ctx, w, s, out);
+  return s;
+}
+
+// Arnold et al. 2000, Nemeth & Ohlsen 1985: the hip extensors' and iliopsoas' moment arms against
+// hip flexion (the femur swept with the pelvis at zero pitch: hip flexion = femur angle).
+HipMomentArms check_hip_moment_arms(const Context& c, Workspace& w, VerificationFindings& out) {
+  HipMomentArms h;
+  const auto hip = range(0.0, 120.0, 2.0);
+  LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)",
+               "hip flexion (deg)",
+               "extension moment arm (cm)",
+               {},
+               {},
+               0.0,
+               120.0,
+               {},
+               {},
+               true};
+  ext.bands.push_back({"ST max 7.1 +- 0.2 cm (Arnold)", 6.9, 7.3, 8});
+  ext.bands.push_back({"SM max 5.7 +- 0.6 cm (Arnold)", 5.1, 6.3, 10});
+  LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)",
+                "hip flexion (deg)",
+                "flexion moment arm (cm)",
+                {},
+                {},
+                0.0,
+                120.0,
+                {},
+                {},
+                false};
+  std::vector<std::pair<std::string, std::vector<double>>> curves;
+  for (const char* n : {"G1", "G2", "G3", "AM", "SM", "ST", "BF", "IL", "PM"}) curves.push_back({n, {}});
+  for (double angle : hip) {
+    w.evaluate(c.hip.pose(c.q0, angle, 64.0));
+    for (auto& [n, v] : curves) v.push_back(-w.moment_arm(w.muscle(n + std::string("_r")), c.hip.femur_r));
+  }
+  h.iliopsoas_min = 1e9;
+  h.iliopsoas_max = -1e9;
+  for (auto& [n, v] : curves) {
+    const bool flexor = n == "IL" || n == "PM";
+    std::vector<double> cm;
+    for (double r : v) cm.push_back((flexor ? -r : r) * 100.0);
+    const double peak = *std::max_element(v.begin(), v.end());
+    if (n == "SM") h.semimembranosus_max = peak;
+    if (n == "ST") h.semitendinosus_max = peak;
+    if (n == "SM" || n == "ST" || n == "BF") h.hamstring_max = std::max(h.hamstring_max, peak);
+    if (flexor) {
+      for (std::size_t i = 0; i < hip.size(); ++i)
+        if (hip[i] <= 90.0) {
+          h.iliopsoas_min = std::min(h.iliopsoas_min, -v[i]);
+          h.iliopsoas_max = std::max(h.iliopsoas_max, -v[i]);
+        }
+      ilio.series.push_back({n, hip, cm});
+    } else {
+      ext.series.push_back({n, hip, cm});
+    }
+  }
+  out.figures.push_back({"hip_extensor_moment_arms", ext});
+  out.figures.push_back({"iliopsoas_moment_arms", ilio});
+  out.checks.push_back({"semimembranosus maximum hip extension moment arm", "5.7 +- 0.6 cm (Arnold et al. 2000)",
+                        fmt(h.semimembranosus_max * 100) + " cm", "within 2 SD: 4.5-6.9 cm",
+                        std::abs(h.semimembranosus_max - 0.057) <= 0.012});
+  out.checks.push_back({"semitendinosus maximum hip extension moment arm", "7.1 +- 0.2 cm (Arnold et al. 2000)",
+                        fmt(h.semitendinosus_max * 100) + " cm", "within 2 SD: 6.7-7.5 cm",
+                        std::abs(h.semitendinosus_max - 0.071) <= 0.004});
+  out.checks.push_back({"hamstring hip extension moment arms", "up to about 8 cm (Nemeth & Ohlsen 1985)",
+                        "max " + fmt(h.hamstring_max * 100) + " cm", "largest 6-9 cm",
+                        h.hamstring_max >= 0.06 && h.hamstring_max <= 0.09});
+  out.checks.push_back({"iliopsoas hip flexion moment arms, 0-90 deg", "flexor over the range (Arnold et al. 2000)",
+                        fmt(h.iliopsoas_min * 100) + " to " + fmt(h.iliopsoas_max * 100) + " cm", "positive, below 5 cm",
+                        h.iliopsoas_min > 0.0 && h.iliopsoas_max < 0.05});
+  return h;
+}
+
+// SPEC section 3: the erector spinae's extension moment arm per lumbar level against trunk flexion
+// (the reference study's shape), and its magnitudes at neutral.
+ErectorSpinaeMomentArms check_es_moment_arms(const Context& c, Workspace& w, VerificationFindings& out) {
+  ErectorSpinaeMomentArms es;
+  static const char* kLevels[] = {"L5_S1", "L4_L5", "L3_L4", "L2_L3", "L1_L2", "T12_L1"};
+  constexpr int kLevelCount = 6;
+  const int muscle = w.muscle("ES_r");
+  const auto flex = range(0.0, 45.0, 1.0);
+  std::vector<std::vector<double>> r(kLevelCount);
+  for (double f : flex) {
+    std::vector<double> q;
+    apply_posture(c.model, c.config, f * kDeg, 0.0, q);
+    w.evaluate(q);
+    for (int l = 0; l < kLevelCount; ++l)
+      r[l].push_back(-w.moment_arm(muscle, w.coordinate(std::string(kLevels[l]) + "_flexion")));
+  }
+  LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)",
+             "trunk flexion (deg)",
+             "change from neutral (%)",
+             {},
+             {},
+             0.0,
+             45.0,
+             -20.0,
+             10.0,
+             true};
+  p.bands.push_back({"SPEC: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
+  bool others_constant = true;
+  std::string l5s1_text, others_text;
+  for (int l = 0; l < kLevelCount; ++l) {
+    std::vector<double> pct;
+    for (double v : r[l]) pct.push_back(100.0 * (v / r[l][0] - 1.0));
+    const double change = r[l].back() / r[l][0] - 1.0;
+    es.change_at_45.push_back(change);
+    es.levels.push_back(kLevels[l]);
+    p.series.push_back({std::string(kLevels[l]) + " (" + fmt(r[l][0] * 100) + " cm at neutral)", flex, pct});
+    if (l == 0)
+      l5s1_text = fmt(change * 100) + " %";
+    else {
+      others_text += (others_text.empty() ? "" : ", ") + fmt(change * 100) + " %";
+      others_constant = others_constant && std::abs(change) <= 0.05;
+    }
+  }
+  out.figures.push_back({"es_moment_arms", p});
+  out.checks.push_back({"ES moment arm at L5-S1, neutral to 45 deg trunk flexion", "falls about 10 % (reference study)",
+                        l5s1_text, "falls 5-15 %", es.change_at_45[0] <= -0.05 && es.change_at_45[0] >= -0.15});
+  out.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)", others_text,
+                        "within +-5 %", others_constant});
+  // Magnitudes at neutral: imaging puts the erector spinae mass 5-7 cm behind the lumbosacral
+  // joint in men (Nemeth & Ohlsen 1986, about 7 cm at L5-S1, as quoted in issue 10; 5 cm is the
+  // value biomechanical models commonly assume, Gungor 2013); lateral: reported.
+  std::vector<double> q;
+  apply_posture(c.model, c.config, 0.0, 0.0, q);
+  w.evaluate(q);
+  std::string ext_text, lat_text;
+  for (int l = 0; l < kLevelCount; ++l) {
+    es.extension_at_neutral.push_back(-w.moment_arm(muscle, w.coordinate(std::string(kLevels[l]) + "_flexion")));
+    es.lateral_at_neutral.push_back(w.moment_arm(muscle, w.coordinate(std::string(kLevels[l]) + "_lateral_bending")));
+    ext_text += (l ? ", " : "") + fmt(100 * es.extension_at_neutral[l]);
+    lat_text += (l ? ", " : "") + fmt(100 * es.lateral_at_neutral[l]);
+  }
+  out.checks.push_back({"ES extension moment arm at L5-S1, neutral sitting",
+                        "5-7 cm (imaging: Nemeth & Ohlsen 1986 about 7 cm; models commonly 5 cm, Gungor 2013)",
+                        fmt(100 * es.extension_at_neutral[0], 2) + " cm (L5-S1 ... T12-L1: " + ext_text + " cm)", "5-7 cm",
+                        es.extension_at_neutral[0] >= 0.05 && es.extension_at_neutral[0] <= 0.07});
+  out.checks.push_back({"ES lateral bend moment arm per level, neutral sitting",
+                        "its source fascicles (Pose2Sim LTpT, IL_R): about 2.2 cm at L5-S1, 2.3-3.0 cm above",
+                        "L5-S1 ... T12-L1: " + lat_text + " cm",
+                        "reported, not asserted: the single line keeps the sagittal shape (see the model notes)", true, true});
+  return es;
+}
+
+// Bogduk et al. 1992: the psoas major's moment about L5-S1 in three lumbar postures, standing hip.
+std::array<double, 3> check_psoas_l5s1_moments(const Context& c, Workspace& w, VerificationFindings& out) {
+  std::array<double, 3> moment{};
+  const double published[3] = {13.6, 17.9, 30.5}, reference[3] = {11.3, 16.1, 30.1};
+  const double lumbar[3] = {c.settings.psoas_extended_deg, c.settings.psoas_erect_deg, c.settings.psoas_flexed_deg};
+  const char* names[3] = {"extended", "erect", "flexed"};
+  const int l5 = w.coordinate("L5_S1_flexion");
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> q = c.q0;
+    q[c.hip.femur_r] = q[c.hip.femur_l] = 0.0;  // standing hip, as in Bogduk's lumbar postures
+    q[c.hip.knee_r] = q[c.hip.knee_l] = 0.0;
+    apply_couplers(c.model, q);
+    set_posture_angle(c.model, c.config.lumbar_pitch, lumbar[k] * kDeg, q);
+    w.evaluate(q);
+    const int pm = w.muscle("PM_r");
+    moment[k] = w.moment_arm(pm, l5) * w.max_force(pm);
+    const double rel = moment[k] / published[k] - 1.0;
+    out.checks.push_back(
+        {std::string("psoas major moment about L5-S1, ") + names[k] + " (" + fmt(lumbar[k], 0) + " deg lumbar flexion, one side)",
+         fmt(published[k]) + " N m (Bogduk et al. 1992; reference model " + fmt(reference[k]) + ")", fmt(moment[k]) + " N m",
+         "within 25 %", std::abs(rel) <= 0.25});
+  }
+  LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)",
+             "posture (1 extended, 2 erect, 3 flexed)",
+             "moment (N m)",
+             {},
+             {},
+             0.5,
+             3.5,
+             0.0,
+             {},
+             true};
+  p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, PlotStyle::Markers});
+  p.series.push_back({"Lambrecht et al. 2009 model", {1, 2, 3}, {reference[0], reference[1], reference[2]}, PlotStyle::Markers});
+  p.series.push_back({"this model", {1, 2, 3}, {moment[0], moment[1], moment[2]}, PlotStyle::Markers});
+  out.figures.push_back({"psoas_l5s1_moment", p});
+  return moment;
+}
+
+// Strength curves against trunk angle -20..50 deg (the posture mapping from the spine's neutral)
+// about one coordinate, with the femur and knee at the given angles (deg).
+struct StrengthCurves {
+  std::vector<double> trunk, flex, ext, ratio;
+  TrunkStrengthShape shape;
+  // From trunk, flex and ext: the ratio curve, the peak angles, ratio(50)/ratio(-20) and the R^2
+  // of a line through the ratio.
+  void summarise() {
+    ratio.resize(trunk.size());
+    for (std::size_t i = 0; i < trunk.size(); ++i) ratio[i] = ext[i] / flex[i];
+    shape.flexion_peak_deg = argmax_x(trunk, flex);
+    shape.extension_peak_deg = argmax_x(trunk, ext);
+    shape.ratio_gain = ratio.back() / ratio.front();
+    shape.ratio_r2 = linear_r2(trunk, ratio);
+  }
+  LinePlot moment_plot(const std::string& title) const {
+    LinePlot p{title, "trunk flexion (deg)", "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
+    p.series.push_back({"extension", trunk, ext});
+    p.series.push_back({"flexion", trunk, flex});
+    return p;
+  }
+};
+
+bool meets_all(const TrunkStrengthShape& s) {
+  return meets_ratio(s.ratio_gain, s.ratio_r2) && meets_flexion_peak(s.flexion_peak_deg) &&
+         meets_extension_peak(s.extension_peak_deg);
+}
+
+// `on` is a workspace of this model or of a copy with other muscle parameters (same coordinates).
+StrengthCurves strength_curves(const Context& c, Workspace& on, int coordinate, double femur_deg, double knee_deg) {
+  StrengthCurves curves;
+  curves.trunk = range(-20.0, 50.0, 1.0);
+  for (double t : curves.trunk) {
+    std::vector<double> q;
+    apply_posture(c.model, c.config, t * kDeg, 0.0, q);
+    q[c.hip.femur_r] = q[c.hip.femur_l] = femur_deg * kDeg;
+    q[c.hip.knee_r] = q[c.hip.knee_l] = knee_deg * kDeg;
+    on.evaluate(q);
+    curves.flex.push_back(on.max_moment(coordinate, +1));
+    curves.ext.push_back(on.max_moment(coordinate, -1));
+  }
+  curves.summarise();
+  return curves;
+}
+
+// Keller & Roy 2002: the shapes of the maximum lumbar moments about L5-S1, seated hips.
+TrunkStrengthShape check_lumbar_strength_shape(const Context& c, Workspace& w, VerificationFindings& out) {
+  const StrengthCurves curves = strength_curves(c, w, w.coordinate("L5_S1_flexion"), c.seated_femur_deg, c.seated_knee_deg);
+  const TrunkStrengthShape& s = curves.shape;
+  out.figures.push_back({"lumbar_strength", curves.moment_plot("Maximum isometric moments about L5-S1 (non-disabled strength)")});
+  LinePlot pr{
+      "Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0, 0.0, {}, true};
+  pr.series.push_back({"this model", curves.trunk, curves.ratio});
+  out.figures.push_back({"lumbar_strength_ratio", pr});
+  out.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
+                        fmt(s.flexion_peak_deg, 0) + " deg", "peak at 20-30 deg", meets_flexion_peak(s.flexion_peak_deg)});
+  // Decided in issue 10: after the strength work this miss is accepted, not tuned for on its own
+  // (it needs a psoas about 2 cm longer in sitting than SPEC Table 1 gives; see the sensitivity
+  // line and models/seated_trunk_hip.md).
+  out.checks.back().accepted_miss =
+      "accepted (issue 10): after the strength tuning, not tuned for on its own; the sensitivity note says what it would take";
+  out.checks.push_back({"maximum lumbar extension moment: angle of the peak", "near 50 deg flexion (Keller & Roy 2002)",
+                        fmt(s.extension_peak_deg, 0) + " deg", "peak at 40-50 deg", meets_extension_peak(s.extension_peak_deg)});
+  out.checks.push_back({"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",
+                        "x" + fmt(s.ratio_gain, 2) + ", R^2 " + fmt(s.ratio_r2, 2),
+                        "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9", meets_ratio(s.ratio_gain, s.ratio_r2)});
+  return s;
+}
+
+// The same curves about the hip axis (pelvic pitch) with standing hips: a protocol alternative, in
+// case the dynamometer measured the trunk about the hips; reported, not asserted.
+TrunkStrengthShape report_hip_axis_strength_shape(const Context& c, Workspace& w, VerificationFindings& out) {
+  const StrengthCurves curves = strength_curves(c, w, c.pelvic_pitch, 0.0, 0.0);
+  const TrunkStrengthShape& s = curves.shape;
+  out.figures.push_back({"trunk_strength_hip_axis",
+                         curves.moment_plot("Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)")});
+  out.checks.push_back({"trunk strength about the hip axis, standing hips (protocol alternative)",
+                        "Keller & Roy 2002 criteria as above",
+                        "flexion peak " + fmt(s.flexion_peak_deg, 0) + " deg, extension peak " + fmt(s.extension_peak_deg, 0) +
+                            " deg, ratio x" + fmt(s.ratio_gain, 2) + " (R^2 " + fmt(s.ratio_r2, 2) + ")",
+                        "reported, not asserted (SPEC: lumbar moments)", true, true});
+  return s;
+}
+
+// The lumbar strength curves about L5-S1, seated, with the ES and psoas tendon slack lengths
+// changed by the given lengths (m; + = fibres shorter at every posture, the paths unchanged).
+struct TendonShift {
+  const Context& c;
+  Workspace& w;
+  std::vector<double> upright;  // the posture at which the fibre length is shown
+
+  StrengthCurves curves(double es_tendon_m, double pm_tendon_m, StrengthSensitivity* into, const char* segment) const {
+    Model changed = c.model;
+    for (const char* side : {"_r", "_l"}) {
+      changed.muscles[w.muscle(std::string("ES") + side)].tendon_slack_length += es_tendon_m;
+      changed.muscles[w.muscle(std::string("PM") + side)].tendon_slack_length += pm_tendon_m;
+    }
+    Workspace on(changed);
+    const StrengthCurves sc = strength_curves(c, on, w.coordinate("L5_S1_flexion"), c.seated_femur_deg, c.seated_knee_deg);
+    if (into) {
+      on.evaluate(upright);
+      const int m = on.muscle(std::string(segment) + "_r");
+      into->tendon_change_m.push_back(segment[0] == 'E' ? es_tendon_m : pm_tendon_m);
+      into->upright_fiber_length.push_back(
+          musculotendon_state(changed.muscles[m], on.ws.geometry.length[m]).normalized_fiber_length);
+      into->flexion_peak_deg.push_back(sc.shape.flexion_peak_deg);
+      into->extension_peak_deg.push_back(sc.shape.extension_peak_deg);
+      into->ratio_gain.push_back(sc.shape.ratio_gain);
+      into->ratio_r2.push_back(sc.shape.ratio_r2);
+    }
+    return sc;
+  }
+};
+
+// The tendon changes (cm) over which a criterion holds.
+template <class Holds>
+std::string where_criterion_holds(const StrengthSensitivity& v, Holds holds) {
+  int lo = -1, hi = -1, count = 0;
+  for (std::size_t i = 0; i < v.tendon_change_m.size(); ++i)
+    if (holds(i)) {
+      if (lo < 0) lo = static_cast<int>(i);
+      hi = static_cast<int>(i);
+      ++count;
+    }
+  if (lo < 0) return "nowhere";
+  return fmt(100 * v.tendon_change_m[lo], 2) + " to " + fmt(100 * v.tendon_change_m[hi], 2) + " cm" +
+         (count == hi - lo + 1 ? "" : " (with gaps)");
+}
+
+std::string sensitivity_text(const char* name, const StrengthSensitivity& v) {
+  return std::string(name) + " (upright " + fmt(v.upright_fiber_length[v.upright_fiber_length.size() / 2], 2) +
+         " of optimal): ratio " +
+         where_criterion_holds(v, [&](std::size_t i) { return meets_ratio(v.ratio_gain[i], v.ratio_r2[i]); }) +
+         ", extension peak " +
+         where_criterion_holds(v, [&](std::size_t i) { return meets_extension_peak(v.extension_peak_deg[i]); }) +
+         ", flexion peak " + where_criterion_holds(v, [&](std::size_t i) { return meets_flexion_peak(v.flexion_peak_deg[i]); });
+}
+
+// Both tendons changed together: the psoas change nearest zero for which some ES change meets all
+// three criteria (each searched from zero outwards); sets the pair in `k` and says what it found.
+std::string find_tendon_pair(const TendonShift& shift, const std::vector<double>& steps, KellerRoySensitivity& k) {
+  std::vector<std::size_t> by_size(steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) by_size[i] = i;
+  std::stable_sort(by_size.begin(), by_size.end(),
+                   [&](std::size_t a, std::size_t b) { return std::abs(steps[a]) < std::abs(steps[b]); });
+  for (std::size_t ip : by_size) {
+    if (!meets_flexion_peak(k.psoas.flexion_peak_deg[ip]) && steps[ip] != 0.0) continue;
+    int found = -1;
+    TrunkStrengthShape s;
+    for (std::size_t ie : by_size)
+      if (meets_all(s = shift.curves(steps[ie], steps[ip], nullptr, "").shape)) {
+        found = static_cast<int>(ie);
+        break;
+      }
+    if (found < 0) continue;
+    k.es_tendon_change_m = steps[found];
+    k.psoas_tendon_change_m = steps[ip];
+    return "all three together first with psoas " + fmt(100 * steps[ip], 2) + " cm and ES " + fmt(100 * steps[found], 2) +
+           " cm (flexion peak " + fmt(s.flexion_peak_deg, 0) + ", extension peak " + fmt(s.extension_peak_deg, 0) +
+           " deg, ratio x" + fmt(s.ratio_gain, 2) + ")";
+  }
+  return "all three together: no pair of changes within 4 cm";
+}
+
+// Specific tension (SPEC: 22-100 N/cm^2) of the segments that shape the curves, each on 11 levels:
+// moments are linear in each segment's Fmax, so every combination is a weighted sum of per-segment
+// curves (flexing and extending parts kept apart, both sides together).
+std::string search_specific_tensions(const Context& c, Workspace& w, KellerRoySensitivity& k) {
+  static const char* kShaping[] = {"ES", "RA", "EO", "IO", "PM"};
+  constexpr int kGroups = 5, kLevels = 11;
+  const int l5 = w.coordinate("L5_S1_flexion");
+  const auto trunk = range(-20.0, 50.0, 1.0);
+  const std::size_t nt = trunk.size();
+  std::vector<double> flex((kGroups + 1) * nt, 0.0), ext((kGroups + 1) * nt, 0.0);  // last: the rest
+  for (std::size_t i = 0; i < nt; ++i) {
+    std::vector<double> q;
+    apply_posture(c.model, c.config, trunk[i] * kDeg, 0.0, q);
+    w.evaluate(q);
+    for (std::size_t m = 0; m < c.model.muscles.size(); ++m) {
+      const std::string& n = c.model.muscles[m].name;
+      int g = kGroups;
+      for (int s = 0; s < kGroups; ++s)
+        if (of_segment(n, kShaping[s])) g = s;
+      const double M = w.moment_arm(static_cast<int>(m), l5) * w.max_force(static_cast<int>(m));
+      (M > 0 ? flex : ext)[g * nt + i] += std::abs(M);
+    }
+  }
+  double lo[kGroups], step[kGroups];
+  for (int s = 0; s < kGroups; ++s) {
+    const double pcsa = table1_pcsa_cm2(kShaping[s]);
+    const double fmax = c.model.muscles[w.muscle(std::string(kShaping[s]) + "_r")].max_isometric_force;
+    lo[s] = 22.0 * pcsa / fmax;  // Fmax scale at 22 N/cm^2
+    step[s] = (100.0 - 22.0) * pcsa / fmax / (kLevels - 1);
+  }
+  int best_gain_index = -1;
+  StrengthCurves combined;
+  combined.trunk = trunk;
+  combined.flex.resize(nt);
+  combined.ext.resize(nt);
+  int combinations = 1;
+  for (int s = 0; s < kGroups; ++s) combinations *= kLevels;
+  k.specific_tension_combinations = combinations;
+  for (int code = 0; code < combinations; ++code) {
+    double scale[kGroups + 1];
+    for (int s = 0, digits = code; s < kGroups; ++s, digits /= kLevels) scale[s] = lo[s] + step[s] * (digits % kLevels);
+    scale[kGroups] = 1.0;
+    for (std::size_t i = 0; i < nt; ++i) {
+      combined.flex[i] = combined.ext[i] = 0.0;
+      for (int g = 0; g <= kGroups; ++g) {
+        combined.flex[i] += scale[g] * flex[g * nt + i];
+        combined.ext[i] += scale[g] * ext[g * nt + i];
+      }
+    }
+    combined.summarise();
+    const TrunkStrengthShape& s = combined.shape;
+    const bool peaks = meets_flexion_peak(s.flexion_peak_deg) && meets_extension_peak(s.extension_peak_deg);
+    k.specific_tension_both_peaks += peaks;
+    k.specific_tension_all_three += peaks && meets_ratio(s.ratio_gain, s.ratio_r2);
+    if (s.ratio_gain > k.specific_tension_best_gain) {
+      k.specific_tension_best_gain = s.ratio_gain;
+      best_gain_index = code;
+    }
+  }
+  std::string best;
+  for (int s = 0, digits = best_gain_index; s < kGroups && digits >= 0; ++s, digits /= kLevels)
+    best += std::string(s ? ", " : "") + kShaping[s] + " " + fmt(22.0 + (100.0 - 22.0) * (digits % kLevels) / (kLevels - 1), 0);
+  return "specific tensions of ES, RA, EO, IO, PM over 22-100 N/cm^2 (" + std::to_string(k.specific_tension_combinations) +
+         " combinations): ratio at most x" + fmt(k.specific_tension_best_gain, 2) + " (" + best + "), both peaks in range in " +
+         std::to_string(k.specific_tension_both_peaks) + ", all three in " + std::to_string(k.specific_tension_all_three);
+}
+
+void add_sensitivity_figures(const KellerRoySensitivity& k, VerificationFindings& out) {
+  auto cm = [](const std::vector<double>& v) {
+    std::vector<double> o;
+    for (double x : v) o.push_back(100.0 * x);
+    return o;
+  };
+  const std::string x_label = "tendon slack length change (cm): + fibres shorter, - longer";
+  LinePlot g{"Extension/flexion ratio gain (-20 to 50 deg) against the ES and psoas operating lengths",
+             x_label,
+             "ratio(50) / ratio(-20)",
+             {},
+             {},
+             -4.0,
+             4.0,
+             0.0,
+             {},
+             true};
+  g.bands.push_back({"Keller & Roy: more than doubles", 2.0, 8.0, 10});
+  g.series.push_back({"ES changed", cm(k.es.tendon_change_m), k.es.ratio_gain});
+  g.series.push_back({"psoas changed", cm(k.psoas.tendon_change_m), k.psoas.ratio_gain});
+  out.figures.push_back({"keller_roy_sensitivity_ratio", g});
+  LinePlot a{"Angles of the strength peaks against the ES and psoas operating lengths",
+             x_label,
+             "peak angle (deg)",
+             {},
+             {},
+             -4.0,
+             4.0,
+             -20.0,
+             50.0,
+             true};
+  a.bands.push_back({"flexion peak 20-30 deg", 20.0, 30.0, 8});
+  a.bands.push_back({"extension peak 40-50 deg", 40.0, 50.0, 10});
+  a.series.push_back({"extension peak, ES changed", cm(k.es.tendon_change_m), k.es.extension_peak_deg});
+  a.series.push_back({"flexion peak, psoas changed", cm(k.psoas.tendon_change_m), k.psoas.flexion_peak_deg});
+  out.figures.push_back({"keller_roy_sensitivity_peaks", a});
+}
+
+// What the Keller & Roy shapes would take (reported, not a check). The force-length operating
+// ranges of ES and of the psoas decide the shapes of the lumbar strength curves; they are the least
+// certain numbers of the model. Each is moved here by changing the tendon slack length and the
+// three criteria recomputed about L5-S1, seated; then the specific tensions that shape them.
+KellerRoySensitivity report_keller_roy_sensitivity(const Context& c, Workspace& w, VerificationFindings& out) {
+  KellerRoySensitivity k;
+  TendonShift shift{c, w, {}};
+  apply_posture(c.model, c.config, 0.0, 0.0, shift.upright);
+  std::vector<double> steps;  // tendon slack length change (m): + fibres shorter; exactly 0 in the middle
+  for (int i = -16; i <= 16; ++i) steps.push_back(0.0025 * i);
+  for (double d : steps) shift.curves(d, 0.0, &k.es, "ES");
+  for (double d : steps) shift.curves(0.0, d, &k.psoas, "PM");
+  const std::string es_text = "criteria met for tendon changes (+ = fibres shorter) of " + sensitivity_text("ES", k.es);
+  const std::string pm_text = sensitivity_text("psoas", k.psoas);
+  const std::string both_text = find_tendon_pair(shift, steps, k);
+  const std::string tension_text = search_specific_tensions(c, w, k);
+  out.checks.push_back({"Keller & Roy shapes against the ES and psoas operating lengths (sensitivity)",
+                        "Keller & Roy 2002 criteria as above", es_text + "; " + pm_text + "; " + both_text + "; " + tension_text,
+                        "reported, not asserted", true, true});
+  add_sensitivity_figures(k, out);
+  return k;
+}
+
+// Inman et al. 1981: where the maximum hip extension moment peaks, knee flexed and extended.
+HipStrengthPeaks check_hip_strength_peaks(const Context& c, Workspace& w, VerificationFindings& out) {
+  HipStrengthPeaks h;
+  const auto hip = range(0.0, 120.0, 2.0);
+  LinePlot pe{"Maximum hip extension moment (right side, non-disabled)",
+              "hip flexion (deg)",
+              "moment (N m)",
+              {},
+              {},
+              0.0,
+              120.0,
+              0.0,
+              {},
+              true};
+  LinePlot pf{"Maximum hip flexion moment (right side, non-disabled)",
+              "hip flexion (deg)",
+              "moment (N m)",
+              {},
+              {},
+              0.0,
+              120.0,
+              0.0,
+              {},
+              false};
+  for (double knee : {0.0, 60.0, 90.0, 120.0}) {
+    std::vector<double> e, f;
+    for (double angle : hip) {
+      w.evaluate(c.hip.pose(c.q0, angle, knee));
+      e.push_back(w.max_moment(c.hip.femur_r, -1));
+      f.push_back(w.max_moment(c.hip.femur_r, +1));
+    }
+    if (knee == 120.0) h.extension_peak_deg_knee120 = argmax_x(hip, e);
+    if (knee == 0.0) h.extension_peak_deg_knee0 = argmax_x(hip, e);
+    pe.series.push_back({"knee " + fmt(knee, 0) + " deg", hip, e});
+    pf.series.push_back({"knee " + fmt(knee, 0) + " deg", hip, f});
+  }
+  out.figures.push_back({"hip_extension_strength", pe});
+  out.figures.push_back({"hip_flexion_strength", pf});
+  out.checks.push_back({"maximum hip extension moment, knee 120 deg: angle of the peak",
+                        "near 70 deg hip flexion (Inman et al. 1981)", fmt(h.extension_peak_deg_knee120, 0) + " deg",
+                        "peak at 55-85 deg", h.extension_peak_deg_knee120 >= 55 && h.extension_peak_deg_knee120 <= 85});
+  out.checks.push_back({"maximum hip extension moment, knee extended: angle of the peak",
+                        "around 40-45 deg in other data (Jensen et al.)", fmt(h.extension_peak_deg_knee0, 0) + " deg",
+                        "reported, not asserted", true, true});
+  return h;
+}
+
+// SPEC: specific tension Fmax / PCSA (Table 1's PCSA) of every segment within 22-100 N/cm^2.
+std::pair<double, double> check_specific_tension(const Context& c, Workspace& w, VerificationFindings& out) {
+  double lo = 1e9, hi = 0;
+  for (const SegmentParameters& p : kSpecTable1) {
+    const double f = c.model.muscles[w.muscle(std::string(p.name) + "_r")].max_isometric_force / p.pcsa_cm2;
+    lo = std::min(lo, f);
+    hi = std::max(hi, f);
+  }
+  out.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2 (SPEC)",
+                        fmt(lo) + " - " + fmt(hi) + " N/cm^2", "inside 22-100", lo >= 22.0 && hi <= 100.0});
+  return {lo, hi};
+}
+
+// The extent (deg) of the feasible postures 4-connected to the nominal one on a pitch x roll grid
+// (`ok` pitch-major).
+void connected_extent(const std::vector<double>& pitch, const std::vector<double>& roll, const std::vector<char>& ok,
+                      std::size_t nominal, NonDisabledRegion& r) {
+  std::vector<char> seen(ok.size(), 0);
+  std::vector<std::size_t> todo;
+  if (ok[nominal]) {
+    todo.push_back(nominal);
+    seen[nominal] = 1;
+  }
+  while (!todo.empty()) {
+    const std::size_t k = todo.back();
+    todo.pop_back();
+    const std::size_t ip = k / roll.size(), ir = k % roll.size();
+    r.max_flexion_deg = std::max(r.max_flexion_deg, pitch[ip]);
+    r.max_extension_deg = std::max(r.max_extension_deg, -pitch[ip]);
+    r.max_lateral_deg = std::max(r.max_lateral_deg, roll[ir]);
+    const long nb[4][2] = {
+        {long(ip) + 1, long(ir)}, {long(ip) - 1, long(ir)}, {long(ip), long(ir) + 1}, {long(ip), long(ir) - 1}};
+    for (const auto& b : nb) {
+      if (b[0] < 0 || b[1] < 0 || b[0] >= long(pitch.size()) || b[1] >= long(roll.size())) continue;
+      const std::size_t j = std::size_t(b[0]) * roll.size() + std::size_t(b[1]);
+      if (seen[j] || !ok[j]) continue;
+      seen[j] = 1;
+      todo.push_back(j);
+    }
+  }
+}
+
+// SPEC: with non-disabled strength, ample flexed and laterally bent postures are holdable.
+NonDisabledRegion check_non_disabled_region(const Context& c, VerificationFindings& out) {
+  NonDisabledRegion r;
+  SeatedSetup nd = c.setup;
+  nd.subject.stimulated_force_factor = 1.0;
+  nd.subject.hip = hip_passive_non_disabled();
+  Case all;
+  for (std::size_t i = 0; i < c.model.muscles.size(); ++i)
+    all.channels.push_back({c.model.muscles[i].name, {static_cast<int>(i)}});
+  SeatedWorkspace ws(c.model);
+  const auto pitch = range(-25.0, 55.0, 1.0), roll = range(0.0, 20.0, 1.0);
+  std::vector<char> ok(pitch.size() * roll.size());
+  int count = 0;
+  for (std::size_t ip = 0; ip < pitch.size(); ++ip)
+    for (std::size_t ir = 0; ir < roll.size(); ++ir) {
+      ok[ip * roll.size() + ir] = solve_posture(c.model, nd, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, HandLoad::Skip).feasible;
+      count += ok[ip * roll.size() + ir];
+    }
+  r.feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());
+  const std::size_t nominal = 25 * roll.size();  // pitch 0, roll 0
+  connected_extent(pitch, roll, ok, nominal, r);
+  out.checks.push_back({"non-disabled strength, every segment its own channel: holdable postures",
+                        "ample flexed and laterally bent postures (SPEC)",
+                        fmt(100 * r.feasible_fraction) + " % of the grid; flexion " + fmt(r.max_flexion_deg, 0) + ", extension " +
+                            fmt(r.max_extension_deg, 0) + ", lateral " + fmt(r.max_lateral_deg, 0) + " deg",
+                        "flexion >= 45 and lateral bend >= 15 deg connected to nominal",
+                        r.max_flexion_deg >= 45.0 && r.max_lateral_deg >= 15.0});
+  return r;
 }
 
 }  // namespace
@@ -673,593 +1325,40 @@ double anderson2007_hip_moment(bool extension, double hip_flexion_rad, double ma
 VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings) {
   VerificationReport rep;
   Workspace w(model);
-  // Curves against trunk angle (ES moment arms, Keller & Roy, Chaffin) start from the spine's
-  // neutral, as the imaging and dynamometer studies measured them (upright standing); "neutral
-  // sitting" (Kocjan & Sarabon, lateral bend and twist, gravity, the holdable region) is the seated
-  // posture, with its pelvic tilt.
-  const SeatedConfiguration& seated = setup.configuration;
-  SeatedConfiguration config = seated;
-  config.nominal_lumbar_pitch = 0.0;
   // The pelvic pitch DOF's coordinate (the built-in model pitches its pelvis with one coordinate).
   if (setup.dofs.empty() || setup.dofs[0].direction.terms.size() != 1)
     throw std::invalid_argument(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
-  const int map_pelvic_pitch = setup.dofs[0].direction.terms[0].first;
-  const int femur = w.coordinate("femur_angle_r"), femur_l = w.coordinate("femur_angle_l");
-  const int knee = w.coordinate("knee_flexion_r"), knee_l = w.coordinate("knee_flexion_l");
-  const std::vector<double> q0 = model.default_coordinates();
+  const HipCoordinates hip{w.coordinate("femur_angle_r"), w.coordinate("femur_angle_l"), w.coordinate("knee_flexion_r"),
+                           w.coordinate("knee_flexion_l")};
+  Context c{model,
+            setup,
+            settings,
+            setup.configuration,
+            setup.configuration,
+            hip,
+            setup.dofs[0].direction.terms[0].first,
+            model.default_coordinates(),
+            0.0,
+            0.0};
+  c.config.nominal_lumbar_pitch = 0.0;
+  c.seated_femur_deg = c.config.base[hip.femur_r] / kDeg;
+  c.seated_knee_deg = c.config.base[hip.knee_r] / kDeg;
 
-  // ---------------------------------------------------- hip moment arms
-  // Hip flexion = femur angle + pelvic pitch: sweep the femur with the pelvis at zero pitch.
-  const auto hip = range(0.0, 120.0, 2.0);
-  const HipCoordinates hip_coordinates{femur, femur_l, knee, knee_l};
-  auto hip_pose = [&](double hip_deg, double knee_deg) { return hip_coordinates.pose(q0, hip_deg, knee_deg); };
-  {
-    LinePlot ext{"Hip extensor moment arms (right side, knee at the seated 64 deg)",
-                 "hip flexion (deg)",
-                 "extension moment arm (cm)",
-                 {},
-                 {},
-                 0.0,
-                 120.0,
-                 {},
-                 {},
-                 true};
-    ext.bands.push_back({"ST max 7.1 +- 0.2 cm (Arnold)", 6.9, 7.3, 8});
-    ext.bands.push_back({"SM max 5.7 +- 0.6 cm (Arnold)", 5.1, 6.3, 10});
-    LinePlot ilio{"Iliopsoas hip flexion moment arms (right side)",
-                  "hip flexion (deg)",
-                  "flexion moment arm (cm)",
-                  {},
-                  {},
-                  0.0,
-                  120.0,
-                  {},
-                  {},
-                  false};
-    std::vector<std::pair<std::string, std::vector<double>>> curves;
-    for (const char* n : {"G1", "G2", "G3", "AM", "SM", "ST", "BF", "IL", "PM"}) curves.push_back({n, {}});
-    for (double h : hip) {
-      w.evaluate(hip_pose(h, 64.0));
-      for (auto& [n, v] : curves) v.push_back(-w.moment_arm(w.muscle(n + std::string("_r")), femur));
-    }
-    rep.iliopsoas_min_moment_arm = 1e9;
-    rep.iliopsoas_max_moment_arm = -1e9;
-    for (auto& [n, v] : curves) {
-      const bool flexor = n == "IL" || n == "PM";
-      std::vector<double> cm;
-      for (double r : v) cm.push_back((flexor ? -r : r) * 100.0);
-      const double peak = *std::max_element(v.begin(), v.end());
-      if (n == "SM") rep.sm_max_moment_arm = peak;
-      if (n == "ST") rep.st_max_moment_arm = peak;
-      if (n == "SM" || n == "ST" || n == "BF") rep.hamstring_max_moment_arm = std::max(rep.hamstring_max_moment_arm, peak);
-      if (flexor) {
-        for (std::size_t i = 0; i < hip.size(); ++i)
-          if (hip[i] <= 90.0) {
-            rep.iliopsoas_min_moment_arm = std::min(rep.iliopsoas_min_moment_arm, -v[i]);
-            rep.iliopsoas_max_moment_arm = std::max(rep.iliopsoas_max_moment_arm, -v[i]);
-          }
-        ilio.series.push_back({n, hip, cm});
-      } else {
-        ext.series.push_back({n, hip, cm});
-      }
-    }
-    rep.figures.push_back({"hip_extensor_moment_arms", ext});
-    rep.figures.push_back({"iliopsoas_moment_arms", ilio});
-    rep.checks.push_back({"semimembranosus maximum hip extension moment arm", "5.7 +- 0.6 cm (Arnold et al. 2000)",
-                          fmt(rep.sm_max_moment_arm * 100) + " cm", "within 2 SD: 4.5-6.9 cm",
-                          std::abs(rep.sm_max_moment_arm - 0.057) <= 0.012});
-    rep.checks.push_back({"semitendinosus maximum hip extension moment arm", "7.1 +- 0.2 cm (Arnold et al. 2000)",
-                          fmt(rep.st_max_moment_arm * 100) + " cm", "within 2 SD: 6.7-7.5 cm",
-                          std::abs(rep.st_max_moment_arm - 0.071) <= 0.004});
-    rep.checks.push_back({"hamstring hip extension moment arms", "up to about 8 cm (Nemeth & Ohlsen 1985)",
-                          "max " + fmt(rep.hamstring_max_moment_arm * 100) + " cm", "largest 6-9 cm",
-                          rep.hamstring_max_moment_arm >= 0.06 && rep.hamstring_max_moment_arm <= 0.09});
-    rep.checks.push_back({"iliopsoas hip flexion moment arms, 0-90 deg", "flexor over the range (Arnold et al. 2000)",
-                          fmt(rep.iliopsoas_min_moment_arm * 100) + " to " + fmt(rep.iliopsoas_max_moment_arm * 100) + " cm",
-                          "positive, below 5 cm", rep.iliopsoas_min_moment_arm > 0.0 && rep.iliopsoas_max_moment_arm < 0.05});
-  }
-
-  // ------------------------------------------- ES moment arm vs flexion
-  {
-    static const char* kLevels[] = {"L5_S1", "L4_L5", "L3_L4", "L2_L3", "L1_L2", "T12_L1"};
-    const auto flex = range(0.0, 45.0, 1.0);
-    std::vector<std::vector<double>> r(6);
-    for (double f : flex) {
-      std::vector<double> q;
-      apply_posture(model, config, f * kDeg, 0.0, q);
-      w.evaluate(q);
-      for (int l = 0; l < 6; ++l)
-        r[l].push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
-    }
-    LinePlot p{"Erector spinae extension moment arm at each lumbar level (right side)",
-               "trunk flexion (deg)",
-               "change from neutral (%)",
-               {},
-               {},
-               0.0,
-               45.0,
-               -20.0,
-               10.0,
-               true};
-    p.bands.push_back({"SPEC: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
-    bool others_constant = true;
-    std::string l5s1_text, others_text;
-    for (int l = 0; l < 6; ++l) {
-      std::vector<double> pct;
-      for (double v : r[l]) pct.push_back(100.0 * (v / r[l][0] - 1.0));
-      const double change = r[l].back() / r[l][0] - 1.0;
-      rep.es_change_at_45.push_back(change);
-      rep.es_levels.push_back(kLevels[l]);
-      p.series.push_back({std::string(kLevels[l]) + " (" + fmt(r[l][0] * 100) + " cm at neutral)", flex, pct});
-      if (l == 0)
-        l5s1_text = fmt(change * 100) + " %";
-      else {
-        others_text += (others_text.empty() ? "" : ", ") + fmt(change * 100) + " %";
-        others_constant = others_constant && std::abs(change) <= 0.05;
-      }
-    }
-    rep.figures.push_back({"es_moment_arms", p});
-    rep.checks.push_back({"ES moment arm at L5-S1, neutral to 45 deg trunk flexion", "falls about 10 % (reference study)",
-                          l5s1_text, "falls 5-15 %", rep.es_change_at_45[0] <= -0.05 && rep.es_change_at_45[0] >= -0.15});
-    rep.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)", others_text,
-                          "within +-5 %", others_constant});
-    // Magnitudes at neutral: imaging puts the erector spinae mass 5-7 cm behind the lumbosacral
-    // joint in men (Nemeth & Ohlsen 1986, about 7 cm at L5-S1, as quoted in issue 10; 5 cm is the
-    // value biomechanical models commonly assume, Gungor 2013); lateral: reported.
-    std::vector<double> q;
-    apply_posture(model, config, 0.0, 0.0, q);
-    w.evaluate(q);
-    std::string ext_text, lat_text;
-    for (int l = 0; l < 6; ++l) {
-      rep.es_extension_moment_arm.push_back(-w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_flexion")));
-      rep.es_lateral_moment_arm.push_back(
-          w.moment_arm(w.muscle("ES_r"), w.coordinate(std::string(kLevels[l]) + "_lateral_bending")));
-      ext_text += (l ? ", " : "") + fmt(100 * rep.es_extension_moment_arm[l]);
-      lat_text += (l ? ", " : "") + fmt(100 * rep.es_lateral_moment_arm[l]);
-    }
-    rep.checks.push_back({"ES extension moment arm at L5-S1, neutral sitting",
-                          "5-7 cm (imaging: Nemeth & Ohlsen 1986 about 7 cm; models commonly 5 cm, Gungor 2013)",
-                          fmt(100 * rep.es_extension_moment_arm[0], 2) + " cm (L5-S1 ... T12-L1: " + ext_text + " cm)", "5-7 cm",
-                          rep.es_extension_moment_arm[0] >= 0.05 && rep.es_extension_moment_arm[0] <= 0.07});
-    rep.checks.push_back({"ES lateral bend moment arm per level, neutral sitting",
-                          "its source fascicles (Pose2Sim LTpT, IL_R): about 2.2 cm at L5-S1, 2.3-3.0 cm above",
-                          "L5-S1 ... T12-L1: " + lat_text + " cm",
-                          "reported, not asserted: the single line keeps the sagittal shape (see the model notes)", true, true});
-  }
-
-  // ------------------------------------------- psoas moment about L5-S1
-  {
-    const double published[3] = {13.6, 17.9, 30.5}, reference[3] = {11.3, 16.1, 30.1};
-    const double lumbar[3] = {settings.psoas_extended_deg, settings.psoas_erect_deg, settings.psoas_flexed_deg};
-    const char* names[3] = {"extended", "erect", "flexed"};
-    const int l5 = w.coordinate("L5_S1_flexion");
-    for (int k = 0; k < 3; ++k) {
-      std::vector<double> q = q0;
-      q[femur] = q[femur_l] = 0.0;  // standing hip, as in Bogduk's lumbar postures
-      q[knee] = q[knee_l] = 0.0;
-      apply_couplers(model, q);
-      set_posture_angle(model, config.lumbar_pitch, lumbar[k] * kDeg, q);
-      w.evaluate(q);
-      const int pm = w.muscle("PM_r");
-      rep.psoas_l5s1_moment[k] = w.moment_arm(pm, l5) * w.max_force(pm);
-      const double rel = rep.psoas_l5s1_moment[k] / published[k] - 1.0;
-      rep.checks.push_back({std::string("psoas major moment about L5-S1, ") + names[k] + " (" + fmt(lumbar[k], 0) +
-                                " deg lumbar flexion, one side)",
-                            fmt(published[k]) + " N m (Bogduk et al. 1992; reference model " + fmt(reference[k]) + ")",
-                            fmt(rep.psoas_l5s1_moment[k]) + " N m", "within 25 %", std::abs(rel) <= 0.25});
-    }
-    LinePlot p{"Psoas major flexion moment about L5-S1 (one side, full activation)",
-               "posture (1 extended, 2 erect, 3 flexed)",
-               "moment (N m)",
-               {},
-               {},
-               0.5,
-               3.5,
-               0.0,
-               {},
-               true};
-    p.series.push_back({"Bogduk et al. 1992", {1, 2, 3}, {published[0], published[1], published[2]}, PlotStyle::Markers});
-    p.series.push_back(
-        {"Lambrecht et al. 2009 model", {1, 2, 3}, {reference[0], reference[1], reference[2]}, PlotStyle::Markers});
-    p.series.push_back({"this model",
-                        {1, 2, 3},
-                        {rep.psoas_l5s1_moment[0], rep.psoas_l5s1_moment[1], rep.psoas_l5s1_moment[2]},
-                        PlotStyle::Markers});
-    rep.figures.push_back({"psoas_l5s1_moment", p});
-  }
-
-  // ------------------------------- maximum lumbar moments (Keller & Roy 2002)
-  // Strength curves against trunk angle (the seated posture mapping) about one coordinate, with the
-  // femur and knee at the given angles (deg).
-  struct StrengthCurves {
-    std::vector<double> trunk, flex, ext, ratio;
-    double flex_peak = 0, ext_peak = 0, gain = 0, r2 = 0;
-    // From trunk, flex and ext: the ratio curve, the peak angles, ratio(50)/ratio(-20) and the R^2
-    // of a line through the ratio.
-    void summarise() {
-      ratio.resize(trunk.size());
-      for (std::size_t i = 0; i < trunk.size(); ++i) ratio[i] = ext[i] / flex[i];
-      flex_peak = argmax_x(trunk, flex);
-      ext_peak = argmax_x(trunk, ext);
-      gain = ratio.back() / ratio.front();
-      r2 = linear_r2(trunk, ratio);
-    }
-    LinePlot moment_plot(const std::string& title) const {
-      LinePlot p{title, "trunk flexion (deg)", "moment (N m)", {}, {}, -20.0, 50.0, 0.0, {}, true};
-      p.series.push_back({"extension", trunk, ext});
-      p.series.push_back({"flexion", trunk, flex});
-      return p;
-    }
-  };
-  // `on` is a workspace of this model or of a copy with other muscle parameters (same coordinates).
-  auto strength_curves = [&](Workspace& on, int coordinate, double femur_deg, double knee_deg) {
-    StrengthCurves c;
-    c.trunk = range(-20.0, 50.0, 1.0);
-    for (double t : c.trunk) {
-      std::vector<double> q;
-      apply_posture(model, config, t * kDeg, 0.0, q);
-      q[femur] = q[femur_l] = femur_deg * kDeg;
-      q[knee] = q[knee_l] = knee_deg * kDeg;
-      on.evaluate(q);
-      c.flex.push_back(on.max_moment(coordinate, +1));
-      c.ext.push_back(on.max_moment(coordinate, -1));
-    }
-    c.summarise();
-    return c;
-  };
-  {
-    const double seated_femur = config.base[femur] / kDeg, seated_knee = config.base[knee] / kDeg;
-    const StrengthCurves c = strength_curves(w, w.coordinate("L5_S1_flexion"), seated_femur, seated_knee);
-    rep.lumbar_flexion_peak_deg = c.flex_peak;
-    rep.lumbar_extension_peak_deg = c.ext_peak;
-    rep.lumbar_ratio_gain = c.gain;
-    rep.lumbar_ratio_r2 = c.r2;
-    rep.figures.push_back({"lumbar_strength", c.moment_plot("Maximum isometric moments about L5-S1 (non-disabled strength)")});
-    LinePlot pr{
-        "Extension / flexion strength ratio about L5-S1", "trunk flexion (deg)", "ratio", {}, {}, -20.0, 50.0, 0.0, {}, true};
-    pr.series.push_back({"this model", c.trunk, c.ratio});
-    rep.figures.push_back({"lumbar_strength_ratio", pr});
-    rep.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
-                          fmt(rep.lumbar_flexion_peak_deg, 0) + " deg", "peak at 20-30 deg",
-                          meets_flexion_peak(rep.lumbar_flexion_peak_deg)});
-    // Decided in issue 10: after the strength work this miss is accepted, not tuned for on its own
-    // (it needs a psoas about 2 cm longer in sitting than SPEC Table 1 gives; see the sensitivity
-    // line and models/seated_trunk_hip.md).
-    rep.checks.back().accepted_miss =
-        "accepted (issue 10): after the strength tuning, not tuned for on its own; the sensitivity note says what it would take";
-    rep.checks.push_back({"maximum lumbar extension moment: angle of the peak", "near 50 deg flexion (Keller & Roy 2002)",
-                          fmt(rep.lumbar_extension_peak_deg, 0) + " deg", "peak at 40-50 deg",
-                          meets_extension_peak(rep.lumbar_extension_peak_deg)});
-    rep.checks.push_back(
-        {"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",
-         "x" + fmt(rep.lumbar_ratio_gain, 2) + ", R^2 " + fmt(rep.lumbar_ratio_r2, 2),
-         "ratio(50)/ratio(-20) > 2 and linear fit R^2 >= 0.9", meets_ratio(rep.lumbar_ratio_gain, rep.lumbar_ratio_r2)});
-  }
-  {  // The same curves about the hip axis (pelvic pitch) with standing hips: a protocol alternative,
-     // in case the dynamometer measured the trunk about the hips; reported, not asserted.
-    const StrengthCurves c = strength_curves(w, map_pelvic_pitch, 0.0, 0.0);
-    rep.hip_axis_flexion_peak_deg = c.flex_peak;
-    rep.hip_axis_extension_peak_deg = c.ext_peak;
-    rep.hip_axis_ratio_gain = c.gain;
-    rep.figures.push_back({"trunk_strength_hip_axis",
-                           c.moment_plot("Maximum isometric trunk moments about the hip axis, standing hips (non-disabled)")});
-    rep.checks.push_back({"trunk strength about the hip axis, standing hips (protocol alternative)",
-                          "Keller & Roy 2002 criteria as above",
-                          "flexion peak " + fmt(c.flex_peak, 0) + " deg, extension peak " + fmt(c.ext_peak, 0) + " deg, ratio x" +
-                              fmt(c.gain, 2) + " (R^2 " + fmt(c.r2, 2) + ")",
-                          "reported, not asserted (SPEC: lumbar moments)", true, true});
-  }
-
-  // ---------------- what the Keller & Roy shapes would take (reported, not a check)
-  // The force-length operating ranges of ES and of the psoas decide the shapes of the lumbar
-  // strength curves; they are the least certain numbers of the model. Each is moved here by
-  // changing the tendon slack length (the fibres are then shorter or longer by that length at every
-  // posture, the paths unchanged) and the three criteria recomputed about L5-S1, seated.
-  {
-    const int l5 = w.coordinate("L5_S1_flexion");
-    const double seated_femur = config.base[femur] / kDeg, seated_knee = config.base[knee] / kDeg;
-    std::vector<double> upright;
-    apply_posture(model, config, 0.0, 0.0, upright);
-    auto shifted = [&](double es_tendon_m, double pm_tendon_m, StrengthSensitivity* into, const char* segment) {
-      Model changed = model;
-      for (const char* side : {"_r", "_l"}) {
-        changed.muscles[w.muscle(std::string("ES") + side)].tendon_slack_length += es_tendon_m;
-        changed.muscles[w.muscle(std::string("PM") + side)].tendon_slack_length += pm_tendon_m;
-      }
-      Workspace on(changed);
-      const StrengthCurves c = strength_curves(on, l5, seated_femur, seated_knee);
-      if (into) {
-        on.evaluate(upright);
-        const int m = on.muscle(std::string(segment) + "_r");
-        into->tendon_change_m.push_back(segment[0] == 'E' ? es_tendon_m : pm_tendon_m);
-        into->upright_fiber_length.push_back(
-            musculotendon_state(changed.muscles[m], on.ws.geometry.length[m]).normalized_fiber_length);
-        into->flexion_peak_deg.push_back(c.flex_peak);
-        into->extension_peak_deg.push_back(c.ext_peak);
-        into->ratio_gain.push_back(c.gain);
-        into->ratio_r2.push_back(c.r2);
-      }
-      return c;
-    };
-    auto meets_all = [&](const StrengthCurves& c) {
-      return meets_ratio(c.gain, c.r2) && meets_flexion_peak(c.flex_peak) && meets_extension_peak(c.ext_peak);
-    };
-    std::vector<double> steps;  // tendon slack length change (m): + fibres shorter; exactly 0 in the middle
-    for (int i = -16; i <= 16; ++i) steps.push_back(0.0025 * i);
-    for (double d : steps) shifted(d, 0.0, &rep.es_sensitivity, "ES");
-    for (double d : steps) shifted(0.0, d, &rep.psoas_sensitivity, "PM");
-    const StrengthSensitivity& es = rep.es_sensitivity;
-    const StrengthSensitivity& pm = rep.psoas_sensitivity;
-    // The tendon changes (cm) over which a criterion holds.
-    auto where = [&](const StrengthSensitivity& v, auto holds) -> std::string {
-      int lo = -1, hi = -1, count = 0;
-      for (std::size_t i = 0; i < v.tendon_change_m.size(); ++i)
-        if (holds(i)) {
-          if (lo < 0) lo = static_cast<int>(i);
-          hi = static_cast<int>(i);
-          ++count;
-        }
-      if (lo < 0) return "nowhere";
-      return fmt(100 * v.tendon_change_m[lo], 2) + " to " + fmt(100 * v.tendon_change_m[hi], 2) + " cm" +
-             (count == hi - lo + 1 ? "" : " (with gaps)");
-    };
-    auto series_text = [&](const char* name, const StrengthSensitivity& v) {
-      return std::string(name) + " (upright " + fmt(v.upright_fiber_length[steps.size() / 2], 2) + " of optimal): ratio " +
-             where(v, [&](std::size_t i) { return meets_ratio(v.ratio_gain[i], v.ratio_r2[i]); }) + ", extension peak " +
-             where(v, [&](std::size_t i) { return meets_extension_peak(v.extension_peak_deg[i]); }) + ", flexion peak " +
-             where(v, [&](std::size_t i) { return meets_flexion_peak(v.flexion_peak_deg[i]); });
-    };
-    const std::string es_text = "criteria met for tendon changes (+ = fibres shorter) of " + series_text("ES", es);
-    const std::string pm_text = series_text("psoas", pm);
-    // Both together: the psoas change nearest zero for which some ES change meets all three.
-    std::string both_text = "all three together: no pair of changes within 4 cm", tension_text;
-    std::vector<std::size_t> by_size(steps.size());
-    for (std::size_t i = 0; i < steps.size(); ++i) by_size[i] = i;
-    std::stable_sort(by_size.begin(), by_size.end(),
-                     [&](std::size_t a, std::size_t b) { return std::abs(steps[a]) < std::abs(steps[b]); });
-    for (std::size_t ip : by_size) {
-      if (!meets_flexion_peak(pm.flexion_peak_deg[ip]) && steps[ip] != 0.0) continue;
-      int found = -1;
-      StrengthCurves c;
-      for (std::size_t ie : by_size)
-        if (meets_all(c = shifted(steps[ie], steps[ip], nullptr, ""))) {
-          found = static_cast<int>(ie);
-          break;
-        }
-      if (found < 0) continue;
-      rep.keller_roy_es_tendon_change_m = steps[found];
-      rep.keller_roy_psoas_tendon_change_m = steps[ip];
-      both_text = "all three together first with psoas " + fmt(100 * steps[ip], 2) + " cm and ES " + fmt(100 * steps[found], 2) +
-                  " cm (flexion peak " + fmt(c.flex_peak, 0) + ", extension peak " + fmt(c.ext_peak, 0) + " deg, ratio x" +
-                  fmt(c.gain, 2) + ")";
-      break;
-    }
-    // Specific tension (SPEC: 22-100 N/cm^2) of the segments that shape the curves, each on 11
-    // levels: moments are linear in each segment's Fmax, so every combination is a weighted sum of
-    // per-segment curves (flexing and extending parts kept apart, both sides together).
-    {
-      static const char* kShaping[] = {"ES", "RA", "EO", "IO", "PM"};
-      constexpr int kGroups = 5, kLevels = 11;
-      const auto trunk = range(-20.0, 50.0, 1.0);
-      const std::size_t nt = trunk.size();
-      std::vector<double> flex((kGroups + 1) * nt, 0.0), ext((kGroups + 1) * nt, 0.0);  // last: the rest
-      for (std::size_t i = 0; i < nt; ++i) {
-        std::vector<double> q;
-        apply_posture(model, config, trunk[i] * kDeg, 0.0, q);
-        w.evaluate(q);
-        for (std::size_t m = 0; m < model.muscles.size(); ++m) {
-          const std::string& n = model.muscles[m].name;
-          int g = kGroups;
-          for (int k = 0; k < kGroups; ++k)
-            if (of_segment(n, kShaping[k])) g = k;
-          const double M = w.moment_arm(static_cast<int>(m), l5) * w.max_force(static_cast<int>(m));
-          (M > 0 ? flex : ext)[g * nt + i] += std::abs(M);
-        }
-      }
-      double lo[kGroups], step[kGroups];
-      for (int k = 0; k < kGroups; ++k) {
-        double pcsa = 0;
-        for (const auto& [n, a] : kPcsa)
-          if (std::string(n) == kShaping[k]) pcsa = a;
-        const double fmax = model.muscles[w.muscle(std::string(kShaping[k]) + "_r")].max_isometric_force;
-        lo[k] = 22.0 * pcsa / fmax;  // Fmax scale at 22 N/cm^2
-        step[k] = (100.0 - 22.0) * pcsa / fmax / (kLevels - 1);
-      }
-      int best_gain_index = -1;
-      StrengthCurves combined;
-      combined.trunk = trunk;
-      combined.flex.resize(nt);
-      combined.ext.resize(nt);
-      int combinations = 1;
-      for (int k = 0; k < kGroups; ++k) combinations *= kLevels;
-      rep.specific_tension_combinations = combinations;
-      for (int code = 0; code < combinations; ++code) {
-        double scale[kGroups + 1];
-        for (int k = 0, c = code; k < kGroups; ++k, c /= kLevels) scale[k] = lo[k] + step[k] * (c % kLevels);
-        scale[kGroups] = 1.0;
-        for (std::size_t i = 0; i < nt; ++i) {
-          combined.flex[i] = combined.ext[i] = 0.0;
-          for (int g = 0; g <= kGroups; ++g) {
-            combined.flex[i] += scale[g] * flex[g * nt + i];
-            combined.ext[i] += scale[g] * ext[g * nt + i];
-          }
-        }
-        combined.summarise();
-        const bool peaks = meets_flexion_peak(combined.flex_peak) && meets_extension_peak(combined.ext_peak);
-        rep.specific_tension_both_peaks += peaks;
-        rep.specific_tension_all_three += peaks && meets_ratio(combined.gain, combined.r2);
-        if (combined.gain > rep.specific_tension_best_gain) {
-          rep.specific_tension_best_gain = combined.gain;
-          best_gain_index = code;
-        }
-      }
-      std::string best;
-      for (int k = 0, c = best_gain_index; k < kGroups && c >= 0; ++k, c /= kLevels)
-        best += std::string(k ? ", " : "") + kShaping[k] + " " + fmt(22.0 + (100.0 - 22.0) * (c % kLevels) / (kLevels - 1), 0);
-      tension_text = "specific tensions of ES, RA, EO, IO, PM over 22-100 N/cm^2 (" +
-                     std::to_string(rep.specific_tension_combinations) + " combinations): ratio at most x" +
-                     fmt(rep.specific_tension_best_gain, 2) + " (" + best + "), both peaks in range in " +
-                     std::to_string(rep.specific_tension_both_peaks) + ", all three in " +
-                     std::to_string(rep.specific_tension_all_three);
-    }
-    rep.checks.push_back(
-        {"Keller & Roy shapes against the ES and psoas operating lengths (sensitivity)", "Keller & Roy 2002 criteria as above",
-         es_text + "; " + pm_text + "; " + both_text + "; " + tension_text, "reported, not asserted", true, true});
-    auto cm = [](const std::vector<double>& v, double sign) {
-      std::vector<double> out;
-      for (double x : v) out.push_back(sign * 100.0 * x);
-      return out;
-    };
-    const std::string x_label = "tendon slack length change (cm): + fibres shorter, - longer";
-    LinePlot g{"Extension/flexion ratio gain (-20 to 50 deg) against the ES and psoas operating lengths",
-               x_label,
-               "ratio(50) / ratio(-20)",
-               {},
-               {},
-               -4.0,
-               4.0,
-               0.0,
-               {},
-               true};
-    g.bands.push_back({"Keller & Roy: more than doubles", 2.0, 8.0, 10});
-    g.series.push_back({"ES changed", cm(es.tendon_change_m, 1.0), es.ratio_gain});
-    g.series.push_back({"psoas changed", cm(pm.tendon_change_m, 1.0), pm.ratio_gain});
-    rep.figures.push_back({"keller_roy_sensitivity_ratio", g});
-    LinePlot a{"Angles of the strength peaks against the ES and psoas operating lengths",
-               x_label,
-               "peak angle (deg)",
-               {},
-               {},
-               -4.0,
-               4.0,
-               -20.0,
-               50.0,
-               true};
-    a.bands.push_back({"flexion peak 20-30 deg", 20.0, 30.0, 8});
-    a.bands.push_back({"extension peak 40-50 deg", 40.0, 50.0, 10});
-    a.series.push_back({"extension peak, ES changed", cm(es.tendon_change_m, 1.0), es.extension_peak_deg});
-    a.series.push_back({"flexion peak, psoas changed", cm(pm.tendon_change_m, 1.0), pm.flexion_peak_deg});
-    rep.figures.push_back({"keller_roy_sensitivity_peaks", a});
-  }
-
-  const double seated_knee_deg = config.base[knee] / kDeg;
-  check_gluteus_maximus(w, hip_coordinates, seated_knee_deg, settings, rep);
-  check_iliopsoas_operating_length(w, hip_coordinates, seated_knee_deg, settings, rep);
-  check_strength_magnitudes(w, config, seated, hip_coordinates, settings, rep);
-  report_hip_strength_fits(w, hip_coordinates, seated_knee_deg, settings, rep);
-  report_trunk_strength_fit(w, config, seated, rep);
-  check_nominal_gravity(w, setup, rep);
-
-  // -------------------------------------------- maximum hip moments
-  {
-    const int hip_coord = femur;
-    LinePlot pe{"Maximum hip extension moment (right side, non-disabled)",
-                "hip flexion (deg)",
-                "moment (N m)",
-                {},
-                {},
-                0.0,
-                120.0,
-                0.0,
-                {},
-                true};
-    LinePlot pf{"Maximum hip flexion moment (right side, non-disabled)",
-                "hip flexion (deg)",
-                "moment (N m)",
-                {},
-                {},
-                0.0,
-                120.0,
-                0.0,
-                {},
-                false};
-    for (double k : {0.0, 60.0, 90.0, 120.0}) {
-      std::vector<double> e, f;
-      for (double h : hip) {
-        w.evaluate(hip_pose(h, k));
-        e.push_back(w.max_moment(hip_coord, -1));
-        f.push_back(w.max_moment(hip_coord, +1));
-      }
-      if (k == 120.0) rep.hip_extension_peak_deg_knee120 = argmax_x(hip, e);
-      if (k == 0.0) rep.hip_extension_peak_deg_knee0 = argmax_x(hip, e);
-      pe.series.push_back({"knee " + fmt(k, 0) + " deg", hip, e});
-      pf.series.push_back({"knee " + fmt(k, 0) + " deg", hip, f});
-    }
-    rep.figures.push_back({"hip_extension_strength", pe});
-    rep.figures.push_back({"hip_flexion_strength", pf});
-    rep.checks.push_back({"maximum hip extension moment, knee 120 deg: angle of the peak",
-                          "near 70 deg hip flexion (Inman et al. 1981)", fmt(rep.hip_extension_peak_deg_knee120, 0) + " deg",
-                          "peak at 55-85 deg",
-                          rep.hip_extension_peak_deg_knee120 >= 55 && rep.hip_extension_peak_deg_knee120 <= 85});
-    rep.checks.push_back({"maximum hip extension moment, knee extended: angle of the peak",
-                          "around 40-45 deg in other data (Jensen et al.)", fmt(rep.hip_extension_peak_deg_knee0, 0) + " deg",
-                          "reported, not asserted", true, true});
-  }
-
-  // ---------------------------------------------------- specific tension
-  {
-    rep.specific_tension_min = 1e9;
-    rep.specific_tension_max = 0;
-    std::string worst;
-    for (const auto& [n, pcsa] : kPcsa) {
-      const double f = model.muscles[w.muscle(std::string(n) + "_r")].max_isometric_force / pcsa;
-      rep.specific_tension_min = std::min(rep.specific_tension_min, f);
-      rep.specific_tension_max = std::max(rep.specific_tension_max, f);
-    }
-    rep.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2 (SPEC)",
-                          fmt(rep.specific_tension_min) + " - " + fmt(rep.specific_tension_max) + " N/cm^2", "inside 22-100",
-                          rep.specific_tension_min >= 22.0 && rep.specific_tension_max <= 100.0});
-  }
-  // ------------------------------- non-disabled: ample flexed and bent postures
-  {
-    SeatedSetup nd = setup;
-    nd.subject.stimulated_force_factor = 1.0;
-    nd.subject.hip = hip_passive_non_disabled();
-    Case all;
-    for (std::size_t i = 0; i < model.muscles.size(); ++i) all.channels.push_back({model.muscles[i].name, {static_cast<int>(i)}});
-    SeatedWorkspace ws(model);
-    const auto pitch = range(-25.0, 55.0, 1.0), roll = range(0.0, 20.0, 1.0);
-    std::vector<char> ok(pitch.size() * roll.size());
-    int count = 0;
-    for (std::size_t ip = 0; ip < pitch.size(); ++ip)
-      for (std::size_t ir = 0; ir < roll.size(); ++ir) {
-        ok[ip * roll.size() + ir] = solve_posture(model, nd, all, pitch[ip] * kDeg, roll[ir] * kDeg, ws, HandLoad::Skip).feasible;
-        count += ok[ip * roll.size() + ir];
-      }
-    rep.nd_feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());
-    // Extent of the region 4-connected to the nominal posture (pitch 0, roll 0).
-    const std::size_t nominal = 25 * roll.size();
-    std::vector<char> seen(ok.size(), 0);
-    std::vector<std::size_t> todo;
-    if (ok[nominal]) {
-      todo.push_back(nominal);
-      seen[nominal] = 1;
-    }
-    while (!todo.empty()) {
-      const std::size_t k = todo.back();
-      todo.pop_back();
-      const std::size_t ip = k / roll.size(), ir = k % roll.size();
-      rep.nd_max_flexion_deg = std::max(rep.nd_max_flexion_deg, pitch[ip]);
-      rep.nd_max_extension_deg = std::max(rep.nd_max_extension_deg, -pitch[ip]);
-      rep.nd_max_lateral_deg = std::max(rep.nd_max_lateral_deg, roll[ir]);
-      const long nb[4][2] = {
-          {long(ip) + 1, long(ir)}, {long(ip) - 1, long(ir)}, {long(ip), long(ir) + 1}, {long(ip), long(ir) - 1}};
-      for (const auto& b : nb) {
-        if (b[0] < 0 || b[1] < 0 || b[0] >= long(pitch.size()) || b[1] >= long(roll.size())) continue;
-        const std::size_t j = std::size_t(b[0]) * roll.size() + std::size_t(b[1]);
-        if (seen[j] || !ok[j]) continue;
-        seen[j] = 1;
-        todo.push_back(j);
-      }
-    }
-    rep.checks.push_back({"non-disabled strength, every segment its own channel: holdable postures",
-                          "ample flexed and laterally bent postures (SPEC)",
-                          fmt(100 * rep.nd_feasible_fraction) + " % of the grid; flexion " + fmt(rep.nd_max_flexion_deg, 0) +
-                              ", extension " + fmt(rep.nd_max_extension_deg, 0) + ", lateral " + fmt(rep.nd_max_lateral_deg, 0) +
-                              " deg",
-                          "flexion >= 45 and lateral bend >= 15 deg connected to nominal",
-                          rep.nd_max_flexion_deg >= 45.0 && rep.nd_max_lateral_deg >= 15.0});
-  }
+  rep.hip_moment_arms = check_hip_moment_arms(c, w, rep);
+  rep.es_moment_arms = check_es_moment_arms(c, w, rep);
+  rep.psoas_l5s1_moment = check_psoas_l5s1_moments(c, w, rep);
+  rep.lumbar_strength_shape = check_lumbar_strength_shape(c, w, rep);
+  rep.hip_axis_strength_shape = report_hip_axis_strength_shape(c, w, rep);
+  rep.keller_roy_sensitivity = report_keller_roy_sensitivity(c, w, rep);
+  rep.gluteus_maximus = check_gluteus_maximus(c, w, rep);
+  rep.iliopsoas_length = check_iliopsoas_operating_length(c, w, rep);
+  rep.strength = check_strength_magnitudes(c, w, rep);
+  std::tie(rep.hip_extensor_fit, rep.hip_flexor_fit) = report_hip_strength_fits(c, rep);
+  rep.trunk_fit = report_trunk_strength_fit(c, w, rep.strength.lumbar_extension, rep);
+  rep.nominal_gravity = check_nominal_gravity(c, w, rep);
+  rep.hip_strength_peaks = check_hip_strength_peaks(c, w, rep);
+  std::tie(rep.specific_tension_min, rep.specific_tension_max) = check_specific_tension(c, w, rep);
+  rep.non_disabled = check_non_disabled_region(c, rep);
   return rep;
 }
 

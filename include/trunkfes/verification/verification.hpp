@@ -3,6 +3,7 @@
 // curves (for figures) and the checks (quantity, published value, model
 // value, tolerance, verdict). Strength is non-disabled (full Fmax).
 #pragma once
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -112,56 +113,96 @@ struct TrunkStrengthFit {
   double extensor_scale = 1, flexor_scale = 1;
 };
 
-struct VerificationReport {
-  std::vector<VerificationCheck> checks;
-  std::vector<VerificationFigure> figures;
-  // Numbers the tests assert on (SI units: m, N m, degrees for angles).
-  double sm_max_moment_arm = 0, st_max_moment_arm = 0, hamstring_max_moment_arm = 0;
-  double iliopsoas_min_moment_arm = 0, iliopsoas_max_moment_arm = 0;
-  std::vector<double> es_change_at_45;  // per level, fraction (-0.1 = fell 10 %), L5-S1 first
-  std::vector<std::string> es_levels;
-  // ES moment arms at the neutral posture, per level (L5-S1 first; m): extension, and lateral bend
-  // towards its own side.
-  std::vector<double> es_extension_moment_arm, es_lateral_moment_arm;
-  double psoas_l5s1_moment[3] = {0, 0, 0};  // extended, erect, flexed
-  double lumbar_flexion_peak_deg = 0, lumbar_extension_peak_deg = 0;
-  double lumbar_ratio_gain = 0, lumbar_ratio_r2 = 0;  // ratio(+50)/ratio(-20), linearity of ratio
-  // The same curves about the hip axis with standing hips (reported, not a check).
-  double hip_axis_flexion_peak_deg = 0, hip_axis_extension_peak_deg = 0, hip_axis_ratio_gain = 0;
-  // The Keller & Roy criteria against ES and psoas tendon changes of -4..4 cm (0 in the middle), and
-  // the pair meeting all three with the psoas change nearest zero, then the ES change (NaN: none).
-  StrengthSensitivity es_sensitivity, psoas_sensitivity;
-  double keller_roy_es_tendon_change_m = std::nan(""), keller_roy_psoas_tendon_change_m = std::nan("");
-  // Specific tensions of ES, RA, EO, IO and PM over 22-100 N/cm^2 (11 levels each), current paths:
-  // the largest ratio gain and how many combinations put both peaks, and all three criteria, in range.
+// The hip moment arms at the seated knee angle, 0-120 deg hip flexion (m, right side).
+struct HipMomentArms {
+  double semimembranosus_max = 0, semitendinosus_max = 0, hamstring_max = 0;  // extension
+  double iliopsoas_min = 0, iliopsoas_max = 0;                                // flexion, IL and PM over 0-90 deg
+};
+
+// The erector spinae's moment arms per lumbar level (L5-S1 first).
+struct ErectorSpinaeMomentArms {
+  std::vector<std::string> levels;   // L5_S1, L4_L5, ..., T12_L1
+  std::vector<double> change_at_45;  // extension moment arm, neutral to 45 deg trunk flexion (-0.1 = fell 10 %)
+  // At the neutral posture (m): extension, and lateral bend towards its own side.
+  std::vector<double> extension_at_neutral, lateral_at_neutral;
+};
+
+// The shape of the maximum trunk moments against trunk angle -20..50 deg (Keller & Roy 2002's
+// criteria): the angles of the peaks (deg), ratio(+50)/ratio(-20) of extension over flexion and
+// the R^2 of a line through the ratio.
+struct TrunkStrengthShape {
+  double flexion_peak_deg = 0, extension_peak_deg = 0, ratio_gain = 0, ratio_r2 = 0;
+};
+
+// The Keller & Roy criteria against ES and psoas tendon changes of -4..4 cm (0 in the middle), the
+// pair meeting all three with the psoas change nearest zero, then the ES change (NaN: none), and
+// specific tensions of ES, RA, EO, IO and PM over 22-100 N/cm^2 (11 levels each, current paths):
+// how many combinations put both peaks, and all three criteria, in range, and the largest ratio gain.
+struct KellerRoySensitivity {
+  StrengthSensitivity es, psoas;
+  double es_tendon_change_m = std::nan(""), psoas_tendon_change_m = std::nan("");
   int specific_tension_combinations = 0, specific_tension_both_peaks = 0, specific_tension_all_three = 0;
   double specific_tension_best_gain = 0;
-  // Strength magnitudes (non-disabled, full activation): both hips at the seated knee angle against
-  // Anderson et al. 2007 (young men, within 1 SD over the seated hip range); the lumbar extension
-  // moment about L5-S1 against Chaffin et al. 1999 at 20, 40 and 60 deg trunk flexion; the
-  // extension/flexion ratio at neutral sitting (Kocjan & Sarabon 2014); lateral bend and axial
-  // twist at neutral (one direction, reported).
-  GluteusMaximusPaths gluteus_maximus;
-  IliopsoasOperatingLength iliopsoas_length;
-  // What gravity asks at nominal (issue 10 section 2b): mass fractions, mass centres relative to the
-  // joints (m; x anterior, y up, in the gravity frame), the pelvic tilt (deg) of the nominal posture:
-  // the angle from vertical of the line from the hip axis to the L5-S1 joint centre, positive with
-  // the sacrum behind the hips (radiographic "pelvic tilt", to the S1 endplate's midpoint).
-  double hat_mass_fraction = 0, above_l5s1_mass = 0;
-  Vec3 hat_com_from_hip = Vec3::Zero(), above_l5s1_com_from_l5s1 = Vec3::Zero(), l5s1_from_hip = Vec3::Zero();
-  double nominal_pelvic_tilt_deg = 0, nominal_gravity_hip_moment = 0, nominal_gravity_l5s1_moment = 0;
-  HipStrengthFit hip_extensor_fit, hip_flexor_fit;
-  TrunkStrengthFit trunk_fit;
-  StrengthComparison hip_extension_strength, hip_flexion_strength, lumbar_extension_strength;
+};
+
+// Strength magnitudes (non-disabled, full activation): both hips at the seated knee angle against
+// Anderson et al. 2007 (young men, within 1 SD over the seated hip range); the lumbar extension
+// moment about L5-S1 against Chaffin et al. 1999 at 20, 40 and 60 deg trunk flexion; at neutral
+// sitting (N m) the extension and flexion moments and their ratio (Kocjan & Sarabon 2014), lateral
+// bend and axial twist (one direction, reported).
+struct StrengthMagnitudes {
+  StrengthComparison hip_extension, hip_flexion, lumbar_extension;
   double neutral_extension_moment = 0, neutral_flexion_moment = 0, neutral_ratio = 0;
   double neutral_lateral_bend_moment = 0, neutral_axial_twist_moment = 0;
-  double hip_extension_peak_deg_knee120 = 0;
-  double hip_extension_peak_deg_knee0 = 0;
-  double specific_tension_min = 0, specific_tension_max = 0;
-  // Non-disabled strength (full Fmax, non-disabled hip passive moments), every segment its own channel,
-  // over the reference grid (pitch -25..55, roll 0..20, 1 deg): fraction feasible and the extent of the
-  // feasible region connected to the nominal posture (deg).
-  double nd_feasible_fraction = 0, nd_max_flexion_deg = 0, nd_max_extension_deg = 0, nd_max_lateral_deg = 0;
+};
+
+// What gravity asks at nominal (issue 10 section 2b): mass fractions, mass centres relative to the
+// joints (m; x anterior, y up, in the gravity frame), the pelvic tilt (deg) of the nominal posture:
+// the angle from vertical of the line from the hip axis to the L5-S1 joint centre, positive with
+// the sacrum behind the hips (radiographic "pelvic tilt", to the S1 endplate's midpoint); gravity's
+// moments (N m, flexing +).
+struct NominalGravity {
+  double hat_mass_fraction = 0, above_l5s1_mass = 0;
+  Vec3 hat_com_from_hip = Vec3::Zero(), above_l5s1_com_from_l5s1 = Vec3::Zero(), l5s1_from_hip = Vec3::Zero();
+  double pelvic_tilt_deg = 0, hip_moment = 0, l5s1_moment = 0;
+};
+
+// The hip extension strength curves' peaks (deg hip flexion) with the knee at 120 deg and extended.
+struct HipStrengthPeaks {
+  double extension_peak_deg_knee120 = 0, extension_peak_deg_knee0 = 0;
+};
+
+// Non-disabled strength (full Fmax, non-disabled hip passive moments), every segment its own channel,
+// over the reference grid (pitch -25..55, roll 0..20, 1 deg): fraction feasible and the extent of the
+// feasible region connected to the nominal posture (deg).
+struct NonDisabledRegion {
+  double feasible_fraction = 0, max_flexion_deg = 0, max_extension_deg = 0, max_lateral_deg = 0;
+};
+
+// What checks add to a report, in the order shown.
+struct VerificationFindings {
+  std::vector<VerificationCheck> checks;
+  std::vector<VerificationFigure> figures;
+};
+
+// Every family of checks: its numbers (SI units: m, N m; degrees for angles) for tests and
+// callers; its checks and figures in `checks` and `figures`, family after family.
+struct VerificationReport : VerificationFindings {
+  HipMomentArms hip_moment_arms;
+  ErectorSpinaeMomentArms es_moment_arms;
+  std::array<double, 3> psoas_l5s1_moment{};   // N m, one side, full activation: extended, erect, flexed
+  TrunkStrengthShape lumbar_strength_shape;    // about L5-S1, seated hips
+  TrunkStrengthShape hip_axis_strength_shape;  // about the hip axis, standing hips (reported)
+  KellerRoySensitivity keller_roy_sensitivity;
+  GluteusMaximusPaths gluteus_maximus;
+  IliopsoasOperatingLength iliopsoas_length;
+  StrengthMagnitudes strength;
+  HipStrengthFit hip_extensor_fit, hip_flexor_fit;
+  TrunkStrengthFit trunk_fit;
+  NominalGravity nominal_gravity;
+  HipStrengthPeaks hip_strength_peaks;
+  double specific_tension_min = 0, specific_tension_max = 0;  // N/cm^2 over the segments, Fmax / Table 1 PCSA
+  NonDisabledRegion non_disabled;
 };
 
 struct VerificationSettings {
