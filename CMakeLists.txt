@@ -134,7 +134,6 @@ target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)
 target_link_libraries(make_seated_model PRIVATE trunkfes_core)
-target_compile_definitions(make_seated_model PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(TRUNKFES_TESTS)
   enable_testing()
@@ -155,6 +154,7 @@ if(TRUNKFES_TESTS)
     tests/test_study.cpp
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
+    tests/test_errors.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE
@@ -186,7 +186,6 @@ if(TRUNKFES_FUZZ)
   add_executable(fuzz_study_file fuzz/fuzz_study_file.cpp)
   target_link_options(fuzz_study_file PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_study_file PRIVATE trunkfes_core)
-  target_compile_definitions(fuzz_study_file PRIVATE TRUNKFES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_executable(fuzz_storage_reader fuzz/fuzz_storage_reader.cpp)
   target_link_options(fuzz_storage_reader PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_storage_reader PRIVATE trunkfes_core)

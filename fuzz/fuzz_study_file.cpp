@@ -1,5 +1,5 @@
 // libFuzzer target for the study-file (TOML) reader: any input either reads
-// or raises StudyFileError; a read study's cases are then built against the
+// or raises StudyFileError (an InputError); a read study's cases are then built against the
 // built-in model (unknown segments and muscles must be reported, not crash),
 // and its seated configuration resolved and one posture evaluated.
 #include <cstddef>
@@ -7,18 +7,19 @@
 #include <string>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/builtin.hpp>
 #include <trunkfes/study/resolve.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const trunkfes::Model model =
-      trunkfes::read_osim_file(std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim");
+      trunkfes::read_osim_string(std::string(trunkfes::builtin_seated_model_osim()), trunkfes::kBuiltinModelLabel);
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const trunkfes::StudyDefinition s = trunkfes::read_study_string(text, "fuzz.toml");
     for (const auto& c : s.cases) {
       try {
         trunkfes::build_case(model, s, c);
-      } catch (const std::invalid_argument&) {
+      } catch (const trunkfes::InputError&) {
       }
     }
     (void)s.pitch.values_deg();
@@ -29,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       trunkfes::PostureSolution sol;
       trunkfes::evaluate_seated_posture(model, setup, 0.3, 0.1, ws, sol);
       if (sol.required_moment.size() != static_cast<Eigen::Index>(setup.dofs.size())) __builtin_trap();
-    } catch (const std::invalid_argument&) {
+    } catch (const trunkfes::InputError&) {
     }
   } catch (const trunkfes::StudyFileError&) {
   }

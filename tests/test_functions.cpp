@@ -57,10 +57,10 @@ TEST(SimmSpline, TwoAndThreePoints) {
 }
 
 TEST(SimmSpline, RejectsBadKnots) {
-  EXPECT_THROW(SimmSpline({0.0}, {1.0}), std::invalid_argument);
-  EXPECT_THROW(SimmSpline({0.0, 1.0}, {1.0}), std::invalid_argument);
-  EXPECT_THROW(SimmSpline({0.0, 2.0, 1.0}, {1.0, 2.0, 3.0}), std::invalid_argument);
-  EXPECT_THROW(SimmSpline({0.0, NAN}, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(SimmSpline({0.0}, {1.0}), InputError);
+  EXPECT_THROW(SimmSpline({0.0, 1.0}, {1.0}), InputError);
+  EXPECT_THROW(SimmSpline({0.0, 2.0, 1.0}, {1.0, 2.0, 3.0}), InputError);
+  EXPECT_THROW(SimmSpline({0.0, NAN}, {1.0, 2.0}), InputError);
 }
 
 TEST(NaturalCubicSpline, ZeroEndCurvatureAndInterpolation) {

@@ -116,7 +116,7 @@ TEST(Kinematics, DataForAnotherModelIsRefused) {
   auto message = [](const auto& f) {
     try {
       f();
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");

@@ -167,7 +167,7 @@ TEST(QpSolver, ClosedForms) {
   r = solve_qp(D, A2, b2, ws);
   EXPECT_EQ(r.status, QpStatus::Infeasible);
   EXPECT_TRUE(r.inconsistent_rows);
-  EXPECT_THROW(solve_qp(Eigen::VectorXd::Zero(2), A, b, ws), std::invalid_argument);
+  EXPECT_THROW(solve_qp(Eigen::VectorXd::Zero(2), A, b, ws), InputError);
 }
 
 // Counts over a run of random instances.

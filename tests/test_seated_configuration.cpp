@@ -253,7 +253,7 @@ TEST_P(SeatedSetupErrors, NameTheStudyAndTheCoordinate) {
     const SeatedSetup setup = make_study_setup(m, s);
     for (const auto& d : s.cases) (void)build_case(m, s, d);
     FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("reference.toml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
   }

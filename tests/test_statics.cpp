@@ -109,7 +109,7 @@ TEST(PassiveMoments, HipDoubleExponential) {
   EXPECT_NEAR(nd.moment(th, knee), 13 * std::exp(-0.87 * th + 0.51 * knee) - 6.3 * std::exp(1.3 * th - 0.65 * knee), 1e-12);
   EXPECT_NEAR(sci.d_moment_d_hip(0.5, 1.0), (sci.moment(0.5 + 1e-6, 1.0) - sci.moment(0.5 - 1e-6, 1.0)) / 2e-6, 1e-6);
   EXPECT_EQ(hip_passive_by_name("sci").a1, 22.0);
-  EXPECT_THROW(hip_passive_by_name("nonsense"), std::invalid_argument);
+  EXPECT_THROW(hip_passive_by_name("nonsense"), InputError);
 }
 
 TEST(PassiveMoments, LumbosacralNeutralZone) {

@@ -37,7 +37,7 @@ TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
   auto message = [&](double pitch, double roll) {
     try {
       solve_posture(f.model, f.setup, c8, pitch, roll, ws);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string();
@@ -53,7 +53,7 @@ TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
   auto refusal = [&](const StudyDefinition& study) {
     try {
       run_study(f.model, study, {1}, 1);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("(it ran)");
@@ -265,7 +265,7 @@ TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   try {
     build_case(m, s, s.cases[0]);
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no muscle 'psoas_r'"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
@@ -285,7 +285,7 @@ TEST(Study, CaseWithADegenerateMuscleIsRefused) {
   try {
     build_case(m, fx().study, find_case(fx().study, 1));
     FAIL() << "case 1 was built";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("case 1, channel ES_r: muscle 'ES_r'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("cannot be used: optimal fibre length"), std::string::npos) << e.what();
   }
@@ -438,7 +438,7 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
   try {
     track(deg, "pitch", "bend", 1);
     FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("deg.mot: no column 'pitch', and no column names a coordinate of the study's posture "
                                          "angles (columns: time, flex, bend)"),
               std::string::npos)
@@ -452,7 +452,7 @@ TEST(Track, FramesMatchPostureSolvesAndMirror) {
     try {
       track(wild, "flex", "bend", 2);
       ADD_FAILURE() << "a frame at " << bad << " deg was solved";
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("wild.mot: frame 4 (time 0.3): trunk pitch"), std::string::npos) << e.what();
     }
   }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/model/model.hpp>
 #include <trunkfes/study/study_file.hpp>
 
@@ -12,8 +13,8 @@ namespace trunkfes::cli {
 
 // A command line that names something it cannot mean (a duplicate case id, a
 // flag contradicting the file): exit status 2, like CLI11's own parse errors.
-struct UsageError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+struct UsageError : InputError {
+  using InputError::InputError;
 };
 
 // Reads a model file and adds to its warnings the muscles that do nothing at its default pose

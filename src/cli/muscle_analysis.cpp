@@ -6,6 +6,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include "cli/commands.hpp"
 
@@ -23,16 +24,16 @@ double parse_number(const std::string& s, const std::string& what) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
+  if (used != s.size() || !std::isfinite(v)) throw InputError(what + ": '" + s + "' is not a finite number");
   return v;
 }
 
 int settable_coordinate(const Model& m, const std::string& name, const std::string& what) {
   const int c = m.find_coordinate(name);
-  if (c < 0) throw std::invalid_argument(what + ": the model has no coordinate '" + name + "'");
+  if (c < 0) throw InputError(what + ": the model has no coordinate '" + name + "'");
   if (m.coordinates[c].coupler >= 0)
-    throw std::invalid_argument(what + ": coordinate '" + name + "' is driven by a coupler; set " +
-                                m.coordinates[m.couplers[m.coordinates[c].coupler].independent].name + " instead");
+    throw InputError(what + ": coordinate '" + name + "' is driven by a coupler; set " +
+                     m.coordinates[m.couplers[m.coordinates[c].coupler].independent].name + " instead");
   return c;
 }
 
@@ -46,16 +47,16 @@ Sweep parse_sweep(const Model& m, const std::string& spec) {
   std::vector<std::string> parts;
   std::stringstream in(spec);
   for (std::string p; std::getline(in, p, ':');) parts.push_back(p);
-  if (parts.size() != 4) throw std::invalid_argument("--sweep '" + spec + "': expected COORD:FROM:TO:STEP");
+  if (parts.size() != 4) throw InputError("--sweep '" + spec + "': expected COORD:FROM:TO:STEP");
   Sweep s;
   s.coordinate = settable_coordinate(m, parts[0], "--sweep");
   const Coordinate& c = m.coordinates[s.coordinate];
   const double from = parse_number(parts[1], "--sweep FROM"), to = parse_number(parts[2], "--sweep TO"),
                step = parse_number(parts[3], "--sweep STEP");
-  if (!(step > 0)) throw std::invalid_argument("--sweep '" + spec + "': STEP must be positive");
-  if (to < from) throw std::invalid_argument("--sweep '" + spec + "': TO is smaller than FROM (empty sweep)");
+  if (!(step > 0)) throw InputError("--sweep '" + spec + "': STEP must be positive");
+  if (to < from) throw InputError("--sweep '" + spec + "': TO is smaller than FROM (empty sweep)");
   const long n = std::lround(std::floor((to - from) / step + 1e-9)) + 1;
-  if (n > 1000000) throw std::invalid_argument("--sweep '" + spec + "': more than 10^6 poses");
+  if (n > 1000000) throw InputError("--sweep '" + spec + "': more than 10^6 poses");
   for (long i = 0; i < n; ++i) {
     s.user_values.push_back(from + step * static_cast<double>(i));
     s.values.push_back(from_user(c, s.user_values.back()));
@@ -86,7 +87,7 @@ void add_muscle_analysis(CLI::App& app) {
     std::vector<double> fixed_user;
     for (const std::string& s : o->sets) {
       const auto eq = s.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--set '" + s + "': expected COORD=VALUE");
+      if (eq == std::string::npos) throw InputError("--set '" + s + "': expected COORD=VALUE");
       const int c = settable_coordinate(model, s.substr(0, eq), "--set");
       fixed_user.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
       fixed.emplace_back(c, from_user(model.coordinates[c], fixed_user.back()));

@@ -11,6 +11,7 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/report/study_outputs.hpp>
 #include "cli/commands.hpp"
 
@@ -20,7 +21,7 @@ namespace {
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study) {
   try {
     return parse_case_list(list, study);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw UsageError(flag + " '" + list + "': " + e.what());
   }
 }
@@ -90,8 +91,8 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
     why = "needs an estimated " + megabytes(disk) + " on disk and " + megabytes(static_cast<double>(space.available)) +
           " is free where " + target.string() + " goes";
   if (!why.empty() && !force)
-    throw std::runtime_error("study " + h.definition.name + " " + why +
-                             ": shrink the grid or the cases, or say --force to run it anyway");
+    throw InputError("study " + h.definition.name + " " + why +
+                     ": shrink the grid or the cases, or say --force to run it anyway");
   if (!why.empty()) std::cerr << "trunkfes: warning: study " << h.definition.name << " " << why << " (--force: running anyway)\n";
 }
 

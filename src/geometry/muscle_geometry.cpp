@@ -1,4 +1,5 @@
 #include <trunkfes/geometry/muscle_geometry.hpp>
+#include <trunkfes/model/error.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -202,8 +203,8 @@ MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model) {
 
 void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle, MusclePath& path) {
   if (muscle < 0 || static_cast<std::size_t>(muscle) >= model.muscles.size())
-    throw std::invalid_argument("compute_path: muscle index " + std::to_string(muscle) + " outside the model's " +
-                                std::to_string(model.muscles.size()) + " muscles");
+    throw InputError("compute_path: muscle index " + std::to_string(muscle) + " outside the model's " +
+                     std::to_string(model.muscles.size()) + " muscles");
   check_kinematics_workspace(model, kin, "compute_path");
   const Muscle& mu = model.muscles[muscle];
   path.nodes.clear();
@@ -231,11 +232,10 @@ void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin,
   if (data.length.size() != model.muscles.size() || data.paths.size() != model.muscles.size() ||
       data.moment_arm.rows() != static_cast<Eigen::Index>(model.muscles.size()) ||
       data.moment_arm.cols() != static_cast<Eigen::Index>(model.coordinates.size()))
-    throw std::invalid_argument("compute_muscle_geometry: the muscle geometry workspace was not made for this model (model '" +
-                                model.name + "': " + std::to_string(model.muscles.size()) + " muscles, " +
-                                std::to_string(model.coordinates.size()) +
-                                " coordinates; workspace: " + std::to_string(data.length.size()) + " muscles, " +
-                                std::to_string(data.moment_arm.cols()) + " coordinates)");
+    throw InputError("compute_muscle_geometry: the muscle geometry workspace was not made for this model (model '" + model.name +
+                     "': " + std::to_string(model.muscles.size()) + " muscles, " + std::to_string(model.coordinates.size()) +
+                     " coordinates; workspace: " + std::to_string(data.length.size()) + " muscles, " +
+                     std::to_string(data.moment_arm.cols()) + " coordinates)");
   const int nm = static_cast<int>(model.muscles.size());
   for (int m = 0; m < nm; ++m) {
     MusclePath& path = data.paths[m];

@@ -1,4 +1,5 @@
 #include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/model/error.hpp>
 
 #include <unistd.h>
 #include <charconv>
@@ -11,13 +12,13 @@ namespace trunkfes {
 
 void check_output_file(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
-  if (path.empty() || !path.has_filename()) throw std::invalid_argument("the output file name is empty");
+  if (path.empty() || !path.has_filename()) throw InputError("the output file name is empty");
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw std::invalid_argument(path.string() + ": is a folder (expected an output file)");
+  if (fs::is_directory(path, ec)) throw InputError(path.string() + ": is a folder (expected an output file)");
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   fs::create_directories(dir, ec);
   if (ec || ::access(dir.c_str(), W_OK | X_OK) != 0)
-    throw std::runtime_error(path.string() + ": cannot write there (folder " + dir.string() + " cannot be created or written)");
+    throw OutputError(path.string() + ": cannot write there (folder " + dir.string() + " cannot be created or written)");
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
@@ -25,24 +26,24 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   std::error_code ec;
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir.string() + ": cannot create the output folder: " + ec.message());
+  if (ec) throw OutputError(dir.string() + ": cannot create the output folder: " + ec.message());
   const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path.string() + ": cannot write (is the folder writable?)");
+    if (!out) throw OutputError(path.string() + ": cannot write (is the folder writable?)");
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {
       out.close();
       fs::remove(tmp, ec);
-      throw std::runtime_error(path.string() + ": write failed (disk full?)");
+      throw OutputError(path.string() + ": write failed (disk full?)");
     }
   }
   fs::rename(tmp, path, ec);
   if (ec) {
     std::error_code ignore;
     fs::remove(tmp, ignore);
-    throw std::runtime_error(path.string() + ": cannot move the finished file into place: " + ec.message());
+    throw OutputError(path.string() + ": cannot move the finished file into place: " + ec.message());
   }
 }
 

@@ -1,4 +1,5 @@
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/model/error.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -76,7 +77,7 @@ class Reader {
     try {
       validate(model_);
       for (std::string& w : degenerate_muscle_warnings(model_)) model_.warnings.push_back(std::move(w));
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       throw ModelFileError(label_, 0, e.what());
     }
     return std::move(model_);
@@ -209,7 +210,7 @@ class Reader {
       if (t == "Sine")
         return std::make_shared<SineFunction>(number(n, "amplitude", 1.0), number(n, "omega", 1.0), number(n, "phase", 0.0),
                                               number(n, "offset", 0.0));
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       fail(n, e.what());
     }
     fail(n,

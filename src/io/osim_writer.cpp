@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include <trunkfes/io/atomic_file.hpp>
+#include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
 namespace {
@@ -55,7 +56,7 @@ void write_function(pugi::xml_node parent, const Function& f, const char* name =
     text_child(n, "phase", num(sn->phase()));
     text_child(n, "offset", num(sn->offset()));
   } else {
-    throw std::invalid_argument("cannot write function of type " + f.type_name());
+    throw InputError("cannot write function of type " + f.type_name());
   }
 }
 
@@ -224,7 +225,7 @@ void write_muscle(pugi::xml_node objs, const Model& m, const Muscle& mu) {
   } else if (const auto* f = dynamic_cast<const FunctionActiveForceLength*>(curve)) {
     write_function(n.append_child("active_force_length_curve"), *f->function());
   } else {
-    throw std::invalid_argument("muscle '" + mu.name + "': cannot write its active force-length curve");
+    throw InputError("muscle '" + mu.name + "': cannot write its active force-length curve");
   }
 }
 

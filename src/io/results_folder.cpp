@@ -1,4 +1,5 @@
 #include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/model/error.hpp>
 
 #include <fcntl.h>
 #include <sys/syscall.h>
@@ -86,34 +87,32 @@ void recover_after_kill(const fs::path& target) {
 }  // namespace
 
 ResultsFolder::ResultsFolder(const std::string& target, const std::vector<fs::path>& inputs) {
-  if (target.empty()) throw std::invalid_argument("the output folder is empty (-o \"\")");
+  if (target.empty()) throw InputError("the output folder is empty (-o \"\")");
   target_ = fs::absolute(fs::path(target)).lexically_normal();
   if (!target_.has_filename()) target_ = target_.parent_path();  // a trailing slash
   std::error_code ec;
   if (fs::is_directory(target_.parent_path(), ec)) recover_after_kill(target_);
   const auto st = fs::status(target_, ec);
   if (fs::exists(st)) {
-    if (!fs::is_directory(st))
-      throw std::invalid_argument(target_.string() + ": exists and is not a folder (expected a results folder)");
+    if (!fs::is_directory(st)) throw InputError(target_.string() + ": exists and is not a folder (expected a results folder)");
     for (const fs::path& in : inputs)
       if (contains(target_, in))
-        throw std::invalid_argument(target_.string() + ": holds the input " + in.string() +
-                                    " (a run replaces its output folder whole; choose another -o)");
+        throw InputError(target_.string() + ": holds the input " + in.string() +
+                         " (a run replaces its output folder whole; choose another -o)");
     if (!fs::exists(target_ / kResultsMarker) && !fs::is_empty(target_, ec))
-      throw std::invalid_argument(target_.string() + ": exists and is not a trunkfes results folder (no " +
-                                  std::string(kResultsMarker) +
-                                  "); a run replaces its output folder whole, so it "
-                                  "writes only into a new, empty or earlier results folder");
+      throw InputError(target_.string() + ": exists and is not a trunkfes results folder (no " + std::string(kResultsMarker) +
+                       "); a run replaces its output folder whole, so it "
+                       "writes only into a new, empty or earlier results folder");
   }
   const fs::path parent = target_.parent_path();
   fs::create_directories(parent, ec);
   if (ec || access(parent.c_str(), W_OK | X_OK) != 0)
-    throw std::runtime_error(parent.string() + ": cannot create or write the folder for " + target_.filename().string());
+    throw OutputError(parent.string() + ": cannot create or write the folder for " + target_.filename().string());
   staging_ = parent / ("." + target_.filename().string() + ".staging-" + std::to_string(getpid()));
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec)
-    throw std::runtime_error(target_.string() + ": cannot create the results folder (its staging folder " +
-                             staging_.filename().string() + ": " + ec.message() + ")");
+    throw OutputError(target_.string() + ": cannot create the results folder (its staging folder " +
+                      staging_.filename().string() + ": " + ec.message() + ")");
   std::strncpy(g_staging, staging_.c_str(), sizeof g_staging - 1);
   struct sigaction sa {};
   sa.sa_handler = remove_staging_and_reraise;
@@ -155,7 +154,7 @@ void ResultsFolder::commit() {
     if (had_old) std::strncpy(g_staging, aside.c_str(), sizeof g_staging - 1);
   }
   sigprocmask(SIG_SETMASK, &old, nullptr);
-  if (failed) throw std::runtime_error(target_.string() + ": cannot move the results into place (" + failed.message() + ")");
+  if (failed) throw OutputError(target_.string() + ": cannot move the results into place (" + failed.message() + ")");
   if (had_old) fs::remove_all(aside, ec);
   g_staging[0] = 0;
 }

@@ -1,4 +1,5 @@
 #include <trunkfes/kinematics/kinematics.hpp>
+#include <trunkfes/model/error.hpp>
 
 #include <algorithm>
 #include <stdexcept>
@@ -29,10 +30,9 @@ void check_kinematics_workspace(const Model& model, const KinematicsWorkspace& d
   if (data.q.size() == nq && data.body_in_ground.size() == nb && data.body_jacobian.size() == nb &&
       data.body_coordinates.size() == nb)
     return;
-  throw std::invalid_argument(std::string(where) + ": the kinematics workspace was not made for this model (model '" +
-                              model.name + "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) +
-                              " bodies; workspace: q of " + std::to_string(data.q.size()) + " values, " +
-                              std::to_string(data.body_in_ground.size()) + " bodies)");
+  throw InputError(std::string(where) + ": the kinematics workspace was not made for this model (model '" + model.name +
+                   "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) + " bodies; workspace: q of " +
+                   std::to_string(data.q.size()) + " values, " + std::to_string(data.body_in_ground.size()) + " bodies)");
 }
 
 void set_coordinates(const Model& model, KinematicsWorkspace& data, const std::vector<std::pair<int, double>>& values) {
@@ -40,8 +40,8 @@ void set_coordinates(const Model& model, KinematicsWorkspace& data, const std::v
   for (std::size_t i = 0; i < data.q.size(); ++i) data.q[i] = model.coordinates[i].default_value;
   for (const auto& [c, v] : values) {
     if (c < 0 || static_cast<std::size_t>(c) >= data.q.size())
-      throw std::invalid_argument("set_coordinates: coordinate index " + std::to_string(c) + " outside 0-" +
-                                  std::to_string(data.q.size() - 1) + " (model '" + model.name + "')");
+      throw InputError("set_coordinates: coordinate index " + std::to_string(c) + " outside 0-" +
+                       std::to_string(data.q.size() - 1) + " (model '" + model.name + "')");
     data.q[static_cast<std::size_t>(c)] = v;
   }
   apply_couplers(model, data.q);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
@@ -11,11 +13,11 @@ namespace {
 constexpr double kMinKnotSpacing = 1e-7;
 
 void check_knots(const std::vector<double>& x, const std::vector<double>& y, const char* what) {
-  if (x.size() != y.size()) throw std::invalid_argument(std::string(what) + ": x and y have different lengths");
-  if (x.size() < 2) throw std::invalid_argument(std::string(what) + ": needs at least 2 points");
+  if (x.size() != y.size()) throw InputError(std::string(what) + ": x and y have different lengths");
+  if (x.size() < 2) throw InputError(std::string(what) + ": needs at least 2 points");
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) throw std::invalid_argument(std::string(what) + ": non-finite knot value");
-    if (i > 0 && x[i] < x[i - 1]) throw std::invalid_argument(std::string(what) + ": x values must be non-decreasing");
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) throw InputError(std::string(what) + ": non-finite knot value");
+    if (i > 0 && x[i] < x[i - 1]) throw InputError(std::string(what) + ": x values must be non-decreasing");
   }
 }
 

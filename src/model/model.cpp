@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 template <class T>
@@ -98,7 +100,7 @@ std::vector<std::string> degenerate_muscle_warnings(const Model& model) {
 }
 
 void validate(const Model& model) {
-  auto fail = [&](const std::string& what) { throw std::invalid_argument(model.source_file + ": " + what); };
+  auto fail = [&](const std::string& what) { throw InputError(model.source_file + ": " + what); };
   const int nb = static_cast<int>(model.bodies.size());
   const int nq = static_cast<int>(model.coordinates.size());
   if (nb == 0) fail("model has no ground body");

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
@@ -183,9 +185,9 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
   QpResult res;
   const int n = static_cast<int>(D.size());
   const int m_full = static_cast<int>(A_full.rows());
-  if (A_full.cols() != n || b_full.size() != m_full) throw std::invalid_argument("solve_qp: inconsistent sizes");
+  if (A_full.cols() != n || b_full.size() != m_full) throw InputError("solve_qp: inconsistent sizes");
   for (int i = 0; i < n; ++i)
-    if (!(D[i] > 0.0)) throw std::invalid_argument("solve_qp: the weights D must be positive");
+    if (!(D[i] > 0.0)) throw InputError("solve_qp: the weights D must be positive");
 
   // 1. Independent moment rows: modified Gram-Schmidt with pivoting (the row with
   // the largest remaining norm next); rows whose remainder vanishes depend on the

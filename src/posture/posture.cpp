@@ -4,12 +4,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
 int coordinate(const Model& m, const std::string& name, const std::string& role) {
   const int c = m.find_coordinate(name);
-  if (c < 0) throw std::invalid_argument(m.source_file + ": " + role + ": the model has no coordinate '" + name + "'");
+  if (c < 0) throw InputError(m.source_file + ": " + role + ": the model has no coordinate '" + name + "'");
   return c;
 }
 
@@ -25,7 +27,7 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
                                          const Eigen::MatrixXd& C) {
   SeatedConfiguration::Angle out;
   if (a.sum.empty()) {
-    if (!a.move.empty()) throw std::invalid_argument(m.source_file + ": " + role + ": 'move' given without 'sum'");
+    if (!a.move.empty()) throw InputError(m.source_file + ": " + role + ": 'move' given without 'sum'");
     return out;
   }
   out.set = true;
@@ -38,25 +40,24 @@ SeatedConfiguration::Angle resolve_angle(const Model& m, const SeatedConfigurati
       const int d = c.coupler >= 0 || c.is_free() ? driving_coordinate(m, k) : -1;
       if (d < 0) continue;
       if (driver >= 0 && d != driver)
-        throw std::invalid_argument(m.source_file + ": " + role + ": the sum depends on more than one free coordinate ('" +
-                                    m.coordinates[driver].name + "', '" + m.coordinates[d].name +
-                                    "'): say which to move with 'move'");
+        throw InputError(m.source_file + ": " + role + ": the sum depends on more than one free coordinate ('" +
+                         m.coordinates[driver].name + "', '" + m.coordinates[d].name + "'): say which to move with 'move'");
       driver = d;
     }
-    if (driver < 0) throw std::invalid_argument(m.source_file + ": " + role + ": no free coordinate moves this sum: give 'move'");
+    if (driver < 0) throw InputError(m.source_file + ": " + role + ": no free coordinate moves this sum: give 'move'");
     out.move.push_back({driver, 1.0});
   } else {
     for (const auto& [name, w] : a.move) {
       const int k = coordinate(m, name, role + ".move");
       if (!m.coordinates[k].is_free())
-        throw std::invalid_argument(m.source_file + ": " + role + ".move: coordinate '" + name +
-                                    "' is not free (locked or coupled): move the coordinate that drives it");
+        throw InputError(m.source_file + ": " + role + ".move: coordinate '" + name +
+                         "' is not free (locked or coupled): move the coordinate that drives it");
       out.move.push_back({k, w});
     }
   }
   out.gain = gain_of(C, out.sum, out.move);
   if (!(std::abs(out.gain) > 1e-9))
-    throw std::invalid_argument(m.source_file + ": " + role + ": moving the 'move' coordinates does not change the sum");
+    throw InputError(m.source_file + ": " + role + ": moving the 'move' coordinates does not change the sum");
   return out;
 }
 
@@ -72,7 +73,7 @@ CoordinateCombination resolve_coordinates(const Model& m, const CoordinateWeight
 
 SeatedConfiguration make_seated_configuration(const Model& model, const SeatedConfigurationSettings& s, double femur,
                                               double knee) {
-  if (!(s.lumbar_to_pelvic_ratio >= 0.0)) throw std::invalid_argument("lumbar-to-pelvic ratio must be >= 0");
+  if (!(s.lumbar_to_pelvic_ratio >= 0.0)) throw InputError("lumbar-to-pelvic ratio must be >= 0");
   SeatedConfiguration c;
   c.lumbar_to_pelvic_ratio = s.lumbar_to_pelvic_ratio;
   c.base = model.default_coordinates();
@@ -84,11 +85,11 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
       const int k = coordinate(model, name, role);
       const bool is_rotational = model.coordinates[k].motion_type != MotionType::Translational;
       if (rotational >= 0 && is_rotational != (rotational == 1))
-        throw std::invalid_argument(model.source_file + ": " + role + ": coordinate '" + name + "' is " +
-                                    (is_rotational ? "rotational: give it in fixed_deg" : "translational: give it in fixed_m"));
+        throw InputError(model.source_file + ": " + role + ": coordinate '" + name + "' is " +
+                         (is_rotational ? "rotational: give it in fixed_deg" : "translational: give it in fixed_m"));
       if (model.coordinates[k].coupler >= 0)
-        throw std::invalid_argument(model.source_file + ": " + role + ": coordinate '" + name +
-                                    "' is coupled: it follows its independent coordinate and cannot be fixed");
+        throw InputError(model.source_file + ": " + role + ": coordinate '" + name +
+                         "' is coupled: it follows its independent coordinate and cannot be fixed");
       c.base[k] = v * scale;
     }
   };
@@ -105,7 +106,7 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
   c.axial_twist = resolve_angle(model, s.axial_twist, "axial_twist", C);
   c.pelvic_tilt = c.nominal_lumbar_pitch = s.pelvic_tilt;
   if (!c.pelvic_pitch.set || !c.lumbar_pitch.set || !c.trunk_roll.set)
-    throw std::invalid_argument(model.source_file + ": the seated configuration needs pelvic_pitch, lumbar_pitch and trunk_roll");
+    throw InputError(model.source_file + ": the seated configuration needs pelvic_pitch, lumbar_pitch and trunk_roll");
   // Each angle must be set independently of the others.
   const std::pair<const char*, const SeatedConfiguration::Angle*> angles[] = {{"pelvic_pitch", &c.pelvic_pitch},
                                                                               {"lumbar_pitch", &c.lumbar_pitch},
@@ -114,8 +115,8 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
   for (const auto& [na, a] : angles)
     for (const auto& [nb, b] : angles)
       if (a != b && a->set && b->set && std::abs(gain_of(C, a->sum, b->move)) > 1e-9 * std::abs(b->gain))
-        throw std::invalid_argument(model.source_file + ": setting " + std::string(nb) + " also changes " + na +
-                                    ": their coordinates must be independent");
+        throw InputError(model.source_file + ": setting " + std::string(nb) + " also changes " + na +
+                         ": their coordinates must be independent");
   // The nominal posture has the lumbar spine flexed by the seated pelvic tilt.
   set_posture_angle(model, c.lumbar_pitch, c.lumbar_pitch.sum.of(c.base) + c.nominal_lumbar_pitch, c.base);
   return c;

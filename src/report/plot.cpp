@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
@@ -222,17 +224,17 @@ void write_figure(const std::filesystem::path& base, const Draw& draw) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(base.parent_path().empty() ? fs::path(".") : base.parent_path(), ec);
-  if (ec) throw std::runtime_error(base.parent_path().string() + ": cannot create the output folder: " + ec.message());
+  if (ec) throw OutputError(base.parent_path().string() + ": cannot create the output folder: " + ec.message());
   for (const auto& [device, ext] : {std::pair{"pngcairo", ".png"}, std::pair{"svg", ".svg"}}) {
     const fs::path final_path = base.string() + ext;
     const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp" + std::to_string(::getpid()));
     draw(device, tmp.string());
     if (!fs::exists(tmp) || fs::file_size(tmp) == 0) {
       fs::remove(tmp, ec);
-      throw std::runtime_error(final_path.string() + ": the figure could not be written");
+      throw OutputError(final_path.string() + ": the figure could not be written");
     }
     fs::rename(tmp, final_path, ec);
-    if (ec) throw std::runtime_error(final_path.string() + ": cannot move the figure into place: " + ec.message());
+    if (ec) throw OutputError(final_path.string() + ": cannot move the figure into place: " + ec.message());
   }
 }
 
@@ -240,12 +242,12 @@ void write_figure(const std::filesystem::path& base, const Draw& draw) {
 
 void write_map_plot(const MapPlot& p, const std::filesystem::path& base) {
   if (p.values.size() != p.x.size() * p.y.size() || p.x.empty() || p.y.empty())
-    throw std::invalid_argument(base.string() + ": map data does not match its grid");
+    throw InputError(base.string() + ": map data does not match its grid");
   write_figure(base, [&](const char* device, const std::string& file) { draw_map(p, device, file); });
 }
 
 void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::filesystem::path& base) {
-  if (maps.empty() || columns < 1) throw std::invalid_argument(base.string() + ": no maps to draw");
+  if (maps.empty() || columns < 1) throw InputError(base.string() + ": no maps to draw");
   columns = std::min(columns, static_cast<int>(maps.size()));
   const int rows = (static_cast<int>(maps.size()) + columns - 1) / columns;
   write_figure(base, [&](const char* device, const std::string& file) {

@@ -10,6 +10,7 @@
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {
@@ -237,12 +238,12 @@ std::size_t figure_record_width(const Case& c, bool excitation_maps) { return 2 
 
 std::ofstream open_output(const std::filesystem::path& path) {
   std::ofstream out(path, std::ios::out | std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path.string() + ": cannot write (is the folder writable?)");
+  if (!out) throw OutputError(path.string() + ": cannot write (is the folder writable?)");
   return out;
 }
 
 void check_written(std::ostream& out, const std::filesystem::path& path) {
-  if (!out) throw std::runtime_error(path.string() + ": write failed (disk full?)");
+  if (!out) throw OutputError(path.string() + ": write failed (disk full?)");
 }
 
 }  // namespace
@@ -332,7 +333,7 @@ void write_storage_file(const std::filesystem::path& path, const std::string& na
   out << storage_header(name, columns, static_cast<std::size_t>(rows), AngleUnit::Degrees);
   {
     std::ifstream in(body, std::ios::binary);
-    if (!in) throw std::runtime_error(body.string() + ": cannot read back the rows written");
+    if (!in) throw OutputError(body.string() + ": cannot read back the rows written");
     if (rows > 0) out << in.rdbuf();
   }
   out.flush();
@@ -366,7 +367,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
       std::vector<double> record(per_case * width);
       std::ifstream in(f.maps_path, std::ios::binary);
       in.read(reinterpret_cast<char*>(record.data()), static_cast<std::streamsize>(record.size() * sizeof(double)));
-      if (!in) throw std::runtime_error(f.maps_path.string() + ": cannot read back the figure data written");
+      if (!in) throw OutputError(f.maps_path.string() + ": cannot read back the figure data written");
       CaseMaps maps;
       maps.feasible.resize(per_case);
       maps.load.resize(per_case);

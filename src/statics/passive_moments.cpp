@@ -1,5 +1,6 @@
 #include <trunkfes/statics/passive_moments.hpp>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/model/units.hpp>
 
 #include <cmath>
@@ -22,7 +23,7 @@ HipPassiveMoment hip_passive_sci() { return {"sci", 22.0, -1.4, 0.16, 0.83, 2.9,
 HipPassiveMoment hip_passive_by_name(const std::string& name) {
   if (name == "non_disabled") return hip_passive_non_disabled();
   if (name == "sci") return hip_passive_sci();
-  throw std::invalid_argument("unknown hip passive moment model '" + name + "' (expected non_disabled or sci)");
+  throw InputError("unknown hip passive moment model '" + name + "' (expected non_disabled or sci)");
 }
 
 double NeutralZoneStiffness::moment(double th) const {

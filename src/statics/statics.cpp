@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin) {
@@ -28,8 +30,8 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWo
 
 Eigen::VectorXd point_force_generalized_force(const KinematicsWorkspace& kin, int body, const Vec3& x, const Vec3& F) {
   if (body < 0 || static_cast<std::size_t>(body) >= kin.body_jacobian.size() || !kin.has_jacobians)
-    throw std::invalid_argument("point_force_generalized_force: body " + std::to_string(body) + " outside the data's " +
-                                std::to_string(kin.body_jacobian.size()) + " bodies, or no Jacobians computed");
+    throw InputError("point_force_generalized_force: body " + std::to_string(body) + " outside the data's " +
+                     std::to_string(kin.body_jacobian.size()) + " bodies, or no Jacobians computed");
   const BodyJacobian& J = kin.body_jacobian[body];
   return J.topRows<3>().transpose() * x.cross(F) + J.bottomRows<3>().transpose() * F;
 }

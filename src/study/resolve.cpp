@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 
 namespace {
@@ -50,8 +52,8 @@ std::vector<int> segment_muscles(const Model& model, const StudyDefinition& stud
         }
     }
     if (hits == 0)
-      throw std::invalid_argument(study.file + ": segment '" + seg + "': the model has no muscle " +
-                                  (entry.find('*') == std::string::npos ? "'" : "matching '") + entry + "'");
+      throw InputError(study.file + ": segment '" + seg + "': the model has no muscle " +
+                       (entry.find('*') == std::string::npos ? "'" : "matching '") + entry + "'");
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -71,14 +73,14 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
       for (const auto& seg : segs)
         for (int m : segment_muscles(model, study, seg, side)) {
           if (owner[m] >= 0)
-            throw std::invalid_argument(study.file + ": case " + std::to_string(def.id) + ": muscle '" + model.muscles[m].name +
-                                        "' is in two channels (" +
-                                        (owner[m] < static_cast<int>(c.channels.size()) ? c.channels[owner[m]].name : ch.name) +
-                                        ", " + ch.name + "): check the segments' patterns");
+            throw InputError(study.file + ": case " + std::to_string(def.id) + ": muscle '" + model.muscles[m].name +
+                             "' is in two channels (" +
+                             (owner[m] < static_cast<int>(c.channels.size()) ? c.channels[owner[m]].name : ch.name) + ", " +
+                             ch.name + "): check the segments' patterns");
           // A muscle the model cannot make act would give an answer without a word: refused.
           if (const auto why = muscle_degeneracies(model, model.muscles[m]); !why.empty())
-            throw std::invalid_argument(study.file + ": case " + std::to_string(def.id) + ", channel " + ch.name + ": muscle '" +
-                                        model.muscles[m].name + "' of " + model.source_file + " cannot be used: " + why.front());
+            throw InputError(study.file + ": case " + std::to_string(def.id) + ", channel " + ch.name + ": muscle '" +
+                             model.muscles[m].name + "' of " + model.source_file + " cannot be used: " + why.front());
           owner[m] = static_cast<int>(c.channels.size());
           ch.muscles.push_back(m);
         }
@@ -90,15 +92,15 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
 SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
   try {
     return make_seated_setup(model, study.seated, study.subject);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(study.file + ": [seated]: " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(study.file + ": [seated]: " + e.what());
   }
 }
 
 const CaseDefinition& find_case(const StudyDefinition& study, int id) {
   for (const auto& c : study.cases)
     if (c.id == id) return c;
-  throw std::invalid_argument(study.file + ": no case with id " + std::to_string(id));
+  throw InputError(study.file + ": no case with id " + std::to_string(id));
 }
 
 std::size_t channels_per_side(const Case& c, const StudyDefinition& study) {
@@ -111,7 +113,7 @@ std::vector<int> parse_case_list(const std::string& list, const StudyDefinition&
   auto number = [&](const std::string& text) {
     std::size_t used = 0;
     const int v = std::stoi(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
+    if (used != text.size()) throw InputError(text);
     return v;
   };
   for (std::string item; std::getline(in, item, ',');) {
@@ -121,19 +123,19 @@ std::vector<int> parse_case_list(const std::string& list, const StudyDefinition&
         ids.push_back(number(item));
       } else {
         const int a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
-        if (b < a) throw std::invalid_argument(item);
+        if (b < a) throw InputError(item);
         for (int i = a; i <= b; ++i) ids.push_back(i);
       }
     } catch (const std::exception&) {
-      throw std::invalid_argument("expected case ids like 1,8,12-16");
+      throw InputError("expected case ids like 1,8,12-16");
     }
   }
   std::string known;
   for (const auto& c : study.cases) known += (known.empty() ? "" : ",") + std::to_string(c.id);
   for (auto i = ids.begin(); i != ids.end(); ++i) {
-    if (std::find(ids.begin(), i, *i) != i) throw std::invalid_argument("case " + std::to_string(*i) + " is listed twice");
+    if (std::find(ids.begin(), i, *i) != i) throw InputError("case " + std::to_string(*i) + " is listed twice");
     if (std::none_of(study.cases.begin(), study.cases.end(), [&](const auto& c) { return c.id == *i; }))
-      throw std::invalid_argument(study.file + " has no case " + std::to_string(*i) + " (its cases: " + known + ")");
+      throw InputError(study.file + " has no case " + std::to_string(*i) + " (its cases: " + known + ")");
   }
   return ids;
 }

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
@@ -61,8 +63,8 @@ PassiveModel passive_model_by_name(const std::string& n) {
   if (n == "lumbosacral_flexion") return PassiveModel::LumbosacralFlexion;
   if (n == "lumbosacral_lateral_bend") return PassiveModel::LumbosacralLateralBend;
   if (n == "lumbosacral_axial_twist") return PassiveModel::LumbosacralAxialTwist;
-  throw std::invalid_argument("unknown passive model '" + n +
-                              "' (expected none, hip, lumbosacral_flexion, lumbosacral_lateral_bend or lumbosacral_axial_twist)");
+  throw InputError("unknown passive model '" + n +
+                   "' (expected none, hip, lumbosacral_flexion, lumbosacral_lateral_bend or lumbosacral_axial_twist)");
 }
 
 SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject) {
@@ -70,8 +72,7 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   s.subject = subject;
   s.configuration = make_seated_configuration(model, settings.configuration, subject.femur_angle_rad, subject.knee_flexion_rad);
   s.seat_body = model.find_body(settings.seat_body);
-  if (s.seat_body < 0)
-    throw std::invalid_argument(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
+  if (s.seat_body < 0) throw InputError(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
   {
     KinematicsWorkspace kin = make_kinematics_workspace(model);
     apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
@@ -106,25 +107,25 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
     else if (const int b = model.find_body(p); b > 0)
       s.hand_points.push_back({b, Vec3::Zero()});
     else
-      throw std::invalid_argument(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
+      throw InputError(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
   }
-  if (settings.equilibrium.empty()) throw std::invalid_argument(model.source_file + ": no equilibrium DOFs given");
+  if (settings.equilibrium.empty()) throw InputError(model.source_file + ": no equilibrium DOFs given");
   auto resolve = [&](const CoordinateWeights& w, const std::string& role) { return resolve_coordinates(model, w, role); };
   for (const auto& d : settings.equilibrium) {
     EquilibriumDof dof;
     dof.name = d.name;
     const std::string role = "equilibrium DOF '" + d.name + "'";
     dof.direction = resolve(d.direction, role + " direction");
-    if (dof.direction.terms.empty()) throw std::invalid_argument(model.source_file + ": " + role + ": empty direction");
+    if (dof.direction.terms.empty()) throw InputError(model.source_file + ": " + role + ": empty direction");
     try {
       dof.passive = passive_model_by_name(d.passive);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(model.source_file + ": " + role + ": " + e.what());
+    } catch (const InputError& e) {
+      throw InputError(model.source_file + ": " + role + ": " + e.what());
     }
     dof.hip_flexion = resolve(d.hip_flexion, role + " hip_flexion");
     dof.knee_flexion = resolve(d.knee_flexion, role + " knee_flexion");
     if (dof.passive == PassiveModel::Hip && dof.hip_flexion.terms.empty())
-      throw std::invalid_argument(model.source_file + ": " + role + ": the hip passive model needs 'hip_flexion'");
+      throw InputError(model.source_file + ": " + role + ": the hip passive model needs 'hip_flexion'");
     s.dofs.push_back(dof);
   }
   // The coupled lumbar levels: joints of three coordinates, one coupled to each of
@@ -233,7 +234,7 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
   // No answer for a posture the model does not cover (NaN or out-of-range
   // angles; a NaN angle would leave apply_posture's coordinates at nominal).
   if (!std::isfinite(pitch) || !std::isfinite(roll) || coordinate_out_of_range(model, q) >= 0)
-    throw std::invalid_argument(posture_range_error(model, s.configuration, pitch, roll));
+    throw InputError(posture_range_error(model, s.configuration, pitch, roll));
   // A seat fixed in ground sees one gravity: evaluate the pose with it (no second gravity pass).
   ws.pose.gravity = s.seat_body == 0 ? s.gravity_nominal : model.gravity;
   evaluate_pose_joint_level(model, ws.pose);
@@ -340,7 +341,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
       std::ostringstream os;
       os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * 180.0 / M_PI << " deg, roll "
          << sol.trunk_roll * 180.0 / M_PI << " deg: the QP reported a solution that " << why;
-      throw std::runtime_error(os.str());
+      throw SolverError(os.str());
     }
     for (std::size_t k = 0; k < used.size(); ++k) sol.excitation[used[k]] = r.u[static_cast<Eigen::Index>(k)];
     for (int k = 0; k < nc; ++k) {

@@ -8,10 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
 namespace {
@@ -49,29 +52,25 @@ void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<boo
   r.max_lateral_bend_deg = lat;
 }
 
-// The error of the lowest index raised inside a parallel loop, rethrown after
-// it: an exception must not leave an OpenMP region, and which error is told
-// must not depend on the thread count (every index runs).
+// The error of the lowest index raised inside a parallel loop, rethrown as it was (its type
+// kept) after it: an exception must not leave an OpenMP region, and which error is told must not
+// depend on the thread count (every index runs). Call record() inside the catch block.
 class ParallelError {
  public:
-  void record(long index, const std::exception& e) {
+  void record(long index) {
 #pragma omp critical(trunkfes_parallel_error)
     if (index < index_) {
       index_ = index;
-      message_ = e.what();
-      invalid_input_ = dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
+      error_ = std::current_exception();
     }
   }
   void rethrow() const {
-    if (index_ == std::numeric_limits<long>::max()) return;
-    if (invalid_input_) throw std::invalid_argument(message_);
-    throw std::runtime_error(message_);
+    if (error_) std::rethrow_exception(error_);
   }
 
  private:
   long index_ = std::numeric_limits<long>::max();
-  std::string message_;
-  bool invalid_input_ = false;
+  std::exception_ptr error_;
 };
 
 }  // namespace
@@ -83,7 +82,7 @@ StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std
   res.pitch_deg = study.pitch.values_deg();
   res.roll_deg = study.roll.values_deg();
   const int np = static_cast<int>(res.pitch_deg.size()), nr = static_cast<int>(res.roll_deg.size());
-  if (np == 0 || nr == 0) throw std::invalid_argument(study.file + ": the posture grid is empty");
+  if (np == 0 || nr == 0) throw InputError(study.file + ": the posture grid is empty");
   // Nominal posture: the grid point nearest to (0, 0), the nearest pitch with the nearest roll
   // (the first of equals: the grid's row-major order).
   auto nearest_zero = [](const std::vector<double>& v) {
@@ -98,10 +97,10 @@ StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std
   // Every region and load "at nominal" is about (0, 0) itself: a grid without it would answer for
   // another posture under that name.
   if (best_d > 1e-9)
-    throw std::invalid_argument(study.file +
-                                ": the posture grid does not contain the nominal posture (pitch 0, roll 0); "
-                                "its nearest point is " +
-                                std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
+    throw InputError(study.file +
+                     ": the posture grid does not contain the nominal posture (pitch 0, roll 0); "
+                     "its nearest point is " +
+                     std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
   res.nominal_index = best;
 
   // Case 1 is always run: it is the reference feasible set.
@@ -134,7 +133,7 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
   for (int ip = 0; ip < np; ++ip)
     for (int ir = 0; ir < nr; ++ir) {
       const std::string why = posture_range_error(model, setup.configuration, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg);
-      if (!why.empty()) throw std::invalid_argument(res.definition.file + ": the posture grid leaves the model: " + why);
+      if (!why.empty()) throw InputError(res.definition.file + ": the posture grid leaves the model: " + why);
     }
   // One posture evaluation (geometry, gravity, passive moments) serves every case.
   const long per_case = static_cast<long>(res.pitch_deg.size()) * nr;
@@ -167,8 +166,8 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
             sol = evaluated;
             solve_evaluated_posture(model, setup, res.cases[c].c, ws, sol);
           }
-        } catch (const std::exception& e) {
-          error.record(g, e);
+        } catch (...) {
+          error.record(g);
         }
       }
     }
@@ -263,9 +262,9 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
   const SeatedSetup setup = make_study_setup(model, study);
   // Units are never guessed (issue 11): the file says, or the caller does.
   if (!motion.angles)
-    throw std::invalid_argument(motion_label +
-                                ": no 'inDegrees' line in the header, so its angles' unit is unknown "
-                                "(add inDegrees=yes or inDegrees=no, or say --degrees or --radians)");
+    throw InputError(motion_label +
+                     ": no 'inDegrees' line in the header, so its angles' unit is unknown "
+                     "(add inDegrees=yes or inDegrees=no, or say --degrees or --radians)");
   const bool in_degrees = *motion.angles == AngleUnit::Degrees;
   const double unit = in_degrees ? kDeg : 1.0;
   // An angle beyond a full turn cannot be meant in radians: degrees mislabelled.
@@ -275,7 +274,7 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
       std::ostringstream os;
       os << motion_label << ": row " << row + 1 << " (time " << motion.rows[row][0] << "), column '" << motion.columns[column]
          << "': " << v << " is beyond 2 pi, impossible in radians (inDegrees=no); degrees? say inDegrees=yes or --degrees";
-      throw std::invalid_argument(os.str());
+      throw InputError(os.str());
     }
     return v * unit;
   };
@@ -301,8 +300,8 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
     if (std::none_of(columns.begin(), columns.end(), [&](const auto& col) { return measures_posture(model, cfg, col.second); })) {
       std::string present;
       for (const auto& c : motion.columns) present += (present.empty() ? "" : ", ") + c;
-      throw std::invalid_argument(motion_label + ": no column '" + (kp < 0 ? pitch_column : roll_column) +
-                                  "', and no column names a coordinate of the study's posture angles (columns: " + present + ")");
+      throw InputError(motion_label + ": no column '" + (kp < 0 ? pitch_column : roll_column) +
+                       "', and no column names a coordinate of the study's posture angles (columns: " + present + ")");
     }
     out.from_coordinates = true;
     for (std::size_t i = 0; i < motion.rows.size(); ++i) {
@@ -322,7 +321,7 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
     if (!why.empty()) {
       std::ostringstream os;
       os << motion_label << ": frame " << f + 1 << " (time " << motion.rows[f][0] << "): " << why;
-      throw std::invalid_argument(os.str());
+      throw InputError(os.str());
     }
   }
   for (const auto& r : motion.rows) out.time.push_back(r.empty() ? 0.0 : r[0]);
@@ -332,9 +331,8 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
 TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
                            int threads) {
   if (frames.pitch.size() != frames.time.size() || frames.roll.size() != frames.time.size())
-    throw std::invalid_argument("track_motion: " + std::to_string(frames.time.size()) + " times but " +
-                                std::to_string(frames.pitch.size()) + " pitches and " + std::to_string(frames.roll.size()) +
-                                " rolls");
+    throw InputError("track_motion: " + std::to_string(frames.time.size()) + " times but " + std::to_string(frames.pitch.size()) +
+                     " pitches and " + std::to_string(frames.roll.size()) + " rolls");
   const CaseDefinition& def = find_case(study, case_id);
   TrackedMotion out;
   out.c = build_case(model, study, def);
@@ -354,8 +352,8 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
       const auto i = static_cast<std::size_t>(f);
       try {
         out.frames[i] = solve_posture(model, setup, out.c, frames.pitch[i], frames.roll[i], ws);
-      } catch (const std::exception& e) {
-        error.record(f, e);
+      } catch (...) {
+        error.record(f);
       }
     }
   }

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 namespace {
 
@@ -165,7 +167,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   s.hip_passive = R.string(subj, "hip_passive", "subject.", std::string("sci"));
   try {
     s.subject.hip = hip_passive_by_name(s.hip_passive);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     R.fail(subj.get("hip_passive"), "subject.hip_passive", e.what());
   }
   s.subject.femur_angle_rad = R.number(subj, "femur_angle_deg", "subject.", 64.0) * kDeg;
@@ -210,7 +212,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     d.passive = R.string(t, "passive", "seated.equilibrium.", std::string("none"));
     try {
       (void)passive_model_by_name(d.passive);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       R.fail(t.get("passive"), k + ".passive", e.what());
     }
     d.hip_flexion = R.weights(t.get("hip_flexion"), k + ".hip_flexion");

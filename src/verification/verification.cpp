@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/seated_statics.hpp>
 #include <trunkfes/study/spec_table1.hpp>
@@ -29,12 +30,12 @@ struct Workspace {
 
   int coordinate(const std::string& n) const {
     const int c = model.find_coordinate(n);
-    if (c < 0) throw std::invalid_argument(model.source_file + ": verification needs coordinate '" + n + "'");
+    if (c < 0) throw InputError(model.source_file + ": verification needs coordinate '" + n + "'");
     return c;
   }
   int muscle(const std::string& n) const {
     const int m = model.find_muscle(n);
-    if (m < 0) throw std::invalid_argument(model.source_file + ": verification needs muscle '" + n + "'");
+    if (m < 0) throw InputError(model.source_file + ": verification needs muscle '" + n + "'");
     return m;
   }
   void evaluate(const std::vector<double>& q) {
@@ -98,7 +99,7 @@ std::vector<double> range(double from, double to, double step) {
 double table1_pcsa_cm2(std::string_view segment) {
   for (const SegmentParameters& p : kSpecTable1)
     if (p.name == segment) return p.pcsa_cm2;
-  throw std::logic_error("SPEC Table 1 has no segment " + std::string(segment));
+  throw Error("SPEC Table 1 has no segment " + std::string(segment));
 }
 
 // The hip joints, both sides, for the strength and moment-arm sweeps: hip flexion = femur angle
@@ -1327,7 +1328,7 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
   Workspace w(model);
   // The pelvic pitch DOF's coordinate (the built-in model pitches its pelvis with one coordinate).
   if (setup.dofs.empty() || setup.dofs[0].direction.terms.size() != 1)
-    throw std::invalid_argument(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
+    throw InputError(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
   const HipCoordinates hip{w.coordinate("femur_angle_r"), w.coordinate("femur_angle_l"), w.coordinate("knee_flexion_r"),
                            w.coordinate("knee_flexion_l")};
   Context c{model,

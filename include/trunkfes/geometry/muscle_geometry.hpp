@@ -54,7 +54,7 @@ struct MuscleGeometryWorkspace {
 MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model);
 
 // Path of one muscle (index 0 to muscles - 1) at the pose in `kin` (kinematics must be current).
-// Throws std::invalid_argument for an index outside the model or data made for another model.
+// Throws InputError for an index outside the model or data made for another model.
 void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle, MusclePath& path);
 
 // What compute_muscle_geometry computes: lengths only, or lengths and joint-level moment arms.
@@ -63,7 +63,7 @@ enum class GeometryLevel { Lengths, LengthsAndMomentArms };
 // Lengths of all muscles and, at LengthsAndMomentArms, joint-level moment arms
 // about every coordinate (kin must then hold Jacobians). Generalized moment
 // arms about free coordinates are coupler_jacobian(model, q)^T applied to a row. `kin` and `data`
-// must be made for `model` (std::invalid_argument otherwise).
+// must be made for `model` (InputError otherwise).
 void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
                              GeometryLevel level = GeometryLevel::LengthsAndMomentArms);
 

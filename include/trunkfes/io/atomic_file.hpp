@@ -6,7 +6,7 @@
 
 namespace trunkfes {
 
-// Creates the parent folder if needed; throws std::runtime_error naming the
+// Creates the parent folder if needed; throws OutputError naming the
 // path when it cannot be written.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 

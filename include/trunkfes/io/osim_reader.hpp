@@ -3,19 +3,18 @@
 // line, element and name; what does not (display, markers, contact,
 // actuators, controllers, probes) is skipped with one summary warning.
 #pragma once
-#include <stdexcept>
 #include <string>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/model/model.hpp>
 
 namespace trunkfes {
 
-class ModelFileError : public std::runtime_error {
+// A model or motion file that cannot be used, with its file and line (0: the whole file).
+class ModelFileError : public FileError {
  public:
   ModelFileError(const std::string& file, int line, const std::string& message)
-      : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message),
-        file_(file),
-        line_(line) {}
+      : FileError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message), file_(file), line_(line) {}
   const std::string& file() const { return file_; }
   int line() const { return line_; }
 

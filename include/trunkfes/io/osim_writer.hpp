@@ -16,7 +16,7 @@ namespace trunkfes {
 // `credits` goes in the model's <credits> element (where the model came from).
 std::string osim_text(const Model& model, const std::string& credits);
 
-// Atomic (temporary file, then rename); throws std::runtime_error naming the path.
+// Atomic (temporary file, then rename); throws OutputError naming the path.
 void write_osim_file(const Model& model, const std::string& path, const std::string& credits);
 
 }  // namespace trunkfes

@@ -19,10 +19,10 @@ inline constexpr const char* kResultsMarker = ".trunkfes-results";
 class ResultsFolder {
  public:
   // Checks `target` before any computation and creates the staging folder;
-  // throws std::invalid_argument naming the path when the target is empty,
+  // throws InputError naming the path when the target is empty,
   // an existing file, a folder trunkfes did not write, or a folder holding
   // one of `inputs` (a run must not replace its own input), and
-  // std::runtime_error when its parent cannot be created or written.
+  // OutputError when its parent cannot be created or written.
   ResultsFolder(const std::string& target, const std::vector<std::filesystem::path>& inputs);
   ~ResultsFolder();  // removes the staging folder unless committed
   ResultsFolder(const ResultsFolder&) = delete;

@@ -27,7 +27,7 @@ struct KinematicsWorkspace {
 KinematicsWorkspace make_kinematics_workspace(const Model& model);
 
 // Entry check (as Pinocchio's model.check(data)): `data` was made for a model of this one's sizes
-// (q of nq values, one pose and one Jacobian per body). Throws std::invalid_argument naming `where`
+// (q of nq values, one pose and one Jacobian per body). Throws InputError naming `where`
 // and both sizes; every stage that takes a KinematicsWorkspace calls it first.
 void check_kinematics_workspace(const Model& model, const KinematicsWorkspace& data, const char* where);
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 
 class Function {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/model/functions.hpp>
 #include <trunkfes/model/muscle_curves.hpp>
 #include <trunkfes/model/transform.hpp>
@@ -163,7 +164,7 @@ void apply_couplers(const Model& model, std::vector<double>& q);
 Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& q);
 
 // Checks the model's internal consistency (indices, tree order, positive
-// muscle parameters); throws std::invalid_argument naming the element.
+// muscle parameters); throws InputError naming the element.
 void validate(const Model& model);
 
 // Muscles a designer should not trust, each named with what is wrong (issue

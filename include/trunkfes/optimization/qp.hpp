@@ -13,6 +13,8 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 
 enum class QpStatus { Optimal, Infeasible };

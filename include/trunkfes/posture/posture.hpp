@@ -28,7 +28,7 @@ struct CoordinateCombination {
   }
 };
 
-// Resolves names to coordinate indices; throws std::invalid_argument naming the
+// Resolves names to coordinate indices; throws InputError naming the
 // model file, `role` and the coordinate the model lacks.
 CoordinateCombination resolve_coordinates(const Model& model, const CoordinateWeights& weights, const std::string& role);
 
@@ -68,7 +68,7 @@ struct SeatedConfiguration {
   double pelvic_tilt = 0.0;  // rad, the setting (see SeatedConfigurationSettings)
 };
 
-// Resolves the names; throws std::invalid_argument naming the coordinate or
+// Resolves the names; throws InputError naming the coordinate or
 // angle that is unknown, not free where it must be, or cannot set its angle
 // (zero gain), or when moving one angle changes another.
 SeatedConfiguration make_seated_configuration(const Model& model, const SeatedConfigurationSettings& settings,

@@ -36,7 +36,7 @@ struct LinePlot {
   bool legend_left = false;
 };
 
-// Writes base.png and base.svg; throws std::runtime_error naming the file on failure.
+// Writes base.png and base.svg; throws OutputError naming the file on failure.
 void write_line_plot(const LinePlot& plot, const std::filesystem::path& base);
 
 // A map over a regular grid of cells (x: roll, y: pitch, say): either a binary

@@ -18,7 +18,7 @@ namespace trunkfes {
 // Writes a study's results folder while the study runs (run_study_streamed's sink): each block
 // of postures is appended to the case tables and to a scratch file of what the figures need, so
 // memory does not grow with the grid or the number of cases. Everything goes into `dir` (a
-// ResultsFolder's staging folder); throws std::runtime_error naming the file when a write fails.
+// ResultsFolder's staging folder); throws OutputError naming the file when a write fails.
 class StudyWriter {
  public:
   StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases);

@@ -3,6 +3,8 @@
 #pragma once
 #include <string>
 
+#include <trunkfes/model/error.hpp>
+
 namespace trunkfes {
 
 // Both hips together: T = a1 exp(b1 th_hip + c1 th_knee) - a2 exp(b2 th_hip + c2 th_knee),
@@ -17,7 +19,7 @@ struct HipPassiveMoment {
 // SPEC: non-disabled and SCI parameter sets.
 HipPassiveMoment hip_passive_non_disabled();
 HipPassiveMoment hip_passive_sci();
-// By name ("non_disabled" or "sci"); throws std::invalid_argument otherwise.
+// By name ("non_disabled" or "sci"); throws InputError otherwise.
 HipPassiveMoment hip_passive_by_name(const std::string& name);
 
 // Zero inside a neutral zone |th| <= zone; outside, linear and restoring:

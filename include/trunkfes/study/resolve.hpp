@@ -11,9 +11,9 @@ namespace trunkfes {
 
 // The case's channels as muscle indices of `model`: every segment name must
 // be defined, every name or pattern must match a muscle, and no muscle may be
-// in two channels of one case (std::invalid_argument otherwise).
+// in two channels of one case (InputError otherwise).
 Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def);
-// The case with this id; std::invalid_argument naming the study file if none.
+// The case with this id; InputError naming the study file if none.
 const CaseDefinition& find_case(const StudyDefinition& study, int id);
 // The muscles of `model` a segment's entries match on one side, in model order.
 std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& segment,
@@ -25,7 +25,7 @@ SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study);
 std::size_t channels_per_side(const Case& c, const StudyDefinition& study);
 
 // Case ids written as "1,8,12-16": every id once and defined in the study, in the order given.
-// Throws std::invalid_argument saying what is wrong (not naming the list: the caller does).
+// Throws InputError saying what is wrong (not naming the list: the caller does).
 std::vector<int> parse_case_list(const std::string& list, const StudyDefinition& study);
 
 }  // namespace trunkfes

@@ -30,7 +30,7 @@ struct SubjectSettings {
 // couplers not applied), e.g. pelvic pitch about the hip axis = hip flexion
 // of both femurs together with the pelvis's own tilt. Its passive moment model.
 enum class PassiveModel { None, Hip, LumbosacralFlexion, LumbosacralLateralBend, LumbosacralAxialTwist };
-PassiveModel passive_model_by_name(const std::string& name);  // throws std::invalid_argument listing the names
+PassiveModel passive_model_by_name(const std::string& name);  // throws InputError listing the names
 
 struct EquilibriumDof {
   std::string name;
@@ -83,7 +83,7 @@ struct SeatedSetup {
 };
 
 // Channel: one excitation driving the listed muscles (indices into Model::muscles).
-// Resolves the names; throws std::invalid_argument naming what the model lacks.
+// Resolves the names; throws InputError naming what the model lacks.
 SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject);
 
 // Generalized forces about the equilibrium DOFs, relative to the seat body, at
@@ -123,7 +123,7 @@ ChannelQp channels_that_pull(const SeatedWorkspace& ws);
 // Posture -> coordinates, kinematics, muscle geometry (lengths, joint-level
 // moment arms), and the gravity, passive and required active moments about
 // the equilibrium DOFs, into sol (the part of solve_posture every case shares).
-// Throws std::invalid_argument (posture_range_error's message) for a posture
+// Throws InputError (posture_range_error's message) for a posture
 // whose angles are not finite or leave a coordinate's range.
 void evaluate_seated_posture(const Model& model, const SeatedSetup& setup, double trunk_pitch_rad, double trunk_roll_rad,
                              SeatedWorkspace& ws, PostureSolution& sol);
@@ -144,7 +144,7 @@ inline constexpr double kExcitationSlack = 1e-9, kMomentTolerance = 1e-6;
 std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b);
 
 // Solves one posture for one case; HandLoad::Maximize adds the maximum-load LP.
-// Throws std::runtime_error if the QP's answer breaks that invariant.
+// Throws SolverError if the QP's answer breaks that invariant.
 PostureSolution solve_posture(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,
                               double trunk_roll_rad, SeatedWorkspace& ws, HandLoad load = HandLoad::Maximize);
 

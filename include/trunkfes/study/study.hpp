@@ -33,7 +33,7 @@ struct StudyResult {
 };
 
 // A study ready to run: the grid, the cases (no postures solved yet), the seated setup. Throws
-// std::invalid_argument, naming the study file, for an empty grid, a grid without (0, 0) and
+// InputError, naming the study file, for an empty grid, a grid without (0, 0) and
 // unknown case ids (a grid leaving the model's coordinate ranges: run_study_streamed, before any
 // solve).
 struct StudyPlan {
@@ -51,7 +51,7 @@ using PostureBlockSink = std::function<void(long first, std::vector<std::vector<
 long default_block_postures(std::size_t cases);
 
 // Runs a plan block by block and hands each block to `sink`; first checks that every grid
-// posture maps inside the model's coordinate ranges (std::invalid_argument naming the study file,
+// posture maps inside the model's coordinate ranges (InputError naming the study file,
 // the posture and the coordinate). Memory is one block of solutions
 // plus 1 bit per posture and case (the summaries'), however large the grid. The returned result
 // has every summary and empty grids. Results do not depend on the block size or thread count.
@@ -82,7 +82,7 @@ struct RecordedMotion {
 // The seated postures of a motion's frames (`trunkfes track`). The motion gives trunk pitch and
 // roll columns (`pitch_column`, `roll_column`), or, when it has neither, model coordinates (e.g. an
 // inverse-kinematics result), from which the study's [seated] sums give each frame's posture.
-// Throws std::invalid_argument naming motion.label, the frame and the column: an unknown unit, an
+// Throws InputError naming motion.label, the frame and the column: an unknown unit, an
 // angle beyond 2 pi in radians (degrees mislabelled), no usable column (those present are listed),
 // a frame outside the model's coordinate ranges.
 struct MotionFrames {

@@ -4,17 +4,17 @@
 // reversed grids are errors naming the file, the key and the line.
 #pragma once
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/study/seated_statics.hpp>
 
 namespace trunkfes {
 
-class StudyFileError : public std::runtime_error {
+class StudyFileError : public FileError {
  public:
-  using std::runtime_error::runtime_error;
+  using FileError::FileError;
 };
 
 struct GridAxis {

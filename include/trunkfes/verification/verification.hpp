@@ -222,7 +222,7 @@ struct VerificationSettings {
 double anderson2007_hip_moment(bool extension, double hip_flexion_rad, double mass_kg, double height_m, double sd = 0.0);
 
 // The model must have the seated model's coordinates and muscle names (SPEC
-// Table 1 segments with _r/_l); throws std::invalid_argument naming what is missing.
+// Table 1 segments with _r/_l); throws InputError naming what is missing.
 // `setup` says how postures map to the model (the reference study's [seated]).
 VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings = {});
 
