@@ -188,8 +188,9 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
         for (int j = 0; j < 4; ++j)
           for (const auto& [k, w] : fx().setup.dofs[j].direction.terms) g[j] += w * Q[k];
       }
-      // The same channel QP solve_posture solved (its workspace holds it).
-      const ChannelQp cq = channels_that_pull(ws);
+      // The same channel QP solve_posture solved, built again at the posture evaluated.
+      ChannelQp cq;
+      build_channel_qp(fx().model, fx().setup, c, ws.pose, cq);
       const Eigen::MatrixXd& A = cq.A;
       const Eigen::VectorXd& D = cq.D;
       QpWorkspace qw;

@@ -33,7 +33,7 @@ void register_posture_evaluation(const std::string& name, std::shared_ptr<const 
                                  PostureSolution sol;
                                  int i = 0;
                                  for (auto _ : st) {
-                                   const double pitch = (-25.0 + (i % 81)) * M_PI / 180.0, roll = ((i / 81) % 21) * M_PI / 180.0;
+                                   const double pitch = (-25.0 + (i % 81)) * kDeg, roll = ((i / 81) % 21) * kDeg;
                                    ++i;
                                    evaluate_seated_posture(*model, *setup, pitch, roll, ws, sol);
                                    benchmark::DoNotOptimize(sol.required_moment.data());
@@ -153,8 +153,10 @@ void add_bench(CLI::App& app) {
         const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
         for (double pitch = -25; pitch <= 55; pitch += 5)
           for (double roll = 0; roll <= 20; roll += 5) {
-            const PostureSolution sol = solve_posture(m, setup, c, pitch * M_PI / 180, roll * M_PI / 180, sw, HandLoad::Skip);
-            const ChannelQp cq = channels_that_pull(sw);
+            PostureSolution sol;
+            evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
+            ChannelQp cq;
+            build_channel_qp(m, setup, c, sw.pose, cq);
             Qp q{cq.D, sol.required_moment, cq.A};
             qps->push_back(q);
           }
@@ -199,7 +201,7 @@ void add_bench(CLI::App& app) {
                 SeatedWorkspace ws(*large->model);
                 int i = 0;
                 for (auto _ : st) {
-                  const double pitch = (-25.0 + 5 * (i % 17)) * M_PI / 180.0, roll = 5 * ((i / 17) % 5) * M_PI / 180.0;
+                  const double pitch = (-25.0 + 5 * (i % 17)) * kDeg, roll = 5 * ((i / 17) % 5) * kDeg;
                   ++i;
                   const PostureSolution s = solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
                   benchmark::DoNotOptimize(s.max_load);

@@ -212,17 +212,38 @@ double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const Equilibrium
   return r;
 }
 
-ChannelQp channels_that_pull(const SeatedWorkspace& ws) {
-  ChannelQp qp;
-  for (Eigen::Index k = 0; k < ws.D.size(); ++k)
-    if (ws.D[k] > 0.0) qp.used.push_back(static_cast<int>(k));
-  qp.A.resize(ws.A.rows(), static_cast<Eigen::Index>(qp.used.size()));
-  qp.D.resize(static_cast<Eigen::Index>(qp.used.size()));
-  for (std::size_t k = 0; k < qp.used.size(); ++k) {
-    qp.A.col(static_cast<Eigen::Index>(k)) = ws.A.col(qp.used[k]);
-    qp.D[static_cast<Eigen::Index>(k)] = ws.D[qp.used[k]];
+void build_channel_qp(const Model& model, const SeatedSetup& s, const Case& c, const PoseWorkspace& pose, ChannelQp& qp) {
+  const auto nd = static_cast<Eigen::Index>(s.dofs.size());
+  // One column per channel: the moments of its muscles at full stimulation.
+  const int nc = static_cast<int>(c.channels.size());
+  const double sf = s.subject.stimulated_force_factor;
+  Eigen::MatrixXd& moment = qp.channel_moment;
+  moment.setZero(nd, nc);
+  qp.channel_weight.setZero(nc);
+  qp.max_active_force.assign(model.muscles.size(), 0.0);
+  for (int k = 0; k < nc; ++k)
+    for (int i : c.channels[k].muscles) {
+      const MusculotendonState st = musculotendon_state(model.muscles[i], pose.geometry.length[i]);
+      qp.max_active_force[i] = sf * st.max_active_force;
+      const double ratio = qp.max_active_force[i] / model.muscles[i].max_isometric_force;  // F / Fmax at full stimulation
+      qp.channel_weight[k] += 2.0 * ratio * ratio;
+      for (Eigen::Index j = 0; j < nd; ++j)
+        moment(j, k) += dof_moment_arm(pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * qp.max_active_force[i];
+    }
+  // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
+  const double tiny =
+      1e-12 * std::max(1.0, moment.size() > 0 ? moment.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty matrix is undefined
+  moment = moment.unaryExpr([tiny](double v) { return std::abs(v) < tiny ? 0.0 : v; });
+  qp.used.clear();
+  for (int k = 0; k < nc; ++k)
+    if (qp.channel_weight[k] > 0.0) qp.used.push_back(k);
+  const auto nu = static_cast<Eigen::Index>(qp.used.size());
+  qp.A.resize(nd, nu);
+  qp.D.resize(nu);
+  for (Eigen::Index k = 0; k < nu; ++k) {
+    qp.A.col(k) = moment.col(qp.used[static_cast<std::size_t>(k)]);
+    qp.D[k] = qp.channel_weight[qp.used[static_cast<std::size_t>(k)]];
   }
-  return qp;
 }
 
 void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pitch, double roll, SeatedWorkspace& ws,
@@ -298,28 +319,11 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
                              HandLoad load) {
   bool with_load = load == HandLoad::Maximize;
   const std::vector<double>& q = ws.pose.kin.q;
-  const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const auto& L5 = s.subject.lumbosacral;
-  // One column per channel: the moments of its muscles at full stimulation.
   const int nc = static_cast<int>(c.channels.size());
-  const double sf = s.subject.stimulated_force_factor;
-  ws.A.setZero(nd, nc);
-  ws.D.setZero(nc);
-  std::vector<double> fmax_active(model.muscles.size(), 0.0);
-  for (int k = 0; k < nc; ++k)
-    for (int i : c.channels[k].muscles) {
-      const MusculotendonState st = musculotendon_state(model.muscles[i], ws.pose.geometry.length[i]);
-      fmax_active[i] = sf * st.max_active_force;
-      const double ratio = fmax_active[i] / model.muscles[i].max_isometric_force;  // F / Fmax at full stimulation
-      ws.D[k] += 2.0 * ratio * ratio;
-      for (Eigen::Index j = 0; j < nd; ++j)
-        ws.A(j, k) += dof_moment_arm(ws.pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * fmax_active[i];
-    }
-  // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
-  const double tiny =
-      1e-12 * std::max(1.0, ws.A.size() > 0 ? ws.A.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty matrix is undefined
-  ws.A = ws.A.unaryExpr([tiny](double v) { return std::abs(v) < tiny ? 0.0 : v; });
-  const ChannelQp qp = channels_that_pull(ws);
+  ChannelQp& qp = ws.channel_qp;
+  build_channel_qp(model, s, c, ws.pose, qp);
+  const std::vector<double>& fmax_active = qp.max_active_force;
   const std::vector<int>& used = qp.used;
   const Eigen::MatrixXd& A = qp.A;
   // No channel can pull (or the case has none): no QP to solve (the solver

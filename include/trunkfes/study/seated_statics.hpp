@@ -100,25 +100,31 @@ Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
-// Per-thread workspace.
+// The static-optimization QP of one case at one evaluated posture (SPEC: minimise the sum of
+// (F/Fmax)^2 subject to the moment equalities, excitations in [0, 1]):
+//   minimise 1/2 u' diag(D) u  subject to  A u = b (the required moments), 0 <= u <= 1,
+// over the channels that can pull there (D > 0; the others cannot take part).
+struct ChannelQp {
+  Eigen::MatrixXd channel_moment;        // dofs x channels: every case channel's moments at full stimulation (N m)
+  Eigen::VectorXd channel_weight;        // channels: sum over its muscles of 2 (F/Fmax)^2 at full stimulation
+  std::vector<int> used;                 // the case channels that can pull, in order
+  Eigen::MatrixXd A;                     // dofs x used: their columns of channel_moment
+  Eigen::VectorXd D;                     // used: their weights
+  std::vector<double> max_active_force;  // per model muscle (N) at full stimulation (0 outside the case)
+};
+
+// The QP of case `c` at the posture evaluated in `pose` (evaluate_seated_posture), into `qp`
+// (its buffers reused: no allocation once sized for this case).
+void build_channel_qp(const Model& model, const SeatedSetup& setup, const Case& c, const PoseWorkspace& pose, ChannelQp& qp);
+
+// Per-thread workspace: buffers reused from posture to posture.
 struct SeatedWorkspace {
   PoseWorkspace pose;
   QpWorkspace qp;
-  Eigen::VectorXd D, b;
-  Eigen::VectorXd gravity;  // seated_gravity_joint_level at the last posture
-  Eigen::MatrixXd A;
-  std::vector<double> q;
+  ChannelQp channel_qp;
+  Eigen::VectorXd gravity;  // seated_gravity_joint_level at the posture evaluated
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
 };
-
-// The QP of the last solve_posture over the channels that can pull (the others
-// cannot take part): weights, moment columns, and which case channels they are.
-struct ChannelQp {
-  Eigen::VectorXd D;
-  Eigen::MatrixXd A;
-  std::vector<int> used;
-};
-ChannelQp channels_that_pull(const SeatedWorkspace& ws);
 
 // Posture -> coordinates, kinematics, muscle geometry (lengths, joint-level
 // moment arms), and the gravity, passive and required active moments about
