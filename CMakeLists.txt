@@ -64,6 +64,7 @@ add_library(trunkfes_engine STATIC
   src/geometry/muscle_geometry.cpp
   src/statics/statics.cpp
   src/statics/passive_moments.cpp
+  src/statics/muscle_analysis.cpp
   src/optimization/qp.cpp
 )
 target_include_directories(trunkfes_engine PUBLIC include)
@@ -155,6 +156,7 @@ if(TRUNKFES_TESTS)
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
     tests/test_errors.cpp
+    tests/test_muscle_geometry.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE

@@ -503,6 +503,10 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
   EXPECT_NEAR(c.frames[0].trunk_pitch, 12 * kDeg, 1e-12);
   EXPECT_NEAR(c.recorded[0].pelvic_pitch, 12 * kDeg, 1e-12);
   EXPECT_NEAR(c.recorded[0].lumbar_pitch, 0.0, 1e-12);
+  // Its pelvic pitch departs from the rhythm's by 12 - 12 / 3.22 deg; the rhythm's own split by 0.
+  EXPECT_NEAR(c.worst_pelvic_pitch_difference, (12 - 12 / 3.22) * kDeg, 1e-12);
+  EXPECT_NEAR(b.worst_pelvic_pitch_difference, 0.0, 1e-12);
+  EXPECT_EQ(a.worst_pelvic_pitch_difference, 0.0);
 }
 
 }  // namespace

@@ -7,14 +7,11 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/model/error.hpp>
-#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/statics/muscle_analysis.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
-
-bool is_angle(const Coordinate& c) { return c.motion_type != MotionType::Translational; }
-double from_user(const Coordinate& c, double v) { return is_angle(c) ? v * M_PI / 180.0 : v; }
 
 double parse_number(const std::string& s, const std::string& what) {
   std::size_t used = 0;
@@ -28,13 +25,14 @@ double parse_number(const std::string& s, const std::string& what) {
   return v;
 }
 
-int settable_coordinate(const Model& m, const std::string& name, const std::string& what) {
-  const int c = m.find_coordinate(name);
-  if (c < 0) throw InputError(what + ": the model has no coordinate '" + name + "'");
-  if (m.coordinates[c].coupler >= 0)
-    throw InputError(what + ": coordinate '" + name + "' is driven by a coupler; set " +
-                     m.coordinates[m.couplers[m.coordinates[c].coupler].independent].name + " instead");
-  return c;
+// The library's message under the option that gave the name or the numbers.
+template <class F>
+auto for_option(const std::string& what, F f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
 }
 
 struct Sweep {
@@ -49,18 +47,11 @@ Sweep parse_sweep(const Model& m, const std::string& spec) {
   for (std::string p; std::getline(in, p, ':');) parts.push_back(p);
   if (parts.size() != 4) throw InputError("--sweep '" + spec + "': expected COORD:FROM:TO:STEP");
   Sweep s;
-  s.coordinate = settable_coordinate(m, parts[0], "--sweep");
-  const Coordinate& c = m.coordinates[s.coordinate];
+  s.coordinate = for_option("--sweep", [&] { return settable_coordinate(m, parts[0]); });
   const double from = parse_number(parts[1], "--sweep FROM"), to = parse_number(parts[2], "--sweep TO"),
                step = parse_number(parts[3], "--sweep STEP");
-  if (!(step > 0)) throw InputError("--sweep '" + spec + "': STEP must be positive");
-  if (to < from) throw InputError("--sweep '" + spec + "': TO is smaller than FROM (empty sweep)");
-  const long n = std::lround(std::floor((to - from) / step + 1e-9)) + 1;
-  if (n > 1000000) throw InputError("--sweep '" + spec + "': more than 10^6 poses");
-  for (long i = 0; i < n; ++i) {
-    s.user_values.push_back(from + step * static_cast<double>(i));
-    s.values.push_back(from_user(c, s.user_values.back()));
-  }
+  s.user_values = for_option("--sweep '" + spec + "'", [&] { return sweep_values(from, to, step); });
+  for (double v : s.user_values) s.values.push_back(coordinate_value(m.coordinates[s.coordinate], v, AngleUnit::Degrees));
   return s;
 }
 
@@ -88,9 +79,9 @@ void add_muscle_analysis(CLI::App& app) {
     for (const std::string& s : o->sets) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw InputError("--set '" + s + "': expected COORD=VALUE");
-      const int c = settable_coordinate(model, s.substr(0, eq), "--set");
+      const int c = for_option("--set", [&] { return settable_coordinate(model, s.substr(0, eq)); });
       fixed_user.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
-      fixed.emplace_back(c, from_user(model.coordinates[c], fixed_user.back()));
+      fixed.emplace_back(c, coordinate_value(model.coordinates[c], fixed_user.back(), AngleUnit::Degrees));
     }
     Sweep sweep;
     if (!o->sweep.empty()) sweep = parse_sweep(model, o->sweep);
@@ -124,12 +115,7 @@ void add_muscle_analysis(CLI::App& app) {
     gravity << "\n";
     events << "muscle,wrap_object,event,between_pose,and_pose\n";
 
-    std::vector<std::vector<unsigned char>> last_wraps(model.muscles.size());
-    for (std::size_t p = 0; p < poses; ++p) {
-      auto values = fixed;
-      if (sweep.coordinate >= 0) values.emplace_back(sweep.coordinate, sweep.values[p]);
-      set_coordinates(model, ws.kin, values);
-      evaluate_pose(model, ws);
+    auto row = [&](std::size_t p, const PoseWorkspace& ws) {
       auto pose_cells = [&](std::ostringstream& s) {
         s << p;
         for (double v : fixed_user) s << "," << format_number(v);
@@ -154,18 +140,17 @@ void add_muscle_analysis(CLI::App& app) {
         if (coupled)
           for (int c : unlocked) muscles << "," << format_number(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
         muscles << "\n";
-        if (p > 0)
-          for (std::size_t w = 0; w < active.size(); ++w)
-            if (active[w] != last_wraps[m][w])
-              events << mu.name << "," << model.wrap_objects[mu.wraps[w].wrap_object].name << "," << (active[w] ? "on" : "off")
-                     << "," << p - 1 << "," << p << "\n";
-        last_wraps[m] = active;
       }
       pose_cells(gravity);
       for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << format_number(ws.gravity_generalized[f]);
       if (coupled)
         for (int c : unlocked) gravity << "," << format_number(ws.gravity_joint_level[c]);
       gravity << "\n";
+    };
+    for (const WrapEvent& e : run_muscle_analysis(model, fixed, sweep.coordinate, sweep.values, ws, row)) {
+      const Muscle& mu = model.muscles[e.muscle];
+      events << mu.name << "," << model.wrap_objects[mu.wraps[e.wrap].wrap_object].name << "," << (e.on ? "on" : "off") << ","
+             << e.before_pose << "," << e.after_pose << "\n";
     }
     write_file_atomically(folder.staging() / "muscles.csv", muscles.str());
     write_file_atomically(folder.staging() / "gravity.csv", gravity.str());

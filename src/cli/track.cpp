@@ -84,13 +84,9 @@ void add_track(CLI::App& app) {
     }
     std::cout << holdable << " of " << t.frames.size() << " frames holdable\n";
     if (t.from_coordinates) {
-      double worst = 0;  // recorded pelvic pitch against the study's rhythm
-      for (std::size_t f = 0; f < t.frames.size(); ++f)
-        worst = std::max(worst, std::abs(t.recorded[f].pelvic_pitch -
-                                         t.recorded[f].pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
       std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
                    "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "
-                << worst * d << " deg\n";
+                << t.worst_pelvic_pitch_difference * d << " deg\n";
     }
     if (!o->out.empty()) {
       std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};

@@ -340,6 +340,10 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
   out.time = frames.time;
   out.from_coordinates = frames.from_coordinates;
   out.recorded = frames.recorded;
+  for (const TrunkPosture& r : out.recorded)
+    out.worst_pelvic_pitch_difference =
+        std::max(out.worst_pelvic_pitch_difference,
+                 std::abs(r.pelvic_pitch - r.pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
   ParallelError error;
   const long n = static_cast<long>(frames.time.size());
   out.frames.resize(frames.time.size());

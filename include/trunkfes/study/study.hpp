@@ -103,6 +103,10 @@ struct TrackedMotion {
   std::vector<PostureSolution> frames;
   bool from_coordinates = false;
   std::vector<TrunkPosture> recorded;  // per frame, when from_coordinates
+  // When from_coordinates: the largest difference (rad) over the frames between the recorded pelvic
+  // pitch and the one the study's pelvic-lumbar rhythm gives the frame's trunk pitch (the frames
+  // are solved with the rhythm's): how far the motion's own split departs from it. 0 otherwise.
+  double worst_pelvic_pitch_difference = 0;
 };
 TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
                            int threads);
