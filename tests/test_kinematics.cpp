@@ -36,6 +36,7 @@ Model two_link_arm(double L1, double L2) {
   m.bodies[2].parent_joint = 1;
   m.coordinates = {Coordinate{"q1", 0}, Coordinate{"q2", 1}};
   validate(m);
+  compute_tree_structure(m);
   return m;
 }
 
@@ -52,8 +53,8 @@ TEST(Kinematics, TwoLinkArmMatchesClosedForm) {
       EXPECT_NEAR(tip.y(), -L1 * std::cos(q1) - L2 * std::cos(q1 + q2), 1e-15);
       // d tip / d q1 = z x tip; d tip / d q2 = z x (tip - elbow)
       const Vec3 elbow = d.body_in_ground[1].apply(Vec3(0, -L1, 0));
-      EXPECT_TRUE(point_jacobian_column(d, 2, tip, 0).isApprox(Vec3::UnitZ().cross(tip), 1e-14));
-      EXPECT_TRUE(point_jacobian_column(d, 2, tip, 1).isApprox(Vec3::UnitZ().cross(tip - elbow), 1e-14));
+      EXPECT_TRUE(point_jacobian_column(d, tip, 0).isApprox(Vec3::UnitZ().cross(tip), 1e-14));
+      EXPECT_TRUE(point_jacobian_column(d, tip, 1).isApprox(Vec3::UnitZ().cross(tip - elbow), 1e-14));
     }
 }
 
@@ -72,6 +73,7 @@ TEST(Kinematics, CustomJointRotationsAreBodyFixedXYZ) {
   m.joints = {j};
   m.bodies[1].parent_joint = 0;
   m.coordinates = {Coordinate{"a", 0}, Coordinate{"b", 0}, Coordinate{"c", 0}};
+  compute_tree_structure(m);
   KinematicsWorkspace d = make_kinematics_workspace(m);
   d.q = {0.3, -0.8, 1.1};
   compute_kinematics(m, d);
@@ -82,7 +84,8 @@ TEST(Kinematics, CustomJointRotationsAreBodyFixedXYZ) {
 }
 
 // Every body point's Jacobian column equals the central difference of its
-// position, in a model with splines, offsets and non-trivial axes.
+// position, in a model with splines, offsets and non-trivial axes; the coordinates the tree
+// structure says do not move a body leave it still.
 TEST(Kinematics, JacobiansMatchFiniteDifferences) {
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());
   KinematicsWorkspace d = make_kinematics_workspace(m), dp = d, dm = d;
@@ -100,8 +103,12 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
     for (std::size_t b = 1; b < m.bodies.size(); ++b) {
       const Vec3 x = d.body_in_ground[b].apply(local);
       const Vec3 fd = (dp.body_in_ground[b].apply(local) - dm.body_in_ground[b].apply(local)) / (2 * h);
-      EXPECT_LT((point_jacobian_column(d, static_cast<int>(b), x, static_cast<Eigen::Index>(k)) - fd).norm(), 1e-9)
-          << m.bodies[b].name << " wrt " << m.coordinates[k].name;
+      const bool moves = coordinate_moves_body(m, static_cast<int>(k), static_cast<int>(b));
+      const Vec3 analytic = moves ? point_jacobian_column(d, x, static_cast<Eigen::Index>(k)) : Vec3::Zero();
+      EXPECT_LT((analytic - fd).norm(), 1e-9) << m.bodies[b].name << " wrt " << m.coordinates[k].name;
+      if (!moves) {
+        EXPECT_EQ(fd.norm(), 0.0) << m.bodies[b].name << " moved by " << m.coordinates[k].name;
+      }
     }
   }
 }
@@ -147,8 +154,16 @@ TEST(Kinematics, DataForAnotherModelIsRefused) {
             std::string::npos);
   const int nb = static_cast<int>(seated.bodies.size());
   EXPECT_NE(message([&] {
-              point_force_generalized_force(right, nb, Vec3::Zero(), Vec3::UnitX());
+              point_force_generalized_force(seated, right, nb, Vec3::Zero(), Vec3::UnitX());
             }).find("body " + std::to_string(nb) + " outside"),
+            std::string::npos);
+  // A model built by hand without its tree structure, or one coordinate moving two joints.
+  Model by_hand = two_link_arm(0.3, 0.2);
+  by_hand.body_coordinates.clear();
+  EXPECT_NE(message([&] { compute_kinematics(by_hand, right); }).find("no tree structure"), std::string::npos);
+  Model twice = two_link_arm(0.3, 0.2);
+  twice.joints[1].rotation[0].coordinate = 0;
+  EXPECT_NE(message([&] { validate(twice); }).find("coordinate 'q1' moves two joints ('shoulder' and 'elbow')"),
             std::string::npos);
   // The same calls with data for their own model work.
   MuscleGeometryWorkspace own = make_muscle_geometry_workspace(seated);

@@ -184,14 +184,14 @@ INSTANTIATE_TEST_SUITE_P(Models, GeometryOf, ::testing::ValuesIn(kModels), [](co
 
 TEST(MuscleAnalysis, SweepValuesAndUnits) {
   EXPECT_EQ(sweep_values(-10, 10, 5), (std::vector<double>{-10, -5, 0, 5, 10}));
-  EXPECT_EQ(sweep_values(0, 1, 0.3).size(), 4u);            // 0, 0.3, 0.6, 0.9
-  EXPECT_EQ(sweep_values(0, 0.9, 0.3).size(), 4u);          // the end reached within rounding
+  EXPECT_EQ(sweep_values(0, 1, 0.3).size(), 4u);    // 0, 0.3, 0.6, 0.9
+  EXPECT_EQ(sweep_values(0, 0.9, 0.3).size(), 4u);  // the end reached within rounding
   EXPECT_EQ(sweep_values(2, 2, 1), (std::vector<double>{2}));
   EXPECT_THROW(sweep_values(0, 1, 0), InputError);
   EXPECT_THROW(sweep_values(0, 1, -1), InputError);
   EXPECT_THROW(sweep_values(1, 0, 1), InputError);
   EXPECT_THROW(sweep_values(0, 1e300, 1e-300), InputError);  // counted before it overflows
-  EXPECT_THROW(sweep_values(0, 1e6, 1), InputError);        // 10^6 + 1 values
+  EXPECT_THROW(sweep_values(0, 1e6, 1), InputError);         // 10^6 + 1 values
   EXPECT_EQ(sweep_values(0, 1e6 - 1, 1).size(), 1000000u);
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());
   const Coordinate& knee = m.coordinates[m.find_coordinate("knee_angle")];

@@ -63,6 +63,7 @@ TEST(Gravity, PendulumClosedForm) {
   m.joints = {j};
   m.bodies[1].parent_joint = 0;
   m.coordinates = {Coordinate{"theta", 0}};
+  compute_tree_structure(m);
   PoseWorkspace ws = make_pose_workspace(m);
   for (double th : {-1.0, 0.0, 0.5, 2.0}) {
     ws.kin.q = {th};
@@ -70,7 +71,7 @@ TEST(Gravity, PendulumClosedForm) {
     EXPECT_NEAR(ws.gravity_generalized[0], -2.5 * 9.80665 * 0.4 * std::sin(th), 1e-12);
     // A downward point load F at distance r on the body: moment -F r sin(theta).
     const Vec3 x = ws.kin.body_in_ground[1].apply(Vec3(0, -0.6, 0));
-    const Eigen::VectorXd Q = point_force_generalized_force(ws.kin, 1, x, Vec3(0, -10.0, 0));
+    const Eigen::VectorXd Q = point_force_generalized_force(m, ws.kin, 1, x, Vec3(0, -10.0, 0));
     EXPECT_NEAR(Q[0], -10.0 * 0.6 * std::sin(th), 1e-12);
   }
 }

@@ -184,7 +184,7 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
       const Vec3 half_newton = 0.5 * nominal_seat_gravity(fx().model, fx().setup).normalized();
       for (const auto& h : fx().setup.hand_points) {
         const Vec3 x = ws.pose.kin.body_in_ground[h.body].apply(h.point);
-        const Eigen::VectorXd Q = point_force_generalized_force(ws.pose.kin, h.body, x, half_newton);
+        const Eigen::VectorXd Q = point_force_generalized_force(fx().model, ws.pose.kin, h.body, x, half_newton);
         for (int j = 0; j < 4; ++j)
           for (const auto& [k, w] : fx().setup.dofs[j].direction.terms) g[j] += w * Q[k];
       }

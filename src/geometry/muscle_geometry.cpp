@@ -145,7 +145,7 @@ void apply_wraps(const Model& model, const KinematicsWorkspace& kin, const Muscl
 // Generalized force of a unit path tension: each straight segment pulls its
 // end points along its unit vector; wrap contact points ride on the wrap body
 // (exact for shortest paths: the envelope theorem).
-void analytic_moment_arms(const KinematicsWorkspace& kin, const Muscle& mu, const MusclePath& path,
+void analytic_moment_arms(const Model& model, const KinematicsWorkspace& kin, const Muscle& mu, const MusclePath& path,
                           std::vector<PointForce>& forces, std::vector<Vec3>& force, std::vector<double>& dl_dq) {
   std::fill(dl_dq.begin(), dl_dq.end(), 0.0);
   forces.clear();
@@ -185,8 +185,8 @@ void analytic_moment_arms(const KinematicsWorkspace& kin, const Muscle& mu, cons
         M += forces[j].x.cross(forces[j].f);
         forces[j].body = -1;
       }
-    const BodyJacobian& J = kin.body_jacobian[b];
-    for (int k : kin.body_coordinates[b]) dl_dq[k] += M.dot(J.col(k).head<3>()) + F.dot(J.col(k).tail<3>());
+    const CoordinateJacobian& J = kin.coordinate_jacobian;
+    for (int k : model.body_coordinates[b]) dl_dq[k] += M.dot(J.col(k).head<3>()) + F.dot(J.col(k).tail<3>());
   }
 }
 
@@ -244,7 +244,7 @@ void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin,
     if (!with_moment_arms) continue;
     // Accumulated in a contiguous row (the matrix is column-major), then negated: r = -dl/dq.
     data.length_gradient.resize(model.coordinates.size());
-    analytic_moment_arms(kin, model.muscles[m], path, data.forces, data.node_forces, data.length_gradient);
+    analytic_moment_arms(model, kin, model.muscles[m], path, data.forces, data.node_forces, data.length_gradient);
     for (std::size_t c = 0; c < data.length_gradient.size(); ++c)
       data.moment_arm(m, static_cast<Eigen::Index>(c)) = -data.length_gradient[c];
   }

@@ -76,6 +76,7 @@ class Reader {
     finish_warnings();
     try {
       validate(model_);
+      compute_tree_structure(model_);
       for (std::string& w : degenerate_muscle_warnings(model_)) model_.warnings.push_back(std::move(w));
     } catch (const InputError& e) {
       throw ModelFileError(label_, 0, e.what());

@@ -11,24 +11,16 @@ KinematicsWorkspace make_kinematics_workspace(const Model& model) {
   KinematicsWorkspace d;
   d.q = model.default_coordinates();
   d.body_in_ground.assign(model.bodies.size(), Transform{});
-  d.body_jacobian.assign(model.bodies.size(), BodyJacobian::Zero(6, static_cast<Eigen::Index>(model.coordinates.size())));
-  d.body_coordinates.assign(model.bodies.size(), {});
-  for (const Joint& j : model.joints) {  // tree order: the parent's list is complete
-    auto& list = d.body_coordinates[j.child_body];
-    list = d.body_coordinates[j.parent_body];
-    for (const auto* axes : {&j.rotation, &j.translation})
-      for (const TransformAxis& a : *axes)
-        if (a.function && a.coordinate >= 0) list.push_back(a.coordinate);
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
+  d.coordinate_jacobian = CoordinateJacobian::Zero(6, static_cast<Eigen::Index>(model.coordinates.size()));
   return d;
 }
 
 void check_kinematics_workspace(const Model& model, const KinematicsWorkspace& data, const char* where) {
   const std::size_t nq = model.coordinates.size(), nb = model.bodies.size();
-  if (data.q.size() == nq && data.body_in_ground.size() == nb && data.body_jacobian.size() == nb &&
-      data.body_coordinates.size() == nb)
+  if (model.body_coordinates.size() != nb)
+    throw InputError(std::string(where) + ": model '" + model.name +
+                     "' has no tree structure (call compute_tree_structure after building or changing its joints)");
+  if (data.q.size() == nq && data.body_in_ground.size() == nb && data.coordinate_jacobian.cols() == static_cast<Eigen::Index>(nq))
     return;
   throw InputError(std::string(where) + ": the kinematics workspace was not made for this model (model '" + model.name +
                    "': " + std::to_string(nq) + " coordinates, " + std::to_string(nb) + " bodies; workspace: q of " +
@@ -50,9 +42,7 @@ void set_coordinates(const Model& model, KinematicsWorkspace& data, const std::v
 void compute_kinematics(const Model& model, KinematicsWorkspace& data, KinematicsLevel level) {
   const bool with_jacobians = level == KinematicsLevel::PosesAndJacobians;
   check_kinematics_workspace(model, data, "compute_kinematics");
-  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   data.body_in_ground[0] = Transform{};
-  if (with_jacobians) data.body_jacobian[0].setZero(6, nq);
   for (const Joint& j : model.joints) {
     const Transform& X_GP = data.body_in_ground[j.parent_body];
     const Transform X_GF = X_GP * j.parent_offset;
@@ -60,18 +50,14 @@ void compute_kinematics(const Model& model, KinematicsWorkspace& data, Kinematic
     // Rotations are body-fixed and successive: R_FM = R1 R2 R3 (Simbody's
     // FunctionBased mobilizer, which OpenSim's CustomJoint builds on).
     Mat3 R_FM = Mat3::Identity();
-    BodyJacobian* J = nullptr;
+    CoordinateJacobian* J = nullptr;
     if (with_jacobians) {
-      // Only the columns of the coordinates that move the body can be
-      // nonzero, and which ones is fixed by the tree: copy the parent's and
-      // reset the joint's own (the rest stays zero from make_kinematics_workspace).
-      J = &data.body_jacobian[j.child_body];
-      const BodyJacobian& JP = data.body_jacobian[j.parent_body];
-      if (J->cols() != nq) J->setZero(6, nq);
+      // The joint's own coordinates' columns (no other joint uses them: validate): the twist they
+      // give its child, and with it the child's whole subtree.
+      J = &data.coordinate_jacobian;
       for (const auto* axes : {&j.rotation, &j.translation})
         for (const TransformAxis& a : *axes)
           if (a.function && a.coordinate >= 0) J->col(a.coordinate).setZero();
-      for (int k : data.body_coordinates[j.parent_body]) J->col(k) = JP.col(k);
     }
     Vec3 w_cols[3];
     for (int i = 0; i < 3; ++i) {

@@ -1,5 +1,6 @@
 #include <trunkfes/model/model.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -99,6 +100,27 @@ std::vector<std::string> degenerate_muscle_warnings(const Model& model) {
   return out;
 }
 
+void compute_tree_structure(Model& model) {
+  model.body_coordinates.assign(model.bodies.size(), {});
+  for (const Joint& j : model.joints) {  // tree order: the parent's list is complete
+    if (j.parent_body < 0 || j.child_body <= 0 ||
+        static_cast<std::size_t>(std::max(j.parent_body, j.child_body)) >= model.bodies.size())
+      throw InputError(model.source_file + ": joint '" + j.name + "' has an invalid parent or child body");
+    auto& list = model.body_coordinates[j.child_body];
+    list = model.body_coordinates[j.parent_body];
+    for (const auto* axes : {&j.rotation, &j.translation})
+      for (const TransformAxis& a : *axes)
+        if (a.function && a.coordinate >= 0) list.push_back(a.coordinate);
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+}
+
+bool coordinate_moves_body(const Model& model, int k, int b) {
+  const std::vector<int>& list = model.body_coordinates[static_cast<std::size_t>(b)];
+  return std::binary_search(list.begin(), list.end(), k);
+}
+
 void validate(const Model& model) {
   auto fail = [&](const std::string& what) { throw InputError(model.source_file + ": " + what); };
   const int nb = static_cast<int>(model.bodies.size());
@@ -106,6 +128,7 @@ void validate(const Model& model) {
   if (nb == 0) fail("model has no ground body");
   std::vector<bool> placed(nb, false);
   placed[0] = true;
+  std::vector<const Joint*> owner(static_cast<std::size_t>(std::max(nq, 0)), nullptr);  // the joint a coordinate moves
   for (const Joint& j : model.joints) {
     if (j.parent_body < 0 || j.parent_body >= nb || j.child_body <= 0 || j.child_body >= nb)
       fail("joint '" + j.name + "' has an invalid parent or child body");
@@ -114,7 +137,15 @@ void validate(const Model& model) {
     placed[j.child_body] = true;
     for (const auto* axes : {&j.rotation, &j.translation})
       for (const TransformAxis& a : *axes)
-        if (a.coordinate >= nq) fail("joint '" + j.name + "' refers to a missing coordinate");
+        if (a.coordinate >= nq) {
+          fail("joint '" + j.name + "' refers to a missing coordinate");
+        } else if (a.coordinate >= 0 && a.function) {
+          const Joint*& o = owner[static_cast<std::size_t>(a.coordinate)];
+          if (o && o != &j)
+            fail("coordinate '" + model.coordinates[a.coordinate].name + "' moves two joints ('" + o->name + "' and '" + j.name +
+                 "'): each coordinate belongs to one joint");
+          o = &j;
+        }
   }
   for (int b = 1; b < nb; ++b)
     if (!placed[b]) fail("body '" + model.bodies[b].name + "' is not connected to ground by any joint");

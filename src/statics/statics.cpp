@@ -22,18 +22,25 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWo
     const Vec3 F = body.mass * gravity;
     // F . (v0 + w x c) = F . v0 + w . (c x F)
     const Vec3 M = c.cross(F);
-    const BodyJacobian& J = kin.body_jacobian[b];
-    Q.noalias() += J.topRows<3>().transpose() * M + J.bottomRows<3>().transpose() * F;
+    const CoordinateJacobian& J = kin.coordinate_jacobian;
+    // Added in the order the dense products did (moment part, then force part): same bits.
+    for (int k : model.body_coordinates[b]) Q[k] = Q[k] + J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F);
   }
   return Q;
 }
 
-Eigen::VectorXd point_force_generalized_force(const KinematicsWorkspace& kin, int body, const Vec3& x, const Vec3& F) {
-  if (body < 0 || static_cast<std::size_t>(body) >= kin.body_jacobian.size() || !kin.has_jacobians)
-    throw InputError("point_force_generalized_force: body " + std::to_string(body) + " outside the data's " +
-                     std::to_string(kin.body_jacobian.size()) + " bodies, or no Jacobians computed");
-  const BodyJacobian& J = kin.body_jacobian[body];
-  return J.topRows<3>().transpose() * x.cross(F) + J.bottomRows<3>().transpose() * F;
+Eigen::VectorXd point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x,
+                                              const Vec3& F) {
+  check_kinematics_workspace(model, kin, "point_force_generalized_force");
+  if (body < 0 || static_cast<std::size_t>(body) >= model.bodies.size() || !kin.has_jacobians)
+    throw InputError("point_force_generalized_force: body " + std::to_string(body) + " outside the model's " +
+                     std::to_string(model.bodies.size()) + " bodies, or no Jacobians computed");
+  const CoordinateJacobian& J = kin.coordinate_jacobian;
+  const Vec3 M = x.cross(F);
+  Eigen::VectorXd Q = Eigen::VectorXd::Zero(J.cols());
+  for (int k : model.body_coordinates[static_cast<std::size_t>(body)])
+    Q[k] = J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F);
+  return Q;
 }
 
 MusculotendonState musculotendon_state(const Muscle& m, double lmt) {

@@ -180,7 +180,7 @@ Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup
       mass += model.bodies[b].mass;
       moment += model.bodies[b].mass * kin.body_in_ground[b].apply(model.bodies[b].mass_center);
     }
-    if (mass > 0.0) Q -= point_force_generalized_force(kin, s.seat_body, moment / mass, mass * g);
+    if (mass > 0.0) Q -= point_force_generalized_force(model, kin, s.seat_body, moment / mass, mass * g);
   }
   return Q;
 }
@@ -199,8 +199,8 @@ Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s
   const Vec3 F = g / g.norm() / static_cast<double>(s.hand_points.size());
   for (const auto& h : s.hand_points) {
     const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
-    Eigen::VectorXd Q = point_force_generalized_force(kin, h.body, x, F);
-    if (s.seat_body != 0) Q -= point_force_generalized_force(kin, s.seat_body, x, F);
+    Eigen::VectorXd Q = point_force_generalized_force(model, kin, h.body, x, F);
+    if (s.seat_body != 0) Q -= point_force_generalized_force(model, kin, s.seat_body, x, F);
     for (Eigen::Index j = 0; j < n; ++j) out[j] += s.dofs[static_cast<std::size_t>(j)].direction.of(Q);
   }
   return out;

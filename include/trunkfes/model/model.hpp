@@ -137,6 +137,10 @@ struct Model {
   std::vector<Muscle> muscles;
   std::vector<Frame> frames;          // offset frames attached to bodies (not the joints' own frames)
   std::vector<std::string> warnings;  // from reading the file
+  // The tree structure, computed once (compute_tree_structure; the reader does it): per body, the
+  // coordinates of the joints between it and ground, ascending (Pinocchio's "supports"): the
+  // coordinates that can move it, and the only non-zero columns of its Jacobian.
+  std::vector<std::vector<int>> body_coordinates;
 
   int find_body(const std::string& n) const;
   int find_coordinate(const std::string& n) const;
@@ -166,6 +170,14 @@ Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& 
 // Checks the model's internal consistency (indices, tree order, positive
 // muscle parameters); throws InputError naming the element.
 void validate(const Model& model);
+
+// Fills model.body_coordinates from the joints (which must be in tree order). The .osim reader
+// calls it; a model built or changed by hand (its bodies, joints or coordinates) calls it before
+// kinematics, which refuse a model without it.
+void compute_tree_structure(Model& model);
+
+// Whether coordinate k can move body b (k is in model.body_coordinates[b]).
+bool coordinate_moves_body(const Model& model, int k, int b);
 
 // Muscles a designer should not trust, each named with what is wrong (issue
 // 11): consecutive path points that coincide on one body, a path whose points

@@ -17,7 +17,7 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWo
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity);
 
 // Same for a force F (ground, N) applied at point x (ground) fixed on `body`.
-Eigen::VectorXd point_force_generalized_force(const KinematicsWorkspace& kin, int body, const Vec3& x_ground,
+Eigen::VectorXd point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x_ground,
                                               const Vec3& force_ground);
 
 struct MusculotendonState {
