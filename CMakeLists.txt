@@ -157,6 +157,7 @@ if(TRUNKFES_TESTS)
     tests/test_osim_writer.cpp
     tests/test_errors.cpp
     tests/test_muscle_geometry.cpp
+    tests/test_allocations.cpp
   )
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
   target_compile_definitions(trunkfes_tests PRIVATE

@@ -49,9 +49,11 @@ void remove_wrap_nodes(std::vector<PathNode>& nodes, int wrap) {
 // least. With two or more wraps the pass is repeated until the length settles.
 void apply_wraps(const Model& model, const KinematicsWorkspace& kin, const Muscle& mu, MusclePath& path) {
   const int nw = static_cast<int>(mu.wraps.size());
-  std::vector<int> order(nw);
+  std::vector<int>& order = path.wrap_order;
+  order.resize(static_cast<std::size_t>(nw));
   for (int i = 0; i < nw; ++i) order[i] = i;
-  std::vector<WrapStatus> result(nw, WrapStatus::NoWrap);
+  std::vector<WrapStatus>& result = path.wrap_pass_status;
+  result.assign(static_cast<std::size_t>(nw), WrapStatus::NoWrap);
   const int max_passes = nw < 2 ? 1 : 8;
   double last_length = std::numeric_limits<double>::infinity();
   const int npoints = static_cast<int>(mu.points.size());
@@ -198,6 +200,10 @@ MuscleGeometryWorkspace make_muscle_geometry_workspace(const Model& model) {
   d.moment_arm =
       Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.muscles.size()), static_cast<Eigen::Index>(model.coordinates.size()));
   d.paths.resize(model.muscles.size());
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) {  // the most nodes a path can have: no allocation per pose
+    const Muscle& mu = model.muscles[m];
+    d.paths[m].nodes.reserve(mu.points.size() + 2 * mu.wraps.size());
+  }
   return d;
 }
 

@@ -13,8 +13,14 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWo
 }
 
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity) {
-  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
-  Eigen::VectorXd Q = Eigen::VectorXd::Zero(nq);
+  Eigen::VectorXd Q;
+  gravity_generalized_force(model, kin, gravity, Q);
+  return Q;
+}
+
+void gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity, Eigen::VectorXd& Q) {
+  Q.setZero(static_cast<Eigen::Index>(model.coordinates.size()));
+  const CoordinateJacobian& J = kin.coordinate_jacobian;
   for (std::size_t b = 1; b < model.bodies.size(); ++b) {
     const Body& body = model.bodies[b];
     if (body.mass == 0.0) continue;
@@ -22,24 +28,30 @@ Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWo
     const Vec3 F = body.mass * gravity;
     // F . (v0 + w x c) = F . v0 + w . (c x F)
     const Vec3 M = c.cross(F);
-    const CoordinateJacobian& J = kin.coordinate_jacobian;
     // Added in the order the dense products did (moment part, then force part): same bits.
     for (int k : model.body_coordinates[b]) Q[k] = Q[k] + J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F);
   }
-  return Q;
 }
 
-Eigen::VectorXd point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x,
-                                              const Vec3& F) {
+void add_point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x, const Vec3& F,
+                                       double sign, Eigen::VectorXd& Q) {
   check_kinematics_workspace(model, kin, "point_force_generalized_force");
   if (body < 0 || static_cast<std::size_t>(body) >= model.bodies.size() || !kin.has_jacobians)
     throw InputError("point_force_generalized_force: body " + std::to_string(body) + " outside the model's " +
                      std::to_string(model.bodies.size()) + " bodies, or no Jacobians computed");
+  if (Q.size() != kin.coordinate_jacobian.cols())
+    throw InputError("point_force_generalized_force: Q has " + std::to_string(Q.size()) + " values, the model " +
+                     std::to_string(kin.coordinate_jacobian.cols()) + " coordinates");
   const CoordinateJacobian& J = kin.coordinate_jacobian;
   const Vec3 M = x.cross(F);
-  Eigen::VectorXd Q = Eigen::VectorXd::Zero(J.cols());
   for (int k : model.body_coordinates[static_cast<std::size_t>(body)])
-    Q[k] = J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F);
+    Q[k] += sign * (J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F));
+}
+
+Eigen::VectorXd point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x,
+                                              const Vec3& F) {
+  Eigen::VectorXd Q = Eigen::VectorXd::Zero(kin.coordinate_jacobian.cols());
+  add_point_force_generalized_force(model, kin, body, x, F, 1.0, Q);
   return Q;
 }
 
@@ -100,7 +112,7 @@ std::vector<std::string> default_pose_muscle_warnings(const Model& model) {
 void evaluate_pose_joint_level(const Model& model, PoseWorkspace& ws) {
   compute_kinematics(model, ws.kin, KinematicsLevel::PosesAndJacobians);
   compute_muscle_geometry(model, ws.kin, ws.geometry, GeometryLevel::LengthsAndMomentArms);
-  ws.gravity_joint_level = gravity_generalized_force(model, ws.kin, ws.gravity);
+  gravity_generalized_force(model, ws.kin, ws.gravity, ws.gravity_joint_level);
 }
 
 void evaluate_pose(const Model& model, PoseWorkspace& ws) {

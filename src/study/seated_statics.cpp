@@ -166,11 +166,13 @@ Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsWorkspace&
 
 Vec3 nominal_seat_gravity(const Model&, const SeatedSetup& setup) { return setup.gravity_nominal; }
 
-Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin,
-                                           const Eigen::VectorXd& gravity_joint_level, const Vec3& pose_gravity) {
-  Eigen::VectorXd Q;
+void seated_gravity_joint_level(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin,
+                                const Eigen::VectorXd& gravity_joint_level, const Vec3& pose_gravity, Eigen::VectorXd& Q) {
   const Vec3 g = seat_gravity(model, s, kin);
-  Q = (g - pose_gravity).norm() <= 1e-12 * g.norm() ? gravity_joint_level : gravity_generalized_force(model, kin, g);
+  if ((g - pose_gravity).norm() <= 1e-12 * g.norm())
+    Q = gravity_joint_level;
+  else
+    gravity_generalized_force(model, kin, g, Q);
   if (s.seat_body != 0) {
     // Relative to the seat: minus the generalized force of the whole weight acting
     // at the seat-fixed point where the centre of mass is (what moving the seat alone does).
@@ -180,15 +182,13 @@ Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup
       mass += model.bodies[b].mass;
       moment += model.bodies[b].mass * kin.body_in_ground[b].apply(model.bodies[b].mass_center);
     }
-    if (mass > 0.0) Q -= point_force_generalized_force(model, kin, s.seat_body, moment / mass, mass * g);
+    if (mass > 0.0) add_point_force_generalized_force(model, kin, s.seat_body, moment / mass, mass * g, -1.0, Q);
   }
-  return Q;
 }
 
-Eigen::VectorXd seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(s.dofs.size()));
+void seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q, Eigen::VectorXd& out) {
+  out.resize(static_cast<Eigen::Index>(s.dofs.size()));
   for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = s.dofs[j].direction.of(Q);
-  return out;
 }
 
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin) {
@@ -285,8 +285,8 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
         break;
     }
   }
-  ws.gravity = seated_gravity_joint_level(model, s, ws.pose.kin, ws.pose.gravity_joint_level, ws.pose.gravity);
-  sol.gravity_moment = seated_gravity_moment(s, ws.gravity);
+  seated_gravity_joint_level(model, s, ws.pose.kin, ws.pose.gravity_joint_level, ws.pose.gravity, ws.gravity);
+  seated_gravity_moment(s, ws.gravity, sol.gravity_moment);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);
 }
 

@@ -39,6 +39,10 @@ struct MusclePath {
   std::vector<WrapStatus> wrap_status;
   std::vector<unsigned char> wrap_cut_by_ends;
   std::vector<signed char> wrap_direction;  // cylinders: side gone round
+  // Scratch of the wrap passes (the order the wraps are tried in, each one's status in the pass),
+  // kept with the path so that a pose evaluation allocates nothing once the buffers are sized.
+  std::vector<int> wrap_order;
+  std::vector<WrapStatus> wrap_pass_status;
 };
 
 // Scratch and results for all muscles, one per thread.

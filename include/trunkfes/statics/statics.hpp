@@ -15,10 +15,15 @@ namespace trunkfes {
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin);
 // The same for gravity of another direction (a seat tilted in ground).
 Eigen::VectorXd gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity);
+// The same into Q (resized to nq; no allocation when it already has that size).
+void gravity_generalized_force(const Model& model, const KinematicsWorkspace& kin, const Vec3& gravity, Eigen::VectorXd& Q);
 
 // Same for a force F (ground, N) applied at point x (ground) fixed on `body`.
 Eigen::VectorXd point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x_ground,
                                               const Vec3& force_ground);
+// Q += sign x that generalized force (Q of nq values; sign +1 or -1), with no allocation.
+void add_point_force_generalized_force(const Model& model, const KinematicsWorkspace& kin, int body, const Vec3& x_ground,
+                                       const Vec3& force_ground, double sign, Eigen::VectorXd& Q);
 
 struct MusculotendonState {
   double musculotendon_length = 0.0;  // m

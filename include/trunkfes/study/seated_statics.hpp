@@ -90,12 +90,13 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
 // the pose in `kin` (Jacobians computed): of gravity (gravity_joint_level: gravity
 // `pose_gravity` on every coordinate, from evaluate_pose; reused when it is
 // the seat's), and of a unit downward load shared by the hand points.
-Eigen::VectorXd seated_gravity_joint_level(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin,
-                                           const Eigen::VectorXd& gravity_joint_level,
-                                           const Vec3& pose_gravity);  // per coordinate
+// Into Q (per coordinate; no allocation once sized).
+void seated_gravity_joint_level(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin,
+                                const Eigen::VectorXd& gravity_joint_level, const Vec3& pose_gravity, Eigen::VectorXd& Q);
 // Gravity (m/s^2, ground frame) as the seat sees it at the nominal posture.
 Vec3 nominal_seat_gravity(const Model& model, const SeatedSetup& setup);
-Eigen::VectorXd seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_joint_level);  // per DOF
+// Gravity's moment about each equilibrium DOF (N m), into `moment` (resized to the DOFs).
+void seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_joint_level, Eigen::VectorXd& moment);
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);

@@ -1,0 +1,82 @@
+// Issue 12 section 1: a posture evaluation allocates nothing once its workspace is sized (the
+// buffers live in the workspaces). Counted by replacing malloc for this test binary (glibc's
+// __libc_* entry points); left out of sanitizer builds, which replace malloc themselves.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/builtin.hpp>
+#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/seated_statics.hpp>
+#include <trunkfes/study/study_file.hpp>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define TRUNKFES_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TRUNKFES_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef TRUNKFES_COUNT_ALLOCATIONS
+#define TRUNKFES_COUNT_ALLOCATIONS 1
+#endif
+
+#if TRUNKFES_COUNT_ALLOCATIONS
+namespace {
+std::atomic<long> g_allocations{0};
+}
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void free(void* p) { __libc_free(p); }
+}
+#endif
+
+namespace trunkfes {
+namespace {
+
+TEST(Allocations, NoneInAPostureEvaluationOnceWarm) {
+#if !TRUNKFES_COUNT_ALLOCATIONS
+  GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's, not counted here";
+#else
+  const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  const StudyDefinition study = read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel);
+  const SeatedSetup setup = make_study_setup(model, study);
+  SeatedWorkspace ws(model);
+  PostureSolution sol;
+  evaluate_seated_posture(model, setup, 0.0, 0.0, ws, sol);  // sizes every buffer
+  long most = 0;
+  // Postures over the grid, wraps switching on and off between them.
+  for (double pitch = -25; pitch <= 55; pitch += 10)
+    for (double roll = 0; roll <= 20; roll += 10) {
+      const long before = g_allocations.load();
+      evaluate_seated_posture(model, setup, pitch * kDeg, roll * kDeg, ws, sol);
+      most = std::max(most, g_allocations.load() - before);
+    }
+  EXPECT_EQ(most, 0) << "heap allocations in one posture evaluation";
+  // The counter counts: a vector's first element allocates.
+  const long before = g_allocations.load();
+  std::vector<double> grown(100);
+  EXPECT_GE(g_allocations.load() - before, 1);
+  EXPECT_EQ(grown.size(), 100u);
+#endif
+}
+
+}  // namespace
+}  // namespace trunkfes
