@@ -169,6 +169,34 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
 }
 
 // The exact maximum load floored to 1 N equals the last load that 1 N stepping finds feasible.
+// A PostureSolution reused from solve to solve (as a front-end looping over postures would) holds
+// exactly what a fresh one does: nothing of the earlier solve survives, feasible or not.
+TEST(SeatedStatics, ReusedSolutionKeepsNothingOfTheLastSolve) {
+  SeatedWorkspace ws(fx().model), fresh_ws(fx().model);
+  PostureSolution reused;
+  int infeasible = 0, feasible = 0;
+  for (int id : {1, 8, 12})
+    for (double pitch : {0.0, 50.0, -20.0, 10.0, 55.0}) {
+      const Case c = fx().case_of(id);
+      evaluate_seated_posture(fx().model, fx().setup, pitch * kDeg, 5 * kDeg, ws, reused);
+      solve_evaluated_posture(fx().model, fx().setup, c, ws, reused);
+      const PostureSolution fresh = solve_posture(fx().model, fx().setup, c, pitch * kDeg, 5 * kDeg, fresh_ws);
+      ASSERT_EQ(reused.feasible, fresh.feasible) << id << " " << pitch;
+      (fresh.feasible ? feasible : infeasible)++;
+      EXPECT_EQ(reused.objective, fresh.objective);
+      EXPECT_EQ(reused.at_upper_bound, fresh.at_upper_bound);
+      EXPECT_EQ(reused.at_lower_bound, fresh.at_lower_bound);
+      EXPECT_EQ(reused.max_load, fresh.max_load);
+      EXPECT_EQ(reused.excitation, fresh.excitation);
+      EXPECT_EQ(reused.force, fresh.force);
+      if (fresh.feasible) {
+        EXPECT_EQ(reused.constraint_moment, fresh.constraint_moment);
+      }
+    }
+  EXPECT_GT(feasible, 0);
+  EXPECT_GT(infeasible, 0);
+}
+
 TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
   SeatedWorkspace ws(fx().model);
   int compared = 0;

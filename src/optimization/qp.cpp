@@ -189,7 +189,7 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
   for (int i = 0; i < n; ++i)
     if (!(D[i] > 0.0)) throw InputError("solve_qp: the weights D must be positive");
 
-  // 1. Independent moment rows: modified Gram-Schmidt with pivoting (the row with
+  // 1. Independent equality rows: modified Gram-Schmidt with pivoting (the row with
   // the largest remaining norm next); rows whose remainder vanishes depend on the
   // others and must agree with them.
   const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());

@@ -336,8 +336,17 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   } else {
     r = solve_qp(qp.D, A, sol.required_moment, ws.qp);
   }
+  // Every case result is set here, so that a PostureSolution reused from an earlier solve (of a
+  // posture evaluated again) keeps nothing of it.
   sol.feasible = r.status == QpStatus::Optimal;
   sol.inconsistent_rows = r.inconsistent_rows;
+  sol.at_upper_bound.clear();
+  sol.at_lower_bound.clear();
+  sol.objective = 0;
+  sol.constraint_moment.setZero(static_cast<Eigen::Index>(s.coupled_levels.size()), 3);
+  sol.constraint_passive.setZero(static_cast<Eigen::Index>(s.coupled_levels.size()), 3);
+  sol.max_load = 0;
+  sol.max_load_unbounded = false;
   sol.excitation = Eigen::VectorXd::Zero(nc);
   sol.force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {

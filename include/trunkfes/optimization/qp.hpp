@@ -1,14 +1,16 @@
-// Static-optimization QP (SPEC section 2):
-//   minimise   1/2 u' D u        (D diagonal, positive: the activation weights)
-//   subject to A u = b           (the moment equalities, m rows)
-//              0 <= u <= 1       (channel activations)
+// A convex QP with a diagonal Hessian and box bounds:
+//   minimise   1/2 u' D u        (D diagonal, positive; n variables)
+//   subject to A u = b           (m equality rows)
+//              0 <= u <= 1
 // solved exactly by the Goldfarb-Idnani dual active-set method (Goldfarb &
 // Idnani 1983, Math Program 27:1-33). The dual method starts from the
 // unconstrained minimum and adds violated constraints while keeping dual
 // feasibility; it ends either at the optimum or with a constraint that no
 // step can satisfy, which proves the problem infeasible (no failed solve).
-// Moment rows that are zero or linearly dependent are handled first:
+// Equality rows that are zero or linearly dependent are handled first:
 // consistent ones are dropped, inconsistent ones make the problem infeasible.
+// (The study's static optimization, SPEC section 2, is one: u the channel
+// excitations, D their weights, A u = b the moment equalities.)
 #pragma once
 #include <Eigen/Dense>
 #include <vector>
@@ -21,16 +23,17 @@ enum class QpStatus { Optimal, Infeasible };
 
 struct QpResult {
   QpStatus status = QpStatus::Infeasible;
-  Eigen::VectorXd u;                   // activations (Optimal only)
-  Eigen::VectorXd lambda;              // multipliers of the m equalities (zero for dropped rows)
+  Eigen::VectorXd u;                   // the solution (Optimal only)
+  Eigen::VectorXd lambda;              // multipliers of the m equality rows (zero for dropped rows)
   Eigen::VectorXd mu_lower, mu_upper;  // multipliers of u >= 0 and u <= 1, both >= 0
   double objective = 0.0;              // 1/2 u' D u
   int iterations = 0;                  // dual active-set iterations (0: certified by the dual Newton fast path)
-  int rank = 0;                        // independent moment rows used
+  int rank = 0;                        // independent equality rows used
   bool inconsistent_rows = false;      // infeasible because dependent rows disagree
 };
 
-// Per-thread scratch, reused between solves (no allocation once sized).
+// Per-thread scratch, reused between solves (its matrices keep their storage; the solve still
+// makes some temporaries and the result's vectors).
 struct QpWorkspace {
   Eigen::MatrixXd J, R, Arows;
   Eigen::VectorXd d, z, r, s, brows, x, mult;
@@ -38,14 +41,14 @@ struct QpWorkspace {
 };
 
 struct QpOptions {
-  double rank_tolerance = 1e-10;         // relative, for dropping dependent moment rows
+  double rank_tolerance = 1e-10;         // relative, for dropping dependent equality rows
   double feasibility_tolerance = 1e-12;  // absolute slack on the bounds
   // A bound the active constraints leave no step to satisfy (they fix u along it, as a square
   // system whose solution lies on the bound) counts as holding when violated by no more than this:
   // the rounding of the equality solve, not infeasibility. The returned u is clamped to [0, 1].
   double held_bound_margin = 1e-9;
   // Try a semismooth Newton step on the dual (one variable per equality row) first; it is used
-  // only when it yields a KKT certificate (moment residual <= 1e-11 relative),
+  // only when it yields a KKT certificate (equality residual <= 1e-11 relative),
   // otherwise the dual active-set method decides (always, when infeasible).
   bool fast_path = true;
 };
