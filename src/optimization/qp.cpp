@@ -178,23 +178,16 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
   return false;
 }
 
-}  // namespace
-
-QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, QpWorkspace& ws,
-                  const QpOptions& opt) {
-  QpResult res;
-  const int n = static_cast<int>(D.size());
-  const int m_full = static_cast<int>(A_full.rows());
-  if (A_full.cols() != n || b_full.size() != m_full) throw InputError("solve_qp: inconsistent sizes");
-  for (int i = 0; i < n; ++i)
-    if (!(D[i] > 0.0)) throw InputError("solve_qp: the weights D must be positive");
-
-  // 1. Independent equality rows: modified Gram-Schmidt with pivoting (the row with
-  // the largest remaining norm next); rows whose remainder vanishes depend on the
-  // others and must agree with them.
+// Phase 1. Independent equality rows: modified Gram-Schmidt with pivoting (the row with the
+// largest remaining norm next); rows whose remainder vanishes depend on the others and must agree
+// with them. Leaves the independent rows in ws.Arows, ws.brows (in pivot order, original rows in
+// `rows`) and res.rank; false, with res infeasible, when dependent rows disagree.
+bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, const QpOptions& opt, QpWorkspace& ws,
+                      std::vector<int>& rows, QpResult& res) {
+  const int n = static_cast<int>(A_full.cols()), m_full = static_cast<int>(A_full.rows());
   const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());
   ws.Arows = A_full;  // orthogonalized in place (scratch)
-  std::vector<int> rows(m_full);
+  rows.resize(static_cast<std::size_t>(m_full));
   for (int i = 0; i < m_full; ++i) rows[i] = i;
   int rank = 0;
   for (; rank < m_full; ++rank) {
@@ -219,42 +212,47 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
     ws.Arows.row(k) = A_full.row(rows[k]);
     ws.brows[k] = b_full[rows[k]];
   }
-  if (rank < m_full) {
-    // b must lie in the span: least squares through the independent rows, then the residual.
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
-    if (rank > 0) {
-      const Eigen::MatrixXd M = ws.Arows * ws.Arows.transpose();
-      y = ws.Arows.transpose() * M.ldlt().solve(ws.brows);  // minimum-norm solution of the kept rows
-    }
-    const double bscale = std::max(1.0, b_full.cwiseAbs().maxCoeff());
-    for (int k = rank; k < m_full; ++k)
-      if (std::abs(A_full.row(rows[k]).dot(y) - b_full[rows[k]]) > 1e-9 * bscale) {
-        res.status = QpStatus::Infeasible;
-        res.inconsistent_rows = true;
-        return res;
-      }
+  if (rank == m_full) return true;
+  // b must lie in the span: least squares through the independent rows, then the residual.
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  if (rank > 0) {
+    const Eigen::MatrixXd M = ws.Arows * ws.Arows.transpose();
+    y = ws.Arows.transpose() * M.ldlt().solve(ws.brows);  // minimum-norm solution of the kept rows
   }
-  const Problem P{D, ws.Arows, ws.brows, n, rank};
-
-  if (rank > 0 && opt.fast_path) {
-    Eigen::VectorXd lambda, u;
-    if (dual_newton(D, ws.Arows, ws.brows, lambda, u)) {
-      res.status = QpStatus::Optimal;
-      res.u = u;
-      res.lambda = Eigen::VectorXd::Zero(m_full);
-      for (int k = 0; k < rank; ++k) res.lambda[rows[k]] = lambda[k];
-      const Eigen::VectorXd s = ws.Arows.transpose() * lambda;
-      res.mu_lower = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
-      res.mu_upper = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
-      res.objective = 0.5 * u.dot(D.cwiseProduct(u));
-      res.iterations = 0;
-      return res;
+  const double bscale = std::max(1.0, b_full.cwiseAbs().maxCoeff());
+  for (int k = rank; k < m_full; ++k)
+    if (std::abs(A_full.row(rows[k]).dot(y) - b_full[rows[k]]) > 1e-9 * bscale) {
+      res.status = QpStatus::Infeasible;
+      res.inconsistent_rows = true;
+      return false;
     }
-  }
+  return true;
+}
 
-  // 2. Goldfarb-Idnani. G = D: L = sqrt(D), J = L^-T; start at the unconstrained minimum x = 0.
+// The fast path: the dual Newton step's certified optimum, with its multipliers, into res.
+bool certified_by_dual_newton(const Eigen::VectorXd& D, const QpWorkspace& ws, const std::vector<int>& rows, int m_full,
+                              QpResult& res) {
+  Eigen::VectorXd lambda, u;
+  if (!dual_newton(D, ws.Arows, ws.brows, lambda, u)) return false;
+  res.status = QpStatus::Optimal;
+  res.u = u;
+  res.lambda = Eigen::VectorXd::Zero(m_full);
+  for (int k = 0; k < res.rank; ++k) res.lambda[rows[k]] = lambda[k];
+  const Eigen::VectorXd s = ws.Arows.transpose() * lambda;
+  res.mu_lower = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
+  res.mu_upper = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
+  res.objective = 0.5 * u.dot(D.cwiseProduct(u));
+  res.iterations = 0;
+  return true;
+}
+
+// Goldfarb-Idnani's state: G = D, so L = sqrt(D) and J = L^-T; the unconstrained minimum x = 0,
+// then the independent equalities added one by one. False (res infeasible) if one turns out
+// numerically dependent after all.
+bool start_with_equalities(const Problem& P, QpWorkspace& ws, Eigen::VectorXd& np, int& iq, double& R_norm, QpResult& res) {
+  const int n = P.n;
   ws.J = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < n; ++i) ws.J(i, i) = 1.0 / std::sqrt(D[i]);
+  for (int i = 0; i < n; ++i) ws.J(i, i) = 1.0 / std::sqrt(P.D[i]);
   ws.R = Eigen::MatrixXd::Zero(n, n + 1);
   ws.x = Eigen::VectorXd::Zero(n);
   ws.mult = Eigen::VectorXd::Zero(n + 1);
@@ -262,11 +260,10 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
   ws.z.resize(n);
   ws.r = Eigen::VectorXd::Zero(n + 1);
   ws.active.assign(n + 1, 0);
-  Eigen::VectorXd np(n);
-  int iq = 0;
-  double R_norm = 1.0;
-
-  for (int k = 0; k < rank; ++k) {  // equalities first; independent, so each one adds
+  np.resize(n);
+  iq = 0;
+  R_norm = 1.0;
+  for (int k = 0; k < P.m; ++k) {  // independent, so each one adds
     const int id = -1 - k;
     P.normal(id, np);
     ws.d = ws.J.transpose() * np;
@@ -277,13 +274,104 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
     ws.mult[iq] = t2;
     for (int i = 0; i < iq; ++i) ws.mult[i] -= t2 * ws.r[i];
     ws.active[iq] = id;
-    if (!add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {  // numerically dependent after all
+    if (!add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {
       res.status = QpStatus::Infeasible;
       res.inconsistent_rows = true;
-      return res;
+      return false;
     }
   }
+  return true;
+}
 
+// The optimum the active set reached: x clamped to the box, the multipliers by constraint.
+void optimal_result(const Problem& P, const QpWorkspace& ws, const std::vector<int>& rows, int m_full, int iq, QpResult& res) {
+  const int n = P.n;
+  res.status = QpStatus::Optimal;
+  res.u = ws.x.cwiseMax(0.0).cwiseMin(1.0);
+  res.lambda = Eigen::VectorXd::Zero(m_full);
+  res.mu_lower = Eigen::VectorXd::Zero(n);
+  res.mu_upper = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < iq; ++i) {
+    const int id = ws.active[i];
+    if (id < 0)
+      res.lambda[rows[-1 - id]] = ws.mult[i];
+    else if (id < n)
+      res.mu_lower[id] = ws.mult[i];
+    else
+      res.mu_upper[id - n] = ws.mult[i];
+  }
+  res.objective = 0.5 * res.u.dot(P.D.cwiseProduct(res.u));
+}
+
+// Step 2 of Goldfarb-Idnani for the violated bound p (normal np): primal and dual steps,
+// dropping the active inequalities that block, until p is active (or held within the margin);
+// false when no step can satisfy it (the QP is infeasible).
+bool satisfy_bound(const Problem& P, const QpOptions& opt, QpWorkspace& ws, int p, const Eigen::VectorXd& np, int& iq,
+                   double& R_norm, std::vector<char>& is_active, std::vector<int>& held) {
+  const int n = P.n, rank = P.m;
+  for (;;) {  // step 2: move towards satisfying constraint p
+    // d = J' n_p; n_p = +-e_i for a bound, so d is a row of J.
+    if (p < n)
+      ws.d = ws.J.row(p).transpose();
+    else
+      ws.d = -ws.J.row(p - n).transpose();
+    directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
+    // Partial step: the largest dual step keeping the active inequalities' multipliers >= 0.
+    double t1 = kInf;
+    int drop = -1;
+    for (int i = rank; i < iq; ++i)
+      if (ws.r[i] > 0.0) {
+        const double ratio = ws.mult[i] / ws.r[i];
+        if (ratio < t1) {
+          t1 = ratio;
+          drop = i;
+        }
+      }
+    // Full step: the primal step that makes constraint p active.
+    const double zn = ws.z.dot(np);
+    const double t2 = std::abs(zn) > kEps * std::max(1.0, np.squaredNorm()) ? -P.slack(p, ws.x) / zn : kInf;
+    const double t = std::min(t1, t2);
+    if (t == kInf) {                                     // no primal and no dual step: the constraints cannot all hold ...
+      if (-P.slack(p, ws.x) <= opt.held_bound_margin) {  // ... unless p misses only by rounding
+        is_active[p] = 1;  // held out of the factorization; checked again before the optimum is accepted
+        held.push_back(p);
+        return true;
+      }
+      return false;
+    }
+    if (t2 == kInf) {  // dual step only, then drop the blocking constraint
+      for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
+      ws.mult[iq] += t;
+      is_active[ws.active[drop]] = 0;
+      delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
+      continue;
+    }
+    ws.x += t * ws.z;
+    for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
+    ws.mult[iq] += t;
+    if (t == t2) {  // full step: p becomes active
+      if (add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {
+        is_active[p] = 1;
+      } else {
+        // p depends on the active set (a degenerate vertex): it now holds with equality, so
+        // leave it out of the factorization; it is checked again like any other bound.
+        --iq;
+        for (int k = 0; k <= iq; ++k) ws.R(k, iq) = 0.0;
+        ws.mult[iq] = 0.0;
+      }
+      return true;
+    }
+    is_active[ws.active[drop]] = 0;  // partial step: drop, and try p again
+    delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
+  }
+}
+
+// Phase 2. Goldfarb-Idnani's dual active-set iterations on the bounds: add the most violated
+// bound, stepping in the primal and the dual, dropping blocking constraints, until none is
+// violated (the optimum) or one can be met by no step (infeasible).
+QpResult active_set(const Problem& P, const QpOptions& opt, QpWorkspace& ws, const std::vector<int>& rows, int m_full,
+                    Eigen::VectorXd& np, int iq, double R_norm, QpResult res) {
+  const int n = P.n, rank = P.m;
   std::vector<char> is_active(2 * n, 0);
   std::vector<int> held;  // bounds held within held_bound_margin, outside the factorization
   const int max_iterations = 50 * (2 * n + rank) + 100;
@@ -312,86 +400,41 @@ QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const
       }
     }
     if (p < 0) {  // optimal
-      res.status = QpStatus::Optimal;
-      res.u = ws.x.cwiseMax(0.0).cwiseMin(1.0);
-      res.lambda = Eigen::VectorXd::Zero(m_full);
-      res.mu_lower = Eigen::VectorXd::Zero(n);
-      res.mu_upper = Eigen::VectorXd::Zero(n);
-      for (int i = 0; i < iq; ++i) {
-        const int id = ws.active[i];
-        if (id < 0)
-          res.lambda[rows[-1 - id]] = ws.mult[i];
-        else if (id < n)
-          res.mu_lower[id] = ws.mult[i];
-        else
-          res.mu_upper[id - n] = ws.mult[i];
-      }
-      res.objective = 0.5 * res.u.dot(D.cwiseProduct(res.u));
+      optimal_result(P, ws, rows, m_full, iq, res);
       return res;
     }
     P.normal(p, np);
     ws.mult[iq] = 0.0;
     ws.active[iq] = p;
-    for (;;) {  // step 2: move towards satisfying constraint p
-      // d = J' n_p; n_p = +-e_i for a bound, so d is a row of J.
-      if (p < n)
-        ws.d = ws.J.row(p).transpose();
-      else
-        ws.d = -ws.J.row(p - n).transpose();
-      directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
-      // Partial step: the largest dual step keeping the active inequalities' multipliers >= 0.
-      double t1 = kInf;
-      int drop = -1;
-      for (int i = rank; i < iq; ++i)
-        if (ws.r[i] > 0.0) {
-          const double ratio = ws.mult[i] / ws.r[i];
-          if (ratio < t1) {
-            t1 = ratio;
-            drop = i;
-          }
-        }
-      // Full step: the primal step that makes constraint p active.
-      const double zn = ws.z.dot(np);
-      const double t2 = std::abs(zn) > kEps * std::max(1.0, np.squaredNorm()) ? -P.slack(p, ws.x) / zn : kInf;
-      const double t = std::min(t1, t2);
-      if (t == kInf) {                                     // no primal and no dual step: the constraints cannot all hold ...
-        if (-P.slack(p, ws.x) <= opt.held_bound_margin) {  // ... unless p misses only by rounding
-          is_active[p] = 1;  // held out of the factorization; checked again before the optimum is accepted
-          held.push_back(p);
-          break;
-        }
-        res.status = QpStatus::Infeasible;
-        return res;
-      }
-      if (t2 == kInf) {  // dual step only, then drop the blocking constraint
-        for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
-        ws.mult[iq] += t;
-        is_active[ws.active[drop]] = 0;
-        delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
-        continue;
-      }
-      ws.x += t * ws.z;
-      for (int i = 0; i < iq; ++i) ws.mult[i] -= t * ws.r[i];
-      ws.mult[iq] += t;
-      if (t == t2) {  // full step: p becomes active
-        if (add_constraint(ws.R, ws.J, ws.d, iq, R_norm)) {
-          is_active[p] = 1;
-        } else {
-          // p depends on the active set (a degenerate vertex): it now holds with equality, so
-          // leave it out of the factorization; it is checked again like any other bound.
-          --iq;
-          for (int k = 0; k <= iq; ++k) ws.R(k, iq) = 0.0;
-          ws.mult[iq] = 0.0;
-        }
-        break;
-      }
-      is_active[ws.active[drop]] = 0;  // partial step: drop, and try p again
-      delete_constraint(ws.R, ws.J, ws.active, ws.mult, iq, drop);
+    if (!satisfy_bound(P, opt, ws, p, np, iq, R_norm, is_active, held)) {
+      res.status = QpStatus::Infeasible;
+      return res;
     }
   }
   res.status = QpStatus::Infeasible;  // unreachable in exact arithmetic; cycling guard
   res.iterations = -res.iterations;
   return res;
+}
+
+}  // namespace
+
+QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, QpWorkspace& ws,
+                  const QpOptions& opt) {
+  QpResult res;
+  const int n = static_cast<int>(D.size());
+  const int m_full = static_cast<int>(A_full.rows());
+  if (A_full.cols() != n || b_full.size() != m_full) throw InputError("solve_qp: inconsistent sizes");
+  for (int i = 0; i < n; ++i)
+    if (!(D[i] > 0.0)) throw InputError("solve_qp: the weights D must be positive");
+  std::vector<int> rows;
+  if (!independent_rows(A_full, b_full, opt, ws, rows, res)) return res;
+  if (res.rank > 0 && opt.fast_path && certified_by_dual_newton(D, ws, rows, m_full, res)) return res;
+  const Problem P{D, ws.Arows, ws.brows, n, res.rank};
+  Eigen::VectorXd np;
+  int iq = 0;
+  double R_norm = 1.0;
+  if (!start_with_equalities(P, ws, np, iq, R_norm, res)) return res;
+  return active_set(P, opt, ws, rows, m_full, np, iq, R_norm, res);
 }
 
 double qp_kkt_residual(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const QpResult& r) {
