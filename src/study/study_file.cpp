@@ -117,6 +117,165 @@ class Reader {
   std::string file_;
 };
 
+// [study]: name, model (relative to the study file), sides.
+void read_study_section(const Reader& R, const toml::table& doc, const std::string& path, StudyDefinition& s) {
+  const toml::table& study = R.table(doc, "study", "");
+  R.known_keys(study, "study", {"name", "model", "sides"});
+  s.name = R.string(study, "name", "study.", std::string("study"));
+  if (study.get("sides")) {
+    s.sides = R.strings(study.get("sides"), "study.sides");
+    if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");
+  }
+  const std::filesystem::path model = R.string(study, "model", "study.");
+  s.model_path =
+      model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
+}
+
+// [subject]: strength, passive hip model, the seated joint angles, the pelvic-lumbar rhythm and tilt.
+void read_subject(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  SeatedConfigurationSettings& cfg = s.seated.configuration;
+  const toml::table& subj = R.table(doc, "subject", "");
+  R.known_keys(subj, "subject",
+               {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio",
+                "seated_pelvic_tilt_deg"});
+  s.subject.stimulated_force_factor = R.number(subj, "stimulated_force_factor", "subject.", 0.5);
+  if (!(s.subject.stimulated_force_factor > 0 && s.subject.stimulated_force_factor <= 1))
+    R.fail(subj.get("stimulated_force_factor"), "subject.stimulated_force_factor", "must be in (0, 1]");
+  s.hip_passive = R.string(subj, "hip_passive", "subject.", std::string("sci"));
+  try {
+    s.subject.hip = hip_passive_by_name(s.hip_passive);
+  } catch (const InputError& e) {
+    R.fail(subj.get("hip_passive"), "subject.hip_passive", e.what());
+  }
+  s.subject.femur_angle_rad = R.number(subj, "femur_angle_deg", "subject.", 64.0) * kDeg;
+  s.subject.knee_flexion_rad = R.number(subj, "knee_flexion_deg", "subject.", 64.0) * kDeg;
+  cfg.lumbar_to_pelvic_ratio = R.number(subj, "lumbar_to_pelvic_ratio", "subject.", 2.22);
+  if (!(cfg.lumbar_to_pelvic_ratio >= 0))
+    R.fail(subj.get("lumbar_to_pelvic_ratio"), "subject.lumbar_to_pelvic_ratio", "must be >= 0");
+  const double tilt_deg = R.number(subj, "seated_pelvic_tilt_deg", "subject.", 0.0);
+  if (!(tilt_deg > -90 && tilt_deg < 90))
+    R.fail(subj.get("seated_pelvic_tilt_deg"), "subject.seated_pelvic_tilt_deg", "must be between -90 and 90 degrees");
+  cfg.pelvic_tilt = tilt_deg * kDeg;
+}
+
+// One [[seated.equilibrium]] table; `earlier` are the DOFs read before it (names must differ).
+SeatedSetupSettings::Dof read_equilibrium_dof(const Reader& R, const toml::table& t,
+                                              const std::vector<SeatedSetupSettings::Dof>& earlier) {
+  R.known_keys(t, "seated.equilibrium", {"name", "direction", "passive", "hip_flexion", "knee_flexion"});
+  SeatedSetupSettings::Dof d;
+  d.name = R.string(t, "name", "seated.equilibrium.");
+  const std::string k = "seated.equilibrium '" + d.name + "'";
+  d.direction = R.weights(t.get("direction"), k + ".direction", false);
+  if (d.direction.empty()) R.fail(&t, k + ".direction", "empty");
+  d.passive = R.string(t, "passive", "seated.equilibrium.", std::string("none"));
+  try {
+    (void)passive_model_by_name(d.passive);
+  } catch (const InputError& e) {
+    R.fail(t.get("passive"), k + ".passive", e.what());
+  }
+  d.hip_flexion = R.weights(t.get("hip_flexion"), k + ".hip_flexion");
+  d.knee_flexion = R.weights(t.get("knee_flexion"), k + ".knee_flexion");
+  if (d.passive == "hip" && d.hip_flexion.empty())
+    R.fail(&t, k + ".hip_flexion", "the hip passive model needs the hip flexion angle");
+  for (const auto& o : earlier)
+    if (o.name == d.name) R.fail(&t, k, "duplicate equilibrium DOF name");
+  return d;
+}
+
+// [seated]: the seat, how postures map to coordinates, the hand load points, the equilibrium DOFs.
+void read_seated(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  SeatedConfigurationSettings& cfg = s.seated.configuration;
+  const toml::table& seat = R.table(doc, "seated", "");
+  R.known_keys(seat, "seated",
+               {"seat_body", "others", "femur_angle", "knee_flexion", "fixed_deg", "fixed_m", "hand_load_points", "pelvic_pitch",
+                "lumbar_pitch", "trunk_roll", "axial_twist", "equilibrium"});
+  s.seated.seat_body = R.string(seat, "seat_body", "seated.", std::string("ground"));
+  const std::string others = R.string(seat, "others", "seated.", std::string("default"));
+  if (others != "default" && others != "zero") R.fail(seat.get("others"), "seated.others", "expected \"default\" or \"zero\"");
+  cfg.others_at_default = others == "default";
+  cfg.femur_angle = R.weights(seat.get("femur_angle"), "seated.femur_angle");
+  cfg.knee_flexion = R.weights(seat.get("knee_flexion"), "seated.knee_flexion");
+  cfg.fixed_deg = R.weights(seat.get("fixed_deg"), "seated.fixed_deg");
+  cfg.fixed_m = R.weights(seat.get("fixed_m"), "seated.fixed_m");
+  if (seat.get("hand_load_points"))
+    s.seated.hand_load_points = R.strings(seat.get("hand_load_points"), "seated.hand_load_points");
+  cfg.pelvic_pitch = R.angle(seat, "pelvic_pitch", true);
+  cfg.lumbar_pitch = R.angle(seat, "lumbar_pitch", true);
+  cfg.trunk_roll = R.angle(seat, "trunk_roll", true);
+  cfg.axial_twist = R.angle(seat, "axial_twist", false);
+  const toml::node* eq = seat.get("equilibrium");
+  if (!eq || !eq->is_array_of_tables()) R.fail(eq ? eq : &seat, "seated.equilibrium", "expected [[seated.equilibrium]] tables");
+  for (const auto& en : *eq->as_array())
+    s.seated.equilibrium.push_back(read_equilibrium_dof(R, *en.as_table(), s.seated.equilibrium));
+  if (s.seated.equilibrium.empty()) R.fail(eq, "seated.equilibrium", "no equilibrium DOFs");
+}
+
+// [grid] and [segments].
+void read_grid_and_segments(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::table& grid = R.table(doc, "grid", "");
+  R.known_keys(grid, "grid", {"pitch_deg", "roll_deg"});
+  s.pitch = R.axis(grid, "pitch_deg");
+  s.roll = R.axis(grid, "roll_deg");
+
+  const toml::table& seg = R.table(doc, "segments", "");
+  for (const auto& [k, v] : seg) {
+    s.segments[std::string(k.str())] = R.strings(&v, "segments." + std::string(k.str()));
+    s.segment_order.push_back(std::string(k.str()));
+  }
+  if (s.segments.empty()) R.fail(&seg, "segments", "no segments defined");
+}
+
+// [[case]]: ids unique and positive, channels of known segments.
+void read_cases(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* cases = doc.get("case");
+  if (!cases || !cases->is_array_of_tables()) R.fail(cases ? cases : &doc, "case", "expected [[case]] tables");
+  std::set<int> ids;
+  for (const auto& cn : *cases->as_array()) {
+    const toml::table& t = *cn.as_table();
+    R.known_keys(t, "case", {"id", "name", "channels"});
+    CaseDefinition c;
+    const auto id = t.get("id") ? t.get("id")->value<int64_t>() : std::nullopt;
+    if (!id || *id <= 0) R.fail(t.get("id") ? t.get("id") : &t, "case.id", "expected a positive integer");
+    c.id = static_cast<int>(*id);
+    if (!ids.insert(c.id).second) R.fail(t.get("id"), "case.id", "duplicate case id " + std::to_string(c.id));
+    c.name = R.string(t, "name", "case.", std::string());
+    const toml::node* ch = t.get("channels");
+    if (!ch || !ch->is_array()) R.fail(ch ? ch : &t, "case.channels", "expected an array of arrays of segment names");
+    for (const auto& e : *ch->as_array()) {
+      const auto names = R.strings(&e, "case " + std::to_string(c.id) + " channels");
+      if (names.empty()) R.fail(&e, "case " + std::to_string(c.id) + " channels", "empty channel");
+      for (const auto& n : names)
+        if (!s.segments.count(n)) R.fail(&e, "case " + std::to_string(c.id) + " channels", "unknown segment '" + n + "'");
+      c.channels.push_back(names);
+    }
+    if (c.channels.empty()) R.fail(ch, "case " + std::to_string(c.id) + " channels", "a case needs at least one channel");
+    s.cases.push_back(c);
+  }
+}
+
+// [outputs]: figures on or off, the cases whose excitation maps are drawn (ids of read cases).
+void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  if (const toml::node* out = doc.get("outputs")) {
+    if (!out->is_table()) R.fail(out, "outputs", "expected a table");
+    const toml::table& t = *out->as_table();
+    R.known_keys(t, "outputs", {"excitation_maps", "figures"});
+    if (const toml::node* f = t.get("figures")) {
+      if (!f->is_boolean()) R.fail(f, "outputs.figures", "expected true or false");
+      s.figures = *f->value<bool>();
+    }
+    if (const toml::node* e = t.get("excitation_maps")) {
+      if (!e->is_array()) R.fail(e, "outputs.excitation_maps", "expected an array of case ids");
+      s.excitation_map_cases.clear();
+      for (const auto& id : *e->as_array()) {
+        const auto v = id.value<int64_t>();
+        if (!v || std::none_of(s.cases.begin(), s.cases.end(), [&](const CaseDefinition& c) { return c.id == *v; }))
+          R.fail(&id, "outputs.excitation_maps", "not a case id of this study");
+        s.excitation_map_cases.push_back(static_cast<int>(*v));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> GridAxis::values_deg() const {
@@ -146,139 +305,12 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
                          ": not valid TOML: " + std::string(e.description()));
   }
   R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs"});
-  const toml::table& study = R.table(doc, "study", "");
-  R.known_keys(study, "study", {"name", "model", "sides"});
-  s.name = R.string(study, "name", "study.", std::string("study"));
-  if (study.get("sides")) {
-    s.sides = R.strings(study.get("sides"), "study.sides");
-    if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");
-  }
-  const std::filesystem::path model = R.string(study, "model", "study.");
-  s.model_path =
-      model.is_absolute() ? model.string() : (std::filesystem::path(path).parent_path() / model).lexically_normal().string();
-
-  const toml::table& subj = R.table(doc, "subject", "");
-  R.known_keys(subj, "subject",
-               {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio",
-                "seated_pelvic_tilt_deg"});
-  s.subject.stimulated_force_factor = R.number(subj, "stimulated_force_factor", "subject.", 0.5);
-  if (!(s.subject.stimulated_force_factor > 0 && s.subject.stimulated_force_factor <= 1))
-    R.fail(subj.get("stimulated_force_factor"), "subject.stimulated_force_factor", "must be in (0, 1]");
-  s.hip_passive = R.string(subj, "hip_passive", "subject.", std::string("sci"));
-  try {
-    s.subject.hip = hip_passive_by_name(s.hip_passive);
-  } catch (const InputError& e) {
-    R.fail(subj.get("hip_passive"), "subject.hip_passive", e.what());
-  }
-  s.subject.femur_angle_rad = R.number(subj, "femur_angle_deg", "subject.", 64.0) * kDeg;
-  s.subject.knee_flexion_rad = R.number(subj, "knee_flexion_deg", "subject.", 64.0) * kDeg;
-  SeatedConfigurationSettings& cfg = s.seated.configuration;
-  cfg.lumbar_to_pelvic_ratio = R.number(subj, "lumbar_to_pelvic_ratio", "subject.", 2.22);
-  if (!(cfg.lumbar_to_pelvic_ratio >= 0))
-    R.fail(subj.get("lumbar_to_pelvic_ratio"), "subject.lumbar_to_pelvic_ratio", "must be >= 0");
-  const double tilt_deg = R.number(subj, "seated_pelvic_tilt_deg", "subject.", 0.0);
-  if (!(tilt_deg > -90 && tilt_deg < 90))
-    R.fail(subj.get("seated_pelvic_tilt_deg"), "subject.seated_pelvic_tilt_deg", "must be between -90 and 90 degrees");
-  cfg.pelvic_tilt = tilt_deg * kDeg;
-
-  const toml::table& seat = R.table(doc, "seated", "");
-  R.known_keys(seat, "seated",
-               {"seat_body", "others", "femur_angle", "knee_flexion", "fixed_deg", "fixed_m", "hand_load_points", "pelvic_pitch",
-                "lumbar_pitch", "trunk_roll", "axial_twist", "equilibrium"});
-  s.seated.seat_body = R.string(seat, "seat_body", "seated.", std::string("ground"));
-  const std::string others = R.string(seat, "others", "seated.", std::string("default"));
-  if (others != "default" && others != "zero") R.fail(seat.get("others"), "seated.others", "expected \"default\" or \"zero\"");
-  cfg.others_at_default = others == "default";
-  cfg.femur_angle = R.weights(seat.get("femur_angle"), "seated.femur_angle");
-  cfg.knee_flexion = R.weights(seat.get("knee_flexion"), "seated.knee_flexion");
-  cfg.fixed_deg = R.weights(seat.get("fixed_deg"), "seated.fixed_deg");
-  cfg.fixed_m = R.weights(seat.get("fixed_m"), "seated.fixed_m");
-  if (seat.get("hand_load_points"))
-    s.seated.hand_load_points = R.strings(seat.get("hand_load_points"), "seated.hand_load_points");
-  cfg.pelvic_pitch = R.angle(seat, "pelvic_pitch", true);
-  cfg.lumbar_pitch = R.angle(seat, "lumbar_pitch", true);
-  cfg.trunk_roll = R.angle(seat, "trunk_roll", true);
-  cfg.axial_twist = R.angle(seat, "axial_twist", false);
-  const toml::node* eq = seat.get("equilibrium");
-  if (!eq || !eq->is_array_of_tables()) R.fail(eq ? eq : &seat, "seated.equilibrium", "expected [[seated.equilibrium]] tables");
-  for (const auto& en : *eq->as_array()) {
-    const toml::table& t = *en.as_table();
-    R.known_keys(t, "seated.equilibrium", {"name", "direction", "passive", "hip_flexion", "knee_flexion"});
-    SeatedSetupSettings::Dof d;
-    d.name = R.string(t, "name", "seated.equilibrium.");
-    const std::string k = "seated.equilibrium '" + d.name + "'";
-    d.direction = R.weights(t.get("direction"), k + ".direction", false);
-    if (d.direction.empty()) R.fail(&t, k + ".direction", "empty");
-    d.passive = R.string(t, "passive", "seated.equilibrium.", std::string("none"));
-    try {
-      (void)passive_model_by_name(d.passive);
-    } catch (const InputError& e) {
-      R.fail(t.get("passive"), k + ".passive", e.what());
-    }
-    d.hip_flexion = R.weights(t.get("hip_flexion"), k + ".hip_flexion");
-    d.knee_flexion = R.weights(t.get("knee_flexion"), k + ".knee_flexion");
-    if (d.passive == "hip" && d.hip_flexion.empty())
-      R.fail(&t, k + ".hip_flexion", "the hip passive model needs the hip flexion angle");
-    for (const auto& o : s.seated.equilibrium)
-      if (o.name == d.name) R.fail(&t, k, "duplicate equilibrium DOF name");
-    s.seated.equilibrium.push_back(d);
-  }
-  if (s.seated.equilibrium.empty()) R.fail(eq, "seated.equilibrium", "no equilibrium DOFs");
-
-  const toml::table& grid = R.table(doc, "grid", "");
-  R.known_keys(grid, "grid", {"pitch_deg", "roll_deg"});
-  s.pitch = R.axis(grid, "pitch_deg");
-  s.roll = R.axis(grid, "roll_deg");
-
-  const toml::table& seg = R.table(doc, "segments", "");
-  for (const auto& [k, v] : seg) {
-    s.segments[std::string(k.str())] = R.strings(&v, "segments." + std::string(k.str()));
-    s.segment_order.push_back(std::string(k.str()));
-  }
-  if (s.segments.empty()) R.fail(&seg, "segments", "no segments defined");
-
-  const toml::node* cases = doc.get("case");
-  if (!cases || !cases->is_array_of_tables()) R.fail(cases ? cases : &doc, "case", "expected [[case]] tables");
-  std::set<int> ids;
-  for (const auto& cn : *cases->as_array()) {
-    const toml::table& t = *cn.as_table();
-    R.known_keys(t, "case", {"id", "name", "channels"});
-    CaseDefinition c;
-    const auto id = t.get("id") ? t.get("id")->value<int64_t>() : std::nullopt;
-    if (!id || *id <= 0) R.fail(t.get("id") ? t.get("id") : &t, "case.id", "expected a positive integer");
-    c.id = static_cast<int>(*id);
-    if (!ids.insert(c.id).second) R.fail(t.get("id"), "case.id", "duplicate case id " + std::to_string(c.id));
-    c.name = R.string(t, "name", "case.", std::string());
-    const toml::node* ch = t.get("channels");
-    if (!ch || !ch->is_array()) R.fail(ch ? ch : &t, "case.channels", "expected an array of arrays of segment names");
-    for (const auto& e : *ch->as_array()) {
-      const auto names = R.strings(&e, "case " + std::to_string(c.id) + " channels");
-      if (names.empty()) R.fail(&e, "case " + std::to_string(c.id) + " channels", "empty channel");
-      for (const auto& n : names)
-        if (!s.segments.count(n)) R.fail(&e, "case " + std::to_string(c.id) + " channels", "unknown segment '" + n + "'");
-      c.channels.push_back(names);
-    }
-    if (c.channels.empty()) R.fail(ch, "case " + std::to_string(c.id) + " channels", "a case needs at least one channel");
-    s.cases.push_back(c);
-  }
-  if (const toml::node* out = doc.get("outputs")) {
-    if (!out->is_table()) R.fail(out, "outputs", "expected a table");
-    const toml::table& t = *out->as_table();
-    R.known_keys(t, "outputs", {"excitation_maps", "figures"});
-    if (const toml::node* f = t.get("figures")) {
-      if (!f->is_boolean()) R.fail(f, "outputs.figures", "expected true or false");
-      s.figures = *f->value<bool>();
-    }
-    if (const toml::node* e = t.get("excitation_maps")) {
-      if (!e->is_array()) R.fail(e, "outputs.excitation_maps", "expected an array of case ids");
-      s.excitation_map_cases.clear();
-      for (const auto& id : *e->as_array()) {
-        const auto v = id.value<int64_t>();
-        if (!v || !ids.count(static_cast<int>(*v))) R.fail(&id, "outputs.excitation_maps", "not a case id of this study");
-        s.excitation_map_cases.push_back(static_cast<int>(*v));
-      }
-    }
-  }
+  read_study_section(R, doc, path, s);
+  read_subject(R, doc, s);
+  read_seated(R, doc, s);
+  read_grid_and_segments(R, doc, s);
+  read_cases(R, doc, s);
+  read_outputs(R, doc, s);
   return s;
 }
 
