@@ -81,138 +81,261 @@ std::filesystem::path default_reference_dir() {
   return std::filesystem::path("..") / "shared" / "reference" / "models";  // run from the repository
 }
 
+struct BenchOptions {
+  std::vector<std::string> models;
+  double min_time = 0.2;
+  int repetitions = 5;
+};
+
+struct BenchModel {
+  std::string label, file;
+  double target_us;
+};
+
+// A static-optimization QP of the seated model, kept to time the solver alone.
+struct Qp {
+  Eigen::VectorXd D, b;
+  Eigen::MatrixXd A;
+};
+
+// The 318-fascicle lumbar model's study, when ../shared has the model.
+struct Large {
+  StudyDefinition study;
+  std::shared_ptr<Model> model;
+  std::shared_ptr<SeatedSetup> setup;
+  std::vector<Case> cases;
+};
+
+constexpr double kSeatedTargetUs = 20.0;
+
+// One full pose evaluation of each reference model present (and of each --model file).
+std::vector<BenchModel> register_pose_evaluations(const BenchOptions& opt, std::vector<std::unique_ptr<Model>>& models) {
+  std::vector<BenchModel> cases;
+  const auto ref = default_reference_dir();
+  if (std::filesystem::exists(ref / "gait2392_thelen2003muscle.osim")) {
+    cases.push_back({"gait2392 (92 muscles)", (ref / "gait2392_thelen2003muscle.osim").string(), 50.0});
+    cases.push_back({"Pose2Sim lumbar (318 fascicles)", (ref / "Model_Pose2Sim_muscles_flex.osim").string(), 1000.0});
+    cases.push_back({"Rajagopal2016 (80 muscles, 40 wraps)", (ref / "Rajagopal2016.osim").string(), 0.0});
+  } else {
+    std::cout << "reference models not found in " << ref.string()
+              << " (set TRUNKFES_REFERENCE_MODELS); timing only --model files\n";
+  }
+  for (const auto& f : opt.models) cases.push_back({f, f, 0.0});
+  for (const BenchModel& c : cases) {
+    models.push_back(std::make_unique<Model>(read_osim_file(c.file)));
+    const Model* m = models.back().get();
+    auto poses = std::make_shared<std::vector<std::vector<double>>>(random_poses(*m, 64));
+    benchmark::RegisterBenchmark(("pose_evaluation/" + c.label).c_str(),
+                                 [m, poses](benchmark::State& st) {
+                                   PoseWorkspace ws = make_pose_workspace(*m);
+                                   std::size_t i = 0;
+                                   for (auto _ : st) {
+                                     ws.kin.q = (*poses)[i++ % poses->size()];
+                                     evaluate_pose(*m, ws);
+                                     benchmark::DoNotOptimize(ws.moment_arm_generalized.data());
+                                     benchmark::DoNotOptimize(ws.gravity_generalized.data());
+                                   }
+                                 })
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(opt.min_time)
+        ->Repetitions(opt.repetitions)
+        ->ReportAggregatesOnly(true);
+  }
+  return cases;
+}
+
+// The seated model's posture evaluation, and its QPs (reference cases 1 and 8) timed alone.
+std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const std::shared_ptr<Model>& seated,
+                                                 const StudyDefinition& reference,
+                                                 const std::shared_ptr<SeatedSetup>& seated_setup) {
+  register_posture_evaluation("posture_evaluation/seated trunk-hip model", seated, seated_setup, opt.min_time, opt.repetitions);
+  // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
+  auto qps = std::make_shared<std::vector<Qp>>();
+  {
+    const StudyDefinition& study = reference;
+    const Model& m = *seated;
+    const SeatedSetup& setup = *seated_setup;
+    SeatedWorkspace sw(m);
+    for (int id : {1, 8}) {
+      const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
+      for (double pitch = -25; pitch <= 55; pitch += 5)
+        for (double roll = 0; roll <= 20; roll += 5) {
+          PostureSolution sol;
+          evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
+          ChannelQp cq;
+          build_channel_qp(m, setup, c, sw.pose, cq);
+          Qp q{cq.D, sol.required_moment, cq.A};
+          qps->push_back(q);
+        }
+    }
+  }
+  benchmark::RegisterBenchmark("qp_solve/seated postures (cases 1 and 8)",
+                               [qps](benchmark::State& st) {
+                                 QpWorkspace ws;
+                                 std::size_t i = 0;
+                                 for (auto _ : st) {
+                                   const Qp& q = (*qps)[i++ % qps->size()];
+                                   benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
+                                 }
+                               })
+      ->Unit(benchmark::kMicrosecond)
+      ->MinTime(opt.min_time)
+      ->Repetitions(opt.repetitions)
+      ->ReportAggregatesOnly(true);
+  return qps;
+}
+
+// The reference cases on the 318-fascicle lumbar model (issue 5), when it is present (else null).
+std::shared_ptr<Large> register_lumbar_fascicles(const BenchOptions& opt) {
+  // The reference cases on the 318-fascicle lumbar model (issue 5), when it is present.
+  std::shared_ptr<Large> large;
+  {
+    const std::string path = "studies/lumbar_fascicles.toml";  // run from the repository
+    StudyDefinition study = std::filesystem::exists(path) ? read_study_file(path) : StudyDefinition{};
+    if (!study.model_path.empty() && std::filesystem::exists(study.model_path)) {
+      large = std::make_shared<Large>();
+      large->study = study;
+      large->model = std::make_shared<Model>(read_osim_file(study.model_path));
+      large->setup = std::make_shared<SeatedSetup>(make_study_setup(*large->model, study));
+      for (int id : {1, 8}) large->cases.push_back(build_case(*large->model, study, find_case(study, id)));
+      register_posture_evaluation("posture_evaluation/lumbar fascicles (318)", large->model, large->setup, opt.min_time,
+                                  opt.repetitions);
+      for (int k : {0, 1})
+        benchmark::RegisterBenchmark(("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
+                                     [large, k](benchmark::State& st) {
+                                       SeatedWorkspace ws(*large->model);
+                                       int i = 0;
+                                       for (auto _ : st) {
+                                         const double pitch = (-25.0 + 5 * (i % 17)) * kDeg, roll = 5 * ((i / 17) % 5) * kDeg;
+                                         ++i;
+                                         const PostureSolution s =
+                                             solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
+                                         benchmark::DoNotOptimize(s.max_load);
+                                       }
+                                     })
+            ->Unit(benchmark::kMicrosecond)
+            ->MinTime(opt.min_time)
+            ->Repetitions(opt.repetitions)
+            ->ReportAggregatesOnly(true);
+    }
+  }
+  return large;
+}
+
+void print_pose_figures(const std::vector<BenchModel>& cases, const std::vector<std::unique_ptr<Model>>& models,
+                        MedianReporter& reporter) {
+  std::cout << "\nOne full pose evaluation (kinematics, every muscle length, moment arms about every free "
+               "coordinate, generalized gravity), median on one core:\n";
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const double us = reporter.median_us["pose_evaluation/" + cases[i].label];
+    std::cout << "  " << std::left << std::setw(40) << cases[i].label << std::right << std::setw(10) << std::fixed
+              << std::setprecision(2) << us << " us";
+    if (cases[i].target_us > 0)
+      std::cout << "   target <= " << cases[i].target_us << " us  " << (us <= cases[i].target_us ? "met" : "MISSED");
+    std::cout << "   (" << models[i]->muscles.size() << " muscles, " << models[i]->free_coordinates().size()
+              << " free coordinates)\n";
+  }
+  const double seated_us = reporter.median_us["posture_evaluation/seated trunk-hip model"];
+  std::cout << "\nOne full posture evaluation of the seated model (posture to coordinates, kinematics, 36 lengths,\n"
+               "joint-level moment arms, gravity, passive moments), median on one core:\n  "
+            << std::left << std::setw(40) << "seated trunk-hip model" << std::right << std::setw(10) << std::fixed
+            << std::setprecision(2) << seated_us << " us   target <= " << kSeatedTargetUs << " us  "
+            << (seated_us <= kSeatedTargetUs ? "met" : "MISSED") << "\n";
+}
+
+// Whole studies, wall time on 2 threads (median of 3 runs): the reference study, and the
+// lumbar-fascicle one with its per-posture figures when present.
+void print_study_figures(const Model& seated, const Large* large, MedianReporter& reporter) {
+  {  // The whole reference study on 2 threads (wall time, median of 3 runs).
+    const StudyDefinition study = read_study_or_builtin("");
+    std::vector<double> seconds;
+    for (int rep = 0; rep < 3; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const StudyResult r = run_study(seated, study, {}, 2);
+      benchmark::DoNotOptimize(r.cases.size());
+      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(seconds.begin(), seconds.end());
+    std::cout << "Whole reference study (29 cases x 1701 postures: QP, constraint moments, maximum-load LP), 2 threads:\n  "
+              << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1]
+              << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
+  }
+  if (large) {
+    std::cout << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
+    for (const char* n : {"posture_evaluation/lumbar fascicles (318)", "posture_solve/lumbar fascicles (318), case 1",
+                          "posture_solve/lumbar fascicles (318), case 8"})
+      std::cout << "  " << std::left << std::setw(56) << std::string(n).substr(std::string(n).find('/') + 1) << std::right
+                << std::setw(10) << reporter.median_us[n] << " us"
+                << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
+    std::vector<double> seconds;
+    for (int rep = 0; rep < 3; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const StudyResult r = run_study(*large->model, large->study, {}, 2);
+      benchmark::DoNotOptimize(r.cases.size());
+      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(seconds.begin(), seconds.end());
+    std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)"
+              << std::right << std::setw(10) << seconds[1] << " s    target <= 30 s  " << (seconds[1] <= 30.0 ? "met" : "MISSED")
+              << "\n";
+  } else {
+    std::cout << "\n(the 318-fascicle lumbar model is absent: its figures are skipped)\n";
+  }
+}
+
+// Our QP against IPOPT on the same QPs, in the same run.
+void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
+  const std::vector<Qp>* qps = &qps_list;
+  const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
+  std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
+            << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40)
+            << "ours (dual Newton + Goldfarb-Idnani)" << std::right << std::setw(10) << qp_us << " us   target <= 10 us  "
+            << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
+  {  // IPOPT on the same QPs, in the same run.
+    QpWorkspace ws;
+    std::vector<double> ipopt_us;
+    double worst_rel = 0.0;
+    int both = 0, verdicts_differ = 0;
+    for (const Qp& q : *qps) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const IpoptQpResult ip = solve_qp_ipopt(q.D, q.A, q.b);
+      ipopt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      const QpResult ours = solve_qp(q.D, q.A, q.b, ws);
+      const bool ip_ok = ip.solved && (q.A * ip.u - q.b).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, q.A.cwiseAbs().maxCoeff());
+      if (ip_ok != (ours.status == QpStatus::Optimal)) ++verdicts_differ;
+      if (ip_ok && ours.status == QpStatus::Optimal) {
+        ++both;
+        worst_rel = std::max(worst_rel, std::abs(ip.objective - ours.objective) / std::max(1e-9, std::abs(ours.objective)));
+      }
+    }
+    std::sort(ipopt_us.begin(), ipopt_us.end());
+    const double ipopt_median = ipopt_us[ipopt_us.size() / 2];
+    std::cout << "  " << std::left << std::setw(40) << "IPOPT (tol 1e-12), same QPs" << std::right << std::setw(10)
+              << ipopt_median << " us   ours " << std::setprecision(0) << ipopt_median / qp_us << std::setprecision(2)
+              << "x faster (target >= 300x)  " << (ipopt_median / qp_us >= 300 ? "met" : "MISSED") << "\n"
+              << "  objectives on the " << both << " QPs both solved: worst relative difference " << std::scientific << worst_rel
+              << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of " << qps->size() << "\n";
+  }
+}
+
 }  // namespace
 
 void add_bench(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench", "Speed figures: one full pose evaluation per model (median, one core)");
-  struct Options {
-    std::vector<std::string> models;
-    double min_time = 0.2;
-    int repetitions = 5;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<BenchOptions>();
   cmd->add_option("--model", o->models, "Extra .osim models to time (repeatable)");
   cmd->add_option("--min-time", o->min_time, "Seconds per repetition")->check(CLI::PositiveNumber);
   cmd->add_option("--repetitions", o->repetitions, "Repetitions (the median is reported)")->check(CLI::Range(1, 100));
   cmd->callback([o] {
-    struct BenchModel {
-      std::string label, file;
-      double target_us;
-    };
-    std::vector<BenchModel> cases;
-    const auto ref = default_reference_dir();
-    if (std::filesystem::exists(ref / "gait2392_thelen2003muscle.osim")) {
-      cases.push_back({"gait2392 (92 muscles)", (ref / "gait2392_thelen2003muscle.osim").string(), 50.0});
-      cases.push_back({"Pose2Sim lumbar (318 fascicles)", (ref / "Model_Pose2Sim_muscles_flex.osim").string(), 1000.0});
-      cases.push_back({"Rajagopal2016 (80 muscles, 40 wraps)", (ref / "Rajagopal2016.osim").string(), 0.0});
-    } else {
-      std::cout << "reference models not found in " << ref.string()
-                << " (set TRUNKFES_REFERENCE_MODELS); timing only --model files\n";
-    }
-    for (const auto& f : o->models) cases.push_back({f, f, 0.0});
     std::vector<std::unique_ptr<Model>> models;
-    for (const BenchModel& c : cases) {
-      models.push_back(std::make_unique<Model>(read_osim_file(c.file)));
-      const Model* m = models.back().get();
-      auto poses = std::make_shared<std::vector<std::vector<double>>>(random_poses(*m, 64));
-      benchmark::RegisterBenchmark(("pose_evaluation/" + c.label).c_str(),
-                                   [m, poses](benchmark::State& st) {
-                                     PoseWorkspace ws = make_pose_workspace(*m);
-                                     std::size_t i = 0;
-                                     for (auto _ : st) {
-                                       ws.kin.q = (*poses)[i++ % poses->size()];
-                                       evaluate_pose(*m, ws);
-                                       benchmark::DoNotOptimize(ws.moment_arm_generalized.data());
-                                       benchmark::DoNotOptimize(ws.gravity_generalized.data());
-                                     }
-                                   })
-          ->Unit(benchmark::kMicrosecond)
-          ->MinTime(o->min_time)
-          ->Repetitions(o->repetitions)
-          ->ReportAggregatesOnly(true);
-    }
+    const std::vector<BenchModel> cases = register_pose_evaluations(*o, models);
     // The seated model: one full posture evaluation (posture -> coordinates, kinematics, all
     // 36 lengths, joint-level moment arms, gravity and passive moments).
     auto seated = std::make_shared<Model>(load_model_or_builtin(""));
     const StudyDefinition reference = read_study_or_builtin("");
     auto seated_setup = std::make_shared<SeatedSetup>(make_study_setup(*seated, reference));
-    const double seated_target_us = 20.0;
-    register_posture_evaluation("posture_evaluation/seated trunk-hip model", seated, seated_setup, o->min_time, o->repetitions);
-    // The static-optimization QP alone, on the seated model's postures (reference study, cases 1 and 8).
-    struct Qp {
-      Eigen::VectorXd D, b;
-      Eigen::MatrixXd A;
-    };
-    auto qps = std::make_shared<std::vector<Qp>>();
-    {
-      const StudyDefinition& study = reference;
-      const Model& m = *seated;
-      const SeatedSetup& setup = *seated_setup;
-      SeatedWorkspace sw(m);
-      for (int id : {1, 8}) {
-        const Case c = build_case(m, study, study.cases[static_cast<std::size_t>(id - 1)]);
-        for (double pitch = -25; pitch <= 55; pitch += 5)
-          for (double roll = 0; roll <= 20; roll += 5) {
-            PostureSolution sol;
-            evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
-            ChannelQp cq;
-            build_channel_qp(m, setup, c, sw.pose, cq);
-            Qp q{cq.D, sol.required_moment, cq.A};
-            qps->push_back(q);
-          }
-      }
-    }
-    benchmark::RegisterBenchmark("qp_solve/seated postures (cases 1 and 8)",
-                                 [qps](benchmark::State& st) {
-                                   QpWorkspace ws;
-                                   std::size_t i = 0;
-                                   for (auto _ : st) {
-                                     const Qp& q = (*qps)[i++ % qps->size()];
-                                     benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
-                                   }
-                                 })
-        ->Unit(benchmark::kMicrosecond)
-        ->MinTime(o->min_time)
-        ->Repetitions(o->repetitions)
-        ->ReportAggregatesOnly(true);
-    // The reference cases on the 318-fascicle lumbar model (issue 5), when it is present.
-    struct Large {
-      StudyDefinition study;
-      std::shared_ptr<Model> model;
-      std::shared_ptr<SeatedSetup> setup;
-      std::vector<Case> cases;
-    };
-    std::shared_ptr<Large> large;
-    {
-      const std::string path = "studies/lumbar_fascicles.toml";  // run from the repository
-      StudyDefinition study = std::filesystem::exists(path) ? read_study_file(path) : StudyDefinition{};
-      if (!study.model_path.empty() && std::filesystem::exists(study.model_path)) {
-        large = std::make_shared<Large>();
-        large->study = study;
-        large->model = std::make_shared<Model>(read_osim_file(study.model_path));
-        large->setup = std::make_shared<SeatedSetup>(make_study_setup(*large->model, study));
-        for (int id : {1, 8}) large->cases.push_back(build_case(*large->model, study, find_case(study, id)));
-        register_posture_evaluation("posture_evaluation/lumbar fascicles (318)", large->model, large->setup, o->min_time,
-                                    o->repetitions);
-        for (int k : {0, 1})
-          benchmark::RegisterBenchmark(
-              ("posture_solve/lumbar fascicles (318), case " + std::to_string(large->cases[k].id)).c_str(),
-              [large, k](benchmark::State& st) {
-                SeatedWorkspace ws(*large->model);
-                int i = 0;
-                for (auto _ : st) {
-                  const double pitch = (-25.0 + 5 * (i % 17)) * kDeg, roll = 5 * ((i / 17) % 5) * kDeg;
-                  ++i;
-                  const PostureSolution s = solve_posture(*large->model, *large->setup, large->cases[k], pitch, roll, ws);
-                  benchmark::DoNotOptimize(s.max_load);
-                }
-              })
-              ->Unit(benchmark::kMicrosecond)
-              ->MinTime(o->min_time)
-              ->Repetitions(o->repetitions)
-              ->ReportAggregatesOnly(true);
-      }
-    }
+    const std::shared_ptr<std::vector<Qp>> qps = register_seated(*o, seated, reference, seated_setup);
+    const std::shared_ptr<Large> large = register_lumbar_fascicles(*o);
     int argc = 1;
     char arg0[] = "trunkfes-bench";
     char* argv[] = {arg0, nullptr};
@@ -220,91 +343,9 @@ void add_bench(CLI::App& app) {
     MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();
-    std::cout << "\nOne full pose evaluation (kinematics, every muscle length, moment arms about every free "
-                 "coordinate, generalized gravity), median on one core:\n";
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const double us = reporter.median_us["pose_evaluation/" + cases[i].label];
-      std::cout << "  " << std::left << std::setw(40) << cases[i].label << std::right << std::setw(10) << std::fixed
-                << std::setprecision(2) << us << " us";
-      if (cases[i].target_us > 0)
-        std::cout << "   target <= " << cases[i].target_us << " us  " << (us <= cases[i].target_us ? "met" : "MISSED");
-      std::cout << "   (" << models[i]->muscles.size() << " muscles, " << models[i]->free_coordinates().size()
-                << " free coordinates)\n";
-    }
-    const double seated_us = reporter.median_us["posture_evaluation/seated trunk-hip model"];
-    std::cout << "\nOne full posture evaluation of the seated model (posture to coordinates, kinematics, 36 lengths,\n"
-                 "joint-level moment arms, gravity, passive moments), median on one core:\n  "
-              << std::left << std::setw(40) << "seated trunk-hip model" << std::right << std::setw(10) << std::fixed
-              << std::setprecision(2) << seated_us << " us   target <= " << seated_target_us << " us  "
-              << (seated_us <= seated_target_us ? "met" : "MISSED") << "\n";
-    {  // The whole reference study on 2 threads (wall time, median of 3 runs).
-      const StudyDefinition study = read_study_or_builtin("");
-      std::vector<double> seconds;
-      for (int rep = 0; rep < 3; ++rep) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const StudyResult r = run_study(*seated, study, {}, 2);
-        benchmark::DoNotOptimize(r.cases.size());
-        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      }
-      std::sort(seconds.begin(), seconds.end());
-      std::cout << "Whole reference study (29 cases x 1701 postures: QP, constraint moments, maximum-load LP), 2 threads:\n  "
-                << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1]
-                << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
-    }
-    if (large) {
-      std::cout
-          << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
-      for (const char* n : {"posture_evaluation/lumbar fascicles (318)", "posture_solve/lumbar fascicles (318), case 1",
-                            "posture_solve/lumbar fascicles (318), case 8"})
-        std::cout << "  " << std::left << std::setw(56) << std::string(n).substr(std::string(n).find('/') + 1) << std::right
-                  << std::setw(10) << reporter.median_us[n] << " us"
-                  << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
-      std::vector<double> seconds;
-      for (int rep = 0; rep < 3; ++rep) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const StudyResult r = run_study(*large->model, large->study, {}, 2);
-        benchmark::DoNotOptimize(r.cases.size());
-        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      }
-      std::sort(seconds.begin(), seconds.end());
-      std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)"
-                << std::right << std::setw(10) << seconds[1] << " s    target <= 30 s  "
-                << (seconds[1] <= 30.0 ? "met" : "MISSED") << "\n";
-    } else {
-      std::cout << "\n(the 318-fascicle lumbar model is absent: its figures are skipped)\n";
-    }
-    const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
-    std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
-              << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40)
-              << "ours (dual Newton + Goldfarb-Idnani)" << std::right << std::setw(10) << qp_us << " us   target <= 10 us  "
-              << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
-    {  // IPOPT on the same QPs, in the same run.
-      QpWorkspace ws;
-      std::vector<double> ipopt_us;
-      double worst_rel = 0.0;
-      int both = 0, verdicts_differ = 0;
-      for (const Qp& q : *qps) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const IpoptQpResult ip = solve_qp_ipopt(q.D, q.A, q.b);
-        ipopt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-        const QpResult ours = solve_qp(q.D, q.A, q.b, ws);
-        const bool ip_ok =
-            ip.solved && (q.A * ip.u - q.b).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, q.A.cwiseAbs().maxCoeff());
-        if (ip_ok != (ours.status == QpStatus::Optimal)) ++verdicts_differ;
-        if (ip_ok && ours.status == QpStatus::Optimal) {
-          ++both;
-          worst_rel = std::max(worst_rel, std::abs(ip.objective - ours.objective) / std::max(1e-9, std::abs(ours.objective)));
-        }
-      }
-      std::sort(ipopt_us.begin(), ipopt_us.end());
-      const double ipopt_median = ipopt_us[ipopt_us.size() / 2];
-      std::cout << "  " << std::left << std::setw(40) << "IPOPT (tol 1e-12), same QPs" << std::right << std::setw(10)
-                << ipopt_median << " us   ours " << std::setprecision(0) << ipopt_median / qp_us << std::setprecision(2)
-                << "x faster (target >= 300x)  " << (ipopt_median / qp_us >= 300 ? "met" : "MISSED") << "\n"
-                << "  objectives on the " << both << " QPs both solved: worst relative difference " << std::scientific
-                << worst_rel << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of " << qps->size()
-                << "\n";
-    }
+    print_pose_figures(cases, models, reporter);
+    print_study_figures(*seated, large.get(), reporter);
+    print_qp_comparison(*qps, reporter);
   });
 }
 
