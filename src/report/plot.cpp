@@ -19,13 +19,12 @@ const PLINT kG[] = {255, 0, 114, 94, 158, 159, 180, 121, 228, 150, 200};
 const PLINT kB[] = {255, 0, 178, 0, 115, 0, 233, 167, 66, 150, 200};
 constexpr int kFirstSeriesColor = 2, kSeriesColors = 7, kLightGrey = 10;  // 9: grey
 
-void draw(const LinePlot& p, const char* device, const std::string& file) {
-  plstream pls;
-  pls.sdev(device);
-  pls.sfnam(file.c_str());
-  pls.spage(0, 0, 1100, 560, 0, 0);
-  pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
-  pls.init();
+// The axes' window: every series point (with its error bar) and band, with a margin, unless the
+// plot fixes a limit.
+struct Window {
+  double xmin, xmax, ymin, ymax;
+};
+Window plot_window(const LinePlot& p) {
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
   for (const auto& s : p.series)
     for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -48,27 +47,16 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
     ymax += 1;
   }
   const double ym = 0.08 * (ymax - ymin), xm = 0.02 * (xmax - xmin);
-  xmin = p.x_min.value_or(xmin - xm);
-  xmax = p.x_max.value_or(xmax + xm);
-  ymin = p.y_min.value_or(ymin - ym);
-  ymax = p.y_max.value_or(ymax + ym);
-  pls.col0(1);
-  pls.schr(0, 1.0);
-  pls.adv(0);
-  pls.vpor(0.09, 0.66, 0.14, 0.90);  // room on the right for the legend and below for the x label
-  pls.wind(xmin, xmax, ymin, ymax);
-  pls.col0(kLightGrey);
-  pls.box("g", 0, 0, "g", 0, 0);
-  pls.col0(1);
-  pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
-  pls.lab(p.x_label.c_str(), p.y_label.c_str(), "");
-  pls.mtex("t", 1.6, 0.0, 0.0, p.title.c_str());  // left-aligned: long titles may run past the axes
+  return {p.x_min.value_or(xmin - xm), p.x_max.value_or(xmax + xm), p.y_min.value_or(ymin - ym), p.y_max.value_or(ymax + ym)};
+}
 
-  std::vector<PLINT> opts, line_colors, line_styles, symbol_colors, symbol_numbers, box_colors, box_patterns;
+// PLplot's legend takes parallel arrays, one entry per element.
+struct Legend {
+  std::vector<PLINT> opts, line_colors, line_styles, symbol_colors, symbol_numbers, box_colors, box_patterns, text_colors;
   std::vector<PLFLT> line_widths, symbol_scales, box_scales, box_widths;
   std::vector<const char*> texts, symbols;
-  std::vector<PLINT> text_colors;
-  auto legend_entry = [&](const std::string& label, PLINT opt, int color, PLINT style) {
+
+  void add(const std::string& label, PLINT opt, int color, PLINT style) {
     if (label.empty()) return;
     opts.push_back(opt);
     texts.push_back(label.c_str());
@@ -84,42 +72,9 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
     box_patterns.push_back(0);
     box_scales.push_back(0.8);
     box_widths.push_back(1.0);
-  };
-  for (const auto& b : p.bands) {
-    const int c = b.color >= 0 ? b.color : kLightGrey;
-    const PLFLT bx[4] = {xmin, xmax, xmax, xmin}, by[4] = {b.y_low, b.y_low, b.y_high, b.y_high};
-    pls.col0(c);
-    pls.fill(4, bx, by);
-    legend_entry(b.label, PL_LEGEND_COLOR_BOX, c, 1);
   }
-  int next = 0;
-  for (const auto& s : p.series) {
-    const int c = kFirstSeriesColor + (s.color >= 0 ? s.color : next++) % kSeriesColors;
-    pls.col0(c);
-    pls.width(2.0);
-    std::vector<PLFLT> x(s.x.begin(), s.x.end()), y(s.y.begin(), s.y.end());
-    const auto n = static_cast<PLINT>(x.size());
-    if (s.style == PlotStyle::Line || s.style == PlotStyle::Dashed) {
-      pls.lsty(s.style == PlotStyle::Dashed ? 2 : 1);
-      if (n > 0) pls.line(n, x.data(), y.data());
-      pls.lsty(1);
-      legend_entry(s.label, PL_LEGEND_LINE, c, s.style == PlotStyle::Dashed ? 2 : 1);
-    } else {
-      pls.schr(0, 1.0);
-      pls.string(n, x.data(), y.data(), "#(728)");
-      if (s.style == PlotStyle::MarkersWithErrorBars && s.y_error.size() == s.x.size()) {
-        std::vector<PLFLT> lo(n), hi(n);
-        for (PLINT i = 0; i < n; ++i) {
-          lo[i] = s.y[i] - s.y_error[i];
-          hi[i] = s.y[i] + s.y_error[i];
-        }
-        pls.erry(n, x.data(), lo.data(), hi.data());
-      }
-      legend_entry(s.label, PL_LEGEND_SYMBOL, c, 1);
-    }
-    pls.width(1.0);
-  }
-  if (!opts.empty()) {
+  void draw(plstream& pls) {  // outside the axes, on the right
+    if (opts.empty()) return;
     PLFLT w = 0, h = 0;
     pls.schr(0, 0.9);
     pls.legend(&w, &h, PL_LEGEND_BACKGROUND, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02, 0.0, 0.05, 0,
@@ -128,6 +83,66 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
                line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(),
                symbols.data());
   }
+};
+
+// One series in colour c: a line (solid or dashed) or markers, with error bars when it has them.
+void draw_series(plstream& pls, const PlotSeries& s, int c, Legend& legend) {
+  pls.col0(c);
+  pls.width(2.0);
+  std::vector<PLFLT> x(s.x.begin(), s.x.end()), y(s.y.begin(), s.y.end());
+  const auto n = static_cast<PLINT>(x.size());
+  if (s.style == PlotStyle::Line || s.style == PlotStyle::Dashed) {
+    pls.lsty(s.style == PlotStyle::Dashed ? 2 : 1);
+    if (n > 0) pls.line(n, x.data(), y.data());
+    pls.lsty(1);
+    legend.add(s.label, PL_LEGEND_LINE, c, s.style == PlotStyle::Dashed ? 2 : 1);
+  } else {
+    pls.schr(0, 1.0);
+    pls.string(n, x.data(), y.data(), "#(728)");
+    if (s.style == PlotStyle::MarkersWithErrorBars && s.y_error.size() == s.x.size()) {
+      std::vector<PLFLT> lo(n), hi(n);
+      for (PLINT i = 0; i < n; ++i) {
+        lo[i] = s.y[i] - s.y_error[i];
+        hi[i] = s.y[i] + s.y_error[i];
+      }
+      pls.erry(n, x.data(), lo.data(), hi.data());
+    }
+    legend.add(s.label, PL_LEGEND_SYMBOL, c, 1);
+  }
+  pls.width(1.0);
+}
+
+void draw(const LinePlot& p, const char* device, const std::string& file) {
+  plstream pls;
+  pls.sdev(device);
+  pls.sfnam(file.c_str());
+  pls.spage(0, 0, 1100, 560, 0, 0);
+  pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
+  pls.init();
+  const Window win = plot_window(p);
+  pls.col0(1);
+  pls.schr(0, 1.0);
+  pls.adv(0);
+  pls.vpor(0.09, 0.66, 0.14, 0.90);  // room on the right for the legend and below for the x label
+  pls.wind(win.xmin, win.xmax, win.ymin, win.ymax);
+  pls.col0(kLightGrey);
+  pls.box("g", 0, 0, "g", 0, 0);
+  pls.col0(1);
+  pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls.lab(p.x_label.c_str(), p.y_label.c_str(), "");
+  pls.mtex("t", 1.6, 0.0, 0.0, p.title.c_str());  // left-aligned: long titles may run past the axes
+  Legend legend;
+  for (const auto& b : p.bands) {
+    const int c = b.color >= 0 ? b.color : kLightGrey;
+    const PLFLT bx[4] = {win.xmin, win.xmax, win.xmax, win.xmin}, by[4] = {b.y_low, b.y_low, b.y_high, b.y_high};
+    pls.col0(c);
+    pls.fill(4, bx, by);
+    legend.add(b.label, PL_LEGEND_COLOR_BOX, c, 1);
+  }
+  int next = 0;
+  for (const auto& s : p.series)
+    draw_series(pls, s, kFirstSeriesColor + (s.color >= 0 ? s.color : next++) % kSeriesColors, legend);
+  legend.draw(pls);
 }
 
 double cell(const std::vector<double>& v, double fallback) { return v.size() > 1 ? v[1] - v[0] : fallback; }
