@@ -55,6 +55,107 @@ Sweep parse_sweep(const Model& m, const std::string& spec) {
   return s;
 }
 
+// --set COORD=VALUE options: each coordinate index with its value (rad or m) and as given.
+struct Held {
+  std::vector<std::pair<int, double>> values;
+  std::vector<double> user_values;
+};
+Held parse_held(const Model& model, const std::vector<std::string>& sets) {
+  Held h;
+  for (const std::string& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw InputError("--set '" + s + "': expected COORD=VALUE");
+    const int c = for_option("--set", [&] { return settable_coordinate(model, s.substr(0, eq)); });
+    h.user_values.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
+    h.values.emplace_back(c, coordinate_value(model.coordinates[c], h.user_values.back(), AngleUnit::Degrees));
+  }
+  return h;
+}
+
+// The three tables (muscles.csv, gravity.csv, wrapping_events.csv), headers first, a pose at a
+// time. Columns: the held and swept coordinates as given, per muscle its state and moment arms
+// about the free coordinates (and, with couplers, joint-level about every unlocked one).
+class AnalysisTables {
+ public:
+  AnalysisTables(const Model& model, const PoseWorkspace& ws, const Held& held, const Sweep& sweep)
+      : model_(model), held_(held), sweep_(sweep), coupled_(!model.couplers.empty()) {
+    for (const auto& [c, v] : held.values) shown_.push_back(c);
+    if (sweep.coordinate >= 0) shown_.push_back(sweep.coordinate);
+    for (std::size_t c = 0; c < model.coordinates.size(); ++c)
+      if (!model.coordinates[c].locked && !model.coordinates[c].prescribed) unlocked_.push_back(static_cast<int>(c));
+    header_pose(muscles);
+    muscles << ",muscle,musculotendon_length_m,fiber_length_m,normalized_fiber_length,pennation_angle_deg,"
+               "max_active_force_N,active_wraps";
+    for (int f : ws.free) muscles << ",moment_arm_m:" << model.coordinates[f].name;
+    if (coupled_)
+      for (int c : unlocked_) muscles << ",joint_moment_arm_m:" << model.coordinates[c].name;
+    muscles << "\n";
+    header_pose(gravity);
+    for (int f : ws.free) gravity << ",gravity:" << model.coordinates[f].name;
+    if (coupled_)
+      for (int c : unlocked_) gravity << ",joint_gravity:" << model.coordinates[c].name;
+    gravity << "\n";
+    events << "muscle,wrap_object,event,between_pose,and_pose\n";
+  }
+
+  void add_pose(std::size_t p, const PoseWorkspace& ws) {
+    for (std::size_t m = 0; m < model_.muscles.size(); ++m) add_muscle_row(p, m, ws);
+    pose_cells(gravity, p);
+    for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << format_number(ws.gravity_generalized[f]);
+    if (coupled_)
+      for (int c : unlocked_) gravity << "," << format_number(ws.gravity_joint_level[c]);
+    gravity << "\n";
+  }
+
+  void add_events(const std::vector<WrapEvent>& wrap_events) {
+    for (const WrapEvent& e : wrap_events) {
+      const Muscle& mu = model_.muscles[e.muscle];
+      events << mu.name << "," << model_.wrap_objects[mu.wraps[e.wrap].wrap_object].name << "," << (e.on ? "on" : "off") << ","
+             << e.before_pose << "," << e.after_pose << "\n";
+    }
+  }
+
+  std::ostringstream muscles, gravity, events;
+
+ private:
+  void header_pose(std::ostringstream& s) const {
+    s << "pose";
+    for (int c : shown_) s << "," << model_.coordinates[c].name << (is_angle(model_.coordinates[c]) ? "_deg" : "_m");
+  }
+  void pose_cells(std::ostringstream& s, std::size_t p) const {
+    s << p;
+    for (double v : held_.user_values) s << "," << format_number(v);
+    if (sweep_.coordinate >= 0) s << "," << format_number(sweep_.user_values[p]);
+  }
+  void add_muscle_row(std::size_t p, std::size_t m, const PoseWorkspace& ws) {
+    const Muscle& mu = model_.muscles[m];
+    const MusculotendonState st = musculotendon_state(mu, ws.geometry.length[m]);
+    pose_cells(muscles, p);
+    muscles << "," << mu.name << "," << format_number(st.musculotendon_length) << "," << format_number(st.fiber_length) << ","
+            << format_number(st.normalized_fiber_length) << "," << format_number(st.pennation_angle * 180.0 / M_PI) << ","
+            << format_number(st.max_active_force) << ",";
+    const auto& active = ws.geometry.paths[m].wrap_active;
+    bool first = true;
+    for (std::size_t w = 0; w < active.size(); ++w)
+      if (active[w]) {
+        muscles << (first ? "" : "+") << model_.wrap_objects[mu.wraps[w].wrap_object].name;
+        first = false;
+      }
+    for (Eigen::Index f = 0; f < ws.moment_arm_generalized.cols(); ++f)
+      muscles << "," << format_number(ws.moment_arm_generalized(static_cast<Eigen::Index>(m), f));
+    if (coupled_)
+      for (int c : unlocked_) muscles << "," << format_number(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
+    muscles << "\n";
+  }
+
+  const Model& model_;
+  const Held& held_;
+  const Sweep& sweep_;
+  const bool coupled_;
+  std::vector<int> shown_;     // coordinates that are set or swept
+  std::vector<int> unlocked_;  // every coordinate that is not locked or prescribed
+};
+
 }  // namespace
 
 void add_muscle_analysis(CLI::App& app) {
@@ -74,87 +175,17 @@ void add_muscle_analysis(CLI::App& app) {
   cmd->callback([o] {
     const Model model = load_model(o->file);
     ResultsFolder folder(o->out, {o->file});  // checked before the work; filled, then swapped in whole
-    std::vector<std::pair<int, double>> fixed;
-    std::vector<double> fixed_user;
-    for (const std::string& s : o->sets) {
-      const auto eq = s.find('=');
-      if (eq == std::string::npos) throw InputError("--set '" + s + "': expected COORD=VALUE");
-      const int c = for_option("--set", [&] { return settable_coordinate(model, s.substr(0, eq)); });
-      fixed_user.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
-      fixed.emplace_back(c, coordinate_value(model.coordinates[c], fixed_user.back(), AngleUnit::Degrees));
-    }
+    const Held held = parse_held(model, o->sets);
     Sweep sweep;
     if (!o->sweep.empty()) sweep = parse_sweep(model, o->sweep);
     const std::size_t poses = sweep.coordinate >= 0 ? sweep.values.size() : 1;
-
     PoseWorkspace ws = make_pose_workspace(model);
-    std::vector<int> shown_coords;  // coordinates that vary or are set
-    for (const auto& [c, v] : fixed) shown_coords.push_back(c);
-    if (sweep.coordinate >= 0) shown_coords.push_back(sweep.coordinate);
-    std::vector<int> unlocked;  // every coordinate that is not locked or prescribed
-    for (std::size_t c = 0; c < model.coordinates.size(); ++c)
-      if (!model.coordinates[c].locked && !model.coordinates[c].prescribed) unlocked.push_back(static_cast<int>(c));
-    const bool coupled = !model.couplers.empty();
-
-    std::ostringstream muscles, gravity, events;
-    auto header_pose = [&](std::ostringstream& s) {
-      s << "pose";
-      for (int c : shown_coords) s << "," << model.coordinates[c].name << (is_angle(model.coordinates[c]) ? "_deg" : "_m");
-    };
-    header_pose(muscles);
-    muscles << ",muscle,musculotendon_length_m,fiber_length_m,normalized_fiber_length,pennation_angle_deg,"
-               "max_active_force_N,active_wraps";
-    for (int f : ws.free) muscles << ",moment_arm_m:" << model.coordinates[f].name;
-    if (coupled)
-      for (int c : unlocked) muscles << ",joint_moment_arm_m:" << model.coordinates[c].name;
-    muscles << "\n";
-    header_pose(gravity);
-    for (int f : ws.free) gravity << ",gravity:" << model.coordinates[f].name;
-    if (coupled)
-      for (int c : unlocked) gravity << ",joint_gravity:" << model.coordinates[c].name;
-    gravity << "\n";
-    events << "muscle,wrap_object,event,between_pose,and_pose\n";
-
-    auto row = [&](std::size_t p, const PoseWorkspace& ws) {
-      auto pose_cells = [&](std::ostringstream& s) {
-        s << p;
-        for (double v : fixed_user) s << "," << format_number(v);
-        if (sweep.coordinate >= 0) s << "," << format_number(sweep.user_values[p]);
-      };
-      for (std::size_t m = 0; m < model.muscles.size(); ++m) {
-        const Muscle& mu = model.muscles[m];
-        const MusculotendonState st = musculotendon_state(mu, ws.geometry.length[m]);
-        pose_cells(muscles);
-        muscles << "," << mu.name << "," << format_number(st.musculotendon_length) << "," << format_number(st.fiber_length) << ","
-                << format_number(st.normalized_fiber_length) << "," << format_number(st.pennation_angle * 180.0 / M_PI) << ","
-                << format_number(st.max_active_force) << ",";
-        const auto& active = ws.geometry.paths[m].wrap_active;
-        bool first = true;
-        for (std::size_t w = 0; w < active.size(); ++w)
-          if (active[w]) {
-            muscles << (first ? "" : "+") << model.wrap_objects[mu.wraps[w].wrap_object].name;
-            first = false;
-          }
-        for (Eigen::Index f = 0; f < ws.moment_arm_generalized.cols(); ++f)
-          muscles << "," << format_number(ws.moment_arm_generalized(static_cast<Eigen::Index>(m), f));
-        if (coupled)
-          for (int c : unlocked) muscles << "," << format_number(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
-        muscles << "\n";
-      }
-      pose_cells(gravity);
-      for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << format_number(ws.gravity_generalized[f]);
-      if (coupled)
-        for (int c : unlocked) gravity << "," << format_number(ws.gravity_joint_level[c]);
-      gravity << "\n";
-    };
-    for (const WrapEvent& e : run_muscle_analysis(model, fixed, sweep.coordinate, sweep.values, ws, row)) {
-      const Muscle& mu = model.muscles[e.muscle];
-      events << mu.name << "," << model.wrap_objects[mu.wraps[e.wrap].wrap_object].name << "," << (e.on ? "on" : "off") << ","
-             << e.before_pose << "," << e.after_pose << "\n";
-    }
-    write_file_atomically(folder.staging() / "muscles.csv", muscles.str());
-    write_file_atomically(folder.staging() / "gravity.csv", gravity.str());
-    write_file_atomically(folder.staging() / "wrapping_events.csv", events.str());
+    AnalysisTables tables(model, ws, held, sweep);
+    tables.add_events(run_muscle_analysis(model, held.values, sweep.coordinate, sweep.values, ws,
+                                          [&](std::size_t p, const PoseWorkspace& w) { tables.add_pose(p, w); }));
+    write_file_atomically(folder.staging() / "muscles.csv", tables.muscles.str());
+    write_file_atomically(folder.staging() / "gravity.csv", tables.gravity.str());
+    write_file_atomically(folder.staging() / "wrapping_events.csv", tables.events.str());
     folder.commit();
     const std::filesystem::path& dir = folder.target();
     std::cout << "muscle-analysis: " << model.muscles.size() << " muscles x " << poses << " pose(s), " << ws.free.size()
