@@ -5,6 +5,7 @@
 #include <glpk.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -268,7 +269,9 @@ TEST(QpSolver, TenThousandRandomInstancesAgainstGlpkAndIpopt) {
 
 // Issue 11's long test (ctest label `long`, not in the default run: `ctest -L long`): 10^6
 // instances (TRUNKFES_QP_INSTANCES), IPOPT on every feasible one of independent rows, split
-// into TRUNKFES_QP_SHARDS processes, this one TRUNKFES_QP_SHARD.
+// into TRUNKFES_QP_SHARDS processes, this one TRUNKFES_QP_SHARD. TRUNKFES_QP_IPOPT_EVERY=k
+// compares IPOPT on every k-th instance only (take k odd, so that both shards get some): the
+// verdicts and KKT residuals of all 10^6 then take minutes instead of two hours.
 TEST(QpSolverLong, DISABLED_MillionRandomInstancesAgainstGlpkAndIpopt) {
   auto env = [](const char* name, long fallback) {
     const char* v = std::getenv(name);
@@ -276,12 +279,13 @@ TEST(QpSolverLong, DISABLED_MillionRandomInstancesAgainstGlpkAndIpopt) {
   };
   // TRUNKFES_QP_FIRST re-runs a stretch (one instance: FIRST=k, INSTANCES=k+1).
   const long n = env("TRUNKFES_QP_INSTANCES", 1000000), shards = env("TRUNKFES_QP_SHARDS", 1),
-             shard = env("TRUNKFES_QP_SHARD", 0), first = env("TRUNKFES_QP_FIRST", 0);
-  const RandomRun run = check_random_instances(first + shard, n, shards, 1);
+             shard = env("TRUNKFES_QP_SHARD", 0), first = env("TRUNKFES_QP_FIRST", 0),
+             ipopt_every = std::max(1L, env("TRUNKFES_QP_IPOPT_EVERY", 1));
+  const RandomRun run = check_random_instances(first + shard, n, shards, ipopt_every);
   if (n - first < 1000) return;  // a re-run stretch: the counts below are for whole runs
   EXPECT_GT(run.feasible, n / shards / 4);
   EXPECT_GT(run.infeasible, n / shards / 10);
-  EXPECT_GT(run.compared_ipopt, n / shards / 5);
+  EXPECT_GT(run.compared_ipopt, n / shards / 5 / ipopt_every);
 }
 
 }  // namespace
