@@ -75,8 +75,7 @@ class Reader {
     read_model(m);
     finish_warnings();
     try {
-      validate(model_);
-      compute_tree_structure(model_);
+      compute_tree_structure(model_);  // validates first
       for (std::string& w : degenerate_muscle_warnings(model_)) model_.warnings.push_back(std::move(w));
     } catch (const InputError& e) {
       throw ModelFileError(label_, 0, e.what());

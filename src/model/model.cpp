@@ -101,11 +101,9 @@ std::vector<std::string> degenerate_muscle_warnings(const Model& model) {
 }
 
 void compute_tree_structure(Model& model) {
+  validate(model);  // indices in range, joints in tree order
   model.body_coordinates.assign(model.bodies.size(), {});
   for (const Joint& j : model.joints) {  // tree order: the parent's list is complete
-    if (j.parent_body < 0 || j.child_body <= 0 ||
-        static_cast<std::size_t>(std::max(j.parent_body, j.child_body)) >= model.bodies.size())
-      throw InputError(model.source_file + ": joint '" + j.name + "' has an invalid parent or child body");
     auto& list = model.body_coordinates[j.child_body];
     list = model.body_coordinates[j.parent_body];
     for (const auto* axes : {&j.rotation, &j.translation})

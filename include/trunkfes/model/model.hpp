@@ -171,7 +171,7 @@ Eigen::MatrixXd coupler_jacobian(const Model& model, const std::vector<double>& 
 // muscle parameters); throws InputError naming the element.
 void validate(const Model& model);
 
-// Fills model.body_coordinates from the joints (which must be in tree order). The .osim reader
+// Validates the model (validate) and fills model.body_coordinates from its joints. The .osim reader
 // calls it; a model built or changed by hand (its bodies, joints or coordinates) calls it before
 // kinematics, which refuse a model without it.
 void compute_tree_structure(Model& model);
