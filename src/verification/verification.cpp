@@ -122,8 +122,7 @@ struct Context {
   // Curves against trunk angle (ES moment arms, Keller & Roy, Chaffin) start from the spine's
   // neutral, as the imaging and dynamometer studies measured them (upright standing): `config`;
   // "neutral sitting" (Kocjan & Sarabon, lateral bend and twist, gravity, the holdable region) is
-  // the seated posture, with its pelvic tilt: `seated`.
-  const SeatedConfiguration& seated;
+  // the seated posture, with its pelvic tilt: `setup.configuration`.
   SeatedConfiguration config;
   HipCoordinates hip;
   int pelvic_pitch;  // the pelvic pitch DOF's coordinate
@@ -458,7 +457,7 @@ std::pair<double, double> moment_parts(const Workspace& w, int coordinate, int d
 TrunkStrengthFit report_trunk_strength_fit(const Context& c, Workspace& w, const StrengthComparison& chaffin,
                                            VerificationFindings& out) {
   const SeatedConfiguration& config = c.config;
-  const SeatedConfiguration& seated = c.seated;
+  const SeatedConfiguration& seated = c.setup.configuration;
   TrunkStrengthFit fit;
   const int l5 = w.coordinate("L5_S1_flexion");
   double num = 0, den = 0;
@@ -584,11 +583,10 @@ NominalGravity check_nominal_gravity(const Context& c, Workspace& w, Verificatio
 // Both hips against Anderson et al. 2007 (into s.hip_extension, s.hip_flexion).
 void check_hip_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMagnitudes& s, VerificationFindings& out) {
   const Model& model = ctx.model;
-  const SeatedConfiguration& config = ctx.config;
   const HipCoordinates& hip = ctx.hip;
   const VerificationSettings& settings = ctx.settings;
   const std::vector<double>& q0 = ctx.q0;
-  const double seated_knee = config.base[hip.knee_r] / kDeg;
+  const double seated_knee = ctx.seated_knee_deg;
   const double mass = model.total_mass(), height = settings.subject_height_m;
   // Both hips at the seated knee angle (Anderson's protocol knee angle is not known here).
   StrengthComparison& ext = s.hip_extension;
@@ -649,7 +647,7 @@ void check_hip_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMag
 void check_lumbar_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMagnitudes& s, VerificationFindings& out) {
   const Model& model = ctx.model;
   const SeatedConfiguration& config = ctx.config;
-  const SeatedConfiguration& seated = ctx.seated;
+  const SeatedConfiguration& seated = ctx.setup.configuration;
   // Lumbar extension about L5-S1 at 20, 40, 60 deg trunk flexion: Chaffin et al. 1999 Table 4.5,
   // men, 288, 232, 171 N m (as tabulated by J Electromyogr Kinesiol 2012;22:814, Table 2). No spread
   // is given there; the tolerance is 30 %, the between-subject SD of sitting trunk extension
@@ -1331,16 +1329,8 @@ VerificationReport verify_seated_model(const Model& model, const SeatedSetup& se
     throw InputError(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
   const HipCoordinates hip{w.coordinate("femur_angle_r"), w.coordinate("femur_angle_l"), w.coordinate("knee_flexion_r"),
                            w.coordinate("knee_flexion_l")};
-  Context c{model,
-            setup,
-            settings,
-            setup.configuration,
-            setup.configuration,
-            hip,
-            setup.dofs[0].direction.terms[0].first,
-            model.default_coordinates(),
-            0.0,
-            0.0};
+  Context c{model, setup, settings, setup.configuration, hip, setup.dofs[0].direction.terms[0].first, model.default_coordinates(),
+            0.0,   0.0};
   c.config.nominal_lumbar_pitch = 0.0;
   c.seated_femur_deg = c.config.base[hip.femur_r] / kDeg;
   c.seated_knee_deg = c.config.base[hip.knee_r] / kDeg;
