@@ -28,7 +28,7 @@ void gravity_generalized_force(const Model& model, const KinematicsWorkspace& ki
     const Vec3 F = body.mass * gravity;
     // F . (v0 + w x c) = F . v0 + w . (c x F)
     const Vec3 M = c.cross(F);
-    // Added in the order the dense products did (moment part, then force part): same bits.
+    // Moment part first, then force part: the order fixes the sum's last bits.
     for (int k : model.body_coordinates[b]) Q[k] = Q[k] + J.col(k).head<3>().dot(M) + J.col(k).tail<3>().dot(F);
   }
 }

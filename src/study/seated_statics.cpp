@@ -367,8 +367,6 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
     sol.objective = r.objective;
     // Constraint moments: what passive tissue at each coupled level must supply for equilibrium.
     const auto nl = static_cast<Eigen::Index>(s.coupled_levels.size());
-    sol.constraint_moment.setZero(nl, 3);
-    sol.constraint_passive.setZero(nl, 3);
     const NeutralZoneStiffness* stiff[3] = {&L5.flexion, &L5.lateral_bend, &L5.axial_twist};
     for (Eigen::Index l = 0; l < nl; ++l)
       for (int a = 0; a < 3; ++a) {
