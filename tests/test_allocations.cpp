@@ -78,5 +78,38 @@ TEST(Allocations, NoneInAPostureEvaluationOnceWarm) {
 #endif
 }
 
+TEST(Allocations, NoneInACaseSolveOnceWarm) {
+#if !TRUNKFES_COUNT_ALLOCATIONS
+  GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's, not counted here";
+#else
+  const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  const StudyDefinition study = read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel);
+  const SeatedSetup setup = make_study_setup(model, study);
+  SeatedWorkspace ws(model);
+  PostureSolution sol;
+  int feasible = 0, infeasible = 0;
+  for (const int id : {1, 8, 23}) {  // all muscles; case 8's channels; a weak case with infeasible postures
+    const Case c = build_case(model, study, find_case(study, id));
+    long most = 0;
+    // The first pass sizes the buffers (the active set's only when a posture first needs it);
+    // the second counts.
+    for (const bool count : {false, true})
+      for (double pitch = -25; pitch <= 55; pitch += 5)
+        for (double roll = 0; roll <= 20; roll += 5) {
+          evaluate_seated_posture(model, setup, pitch * kDeg, roll * kDeg, ws, sol);
+          const long before = g_allocations.load();
+          solve_evaluated_posture(model, setup, c, ws, sol, HandLoad::Skip);
+          if (!count) continue;
+          most = std::max(most, g_allocations.load() - before);
+          ++(sol.feasible ? feasible : infeasible);
+        }
+    EXPECT_EQ(most, 0) << "heap allocations in one solve of case " << id;
+  }
+  // Both outcomes were counted: the dual Newton path, the active set and infeasibility proofs.
+  EXPECT_GT(feasible, 0);
+  EXPECT_GT(infeasible, 0);
+#endif
+}
+
 }  // namespace
 }  // namespace trunkfes

@@ -120,6 +120,41 @@ Instance random_instance(std::mt19937_64& rng, int index) {
   return in;
 }
 
+// One QpResult reused (the allocation-free form): an infeasible solve after an optimal one leaves
+// NaN, nothing of the earlier solution; an optimal one sets every field as a fresh result has it.
+TEST(QpSolver, ReusedResultKeepsNothingOfTheLastSolve) {
+  QpWorkspace ws;
+  Eigen::VectorXd D(2);
+  D << 1.0, 3.0;
+  Eigen::MatrixXd A(1, 2);
+  A << 1.0, 1.0;
+  Eigen::VectorXd b(1);
+  b << 1.0;
+  QpResult r;
+  solve_qp(D, A, b, ws, r);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_NEAR(r.u[0], 0.75, 1e-15);
+  b << 2.5;  // out of reach
+  solve_qp(D, A, b, ws, r);
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  ASSERT_EQ(r.u.size(), 2);
+  EXPECT_TRUE(std::isnan(r.u[0]) && std::isnan(r.u[1]) && std::isnan(r.lambda[0]) && std::isnan(r.objective));
+  EXPECT_TRUE(std::isnan(r.mu_lower[1]) && std::isnan(r.mu_upper[1]));
+  b << 1.05;  // saturates u1: the active-set path, not the dual Newton one alone
+  A << 1.0, 0.1;
+  solve_qp(D, A, b, ws, r);
+  const QpResult fresh = solve_qp(D, A, b, ws);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_EQ(r.u, fresh.u);
+  EXPECT_EQ(r.lambda, fresh.lambda);
+  EXPECT_EQ(r.mu_lower, fresh.mu_lower);
+  EXPECT_EQ(r.mu_upper, fresh.mu_upper);
+  EXPECT_EQ(r.objective, fresh.objective);
+  EXPECT_EQ(r.iterations, fresh.iterations);
+  EXPECT_EQ(r.rank, fresh.rank);
+  EXPECT_FALSE(r.inconsistent_rows);
+}
+
 TEST(QpSolver, ClosedForms) {
   QpWorkspace ws;
   // min 1/2 (u1^2 + u2^2) s.t. u1 + u2 = 1: u = (0.5, 0.5).

@@ -118,7 +118,7 @@ void delete_constraint(Eigen::MatrixXd& R, Eigen::MatrixXd& J, std::vector<int>&
 void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen::VectorXd& d, int iq, Eigen::VectorXd& z,
                 Eigen::VectorXd& r) {
   const int n = static_cast<int>(d.size());
-  z = J.rightCols(n - iq) * d.tail(n - iq);
+  z.noalias() = J.rightCols(n - iq) * d.tail(n - iq);
   for (int i = iq - 1; i >= 0; --i) {
     double sum = d[i];
     for (int j = i + 1; j < iq; ++j) sum -= R(i, j) * r[j];
@@ -132,18 +132,22 @@ void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen:
 // round-off, u is the optimum (a KKT certificate). Returns false when it does
 // not certify quickly (infeasible problems always), and the exact dual
 // active-set method decides.
-bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& lambda,
-                 Eigen::VectorXd& u) {
+bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws) {
   const Eigen::Index r = A.rows(), n = A.cols();
   const double tol = 1e-11 * std::max(1.0, b.cwiseAbs().maxCoeff());
-  Eigen::VectorXd v(n), res(r), step(r);
-  Eigen::MatrixXd M(r, r);
+  Eigen::VectorXd &lambda = ws.lambda, &u = ws.u, &v = ws.v, &res = ws.residual, &step = ws.step, &s = ws.s;
+  v.resize(n);
+  res.resize(r);
+  step.resize(r);
   // Start from the multipliers of the problem without bounds: A D^-1 A' lambda = b.
-  M.noalias() = A * D.cwiseInverse().asDiagonal() * A.transpose();
-  lambda = M.ldlt().solve(b);
+  ws.AD = A * D.cwiseInverse().asDiagonal();
+  ws.M.resize(r, r);
+  ws.M.noalias() = ws.AD * A.transpose();
+  ws.ldlt.compute(ws.M);
+  lambda = ws.ldlt.solve(b);
   if (!lambda.allFinite()) return false;
   auto dual = [&](const Eigen::VectorXd& l) {  // g(l) = b'l - sum phi_i((A'l)_i)
-    const Eigen::VectorXd s = A.transpose() * l;
+    s.noalias() = A.transpose() * l;
     double g = b.dot(l);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (s[i] <= 0.0) continue;
@@ -153,20 +157,25 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
   };
   double g = dual(lambda);
   for (int it = 0; it < 30; ++it) {
-    v = (A.transpose() * lambda).cwiseQuotient(D);
+    s.noalias() = A.transpose() * lambda;
+    v = s.cwiseQuotient(D);
     u = v.cwiseMax(0.0).cwiseMin(1.0);
-    res = A * u - b;
+    res.noalias() = A * u;
+    res -= b;
     if (res.cwiseAbs().maxCoeff() <= tol) return true;
-    M.setZero();
+    ws.M.setZero();
     for (Eigen::Index i = 0; i < n; ++i)
-      if (v[i] >= 0.0 && v[i] <= 1.0) M.noalias() += A.col(i) * A.col(i).transpose() / D[i];
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * std::max(1.0, M.diagonal().maxCoeff())))
+      if (v[i] >= 0.0 && v[i] <= 1.0)  // M += a_i a_i' / D_i, by element (no temporary)
+        for (Eigen::Index k = 0; k < r; ++k)
+          for (Eigen::Index j = 0; j < r; ++j) ws.M(j, k) += A(j, i) * A(k, i) / D[i];
+    ws.ldlt.compute(ws.M);
+    if (ws.ldlt.info() != Eigen::Success || !(ws.ldlt.vectorD().minCoeff() > 1e-12 * std::max(1.0, ws.M.diagonal().maxCoeff())))
       return false;
-    step = ldlt.solve(-res);  // ascent direction of the concave dual
+    step = ws.ldlt.solve(-res);  // ascent direction of the concave dual
     double t = 1.0;
     for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
-      const double gn = dual(lambda + t * step);
+      ws.trial = lambda + t * step;
+      const double gn = dual(ws.trial);
       if (gn >= g + 1e-4 * t * (-res).dot(step)) {
         g = gn;
         break;
@@ -183,10 +192,12 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
 // with them. Leaves the independent rows in ws.Arows, ws.brows (in pivot order, original rows in
 // `rows`) and res.rank; false, with res infeasible, when dependent rows disagree.
 bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, const QpOptions& opt, QpWorkspace& ws,
-                      std::vector<int>& rows, QpResult& res) {
+                      QpResult& res) {
   const int n = static_cast<int>(A_full.cols()), m_full = static_cast<int>(A_full.rows());
   const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());
-  ws.Arows = A_full;  // orthogonalized in place (scratch)
+  Eigen::MatrixXd& O = ws.orthogonal;
+  std::vector<int>& rows = ws.rows;
+  O = A_full;  // orthogonalized in place
   rows.resize(static_cast<std::size_t>(m_full));
   for (int i = 0; i < m_full; ++i) rows[i] = i;
   int rank = 0;
@@ -194,7 +205,7 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
     int best = rank;
     double best_norm = -1.0;
     for (int i = rank; i < m_full; ++i) {
-      const double nn = ws.Arows.row(rows[i]).squaredNorm();
+      const double nn = O.row(rows[i]).squaredNorm();
       if (nn > best_norm) {
         best_norm = nn;
         best = i;
@@ -202,8 +213,8 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
     }
     if (!(std::sqrt(best_norm) > opt.rank_tolerance * scale * std::sqrt(static_cast<double>(n)))) break;
     std::swap(rows[rank], rows[best]);
-    const Eigen::RowVectorXd q = ws.Arows.row(rows[rank]) / std::sqrt(best_norm);
-    for (int i = rank + 1; i < m_full; ++i) ws.Arows.row(rows[i]) -= ws.Arows.row(rows[i]).dot(q) * q;
+    ws.pivot = O.row(rows[rank]) / std::sqrt(best_norm);
+    for (int i = rank + 1; i < m_full; ++i) O.row(rows[i]) -= O.row(rows[i]).dot(ws.pivot) * ws.pivot;
   }
   res.rank = rank;
   ws.Arows.resize(rank, n);
@@ -214,10 +225,14 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
   }
   if (rank == m_full) return true;
   // b must lie in the span: least squares through the independent rows, then the residual.
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd& y = ws.min_norm;
+  y.setZero(n);
   if (rank > 0) {
-    const Eigen::MatrixXd M = ws.Arows * ws.Arows.transpose();
-    y = ws.Arows.transpose() * M.ldlt().solve(ws.brows);  // minimum-norm solution of the kept rows
+    ws.M.resize(rank, rank);
+    ws.M.noalias() = ws.Arows * ws.Arows.transpose();
+    ws.ldlt.compute(ws.M);
+    ws.min_norm_rhs = ws.ldlt.solve(ws.brows);
+    y.noalias() = ws.Arows.transpose() * ws.min_norm_rhs;  // minimum-norm solution of the kept rows
   }
   const double bscale = std::max(1.0, b_full.cwiseAbs().maxCoeff());
   for (int k = rank; k < m_full; ++k)
@@ -230,15 +245,15 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
 }
 
 // The fast path: the dual Newton step's certified optimum, with its multipliers, into res.
-bool certified_by_dual_newton(const Eigen::VectorXd& D, const QpWorkspace& ws, const std::vector<int>& rows, int m_full,
-                              QpResult& res) {
-  Eigen::VectorXd lambda, u;
-  if (!dual_newton(D, ws.Arows, ws.brows, lambda, u)) return false;
+bool certified_by_dual_newton(const Eigen::VectorXd& D, QpWorkspace& ws, int m_full, QpResult& res) {
+  if (!dual_newton(D, ws.Arows, ws.brows, ws)) return false;
+  const Eigen::VectorXd &lambda = ws.lambda, &u = ws.u;
   res.status = QpStatus::Optimal;
   res.u = u;
-  res.lambda = Eigen::VectorXd::Zero(m_full);
-  for (int k = 0; k < res.rank; ++k) res.lambda[rows[k]] = lambda[k];
-  const Eigen::VectorXd s = ws.Arows.transpose() * lambda;
+  res.lambda.setZero(m_full);
+  for (int k = 0; k < res.rank; ++k) res.lambda[ws.rows[k]] = lambda[k];
+  ws.s.noalias() = ws.Arows.transpose() * lambda;
+  const Eigen::VectorXd& s = ws.s;
   res.mu_lower = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
   res.mu_upper = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
   res.objective = 0.5 * u.dot(D.cwiseProduct(u));
@@ -249,16 +264,17 @@ bool certified_by_dual_newton(const Eigen::VectorXd& D, const QpWorkspace& ws, c
 // Goldfarb-Idnani's state: G = D, so L = sqrt(D) and J = L^-T; the unconstrained minimum x = 0,
 // then the independent equalities added one by one. False (res infeasible) if one turns out
 // numerically dependent after all.
-bool start_with_equalities(const Problem& P, QpWorkspace& ws, Eigen::VectorXd& np, int& iq, double& R_norm, QpResult& res) {
+bool start_with_equalities(const Problem& P, QpWorkspace& ws, int& iq, double& R_norm, QpResult& res) {
   const int n = P.n;
-  ws.J = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd& np = ws.np;
+  ws.J.setZero(n, n);
   for (int i = 0; i < n; ++i) ws.J(i, i) = 1.0 / std::sqrt(P.D[i]);
-  ws.R = Eigen::MatrixXd::Zero(n, n + 1);
-  ws.x = Eigen::VectorXd::Zero(n);
-  ws.mult = Eigen::VectorXd::Zero(n + 1);
+  ws.R.setZero(n, n + 1);
+  ws.x.setZero(n);
+  ws.mult.setZero(n + 1);
   ws.d.resize(n);
   ws.z.resize(n);
-  ws.r = Eigen::VectorXd::Zero(n + 1);
+  ws.r.setZero(n + 1);
   ws.active.assign(n + 1, 0);
   np.resize(n);
   iq = 0;
@@ -266,7 +282,7 @@ bool start_with_equalities(const Problem& P, QpWorkspace& ws, Eigen::VectorXd& n
   for (int k = 0; k < P.m; ++k) {  // independent, so each one adds
     const int id = -1 - k;
     P.normal(id, np);
-    ws.d = ws.J.transpose() * np;
+    ws.d.noalias() = ws.J.transpose() * np;
     directions(ws.J, ws.R, ws.d, iq, ws.z, ws.r);
     const double zn = ws.z.dot(np);
     const double t2 = std::abs(zn) > kEps ? -P.slack(id, ws.x) / zn : 0.0;
@@ -284,13 +300,14 @@ bool start_with_equalities(const Problem& P, QpWorkspace& ws, Eigen::VectorXd& n
 }
 
 // The optimum the active set reached: x clamped to the box, the multipliers by constraint.
-void optimal_result(const Problem& P, const QpWorkspace& ws, const std::vector<int>& rows, int m_full, int iq, QpResult& res) {
+void optimal_result(const Problem& P, const QpWorkspace& ws, int m_full, int iq, QpResult& res) {
   const int n = P.n;
+  const std::vector<int>& rows = ws.rows;
   res.status = QpStatus::Optimal;
   res.u = ws.x.cwiseMax(0.0).cwiseMin(1.0);
-  res.lambda = Eigen::VectorXd::Zero(m_full);
-  res.mu_lower = Eigen::VectorXd::Zero(n);
-  res.mu_upper = Eigen::VectorXd::Zero(n);
+  res.lambda.setZero(m_full);
+  res.mu_lower.setZero(n);
+  res.mu_upper.setZero(n);
   for (int i = 0; i < iq; ++i) {
     const int id = ws.active[i];
     if (id < 0)
@@ -306,9 +323,11 @@ void optimal_result(const Problem& P, const QpWorkspace& ws, const std::vector<i
 // Step 2 of Goldfarb-Idnani for the violated bound p (normal np): primal and dual steps,
 // dropping the active inequalities that block, until p is active (or held within the margin);
 // false when no step can satisfy it (the QP is infeasible).
-bool satisfy_bound(const Problem& P, const QpOptions& opt, QpWorkspace& ws, int p, const Eigen::VectorXd& np, int& iq,
-                   double& R_norm, std::vector<char>& is_active, std::vector<int>& held) {
+bool satisfy_bound(const Problem& P, const QpOptions& opt, QpWorkspace& ws, int p, int& iq, double& R_norm) {
   const int n = P.n, rank = P.m;
+  const Eigen::VectorXd& np = ws.np;
+  std::vector<char>& is_active = ws.is_active;
+  std::vector<int>& held = ws.held;
   for (;;) {  // step 2: move towards satisfying constraint p
     // d = J' n_p; n_p = +-e_i for a bound, so d is a row of J.
     if (p < n)
@@ -369,11 +388,12 @@ bool satisfy_bound(const Problem& P, const QpOptions& opt, QpWorkspace& ws, int 
 // Phase 2. Goldfarb-Idnani's dual active-set iterations on the bounds: add the most violated
 // bound, stepping in the primal and the dual, dropping blocking constraints, until none is
 // violated (the optimum) or one can be met by no step (infeasible).
-QpResult active_set(const Problem& P, const QpOptions& opt, QpWorkspace& ws, const std::vector<int>& rows, int m_full,
-                    Eigen::VectorXd& np, int iq, double R_norm, QpResult res) {
+void active_set(const Problem& P, const QpOptions& opt, QpWorkspace& ws, int m_full, int iq, double R_norm, QpResult& res) {
   const int n = P.n, rank = P.m;
-  std::vector<char> is_active(2 * n, 0);
-  std::vector<int> held;  // bounds held within held_bound_margin, outside the factorization
+  std::vector<char>& is_active = ws.is_active;
+  std::vector<int>& held = ws.held;  // bounds held within held_bound_margin, outside the factorization
+  is_active.assign(2 * static_cast<std::size_t>(n), 0);
+  held.clear();
   const int max_iterations = 50 * (2 * n + rank) + 100;
   for (int it = 0; it < max_iterations; ++it) {
     res.iterations = it + 1;
@@ -400,41 +420,63 @@ QpResult active_set(const Problem& P, const QpOptions& opt, QpWorkspace& ws, con
       }
     }
     if (p < 0) {  // optimal
-      optimal_result(P, ws, rows, m_full, iq, res);
-      return res;
+      optimal_result(P, ws, m_full, iq, res);
+      return;
     }
-    P.normal(p, np);
+    P.normal(p, ws.np);
     ws.mult[iq] = 0.0;
     ws.active[iq] = p;
-    if (!satisfy_bound(P, opt, ws, p, np, iq, R_norm, is_active, held)) {
+    if (!satisfy_bound(P, opt, ws, p, iq, R_norm)) {
       res.status = QpStatus::Infeasible;
-      return res;
+      return;
     }
   }
   res.status = QpStatus::Infeasible;  // unreachable in exact arithmetic; cycling guard
   res.iterations = -res.iterations;
-  return res;
+}
+
+void solve_in_phases(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, const QpOptions& opt,
+                     QpWorkspace& ws, QpResult& res) {
+  const int n = static_cast<int>(D.size()), m_full = static_cast<int>(A_full.rows());
+  if (!independent_rows(A_full, b_full, opt, ws, res)) return;
+  if (res.rank > 0 && opt.fast_path && certified_by_dual_newton(D, ws, m_full, res)) return;
+  const Problem P{D, ws.Arows, ws.brows, n, res.rank};
+  int iq = 0;
+  double R_norm = 1.0;
+  if (!start_with_equalities(P, ws, iq, R_norm, res)) return;
+  active_set(P, opt, ws, m_full, iq, R_norm, res);
 }
 
 }  // namespace
 
-QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, QpWorkspace& ws,
-                  const QpOptions& opt) {
-  QpResult res;
+void solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_full, QpWorkspace& ws,
+              QpResult& res, const QpOptions& opt) {
   const int n = static_cast<int>(D.size());
   const int m_full = static_cast<int>(A_full.rows());
   if (A_full.cols() != n || b_full.size() != m_full) throw InputError("solve_qp: inconsistent sizes");
   for (int i = 0; i < n; ++i)
     if (!(D[i] > 0.0)) throw InputError("solve_qp: the weights D must be positive");
-  std::vector<int> rows;
-  if (!independent_rows(A_full, b_full, opt, ws, rows, res)) return res;
-  if (res.rank > 0 && opt.fast_path && certified_by_dual_newton(D, ws, rows, m_full, res)) return res;
-  const Problem P{D, ws.Arows, ws.brows, n, res.rank};
-  Eigen::VectorXd np;
-  int iq = 0;
-  double R_norm = 1.0;
-  if (!start_with_equalities(P, ws, np, iq, R_norm, res)) return res;
-  return active_set(P, opt, ws, rows, m_full, np, iq, R_norm, res);
+  res.status = QpStatus::Infeasible;
+  res.objective = 0.0;
+  res.iterations = 0;
+  res.rank = 0;
+  res.inconsistent_rows = false;
+  solve_in_phases(D, A_full, b_full, opt, ws, res);
+  if (res.status != QpStatus::Optimal) {  // no solution: nothing of an earlier one may remain
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    res.u.setConstant(n, nan);
+    res.lambda.setConstant(m_full, nan);
+    res.mu_lower.setConstant(n, nan);
+    res.mu_upper.setConstant(n, nan);
+    res.objective = nan;
+  }
+}
+
+QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws,
+                  const QpOptions& opt) {
+  QpResult res;
+  solve_qp(D, A, b, ws, res, opt);
+  return res;
 }
 
 double qp_kkt_residual(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const QpResult& r) {

@@ -291,19 +291,22 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
 }
 
 std::string feasible_solution_error(const Eigen::MatrixXd& A, const Eigen::VectorXd& u, const Eigen::VectorXd& b) {
-  std::ostringstream os;
+  // Checked on every feasible answer: no allocation unless it fails.
   for (Eigen::Index k = 0; k < u.size(); ++k)
     if (!(u[k] >= -kExcitationSlack && u[k] <= 1.0 + kExcitationSlack)) {
+      std::ostringstream os;
       os << "has excitation " << u[k] << " on channel " << k << " (must be finite, in [0, 1])";
       return os.str();
     }
   const double tolerance = kMomentTolerance * std::max(1.0, b.lpNorm<Eigen::Infinity>());
-  const Eigen::VectorXd residual = A * u - b;
-  for (Eigen::Index j = 0; j < residual.size(); ++j)
-    if (!(std::abs(residual[j]) <= tolerance)) {
-      os << "misses the moment about DOF " << j << " by " << residual[j] << " N m (tolerance " << tolerance << ")";
+  for (Eigen::Index j = 0; j < A.rows(); ++j) {
+    const double residual = A.row(j).dot(u) - b[j];
+    if (!(std::abs(residual) <= tolerance)) {
+      std::ostringstream os;
+      os << "misses the moment about DOF " << j << " by " << residual << " N m (tolerance " << tolerance << ")";
       return os.str();
     }
+  }
   return "";
 }
 
@@ -328,13 +331,13 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   const Eigen::MatrixXd& A = qp.A;
   // No channel can pull (or the case has none): no QP to solve (the solver
   // needs a variable); the posture holds only if it asks no active moment.
-  QpResult r;
+  QpResult& r = ws.qp_result;
   if (used.empty()) {
+    r = QpResult{};
     r.status = sol.required_moment.lpNorm<Eigen::Infinity>() <= kMomentTolerance ? QpStatus::Optimal : QpStatus::Infeasible;
-    r.u.resize(0);
     with_load = false;  // no channel to hold a load with
   } else {
-    r = solve_qp(qp.D, A, sol.required_moment, ws.qp);
+    solve_qp(qp.D, A, sol.required_moment, ws.qp, r);
   }
   // Every case result is set here, so that a PostureSolution reused from an earlier solve (of a
   // posture evaluated again) keeps nothing of it.
@@ -347,8 +350,8 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   sol.constraint_passive.setZero(static_cast<Eigen::Index>(s.coupled_levels.size()), 3);
   sol.max_load = 0;
   sol.max_load_unbounded = false;
-  sol.excitation = Eigen::VectorXd::Zero(nc);
-  sol.force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.muscles.size()));
+  sol.excitation.setZero(nc);
+  sol.force.setZero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {
     if (const std::string why = feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
       std::ostringstream os;

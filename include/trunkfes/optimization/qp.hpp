@@ -23,7 +23,8 @@ enum class QpStatus { Optimal, Infeasible };
 
 struct QpResult {
   QpStatus status = QpStatus::Infeasible;
-  Eigen::VectorXd u;                   // the solution (Optimal only)
+  // Solution and multipliers when Optimal; when Infeasible, NaN (sizes n, m, n, n) and objective NaN.
+  Eigen::VectorXd u;                   // the solution
   Eigen::VectorXd lambda;              // multipliers of the m equality rows (zero for dropped rows)
   Eigen::VectorXd mu_lower, mu_upper;  // multipliers of u >= 0 and u <= 1, both >= 0
   double objective = 0.0;              // 1/2 u' D u
@@ -32,12 +33,31 @@ struct QpResult {
   bool inconsistent_rows = false;      // infeasible because dependent rows disagree
 };
 
-// Per-thread scratch, reused between solves (its matrices keep their storage; the solve still
-// makes some temporaries and the result's vectors).
+// Per-thread scratch, reused between solves: once sized for a problem's n and m, a solve of the
+// same size allocates nothing (given a QpResult reused the same way).
 struct QpWorkspace {
-  Eigen::MatrixXd J, R, Arows;
-  Eigen::VectorXd d, z, r, s, brows, x, mult;
-  std::vector<int> active;  // constraint ids: -1-k for equality k, 0..n-1 for u_i >= 0, n..2n-1 for u_i <= 1
+  // Phase 1 (independent rows): the rows orthogonalized in place, the pivot row, the original
+  // row of each pivot; the independent rows and their right-hand sides.
+  Eigen::MatrixXd orthogonal;
+  Eigen::RowVectorXd pivot;
+  std::vector<int> rows;
+  Eigen::MatrixXd Arows;
+  Eigen::VectorXd brows;
+  Eigen::VectorXd min_norm, min_norm_rhs;  // dependent rows: the minimum-norm solution of the kept ones
+  // The dual Newton fast path: multipliers (rank), u, D^-1 A'lambda, residual and step (rank),
+  // A'lambda, a trial lambda; A D^-1 (rank x n), the dual Hessian (rank x rank) and its factor.
+  Eigen::VectorXd lambda, u, v, residual, step, s, trial;
+  Eigen::MatrixXd AD, M;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  // Goldfarb-Idnani: J = L^-T Q (n x n), R (n x n+1), d = J' n_p, step directions z and r,
+  // the iterate x, the active set's multipliers and constraint ids (-1-k for equality k,
+  // 0..n-1 for u_i >= 0, n..2n-1 for u_i <= 1), a constraint's normal np, which bounds are
+  // active, and the bounds held within the margin.
+  Eigen::MatrixXd J, R;
+  Eigen::VectorXd d, z, r, x, mult, np;
+  std::vector<int> active;
+  std::vector<char> is_active;
+  std::vector<int> held;
 };
 
 struct QpOptions {
@@ -53,6 +73,10 @@ struct QpOptions {
   bool fast_path = true;
 };
 
+// D (dim n), A (m x n), b (dim m). Throws InputError on inconsistent sizes or a weight <= 0.
+// The first form writes into `result` (every field set; its vectors keep their storage).
+void solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws, QpResult& result,
+              const QpOptions& options = {});
 QpResult solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws,
                   const QpOptions& options = {});
 

@@ -122,6 +122,7 @@ void build_channel_qp(const Model& model, const SeatedSetup& setup, const Case& 
 struct SeatedWorkspace {
   PoseWorkspace pose;
   QpWorkspace qp;
+  QpResult qp_result;  // scratch of solve_evaluated_posture (its answer is copied into the PostureSolution)
   ChannelQp channel_qp;
   Eigen::VectorXd gravity;  // seated_gravity_joint_level at the posture evaluated
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
