@@ -71,7 +71,10 @@ target_include_directories(trunkfes_engine PUBLIC include)
 target_link_libraries(trunkfes_engine PUBLIC Eigen3::Eigen)
 
 add_library(trunkfes_io STATIC
-  src/io/osim_reader.cpp
+  src/io/osim_reader/document.cpp
+  src/io/osim_reader/model.cpp
+  src/io/osim_reader/joints.cpp
+  src/io/osim_reader/forces.cpp
   src/io/osim_writer.cpp
   src/io/storage.cpp
   src/io/atomic_file.cpp
