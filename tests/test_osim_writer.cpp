@@ -11,6 +11,7 @@
 
 #include <trunkfes/io/osim_writer.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/builtin.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -161,6 +162,40 @@ TEST_P(ReferenceRoundTrip, SameLengthsMomentArmsAndGravity) {
 INSTANTIATE_TEST_SUITE_P(Models, ReferenceRoundTrip,
                          ::testing::Values("gait2392_thelen2003muscle.osim", "Rajagopal2016.osim",
                                            "Model_Pose2Sim_muscles_flex.osim"));
+
+// What OpenSim reads from the written file must be what trunkfes computes: every RigidTendonMuscle
+// carries a zero passive force-length curve (trunkfes has no passive fibre force; OpenSim's
+// default curve is not zero), and no orientation is written as "-0" or as round-off dust.
+TEST(OsimWriter, WritesWhatOpenSimMustReadAsTrunkfesDoes) {
+  const Model m = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  const std::string text = osim_text(m, "test", "Some publication.");
+  EXPECT_NE(text.find("<publications>Some publication.</publications>"), std::string::npos);
+  int muscles = 0;
+  for (std::size_t at = text.find("<RigidTendonMuscle "); at != std::string::npos;
+       at = text.find("<RigidTendonMuscle ", at + 1)) {
+    const std::string element = text.substr(at, text.find("</RigidTendonMuscle>", at) - at);
+    const std::size_t passive = element.find("<passive_force_length_curve>");
+    ASSERT_NE(passive, std::string::npos) << element.substr(0, 60);
+    const std::string curve = element.substr(passive, element.find("</passive_force_length_curve>") - passive);
+    EXPECT_NE(curve.find("<Constant name=\"function\">"), std::string::npos) << curve;
+    EXPECT_NE(curve.find("<value>0</value>"), std::string::npos) << curve;
+    ++muscles;
+  }
+  EXPECT_EQ(muscles, static_cast<int>(m.muscles.size()));
+  std::istringstream lines(text);
+  int orientations = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("<orientation>") == std::string::npos && line.find("<xyz_body_rotation>") == std::string::npos) continue;
+    ++orientations;
+    const std::string values = line.substr(line.find('>') + 1, line.rfind('<') - line.find('>') - 1);
+    std::istringstream in(values);
+    for (std::string w; in >> w;) {
+      EXPECT_NE(w, "-0") << line;
+      EXPECT_FALSE(std::abs(std::stod(w)) < 1e-15 && w != "0") << line;
+    }
+  }
+  EXPECT_GT(orientations, 40);
+}
 
 TEST(OsimWriter, UnwritablePathFailsNamingIt) {
   const Model m = read_osim_file(test::test_data("toy_leg.osim").string());

@@ -21,6 +21,14 @@ std::string nums(const std::vector<double>& v) {
   return s;
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+// Orientation angles computed from a rotation matrix: below 1e-15 rad they are the conversion's
+// round-off (or a -0), written as 0.
+std::string angles(const Mat3& R) {
+  Vec3 a = body_fixed_xyz_angles(R);
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(a[i]) < 1e-15) a[i] = 0.0;
+  return vec(a);
+}
 
 void text_child(pugi::xml_node n, const char* name, const std::string& value) {
   n.append_child(name).append_child(pugi::node_pcdata).set_value(value.c_str());
@@ -65,7 +73,7 @@ void write_offset_frame(pugi::xml_node parent, const std::string& name, const st
   f.append_attribute("name") = name.c_str();
   text_child(f, "socket_parent", socket);
   text_child(f, "translation", vec(X.p));
-  text_child(f, "orientation", vec(body_fixed_xyz_angles(X.R)));
+  text_child(f, "orientation", angles(X.R));
 }
 
 bool is_identity(const Transform& X) { return X.p == Vec3::Zero() && X.R == Mat3::Identity(); }
@@ -121,7 +129,7 @@ void write_wrap_objects(pugi::xml_node owner, const Model& m, int body) {
     pugi::xml_node n = objs.append_child(type);
     n.append_attribute("name") = w.name.c_str();
     text_child(n, "active", w.active ? "true" : "false");
-    text_child(n, "xyz_body_rotation", vec(body_fixed_xyz_angles(w.pose.R)));
+    text_child(n, "xyz_body_rotation", angles(w.pose.R));
     text_child(n, "translation", vec(w.pose.p));
     std::string quadrant = "all";
     if (w.quadrant_axis >= 0) quadrant = std::string(w.quadrant_sign < 0 ? "-" : "+") + static_cast<char>('x' + w.quadrant_axis);
@@ -224,6 +232,9 @@ void write_muscle(pugi::xml_node objs, const Model& m, const Muscle& mu) {
     text_child(c, "minimum_value", num(p.minimum_value));
   } else if (const auto* f = dynamic_cast<const FunctionActiveForceLength*>(curve)) {
     write_function(n.append_child("active_force_length_curve"), *f->function());
+    // trunkfes has no passive fibre force (SPEC section 1: passive moments are lumped at the
+    // joints); without this curve OpenSim would give a RigidTendonMuscle its default one.
+    if (mu.type == "RigidTendonMuscle") write_function(n.append_child("passive_force_length_curve"), ConstantFunction(0.0));
   } else {
     throw InputError("muscle '" + mu.name + "': cannot write its active force-length curve");
   }
@@ -231,7 +242,7 @@ void write_muscle(pugi::xml_node objs, const Model& m, const Muscle& mu) {
 
 }  // namespace
 
-std::string osim_text(const Model& m, const std::string& credits) {
+std::string osim_text(const Model& m, const std::string& credits, const std::string& publications) {
   pugi::xml_document doc;
   pugi::xml_node decl = doc.append_child(pugi::node_declaration);
   decl.append_attribute("version") = "1.0";
@@ -241,6 +252,7 @@ std::string osim_text(const Model& m, const std::string& credits) {
   pugi::xml_node model = root.append_child("Model");
   model.append_attribute("name") = m.name.c_str();
   text_child(model, "credits", credits);
+  if (!publications.empty()) text_child(model, "publications", publications);
   pugi::xml_node ground = model.append_child("Ground");
   ground.append_attribute("name") = "ground";
   write_wrap_objects(ground, m, 0);

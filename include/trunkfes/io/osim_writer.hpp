@@ -13,8 +13,10 @@
 
 namespace trunkfes {
 
-// `credits` goes in the model's <credits> element (where the model came from).
-std::string osim_text(const Model& model, const std::string& credits);
+// `credits` goes in the model's <credits> element (where the model came from), `publications`
+// (when not empty) in its <publications>. Orientation angles below 1e-15 rad are written as 0.
+// A RigidTendonMuscle is written with a zero passive force-length curve, as trunkfes models it.
+std::string osim_text(const Model& model, const std::string& credits, const std::string& publications = "");
 
 // Atomic (temporary file, then rename); throws OutputError naming the path.
 void write_osim_file(const Model& model, const std::string& path, const std::string& credits);

@@ -100,8 +100,8 @@ Muscle ModelReader::read_muscle(const pugi::xml_node& f) {
       m.active_force_length =
           std::make_shared<FunctionActiveForceLength>(function(fn), t + " active_force_length_curve (" + fn.name() + ")");
     else
-      m.active_force_length = std::make_shared<FunctionActiveForceLength>(delp_generic_active_force_length_function(),
-                                                                          "Delp 1990 generic (default)");
+      m.active_force_length =
+          std::make_shared<FunctionActiveForceLength>(delp_generic_active_force_length_function(), "Delp 1990 generic (default)");
   }
   const pugi::xml_node gp = f.child("GeometryPath");
   if (!gp) fail(f, "muscle has no <GeometryPath>");

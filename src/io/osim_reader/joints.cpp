@@ -147,8 +147,7 @@ void ModelReader::set_joint_axes(const pugi::xml_node& jn, Joint& j) {
     bool r = false, tr = false;
     for (const auto& a : j.rotation) r |= a.coordinate == c;
     for (const auto& a : j.translation) tr |= a.coordinate == c;
-    model_.coordinates[c].motion_type =
-        r && tr ? MotionType::Coupled : (tr ? MotionType::Translational : MotionType::Rotational);
+    model_.coordinates[c].motion_type = r && tr ? MotionType::Coupled : (tr ? MotionType::Translational : MotionType::Rotational);
   }
 }
 

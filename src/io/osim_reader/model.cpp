@@ -30,7 +30,6 @@ Model ModelReader::read() {
   return std::move(model_);
 }
 
-
 std::string ModelReader::normalize(const std::string& owner, const std::string& rel) {
   std::vector<std::string> parts;
   auto push = [&](const std::string& path) {
@@ -139,8 +138,7 @@ void ModelReader::read_model(const pugi::xml_node& m) {
   }
   // Wrap objects (on ground and bodies).
   read_wrap_objects(m.child("Ground"), 0);
-  for (const pugi::xml_node& b : objects(m.child("BodySet")))
-    read_wrap_objects(b, model_.find_body(b.attribute("name").value()));
+  for (const pugi::xml_node& b : objects(m.child("BodySet"))) read_wrap_objects(b, model_.find_body(b.attribute("name").value()));
 
   for (const auto& [path, def] : frames_)
     if (path.rfind("/jointset/", 0) != 0) {
