@@ -7,20 +7,20 @@
 //       Model_Pose2Sim_muscles_flex (Beaucage-Gauvreau et al. 2019, from
 //       Raabe & Chaudhari 2016 and Christophy et al. 2012; arms from Holzbaur
 //       et al. 2005 via Rajagopal et al. 2016).
-// Every choice is listed in models/seated_trunk_hip.md. The model file is
-// committed; nothing at run time needs ../shared.
+// Every choice is listed in models/seated_trunk_hip.md. It builds the Model in memory and writes
+// it with the project's .osim writer (io/osim_writer.hpp), so the file says exactly what the
+// reader reads back. The model file is committed; nothing at run time needs ../shared.
 //
 //   build/make_seated_model ../shared/reference/models models/seated_trunk_hip.osim
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
-#include <pugixml.hpp>
 #include <sstream>
 
 #include <trunkfes/geometry/muscle_geometry.hpp>
-#include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/osim_writer.hpp>
 #include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/statics.hpp>
@@ -119,46 +119,41 @@ Source load(const std::string& path, const std::vector<std::pair<std::string, do
   return s;
 }
 
-// ---------------------------------------------------------- XML writing
-std::string num(double v) {
-  if (std::abs(v) < 1e-15) v = 0.0;  // no "-0" or round-off dust in the file
-  return format_number(v);           // shortest text that reads back exactly
+// ------------------------------------------------------- the model, built
+// Numbers as the model file holds them: no -0 and no round-off dust (|v| < 1e-15 is 0).
+double clean(double v) { return std::abs(v) < 1e-15 ? 0.0 : v; }
+Vec3 clean(const Vec3& v) { return {clean(v.x()), clean(v.y()), clean(v.z())}; }
+Transform clean(Transform X) {
+  X.p = clean(X.p);  // the writer cleans the orientation angles it computes from X.R
+  return X;
 }
-std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
-
-pugi::xml_node add(pugi::xml_node parent, const char* tag, const std::string& name = "") {
-  pugi::xml_node n = parent.append_child(tag);
-  if (!name.empty()) n.append_attribute("name") = name.c_str();
-  return n;
-}
-void text(pugi::xml_node parent, const char* tag, const std::string& value) {
-  parent.append_child(tag).append_child(pugi::node_pcdata).set_value(value.c_str());
+std::vector<double> clean(std::vector<double> v) {
+  for (double& x : v) x = clean(x);
+  return v;
 }
 
-void linear(pugi::xml_node parent, double slope, double intercept, const char* name = "function") {
-  auto f = add(parent, "LinearFunction", name);
-  text(f, "coefficients", num(slope) + " " + num(intercept));
+int body_index(const Model& m, const std::string& name) {
+  const int b = m.find_body(name);
+  if (b < 0) throw std::runtime_error("no body " + name + " (yet) in the seated model");
+  return b;
 }
-void constant(pugi::xml_node parent, double v) {
-  auto f = add(parent, "Constant", "function");
-  text(f, "value", num(v));
+int coordinate_index(const Model& m, const std::string& name) {
+  const int c = m.find_coordinate(name);
+  if (c < 0) throw std::runtime_error("no coordinate " + name + " (yet) in the seated model");
+  return c;
 }
-void spline(pugi::xml_node parent, const std::vector<double>& x, const std::vector<double>& y, const char* name) {
-  auto f = add(parent, "SimmSpline", name);
-  std::string xs, ys;
-  for (double v : x) xs += " " + num(v);
-  for (double v : y) ys += " " + num(v);
-  text(f, "x", xs);
-  text(f, "y", ys);
+
+FunctionPtr spline(const std::vector<double>& x, const std::vector<double>& y) {
+  return std::make_shared<SimmSpline>(clean(x), clean(y));
 }
 // The mirror image g(-x) of a spline, as a spline of the negated coordinate.
-void mirrored_spline(pugi::xml_node parent, const Function& f, const char* name, double y_sign = 1.0) {
+FunctionPtr mirrored_spline(const Function& f, double y_sign = 1.0) {
   const auto* s = dynamic_cast<const SimmSpline*>(&f);
   if (!s) throw std::runtime_error("expected a SimmSpline to mirror");
   std::vector<double> x(s->x().rbegin(), s->x().rend()), y(s->y().rbegin(), s->y().rend());
   for (double& v : x) v = -v;
   for (double& v : y) v *= y_sign;
-  spline(parent, x, y, name);
+  return spline(x, y);
 }
 
 // Reflection in the sagittal plane (z -> -z): the left side is the mirror image of the right,
@@ -176,72 +171,52 @@ std::string left(std::string name) {
   return name;
 }
 
-void offset_frame(pugi::xml_node frames, const std::string& name, const std::string& parent, const Transform& X) {
-  auto f = add(frames, "PhysicalOffsetFrame", name);
-  text(f, "socket_parent", parent);
-  text(f, "translation", vec(X.p));
-  text(f, "orientation", vec(body_fixed_xyz_angles(X.R)));
-}
-
 struct Coord {
   std::string name;
   double default_rad, lo_rad, hi_rad;
   bool locked;
 };
 
-pugi::xml_node coordinates(pugi::xml_node joint, const std::vector<Coord>& cs) {
-  auto list = joint.append_child("coordinates");
-  for (const Coord& c : cs) {
-    auto n = add(list, "Coordinate", c.name);
-    text(n, "default_value", num(c.default_rad));
-    text(n, "default_speed_value", "0");
-    text(n, "range", num(c.lo_rad) + " " + num(c.hi_rad));
-    text(n, "clamped", "false");
-    text(n, "locked", c.locked ? "true" : "false");
-  }
-  return list;
-}
-
-// A CustomJoint whose six axes are given: rotation (axis, coordinate or "") x3, translation x3.
+// A CustomJoint's six axes: rotation (axis, coordinate or "") x3, translation x3.
 struct Axis {
   Vec3 axis;
   std::string coordinate;              // empty: zero displacement
   const Function* mirrored = nullptr;  // translation as a mirrored spline of `coordinate`
 };
 
-void custom_joint(pugi::xml_node set, const std::string& name, const std::string& parent_body, const Transform& X_PF,
-                  const std::string& child_body, const Transform& X_BM, const std::vector<Coord>& cs,
-                  const std::array<Axis, 6>& axes) {
-  auto j = add(set, "CustomJoint", name);
-  text(j, "socket_parent_frame", parent_body + "_offset");
-  text(j, "socket_child_frame", child_body + "_offset");
-  coordinates(j, cs);
-  auto frames = j.append_child("frames");
-  offset_frame(frames, parent_body + "_offset", parent_body == "ground" ? "/ground" : "/bodyset/" + parent_body, X_PF);
-  offset_frame(frames, child_body + "_offset", "/bodyset/" + child_body, X_BM);
-  auto st = j.append_child("SpatialTransform");
-  static const char* kNames[6] = {"rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"};
-  for (int i = 0; i < 6; ++i) {
-    auto ta = add(st, "TransformAxis", kNames[i]);
-    text(ta, "coordinates", axes[i].coordinate);
-    text(ta, "axis", vec(axes[i].axis));
-    if (axes[i].coordinate.empty())
-      constant(ta, 0.0);
-    else if (axes[i].mirrored)
-      mirrored_spline(ta, *axes[i].mirrored, "function");
-    else
-      linear(ta, 1.0, 0.0);
+// A joint whose frames are `parent`'s and `child`'s offset frames X_PF and X_BM; with `axes`, a
+// CustomJoint of the coordinates `cs` (added to the model), without, a WeldJoint.
+void add_joint(Model& m, const std::string& name, const std::string& parent, const Transform& X_PF, const std::string& child,
+               const Transform& X_BM, const std::vector<Coord>& cs = {}, const std::array<Axis, 6>* axes = nullptr) {
+  Joint j;
+  j.name = name;
+  j.type = axes ? "CustomJoint" : "WeldJoint";
+  j.parent_body = body_index(m, parent);
+  j.child_body = body_index(m, child);
+  j.parent_offset = clean(X_PF);
+  j.child_offset = clean(X_BM);
+  const int index = static_cast<int>(m.joints.size());
+  for (const Coord& c : cs) {
+    Coordinate co;
+    co.name = c.name;
+    co.joint = index;
+    co.default_value = clean(c.default_rad);
+    co.range_min = clean(c.lo_rad);
+    co.range_max = clean(c.hi_rad);
+    co.locked = c.locked;
+    j.coordinates.push_back(static_cast<int>(m.coordinates.size()));
+    m.coordinates.push_back(co);
   }
-}
-
-void weld_joint(pugi::xml_node set, const std::string& name, const std::string& parent_body, const Transform& X_PF,
-                const std::string& child_body, const Transform& X_BM) {
-  auto j = add(set, "WeldJoint", name);
-  text(j, "socket_parent_frame", parent_body + "_offset");
-  text(j, "socket_child_frame", child_body + "_offset");
-  auto frames = j.append_child("frames");
-  offset_frame(frames, parent_body + "_offset", "/bodyset/" + parent_body, X_PF);
-  offset_frame(frames, child_body + "_offset", "/bodyset/" + child_body, X_BM);
+  for (int i = 0; axes && i < 6; ++i) {
+    const Axis& a = (*axes)[i];
+    TransformAxis& t = i < 3 ? j.rotation[i] : j.translation[i - 3];
+    t.axis = clean(a.axis);              // -UnitZ() has -0 components
+    if (a.coordinate.empty()) continue;  // unused: zero displacement
+    t.coordinate = coordinate_index(m, a.coordinate);
+    t.function = a.mirrored ? mirrored_spline(*a.mirrored) : std::make_shared<LinearFunction>(1.0, 0.0);
+  }
+  m.bodies[j.child_body].parent_joint = index;
+  m.joints.push_back(std::move(j));
 }
 
 struct BodySpec {
@@ -251,17 +226,13 @@ struct BodySpec {
   std::array<double, 6> inertia;
 };
 
-void body(pugi::xml_node set, const BodySpec& b, pugi::xml_node* wraps_out = nullptr, pugi::xml_node* components_out = nullptr) {
-  auto n = add(set, "Body", b.name);
-  if (components_out) *components_out = n.append_child("components");
-  auto ws = add(n, "WrapObjectSet", "wrapobjectset");
-  auto objs = ws.append_child("objects");
-  if (wraps_out) *wraps_out = objs;
-  text(n, "mass", num(b.mass));
-  text(n, "mass_center", vec(b.com));
-  std::string in;
-  for (double v : b.inertia) in += (in.empty() ? "" : " ") + num(v);
-  text(n, "inertia", in);
+void add_body(Model& m, const BodySpec& b) {
+  Body body;
+  body.name = b.name;
+  body.mass = clean(b.mass);
+  body.mass_center = clean(b.com);
+  for (std::size_t i = 0; i < 6; ++i) body.inertia[i] = clean(b.inertia[i]);
+  m.bodies.push_back(body);
 }
 
 BodySpec body_from(const Source& s, const std::string& src, const std::string& name) {
@@ -494,57 +465,391 @@ MuscleOut delp_muscle(const Source& g, const std::string& src, const std::string
   return out;
 }
 
-void write_muscle(pugi::xml_node forces, const MuscleOut& m, const std::string& knee_coordinate) {
-  auto n = add(forces, "RigidTendonMuscle", m.name);
-  text(n, "appliesForce", "true");
-  auto gp = add(n, "GeometryPath", "geometrypath");
-  auto pps = gp.append_child("PathPointSet").append_child("objects");
+// The muscle, its path points named NAME-P1.. and its wraps, on the model's bodies, wrap objects
+// and `knee_coordinate` (conditional and moving points).
+void add_muscle(Model& model, const MuscleOut& m, const std::string& knee_coordinate) {
+  Muscle mu;
+  mu.name = m.name;
+  mu.type = "RigidTendonMuscle";
+  const int knee = coordinate_index(model, knee_coordinate);
   int k = 1;
   for (const PointOut& p : m.points) {
-    const std::string pn = m.name + "-P" + std::to_string(k++);
+    PathPoint pp;
+    pp.name = m.name + "-P" + std::to_string(k++);
+    pp.body = body_index(model, p.body);
     if (p.moving) {
-      auto mp = add(pps, "MovingPathPoint", pn);
-      text(mp, "socket_parent_frame", "/bodyset/" + p.body);
-      static const char* kLoc[3] = {"x_location", "y_location", "z_location"};
-      static const char* kSock[3] = {"socket_x_coordinate", "socket_y_coordinate", "socket_z_coordinate"};
+      pp.kind = PathPointKind::Moving;
       for (int a = 0; a < 3; ++a) {
         if (!p.moving->functions[a]) continue;
-        text(mp, kSock[a], "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
-        mirrored_spline(mp.append_child(kLoc[a]), *p.moving->functions[a], "function", p.mirrored && a == 2 ? -1.0 : 1.0);
+        pp.functions[a] = mirrored_spline(*p.moving->functions[a], p.mirrored && a == 2 ? -1.0 : 1.0);
+        pp.coordinates[a] = knee;
       }
-    } else if (p.conditional) {
-      auto cp = add(pps, "ConditionalPathPoint", pn);
-      text(cp, "socket_parent_frame", "/bodyset/" + p.body);
-      text(cp, "location", vec(p.location));
-      text(cp, "socket_coordinate",
-           "/jointset/knee_" + knee_coordinate.substr(knee_coordinate.size() - 1) + "/" + knee_coordinate);
-      text(cp, "range", num(p.lo) + " " + num(p.hi));
     } else {
-      auto pp = add(pps, "PathPoint", pn);
-      text(pp, "socket_parent_frame", "/bodyset/" + p.body);
-      text(pp, "location", vec(p.location));
+      pp.kind = p.conditional ? PathPointKind::Conditional : PathPointKind::Fixed;
+      pp.location = clean(p.location);
+      if (p.conditional) {
+        pp.coordinate = knee;
+        pp.range_min = clean(p.lo);
+        pp.range_max = clean(p.hi);
+      }
+    }
+    mu.points.push_back(std::move(pp));
+  }
+  for (const WrapUse& w : m.wraps) {
+    PathWrap pw;
+    for (std::size_t i = 0; i < model.wrap_objects.size(); ++i)
+      if (model.wrap_objects[i].name == w.object) pw.wrap_object = static_cast<int>(i);
+    if (pw.wrap_object < 0) throw std::runtime_error(m.name + ": no wrap object " + w.object);
+    pw.range_begin = w.from;
+    pw.range_end = w.to;
+    mu.wraps.push_back(pw);
+  }
+  mu.max_isometric_force = clean(m.p->max_isometric_force);
+  mu.optimal_fiber_length = clean(m.p->optimal_fiber_length);
+  mu.tendon_slack_length = clean(m.p->tendon_slack_length);
+  mu.pennation_angle_at_optimal = clean(m.p->pennation_angle_deg * kDeg);
+  // Delp (1990) generic active curve; no passive fibre force (SPEC: lumped at the joints).
+  const auto* afl = dynamic_cast<const SimmSpline*>(delp_generic_active_force_length_function().get());
+  mu.active_force_length =
+      std::make_shared<FunctionActiveForceLength>(spline(afl->x(), afl->y()), "RigidTendonMuscle active_force_length_curve");
+  model.muscles.push_back(std::move(mu));
+}
+
+// ---------------------------------------------------------- the seated model
+const char* const kCredits =
+    "trunkfes seated trunk-hip model (SPEC section 1), generated by tools/make_seated_model.cpp; sources and choices: "
+    "models/seated_trunk_hip.md. Geometry from Delp et al. 1990 (gait2392, lower limb and hip muscles), Christophy et "
+    "al. 2012, Raabe & Chaudhari 2016 and Beaucage-Gauvreau et al. 2019 (lumbar spine, trunk muscles, segment "
+    "inertias), Holzbaur et al. 2005 / Rajagopal et al. 2016 (arms); muscle parameters and method from Lambrecht et "
+    "al. 2009.";
+const char* const kPublications =
+    "Lambrecht JM, Audu ML, Triolo RJ, Kirsch RF. Musculoskeletal model of trunk and hips for development of "
+    "seated-posture-control neuroprosthesis. J Rehabil Res Dev 2009;46(4):515-28.";
+
+void add_bodies(Model& model, const Source& lum, const Source& gait) {
+  Body ground;
+  ground.name = "ground";
+  model.bodies.push_back(ground);
+  // Central segments lie on the sagittal plane: any lateral offset of a source mass centre
+  // (lumbar1 has 1.3 mm) and the lateral products of inertia are set to zero (symmetry).
+  auto central = [](BodySpec b) {
+    b.com.z() = 0.0;
+    b.inertia[4] = b.inertia[5] = 0.0;
+    return b;
+  };
+  add_body(model, central(body_from(gait, "pelvis", "pelvis")));
+  for (const char* l : {"lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1"}) add_body(model, central(body_from(lum, l, l)));
+  add_body(model, central(body_from(lum, "torso", "thorax")));
+  add_body(model, central(body_from(lum, "head", "head_neck")));
+  // Right-side segments from the sources; left ones are their mirror images.
+  const BodySpec arm_r = combine(lum, {"humerus_r", "ulna_r", "radius_r", "hand_r"}, "humerus_r", "arm_r");
+  Transform hand_point;  // the hand's mass centre with the forearm forward: the load point
+  hand_point.p = lum.express("hand_r", lum.model.bodies[lum.model.find_body("hand_r")].mass_center, "humerus_r");
+  for (int s = 0; s < 2; ++s) {
+    const BodySpec arm = s == 0 ? arm_r : BodySpec{"arm_l", arm_r.mass, mirror(arm_r.com), mirror_inertia(arm_r.inertia)};
+    add_body(model, arm);
+    model.frames.push_back({"/bodyset/" + arm.name + "/hand_load_point", body_index(model, arm.name),
+                            clean(s == 0 ? hand_point : mirror(hand_point))});
+  }
+  const Body& pat = lum.model.bodies[lum.model.find_body("patella_r")];
+  const std::vector<BodySpec> right_legs = {body_from(gait, "femur_r", "femur_r"),
+                                            body_from(gait, "tibia_r", "tibia_r"),
+                                            {"patella_r", pat.mass, Vec3::Zero(), pat.inertia}};
+  for (int s = 0; s < 2; ++s)
+    for (const BodySpec& b : right_legs)
+      add_body(model, s == 0 ? b : BodySpec{left(b.name), b.mass, mirror(b.com), mirror_inertia(b.inertia)});
+}
+
+void add_wrap_objects(Model& model, const Source& lum, const Source& gait) {
+  // Gluteus maximus and iliopsoas wrap cylinders, both sides.
+  const Vec3 hip_centre = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
+  for (const WrapCylinderSpec& w : kHipWraps)
+    for (int s = 0; s < 2; ++s) {
+      const bool pelvis = std::string(w.body) == "pelvis";
+      Vec3 centre = w.centre + (pelvis ? hip_centre : Vec3::Zero());
+      if (s == 1) centre = mirror(centre);
+      WrapObject c;
+      c.name = std::string(w.name) + (s == 0 ? "_r" : "_l");
+      c.shape = WrapShape::Cylinder;
+      c.body = body_index(model, pelvis ? "pelvis" : s == 0 ? "femur_r" : "femur_l");
+      c.pose.p = clean(centre);
+      c.radius = w.radius;
+      c.length = w.length;
+      c.quadrant_axis = w.quadrant[1] - 'x';  // x and y quadrants are their own mirror images
+      c.quadrant_sign = w.quadrant[0] == '-' ? -1 : 1;
+      model.wrap_objects.push_back(c);
+    }
+  // LD wraps over the chest: the Pose2Sim Chest_r ellipsoid on the torso, and its mirror image.
+  auto chest = std::find_if(lum.model.wrap_objects.begin(), lum.model.wrap_objects.end(),
+                            [](const WrapObject& o) { return o.name == "Chest_r"; });
+  if (chest == lum.model.wrap_objects.end()) throw std::runtime_error("no wrap object Chest_r");
+  for (int s = 0; s < 2; ++s) {
+    WrapObject e;
+    e.name = s == 0 ? "chest_r" : "chest_l";
+    e.shape = WrapShape::Ellipsoid;
+    e.body = body_index(model, "thorax");
+    e.pose = clean(s == 0 ? chest->pose : mirror(chest->pose));
+    e.quadrant_axis = 2;
+    e.quadrant_sign = (chest->quadrant_sign > 0) == (s == 0) ? 1 : -1;
+    e.dimensions = clean(chest->dimensions);
+    model.wrap_objects.push_back(e);
+  }
+}
+
+const Level& kL5S1 = kLevels[0];
+
+void add_joints(Model& model, const Source& lum, const Source& gait) {
+  const Vec3 hip_r = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
+  const Vec3 mid_hip(hip_r.x(), hip_r.y(), 0.0);
+  Transform X_pelvis_hip;
+  X_pelvis_hip.p = mid_hip;
+  const Axis x{Vec3::UnitX(), ""}, y{Vec3::UnitY(), ""}, z{Vec3::UnitZ(), ""};
+  // Pelvic pitch about the line through both hip centres; anterior pitch positive (about -z).
+  const std::array<Axis, 6> pelvis_axes{Axis{-Vec3::UnitZ(), "pelvic_pitch"}, x, y, x, y, z};
+  add_joint(model, "seat_pelvis", "ground", Transform{}, "pelvis", X_pelvis_hip,
+            {{"pelvic_pitch", 0.0, -45 * kDeg, 45 * kDeg, false}}, &pelvis_axes);
+  // Lumbar levels: frames from the Pose2Sim lumbar model, coordinates in the SPEC's signs.
+  for (const Level& L : kLevels) {
+    const Joint& src = lum.model.joints[lum.model.find_joint(L.source)];
+    const std::string parent_src = lum.model.bodies[src.parent_body].name;
+    // Parent frame re-expressed in our parent body (the sacrum is part of our pelvis).
+    Transform X_PF = src.parent_offset;
+    X_PF.p = lum.express(parent_src, src.parent_offset.p, kOurFrameSource.at(L.parent));
+    // L5-S1 ranges allow the whole posture grid with margin; coupled levels scale with their ratio.
+    const std::string j = L.joint;
+    const double fr = 15 * kDeg * L.flexion / kL5S1.flexion, lr = 6 * kDeg * L.lateral / kL5S1.lateral,
+                 ar = 6 * kDeg * L.axial / kL5S1.axial;
+    const std::array<Axis, 6> axes{Axis{-Vec3::UnitZ(), j + "_flexion"},
+                                   Axis{Vec3::UnitX(), j + "_lateral_bending"},
+                                   Axis{Vec3::UnitY(), j + "_axial_rotation"},
+                                   x,
+                                   y,
+                                   z};
+    add_joint(model, j, L.parent, X_PF, L.child, src.child_offset,
+              {{j + "_flexion", 0, -fr, fr, false},
+               {j + "_lateral_bending", 0, -lr, lr, false},
+               {j + "_axial_rotation", 0, -ar, ar, false}},
+              &axes);
+  }
+  const Joint& neck = lum.model.joints[lum.model.find_joint("head_torso")];
+  add_joint(model, "neck", "thorax", neck.parent_offset, "head_neck", neck.child_offset);
+  const Joint& sh = lum.model.joints[lum.model.find_joint("acromial_r")];
+  add_joint(model, "shoulder_r", "thorax", sh.parent_offset, "arm_r", sh.child_offset);
+  add_joint(model, "shoulder_l", "thorax", mirror(sh.parent_offset), "arm_l", mirror(sh.child_offset));
+  const Joint& hip = gait.model.joints[gait.model.find_joint("hip_r")];
+  const Joint& knee = gait.model.joints[gait.model.find_joint("knee_r")];
+  // Patella welded to the tibia where gait2392 inserts rectus femoris at the nominal knee angle.
+  const PathPoint& ins = gait.muscle("rect_fem_r").points.back();
+  Transform X_TP;
+  for (int a = 0; a < 3; ++a) X_TP.p[a] = ins.functions[a]->value(-kKneeFlexionDeg * kDeg);
+  for (int m = 0; m < 2; ++m) {
+    const std::string s = m == 0 ? "r" : "l";
+    auto side = [&](const Transform& X) { return m == 0 ? X : mirror(X); };
+    Transform X_GF;
+    X_GF.p = hip.parent_offset.p - mid_hip;
+    // Rotations about z (flexion) are their own mirror image.
+    const std::array<Axis, 6> femur_axes{Axis{Vec3::UnitZ(), "femur_angle_" + s}, x, y, x, y, z};
+    add_joint(model, "seat_femur_" + s, "ground", side(X_GF), "femur_" + s, side(hip.child_offset),
+              {{"femur_angle_" + s, kFemurAngleDeg * kDeg, 0, 120 * kDeg, true}}, &femur_axes);
+    const std::array<Axis, 6> knee_axes{Axis{-Vec3::UnitZ(), "knee_flexion_" + s},
+                                        y,
+                                        x,
+                                        Axis{knee.translation[0].axis, "knee_flexion_" + s, knee.translation[0].function.get()},
+                                        Axis{knee.translation[1].axis, "knee_flexion_" + s, knee.translation[1].function.get()},
+                                        z};
+    add_joint(model, "knee_" + s, "femur_" + s, side(knee.parent_offset), "tibia_" + s, side(knee.child_offset),
+              {{"knee_flexion_" + s, kKneeFlexionDeg * kDeg, -10 * kDeg, 120 * kDeg, true}}, &knee_axes);
+    add_joint(model, "patellar_" + s, "tibia_" + s, side(X_TP), "patella_" + s, Transform{});
+  }
+}
+
+// The lumbar rhythm: each level above L5-S1 moves as the White & Panjabi ratio of L5-S1's motion.
+void add_couplers(Model& model) {
+  for (const Level& L : kLevels) {
+    if (&L == &kL5S1) continue;
+    const struct {
+      const char* dof;
+      double ratio;
+    } dofs[3] = {{"_flexion", L.flexion / kL5S1.flexion},
+                 {"_lateral_bending", L.lateral / kL5S1.lateral},
+                 {"_axial_rotation", L.axial / kL5S1.axial}};
+    for (const auto& d : dofs) {
+      CouplerConstraint c;
+      c.name = std::string(L.joint) + d.dof + "_rhythm";
+      c.independent = coordinate_index(model, std::string("L5_S1") + d.dof);
+      c.dependent = coordinate_index(model, std::string(L.joint) + d.dof);
+      c.function = std::make_shared<LinearFunction>(clean(d.ratio), 0.0);
+      model.coordinates[c.dependent].coupler = static_cast<int>(model.couplers.size());
+      model.couplers.push_back(c);
     }
   }
-  auto pws = gp.append_child("PathWrapSet").append_child("objects");
-  for (const auto& w : m.wraps) {
-    auto pw = add(pws, "PathWrap", m.name + "-wrap-" + w.object);
-    text(pw, "wrap_object", w.object);
-    text(pw, "method", "hybrid");
-    text(pw, "range", std::to_string(w.from) + " " + std::to_string(w.to));
+}
+
+// Erector spinae: net line of the fascicles that span pelvis to thorax
+// (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
+// through their Fmax-weighted mean points on L4, L3, L2 and thorax, with via
+// points on L1 and the thorax at T12 (with_spine_vias). Tuned (see
+// models/seated_trunk_hip.md): the origin is the mean of the sacral
+// attachments (longissimus to the sacrum) and there is no via point on L5,
+// so the line crosses L5-S1 from well below the joint and its moment arm
+// falls with flexion, as the reference study's wrap objects made it.
+// `es_extension` (m) places its insertion beyond its fascicles' mean insertion (see main).
+MuscleOut erector_spinae(const Source& lum, double es_extension) {
+  const char side = 'r';
+  const std::string s(1, side);
+  const SpineHeights h = spine_heights(lum);
+  auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
+  auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
+  std::vector<std::string> sacral;  // fascicles whose origin is on the sacrum
+  for (const auto& n : names_with_prefix(lum, {"LTpT_", "IL_R"}, side))
+    if (lum.model.bodies[lum.muscle(n).points.front().body].name == "sacrum") sacral.push_back(n);
+  pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
+  // The line of action runs through the muscle's belly, behind the attachment points on the
+  // transverse processes and ribs: the whole line is moved kErectorSpinaeBellyOffset
+  // posterior (ground -x at the neutral posture; issue 10, imaging moment arms).
+  std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
+  for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"})
+    line.push_back({b, ground_of(b, pts.at(b)) - kErectorSpinaeBellyOffset * Vec3::UnitX()});
+  MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
+  // The insertion: along the mean line beyond T12 (rigid on the thorax), `es_extension` beyond
+  // the mean insertion (placed in main: ES's operating point upright).
+  const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
+  const Vec3 dir = (line.back().second - t12).normalized();
+  es.points.back().location = lum.pose("torso").inverse().apply(line.back().second + es_extension * dir);
+  return es;
+}
+
+// Latissimus dorsi, rectus abdominis, the obliques and quadratus lumborum (right side).
+std::vector<MuscleOut> other_trunk_muscles(const Source& lum) {
+  const char side = 'r';
+  const std::string s(1, side);
+  const SpineHeights h = spine_heights(lum);
+  auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
+  std::vector<MuscleOut> ms;
+  // Latissimus dorsi: lateral part from the iliac crest; medial part from
+  // the thoracolumbar fascia (pelvis, then via the lumbar spinous
+  // processes), both to the humerus over the chest ellipsoid.
+  {
+    const auto lat = weighted_points(lum, {"LD_Il_" + s});
+    ms.push_back(
+        {"LD1_" + s, &params("LD1"), {{"pelvis", lat.at("pelvis")}, {"arm_" + s, lat.at("arm_" + s)}}, {WrapUse{"chest_" + s}}});
+    MuscleOut med{"LD2_" + s, &params("LD2"), {}, {WrapUse{"chest_" + s}}};
+    const auto l5 = weighted_points(lum, {"LD_L5_" + s});
+    const Source& L = lum;
+    med.points.push_back({"pelvis", L.express("lumbar5", l5.at("lumbar5"), "pelvis")});
+    for (const char* lv : {"L3", "L1"}) {
+      const auto p = weighted_points(lum, {std::string("LD_") + lv + "_" + s});
+      const std::string body = std::string("lumbar") + lv[1];
+      med.points.push_back({body, p.at(body)});
+    }
+    const auto ins = weighted_points(lum, names_with_prefix(lum, {"LD_L"}, side));
+    med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
+    ms.push_back(med);
   }
-  text(n, "max_isometric_force", num(m.p->max_isometric_force));
-  text(n, "optimal_fiber_length", num(m.p->optimal_fiber_length));
-  text(n, "tendon_slack_length", num(m.p->tendon_slack_length));
-  text(n, "pennation_angle_at_optimal", num(m.p->pennation_angle_deg * kDeg));
-  text(n, "max_contraction_velocity", "10");
-  // Delp (1990) generic curves; no passive fibre force (SPEC: lumped at the joints).
-  const auto* afl = dynamic_cast<const SimmSpline*>(delp_generic_active_force_length_function().get());
-  spline(n.append_child("active_force_length_curve"), afl->x(), afl->y(), "active_force_length_curve");
-  auto pfl = n.append_child("passive_force_length_curve");
-  auto zero = add(pfl, "Constant", "passive_force_length_curve");
-  text(zero, "value", "0");
-  spline(n.append_child("force_velocity_curve"), {-10, -1, -0.6, -0.3, -0.1, 0, 0.1, 0.3, 0.6, 0.8, 10},
-         {0, 0, 0.08, 0.2, 0.55, 1, 1.4, 1.6, 1.7, 1.75, 1.75}, "force_velocity_curve");
+  // Rectus abdominis: pubis to the lower ribs, held to the abdominal wall by via points on
+  // L5, L3 and L1 at its neutral line (a straight line would bowstring forward in flexion;
+  // the Pose2Sim model holds it with its massless Abdomen body, which this model does not have).
+  {
+    const auto p = weighted_points(lum, {"rect_abd_" + s});
+    const std::vector<std::pair<std::string, Vec3>> line = {{"pelvis", ground_of("pelvis", p.at("pelvis"))},
+                                                            {"thorax", ground_of("thorax", p.at("thorax"))}};
+    ms.push_back(
+        {"RA_" + s, &params("RA"), with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar3", h.L3}, {"lumbar1", h.L1}}), {}});
+  }
+  // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
+  for (const char* ob : {"EO", "IO"}) {
+    const auto& prm = params(ob);
+    const auto [lo, hi] = mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side),
+                                    prm.tendon_slack_length + prm.optimal_fiber_length, "pelvis", "thorax");
+    ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
+  }
+  // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
+  {
+    const auto p = weighted_points(lum, names_with_prefix(lum, {"QL_ant_I_"}, side));
+    ms.push_back({"QL_" + s, &params("QL"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
+  }
+  return ms;
+}
+
+// The hip muscles (right side), with the hip wraps on the segment crossing the hip.
+std::vector<MuscleOut> hip_muscles(const Source& lum, const Source& gait) {
+  const char side = 'r';
+  const std::string s(1, side);
+  std::vector<MuscleOut> ms;
+  // Hip muscles (Delp 1990).
+  for (const auto& [src, ours] : std::vector<std::pair<std::string, std::string>>{{"glut_max1", "G1"},
+                                                                                  {"glut_max2", "G2"},
+                                                                                  {"glut_max3", "G3"},
+                                                                                  {"add_mag3", "AM"},
+                                                                                  {"semimem", "SM"},
+                                                                                  {"semiten", "ST"},
+                                                                                  {"bifemlh", "BF"},
+                                                                                  {"rect_fem", "RF"},
+                                                                                  {"sar", "SA"},
+                                                                                  {"iliacus", "IL"}})
+    ms.push_back(delp_muscle(gait, src, ours, side));
+  // Psoas major: one line from L3 (mean origin of the Pose2Sim L3 fascicles)
+  // over the pelvic brim to the lesser trochanter (gait2392 psoas after its lumbar origin).
+  {
+    MuscleOut pm = delp_muscle(gait, "psoas", "PM", side);
+    const auto o = weighted_points(lum, names_with_prefix(lum, {"Ps_L3_"}, side));
+    pm.points.front() = {"lumbar3", o.at("lumbar3")};
+    ms.push_back(pm);
+  }
+  // The iliopsoas goes over the femoral head wrap instead of Delp's via point on the front of
+  // the femoral neck (which passes in front of the brim point past 100 deg and turns the line
+  // into an extensor); then every hip wrap on the segment crossing the hip.
+  for (MuscleOut& m : ms) {
+    const std::string seg = m.name.substr(0, m.name.size() - 2);
+    if (seg == "IL" || seg == "PM") {
+      auto first_femoral =
+          std::find_if(m.points.begin(), m.points.end(), [&](const PointOut& p) { return p.body == "femur_" + s; });
+      if (first_femoral == m.points.end() || first_femoral + 1 == m.points.end())
+        throw std::runtime_error(m.name + ": expected two femoral points");
+      m.points.erase(first_femoral);
+    }
+    for (const auto& [muscle, wrap] : kHipWrapUse)
+      if (seg == muscle) m.wraps.push_back({std::string(wrap) + "_" + s, 2, 3});
+  }
+  return ms;
+}
+
+// The right side's muscles (the left ones are their mirror images).
+std::vector<MuscleOut> right_muscles(const Source& lum, const Source& gait, double es_extension) {
+  std::vector<MuscleOut> ms{erector_spinae(lum, es_extension)};
+  const std::vector<MuscleOut> trunk = other_trunk_muscles(lum), hip = hip_muscles(lum, gait);
+  ms.insert(ms.end(), trunk.begin(), trunk.end());
+  ms.insert(ms.end(), hip.begin(), hip.end());
+  return ms;
+}
+
+void add_muscles(Model& model, const Source& lum, const Source& gait, double es_extension) {
+  const std::vector<MuscleOut> ms = right_muscles(lum, gait, es_extension);
+  for (const auto& m : ms) add_muscle(model, m, "knee_flexion_r");
+  for (MuscleOut m : ms) {  // the left side: mirror images
+    m.name = left(m.name);
+    for (PointOut& p : m.points) {
+      p.body = left(p.body);
+      p.location = mirror(p.location);
+      p.mirrored = true;
+    }
+    for (auto& w : m.wraps) w.object = left(w.object);
+    add_muscle(model, m, "knee_flexion_l");
+  }
+}
+
+// The seated model, for a given extension (m) of the ES insertion beyond the mean insertion.
+Model seated_model(const Source& lum, const Source& gait, double es_extension) {
+  Model model;
+  model.name = "seated_trunk_hip";
+  model.source_file = "make_seated_model";
+  add_bodies(model, lum, gait);
+  add_wrap_objects(model, lum, gait);
+  add_joints(model, lum, gait);
+  add_couplers(model);
+  add_muscles(model, lum, gait, es_extension);
+  compute_tree_structure(model);  // validates
+  return model;
 }
 
 }  // namespace
@@ -559,327 +864,6 @@ int main(int argc, char** argv) {
     // Arms hanging along the trunk, elbows at 90 deg, forearms forward (SPEC).
     const Source lum = load(ref + "/Model_Pose2Sim_muscles_flex.osim", {{"elbow_flex_r", 90}, {"elbow_flex_l", 90}});
     const Source gait = load(ref + "/gait2392_thelen2003muscle.osim", {});
-
-    // The document, for a given extension (m) of the ES insertion beyond the mean insertion.
-    auto build = [&](double es_extension) -> std::string {
-      pugi::xml_document doc;
-      auto decl = doc.append_child(pugi::node_declaration);
-      decl.append_attribute("version") = "1.0";
-      decl.append_attribute("encoding") = "UTF-8";
-      doc.append_child(pugi::node_comment)
-          .set_value(
-              " trunkfes seated trunk-hip model (SPEC section 1). Generated by tools/make_seated_model.cpp; "
-              "sources and choices: models/seated_trunk_hip.md ");
-      auto root = doc.append_child("OpenSimDocument");
-      root.append_attribute("Version") = "40000";
-      auto model = add(root, "Model", "seated_trunk_hip");
-      auto ground = add(model, "Ground", "ground");
-      add(ground, "WrapObjectSet", "wrapobjectset").append_child("objects");
-      text(model, "gravity", "0 -9.80665 0");
-      text(model, "credits",
-           "trunkfes project. Geometry from Delp et al. 1990 (gait2392, lower limb and hip muscles), "
-           "Christophy et al. 2012, Raabe & Chaudhari 2016 and Beaucage-Gauvreau et al. 2019 (lumbar spine, trunk "
-           "muscles, segment inertias), Holzbaur et al. 2005 / Rajagopal et al. 2016 (arms); muscle parameters and "
-           "method from Lambrecht et al. 2009.");
-      text(model, "publications",
-           "Lambrecht JM, Audu ML, Triolo RJ, Kirsch RF. Musculoskeletal model of trunk and hips for development of "
-           "seated-posture-control neuroprosthesis. J Rehabil Res Dev 2009;46(4):515-28.");
-      text(model, "length_units", "meters");
-      text(model, "force_units", "N");
-
-      // ---------------------------------------------------------- bodies
-      auto bodies = add(model, "BodySet", "bodyset").append_child("objects");
-      pugi::xml_node thorax_wraps, arm_components[2];
-      // Central segments lie on the sagittal plane: any lateral offset of a source mass centre
-      // (lumbar1 has 1.3 mm) and the lateral products of inertia are set to zero (symmetry).
-      auto central = [](BodySpec b) {
-        b.com.z() = 0.0;
-        b.inertia[4] = b.inertia[5] = 0.0;
-        return b;
-      };
-      pugi::xml_node pelvis_wraps, femur_wraps[2];
-      body(bodies, central(body_from(gait, "pelvis", "pelvis")), &pelvis_wraps);
-      for (const char* l : {"lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1"}) body(bodies, central(body_from(lum, l, l)));
-      body(bodies, central(body_from(lum, "torso", "thorax")), &thorax_wraps);
-      body(bodies, central(body_from(lum, "head", "head_neck")));
-      // Right-side segments from the sources; left ones are their mirror images.
-      const BodySpec arm_r = combine(lum, {"humerus_r", "ulna_r", "radius_r", "hand_r"}, "humerus_r", "arm_r");
-      Transform hand_point;  // the hand's mass centre with the forearm forward: the load point
-      hand_point.p = lum.express("hand_r", lum.model.bodies[lum.model.find_body("hand_r")].mass_center, "humerus_r");
-      const Body& pat = lum.model.bodies[lum.model.find_body("patella_r")];
-      const std::vector<BodySpec> right_legs = {body_from(gait, "femur_r", "femur_r"),
-                                                body_from(gait, "tibia_r", "tibia_r"),
-                                                {"patella_r", pat.mass, Vec3::Zero(), pat.inertia}};
-      for (int s = 0; s < 2; ++s) {
-        BodySpec arm = arm_r;
-        Transform hp = hand_point;
-        if (s == 1) {
-          arm = {"arm_l", arm_r.mass, mirror(arm_r.com), mirror_inertia(arm_r.inertia)};
-          hp = mirror(hand_point);
-        }
-        body(bodies, arm, nullptr, &arm_components[s]);
-        offset_frame(arm_components[s], "hand_load_point", "..", hp);
-      }
-      for (int s = 0; s < 2; ++s)
-        for (const BodySpec& b : right_legs)
-          body(bodies, s == 0 ? b : BodySpec{left(b.name), b.mass, mirror(b.com), mirror_inertia(b.inertia)},
-               b.name == "femur_r" ? &femur_wraps[s] : nullptr);
-      // Gluteus maximus and iliopsoas wrap cylinders, both sides.
-      {
-        const Vec3 hip_centre = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
-        for (const WrapCylinderSpec& w : kHipWraps)
-          for (int s = 0; s < 2; ++s) {
-            const bool pelvis = std::string(w.body) == "pelvis";
-            Vec3 centre = w.centre + (pelvis ? hip_centre : Vec3::Zero());
-            if (s == 1) centre = mirror(centre);
-            auto c = add(pelvis ? pelvis_wraps : femur_wraps[s], "WrapCylinder", std::string(w.name) + (s == 0 ? "_r" : "_l"));
-            text(c, "active", "true");
-            text(c, "xyz_body_rotation", "0 0 0");
-            text(c, "translation", vec(centre));
-            text(c, "quadrant", w.quadrant);  // x and y quadrants are their own mirror images
-            text(c, "radius", num(w.radius));
-            text(c, "length", num(w.length));
-          }
-      }
-      // LD wraps over the chest: the Pose2Sim Chest_r ellipsoid on the torso, and its mirror image.
-      {
-        auto find_wrap = [&]() -> const WrapObject& {
-          for (const WrapObject& o : lum.model.wrap_objects)
-            if (o.name == "Chest_r") return o;
-          throw std::runtime_error("no wrap object Chest_r");
-        };
-        const WrapObject& src = find_wrap();
-        for (int s = 0; s < 2; ++s) {
-          const Transform pose = s == 0 ? src.pose : mirror(src.pose);
-          auto e = add(thorax_wraps, "WrapEllipsoid", s == 0 ? "chest_r" : "chest_l");
-          text(e, "active", "true");
-          text(e, "xyz_body_rotation", vec(body_fixed_xyz_angles(pose.R)));
-          text(e, "translation", vec(pose.p));
-          text(e, "quadrant", (src.quadrant_sign > 0) == (s == 0) ? "+z" : "-z");
-          text(e, "dimensions", vec(src.dimensions));
-        }
-      }
-
-      // ----------------------------------------------------------- joints
-      auto joints = add(model, "JointSet", "jointset").append_child("objects");
-      const Vec3 hip_r = gait.model.joints[gait.model.find_joint("hip_r")].parent_offset.p;
-      const Vec3 mid_hip(hip_r.x(), hip_r.y(), 0.0);
-      Transform X_pelvis_hip;
-      X_pelvis_hip.p = mid_hip;
-      // Pelvic pitch about the line through both hip centres; anterior pitch positive (about -z).
-      custom_joint(joints, "seat_pelvis", "ground", Transform{}, "pelvis", X_pelvis_hip,
-                   {{"pelvic_pitch", 0.0, -45 * kDeg, 45 * kDeg, false}},
-                   {Axis{-Vec3::UnitZ(), "pelvic_pitch"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                    Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
-      // Lumbar levels: frames from the Pose2Sim lumbar model, coordinates in the SPEC's signs.
-      const Level& l5s1 = kLevels[0];
-      for (const Level& L : kLevels) {
-        const Joint& src = lum.model.joints[lum.model.find_joint(L.source)];
-        const std::string parent_src = lum.model.bodies[src.parent_body].name;
-        // Parent frame re-expressed in our parent body (the sacrum is part of our pelvis).
-        Transform X_PF = src.parent_offset;
-        X_PF.p = lum.express(parent_src, src.parent_offset.p, kOurFrameSource.at(L.parent));
-        // L5-S1 ranges allow the whole posture grid with margin; coupled levels scale with their ratio.
-        const std::string j = L.joint;
-        const double fr = 15 * kDeg * L.flexion / l5s1.flexion, lr = 6 * kDeg * L.lateral / l5s1.lateral,
-                     ar = 6 * kDeg * L.axial / l5s1.axial;
-        custom_joint(joints, j, L.parent, X_PF, L.child, src.child_offset,
-                     {{j + "_flexion", 0, -fr, fr, false},
-                      {j + "_lateral_bending", 0, -lr, lr, false},
-                      {j + "_axial_rotation", 0, -ar, ar, false}},
-                     {Axis{-Vec3::UnitZ(), j + "_flexion"}, Axis{Vec3::UnitX(), j + "_lateral_bending"},
-                      Axis{Vec3::UnitY(), j + "_axial_rotation"}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                      Axis{Vec3::UnitZ(), ""}});
-      }
-      {
-        const Joint& neck = lum.model.joints[lum.model.find_joint("head_torso")];
-        weld_joint(joints, "neck", "thorax", neck.parent_offset, "head_neck", neck.child_offset);
-        const Joint& sh = lum.model.joints[lum.model.find_joint("acromial_r")];
-        weld_joint(joints, "shoulder_r", "thorax", sh.parent_offset, "arm_r", sh.child_offset);
-        weld_joint(joints, "shoulder_l", "thorax", mirror(sh.parent_offset), "arm_l", mirror(sh.child_offset));
-      }
-      {
-        const Joint& hip = gait.model.joints[gait.model.find_joint("hip_r")];
-        const Joint& knee = gait.model.joints[gait.model.find_joint("knee_r")];
-        // Patella welded to the tibia where gait2392 inserts rectus femoris at the nominal knee angle.
-        const PathPoint& ins = gait.muscle("rect_fem_r").points.back();
-        Transform X_TP;
-        for (int a = 0; a < 3; ++a) X_TP.p[a] = ins.functions[a]->value(-kKneeFlexionDeg * kDeg);
-        for (int m = 0; m < 2; ++m) {
-          const std::string s = m == 0 ? "r" : "l";
-          auto side = [&](const Transform& X) { return m == 0 ? X : mirror(X); };
-          Transform X_GF;
-          X_GF.p = hip.parent_offset.p - mid_hip;
-          // Rotations about z (flexion) are their own mirror image.
-          custom_joint(joints, "seat_femur_" + s, "ground", side(X_GF), "femur_" + s, side(hip.child_offset),
-                       {{"femur_angle_" + s, kFemurAngleDeg * kDeg, 0, 120 * kDeg, true}},
-                       {Axis{Vec3::UnitZ(), "femur_angle_" + s}, Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""},
-                        Axis{Vec3::UnitX(), ""}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitZ(), ""}});
-          custom_joint(
-              joints, "knee_" + s, "femur_" + s, side(knee.parent_offset), "tibia_" + s, side(knee.child_offset),
-              {{"knee_flexion_" + s, kKneeFlexionDeg * kDeg, -10 * kDeg, 120 * kDeg, true}},
-              {Axis{-Vec3::UnitZ(), "knee_flexion_" + s}, Axis{Vec3::UnitY(), ""}, Axis{Vec3::UnitX(), ""},
-               Axis{knee.translation[0].axis, "knee_flexion_" + s, knee.translation[0].function.get()},
-               Axis{knee.translation[1].axis, "knee_flexion_" + s, knee.translation[1].function.get()}, Axis{Vec3::UnitZ(), ""}});
-          weld_joint(joints, "patellar_" + s, "tibia_" + s, side(X_TP), "patella_" + s, Transform{});
-        }
-      }
-
-      // ------------------------------------------------------ couplers
-      auto constraints = add(model, "ConstraintSet", "constraintset").append_child("objects");
-      for (const Level& L : kLevels) {
-        if (&L == &l5s1) continue;
-        const struct {
-          const char* dof;
-          double ratio;
-        } dofs[3] = {{"_flexion", L.flexion / l5s1.flexion},
-                     {"_lateral_bending", L.lateral / l5s1.lateral},
-                     {"_axial_rotation", L.axial / l5s1.axial}};
-        for (const auto& d : dofs) {
-          auto c = add(constraints, "CoordinateCouplerConstraint", std::string(L.joint) + d.dof + "_rhythm");
-          text(c, "isEnforced", "true");
-          linear(c.append_child("coupled_coordinates_function"), d.ratio, 0.0, "function");
-          text(c, "independent_coordinate_names", std::string("L5_S1") + d.dof);
-          text(c, "dependent_coordinate_name", std::string(L.joint) + d.dof);
-          text(c, "scale_factor", "1");
-        }
-      }
-
-      // ------------------------------------------------------- muscles
-      auto forces = add(model, "ForceSet", "forceset").append_child("objects");
-      {
-        const char side = 'r';
-        const std::string s(1, side);
-        std::vector<MuscleOut> ms;
-        // Erector spinae: net line of the fascicles that span pelvis to thorax
-        // (longissimus thoracis pars thoracis, iliocostalis lumborum pars thoracis),
-        // through their Fmax-weighted mean points on L4, L3, L2 and thorax, with via
-        // points on L1 and the thorax at T12 (with_spine_vias). Tuned (see
-        // models/seated_trunk_hip.md): the origin is the mean of the sacral
-        // attachments (longissimus to the sacrum) and there is no via point on L5,
-        // so the line crosses L5-S1 from well below the joint and its moment arm
-        // falls with flexion, as the reference study's wrap objects made it.
-        const SpineHeights h = spine_heights(lum);
-        auto ground_of = [&](const std::string& b, const Vec3& x) { return lum.pose(kOurFrameSource.at(b)).apply(x); };
-        {
-          auto pts = weighted_points(lum, names_with_prefix(lum, {"LTpT_", "IL_R"}, side));
-          std::vector<std::string> sacral;  // fascicles whose origin is on the sacrum
-          for (const auto& n : names_with_prefix(lum, {"LTpT_", "IL_R"}, side))
-            if (lum.model.bodies[lum.muscle(n).points.front().body].name == "sacrum") sacral.push_back(n);
-          pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
-          // The line of action runs through the muscle's belly, behind the attachment points on the
-          // transverse processes and ribs: the whole line is moved kErectorSpinaeBellyOffset
-          // posterior (ground -x at the neutral posture; issue 10, imaging moment arms).
-          std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
-          for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"})
-            line.push_back({b, ground_of(b, pts.at(b)) - kErectorSpinaeBellyOffset * Vec3::UnitX()});
-          MuscleOut es{"ES_" + s, &params("ES"), with_spine_vias(lum, line, {{"lumbar1", h.L1}, {"thorax", h.T12}}), {}};
-          // The insertion: along the mean line beyond T12 (rigid on the thorax), `es_extension` beyond
-          // the mean insertion (placed in main: ES's operating point upright).
-          const Vec3 t12 = ground_of("thorax", es.points[es.points.size() - 2].location);
-          const Vec3 dir = (line.back().second - t12).normalized();
-          es.points.back().location = lum.pose("torso").inverse().apply(line.back().second + es_extension * dir);
-          ms.push_back(es);
-        }
-        // Latissimus dorsi: lateral part from the iliac crest; medial part from
-        // the thoracolumbar fascia (pelvis, then via the lumbar spinous
-        // processes), both to the humerus over the chest ellipsoid.
-        {
-          const auto lat = weighted_points(lum, {"LD_Il_" + s});
-          ms.push_back({"LD1_" + s,
-                        &params("LD1"),
-                        {{"pelvis", lat.at("pelvis")}, {"arm_" + s, lat.at("arm_" + s)}},
-                        {WrapUse{"chest_" + s}}});
-          MuscleOut med{"LD2_" + s, &params("LD2"), {}, {WrapUse{"chest_" + s}}};
-          const auto l5 = weighted_points(lum, {"LD_L5_" + s});
-          const Source& L = lum;
-          med.points.push_back({"pelvis", L.express("lumbar5", l5.at("lumbar5"), "pelvis")});
-          for (const char* lv : {"L3", "L1"}) {
-            const auto p = weighted_points(lum, {std::string("LD_") + lv + "_" + s});
-            const std::string body = std::string("lumbar") + lv[1];
-            med.points.push_back({body, p.at(body)});
-          }
-          const auto ins = weighted_points(lum, names_with_prefix(lum, {"LD_L"}, side));
-          med.points.push_back({"arm_" + s, ins.at("arm_" + s)});
-          ms.push_back(med);
-        }
-        // Rectus abdominis: pubis to the lower ribs, held to the abdominal wall by via points on
-        // L5, L3 and L1 at its neutral line (a straight line would bowstring forward in flexion;
-        // the Pose2Sim model holds it with its massless Abdomen body, which this model does not have).
-        {
-          const auto p = weighted_points(lum, {"rect_abd_" + s});
-          const std::vector<std::pair<std::string, Vec3>> line = {{"pelvis", ground_of("pelvis", p.at("pelvis"))},
-                                                                  {"thorax", ground_of("thorax", p.at("thorax"))}};
-          ms.push_back({"RA_" + s,
-                        &params("RA"),
-                        with_spine_vias(lum, line, {{"lumbar5", h.L5}, {"lumbar3", h.L3}, {"lumbar1", h.L1}}),
-                        {}});
-        }
-        // Obliques: the Fmax-weighted mean line of their fascicles, optimal length at neutral (SPEC).
-        for (const char* ob : {"EO", "IO"}) {
-          const auto& prm = params(ob);
-          const auto [lo, hi] = mean_line(lum, names_with_prefix(lum, {std::string(ob)}, side),
-                                          prm.tendon_slack_length + prm.optimal_fiber_length, "pelvis", "thorax");
-          ms.push_back({std::string(ob) + "_" + s, &prm, {{"pelvis", lo}, {"thorax", hi}}, {}});
-        }
-        // Quadratus lumborum: the iliac-crest-to-12th-rib fascicles.
-        {
-          const auto p = weighted_points(lum, names_with_prefix(lum, {"QL_ant_I_"}, side));
-          ms.push_back({"QL_" + s, &params("QL"), {{"pelvis", p.at("pelvis")}, {"thorax", p.at("thorax")}}, {}});
-        }
-        // Hip muscles (Delp 1990).
-        for (const auto& [src, ours] : std::vector<std::pair<std::string, std::string>>{{"glut_max1", "G1"},
-                                                                                        {"glut_max2", "G2"},
-                                                                                        {"glut_max3", "G3"},
-                                                                                        {"add_mag3", "AM"},
-                                                                                        {"semimem", "SM"},
-                                                                                        {"semiten", "ST"},
-                                                                                        {"bifemlh", "BF"},
-                                                                                        {"rect_fem", "RF"},
-                                                                                        {"sar", "SA"},
-                                                                                        {"iliacus", "IL"}})
-          ms.push_back(delp_muscle(gait, src, ours, side));
-        // Psoas major: one line from L3 (mean origin of the Pose2Sim L3 fascicles)
-        // over the pelvic brim to the lesser trochanter (gait2392 psoas after its lumbar origin).
-        {
-          MuscleOut pm = delp_muscle(gait, "psoas", "PM", side);
-          const auto o = weighted_points(lum, names_with_prefix(lum, {"Ps_L3_"}, side));
-          pm.points.front() = {"lumbar3", o.at("lumbar3")};
-          ms.push_back(pm);
-        }
-        // The iliopsoas goes over the femoral head wrap instead of Delp's via point on the front of
-        // the femoral neck (which passes in front of the brim point past 100 deg and turns the line
-        // into an extensor); then every hip wrap on the segment crossing the hip.
-        for (MuscleOut& m : ms) {
-          const std::string seg = m.name.substr(0, m.name.size() - 2);
-          if (seg == "IL" || seg == "PM") {
-            auto first_femoral =
-                std::find_if(m.points.begin(), m.points.end(), [&](const PointOut& p) { return p.body == "femur_" + s; });
-            if (first_femoral == m.points.end() || first_femoral + 1 == m.points.end())
-              throw std::runtime_error(m.name + ": expected two femoral points");
-            m.points.erase(first_femoral);
-          }
-          for (const auto& [muscle, wrap] : kHipWrapUse)
-            if (seg == muscle) m.wraps.push_back({std::string(wrap) + "_" + s, 2, 3});
-        }
-        for (const auto& m : ms) write_muscle(forces, m, "knee_flexion_r");
-        for (MuscleOut m : ms) {  // the left side: mirror images
-          m.name = left(m.name);
-          for (PointOut& p : m.points) {
-            p.body = left(p.body);
-            p.location = mirror(p.location);
-            p.mirrored = true;
-          }
-          for (auto& w : m.wraps) w.object = left(w.object);
-          write_muscle(forces, m, "knee_flexion_l");
-        }
-      }
-
-      std::ostringstream out;
-      doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
-      return out.str();
-    };
-
     // Where ES works on its force-length curve. The mean fascicle line is shorter than the SPEC's
     // tendon slack length, so the insertion must be placed, and that sets the operating range. It
     // is placed so that, upright, ES has the normalised fibre length its source fascicles have at
@@ -899,7 +883,8 @@ int main(int argc, char** argv) {
       }
       return sum / weight;
     }();
-    const Model first = read_osim_string(build(0.0), "first pass");
+    // The first pass goes through the file text, so that it measures the model the file holds.
+    const Model first = read_osim_string(osim_text(seated_model(lum, gait, 0.0), kCredits, kPublications), "first pass");
     KinematicsWorkspace kin = make_kinematics_workspace(first);
     // The lumbar spine at its neutral posture (every lumbar angle zero), as the source's neutral
     // posture is; the ES line does not cross the hips.
@@ -913,7 +898,7 @@ int main(int argc, char** argv) {
                  height = es.optimal_fiber_length * std::sin(es.pennation_angle_deg * kDeg);
     const double extension = es.tendon_slack_length + std::sqrt(fiber * fiber - height * height) - path.length;
     std::cout << "ES source fascicles: normalised fibre length " << source_fiber_length << " at neutral\n";
-    write_file_atomically(argv[2], build(extension));
+    write_osim_file(seated_model(lum, gait, extension), argv[2], kCredits, kPublications);
     std::cout << "wrote " << argv[2] << "\n";
   } catch (const std::exception& e) {
     std::cerr << "make_seated_model: " << e.what() << "\n";

@@ -345,8 +345,8 @@ std::string osim_text(const Model& m, const std::string& credits, const std::str
   return out.str();
 }
 
-void write_osim_file(const Model& model, const std::string& path, const std::string& credits) {
-  write_file_atomically(path, osim_text(model, credits));
+void write_osim_file(const Model& model, const std::string& path, const std::string& credits, const std::string& publications) {
+  write_file_atomically(path, osim_text(model, credits, publications));
 }
 
 }  // namespace trunkfes

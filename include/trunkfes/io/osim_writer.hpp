@@ -19,6 +19,7 @@ namespace trunkfes {
 std::string osim_text(const Model& model, const std::string& credits, const std::string& publications = "");
 
 // Atomic (temporary file, then rename); throws OutputError naming the path.
-void write_osim_file(const Model& model, const std::string& path, const std::string& credits);
+void write_osim_file(const Model& model, const std::string& path, const std::string& credits,
+                     const std::string& publications = "");
 
 }  // namespace trunkfes
