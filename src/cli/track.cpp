@@ -11,17 +11,71 @@
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
+namespace {
+
+struct TrackOptions {
+  std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
+  int case_id = 1, threads = 0;
+  bool degrees = false, radians = false;
+};
+
+// The motion's angle unit: its header's inDegrees line, or --degrees/--radians (which must agree
+// with a header that has one); none when neither says.
+std::optional<AngleUnit> motion_angle_unit(const StorageTable& table, const TrackOptions& o) {
+  std::optional<AngleUnit> angles;
+  if (table.units_declared) angles = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  if (o.degrees || o.radians) {
+    if (table.units_declared && table.in_degrees != o.degrees)
+      throw UsageError(o.motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but " +
+                       (o.degrees ? "--degrees" : "--radians") + " was given");
+    angles = o.degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  }
+  return angles;
+}
+
+// Prints the frames as a table and returns them as the .sto file's rows (angles in degrees).
+std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std::string& motion) {
+  const double d = 180.0 / M_PI;
+  const std::size_t nch = t.c.channels.size();
+  std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << motion << "\n";
+  std::cout << std::fixed << std::setprecision(3) << std::right;
+  std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll"
+            << "  holdable" << std::setw(10) << "load N";
+  std::vector<int> width;  // a channel's column: its name, at least 6 wide
+  for (const auto& ch : t.c.channels) width.push_back(std::max<int>(6, static_cast<int>(ch.name.size())));
+  for (std::size_t k = 0; k < nch; ++k) std::cout << " " << std::setw(width[k]) << t.c.channels[k].name;
+  std::cout << "\n";
+  std::vector<std::vector<double>> rows;
+  int holdable = 0;
+  for (std::size_t f = 0; f < t.frames.size(); ++f) {
+    const PostureSolution& s = t.frames[f];
+    holdable += s.feasible;
+    std::cout << std::setw(10) << t.time[f] << std::setw(9) << s.trunk_pitch * d + 0.0 << std::setw(9) << s.trunk_roll * d + 0.0
+              << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
+    for (std::size_t k = 0; k < nch; ++k) {
+      std::cout << " " << std::setw(width[k]);
+      if (s.feasible)
+        std::cout << s.excitation[static_cast<Eigen::Index>(k)];
+      else
+        std::cout << "-";
+    }
+    std::cout << "\n";
+    // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").
+    std::vector<double> row = {t.time[f], s.trunk_pitch * d, s.trunk_roll * d, s.feasible ? 1.0 : 0.0, s.max_load};
+    for (std::size_t k = 0; k < nch; ++k) row.push_back(s.feasible ? s.excitation[static_cast<Eigen::Index>(k)] : 0.0);
+    rows.push_back(row);
+  }
+  std::cout << holdable << " of " << t.frames.size() << " frames holdable\n";
+  return rows;
+}
+
+}  // namespace
 
 void add_track(CLI::App& app) {
   auto* cmd = app.add_subcommand("track",
                                  "Evaluate a recorded trunk motion (.sto/.mot) frame by frame: holdable or not, "
                                  "excitations, maximum hand load");
-  struct Options {
-    std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
-    int case_id = 1, threads = 0;
-    bool degrees = false, radians = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<TrackOptions>();
   cmd->add_option("MOTION", o->motion,
                   "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
                   "coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")
@@ -38,51 +92,15 @@ void add_track(CLI::App& app) {
   cmd->callback([o] {
     if (!o->out.empty()) check_output_file(o->out);  // before the work
     StorageTable table = read_storage_file(o->motion);
-    std::optional<AngleUnit> angles;
-    if (table.units_declared) angles = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
-    if (o->degrees || o->radians) {
-      if (table.units_declared && table.in_degrees != o->degrees)
-        throw UsageError(o->motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but " +
-                         (o->degrees ? "--degrees" : "--radians") + " was given");
-      angles = o->degrees ? AngleUnit::Degrees : AngleUnit::Radians;
-    }
+    const std::optional<AngleUnit> angles = motion_angle_unit(table, *o);
     const StudyDefinition study = read_study_file(o->study);
     const Model model = load_model(study.model_path);
     print_model_warnings(model.warnings);
     const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
     const TrackedMotion t =
         track_motion(model, study, o->case_id, motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
+    const std::vector<std::vector<double>> rows = print_frames(t, o->motion);
     const double d = 180.0 / M_PI;
-    const std::size_t nch = t.c.channels.size();
-    std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << o->motion << "\n";
-    std::cout << std::fixed << std::setprecision(3) << std::right;
-    std::cout << std::setw(10) << "time" << std::setw(9) << "pitch" << std::setw(9) << "roll"
-              << "  holdable" << std::setw(10) << "load N";
-    std::vector<int> width;  // a channel's column: its name, at least 6 wide
-    for (const auto& ch : t.c.channels) width.push_back(std::max<int>(6, static_cast<int>(ch.name.size())));
-    for (std::size_t k = 0; k < nch; ++k) std::cout << " " << std::setw(width[k]) << t.c.channels[k].name;
-    std::cout << "\n";
-    std::vector<std::vector<double>> rows;
-    int holdable = 0;
-    for (std::size_t f = 0; f < t.frames.size(); ++f) {
-      const PostureSolution& s = t.frames[f];
-      holdable += s.feasible;
-      std::cout << std::setw(10) << t.time[f] << std::setw(9) << s.trunk_pitch * d + 0.0 << std::setw(9) << s.trunk_roll * d + 0.0
-                << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
-      for (std::size_t k = 0; k < nch; ++k) {
-        std::cout << " " << std::setw(width[k]);
-        if (s.feasible)
-          std::cout << s.excitation[static_cast<Eigen::Index>(k)];
-        else
-          std::cout << "-";
-      }
-      std::cout << "\n";
-      // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").
-      std::vector<double> row = {t.time[f], s.trunk_pitch * d, s.trunk_roll * d, s.feasible ? 1.0 : 0.0, s.max_load};
-      for (std::size_t k = 0; k < nch; ++k) row.push_back(s.feasible ? s.excitation[static_cast<Eigen::Index>(k)] : 0.0);
-      rows.push_back(row);
-    }
-    std::cout << holdable << " of " << t.frames.size() << " frames holdable\n";
     if (t.from_coordinates) {
       std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
                    "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "

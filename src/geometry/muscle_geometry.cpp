@@ -47,6 +47,90 @@ void remove_wrap_nodes(std::vector<PathNode>& nodes, int wrap) {
 // tries every segment of its point range; a segment passing through the
 // object wins at once, otherwise the constrained wrap that lengthens the path
 // least. With two or more wraps the pass is repeated until the length settles.
+// The nodes between which wrap `pw` may act: those of the first and last active path points in
+// its range (OpenSim's PathWrap range); false when there are none.
+bool wrap_node_range(const Muscle& mu, const PathWrap& pw, const std::vector<double>& q, const MusclePath& path, int& start,
+                     int& end) {
+  const int npoints = static_cast<int>(mu.points.size());
+  const int first = pw.range_begin < 1 ? 0 : std::min(pw.range_begin - 1, npoints - 1);
+  const int last = pw.range_end < 1 ? npoints - 1 : std::min(pw.range_end - 1, npoints - 1);
+  int smp = -1, emp = -1;
+  for (int j = first; j <= last; ++j)
+    if (point_active(mu.points[j], q)) {
+      smp = j;
+      break;
+    }
+  for (int j = last; j >= first; --j)
+    if (point_active(mu.points[j], q)) {
+      emp = j;
+      break;
+    }
+  if (smp < 0 || emp < 0) return false;
+  start = end = -1;
+  for (std::size_t j = 0; j < path.nodes.size(); ++j) {
+    if (path.nodes[j].point == smp) start = static_cast<int>(j);
+    if (path.nodes[j].point == emp) end = static_cast<int>(j);
+  }
+  return start >= 0 && end >= 0;
+}
+
+// Wrap w's step of a pass: its old contact nodes removed, then its two tangent points inserted on
+// the segment where it wraps (the one where wrapping is mandatory, else the one it lengthens
+// least). The wrap's state goes into `path`, the pass's status of it into `pass_status`.
+void apply_wrap(const Model& model, const KinematicsWorkspace& kin, const Muscle& mu, int w, MusclePath& path,
+                WrapStatus& pass_status) {
+  pass_status = WrapStatus::NoWrap;
+  remove_wrap_nodes(path.nodes, w);
+  path.wrap_active[w] = 0;
+  path.wrap_status[w] = WrapStatus::NoWrap;
+  path.wrap_cut_by_ends[w] = 0;
+  path.wrap_direction[w] = 0;
+  const PathWrap& pw = mu.wraps[w];
+  const WrapObject& wo = model.wrap_objects[pw.wrap_object];
+  int start = -1, end = -1;
+  if (!wo.active || !wrap_node_range(mu, pw, kin.q, path, start, end)) return;
+  const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
+  const Transform X_WG = X_GW.inverse();
+  WrapSegmentResult best;
+  int best_at = -1;
+  double min_change = std::numeric_limits<double>::infinity();
+  for (int pt1 = start; pt1 < end; ++pt1) {
+    const PathNode& a = path.nodes[pt1];
+    const PathNode& b = path.nodes[pt1 + 1];
+    if (a.wrap >= 0 && a.wrap == b.wrap) continue;  // the two contact points of another wrap
+    const Vec3 pa = X_WG.apply(a.position), pb = X_WG.apply(b.position);
+    const WrapSegmentResult r = wrap_segment(wo, pa, pb);
+    pass_status = r.status;
+    path.wrap_status[w] = r.status;
+    if (r.beyond_ends) path.wrap_cut_by_ends[w] = 1;
+    if (r.status == WrapStatus::Mandatory) {
+      best = r;
+      best_at = pt1;
+      break;
+    }
+    if (r.status == WrapStatus::Wrapped) {
+      const double change = (r.tangent1 - pa).norm() + r.arc_length + (pb - r.tangent2).norm() - (pb - pa).norm();
+      if (change < min_change) {
+        min_change = change;
+        best = r;
+        best_at = pt1;
+      }
+    }
+  }
+  if (best_at < 0) return;
+  path.wrap_status[w] = best.status;
+  path.wrap_direction[w] = static_cast<signed char>(best.direction);
+  PathNode t1, t2;
+  t1.position = X_GW.apply(best.tangent1);
+  t2.position = X_GW.apply(best.tangent2);
+  t1.body = t2.body = wo.body;
+  t1.wrap = t2.wrap = w;
+  t1.wrap_start = true;
+  t1.arc_to_next = best.arc_length;
+  path.nodes.insert(path.nodes.begin() + best_at + 1, {t1, t2});
+  path.wrap_active[w] = 1;
+}
+
 void apply_wraps(const Model& model, const KinematicsWorkspace& kin, const Muscle& mu, MusclePath& path) {
   const int nw = static_cast<int>(mu.wraps.size());
   std::vector<int>& order = path.wrap_order;
@@ -56,80 +140,8 @@ void apply_wraps(const Model& model, const KinematicsWorkspace& kin, const Muscl
   result.assign(static_cast<std::size_t>(nw), WrapStatus::NoWrap);
   const int max_passes = nw < 2 ? 1 : 8;
   double last_length = std::numeric_limits<double>::infinity();
-  const int npoints = static_cast<int>(mu.points.size());
   for (int pass = 0; pass < max_passes; ++pass) {
-    for (int ii = 0; ii < nw; ++ii) {
-      const int w = order[ii];
-      result[ii] = WrapStatus::NoWrap;
-      remove_wrap_nodes(path.nodes, w);
-      path.wrap_active[w] = 0;
-      path.wrap_status[w] = WrapStatus::NoWrap;
-      path.wrap_cut_by_ends[w] = 0;
-      path.wrap_direction[w] = 0;
-      const PathWrap& pw = mu.wraps[w];
-      const WrapObject& wo = model.wrap_objects[pw.wrap_object];
-      if (!wo.active) continue;
-      const int first = pw.range_begin < 1 ? 0 : std::min(pw.range_begin - 1, npoints - 1);
-      const int last = pw.range_end < 1 ? npoints - 1 : std::min(pw.range_end - 1, npoints - 1);
-      int smp = -1, emp = -1;
-      for (int j = first; j <= last; ++j)
-        if (point_active(mu.points[j], kin.q)) {
-          smp = j;
-          break;
-        }
-      for (int j = last; j >= first; --j)
-        if (point_active(mu.points[j], kin.q)) {
-          emp = j;
-          break;
-        }
-      if (smp < 0 || emp < 0) continue;
-      int start = -1, end = -1;
-      for (std::size_t j = 0; j < path.nodes.size(); ++j) {
-        if (path.nodes[j].point == smp) start = static_cast<int>(j);
-        if (path.nodes[j].point == emp) end = static_cast<int>(j);
-      }
-      if (start < 0 || end < 0) continue;
-      const Transform X_GW = kin.body_in_ground[wo.body] * wo.pose;
-      const Transform X_WG = X_GW.inverse();
-      WrapSegmentResult best;
-      int best_at = -1;
-      double min_change = std::numeric_limits<double>::infinity();
-      for (int pt1 = start; pt1 < end; ++pt1) {
-        const PathNode& a = path.nodes[pt1];
-        const PathNode& b = path.nodes[pt1 + 1];
-        if (a.wrap >= 0 && a.wrap == b.wrap) continue;  // the two contact points of another wrap
-        const Vec3 pa = X_WG.apply(a.position), pb = X_WG.apply(b.position);
-        const WrapSegmentResult r = wrap_segment(wo, pa, pb);
-        result[ii] = r.status;
-        path.wrap_status[w] = r.status;
-        if (r.beyond_ends) path.wrap_cut_by_ends[w] = 1;
-        if (r.status == WrapStatus::Mandatory) {
-          best = r;
-          best_at = pt1;
-          break;
-        }
-        if (r.status == WrapStatus::Wrapped) {
-          const double change = (r.tangent1 - pa).norm() + r.arc_length + (pb - r.tangent2).norm() - (pb - pa).norm();
-          if (change < min_change) {
-            min_change = change;
-            best = r;
-            best_at = pt1;
-          }
-        }
-      }
-      if (best_at < 0) continue;
-      path.wrap_status[w] = best.status;
-      path.wrap_direction[w] = static_cast<signed char>(best.direction);
-      PathNode t1, t2;
-      t1.position = X_GW.apply(best.tangent1);
-      t2.position = X_GW.apply(best.tangent2);
-      t1.body = t2.body = wo.body;
-      t1.wrap = t2.wrap = w;
-      t1.wrap_start = true;
-      t1.arc_to_next = best.arc_length;
-      path.nodes.insert(path.nodes.begin() + best_at + 1, {t1, t2});
-      path.wrap_active[w] = 1;
-    }
+    for (int ii = 0; ii < nw; ++ii) apply_wrap(model, kin, mu, order[ii], path, result[ii]);
     const double len = path_length(path.nodes);
     if (std::abs(len - last_length) < 1e-12) break;
     last_length = len;

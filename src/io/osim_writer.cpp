@@ -240,6 +240,96 @@ void write_muscle(pugi::xml_node objs, const Model& m, const Muscle& mu) {
   }
 }
 
+// Offset frames per body: the model's named frames, and those moving path points need.
+std::map<int, std::vector<ExtraFrame>> offset_frames(const Model& m) {
+  std::map<int, std::vector<ExtraFrame>> frames;
+  for (const Frame& f : m.frames) frames[f.body].push_back({frame_leaf(f), f.pose});
+  for (const Muscle& mu : m.muscles)
+    for (const PathPoint& p : mu.points)
+      if (p.kind == PathPointKind::Moving && !is_identity(p.frame) && !named_frame_of(m, p))
+        frames[p.body].push_back({point_frame_name(m, mu, p), p.frame});
+  return frames;
+}
+
+void write_bodies(pugi::xml_node model, const Model& m) {
+  std::map<int, std::vector<ExtraFrame>> frames = offset_frames(m);
+  pugi::xml_node bodies = model.append_child("BodySet");
+  bodies.append_attribute("name") = "bodyset";
+  pugi::xml_node bobjs = bodies.append_child("objects");
+  for (std::size_t b = 1; b < m.bodies.size(); ++b) {
+    const Body& body = m.bodies[b];
+    pugi::xml_node n = bobjs.append_child("Body");
+    n.append_attribute("name") = body.name.c_str();
+    text_child(n, "mass", num(body.mass));
+    text_child(n, "mass_center", vec(body.mass_center));
+    text_child(n, "inertia", nums({body.inertia.begin(), body.inertia.end()}));
+    pugi::xml_node comps = n.append_child("components");
+    for (const ExtraFrame& f : frames[static_cast<int>(b)]) write_offset_frame(comps, f.name, "..", f.pose);
+    write_wrap_objects(n, m, static_cast<int>(b));
+  }
+  if (!frames[0].empty()) {  // frames on ground live in the model's components
+    pugi::xml_node comps = model.append_child("components");
+    for (const ExtraFrame& f : frames[0]) write_offset_frame(comps, f.name, "/ground", f.pose);
+  }
+}
+
+void write_coordinates(pugi::xml_node joint, const Model& m, const Joint& j) {
+  pugi::xml_node coords = joint.append_child("coordinates");
+  for (int c : j.coordinates) {
+    const Coordinate& co = m.coordinates[c];
+    pugi::xml_node cn = coords.append_child("Coordinate");
+    cn.append_attribute("name") = co.name.c_str();
+    text_child(cn, "default_value", num(co.default_value));
+    text_child(cn, "default_speed_value", "0");
+    if (co.range_min > -1e299 && co.range_max < 1e299) text_child(cn, "range", num(co.range_min) + " " + num(co.range_max));
+    text_child(cn, "clamped", co.clamped ? "true" : "false");
+    text_child(cn, "locked", co.locked ? "true" : "false");
+    text_child(cn, "prescribed", co.prescribed ? "true" : "false");
+  }
+}
+
+// Every joint with coordinates or moving axes as a CustomJoint, every other as a WeldJoint.
+void write_joints(pugi::xml_node model, const Model& m) {
+  pugi::xml_node joints = model.append_child("JointSet");
+  joints.append_attribute("name") = "jointset";
+  pugi::xml_node jobjs = joints.append_child("objects");
+  for (const Joint& j : m.joints) {
+    const bool weld = j.coordinates.empty() &&
+                      std::none_of(j.rotation.begin(), j.rotation.end(), [](const auto& a) { return bool(a.function); }) &&
+                      std::none_of(j.translation.begin(), j.translation.end(), [](const auto& a) { return bool(a.function); });
+    pugi::xml_node n = jobjs.append_child(weld ? "WeldJoint" : "CustomJoint");
+    n.append_attribute("name") = j.name.c_str();
+    const std::string pf = (j.parent_body == 0 ? std::string("ground") : m.bodies[j.parent_body].name) + "_offset";
+    const std::string cf = m.bodies[j.child_body].name + "_offset";
+    text_child(n, "socket_parent_frame", pf);
+    text_child(n, "socket_child_frame", cf);
+    write_coordinates(n, m, j);
+    pugi::xml_node fr = n.append_child("frames");
+    write_offset_frame(fr, pf, body_path(m, j.parent_body), j.parent_offset);
+    write_offset_frame(fr, cf, body_path(m, j.child_body), j.child_offset);
+    if (!weld) {
+      pugi::xml_node st = n.append_child("SpatialTransform");
+      write_transform_axes(st, m, j.rotation, "rotation");
+      write_transform_axes(st, m, j.translation, "translation");
+    }
+  }
+}
+
+void write_couplers(pugi::xml_node model, const Model& m) {
+  pugi::xml_node cons = model.append_child("ConstraintSet");
+  cons.append_attribute("name") = "constraintset";
+  pugi::xml_node cobjs = cons.append_child("objects");
+  for (const CouplerConstraint& c : m.couplers) {
+    pugi::xml_node n = cobjs.append_child("CoordinateCouplerConstraint");
+    n.append_attribute("name") = c.name.c_str();
+    text_child(n, "isEnforced", "true");
+    write_function(n.append_child("coupled_coordinates_function"), *c.function);
+    text_child(n, "independent_coordinate_names", m.coordinates[c.independent].name);
+    text_child(n, "dependent_coordinate_name", m.coordinates[c.dependent].name);
+    text_child(n, "scale_factor", num(c.scale_factor));
+  }
+}
+
 }  // namespace
 
 std::string osim_text(const Model& m, const std::string& credits, const std::string& publications) {
@@ -259,87 +349,13 @@ std::string osim_text(const Model& m, const std::string& credits, const std::str
   text_child(model, "gravity", vec(m.gravity));
   text_child(model, "length_units", "meters");
   text_child(model, "force_units", "N");
-
-  // Offset frames per body: the model's named frames, and those moving path points need.
-  std::map<int, std::vector<ExtraFrame>> frames;
-  for (const Frame& f : m.frames) frames[f.body].push_back({frame_leaf(f), f.pose});
-  for (const Muscle& mu : m.muscles)
-    for (const PathPoint& p : mu.points)
-      if (p.kind == PathPointKind::Moving && !is_identity(p.frame) && !named_frame_of(m, p))
-        frames[p.body].push_back({point_frame_name(m, mu, p), p.frame});
-
-  pugi::xml_node bodies = model.append_child("BodySet");
-  bodies.append_attribute("name") = "bodyset";
-  pugi::xml_node bobjs = bodies.append_child("objects");
-  for (std::size_t b = 1; b < m.bodies.size(); ++b) {
-    const Body& body = m.bodies[b];
-    pugi::xml_node n = bobjs.append_child("Body");
-    n.append_attribute("name") = body.name.c_str();
-    text_child(n, "mass", num(body.mass));
-    text_child(n, "mass_center", vec(body.mass_center));
-    text_child(n, "inertia", nums({body.inertia.begin(), body.inertia.end()}));
-    pugi::xml_node comps = n.append_child("components");
-    for (const ExtraFrame& f : frames[static_cast<int>(b)]) write_offset_frame(comps, f.name, "..", f.pose);
-    write_wrap_objects(n, m, static_cast<int>(b));
-  }
-  if (!frames[0].empty()) {  // frames on ground live in the model's components
-    pugi::xml_node comps = model.append_child("components");
-    for (const ExtraFrame& f : frames[0]) write_offset_frame(comps, f.name, "/ground", f.pose);
-  }
-
-  pugi::xml_node joints = model.append_child("JointSet");
-  joints.append_attribute("name") = "jointset";
-  pugi::xml_node jobjs = joints.append_child("objects");
-  for (const Joint& j : m.joints) {
-    const bool weld = j.coordinates.empty() &&
-                      std::none_of(j.rotation.begin(), j.rotation.end(), [](const auto& a) { return bool(a.function); }) &&
-                      std::none_of(j.translation.begin(), j.translation.end(), [](const auto& a) { return bool(a.function); });
-    pugi::xml_node n = jobjs.append_child(weld ? "WeldJoint" : "CustomJoint");
-    n.append_attribute("name") = j.name.c_str();
-    const std::string pf = (j.parent_body == 0 ? std::string("ground") : m.bodies[j.parent_body].name) + "_offset";
-    const std::string cf = m.bodies[j.child_body].name + "_offset";
-    text_child(n, "socket_parent_frame", pf);
-    text_child(n, "socket_child_frame", cf);
-    pugi::xml_node coords = n.append_child("coordinates");
-    for (int c : j.coordinates) {
-      const Coordinate& co = m.coordinates[c];
-      pugi::xml_node cn = coords.append_child("Coordinate");
-      cn.append_attribute("name") = co.name.c_str();
-      text_child(cn, "default_value", num(co.default_value));
-      text_child(cn, "default_speed_value", "0");
-      if (co.range_min > -1e299 && co.range_max < 1e299) text_child(cn, "range", num(co.range_min) + " " + num(co.range_max));
-      text_child(cn, "clamped", co.clamped ? "true" : "false");
-      text_child(cn, "locked", co.locked ? "true" : "false");
-      text_child(cn, "prescribed", co.prescribed ? "true" : "false");
-    }
-    pugi::xml_node fr = n.append_child("frames");
-    write_offset_frame(fr, pf, body_path(m, j.parent_body), j.parent_offset);
-    write_offset_frame(fr, cf, body_path(m, j.child_body), j.child_offset);
-    if (!weld) {
-      pugi::xml_node st = n.append_child("SpatialTransform");
-      write_transform_axes(st, m, j.rotation, "rotation");
-      write_transform_axes(st, m, j.translation, "translation");
-    }
-  }
-
-  pugi::xml_node cons = model.append_child("ConstraintSet");
-  cons.append_attribute("name") = "constraintset";
-  pugi::xml_node cobjs = cons.append_child("objects");
-  for (const CouplerConstraint& c : m.couplers) {
-    pugi::xml_node n = cobjs.append_child("CoordinateCouplerConstraint");
-    n.append_attribute("name") = c.name.c_str();
-    text_child(n, "isEnforced", "true");
-    write_function(n.append_child("coupled_coordinates_function"), *c.function);
-    text_child(n, "independent_coordinate_names", m.coordinates[c.independent].name);
-    text_child(n, "dependent_coordinate_name", m.coordinates[c.dependent].name);
-    text_child(n, "scale_factor", num(c.scale_factor));
-  }
-
+  write_bodies(model, m);
+  write_joints(model, m);
+  write_couplers(model, m);
   pugi::xml_node forces = model.append_child("ForceSet");
   forces.append_attribute("name") = "forceset";
   pugi::xml_node fobjs = forces.append_child("objects");
   for (const Muscle& mu : m.muscles) write_muscle(fobjs, m, mu);
-
   std::ostringstream out;
   doc.save(out, "\t", pugi::format_default, pugi::encoding_utf8);
   return out.str();

@@ -67,48 +67,53 @@ PassiveModel passive_model_by_name(const std::string& n) {
                    "' (expected none, hip, lumbosacral_flexion, lumbosacral_lateral_bend or lumbosacral_axial_twist)");
 }
 
-SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject) {
-  SeatedSetup s;
-  s.subject = subject;
-  s.configuration = make_seated_configuration(model, settings.configuration, subject.femur_angle_rad, subject.knee_flexion_rad);
-  s.seat_body = model.find_body(settings.seat_body);
-  if (s.seat_body < 0) throw InputError(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
-  {
-    KinematicsWorkspace kin = make_kinematics_workspace(model);
-    apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
-    compute_kinematics(model, kin, KinematicsLevel::Poses);
-    s.seat_orientation_nominal = kin.body_in_ground[s.seat_body].R;
-    s.gravity_nominal = model.gravity;
-    if (s.configuration.pelvic_tilt != 0.0) {
-      // The pelvic pitch axis in ground: the relative rotation seat -> pelvis for a small pelvic pitch.
-      const auto& pitch = s.configuration.pelvic_pitch;
-      const int pelvis =
-          model.joints[static_cast<std::size_t>(model.coordinates[static_cast<std::size_t>(pitch.move.front().first)].joint)]
-              .child_body;
-      auto relative = [&](double angle) {
-        KinematicsWorkspace k = make_kinematics_workspace(model);
-        apply_posture(model, s.configuration, 0.0, 0.0, k.q);
-        set_posture_angle(model, pitch, pitch.sum.of(k.q) + angle, k.q);
-        compute_kinematics(model, k, KinematicsLevel::Poses);
-        return Mat3(k.body_in_ground[s.seat_body].R.transpose() * k.body_in_ground[pelvis].R);
-      };
-      constexpr double h = 1e-4;
-      const Eigen::AngleAxisd turn(Mat3(relative(h) * relative(-h).transpose()));
-      const Vec3 axis = s.seat_orientation_nominal * (turn.angle() >= 0 ? turn.axis() : Vec3(-turn.axis()));
-      // A posterior tilt by t turns the body by -t about the pitch axis: gravity, seen from the
-      // body, turns by +t.
-      s.gravity_nominal = Eigen::AngleAxisd(s.configuration.pelvic_tilt, axis.normalized()) * model.gravity;
-    }
+namespace {
+
+// The seat's orientation and gravity at the nominal posture (pelvic tilt included), into s.
+void set_nominal_seat_orientation_and_gravity(const Model& model, SeatedSetup& s) {
+  KinematicsWorkspace kin = make_kinematics_workspace(model);
+  apply_posture(model, s.configuration, 0.0, 0.0, kin.q);
+  compute_kinematics(model, kin, KinematicsLevel::Poses);
+  s.seat_orientation_nominal = kin.body_in_ground[s.seat_body].R;
+  s.gravity_nominal = model.gravity;
+  if (s.configuration.pelvic_tilt != 0.0) {
+    // The pelvic pitch axis in ground: the relative rotation seat -> pelvis for a small pelvic pitch.
+    const auto& pitch = s.configuration.pelvic_pitch;
+    const int pelvis =
+        model.joints[static_cast<std::size_t>(model.coordinates[static_cast<std::size_t>(pitch.move.front().first)].joint)]
+            .child_body;
+    auto relative = [&](double angle) {
+      KinematicsWorkspace k = make_kinematics_workspace(model);
+      apply_posture(model, s.configuration, 0.0, 0.0, k.q);
+      set_posture_angle(model, pitch, pitch.sum.of(k.q) + angle, k.q);
+      compute_kinematics(model, k, KinematicsLevel::Poses);
+      return Mat3(k.body_in_ground[s.seat_body].R.transpose() * k.body_in_ground[pelvis].R);
+    };
+    constexpr double h = 1e-4;
+    const Eigen::AngleAxisd turn(Mat3(relative(h) * relative(-h).transpose()));
+    const Vec3 axis = s.seat_orientation_nominal * (turn.angle() >= 0 ? turn.axis() : Vec3(-turn.axis()));
+    // A posterior tilt by t turns the body by -t about the pitch axis: gravity, seen from the
+    // body, turns by +t.
+    s.gravity_nominal = Eigen::AngleAxisd(s.configuration.pelvic_tilt, axis.normalized()) * model.gravity;
   }
+}
+
+std::vector<SeatedSetup::LoadPoint> hand_load_points(const Model& model, const SeatedSetupSettings& settings) {
+  std::vector<SeatedSetup::LoadPoint> points;
   for (const std::string& p : settings.hand_load_points) {
     const int f = model.find_frame(p);
     if (f >= 0)
-      s.hand_points.push_back({model.frames[f].body, model.frames[f].pose.p});
+      points.push_back({model.frames[f].body, model.frames[f].pose.p});
     else if (const int b = model.find_body(p); b > 0)
-      s.hand_points.push_back({b, Vec3::Zero()});
+      points.push_back({b, Vec3::Zero()});
     else
       throw InputError(model.source_file + ": hand_load_points: no frame or body '" + p + "'");
   }
+  return points;
+}
+
+std::vector<EquilibriumDof> equilibrium_dofs(const Model& model, const SeatedSetupSettings& settings) {
+  std::vector<EquilibriumDof> dofs;
   if (settings.equilibrium.empty()) throw InputError(model.source_file + ": no equilibrium DOFs given");
   auto resolve = [&](const CoordinateWeights& w, const std::string& role) { return resolve_coordinates(model, w, role); };
   for (const auto& d : settings.equilibrium) {
@@ -126,13 +131,18 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
     dof.knee_flexion = resolve(d.knee_flexion, role + " knee_flexion");
     if (dof.passive == PassiveModel::Hip && dof.hip_flexion.terms.empty())
       throw InputError(model.source_file + ": " + role + ": the hip passive model needs 'hip_flexion'");
-    s.dofs.push_back(dof);
+    dofs.push_back(dof);
   }
-  // The coupled lumbar levels: joints of three coordinates, one coupled to each of
-  // the three lumbosacral DOFs' coordinates (DOFs of one coordinate each).
+  return dofs;
+}
+
+// The coupled lumbar levels: joints of three coordinates, one coupled to each of
+// the three lumbosacral DOFs' coordinates (DOFs of one coordinate each).
+std::vector<SeatedSetup::Level> coupled_lumbar_levels(const Model& model, const std::vector<EquilibriumDof>& dofs) {
+  std::vector<SeatedSetup::Level> levels;
   int axis_coordinate[3] = {-1, -1, -1};
   double axis_sign[3] = {1, 1, 1};
-  for (const EquilibriumDof& d : s.dofs) {
+  for (const EquilibriumDof& d : dofs) {
     const int a = d.passive == PassiveModel::LumbosacralFlexion       ? 0
                   : d.passive == PassiveModel::LumbosacralLateralBend ? 1
                   : d.passive == PassiveModel::LumbosacralAxialTwist  ? 2
@@ -151,8 +161,23 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
       for (int a = 0; a < 3; ++a)
         if (axis_coordinate[a] >= 0 && model.couplers[cp].independent == axis_coordinate[a]) level.coordinate[a] = c;
     }
-    if (level.coordinate[0] >= 0 && level.coordinate[1] >= 0 && level.coordinate[2] >= 0) s.coupled_levels.push_back(level);
+    if (level.coordinate[0] >= 0 && level.coordinate[1] >= 0 && level.coordinate[2] >= 0) levels.push_back(level);
   }
+  return levels;
+}
+
+}  // namespace
+
+SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& settings, const SubjectSettings& subject) {
+  SeatedSetup s;
+  s.subject = subject;
+  s.configuration = make_seated_configuration(model, settings.configuration, subject.femur_angle_rad, subject.knee_flexion_rad);
+  s.seat_body = model.find_body(settings.seat_body);
+  if (s.seat_body < 0) throw InputError(model.source_file + ": seat_body: the model has no body '" + settings.seat_body + "'");
+  set_nominal_seat_orientation_and_gravity(model, s);
+  s.hand_points = hand_load_points(model, settings);
+  s.dofs = equilibrium_dofs(model, settings);
+  s.coupled_levels = coupled_lumbar_levels(model, s.dofs);
   return s;
 }
 
