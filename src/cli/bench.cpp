@@ -53,7 +53,7 @@ std::vector<std::vector<double>> random_poses(const Model& m, int n) {
     std::vector<double> q = m.default_coordinates();
     for (int c : m.free_coordinates()) {
       const Coordinate& co = m.coordinates[c];
-      const double lo = std::max(co.range_min, -M_PI), hi = std::min(co.range_max, M_PI);
+      const double lo = std::max(co.range_min, -std::numbers::pi), hi = std::min(co.range_max, std::numbers::pi);
       q[c] = lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
     }
     apply_couplers(m, q);

@@ -39,7 +39,7 @@ void add_export_model(CLI::App& app) {
       model = read_osim_file(path);
       const SeatedSetup setup = make_study_setup(model, study);
       std::vector<double> q;
-      apply_posture(model, setup.configuration, o->pitch * M_PI / 180.0, o->roll * M_PI / 180.0, q);
+      apply_posture(model, setup.configuration, o->pitch * kDeg, o->roll * kDeg, q);
       for (std::size_t k = 0; k < q.size(); ++k) model.coordinates[k].default_value = q[k];
       // Gravity as the seat sees it (turned by the study's seated pelvic tilt), so that OpenSim shows
       // the seated user as the study has them; a study run on this file would turn it again.
@@ -47,7 +47,7 @@ void add_export_model(CLI::App& app) {
       credits = "Written by trunkfes export-model from " + path + ", default pose: study " + o->study + " at trunk pitch " +
                 std::to_string(o->pitch) + " deg, roll " + std::to_string(o->roll) +
                 " deg; gravity turned by the study's seated pelvic tilt (" +
-                std::to_string(setup.configuration.pelvic_tilt * 180.0 / M_PI) + " deg).";
+                std::to_string(setup.configuration.pelvic_tilt * kDegPerRad) + " deg).";
     } else {
       model = path.empty() ? load_model_or_builtin("") : read_osim_file(path);
       credits = "Written by trunkfes export-model from " + (path.empty() ? std::string(kBuiltinModelLabel) : path) + ".";

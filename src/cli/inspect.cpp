@@ -50,7 +50,7 @@ CoordinateCounts count_coordinates(const Model& m) {
   }
   return n;
 }
-double shown(const Coordinate& c, double v) { return c.motion_type == MotionType::Translational ? v : v * 180.0 / M_PI; }
+double shown(const Coordinate& c, double v) { return c.motion_type == MotionType::Translational ? v : v * kDegPerRad; }
 const char* unit(const Coordinate& c) { return c.motion_type == MotionType::Translational ? "m" : "deg"; }
 
 nlohmann::json to_json(const Model& m) {

@@ -132,7 +132,7 @@ class AnalysisTables {
     const MusculotendonState st = musculotendon_state(mu, ws.geometry.length[m]);
     pose_cells(muscles, p);
     muscles << "," << mu.name << "," << format_number(st.musculotendon_length) << "," << format_number(st.fiber_length) << ","
-            << format_number(st.normalized_fiber_length) << "," << format_number(st.pennation_angle * 180.0 / M_PI) << ","
+            << format_number(st.normalized_fiber_length) << "," << format_number(st.pennation_angle * kDegPerRad) << ","
             << format_number(st.max_active_force) << ",";
     const auto& active = ws.geometry.paths[m].wrap_active;
     bool first = true;

@@ -31,7 +31,7 @@ void add_posture(CLI::App& app) {
     const Case c = build_case(model, study, find_case(study, o->case_id));
     const SeatedSetup setup = make_study_setup(model, study);
     SeatedWorkspace ws(model);
-    const double d = M_PI / 180.0;
+    const double d = kDeg;
     const PostureSolution s = solve_posture(model, setup, c, o->pitch * d, o->roll * d, ws);
     std::cout << std::fixed << std::setprecision(3);
     std::cout << "case " << c.id << " (" << c.name << "), trunk pitch " << o->pitch << " deg, roll " << o->roll << " deg\n";

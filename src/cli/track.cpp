@@ -35,7 +35,7 @@ std::optional<AngleUnit> motion_angle_unit(const StorageTable& table, const Trac
 
 // Prints the frames as a table and returns them as the .sto file's rows (angles in degrees).
 std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std::string& motion) {
-  const double d = 180.0 / M_PI;
+  const double d = kDegPerRad;
   const std::size_t nch = t.c.channels.size();
   std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << motion << "\n";
   std::cout << std::fixed << std::setprecision(3) << std::right;
@@ -100,7 +100,7 @@ void add_track(CLI::App& app) {
     const TrackedMotion t =
         track_motion(model, study, o->case_id, motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
     const std::vector<std::vector<double>> rows = print_frames(t, o->motion);
-    const double d = 180.0 / M_PI;
+    const double d = kDegPerRad;
     if (t.from_coordinates) {
       std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
                    "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "

@@ -8,7 +8,7 @@
 namespace trunkfes {
 namespace {
 
-constexpr double kTwoPi = 2.0 * M_PI;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Planar core: a taut path from p1 round a circle (centre 0, radius R) to p2.
 // Direction s = +1 goes counter-clockwise. theta < 0 means the straight line
@@ -439,7 +439,7 @@ double normal_section_start(const EllipsoidShooting& P, const BallChoice& b) {
   const double A = P.sa * Ns.dot(P.m1), B = P.sa * Ns.dot(P.m2), R = std::hypot(A, B);
   if (!(R > 0.0) || std::abs(rhs) > R) return 0.0;
   const double base = std::atan2(B, A), half = std::acos(rhs / R);
-  auto wrap = [](double a) { return std::remainder(a, 2.0 * M_PI); };
+  auto wrap = [](double a) { return std::remainder(a, kTwoPi); };
   const double c1 = wrap(base + half), c2 = wrap(base - half);
   return std::abs(c1) < std::abs(c2) ? c1 : c2;
 }
@@ -451,14 +451,14 @@ double normal_section_start(const EllipsoidShooting& P, const BallChoice& b) {
 bool scan_ellipsoid(EllipsoidShooting& P, WrapSegmentResult& out) {
   constexpr int kStarts = 24;
   std::array<EllipsoidShooting::Shot, kStarts> shots;
-  for (int k = 0; k < kStarts; ++k) shots[k] = P.shoot_at(2.0 * M_PI * k / kStarts, false);
+  for (int k = 0; k < kStarts; ++k) shots[k] = P.shoot_at(kTwoPi * k / kStarts, false);
   bool found = false, found_on_side = false;
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < kStarts; ++k) {
     const auto& a = shots[k];
     const auto& b = shots[(k + 1) % kStarts];
     if (a.end == ShotEnd::TooLong || b.end == ShotEnd::TooLong || (a.g < 0) == (b.g < 0)) continue;
-    const double lo = a.phi, hi = k + 1 < kStarts ? b.phi : 2.0 * M_PI;
+    const double lo = a.phi, hi = k + 1 < kStarts ? b.phi : kTwoPi;
     WrapSegmentResult r;
     if (!P.solve(std::abs(a.g) < std::abs(b.g) ? lo : hi, lo, hi, a.g < 0, r)) continue;
     const double len = (r.tangent1 - P.p1).norm() + r.arc_length + (P.p2 - r.tangent2).norm();
@@ -492,7 +492,7 @@ WrapSegmentResult wrap_ellipsoid(const WrapObject& w, const Vec3& p1, const Vec3
   const double a1 = std::acos(1.0 / p1.cwiseQuotient(d).norm());
   P.ca = std::cos(a1);
   P.sa = std::sin(a1);
-  P.max_length = 2.0 * M_PI * d.maxCoeff();
+  P.max_length = kTwoPi * d.maxCoeff();
   P.quadrant_axis = w.quadrant_axis;
   P.quadrant_sign = w.quadrant_sign;
   if (P.solve(normal_section_start(P, b), 0.0, 0.0, true, r) && P.side(r) >= 0.0) return r;

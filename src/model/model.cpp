@@ -152,7 +152,7 @@ void validate(const Model& model) {
       fail("coupler constraint '" + c.name + "' is incomplete");
   for (const Muscle& m : model.muscles) {
     if (!(m.max_isometric_force >= 0) || !(m.optimal_fiber_length > 0) || !(m.tendon_slack_length >= 0) ||
-        !(m.pennation_angle_at_optimal >= 0 && m.pennation_angle_at_optimal < M_PI / 2))
+        !(m.pennation_angle_at_optimal >= 0 && m.pennation_angle_at_optimal < std::numbers::pi / 2))
       fail("muscle '" + m.name + "' has a non-physical parameter (Fmax >= 0, l0 > 0, lst >= 0, 0 <= alpha < 90 deg)");
     if (m.points.size() < 2) fail("muscle '" + m.name + "' has fewer than two path points");
     for (const PathPoint& p : m.points)

@@ -95,7 +95,7 @@ SeatedConfiguration make_seated_configuration(const Model& model, const SeatedCo
   };
   set_fixed(s.femur_angle, femur, "femur_angle");
   set_fixed(s.knee_flexion, knee, "knee_flexion");
-  set_fixed(s.fixed_deg, M_PI / 180.0, "fixed_deg", 1);
+  set_fixed(s.fixed_deg, kDeg, "fixed_deg", 1);
   set_fixed(s.fixed_m, 1.0, "fixed_m", 0);
   apply_couplers(model, c.base);
 
@@ -160,7 +160,6 @@ int coordinate_out_of_range(const Model& model, const std::vector<double>& q) {
 }
 
 std::string posture_range_error(const Model& model, const SeatedConfiguration& c, double pitch, double roll) {
-  constexpr double kDegPerRad = 180.0 / M_PI;
   auto posture = [&] {
     std::ostringstream os;
     os << "trunk pitch " << pitch * kDegPerRad << " deg, roll " << roll * kDegPerRad << " deg";

@@ -20,7 +20,7 @@ int settable_coordinate(const Model& model, const std::string& name) {
 bool is_angle(const Coordinate& c) { return c.motion_type != MotionType::Translational; }
 
 double coordinate_value(const Coordinate& c, double given, AngleUnit unit) {
-  return is_angle(c) && unit == AngleUnit::Degrees ? given * std::numbers::pi / 180.0 : given;
+  return is_angle(c) && unit == AngleUnit::Degrees ? given * kDeg : given;
 }
 
 std::vector<double> sweep_values(double from, double to, double step) {

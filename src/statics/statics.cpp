@@ -67,7 +67,7 @@ MusculotendonState musculotendon_state(const Muscle& m, double lmt) {
   } else {
     // Shorter than the tendon: the fibre stands perpendicular, no force along the line.
     s.fiber_length = width;
-    s.pennation_angle = M_PI / 2;
+    s.pennation_angle = std::numbers::pi / 2;
   }
   s.normalized_fiber_length = s.fiber_length / l0;
   s.active_force_length = m.active_force_length ? m.active_force_length->value(s.normalized_fiber_length) : 0.0;

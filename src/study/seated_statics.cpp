@@ -380,8 +380,8 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   if (sol.feasible) {
     if (const std::string why = feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
       std::ostringstream os;
-      os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * 180.0 / M_PI << " deg, roll "
-         << sol.trunk_roll * 180.0 / M_PI << " deg: the QP reported a solution that " << why;
+      os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * kDegPerRad << " deg, roll "
+         << sol.trunk_roll * kDegPerRad << " deg: the QP reported a solution that " << why;
       throw SolverError(os.str());
     }
     for (std::size_t k = 0; k < used.size(); ++k) sol.excitation[used[k]] = r.u[static_cast<Eigen::Index>(k)];

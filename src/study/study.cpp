@@ -270,7 +270,7 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
   // An angle beyond a full turn cannot be meant in radians: degrees mislabelled.
   auto angle = [&](std::size_t row, std::size_t column) {
     const double v = motion.rows[row][column];
-    if (!in_degrees && std::abs(v) > 2.0 * M_PI) {
+    if (!in_degrees && std::abs(v) > 2.0 * std::numbers::pi) {
       std::ostringstream os;
       os << motion_label << ": row " << row + 1 << " (time " << motion.rows[row][0] << "), column '" << motion.columns[column]
          << "': " << v << " is beyond 2 pi, impossible in radians (inDegrees=no); degrees? say inDegrees=yes or --degrees";

@@ -21,8 +21,8 @@ struct SubjectSettings {
   double stimulated_force_factor = 0.5;  // SCI: stimulated maximum force / Fmax
   HipPassiveMoment hip = hip_passive_sci();
   LumbosacralPassiveMoment lumbosacral = lumbosacral_passive_default();
-  double femur_angle_rad = 64.0 * M_PI / 180.0;
-  double knee_flexion_rad = 64.0 * M_PI / 180.0;
+  double femur_angle_rad = 64.0 * kDeg;
+  double knee_flexion_rad = 64.0 * kDeg;
 };
 
 // An equilibrium degree of freedom (SPEC section 2, "Inverse statics"): a

@@ -65,7 +65,7 @@ Muscle ModelReader::read_muscle(const pugi::xml_node& f) {
   if (!(m.optimal_fiber_length > 0)) fail(f.child("optimal_fiber_length"), "optimal fibre length must be positive");
   if (m.tendon_slack_length < 0) fail(f.child("tendon_slack_length"), "tendon slack length must not be negative");
   if (m.max_isometric_force < 0) fail(f.child("max_isometric_force"), "maximum isometric force must not be negative");
-  if (m.pennation_angle_at_optimal < 0 || m.pennation_angle_at_optimal >= M_PI / 2)
+  if (m.pennation_angle_at_optimal < 0 || m.pennation_angle_at_optimal >= std::numbers::pi / 2)
     fail(f.child("pennation_angle_at_optimal"), "pennation angle must be in [0, pi/2) rad");
   const std::string t = m.type;
   if (t == "Thelen2003Muscle" || t == "Thelen2003Muscle_Deprecated") {
