@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ pkg-config
   clang-format         # scripts/format.sh (the test command checks the format)
+  clang-tidy libomp-dev  # scripts/tidy.sh (the test command runs it; clang needs its own omp.h)
   libeigen3-dev        # linear algebra
   libpugixml-dev       # XML parser for .osim model files
   nlohmann-json3-dev   # JSON output

@@ -107,6 +107,7 @@ Source load(const std::string& path, const std::vector<std::pair<std::string, do
   Source s{read_osim_file(path), {}};
   s.kin = make_kinematics_workspace(s.model);
   std::vector<std::pair<int, double>> values;
+  values.reserve(s.model.coordinates.size());
   for (const auto& [c, v] : pose_deg) values.emplace_back(s.model.find_coordinate(c), v * kDeg);
   for (std::size_t c = 0; c < s.model.coordinates.size(); ++c)
     if (s.model.coordinates[c].coupler < 0) {
@@ -310,7 +311,7 @@ std::map<std::string, Vec3> weighted_points(const Source& s, const std::vector<s
     for (const PathPoint& p : m.points) {
       if (p.kind != PathPointKind::Fixed) throw std::runtime_error(f + ": expected fixed path points");
       const std::string src = s.model.bodies[p.body].name;
-      const std::string ours = kLumbarBodyMap.at(src);
+      const std::string& ours = kLumbarBodyMap.at(src);
       const Vec3 x = s.express(src, p.frame.apply(p.location), kOurFrameSource.at(ours));
       sum[ours] = (sum.count(ours) ? sum[ours] : Vec3::Zero()) + m.max_isometric_force * x;
       weight[ours] += m.max_isometric_force;
@@ -424,6 +425,7 @@ std::vector<PointOut> with_spine_vias(const Source& s, const std::vector<std::pa
     return rising ? a.second.y() < b.second.y() : a.second.y() > b.second.y();
   });
   std::vector<PointOut> out;
+  out.reserve(all.size());
   for (const auto& [body, x] : all) out.push_back({body, s.pose(kOurFrameSource.at(body)).inverse().apply(x)});
   return out;
 }

@@ -25,8 +25,8 @@ namespace {
 // Poses drawn uniformly inside each free coordinate's range (seeded: repeatable).
 // Times one full seated posture evaluation (posture to coordinates, kinematics, every length,
 // joint-level moment arms, gravity, passive moments), walking the reference grid (81 x 21).
-void register_posture_evaluation(const std::string& name, std::shared_ptr<const Model> model,
-                                 std::shared_ptr<const SeatedSetup> setup, double min_time, int repetitions) {
+void register_posture_evaluation(const std::string& name, const std::shared_ptr<const Model>& model,
+                                 const std::shared_ptr<const SeatedSetup>& setup, double min_time, int repetitions) {
   benchmark::RegisterBenchmark(name.c_str(),
                                [model, setup](benchmark::State& st) {
                                  SeatedWorkspace ws(*model);

@@ -35,7 +35,8 @@ namespace {
 constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, posture, track, export-model, bench";
 }
 
-int main(int argc, char** argv) {
+// The command line, parsed and run: the exit status (see the footer).
+static int run(int argc, char** argv) {
   CLI::App app{"trunkfes: design a seated-posture neuroprosthesis (FES of trunk and hip muscles)"};
   app.footer(
       "Exit status: 0 done (an infeasible posture or frame is an answer, not an error); 1 the run failed (a file,\n"
@@ -82,4 +83,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // building the command line itself failed (out of memory)
+    std::cerr << "trunkfes: error: " << e.what() << "\n";
+    return 1;
+  }
 }

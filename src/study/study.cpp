@@ -306,6 +306,7 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
     out.from_coordinates = true;
     for (std::size_t i = 0; i < motion.rows.size(); ++i) {
       std::vector<std::pair<int, double>> recorded;
+      recorded.reserve(columns.size());
       for (const auto& [k, c] : columns)
         recorded.push_back({c, model.coordinates[c].motion_type == MotionType::Translational ? motion.rows[i][k] : angle(i, k)});
       const TrunkPosture tp = posture_of_recorded(model, cfg, recorded);

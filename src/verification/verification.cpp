@@ -317,6 +317,7 @@ IliopsoasOperatingLength check_iliopsoas_operating_length(const Context& c, Work
   static const char* kRajLabels[3] = {"iliacus", "psoas", "iliacus+psoas"};
   for (int i = 0; i < 3; ++i) {
     std::vector<double> raj;
+    raj.reserve(kRajagopalGluteusSteps);
     for (int k = 0; k < kRajagopalGluteusSteps; ++k) raj.push_back(rajagopal_iliopsoas(i, k));
     p.series.push_back({std::string(kLabels[i]) + ", this model", g.hip_deg, g.fiber_length[i]});
     p.series.push_back({std::string(kRajLabels[i]) + ", Rajagopal 2016", g.hip_deg, raj, PlotStyle::Dashed});
@@ -984,7 +985,7 @@ struct TendonShift {
       changed.muscles[w.muscle(std::string("PM") + side)].tendon_slack_length += pm_tendon_m;
     }
     Workspace on(changed);
-    const StrengthCurves sc = strength_curves(c, on, w.coordinate("L5_S1_flexion"), c.seated_femur_deg, c.seated_knee_deg);
+    StrengthCurves sc = strength_curves(c, on, w.coordinate("L5_S1_flexion"), c.seated_femur_deg, c.seated_knee_deg);
     if (into) {
       on.evaluate(upright);
       const int m = on.muscle(std::string(segment) + "_r");
@@ -1120,6 +1121,7 @@ std::string search_specific_tensions(const Context& c, Workspace& w, KellerRoySe
 void add_sensitivity_figures(const KellerRoySensitivity& k, VerificationFindings& out) {
   auto cm = [](const std::vector<double>& v) {
     std::vector<double> o;
+    o.reserve(v.size());
     for (double x : v) o.push_back(100.0 * x);
     return o;
   };

@@ -71,7 +71,8 @@ inline constexpr double kRajagopalIliopsoasMaxForce[2] = {1021.14, 1426.79};  //
 
 // The iliopsoas operating length in sitting: IL, PM and the two together (weighted by each model's
 // own Fmax), normalized fibre length at the Rajagopal table's angles (right side, seated knee).
-struct IliopsoasOperatingLength {
+// (NOLINT: clang-tidy 14 reports the implicit copy constructor's loop index over the arrays.)
+struct IliopsoasOperatingLength {                  // NOLINT(bugprone-reserved-identifier)
   std::vector<double> hip_deg;                     // 0, 5, ..., 100
   std::vector<double> fiber_length[3];             // IL, PM, Fmax-weighted IL+PM (of optimal)
   double worst_difference[3] = {0, 0, 0};          // model - Rajagopal of largest size, seated range (signed)
@@ -80,7 +81,7 @@ struct IliopsoasOperatingLength {
 
 // The seated model's gluteus maximus paths: G1-G3 hip extension moment arms (m, right side, seated
 // knee) at the angles of the Rajagopal table, and what the wrap objects do over 0-100 deg.
-struct GluteusMaximusPaths {
+struct GluteusMaximusPaths {                    // NOLINT(bugprone-reserved-identifier): as above
   std::vector<double> hip_deg;                  // 0, 5, ..., 100
   std::vector<double> moment_arm[3];            // G1, G2, G3 (m, extension positive)
   double worst_difference[3] = {0, 0, 0};       // |model - Rajagopal| over the checked range (m)

@@ -136,7 +136,7 @@ std::vector<pugi::xml_node> OsimDocument::objects(const pugi::xml_node& set) {
 }
 
 std::string OsimDocument::name_of(const pugi::xml_node& n) const {
-  const std::string s = n.attribute("name").value();
+  std::string s = n.attribute("name").value();
   if (s.empty()) fail(n, "element has no name attribute");
   return s;
 }
