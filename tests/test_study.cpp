@@ -171,6 +171,24 @@ TEST(SeatedStatics, EquilibriumTyingAndSymmetry) {
 // The exact maximum load floored to 1 N equals the last load that 1 N stepping finds feasible.
 // A PostureSolution reused from solve to solve (as a front-end looping over postures would) holds
 // exactly what a fresh one does: nothing of the earlier solve survives, feasible or not.
+// DOFs are found by their role, not by their place in the study file.
+TEST(SeatedStatics, EquilibriumDofsFoundByPassiveModel) {
+  const SeatedSetup& s = fx().setup;
+  for (const PassiveModel p : {PassiveModel::Hip, PassiveModel::LumbosacralFlexion, PassiveModel::LumbosacralLateralBend,
+                               PassiveModel::LumbosacralAxialTwist}) {
+    const int j = equilibrium_dof_index(fx().model, s, p);
+    ASSERT_GE(j, 0);
+    EXPECT_EQ(s.dofs[static_cast<std::size_t>(j)].passive, p);
+  }
+  SeatedSetup reordered = s;
+  std::swap(reordered.dofs[0], reordered.dofs[1]);
+  EXPECT_EQ(equilibrium_dof_index(fx().model, reordered, PassiveModel::Hip),
+            equilibrium_dof_index(fx().model, s, PassiveModel::LumbosacralFlexion));
+  SeatedSetup none = s;
+  none.dofs.clear();
+  EXPECT_THROW(equilibrium_dof_index(fx().model, none, PassiveModel::Hip), InputError);
+}
+
 TEST(SeatedStatics, ReusedSolutionKeepsNothingOfTheLastSolve) {
   SeatedWorkspace ws(fx().model), fresh_ws(fx().model);
   PostureSolution reused;

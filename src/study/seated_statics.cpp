@@ -231,6 +231,12 @@ Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s
   return out;
 }
 
+int equilibrium_dof_index(const Model& model, const SeatedSetup& s, PassiveModel passive) {
+  for (std::size_t j = 0; j < s.dofs.size(); ++j)
+    if (s.dofs[j].passive == passive) return static_cast<int>(j);
+  throw InputError(model.source_file + ": the seated setup has no equilibrium DOF with the passive model this needs");
+}
+
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle) {
   double r = 0.0;
   for (const auto& [k, w] : dof.direction.terms) r += w * geometry.moment_arm(muscle, k);

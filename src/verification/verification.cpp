@@ -554,8 +554,8 @@ NominalGravity check_nominal_gravity(const Context& c, Workspace& w, Verificatio
   SeatedWorkspace sw(model);
   PostureSolution sol;
   evaluate_seated_posture(model, setup, 0.0, 0.0, sw, sol);
-  g.hip_moment = sol.gravity_moment[0];
-  g.l5s1_moment = sol.gravity_moment[1];
+  g.hip_moment = sol.gravity_moment[equilibrium_dof_index(model, setup, PassiveModel::Hip)];
+  g.l5s1_moment = sol.gravity_moment[equilibrium_dof_index(model, setup, PassiveModel::LumbosacralFlexion)];
   out.checks.push_back({"segment masses, % of body mass (" + fmt(total, 1) + " kg; the model has no feet)",
                         "de Leva 1996, adult males; HAT (head, arms, trunk) 67.8 % (Dempster via Winter 2009)",
                         fractions + "; HAT " + fmt(100 * g.hat_mass_fraction) + " %; above L5-S1 " + fmt(above, 1) + " kg",
@@ -1326,12 +1326,13 @@ double anderson2007_hip_moment(bool extension, double hip_flexion_rad, double ma
 VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings) {
   VerificationReport rep;
   Workspace w(model);
-  // The pelvic pitch DOF's coordinate (the built-in model pitches its pelvis with one coordinate).
-  if (setup.dofs.empty() || setup.dofs[0].direction.terms.size() != 1)
-    throw InputError(model.source_file + ": verification needs a pelvic pitch DOF of one coordinate first");
+  // The pelvic pitch coordinate: the hip DOF's (the built-in model pitches its pelvis with one).
+  const EquilibriumDof& hip_dof = setup.dofs[static_cast<std::size_t>(equilibrium_dof_index(model, setup, PassiveModel::Hip))];
+  if (hip_dof.direction.terms.size() != 1)
+    throw InputError(model.source_file + ": verification needs the hip (pelvic pitch) DOF to be one coordinate");
   const HipCoordinates hip{w.coordinate("femur_angle_r"), w.coordinate("femur_angle_l"), w.coordinate("knee_flexion_r"),
                            w.coordinate("knee_flexion_l")};
-  Context c{model, setup, settings, setup.configuration, hip, setup.dofs[0].direction.terms[0].first, model.default_coordinates(),
+  Context c{model, setup, settings, setup.configuration, hip, hip_dof.direction.terms[0].first, model.default_coordinates(),
             0.0,   0.0};
   c.config.nominal_lumbar_pitch = 0.0;
   c.seated_femur_deg = c.config.base[hip.femur_r] / kDeg;

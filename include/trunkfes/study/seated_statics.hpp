@@ -98,6 +98,9 @@ Vec3 nominal_seat_gravity(const Model& model, const SeatedSetup& setup);
 // Gravity's moment about each equilibrium DOF (N m), into `moment` (resized to the DOFs).
 void seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_joint_level, Eigen::VectorXd& moment);
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
+// Index into setup.dofs of the first equilibrium DOF with this passive model (the hip DOF,
+// lumbosacral flexion, ...); InputError naming the model if there is none.
+int equilibrium_dof_index(const Model& model, const SeatedSetup& setup, PassiveModel passive);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
