@@ -63,6 +63,15 @@ TEST(PostureRange, OutOfRangeOrNonFinitePosturesAreErrors) {
   const std::string what = refusal(wide);
   EXPECT_NE(what.find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos) << what;
   EXPECT_NE(what.find("outside its range"), std::string::npos) << what;
+  // The time estimate, which solves sample postures before the run, refuses them alike (its error
+  // named no file). Its samples include the grid's last posture, pitch 180 deg.
+  try {
+    measure_seconds_per_posture(f.model, plan_study(f.model, wide, {1}));
+    ADD_FAILURE() << "a grid leaving the model was timed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reference.toml: the posture grid leaves the model: trunk pitch"), std::string::npos)
+        << e.what();
+  }
   // Without (0, 0) "at nominal" would be another posture's answer (it said nominal_feasible = yes).
   StudyDefinition shifted = f.study;
   shifted.pitch.from_deg = 0.5;

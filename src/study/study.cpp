@@ -73,6 +73,18 @@ class ParallelError {
   std::exception_ptr error_;
 };
 
+// A grid posture outside the model's coordinate ranges, as an error naming the study file.
+void check_grid_posture(const Model& model, const StudyPlan& plan, double pitch_deg, double roll_deg) {
+  const std::string why = posture_range_error(model, plan.setup.configuration, pitch_deg * kDeg, roll_deg * kDeg);
+  if (!why.empty()) throw InputError(plan.header.definition.file + ": the posture grid leaves the model: " + why);
+}
+
+// Every grid posture must map inside the model's coordinate ranges.
+void check_grid_inside_model(const Model& model, const StudyPlan& plan) {
+  for (const double pitch : plan.header.pitch_deg)
+    for (const double roll : plan.header.roll_deg) check_grid_posture(model, plan, pitch, roll);
+}
+
 }  // namespace
 
 StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids) {
@@ -127,14 +139,8 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
                                const std::function<void(long, long)>& progress, long block_postures) {
   StudyResult res = plan.header;
   const SeatedSetup& setup = plan.setup;
-  const int np = static_cast<int>(res.pitch_deg.size()), nr = static_cast<int>(res.roll_deg.size());
-  // Every grid posture must map inside the model's coordinate ranges: checked
-  // before any solve (a grid that leaves the model is refused, not half solved).
-  for (int ip = 0; ip < np; ++ip)
-    for (int ir = 0; ir < nr; ++ir) {
-      const std::string why = posture_range_error(model, setup.configuration, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg);
-      if (!why.empty()) throw InputError(res.definition.file + ": the posture grid leaves the model: " + why);
-    }
+  const int nr = static_cast<int>(res.roll_deg.size());
+  check_grid_inside_model(model, plan);  // before any solve: refused, not half solved
   // One posture evaluation (geometry, gravity, passive moments) serves every case.
   const long per_case = static_cast<long>(res.pitch_deg.size()) * nr;
   const std::size_t ncases = res.cases.size();
@@ -214,8 +220,9 @@ double measure_seconds_per_posture(const Model& model, const StudyPlan& plan, in
   const std::size_t nr = res.roll_deg.size();
   for (long s = 0; s < n; ++s) {
     const long g = n > 1 ? s * (per_case - 1) / (n - 1) : 0;
-    evaluate_seated_posture(model, plan.setup, res.pitch_deg[static_cast<std::size_t>(g) / nr] * kDeg,
-                            res.roll_deg[static_cast<std::size_t>(g) % nr] * kDeg, ws, evaluated);
+    const double pitch = res.pitch_deg[static_cast<std::size_t>(g) / nr], roll = res.roll_deg[static_cast<std::size_t>(g) % nr];
+    check_grid_posture(model, plan, pitch, roll);  // the run's own check, with its message
+    evaluate_seated_posture(model, plan.setup, pitch * kDeg, roll * kDeg, ws, evaluated);
     for (const CaseResult& cr : res.cases) {
       sol = evaluated;
       solve_evaluated_posture(model, plan.setup, cr.c, ws, sol);
