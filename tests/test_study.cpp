@@ -116,6 +116,15 @@ TEST(FeasibleSolution, InvariantCatchesWhatASolverCouldGetWrong) {
   EXPECT_EQ(s.max_load, 0.0);
 }
 
+TEST(StudyFile, GridAxisValuesAndLimits) {
+  EXPECT_EQ((GridAxis{-1, 1, 0.5}.values_deg()), (std::vector<double>{-1, -0.5, 0, 0.5, 1}));
+  EXPECT_TRUE((GridAxis{1, 0, 1}.values_deg()).empty());
+  EXPECT_EQ((GridAxis{0, 100000, 1}.values_deg()).size(), 100001u);
+  EXPECT_THROW((GridAxis{0, 1e300, 1e-300}.values_deg()), InputError);  // once undefined (lround overflow)
+  EXPECT_THROW((GridAxis{0, 1, 0}.values_deg()), InputError);
+  EXPECT_THROW((GridAxis{std::nan(""), 1, 1}.values_deg()), InputError);
+}
+
 TEST(StudyFile, ReferenceStudyHasTheSpecCases) {
   const auto& s = fx().study;
   EXPECT_EQ(s.cases.size(), 29u);

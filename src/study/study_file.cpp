@@ -280,7 +280,13 @@ void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
 
 std::vector<double> GridAxis::values_deg() const {
   std::vector<double> v;
-  const long n = std::lround(std::floor((to_deg - from_deg) / step_deg + 1e-9));
+  // The study file allows at most 100000 values an axis; an axis built in code is held to it too
+  // (a count past a long's range would be undefined).
+  const double count = std::floor((to_deg - from_deg) / step_deg + 1e-9);
+  if (!(step_deg > 0) || !std::isfinite(from_deg) || !std::isfinite(count) || count > 100000)
+    throw InputError("grid axis from " + std::to_string(from_deg) + " to " + std::to_string(to_deg) + " step " +
+                     std::to_string(step_deg) + " deg: needs a positive step and at most 100000 values");
+  const long n = std::lround(count);
   for (long i = 0; i <= n; ++i) v.push_back(from_deg + step_deg * static_cast<double>(i));
   return v;
 }

@@ -19,6 +19,8 @@ class StudyFileError : public FileError {
 
 struct GridAxis {
   double from_deg = 0, to_deg = 0, step_deg = 1;
+  // from, from + step, ... up to to (empty when to < from). InputError for a step that is not
+  // positive, a non-finite bound, or more than 100000 values (the study file's limit).
   std::vector<double> values_deg() const;
 };
 
