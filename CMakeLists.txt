@@ -181,7 +181,8 @@ if(TRUNKFES_TESTS)
     add_test(NAME qp_long_shard_${shard}
              COMMAND trunkfes_tests --gtest_also_run_disabled_tests --gtest_filter=QpSolverLong.*)
     set_tests_properties(qp_long_shard_${shard} PROPERTIES LABELS long TIMEOUT 14400
-                         ENVIRONMENT "TRUNKFES_QP_SHARDS=2;TRUNKFES_QP_SHARD=${shard}")
+                         ENVIRONMENT
+                         "TRUNKFES_QP_SHARDS=2;TRUNKFES_QP_SHARD=${shard};TRUNKFES_QP_SUMMARY=${CMAKE_BINARY_DIR}/qp_long_shard_${shard}.txt")
   endforeach()
 endif()
 

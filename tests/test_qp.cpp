@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <random>
+#include <sstream>
 
 #include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/optimization/qp.hpp>
@@ -285,13 +287,18 @@ RandomRun check_random_instances(long first, long end, long stride, long ipopt_e
     run.within_1e6 += rel <= 1e-6;
   }
   EXPECT_LE(run.ipopt_short, std::max(1L, run.compared_ipopt / 1000)) << "IPOPT short of our optimum too often";
-  std::cout << "QP instances " << first << ".." << end << " step " << stride << ": " << run.feasible << " feasible, "
-            << run.infeasible << " infeasible (GLPK's verdict compared on all), " << run.known
-            << " with a verdict known by construction; " << run.compared_ipopt << " compared with IPOPT (" << run.within_1e6
-            << " equal within 1e-6, worst relative difference " << run.worst_obj
-            << " on the others, never lower than ours; IPOPT stopped short of ours on " << run.ipopt_short << " (worst "
-            << run.worst_short << ") and failed on " << run.ipopt_failed << "); worst scaled KKT residual " << run.worst_kkt
-            << "\n";
+  std::ostringstream summary;
+  summary << "QP instances " << first << ".." << end << " step " << stride << ": " << run.feasible << " feasible, "
+          << run.infeasible << " infeasible (GLPK's verdict compared on all), " << run.known
+          << " with a verdict known by construction; " << run.compared_ipopt << " compared with IPOPT (" << run.within_1e6
+          << " equal within 1e-6, worst relative difference " << run.worst_obj
+          << " on the others, never lower than ours; IPOPT stopped short of ours on " << run.ipopt_short << " (worst "
+          << run.worst_short << ") and failed on " << run.ipopt_failed << "); worst scaled KKT residual " << run.worst_kkt
+          << "\n";
+  std::cout << summary.str();
+  // TRUNKFES_QP_SUMMARY: the line also goes to this file (the long test's own record: ctest's
+  // LastTest.log is overwritten by the next ctest run in the same build folder).
+  if (const char* file = std::getenv("TRUNKFES_QP_SUMMARY")) std::ofstream(file, std::ios::app) << summary.str();
   return run;
 }
 
