@@ -318,12 +318,12 @@ TEST(Verification, Anderson2007HipMomentReproducesItsTable) {
   const double ext[4][2] = {{56, 446}, {64, 440}, {81, 400}, {85, 386}};
   const double flex[4][2] = {{56, 200}, {64, 174}, {81, 113}, {90, 79}};
   for (const auto& [deg, published] : ext)
-    EXPECT_NEAR(2 * anderson2007_hip_moment(true, deg * M_PI / 180, 80.8, 1.75), published, 1.0) << deg;
+    EXPECT_NEAR(2 * anderson2007_hip_moment(HipMoment::Extension, deg * M_PI / 180, 80.8, 1.75), published, 1.0) << deg;
   for (const auto& [deg, published] : flex)
-    EXPECT_NEAR(2 * anderson2007_hip_moment(false, deg * M_PI / 180, 80.8, 1.75), published, 1.0) << deg;
-  EXPECT_NEAR(2 * anderson2007_hip_moment(true, 64 * M_PI / 180, 80.8, 1.75, -1.0), 306, 1.0);
-  EXPECT_NEAR(2 * anderson2007_hip_moment(true, 64 * M_PI / 180, 80.8, 1.75, 1.0), 574, 1.0);
-  EXPECT_EQ(anderson2007_hip_moment(false, 3.0, 80.8, 1.75), 0.0);  // past the cosine's zero: no strength
+    EXPECT_NEAR(2 * anderson2007_hip_moment(HipMoment::Flexion, deg * M_PI / 180, 80.8, 1.75), published, 1.0) << deg;
+  EXPECT_NEAR(2 * anderson2007_hip_moment(HipMoment::Extension, 64 * M_PI / 180, 80.8, 1.75, -1.0), 306, 1.0);
+  EXPECT_NEAR(2 * anderson2007_hip_moment(HipMoment::Extension, 64 * M_PI / 180, 80.8, 1.75, 1.0), 574, 1.0);
+  EXPECT_EQ(anderson2007_hip_moment(HipMoment::Flexion, 3.0, 80.8, 1.75), 0.0);  // past the cosine's zero: no strength
 }
 
 TEST(Verification, StrengthVerdictsFollowTheirNumbers) {

@@ -69,12 +69,12 @@ std::string duration(double seconds) {
 // Issue 11: the size of a study, said before it starts; one that needs more memory or disk than
 // is free is refused unless --force.
 void check_study_size(const Model& model, const StudyPlan& plan, int threads, const std::vector<int>& maps,
-                      const std::filesystem::path& target, bool force, bool figures) {
+                      const std::filesystem::path& target, bool force) {
   const StudyResult& h = plan.header;
   const double postures = static_cast<double>(h.pitch_deg.size() * h.roll_deg.size());
   const int used_threads = threads > 0 ? threads : omp_get_max_threads();
   const double seconds = measure_seconds_per_posture(model, plan) * postures / used_threads;
-  const StudyOutputEstimate outputs = estimate_study_outputs(h, maps, figures);
+  const StudyOutputEstimate outputs = estimate_study_outputs(h, maps);
   const double disk = outputs.disk_bytes;
   const double memory = resident_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
   std::cout << "study " << h.definition.name << ": " << h.cases.size() << " cases x " << static_cast<long>(postures)
@@ -132,7 +132,7 @@ void add_study(CLI::App& app) {
     text << in.rdbuf();
     const bool tty = isatty(2) && !std::getenv("CI");
     const StudyPlan plan = plan_study(model, study, cases);
-    check_study_size(model, plan, o->threads, maps, folder.target(), o->force, study.figures);
+    check_study_size(model, plan, o->threads, maps, folder.target(), o->force);
     const auto t0 = std::chrono::steady_clock::now();
     StudyWriter writer(plan.header, model, folder.staging(), maps);
     const StudyResult r = run_study_streamed(
@@ -144,7 +144,7 @@ void add_study(CLI::App& app) {
           if (done == total) std::cerr << "\n";
         });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    writer.finish(r, text.str(), study.figures);
+    writer.finish(r, text.str());
     folder.commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s -> " << folder.target().string() << "\n";

@@ -343,7 +343,8 @@ void write_storage_file(const std::filesystem::path& path, const std::string& na
 
 }  // namespace
 
-void StudyWriter::finish(const StudyResult& res, const std::string& study_text, bool figures) {
+void StudyWriter::finish(const StudyResult& res, const std::string& study_text) {
+  const bool figures = res.definition.figures;
   const std::size_t per_case = header_.pitch_deg.size() * header_.roll_deg.size();
   for (auto& fp : cases_) {
     CaseFiles& f = *fp;
@@ -385,7 +386,8 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
   for (auto& f : cases_) std::filesystem::remove(f->maps_path);
 }
 
-StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases, bool figures) {
+StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases) {
+  const bool figures = header.definition.figures;
   StudyOutputEstimate e;
   const double postures = static_cast<double>(header.pitch_deg.size() * header.roll_deg.size());
   std::size_t widest = 0;

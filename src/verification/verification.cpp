@@ -339,7 +339,7 @@ IliopsoasOperatingLength check_iliopsoas_operating_length(const Context& c, Work
 
 // Both hips' maximum moment in one direction at 1 deg steps over [from, to], split into the part
 // of `scaled` segments and the rest (N m).
-void hip_moment_parts(Workspace& w, const HipCoordinates& hip, double knee_deg, bool extension, double from, double to,
+void hip_moment_parts(Workspace& w, const HipCoordinates& hip, double knee_deg, HipMoment which, double from, double to,
                       const std::vector<std::string>& scaled, std::vector<double>& part, std::vector<double>& rest) {
   const std::vector<double> q0 = w.model.default_coordinates();
   std::vector<char> in(w.model.muscles.size(), 0);
@@ -351,7 +351,7 @@ void hip_moment_parts(Workspace& w, const HipCoordinates& hip, double knee_deg, 
     double a = 0, b = 0;
     for (std::size_t m = 0; m < w.model.muscles.size(); ++m)
       for (int c : {hip.femur_r, hip.femur_l}) {
-        const double r = (extension ? -1.0 : 1.0) * w.moment_arm(static_cast<int>(m), c);
+        const double r = (which == HipMoment::Extension ? -1.0 : 1.0) * w.moment_arm(static_cast<int>(m), c);
         if (r > 0) (in[m] ? a : b) += r * w.max_force(static_cast<int>(m));
       }
     part.push_back(a);
@@ -359,7 +359,7 @@ void hip_moment_parts(Workspace& w, const HipCoordinates& hip, double knee_deg, 
   }
 }
 
-HipStrengthFit fit_hip_group(const Model& model, const HipCoordinates& hip, double knee_deg, bool extension,
+HipStrengthFit fit_hip_group(const Model& model, const HipCoordinates& hip, double knee_deg, HipMoment which,
                              std::vector<std::string> tendon_segments, std::vector<std::string> force_segments,
                              const VerificationSettings& settings) {
   HipStrengthFit fit;
@@ -368,8 +368,8 @@ HipStrengthFit fit_hip_group(const Model& model, const HipCoordinates& hip, doub
   const double from = settings.hip_check_from_deg, to = settings.hip_check_to_deg;
   std::vector<double> mean, sd;
   for (double h = from; h <= to + 1e-9; h += 1.0) {
-    mean.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, model.total_mass(), settings.subject_height_m));
-    sd.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, model.total_mass(), settings.subject_height_m, 1.0) -
+    mean.push_back(2.0 * anderson2007_hip_moment(which, h * kDeg, model.total_mass(), settings.subject_height_m));
+    sd.push_back(2.0 * anderson2007_hip_moment(which, h * kDeg, model.total_mass(), settings.subject_height_m, 1.0) -
                  mean.back());
   }
   double best = 1e300;
@@ -380,7 +380,7 @@ HipStrengthFit fit_hip_group(const Model& model, const HipCoordinates& hip, doub
       if (of_any_segment(m.name, fit.tendon_segments)) m.tendon_slack_length += change;
     Workspace on(changed);
     std::vector<double> part, rest;
-    hip_moment_parts(on, hip, knee_deg, extension, from, to, fit.force_segments, part, rest);
+    hip_moment_parts(on, hip, knee_deg, which, from, to, fit.force_segments, part, rest);
     double num = 0, den = 0;
     for (std::size_t i = 0; i < mean.size(); ++i) {
       num += part[i] * (mean[i] - rest[i]) / (sd[i] * sd[i]);
@@ -422,9 +422,9 @@ std::string segment_list(const std::vector<std::string>& v) {
 std::pair<HipStrengthFit, HipStrengthFit> report_hip_strength_fits(const Context& c, VerificationFindings& out) {
   const VerificationSettings& settings = c.settings;
   std::pair<HipStrengthFit, HipStrengthFit> fits = {
-      fit_hip_group(c.model, c.hip, c.seated_knee_deg, true, {"G1", "G2", "G3"}, {"G1", "G2", "G3", "AM", "SM", "ST", "BF"},
-                    settings),
-      fit_hip_group(c.model, c.hip, c.seated_knee_deg, false, {"IL", "PM"}, {"IL", "PM"}, settings)};
+      fit_hip_group(c.model, c.hip, c.seated_knee_deg, HipMoment::Extension, {"G1", "G2", "G3"},
+                    {"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, settings),
+      fit_hip_group(c.model, c.hip, c.seated_knee_deg, HipMoment::Flexion, {"IL", "PM"}, {"IL", "PM"}, settings)};
   for (const HipStrengthFit* f : {&fits.first, &fits.second}) {
     const bool ext = f == &fits.first;
     out.checks.push_back(
@@ -595,13 +595,13 @@ void check_hip_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMag
   for (double h : range(0.0, 100.0, 1.0)) {
     w.evaluate(hip.pose(q0, h, seated_knee));
     for (StrengthComparison* c : {&ext, &flx}) {
-      const bool extension = c == &ext;
-      const int direction = extension ? -1 : +1;
+      const HipMoment which = c == &ext ? HipMoment::Extension : HipMoment::Flexion;
+      const int direction = which == HipMoment::Extension ? -1 : +1;
       c->angle_deg.push_back(h);
       c->model.push_back(w.max_moment(hip.femur_r, direction) + w.max_moment(hip.femur_l, direction));
-      const double mean = 2.0 * anderson2007_hip_moment(extension, h * kDeg, mass, height);
+      const double mean = 2.0 * anderson2007_hip_moment(which, h * kDeg, mass, height);
       c->published.push_back(mean);
-      c->published_sd.push_back(2.0 * anderson2007_hip_moment(extension, h * kDeg, mass, height, 1.0) - mean);
+      c->published_sd.push_back(2.0 * anderson2007_hip_moment(which, h * kDeg, mass, height, 1.0) - mean);
     }
   }
   const std::vector<double> shown = {56, 64, 81, 85};
@@ -1315,7 +1315,8 @@ const double kRajagopalIliopsoasFiberLength[2][kRajagopalGluteusSteps] = {
     {1.1264, 1.1086, 1.0905, 1.0720, 1.0531, 1.0337, 1.0138, 0.9932, 0.9719, 0.9497, 0.9269,
      0.9035, 0.8796, 0.8552, 0.8306, 0.8059, 0.7812, 0.7567, 0.7327, 0.7096, 0.6878}};
 
-double anderson2007_hip_moment(bool extension, double hip_flexion_rad, double mass_kg, double height_m, double sd) {
+double anderson2007_hip_moment(HipMoment which, double hip_flexion_rad, double mass_kg, double height_m, double sd) {
+  const bool extension = which == HipMoment::Extension;
   // Table 3, men 18-25: C1 (with its SD), C2, C3 (rad).
   const double c1 = extension ? 0.161 + sd * 0.049 : 0.113 + sd * 0.025;
   const double c2 = extension ? 0.958 : 0.738, c3 = extension ? 0.932 : -0.214;

@@ -26,8 +26,9 @@ class StudyWriter {
   StudyWriter(const StudyWriter&) = delete;
   StudyWriter& operator=(const StudyWriter&) = delete;
   void append(long first, const std::vector<std::vector<PostureSolution>>& block);
-  // The summaries, study.toml and the .sto files; then, when `figures`, every figure and index.html.
-  void finish(const StudyResult& result, const std::string& study_file_text, bool figures);
+  // The summaries, study.toml and the .sto files; then, when the study asks for figures
+  // (result.definition.figures, [outputs] figures), every figure and index.html.
+  void finish(const StudyResult& result, const std::string& study_file_text);
 
  private:
   struct CaseFiles;
@@ -43,7 +44,7 @@ class StudyWriter {
 struct StudyOutputEstimate {
   double disk_bytes = 0, memory_bytes = 0;
 };
-StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases, bool figures);
+StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases);
 
 // Bytes the results folder takes per posture of a case (its table row, and its .sto rows when
 // the posture is feasible), estimated from the column counts: for the estimate before a run.

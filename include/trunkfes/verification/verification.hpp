@@ -220,7 +220,8 @@ struct VerificationSettings {
 // maximum isometric hip extension (or flexion) moment of ONE hip, N m, at a hip flexion angle
 // (radians, flexion positive), T = C1 m h g cos(C2 (theta - C3)), zero where the cosine is
 // negative; `sd` = +-1 moves C1 by its standard deviation.
-double anderson2007_hip_moment(bool extension, double hip_flexion_rad, double mass_kg, double height_m, double sd = 0.0);
+enum class HipMoment { Extension, Flexion };
+double anderson2007_hip_moment(HipMoment which, double hip_flexion_rad, double mass_kg, double height_m, double sd = 0.0);
 
 // The model must have the seated model's coordinates and muscle names (SPEC
 // Table 1 segments with _r/_l); throws InputError naming what is missing.
