@@ -51,13 +51,20 @@ void free(void* p) { __libc_free(p); }
 namespace trunkfes {
 namespace {
 
+// The built-in model and reference study, and their seated setup.
+struct BuiltIn {
+  Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  StudyDefinition study = read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel);
+  SeatedSetup setup = make_study_setup(model, study);
+};
+
 TEST(Allocations, NoneInAPostureEvaluationOnceWarm) {
 #if !TRUNKFES_COUNT_ALLOCATIONS
   GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's, not counted here";
 #else
-  const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
-  const StudyDefinition study = read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel);
-  const SeatedSetup setup = make_study_setup(model, study);
+  const BuiltIn b;
+  const Model& model = b.model;
+  const SeatedSetup& setup = b.setup;
   SeatedWorkspace ws(model);
   PostureSolution sol;
   evaluate_seated_posture(model, setup, 0.0, 0.0, ws, sol);  // sizes every buffer
@@ -82,9 +89,10 @@ TEST(Allocations, NoneInACaseSolveOnceWarm) {
 #if !TRUNKFES_COUNT_ALLOCATIONS
   GTEST_SKIP() << "sanitizer build: malloc is the sanitizer's, not counted here";
 #else
-  const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
-  const StudyDefinition study = read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel);
-  const SeatedSetup setup = make_study_setup(model, study);
+  const BuiltIn b;
+  const Model& model = b.model;
+  const StudyDefinition& study = b.study;
+  const SeatedSetup& setup = b.setup;
   SeatedWorkspace ws(model);
   PostureSolution sol;
   int feasible = 0, infeasible = 0;
