@@ -22,7 +22,6 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
-find_library(GLPK_LIBRARY glpk REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
 # Warnings are errors (GCC and Clang); -DTRUNKFES_WERROR=OFF only to try a new compiler.
@@ -53,7 +52,7 @@ endif()
 # under src/ and include/trunkfes/ are the stages, in data-flow order (see README and docs/api.md).
 #   engine:  model, kinematics, geometry, statics, optimization (Eigen only)
 #   io:      model files (.osim read and written), motion files (.sto), atomic files, results folders
-#   seated:  posture, seat, cases, study (GLPK for the load LP, toml++ for study files, OpenMP)
+#   seated:  posture, seat, cases, study (toml++ for study files, OpenMP)
 #   report:  figures, study outputs, verification (PLplot, nlohmann::json)
 add_library(trunkfes_engine STATIC
   src/model/functions.cpp
@@ -66,6 +65,7 @@ add_library(trunkfes_engine STATIC
   src/statics/passive_moments.cpp
   src/statics/muscle_analysis.cpp
   src/optimization/qp.cpp
+  src/optimization/lp.cpp
 )
 target_include_directories(trunkfes_engine PUBLIC include)
 target_link_libraries(trunkfes_engine PUBLIC Eigen3::Eigen)
@@ -101,7 +101,7 @@ add_library(trunkfes_seated STATIC
   src/study/resolve.cpp
   src/study/study.cpp
 )
-target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE ${GLPK_LIBRARY} OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 
 add_library(trunkfes_report STATIC
   src/report/plot.cpp
@@ -142,6 +142,7 @@ target_link_libraries(make_seated_model PRIVATE trunkfes_core)
 if(TRUNKFES_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  find_library(GLPK_LIBRARY glpk REQUIRED)
   add_executable(trunkfes_tests
     tests/test_functions.cpp
     tests/test_muscle_curves.cpp
@@ -155,6 +156,7 @@ if(TRUNKFES_TESTS)
     tests/test_seated_model.cpp
     tests/test_verification.cpp
     tests/test_qp.cpp
+    tests/test_lp.cpp
     tests/test_study.cpp
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
@@ -162,7 +164,9 @@ if(TRUNKFES_TESTS)
     tests/test_muscle_geometry.cpp
     tests/test_allocations.cpp
   )
-  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference)
+  # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
+  target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference
+                                               ${GLPK_LIBRARY})
   target_compile_definitions(trunkfes_tests PRIVATE
     TRUNKFES_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     TRUNKFES_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"

@@ -10,7 +10,7 @@ packages=(
   nlohmann-json3-dev   # JSON output
   libcli11-dev         # command line
   libgtest-dev libgmock-dev  # tests
-  libglpk-dev          # LP solver: the exact maximum hand load; also checks QP verdicts in tests
+  libglpk-dev          # tests: GLPK, the independent LP solver the QP verdicts and solve_lp are checked against
   libtomlplusplus-dev  # study files (TOML)
   coinor-libipopt-dev  # tests only: an independent solver for the QP
   libbenchmark-dev     # trunkfes bench

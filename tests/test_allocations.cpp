@@ -1,5 +1,6 @@
-// Issue 12 section 1: a posture evaluation allocates nothing once its workspace is sized (the
-// buffers live in the workspaces). Counted by replacing malloc for this test binary (glibc's
+// Issue 12 section 1: a posture evaluation and a case solve (with its maximum-load LP) allocate
+// nothing once the workspace is sized (the buffers live in the workspaces). Counted by replacing malloc for this test binary
+// (glibc's
 // __libc_* entry points); left out of sanitizer builds, which replace malloc themselves.
 #include <gtest/gtest.h>
 
@@ -96,23 +97,25 @@ TEST(Allocations, NoneInACaseSolveOnceWarm) {
   SeatedWorkspace ws(model);
   PostureSolution sol;
   int feasible = 0, infeasible = 0;
-  for (const int id : {1, 8, 23}) {  // all muscles; case 8's channels; a weak case with infeasible postures
-    const Case c = build_case(model, study, find_case(study, id));
-    long most = 0;
-    // The first pass sizes the buffers (the active set's only when a posture first needs it);
-    // the second counts.
-    for (const bool count : {false, true})
-      for (double pitch = -25; pitch <= 55; pitch += 5)
-        for (double roll = 0; roll <= 20; roll += 5) {
-          evaluate_seated_posture(model, setup, pitch * kDeg, roll * kDeg, ws, sol);
-          const long before = g_allocations.load();
-          solve_evaluated_posture(model, setup, c, ws, sol, HandLoad::Skip);
-          if (!count) continue;
-          most = std::max(most, g_allocations.load() - before);
-          ++(sol.feasible ? feasible : infeasible);
-        }
-    EXPECT_EQ(most, 0) << "heap allocations in one solve of case " << id;
-  }
+  for (const HandLoad load : {HandLoad::Skip, HandLoad::Maximize})
+    for (const int id : {1, 8, 23}) {  // all muscles; case 8's channels; a weak case with infeasible postures
+      const Case c = build_case(model, study, find_case(study, id));
+      long most = 0;
+      // The first pass sizes the buffers (the active set's only when a posture first needs it);
+      // the second counts.
+      for (const bool count : {false, true})
+        for (double pitch = -25; pitch <= 55; pitch += 5)
+          for (double roll = 0; roll <= 20; roll += 5) {
+            evaluate_seated_posture(model, setup, pitch * kDeg, roll * kDeg, ws, sol);
+            const long before = g_allocations.load();
+            solve_evaluated_posture(model, setup, c, ws, sol, load);
+            if (!count) continue;
+            most = std::max(most, g_allocations.load() - before);
+            ++(sol.feasible ? feasible : infeasible);
+          }
+      EXPECT_EQ(most, 0) << "heap allocations in one solve of case " << id << (load == HandLoad::Maximize ? " with" : " without")
+                         << " the maximum-load LP";
+    }
   // Both outcomes were counted: the dual Newton path, the active set and infeasibility proofs.
   EXPECT_GT(feasible, 0);
   EXPECT_GT(infeasible, 0);

@@ -2,7 +2,6 @@
 // feasible/infeasible verdict against GLPK's simplex (an LP feasibility
 // problem), the optimum against IPOPT, and KKT residuals, on 10,000 random
 // instances including degenerate ones; plus closed-form cases.
-#include <glpk.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,37 +17,17 @@
 #include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/optimization/qp.hpp>
 
+#include "glpk_reference.hpp"
+
 namespace trunkfes {
 namespace {
 
-// ---------------------------------------------------------------- GLPK
-// Is there u in [0,1]^n with A u = b? (zero objective, simplex; exact enough
-// for instances kept at least 1e-6 away from the feasibility boundary.)
+// Is there u in [0,1]^n with A u = b? (GLPK, zero objective; exact enough for instances kept
+// at least 1e-6 away from the feasibility boundary.)
 bool glpk_feasible(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
-  glp_prob* lp = glp_create_prob();
-  const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
-  glp_add_rows(lp, m);
-  glp_add_cols(lp, n);
-  for (int i = 0; i < m; ++i) glp_set_row_bnds(lp, i + 1, GLP_FX, b[i], b[i]);
-  for (int j = 0; j < n; ++j) glp_set_col_bnds(lp, j + 1, GLP_DB, 0.0, 1.0);
-  std::vector<int> ia(1), ja(1);
-  std::vector<double> ar(1);
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j)
-      if (A(i, j) != 0.0) {
-        ia.push_back(i + 1);
-        ja.push_back(j + 1);
-        ar.push_back(A(i, j));
-      }
-  glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
-  glp_smcp parm;
-  glp_init_smcp(&parm);
-  parm.msg_lev = GLP_MSG_OFF;
-  parm.presolve = GLP_OFF;
-  glp_simplex(lp, &parm);
-  const bool feasible = glp_get_prim_stat(lp) == GLP_FEAS;
-  glp_delete_prob(lp);
-  return feasible;
+  const auto n = A.cols();
+  return test::glpk_solve_lp(A, b, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n)).primal_status ==
+         GLP_FEAS;
 }
 
 // ------------------------------------------------------------ instances

@@ -13,6 +13,7 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/ipopt_reference.hpp>
+#include <trunkfes/optimization/lp.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
@@ -96,6 +97,8 @@ struct BenchModel {
 struct Qp {
   Eigen::VectorXd D, b;
   Eigen::MatrixXd A;
+  Eigen::VectorXd load_moment;  // the hand load's, per newton (for the maximum-load LP)
+  bool feasible = false;        // the QP holds the posture (the study solves the LP only then)
 };
 
 // The 318-fascicle lumbar model's study, when ../shared has the model.
@@ -164,7 +167,8 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
           evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
           ChannelQp cq;
           build_channel_qp(m, setup, c, sw.pose, cq);
-          Qp q{cq.D, sol.required_moment, cq.A};
+          Qp q{cq.D, sol.required_moment, cq.A, seated_hand_load_moment(m, setup, sw.pose.kin), false};
+          q.feasible = solve_qp(q.D, q.A, q.b, sw.qp).status == QpStatus::Optimal;
           qps->push_back(q);
         }
     }
@@ -176,6 +180,35 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
                                  for (auto _ : st) {
                                    const Qp& q = (*qps)[i++ % qps->size()];
                                    benchmark::DoNotOptimize(solve_qp(q.D, q.A, q.b, ws).objective);
+                                 }
+                               })
+      ->Unit(benchmark::kMicrosecond)
+      ->MinTime(opt.min_time)
+      ->Repetitions(opt.repetitions)
+      ->ReportAggregatesOnly(true);
+  // The maximum-load LP alone on the postures the QP holds: max L, A u + L g = b, u in [0, 1], L >= 0.
+  benchmark::RegisterBenchmark("lp_solve/seated maximum load (cases 1 and 8)",
+                               [qps](benchmark::State& st) {
+                                 std::vector<const Qp*> held;
+                                 for (const Qp& q : *qps)
+                                   if (q.feasible) held.push_back(&q);
+                                 LpWorkspace ws;
+                                 LpResult r;
+                                 Eigen::MatrixXd M;
+                                 Eigen::VectorXd c, lower, upper;
+                                 std::size_t i = 0;
+                                 for (auto _ : st) {
+                                   const Qp& q = *held[i++ % held.size()];
+                                   const auto n = q.A.cols();
+                                   M.resize(q.A.rows(), n + 1);
+                                   M << q.A, q.load_moment;
+                                   c.setZero(n + 1);
+                                   c[n] = 1.0;
+                                   lower.setZero(n + 1);
+                                   upper.setOnes(n + 1);
+                                   upper[n] = std::numeric_limits<double>::infinity();
+                                   solve_lp(M, q.b, c, lower, upper, ws, r);
+                                   benchmark::DoNotOptimize(r.objective);
                                  }
                                })
       ->Unit(benchmark::kMicrosecond)
@@ -316,6 +349,10 @@ void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& report
               << "  objectives on the " << both << " QPs both solved: worst relative difference " << std::scientific << worst_rel
               << std::fixed << " (target <= 1e-6); verdicts differ on " << verdicts_differ << " of " << qps->size() << "\n";
   }
+  const auto held = std::count_if(qps->begin(), qps->end(), [](const Qp& q) { return q.feasible; });
+  std::cout << "Median maximum-load LP on the postures those QPs hold (" << held << " LPs):\n  " << std::left << std::setw(40)
+            << "ours (bounded-variable primal simplex)" << std::right << std::setw(10)
+            << reporter.median_us["lp_solve/seated maximum load (cases 1 and 8)"] << " us\n";
 }
 
 }  // namespace

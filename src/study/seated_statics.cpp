@@ -1,8 +1,7 @@
 #include <trunkfes/study/seated_statics.hpp>
 
-#include <glpk.h>
-
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,48 +10,28 @@
 namespace trunkfes {
 namespace {
 
-// Largest L >= 0 with A u + L g = tau, 0 <= u <= 1 (GLPK primal simplex).
-// Returns -1 when even L = 0 is infeasible, +inf when unbounded.
-double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau) {
-  const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
-  glp_prob* lp = glp_create_prob();
-  glp_set_obj_dir(lp, GLP_MAX);
-  glp_add_rows(lp, m);
-  glp_add_cols(lp, n + 1);
-  for (int i = 0; i < m; ++i) glp_set_row_bnds(lp, i + 1, GLP_FX, tau[i], tau[i]);
-  for (int j = 0; j < n; ++j) glp_set_col_bnds(lp, j + 1, GLP_DB, 0.0, 1.0);
-  glp_set_col_bnds(lp, n + 1, GLP_LO, 0.0, 0.0);
-  glp_set_obj_coef(lp, n + 1, 1.0);
-  std::vector<int> ia{0}, ja{0};
-  std::vector<double> ar{0.0};
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < n; ++j)
-      if (A(i, j) != 0.0) {
-        ia.push_back(i + 1);
-        ja.push_back(j + 1);
-        ar.push_back(A(i, j));
-      }
-    if (g[i] != 0.0) {
-      ia.push_back(i + 1);
-      ja.push_back(n + 1);
-      ar.push_back(g[i]);
-    }
+// Largest L >= 0 with A u + L g = tau, 0 <= u <= 1 (SPEC section 2, the maximum hand load): an LP
+// over x = (u, L). Returns -1 when even L = 0 is infeasible, +inf when unbounded.
+double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau, HandLoadLp& lp) {
+  const Eigen::Index m = A.rows(), n = A.cols();
+  lp.matrix.resize(m, n + 1);
+  lp.matrix.leftCols(n) = A;
+  lp.matrix.col(n) = g;
+  lp.cost.setZero(n + 1);
+  lp.cost[n] = 1.0;
+  lp.lower.setZero(n + 1);
+  lp.upper.setOnes(n + 1);
+  lp.upper[n] = std::numeric_limits<double>::infinity();
+  solve_lp(lp.matrix, tau, lp.cost, lp.lower, lp.upper, lp.workspace, lp.result);
+  switch (lp.result.status) {
+    case LpStatus::Optimal:
+      return lp.result.x[n];
+    case LpStatus::Unbounded:
+      return std::numeric_limits<double>::infinity();
+    case LpStatus::Infeasible:
+      break;
   }
-  glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
-  glp_smcp parm;
-  glp_init_smcp(&parm);
-  parm.msg_lev = GLP_MSG_OFF;
-  parm.presolve = GLP_OFF;
-  parm.it_lim = 100000;  // a guard: these LPs take a few dozen iterations
-  const int rc = glp_simplex(lp, &parm);
-  double L = -1.0;
-  const int status = rc == 0 ? glp_get_status(lp) : GLP_UNDEF;
-  if (status == GLP_OPT)
-    L = glp_get_obj_val(lp);
-  else if (status == GLP_UNBND)
-    L = std::numeric_limits<double>::infinity();
-  glp_delete_prob(lp);
-  return L;
+  return -1.0;
 }
 
 }  // namespace
@@ -216,19 +195,26 @@ void seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q, Eigen
   for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = s.dofs[j].direction.of(Q);
 }
 
-Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin) {
+void seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin, Eigen::VectorXd& Q,
+                             Eigen::VectorXd& moment) {
   const auto n = static_cast<Eigen::Index>(s.dofs.size());
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
-  if (s.hand_points.empty()) return out;
+  moment.setZero(n);
+  if (s.hand_points.empty()) return;
   const Vec3 g = seat_gravity(model, s, kin);
   const Vec3 F = g / g.norm() / static_cast<double>(s.hand_points.size());
   for (const auto& h : s.hand_points) {
     const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
-    Eigen::VectorXd Q = point_force_generalized_force(model, kin, h.body, x, F);
-    if (s.seat_body != 0) Q -= point_force_generalized_force(model, kin, s.seat_body, x, F);
-    for (Eigen::Index j = 0; j < n; ++j) out[j] += s.dofs[static_cast<std::size_t>(j)].direction.of(Q);
+    Q.setZero(kin.coordinate_jacobian.cols());
+    add_point_force_generalized_force(model, kin, h.body, x, F, 1.0, Q);
+    if (s.seat_body != 0) add_point_force_generalized_force(model, kin, s.seat_body, x, F, -1.0, Q);
+    for (Eigen::Index j = 0; j < n; ++j) moment[j] += s.dofs[static_cast<std::size_t>(j)].direction.of(Q);
   }
-  return out;
+}
+
+Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin) {
+  Eigen::VectorXd Q, moment;
+  seated_hand_load_moment(model, s, kin, Q, moment);
+  return moment;
 }
 
 int equilibrium_dof_index(const Model& model, const SeatedSetup& s, PassiveModel passive) {
@@ -414,9 +400,9 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   }
   if (with_load && sol.feasible) {
     // Generalized force on the DOFs of 1 N downwards, shared by the hands.
-    const Eigen::VectorXd g = seated_hand_load_moment(model, s, ws.pose.kin);
+    seated_hand_load_moment(model, s, ws.pose.kin, ws.hand_load.generalized_force, ws.hand_load.load_moment);
     // The load adds its moment to gravity's: A u = -(G + P + L g) = required - L g.
-    const double L = max_load_lp(A, g, sol.required_moment);
+    const double L = max_load_lp(A, ws.hand_load.load_moment, sol.required_moment, ws.hand_load);
     sol.max_load_unbounded = std::isinf(L);
     sol.max_load = std::max(0.0, L);
   }

@@ -3,12 +3,13 @@
 // DOFs of SPEC section 1; gravity, hand load and passive moments, joint level:
 // each DOF alone), relative to the seat, the QP over the
 // case's channels, the lumbar constraint moments, and the exact maximum hand
-// load (an LP, GLPK's simplex).
+// load (an LP, solve_lp's simplex).
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <trunkfes/optimization/lp.hpp>
 #include <trunkfes/optimization/qp.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
@@ -97,6 +98,10 @@ void seated_gravity_joint_level(const Model& model, const SeatedSetup& setup, co
 Vec3 nominal_seat_gravity(const Model& model, const SeatedSetup& setup);
 // Gravity's moment about each equilibrium DOF (N m), into `moment` (resized to the DOFs).
 void seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seated_gravity_joint_level, Eigen::VectorXd& moment);
+// The hand load's moment about each equilibrium DOF (N m per N), into `moment`; Q is scratch (one
+// hand point's generalized force). No allocation once both are sized.
+void seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin, Eigen::VectorXd& Q,
+                             Eigen::VectorXd& moment);
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
 // Index into setup.dofs of the first equilibrium DOF with this passive model (the hip DOF,
 // lumbosacral flexion, ...); InputError naming the model if there is none.
@@ -121,6 +126,17 @@ struct ChannelQp {
 // (its buffers reused: no allocation once sized for this case).
 void build_channel_qp(const Model& model, const SeatedSetup& setup, const Case& c, const PoseWorkspace& pose, ChannelQp& qp);
 
+// The maximum-hand-load LP of a case at a posture (SPEC section 2): the largest load L >= 0 with
+// A u + L g = b, 0 <= u <= 1, over x = (u, L). Its data and scratch.
+struct HandLoadLp {
+  Eigen::VectorXd load_moment;        // g: per equilibrium DOF, of 1 N down shared by the hands (N m)
+  Eigen::VectorXd generalized_force;  // scratch: one hand point's, per coordinate
+  Eigen::MatrixXd matrix;             // [A g], dofs x (used channels + 1)
+  Eigen::VectorXd cost, lower, upper;
+  LpWorkspace workspace;
+  LpResult result;
+};
+
 // Per-thread workspace: buffers reused from posture to posture.
 struct SeatedWorkspace {
   PoseWorkspace pose;
@@ -128,6 +144,7 @@ struct SeatedWorkspace {
   QpResult qp_result;  // scratch of solve_evaluated_posture (its answer is copied into the PostureSolution)
   ChannelQp channel_qp;
   Eigen::VectorXd gravity;  // seated_gravity_joint_level at the posture evaluated
+  HandLoadLp hand_load;     // scratch of HandLoad::Maximize
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
 };
 
