@@ -9,8 +9,8 @@
 namespace trunkfes::test {
 
 struct GlpkLp {
-  int status = GLP_UNDEF;          // glp_get_status: GLP_OPT, GLP_NOFEAS, GLP_UNBND, ...
-  int primal_status = GLP_UNDEF;   // glp_get_prim_stat: GLP_FEAS if a feasible point was found
+  int status = GLP_UNDEF;         // glp_get_status: GLP_OPT, GLP_NOFEAS, GLP_UNBND, ...
+  int primal_status = GLP_UNDEF;  // glp_get_prim_stat: GLP_FEAS if a feasible point was found
   double objective = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd x;
 };

@@ -3,12 +3,13 @@
 // every posture of every reference case.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <filesystem>
-#include <limits>
 #include <bit>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <limits>
 #include <random>
 
 #include <trunkfes/io/osim_reader.hpp>
@@ -35,24 +36,28 @@ TEST(Lp, ClosedFormVertexInfeasibleAndUnbounded) {
   // x1 = 0.25, objective 1.25.
   Eigen::MatrixXd M(1, 2);
   M << 1.0, 2.0;
-  const LpResult r = solve(M, Eigen::VectorXd::Constant(1, 1.5), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1));
+  const LpResult r =
+      solve(M, Eigen::VectorXd::Constant(1, 1.5), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1));
   ASSERT_EQ(r.status, LpStatus::Optimal);
   EXPECT_NEAR(r.x[0], 1.0, 1e-15);
   EXPECT_NEAR(r.x[1], 0.25, 1e-15);
   EXPECT_NEAR(r.objective, 1.25, 1e-15);
   // Beyond the box's reach: x0 + 2 x1 = 3.5 > 3.
-  const LpResult no = solve(M, Eigen::VectorXd::Constant(1, 3.5), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1));
+  const LpResult no =
+      solve(M, Eigen::VectorXd::Constant(1, 3.5), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1));
   EXPECT_EQ(no.status, LpStatus::Infeasible);
   EXPECT_TRUE(std::isnan(no.objective));
   EXPECT_TRUE(std::isnan(no.x[0]));
   // x1 free upwards and in no row: max x1 is unbounded.
   Eigen::MatrixXd Z(1, 2);
   Z << 1.0, 0.0;
-  const LpResult up = solve(Z, Eigen::VectorXd::Constant(1, 0.5), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, kInf));
+  const LpResult up =
+      solve(Z, Eigen::VectorXd::Constant(1, 0.5), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, 0), Eigen::Vector2d(1, kInf));
   EXPECT_EQ(up.status, LpStatus::Unbounded);
   EXPECT_EQ(up.objective, kInf);
   // The same with a cost that does not reward x1: the optimum is at x1's lower bound.
-  const LpResult low = solve(Z, Eigen::VectorXd::Constant(1, 0.5), Eigen::Vector2d(0, -1), Eigen::Vector2d(0, 2), Eigen::Vector2d(1, kInf));
+  const LpResult low =
+      solve(Z, Eigen::VectorXd::Constant(1, 0.5), Eigen::Vector2d(0, -1), Eigen::Vector2d(0, 2), Eigen::Vector2d(1, kInf));
   ASSERT_EQ(low.status, LpStatus::Optimal);
   EXPECT_EQ(low.x[0], 0.5);
   EXPECT_EQ(low.x[1], 2.0);
@@ -87,7 +92,8 @@ TEST(Lp, BadInputIsAnErrorNamingWhatIsWrong) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message([&] { solve(M, Eigen::VectorXd::Ones(3), c, lo, up); }).find("M is 2 x 3, b has 3 values"), std::string::npos);
+  EXPECT_NE(message([&] { solve(M, Eigen::VectorXd::Ones(3), c, lo, up); }).find("M is 2 x 3, b has 3 values"),
+            std::string::npos);
   Eigen::MatrixXd bad = M;
   bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(message([&] { solve(bad, b, c, lo, up); }).find("must be finite"), std::string::npos);
@@ -97,8 +103,9 @@ TEST(Lp, BadInputIsAnErrorNamingWhatIsWrong) {
   Eigen::VectorXd up2 = up;
   up2[2] = -1.0;
   EXPECT_NE(message([&] { solve(M, b, c, lo, up2); }).find("variable 2 has bounds"), std::string::npos);
-  EXPECT_NE(message([&] { solve(Eigen::MatrixXd(2, 0), b, Eigen::VectorXd(0), Eigen::VectorXd(0), Eigen::VectorXd(0)); })
-                .find("no variables"),
+  EXPECT_NE(message([&] {
+              solve(Eigen::MatrixXd(2, 0), b, Eigen::VectorXd(0), Eigen::VectorXd(0), Eigen::VectorXd(0));
+            }).find("no variables"),
             std::string::npos);
 }
 
@@ -124,7 +131,8 @@ RandomLp random_lp(std::mt19937_64& rng, int k) {
   p.lower = Eigen::VectorXd::Zero(n);
   p.upper = Eigen::VectorXd::Ones(n);
   for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) p.M(i, j) = p.family == 1 ? static_cast<double>(static_cast<int>(rng() % 5) - 2) : 50.0 * gauss(rng);
+    for (int j = 0; j < n; ++j)
+      p.M(i, j) = p.family == 1 ? static_cast<double>(static_cast<int>(rng() % 5) - 2) : 50.0 * gauss(rng);
   for (int j = 0; j < n; ++j) p.c[j] = p.family == 1 ? static_cast<double>(rng() % 3) : gauss(rng);
   if (p.family == 2) {
     if (n > 1) p.M.col(rng() % n) = p.M.col(rng() % n);
@@ -169,7 +177,9 @@ TEST(Lp, AgreesWithGlpkOnRandomDegenerateInstances) {
   int counts[3] = {0, 0, 0};
   double worst_objective = 0.0, worst_residual = 0.0;
   long iterations = 0;
-  constexpr int kInstances = 20000;
+  // TRUNKFES_LP_INSTANCES=N runs N instead (a longer check by hand; the issue-12 note reports 10^6).
+  const char* env = std::getenv("TRUNKFES_LP_INSTANCES");
+  const int kInstances = env ? std::atoi(env) : 20000;
   for (int k = 0; k < kInstances; ++k) {
     const RandomLp p = random_lp(rng, k);
     solve_lp(p.M, p.b, p.c, p.lower, p.upper, ws, r);
@@ -186,17 +196,18 @@ TEST(Lp, AgreesWithGlpkOnRandomDegenerateInstances) {
     }
     const double residual = (p.M * r.x - p.b).lpNorm<Eigen::Infinity>() / scale;
     worst_residual = std::max(worst_residual, residual);
-    EXPECT_LE(residual, 1e-12) << "instance " << k;
+    EXPECT_LE(residual, 1e-9) << "instance " << k;  // the feasibility tolerance (measured worst over 10^6: 1.1e-12)
     EXPECT_DOUBLE_EQ(r.objective, p.c.dot(r.x));
-    // ... with GLPK's optimal value (measured worst: 4e-13; each solver's tolerances are 1e-9 on
-    // bounds and reduced costs, which on these well-scaled instances move the value far less).
+    // ... with GLPK's optimal value, within the solvers' 1e-9 tolerances on bounds and reduced
+    // costs (measured worst: 4.4e-13 over these 20,000; 4.9e-11 over 10^6).
     const double gap = std::abs(r.objective - g.objective) / (1.0 + std::abs(g.objective) + p.c.cwiseAbs().maxCoeff());
     worst_objective = std::max(worst_objective, gap);
-    EXPECT_LE(gap, 1e-10) << "instance " << k << " family " << p.family << ": ours " << r.objective << ", GLPK " << g.objective;
+    EXPECT_LE(gap, 1e-9) << "instance " << k << " family " << p.family << ": ours " << r.objective << ", GLPK " << g.objective;
   }
   std::cout << "[ lp ] " << kInstances << " instances: " << counts[0] << " optimal, " << counts[1] << " infeasible, " << counts[2]
             << " unbounded; mean " << static_cast<double>(iterations) / kInstances << " iterations; worst relative objective gap "
             << worst_objective << ", worst relative row residual " << worst_residual << "\n";
+  EXPECT_GE(kInstances, 1000);
   EXPECT_GT(counts[0], kInstances / 2);
   EXPECT_GT(counts[1], kInstances / 50);
   EXPECT_GT(counts[2], 10);
@@ -218,7 +229,7 @@ TEST(Lp, BlandsRuleAndEveryPivotRefactorizedAgreeWithGlpk) {
       const test::GlpkLp g = test::glpk_solve_lp(p.M, p.b, p.c, p.lower, p.upper);
       ASSERT_EQ(r.status, glpk_status(g)) << "instance " << k << (options == &bland ? " (Bland)" : " (refactorized)");
       if (r.status != LpStatus::Optimal) continue;
-      EXPECT_LE(std::abs(r.objective - g.objective) / (1.0 + std::abs(g.objective) + p.c.cwiseAbs().maxCoeff()), 1e-10)
+      EXPECT_LE(std::abs(r.objective - g.objective) / (1.0 + std::abs(g.objective) + p.c.cwiseAbs().maxCoeff()), 1e-9)
           << "instance " << k;
     }
   }
@@ -234,7 +245,8 @@ TEST(Lp, SameBitsFromAReusedWorkspace) {
   solve_lp(p.M, p.b, p.c, p.lower, p.upper, ws, c);
   ASSERT_EQ(a.status, c.status);
   EXPECT_EQ(a.iterations, c.iterations);
-  for (Eigen::Index j = 0; j < a.x.size(); ++j) EXPECT_EQ(std::bit_cast<std::uint64_t>(a.x[j]), std::bit_cast<std::uint64_t>(c.x[j]));
+  for (Eigen::Index j = 0; j < a.x.size(); ++j)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.x[j]), std::bit_cast<std::uint64_t>(c.x[j]));
 }
 
 // The study's maximum hand load (SPEC section 2) on every grid posture of every reference case
@@ -244,8 +256,7 @@ class MaxHandLoad : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MaxHandLoad, MatchesGlpkOnEveryPostureOfEveryReferenceCase) {
   const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/" + GetParam());
-  if (!std::filesystem::exists(study.model_path))
-    GTEST_SKIP() << study.model_path << " not found (../shared is absent): skipped";
+  if (!std::filesystem::exists(study.model_path)) GTEST_SKIP() << study.model_path << " not found (../shared is absent): skipped";
   const Model model = read_osim_file(study.model_path);
   const SeatedSetup setup = make_study_setup(model, study);
   SeatedWorkspace ws(model);
@@ -276,8 +287,8 @@ TEST_P(MaxHandLoad, MatchesGlpkOnEveryPostureOfEveryReferenceCase) {
         ASSERT_EQ(ref.status, GLP_OPT) << "case " << c.id << " at " << pitch << ", " << roll;
         const double gap = std::abs(sol.max_load - ref.objective) / (1.0 + ref.objective);
         worst = std::max(worst, gap);
-        EXPECT_LE(gap, 1e-11) << "case " << c.id << " at pitch " << pitch << ", roll " << roll << ": " << sol.max_load << " N, GLPK "
-                             << ref.objective << " N";
+        EXPECT_LE(gap, 1e-11) << "case " << c.id << " at pitch " << pitch << ", roll " << roll << ": " << sol.max_load
+                              << " N, GLPK " << ref.objective << " N";
         ++compared;
       }
     }

@@ -224,8 +224,8 @@ struct Simplex {
       if (leave >= 0) ++since_refactor;
       degenerate = t <= 1e-12 ? degenerate + 1 : 0;
       if (++iterations > iteration_limit)
-        throw SolverError("solve_lp: no optimum after " + std::to_string(iteration_limit) + " simplex iterations (" +
-                          dims(m, n) + " rows x columns; internal error)");
+        throw SolverError("solve_lp: no optimum after " + std::to_string(iteration_limit) + " simplex iterations (" + dims(m, n) +
+                          " rows x columns; internal error)");
     }
   }
 };
@@ -262,7 +262,12 @@ void solve_lp(const Eigen::MatrixXd& M, const Eigen::VectorXd& b, const Eigen::V
   }
   ws.M = ws.row_scale.asDiagonal() * M;
   ws.b = ws.row_scale.cwiseProduct(b);
-  Simplex simplex{ws, options, n, m, options.feasibility_tolerance * (1.0 + ws.b.lpNorm<Eigen::Infinity>()), 0,
+  Simplex simplex{ws,
+                  options,
+                  n,
+                  m,
+                  options.feasibility_tolerance * (1.0 + ws.b.lpNorm<Eigen::Infinity>()),
+                  0,
                   options.iteration_limit > 0 ? options.iteration_limit : 50 * (n + m) + 1000};
 
   // Phase 1: every variable at its lower bound, an artificial per row taking up the residual.

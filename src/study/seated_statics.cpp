@@ -350,8 +350,11 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   // needs a variable); the posture holds only if it asks no active moment.
   QpResult& r = ws.qp_result;
   if (used.empty()) {
-    r = QpResult{};
+    // The scalar answers only: the result's vectors keep their storage (and are not read below).
     r.status = sol.required_moment.lpNorm<Eigen::Infinity>() <= kMomentTolerance ? QpStatus::Optimal : QpStatus::Infeasible;
+    r.objective = 0.0;
+    r.iterations = r.rank = 0;
+    r.inconsistent_rows = false;
     with_load = false;  // no channel to hold a load with
   } else {
     solve_qp(qp.D, A, sol.required_moment, ws.qp, r);
@@ -370,7 +373,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   sol.excitation.setZero(nc);
   sol.force.setZero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {
-    if (const std::string why = feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
+    if (const std::string why = used.empty() ? "" : feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
       std::ostringstream os;
       os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * kDegPerRad << " deg, roll "
          << sol.trunk_roll * kDegPerRad << " deg: the QP reported a solution that " << why;
