@@ -56,24 +56,34 @@ std::optional<long> parse_count(const std::string& s) {
 
 }  // namespace
 
-StorageTable read_storage_string(const std::string& text, const std::string& label) {
-  StorageTable t;
-  t.units_declared = false;
-  std::istringstream in(text);
+namespace {
+
+// The reading position in a Storage text; errors name the file and line.
+struct StorageLines {
+  StorageLines(const std::string& text, const std::string& file_label) : in(text), label(file_label) {}
+  std::istringstream in;
+  const std::string& label;
   std::string line;
   int line_no = 0;
-  std::optional<long> n_rows, n_columns;
-  bool ended = false;
-  auto fail = [&](const std::string& msg) -> void { throw ModelFileError(label, line_no, msg); };
-
-  while (std::getline(in, line)) {
+  bool next() {
+    if (!std::getline(in, line)) return false;
     ++line_no;
-    const std::string s = trim(line);
-    if (s == "endheader") {
-      ended = true;
-      break;
-    }
-    if (line_no == 1 && s.find('=') == std::string::npos) {
+    return true;
+  }
+  [[noreturn]] void fail(const std::string& msg) const { throw ModelFileError(label, line_no, msg); }
+};
+
+struct StorageHeader {
+  std::optional<long> n_rows, n_columns;
+};
+
+// The header, through its 'endheader' line: name, row and column counts, inDegrees.
+StorageHeader read_storage_header(StorageLines& r, StorageTable& t) {
+  StorageHeader h;
+  while (r.next()) {
+    const std::string s = trim(r.line);
+    if (s == "endheader") return h;
+    if (r.line_no == 1 && s.find('=') == std::string::npos) {
       t.name = s;
       continue;
     }
@@ -86,55 +96,68 @@ StorageTable read_storage_string(const std::string& text, const std::string& lab
       ss >> key >> value;
     }
     if (key == "nRows" || key == "datarows") {
-      if (!(n_rows = parse_count(value))) fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
+      if (!(h.n_rows = parse_count(value))) r.fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
     } else if (key == "nColumns" || key == "datacolumns") {
-      if (!(n_columns = parse_count(value))) fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
+      if (!(h.n_columns = parse_count(value))) r.fail("header '" + key + "' expects a non-negative integer, got '" + value + "'");
     } else if (key == "inDegrees") {
-      if (value != "yes" && value != "no") fail("header 'inDegrees' expects yes or no, got '" + value + "'");
+      if (value != "yes" && value != "no") r.fail("header 'inDegrees' expects yes or no, got '" + value + "'");
       t.in_degrees = value == "yes";
       t.units_declared = true;
     }
     // Other header lines (version, range, comments, blank lines) carry nothing the statics need.
   }
-  if (!ended) throw ModelFileError(label, 0, "no 'endheader' line: not an OpenSim Storage (.sto/.mot) file");
+  throw ModelFileError(r.label, 0, "no 'endheader' line: not an OpenSim Storage (.sto/.mot) file");
+}
 
-  // Column labels: the first non-blank line after the header.
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!trim(line).empty()) break;
-  }
-  t.columns = split_fields(line);
-  if (t.columns.empty()) fail("expected a line of column labels after 'endheader'");
+// Column labels: the first non-blank line after the header; unique, as many as declared.
+void read_storage_labels(StorageLines& r, const StorageHeader& h, StorageTable& t) {
+  while (r.next())
+    if (!trim(r.line).empty()) break;
+  t.columns = split_fields(r.line);
+  if (t.columns.empty()) r.fail("expected a line of column labels after 'endheader'");
   std::set<std::string> seen;
   for (const auto& c : t.columns) {
-    if (c.empty()) fail("empty column label");
-    if (!seen.insert(c).second) fail("column label '" + c + "' appears twice");
+    if (c.empty()) r.fail("empty column label");
+    if (!seen.insert(c).second) r.fail("column label '" + c + "' appears twice");
   }
-  if (n_columns && static_cast<std::size_t>(*n_columns) != t.columns.size())
-    fail("header says nColumns=" + std::to_string(*n_columns) + " but the label line has " + std::to_string(t.columns.size()) +
-         " labels");
+  if (h.n_columns && static_cast<std::size_t>(*h.n_columns) != t.columns.size())
+    r.fail("header says nColumns=" + std::to_string(*h.n_columns) + " but the label line has " +
+           std::to_string(t.columns.size()) + " labels");
+}
 
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (trim(line).empty()) continue;
-    const auto fields = split_fields(line);
+// The data rows: one finite number per column label, as many rows as declared.
+void read_storage_rows(StorageLines& r, const StorageHeader& h, StorageTable& t) {
+  while (r.next()) {
+    if (trim(r.line).empty()) continue;
+    const auto fields = split_fields(r.line);
     if (fields.size() != t.columns.size())
-      fail("row has " + std::to_string(fields.size()) + " values, expected " + std::to_string(t.columns.size()) +
-           " (one per column label)");
+      r.fail("row has " + std::to_string(fields.size()) + " values, expected " + std::to_string(t.columns.size()) +
+             " (one per column label)");
     std::vector<double> row(fields.size());
     for (std::size_t i = 0; i < fields.size(); ++i) {
       char* end = nullptr;
       row[i] = std::strtod(fields[i].c_str(), &end);
       if (fields[i].empty() || *end != '\0' || !std::isfinite(row[i]))
-        fail("column '" + t.columns[i] + "': expected a finite number, got '" + fields[i] + "'");
+        r.fail("column '" + t.columns[i] + "': expected a finite number, got '" + fields[i] + "'");
     }
     t.rows.push_back(std::move(row));
   }
-  if (t.rows.empty()) fail("no data rows after the column labels");
-  if (n_rows && static_cast<std::size_t>(*n_rows) != t.rows.size())
+  if (t.rows.empty()) r.fail("no data rows after the column labels");
+  if (h.n_rows && static_cast<std::size_t>(*h.n_rows) != t.rows.size())
     throw ModelFileError(
-        label, 0,
-        "header says nRows=" + std::to_string(*n_rows) + " but the file has " + std::to_string(t.rows.size()) + " data rows");
+        r.label, 0,
+        "header says nRows=" + std::to_string(*h.n_rows) + " but the file has " + std::to_string(t.rows.size()) + " data rows");
+}
+
+}  // namespace
+
+StorageTable read_storage_string(const std::string& text, const std::string& label) {
+  StorageTable t;
+  t.units_declared = false;
+  StorageLines lines(text, label);
+  const StorageHeader header = read_storage_header(lines, t);
+  read_storage_labels(lines, header, t);
+  read_storage_rows(lines, header, t);
   return t;
 }
 
