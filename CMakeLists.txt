@@ -31,6 +31,7 @@ if(TRUNKFES_WERROR)
   add_compile_options(-Werror)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(TRUNKFES_SANITIZE)
   # Any report is an error: UBSan aborts instead of printing and going on.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
@@ -67,7 +68,7 @@ add_library(trunkfes_engine STATIC
   src/optimization/qp.cpp
   src/optimization/lp.cpp
 )
-target_include_directories(trunkfes_engine PUBLIC include)
+target_include_directories(trunkfes_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(trunkfes_engine PUBLIC Eigen3::Eigen)
 
 add_library(trunkfes_io STATIC
@@ -135,6 +136,28 @@ target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
 
+# The installed package (issue 13): the four layers' static libraries, the public headers and the
+# command line, with trunkfesConfig.cmake so that an outside project can
+#   find_package(trunkfes) ... target_link_libraries(app PRIVATE trunkfes::trunkfes)
+# (or a single layer: trunkfes::engine, trunkfes::io, trunkfes::seated, trunkfes::report).
+set_target_properties(trunkfes_engine PROPERTIES EXPORT_NAME engine)
+set_target_properties(trunkfes_io PROPERTIES EXPORT_NAME io)
+set_target_properties(trunkfes_seated PROPERTIES EXPORT_NAME seated)
+set_target_properties(trunkfes_report PROPERTIES EXPORT_NAME report)
+set_target_properties(trunkfes_core PROPERTIES EXPORT_NAME trunkfes)
+install(TARGETS trunkfes_engine trunkfes_io trunkfes_seated trunkfes_report trunkfes_core EXPORT trunkfesTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS trunkfes RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/trunkfes DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(trunkfes_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/trunkfes)
+install(EXPORT trunkfesTargets NAMESPACE trunkfes:: DESTINATION ${trunkfes_cmake_dir})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/trunkfesConfig.cmake.in ${CMAKE_BINARY_DIR}/trunkfesConfig.cmake
+                              INSTALL_DESTINATION ${trunkfes_cmake_dir})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/trunkfesConfig.cmake ${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake
+        DESTINATION ${trunkfes_cmake_dir})
+
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)
 target_link_libraries(make_seated_model PRIVATE trunkfes_core)
@@ -177,6 +200,14 @@ if(TRUNKFES_TESTS)
   add_dependencies(trunkfes_tests trunkfes make_seated_model)
   # The layers' include rules (cmake/check_layers.cmake): no stage includes one above it.
   add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+  # The installed CMake package, used by an outside project (not in sanitizer builds: the
+  # consumer is built as a user would, without the sanitizer runtime the libraries then need).
+  if(NOT TRUNKFES_SANITIZE)
+    add_test(NAME package_consumer
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                     -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/cmake/test_package.cmake)
+    set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
+  endif()
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
   # The long QP test (issue 11): label `long`, left out of the default run (scripts/test.sh runs
