@@ -13,6 +13,14 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(TRUNKFES_TESTS "Build the tests" ON)
 option(TRUNKFES_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(TRUNKFES_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python module (pybind11, Debian's python3): not in sanitizer builds, whose runtime the
+# interpreter would have to preload.
+if(TRUNKFES_SANITIZE)
+  set(python_default OFF)
+else()
+  set(python_default ON)
+endif()
+option(TRUNKFES_PYTHON "Build the Python module (import trunkfes) and its pytest tests" ${python_default})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(pugixml REQUIRED)
@@ -112,6 +120,9 @@ add_library(trunkfes_report STATIC
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
 target_compile_definitions(trunkfes_report PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
 
+# The libraries also go into the Python module (a shared object): position-independent code.
+set_target_properties(trunkfes_engine trunkfes_io trunkfes_seated trunkfes_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # Everything, for the command line, the tests and the fuzz targets.
 add_library(trunkfes_core INTERFACE)
 target_link_libraries(trunkfes_core INTERFACE trunkfes_report trunkfes_seated trunkfes_io trunkfes_engine)
@@ -157,6 +168,21 @@ configure_package_config_file(cmake/trunkfesConfig.cmake.in ${CMAKE_BINARY_DIR}/
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/trunkfesConfig.cmake ${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake
         DESTINATION ${trunkfes_cmake_dir})
+
+# `import trunkfes` (issue 13): build/python/trunkfes.*.so, for Debian's /usr/bin/python3 (whose
+# numpy and pytest come from apt), unless -DPython_EXECUTABLE names another interpreter.
+if(TRUNKFES_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  pybind11_add_module(trunkfes_python NO_EXTRAS python/trunkfes_module.cpp)  # no LTO: plain flags, as every other target
+  set_target_properties(trunkfes_python PROPERTIES OUTPUT_NAME trunkfes LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(trunkfes_python PRIVATE trunkfes_core)
+  target_compile_definitions(trunkfes_python PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
+endif()
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
 add_executable(make_seated_model tools/make_seated_model.cpp)
@@ -207,6 +233,12 @@ if(TRUNKFES_TESTS)
              COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                      -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/cmake/test_package.cmake)
     set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
+  endif()
+  # The Python module's tests (pytest, Debian's), against the command line's own outputs.
+  if(TRUNKFES_PYTHON)
+    add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
+    set_tests_properties(python PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
   endif()
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)

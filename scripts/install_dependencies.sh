@@ -15,6 +15,8 @@ packages=(
   coinor-libipopt-dev  # tests only: an independent solver for the QP
   libbenchmark-dev     # trunkfes bench
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
+  pybind11-dev python3-dev python3-numpy  # the Python module (import trunkfes), for /usr/bin/python3
+  python3-pytest python3-matplotlib       # its tests, and the example that draws with matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

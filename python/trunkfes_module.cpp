@@ -1,0 +1,372 @@
+// `import trunkfes`: the library from Python (issue 13 section 2). Glue only: every number comes
+// from the C++ stages (read_osim_file, evaluate_pose, evaluate_seated_posture, solve_posture,
+// run_study, read_storage_file), handed over as numpy arrays and dicts keyed by the model's and
+// study's own names. Angles at this interface are in degrees (as in study files and outputs);
+// everything else is SI. C++ errors arrive as trunkfes.Error and its subclasses, with the C++
+// message.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <deque>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/io/storage.hpp>
+#include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/builtin.hpp>
+#include <trunkfes/study/study.hpp>
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace trunkfes::python {
+namespace {
+
+// A model read once and shared (read-only) by everything made from it.
+struct PyModel {
+  std::shared_ptr<const Model> model;
+};
+
+// A study file, with the model it names (read when first needed) or the built-in one.
+struct PyStudy {
+  std::shared_ptr<const StudyDefinition> study;
+  bool builtin = false;
+};
+
+PyModel load_model(const std::string& path) {
+  auto m = std::make_shared<Model>(read_osim_file(path));
+  for (std::string& w : default_pose_muscle_warnings(*m)) m->warnings.push_back(std::move(w));
+  return {m};
+}
+
+PyModel builtin_model() {
+  auto m = std::make_shared<Model>(read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel));
+  return {m};
+}
+
+PyStudy load_study(const std::string& path) { return {std::make_shared<StudyDefinition>(read_study_file(path)), false}; }
+
+PyStudy builtin_study() {
+  return {std::make_shared<StudyDefinition>(read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel)),
+          true};
+}
+
+// The study's model: the one given, else the built-in one for the built-in study, else its file.
+PyModel model_of(const PyStudy& s, const std::optional<PyModel>& given) {
+  if (given) return *given;
+  return s.builtin ? builtin_model() : load_model(s.study->model_path);
+}
+
+std::vector<std::string> names_of(const auto& items) {
+  std::vector<std::string> out;
+  out.reserve(items.size());
+  for (const auto& x : items) out.push_back(x.name);
+  return out;
+}
+
+py::array_t<double> as_array(const std::vector<double>& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+// Coordinates from a dict of name -> value (rad or m; others at their defaults, couplers applied)
+// or a full vector (dim nq, couplers applied to it).
+std::vector<double> coordinates_from(const Model& model, const py::object& q) {
+  std::vector<double> out = model.default_coordinates();
+  if (py::isinstance<py::dict>(q)) {
+    for (const auto& [key, value] : q.cast<py::dict>()) {
+      const std::string name = key.cast<std::string>();
+      const int k = model.find_coordinate(name);
+      if (k < 0) throw InputError(model.source_file + ": no coordinate '" + name + "'");
+      out[static_cast<std::size_t>(k)] = value.cast<double>();
+    }
+  } else if (!q.is_none()) {
+    const auto v = q.cast<std::vector<double>>();
+    if (v.size() != out.size())
+      throw InputError("evaluate: " + std::to_string(v.size()) + " coordinates given, the model has " +
+                       std::to_string(out.size()));
+    out = v;
+  }
+  apply_couplers(model, out);
+  return out;
+}
+
+// evaluate_pose at q: lengths, moment arms (joint-level and about the free coordinates), gravity.
+py::dict evaluate_model_pose(const PyModel& pm, const py::object& q) {
+  const Model& model = *pm.model;
+  PoseWorkspace ws = make_pose_workspace(model);
+  ws.kin.q = coordinates_from(model, q);
+  evaluate_pose(model, ws);
+  std::vector<std::string> free_names;
+  for (int k : ws.free) free_names.push_back(model.coordinates[static_cast<std::size_t>(k)].name);
+  return py::dict("coordinates"_a = as_array(ws.kin.q), "coordinate_names"_a = names_of(model.coordinates),
+                  "muscle_names"_a = names_of(model.muscles), "lengths"_a = as_array(ws.geometry.length),
+                  "moment_arms"_a = ws.geometry.moment_arm, "free_coordinate_names"_a = free_names,
+                  "moment_arms_free"_a = ws.moment_arm_generalized, "gravity_joint_level"_a = ws.gravity_joint_level,
+                  "gravity_free"_a = ws.gravity_generalized);
+}
+
+// The seated setup of a study on a model, its cases, and one workspace (not for concurrent use).
+class Seated {
+ public:
+  Seated(const PyStudy& study, const std::optional<PyModel>& model)
+      : study_(study),
+        model_(model_of(study, model)),
+        setup_(make_study_setup(*model_.model, *study.study)),
+        ws_(*model_.model) {}
+
+  std::vector<std::string> dof_names() const { return names_of(setup_.dofs); }
+  std::vector<std::string> coupled_levels() const { return names_of(setup_.coupled_levels); }
+
+  py::dict evaluate(double pitch_deg, double roll_deg) {
+    PostureSolution s;
+    evaluate_seated_posture(*model_.model, setup_, pitch_deg * kDeg, roll_deg * kDeg, ws_, s);
+    return posture_dict(s);
+  }
+
+  py::dict solve(int case_id, double pitch_deg, double roll_deg, bool max_load) {
+    const Case& c = case_of(case_id);
+    const PostureSolution s = solve_posture(*model_.model, setup_, c, pitch_deg * kDeg, roll_deg * kDeg, ws_,
+                                            max_load ? HandLoad::Maximize : HandLoad::Skip);
+    py::dict d = posture_dict(s);
+    d["case"] = c.id;
+    d["feasible"] = s.feasible;
+    d["channel_names"] = names_of(c.channels);
+    d["excitation"] = s.excitation;
+    d["muscle_names"] = names_of(model_.model->muscles);
+    d["force"] = s.force;
+    d["objective"] = s.feasible ? s.objective : std::numeric_limits<double>::quiet_NaN();
+    d["constraint_moment"] = s.constraint_moment;
+    d["constraint_passive"] = s.constraint_passive;
+    d["coupled_levels"] = coupled_levels();
+    d["max_load"] = max_load ? (s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load)
+                             : std::numeric_limits<double>::quiet_NaN();
+    std::vector<std::string> saturated, off;
+    for (int k : s.at_upper_bound) saturated.push_back(c.channels[static_cast<std::size_t>(k)].name);
+    for (int k : s.at_lower_bound) off.push_back(c.channels[static_cast<std::size_t>(k)].name);
+    d["saturated_channels"] = saturated;
+    d["off_channels"] = off;
+    return d;
+  }
+
+ private:
+  const Case& case_of(int id) {
+    for (const Case& c : cases_)
+      if (c.id == id) return c;
+    cases_.push_back(build_case(*model_.model, *study_.study, find_case(*study_.study, id)));
+    return cases_.back();
+  }
+
+  py::dict posture_dict(const PostureSolution& s) const {
+    return py::dict(
+        "pitch_deg"_a = s.trunk_pitch * kDegPerRad, "roll_deg"_a = s.trunk_roll * kDegPerRad, "dof_names"_a = dof_names(),
+        "coordinates"_a = as_array(ws_.pose.kin.q), "coordinate_names"_a = names_of(model_.model->coordinates),
+        "muscle_lengths"_a = as_array(ws_.pose.geometry.length), "moment_arms"_a = ws_.pose.geometry.moment_arm,
+        "gravity_moment"_a = s.gravity_moment, "passive_moment"_a = s.passive_moment, "required_moment"_a = s.required_moment);
+  }
+
+  PyStudy study_;
+  PyModel model_;
+  SeatedSetup setup_;
+  SeatedWorkspace ws_;
+  std::deque<Case> cases_;  // stable references
+};
+
+// A study's results: grids as arrays indexed [pitch, roll] (and [channel, pitch, roll]).
+struct PyStudyResult {
+  std::shared_ptr<const StudyResult> result;
+  std::shared_ptr<const Model> model;
+
+  const CaseResult& case_result(int id) const {
+    for (const CaseResult& c : result->cases)
+      if (c.c.id == id) return c;
+    throw InputError(result->definition.file + ": case " + std::to_string(id) + " was not run");
+  }
+
+  py::dict case_dict(int id) const {
+    const CaseResult& cr = case_result(id);
+    const auto np = static_cast<py::ssize_t>(result->pitch_deg.size()), nr = static_cast<py::ssize_t>(result->roll_deg.size());
+    const auto nc = static_cast<py::ssize_t>(cr.c.channels.size());
+    const auto nm = static_cast<py::ssize_t>(model->muscles.size());
+    py::array_t<bool> feasible({np, nr});
+    py::array_t<double> objective({np, nr}), load({np, nr}), excitation({nc, np, nr}), force({nm, np, nr});
+    auto f = feasible.mutable_unchecked<2>();
+    auto o = objective.mutable_unchecked<2>();
+    auto l = load.mutable_unchecked<2>();
+    auto e = excitation.mutable_unchecked<3>();
+    auto F = force.mutable_unchecked<3>();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (py::ssize_t i = 0; i < np; ++i)
+      for (py::ssize_t j = 0; j < nr; ++j) {
+        const PostureSolution& s = cr.grid[static_cast<std::size_t>(i * nr + j)];
+        f(i, j) = s.feasible;
+        o(i, j) = s.feasible ? s.objective : nan;
+        l(i, j) = !s.feasible ? nan : s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load;
+        for (py::ssize_t k = 0; k < nc; ++k) e(k, i, j) = s.feasible ? s.excitation[k] : nan;
+        for (py::ssize_t k = 0; k < nm; ++k) F(k, i, j) = s.feasible ? s.force[k] : nan;
+      }
+    py::dict summary("feasible_count"_a = cr.feasible_count, "feasible_percent_of_case1"_a = cr.feasible_percent_of_case1,
+                     "nominal_feasible"_a = cr.nominal_feasible, "max_flexion_deg"_a = cr.max_flexion_deg,
+                     "max_extension_deg"_a = cr.max_extension_deg, "max_lateral_bend_deg"_a = cr.max_lateral_bend_deg,
+                     "load_at_nominal"_a = cr.load_at_nominal, "max_load"_a = cr.max_load,
+                     "max_load_pitch_deg"_a = cr.max_load_pitch_deg, "max_load_roll_deg"_a = cr.max_load_roll_deg);
+    return py::dict("id"_a = cr.c.id, "name"_a = cr.c.name, "channel_names"_a = names_of(cr.c.channels),
+                    "muscle_names"_a = names_of(model->muscles), "feasible"_a = feasible, "objective"_a = objective,
+                    "max_load"_a = load, "excitation"_a = excitation, "force"_a = force, "summary"_a = summary);
+  }
+};
+
+PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
+                  const std::optional<PyModel>& model) {
+  const PyModel m = model_of(study, model);
+  std::shared_ptr<StudyResult> r;
+  {
+    py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
+    r = std::make_shared<StudyResult>(run_study(*m.model, *study.study, cases.value_or(std::vector<int>{}), threads));
+  }
+  return {r, m.model};
+}
+
+py::dict read_storage(const std::string& path) {
+  const StorageTable t = read_storage_file(path);
+  py::array_t<double> data({static_cast<py::ssize_t>(t.rows.size()), static_cast<py::ssize_t>(t.columns.size())});
+  auto a = data.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    for (std::size_t j = 0; j < t.columns.size(); ++j) a(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j)) = t.rows[i][j];
+  py::object in_degrees = t.units_declared ? py::object(py::bool_(t.in_degrees)) : py::object(py::none());
+  return py::dict("name"_a = t.name, "columns"_a = t.columns, "data"_a = data, "in_degrees"_a = in_degrees);
+}
+
+void bind_errors(py::module_& m) {
+  // Registered base first: pybind11 tries the last registered translator first.
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<InputError> input(m, "InputError", error.ptr());
+  static py::exception<SolverError> solver(m, "SolverError", error.ptr());
+  static py::exception<OutputError> output(m, "OutputError", error.ptr());
+  // pybind11's translator type takes the exception_ptr by value.
+  py::register_exception_translator([](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input.ptr(), e.what());
+    } catch (const SolverError& e) {
+      PyErr_SetString(solver.ptr(), e.what());
+    } catch (const OutputError& e) {
+      PyErr_SetString(output.ptr(), e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+}
+
+}  // namespace
+}  // namespace trunkfes::python
+
+PYBIND11_MODULE(trunkfes, m) {
+  using namespace trunkfes;
+  using namespace trunkfes::python;
+  m.doc() = "trunkfes: seated-posture FES design (model, seated statics, static optimization, studies)";
+  m.attr("__version__") = TRUNKFES_VERSION;
+  bind_errors(m);
+
+  py::class_<PyModel>(m, "Model", "An OpenSim model as read (read-only).")
+      .def_property_readonly("name", [](const PyModel& p) { return p.model->name; })
+      .def_property_readonly("source_file", [](const PyModel& p) { return p.model->source_file; })
+      .def_property_readonly("bodies", [](const PyModel& p) { return names_of(p.model->bodies); })
+      .def_property_readonly("coordinates", [](const PyModel& p) { return names_of(p.model->coordinates); })
+      .def_property_readonly("free_coordinates",
+                             [](const PyModel& p) {
+                               std::vector<std::string> out;
+                               for (int k : p.model->free_coordinates())
+                                 out.push_back(p.model->coordinates[static_cast<std::size_t>(k)].name);
+                               return out;
+                             })
+      .def_property_readonly("muscles", [](const PyModel& p) { return names_of(p.model->muscles); })
+      .def_property_readonly("warnings", [](const PyModel& p) { return p.model->warnings; })
+      .def_property_readonly("total_mass", [](const PyModel& p) { return p.model->total_mass(); })
+      .def_property_readonly("default_coordinates", [](const PyModel& p) { return as_array(p.model->default_coordinates()); })
+      .def_property_readonly("coordinate_ranges",
+                             [](const PyModel& p) {
+                               py::dict d;
+                               for (const Coordinate& c : p.model->coordinates)
+                                 d[py::str(c.name)] = py::make_tuple(c.range_min, c.range_max);
+                               return d;
+                             })
+      .def_property_readonly("muscle_parameters",
+                             [](const PyModel& p) {
+                               py::dict d;
+                               for (const Muscle& mu : p.model->muscles)
+                                 d[py::str(mu.name)] =
+                                     py::dict("type"_a = mu.type, "max_isometric_force"_a = mu.max_isometric_force,
+                                              "optimal_fiber_length"_a = mu.optimal_fiber_length,
+                                              "tendon_slack_length"_a = mu.tendon_slack_length,
+                                              "pennation_angle_at_optimal"_a = mu.pennation_angle_at_optimal);
+                               return d;
+                             })
+      .def("evaluate", &evaluate_model_pose, "q"_a = py::none(),
+           "Lengths (m), moment arms (m, muscles x coordinates, joint-level; and about the free coordinates) and "
+           "gravity's generalized forces at coordinates q: a dict name -> value (rad or m) or a full vector.")
+      .def("__repr__", [](const PyModel& p) {
+        return "<trunkfes.Model '" + p.model->name + "': " + std::to_string(p.model->muscles.size()) + " muscles, " +
+               std::to_string(p.model->coordinates.size()) + " coordinates>";
+      });
+  m.def("load_model", &load_model, "path"_a, "Reads an OpenSim .osim model file.");
+  m.def("builtin_model", &builtin_model, "The built-in seated trunk-hip model (models/seated_trunk_hip.osim).");
+
+  py::class_<PyStudy>(m, "Study", "A study file (TOML): the seated setup, the grid, the cases.")
+      .def_property_readonly("file", [](const PyStudy& s) { return s.study->file; })
+      .def_property_readonly("name", [](const PyStudy& s) { return s.study->name; })
+      .def_property_readonly("model_path", [](const PyStudy& s) { return s.study->model_path; })
+      .def_property_readonly("pitch_deg", [](const PyStudy& s) { return as_array(s.study->pitch.values_deg()); })
+      .def_property_readonly("roll_deg", [](const PyStudy& s) { return as_array(s.study->roll.values_deg()); })
+      .def_property_readonly("segments", [](const PyStudy& s) { return s.study->segments; })
+      .def_property_readonly("cases",
+                             [](const PyStudy& s) {
+                               py::list out;
+                               for (const CaseDefinition& c : s.study->cases)
+                                 out.append(py::dict("id"_a = c.id, "name"_a = c.name, "channels"_a = c.channels));
+                               return out;
+                             })
+      .def("__repr__", [](const PyStudy& s) {
+        return "<trunkfes.Study '" + s.study->name + "': " + std::to_string(s.study->cases.size()) + " cases>";
+      });
+  m.def("load_study", &load_study, "path"_a, "Reads a study file (TOML).");
+  m.def("builtin_study", &builtin_study, "The built-in reference study (studies/reference.toml) on the built-in model.");
+
+  py::class_<Seated>(m, "Seated",
+                     "A study's seated setup on its model, for single postures (one workspace: use one Seated per thread).")
+      .def(py::init<const PyStudy&, const std::optional<PyModel>&>(), "study"_a, "model"_a = py::none())
+      .def_property_readonly("dof_names", &Seated::dof_names)
+      .def_property_readonly("coupled_levels", &Seated::coupled_levels)
+      .def("evaluate", &Seated::evaluate, "pitch_deg"_a, "roll_deg"_a,
+           "Coordinates, muscle lengths, moment arms, and the gravity, passive and required moments about the "
+           "equilibrium DOFs (N m) at a trunk posture (deg).")
+      .def("solve", &Seated::solve, "case"_a, "pitch_deg"_a, "roll_deg"_a, "max_load"_a = true,
+           "One case at one posture: feasible, channel excitations, muscle forces (N), objective, lumbar constraint "
+           "moments (N m, levels x 3), maximum hand load (N; inf if unbounded, NaN if not asked).");
+
+  py::class_<PyStudyResult>(m, "StudyResult", "Every case of a study over its grid.")
+      .def_property_readonly("pitch_deg", [](const PyStudyResult& r) { return as_array(r.result->pitch_deg); })
+      .def_property_readonly("roll_deg", [](const PyStudyResult& r) { return as_array(r.result->roll_deg); })
+      .def_property_readonly("dof_names", [](const PyStudyResult& r) { return r.result->dof_names; })
+      .def_property_readonly("case_ids",
+                             [](const PyStudyResult& r) {
+                               std::vector<int> ids;
+                               for (const CaseResult& c : r.result->cases) ids.push_back(c.c.id);
+                               return ids;
+                             })
+      .def("case", &PyStudyResult::case_dict, "id"_a,
+           "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
+           "NaN where infeasible) and its summary.");
+  m.def("run_study", &run, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
+        "Runs the listed cases (all by default) over the study's grid; threads <= 0: OpenMP's default. The GIL is "
+        "released while it runs.");
+  m.def("read_storage", &read_storage, "path"_a,
+        "Reads an OpenSim Storage file (.sto/.mot): name, column labels, data (rows x columns), in_degrees (None if "
+        "the file does not say).");
+}
