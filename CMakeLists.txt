@@ -64,6 +64,7 @@ endif()
 #   seated:  posture, seat, cases, study (toml++ for study files, OpenMP)
 #   report:  figures, study outputs, verification (PLplot, nlohmann::json)
 add_library(trunkfes_engine STATIC
+  src/model/units.cpp
   src/model/functions.cpp
   src/model/muscle_curves.cpp
   src/model/model.cpp

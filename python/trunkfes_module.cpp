@@ -243,7 +243,7 @@ py::dict read_storage(const std::string& path) {
 }
 
 void bind_errors(py::module_& m) {
-  // Registered base first: pybind11 tries the last registered translator first.
+  // The Python classes mirror the C++ hierarchy; one translator maps each C++ class, most derived first.
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   static py::exception<InputError> input(m, "InputError", error.ptr());
   static py::exception<SolverError> solver(m, "SolverError", error.ptr());

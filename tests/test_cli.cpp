@@ -213,6 +213,39 @@ TEST(Cli, StudyWritesTheResultsFolder) {
     EXPECT_EQ(forces.rows[i][1], exc.rows[i][1]);
     EXPECT_EQ(forces.rows[i][forces.find_column("ES_r")] > 0, exc.rows[i][exc.find_column("ES_r")] > 0) << i;
   }
+  // Issue 13: CSV cells without artefacts: a missing value is an empty cell, never "nan" or "-0".
+  EXPECT_EQ(csv.find("nan"), std::string::npos);
+  EXPECT_EQ(csv.find(",-0,"), std::string::npos);
+  EXPECT_EQ(csv.find(",-0\n"), std::string::npos);
+  EXPECT_NE(csv.find(",,"), std::string::npos);  // the unheld postures' excitations
+  EXPECT_EQ(slurp(dir / "summary.csv").find("nan"), std::string::npos);
+  // The OpenSim controls: every muscle, along the 0-roll pitch sweep through the held postures
+  // connected to nominal, 1 deg/s; each muscle at its channel's excitation (0 outside the case).
+  const StorageTable controls = read_storage_file((dir / "case_08_controls.sto").string());
+  const Model model = read_osim_file(std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim");
+  ASSERT_EQ(controls.columns.size(), 1 + model.muscles.size());
+  EXPECT_EQ(controls.columns[0], "time");
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) EXPECT_EQ(controls.columns[m + 1], model.muscles[m].name);
+  ASSERT_GT(controls.rows.size(), 10u);
+  std::map<double, const std::vector<double>*> at_zero_roll;  // excitations.sto rows at roll 0, by pitch
+  for (const auto& row : exc.rows)
+    if (row[2] == 0.0) at_zero_roll[row[1]] = &row;
+  const double start = at_zero_roll.begin()->first;
+  EXPECT_EQ(controls.rows[0][0], 0.0);
+  const int es_r = exc.find_column("ES_r"), eo_io_r = exc.find_column("EO+IO_r");
+  for (std::size_t i = 0; i < controls.rows.size(); ++i) {
+    const auto& c = controls.rows[i];
+    if (i > 0) {
+      EXPECT_EQ(c[0], controls.rows[i - 1][0] + 1.0);  // one grid degree a second, no gap
+    }
+    const auto found = at_zero_roll.find(start + c[0]);
+    ASSERT_NE(found, at_zero_roll.end()) << "controls at t = " << c[0] << " s: no held posture there";
+    const std::vector<double>& e = *found->second;
+    EXPECT_EQ(c[1 + static_cast<std::size_t>(model.find_muscle("ES_r"))], e[static_cast<std::size_t>(es_r)]);
+    EXPECT_EQ(c[1 + static_cast<std::size_t>(model.find_muscle("EO_r"))], e[static_cast<std::size_t>(eo_io_r)]);
+    EXPECT_EQ(c[1 + static_cast<std::size_t>(model.find_muscle("IO_r"))], e[static_cast<std::size_t>(eo_io_r)]);
+    EXPECT_EQ(c[1 + static_cast<std::size_t>(model.find_muscle("RA_r"))], 0.0);  // not in case 8
+  }
   EXPECT_NE(run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 77 -o " + dir.string()).status, 0);
   std::filesystem::remove_all(dir);
 }
@@ -322,7 +355,8 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   ASSERT_GE(es, 0);
   int n_held = 0;
   for (std::size_t f = 0; f < t.rows.size(); ++f) {
-    EXPECT_NEAR(t.rows[f][1], m.rows[f][1], 1e-9);  // pitch carried through
+    EXPECT_EQ(t.rows[f][1], m.rows[f][1]);  // pitch carried through as read (issue 13: no 7.608499999999999)
+    EXPECT_EQ(t.rows[f][2], m.rows[f][2]);
     n_held += t.rows[f][static_cast<std::size_t>(held)] == 1.0;
     for (std::size_t k = static_cast<std::size_t>(es); k < t.columns.size(); ++k) {
       EXPECT_GE(t.rows[f][k], 0.0);
@@ -331,6 +365,18 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   }
   EXPECT_NE(r.out.find(std::to_string(n_held) + " of " + std::to_string(t.rows.size()) + " frames holdable"), std::string::npos)
       << r.out;
+  // Beside the frames, OpenSim's controls: the held frames at the motion's times, every muscle.
+  const StorageTable controls = read_storage_file((dir / "t2_controls.sto").string());
+  ASSERT_EQ(controls.rows.size(), static_cast<std::size_t>(n_held));
+  EXPECT_FALSE(controls.in_degrees);
+  std::size_t c = 0;
+  for (std::size_t f = 0; f < t.rows.size(); ++f) {
+    if (t.rows[f][static_cast<std::size_t>(held)] != 1.0) continue;
+    EXPECT_EQ(controls.rows[c][0], m.rows[f][0]);  // the motion's own time
+    EXPECT_EQ(controls.rows[c][static_cast<std::size_t>(controls.find_column("ES_l"))],
+              t.rows[f][static_cast<std::size_t>(t.find_column("ES_l"))]);
+    ++c;
+  }
   // Units never guessed (issue 11): the same motion without its inDegrees line is refused unless
   // --degrees or --radians says which; a contradiction, or radians beyond 2 pi, are errors.
   std::string text = slurp(src + "/studies/forward_reach.mot");

@@ -5,6 +5,7 @@
 // sweep of the library (statics/muscle_analysis.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -246,6 +247,34 @@ TEST(MuscleAnalysis, PosesAndWrapEventsFollowTheSweep) {
   std::size_t single = 0;
   EXPECT_TRUE(run_muscle_analysis(m, held, -1, {}, ws, [&](std::size_t, const PoseWorkspace&) { ++single; }).empty());
   EXPECT_EQ(single, 1u);
+}
+
+// Issue 13: the moment arm OpenSim reports about a coupled coordinate, the free coordinate's
+// divided by the coupler's slope; the slope checked against a central difference of the couplers.
+TEST(MuscleAnalysis, OpenSimMomentArmAboutACoupledCoordinate) {
+  const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);
+  PoseWorkspace ws = make_pose_workspace(model);
+  ws.kin.q = model.default_coordinates();
+  const int l5 = model.find_coordinate("L5_S1_flexion"), l4 = model.find_coordinate("L4_L5_flexion");
+  ASSERT_GE(l5, 0);
+  ASSERT_GE(l4, 0);
+  ws.kin.q[static_cast<std::size_t>(l5)] = 0.3;
+  evaluate_pose(model, ws);
+  const std::vector<int> coupled = coupled_coordinates(model);
+  EXPECT_EQ(coupled.size(), 15u);  // three rotations at each of the five lumbar levels above L5-S1
+  ASSERT_NE(std::find(coupled.begin(), coupled.end(), l4), coupled.end());
+  auto dependent_at = [&](double q5) {
+    std::vector<double> q = ws.kin.q;
+    q[static_cast<std::size_t>(l5)] = q5;
+    apply_couplers(model, q);
+    return q[static_cast<std::size_t>(l4)];
+  };
+  const double h = 1e-6, slope = (dependent_at(0.3 + h) - dependent_at(0.3 - h)) / (2 * h);
+  ASSERT_GT(std::abs(slope), 0.05);
+  const auto free_l5 = static_cast<Eigen::Index>(std::find(ws.free.begin(), ws.free.end(), l5) - ws.free.begin());
+  const int es = model.find_muscle("ES_r");
+  EXPECT_NEAR(opensim_coupled_moment_arm(model, ws, es, l4), ws.moment_arm_generalized(es, free_l5) / slope, 1e-8);
+  EXPECT_TRUE(std::isnan(opensim_coupled_moment_arm(model, ws, es, l5)));  // a free coordinate: not coupled
 }
 
 }  // namespace

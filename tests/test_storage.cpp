@@ -6,7 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/model/units.hpp>
 
 namespace trunkfes {
 namespace {
@@ -79,6 +81,41 @@ TEST(StorageReader, MalformedInputNamesTheLine) {
     FAIL() << "no error";
   } catch (const ModelFileError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/folder/walk.mot: cannot open"), std::string::npos);
+  }
+}
+
+// Issue 13: numbers in files without artefacts. The shortest round trip, no sign on zero.
+TEST(Numbers, ShortestRoundTripAndNoNegativeZero) {
+  EXPECT_EQ(format_number(-0.0), "0");
+  EXPECT_EQ(format_number(0.0), "0");
+  EXPECT_EQ(format_number(0.1), "0.1");
+  EXPECT_EQ(format_number(-2.5e-17), "-2.5e-17");
+  EXPECT_EQ(format_number(1.0 / 3.0), "0.3333333333333333");
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uni(-1e3, 1e3);
+  for (int i = 0; i < 10000; ++i) {
+    const double v = uni(rng);
+    EXPECT_EQ(std::stod(format_number(v)), v);
+  }
+}
+
+// Degrees for output: what was read comes back as read; anything else still converts back exactly.
+TEST(Numbers, DegreesOfRadiansComeBackAsRead) {
+  EXPECT_EQ(7.6085 * kDeg * kDegPerRad, 7.608499999999999);  // what plain conversion gives
+  EXPECT_EQ(degrees_of(7.6085 * kDeg), 7.6085);
+  EXPECT_EQ(degrees_of(-16.0 * kDeg), -16.0);
+  EXPECT_EQ(std::signbit(degrees_of(-0.0)), false);
+  EXPECT_TRUE(std::isnan(degrees_of(std::nan(""))));
+  std::mt19937_64 rng(5);
+  for (int i = 0; i < 10000; ++i) {
+    const double given = static_cast<double>(static_cast<long>(rng() % 2000001) - 1000000) / 10000.0;  // 4 decimals
+    EXPECT_EQ(degrees_of(given * kDeg), given) << given;
+    const double rad = std::uniform_real_distribution<double>(-3.0, 3.0)(rng);
+    const double d = degrees_of(rad);
+    EXPECT_NEAR(d, rad * kDegPerRad, 1e-12);
+    if (d * kDeg != rad) {
+      EXPECT_EQ(d, rad * kDegPerRad);  // no decimal converts back: the plain product
+    }
   }
 }
 

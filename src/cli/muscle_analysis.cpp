@@ -78,7 +78,11 @@ Held parse_held(const Model& model, const std::vector<std::string>& sets) {
 class AnalysisTables {
  public:
   AnalysisTables(const Model& model, const PoseWorkspace& ws, const Held& held, const Sweep& sweep)
-      : model_(model), held_(held), sweep_(sweep), coupled_(!model.couplers.empty()) {
+      : model_(model),
+        held_(held),
+        sweep_(sweep),
+        coupled_(!model.couplers.empty()),
+        coupled_coordinates_(coupled_coordinates(model)) {
     for (const auto& [c, v] : held.values) shown_.push_back(c);
     if (sweep.coordinate >= 0) shown_.push_back(sweep.coordinate);
     for (std::size_t c = 0; c < model.coordinates.size(); ++c)
@@ -89,6 +93,7 @@ class AnalysisTables {
     for (int f : ws.free) muscles << ",moment_arm_m:" << model.coordinates[f].name;
     if (coupled_)
       for (int c : unlocked_) muscles << ",joint_moment_arm_m:" << model.coordinates[c].name;
+    for (int c : coupled_coordinates_) muscles << ",opensim_moment_arm_m:" << model.coordinates[c].name;
     muscles << "\n";
     header_pose(gravity);
     for (int f : ws.free) gravity << ",gravity:" << model.coordinates[f].name;
@@ -145,6 +150,10 @@ class AnalysisTables {
       muscles << "," << format_number(ws.moment_arm_generalized(static_cast<Eigen::Index>(m), f));
     if (coupled_)
       for (int c : unlocked_) muscles << "," << format_number(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
+    for (int c : coupled_coordinates_) {
+      const double r = opensim_coupled_moment_arm(model_, ws, static_cast<int>(m), c);
+      muscles << "," << (std::isnan(r) ? "" : format_number(r));
+    }
     muscles << "\n";
   }
 
@@ -152,8 +161,9 @@ class AnalysisTables {
   const Held& held_;
   const Sweep& sweep_;
   const bool coupled_;
-  std::vector<int> shown_;     // coordinates that are set or swept
-  std::vector<int> unlocked_;  // every coordinate that is not locked or prescribed
+  const std::vector<int> coupled_coordinates_;  // OpenSim's moment arm about each (see opensim_coupled_moment_arm)
+  std::vector<int> shown_;                      // coordinates that are set or swept
+  std::vector<int> unlocked_;                   // every coordinate that is not locked or prescribed
 };
 
 }  // namespace

@@ -33,9 +33,14 @@ std::optional<AngleUnit> motion_angle_unit(const StorageTable& table, const Trac
   return angles;
 }
 
+// Where the controls file goes: beside the frames' file, NAME_controls.sto.
+std::filesystem::path controls_path_of(const std::string& frames_file) {
+  const std::filesystem::path out(frames_file);
+  return out.parent_path() / (out.stem().string() + "_controls.sto");
+}
+
 // Prints the frames as a table and returns them as the .sto file's rows (angles in degrees).
 std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std::string& motion) {
-  const double d = kDegPerRad;
   const std::size_t nch = t.c.channels.size();
   std::cout << "case " << t.c.id << " (" << t.c.name << "), " << t.frames.size() << " frames of " << motion << "\n";
   std::cout << std::fixed << std::setprecision(3) << std::right;
@@ -50,8 +55,8 @@ std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std:
   for (std::size_t f = 0; f < t.frames.size(); ++f) {
     const PostureSolution& s = t.frames[f];
     holdable += s.feasible;
-    std::cout << std::setw(10) << t.time[f] << std::setw(9) << s.trunk_pitch * d + 0.0 << std::setw(9) << s.trunk_roll * d + 0.0
-              << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
+    std::cout << std::setw(10) << t.time[f] << std::setw(9) << degrees_of(s.trunk_pitch) << std::setw(9)
+              << degrees_of(s.trunk_roll) << (s.feasible ? "       yes" : "        no") << std::setw(10) << s.max_load;
     for (std::size_t k = 0; k < nch; ++k) {
       std::cout << " " << std::setw(width[k]);
       if (s.feasible)
@@ -61,7 +66,8 @@ std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std:
     }
     std::cout << "\n";
     // Unholdable frames carry holdable = 0 and zero excitations (OpenSim's tools read no "nan").
-    std::vector<double> row = {t.time[f], s.trunk_pitch * d, s.trunk_roll * d, s.feasible ? 1.0 : 0.0, s.max_load};
+    std::vector<double> row = {t.time[f], degrees_of(s.trunk_pitch), degrees_of(s.trunk_roll), s.feasible ? 1.0 : 0.0,
+                               s.max_load};
     for (std::size_t k = 0; k < nch; ++k) row.push_back(s.feasible ? s.excitation[static_cast<Eigen::Index>(k)] : 0.0);
     rows.push_back(row);
   }
@@ -84,13 +90,18 @@ void add_track(CLI::App& app) {
   cmd->add_option("--study", o->study, "Study file (TOML) giving the model, subject and cases")->capture_default_str();
   cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
   cmd->add_option("--roll-column", o->roll_column, "Column of trunk roll (right lateral bend positive)")->capture_default_str();
-  cmd->add_option("-o,--output", o->out, "Write the frames as an OpenSim .sto file (angles in degrees)");
+  cmd->add_option("-o,--output", o->out,
+                  "Write the frames as an OpenSim .sto file (angles in degrees), and beside it NAME_controls.sto: every "
+                  "muscle's excitation at the holdable frames, for OpenSim's forward tools");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   auto* deg = cmd->add_flag("--degrees", o->degrees, "The motion's angles are in degrees (for a file with no inDegrees line)");
   cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
   cmd->callback([o] {
-    if (!o->out.empty()) check_output_file(o->out);  // before the work
+    if (!o->out.empty()) {  // before the work
+      check_output_file(o->out);
+      check_output_file(controls_path_of(o->out));
+    }
     StorageTable table = read_storage_file(o->motion);
     const std::optional<AngleUnit> angles = motion_angle_unit(table, *o);
     const StudyDefinition study = read_study_file(o->study);
@@ -111,6 +122,21 @@ void add_track(CLI::App& app) {
       for (const auto& ch : t.c.channels) cols.push_back(ch.name);
       write_file_atomically(o->out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, AngleUnit::Degrees));
       std::cout << "frames written to " << o->out << "\n";
+      // OpenSim's controls (a forward simulation's input): every muscle's excitation at the
+      // holdable frames, at the motion's own times.
+      std::vector<std::string> names = {"time"};
+      for (const Muscle& m : model.muscles) names.push_back(m.name);
+      std::vector<std::vector<double>> controls;
+      for (std::size_t f = 0; f < t.frames.size(); ++f) {
+        if (!t.frames[f].feasible) continue;
+        controls.push_back({t.time[f]});
+        const std::vector<double> u = muscle_excitations(t.c, t.frames[f], model.muscles.size());
+        controls.back().insert(controls.back().end(), u.begin(), u.end());
+      }
+      const std::filesystem::path controls_path = controls_path_of(o->out);
+      write_file_atomically(
+          controls_path, storage_text("track_case_" + std::to_string(t.c.id) + "_controls", names, controls, AngleUnit::Radians));
+      std::cout << "OpenSim controls (every muscle's excitation, holdable frames) written to " << controls_path.string() << "\n";
     }
   });
 }

@@ -48,6 +48,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 }
 
 std::string format_number(double v) {
+  if (v == 0.0) return "0";  // -0 too: a sign on zero is an artefact of the arithmetic
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);

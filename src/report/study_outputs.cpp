@@ -16,7 +16,8 @@
 namespace trunkfes {
 namespace {
 
-std::string num(double v) { return std::isnan(v) ? "nan" : format_number(v); }
+// A CSV cell: a missing value (an infeasible posture's excitations, say) is an empty cell.
+std::string num(double v) { return std::isnan(v) ? "" : format_number(v); }
 
 std::string case_stem(int id) {
   std::ostringstream s;
@@ -256,6 +257,10 @@ struct StudyWriter::CaseFiles {
   std::filesystem::path table_path, excitations_body_path, forces_body_path, maps_path;
   std::ofstream table, excitations_body, forces_body, maps;
   long feasible_rows = 0;  // the .sto "time" column
+  // The controls' sweep: at the nominal roll, per pitch index, feasible or not and each model
+  // muscle's excitation.
+  std::vector<char> sweep_feasible;
+  std::vector<std::vector<double>> sweep_excitations;
 };
 
 StudyWriter::StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir,
@@ -277,6 +282,8 @@ StudyWriter::StudyWriter(const StudyResult& header, const Model& model, std::fil
     f->excitations_body = open_output(f->excitations_body_path);
     f->forces_body = open_output(f->forces_body_path);
     f->maps = open_output(f->maps_path);
+    f->sweep_feasible.assign(header.pitch_deg.size(), 0);
+    f->sweep_excitations.resize(header.pitch_deg.size());
     f->table << case_table_header(header, model_, cr.c, f->muscles);
     check_written(f->table, f->table_path);
     cases_.push_back(std::move(f));
@@ -301,6 +308,10 @@ void StudyWriter::append(long first, const std::vector<std::vector<PostureSoluti
       const PostureSolution& p = block[ci][i];
       const double pitch = header_.pitch_deg[g / nr], roll = header_.roll_deg[g % nr];
       append_case_row(table, header_, f.c, f.muscles, pitch, roll, p);
+      if (static_cast<long>(g % nr) == header_.nominal_index % static_cast<long>(nr)) {
+        f.sweep_feasible[g / nr] = p.feasible ? 1 : 0;
+        f.sweep_excitations[g / nr] = muscle_excitations(f.c, p, model_.muscles.size());
+      }
       record.push_back(p.feasible ? 1.0 : 0.0);
       record.push_back(p.feasible ? p.max_load : NAN);
       if (f.excitation_maps)
@@ -341,6 +352,34 @@ void write_storage_file(const std::filesystem::path& path, const std::string& na
   std::filesystem::remove(body);
 }
 
+// The OpenSim controls file of a case (issue 13): every model muscle's excitation along the
+// pitch sweep at the nominal roll through the feasible postures connected to the nominal one,
+// from the most extended to the most flexed, at 1 deg/s (time in s = degrees from the start).
+// None when the nominal posture is not held.
+void write_controls_file(const std::filesystem::path& path, const std::string& name, const StudyResult& res, const Model& model,
+                         const std::vector<char>& feasible, const std::vector<std::vector<double>>& excitations) {
+  const long nr = static_cast<long>(res.roll_deg.size());
+  const long nominal = res.nominal_index / nr;
+  if (!feasible[static_cast<std::size_t>(nominal)]) return;
+  long first = nominal, last = nominal;
+  while (first > 0 && feasible[static_cast<std::size_t>(first - 1)]) --first;
+  while (last + 1 < static_cast<long>(feasible.size()) && feasible[static_cast<std::size_t>(last + 1)]) ++last;
+  std::vector<std::string> cols = {"time"};
+  for (const Muscle& m : model.muscles) cols.push_back(m.name);
+  std::vector<std::vector<double>> rows;
+  const double start = res.pitch_deg[static_cast<std::size_t>(first)];
+  for (long i = first; i <= last; ++i) {
+    std::vector<double> row = {res.pitch_deg[static_cast<std::size_t>(i)] - start};
+    const auto& u = excitations[static_cast<std::size_t>(i)];
+    row.insert(row.end(), u.begin(), u.end());
+    rows.push_back(std::move(row));
+  }
+  std::ofstream out = open_output(path);
+  out << storage_text(name, cols, rows, AngleUnit::Radians);
+  out.flush();
+  check_written(out, path);
+}
+
 }  // namespace
 
 void StudyWriter::finish(const StudyResult& res, const std::string& study_text) {
@@ -358,6 +397,8 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text) 
     cols.resize(3);
     for (int m : f.muscles) cols.push_back(model_.muscles[static_cast<std::size_t>(m)].name);
     write_storage_file(dir_ / (f.stem + "_forces.sto"), f.stem + "_forces", cols, f.feasible_rows, f.forces_body_path);
+    write_controls_file(dir_ / (f.stem + "_controls.sto"), f.stem + "_controls", res, model_, f.sweep_feasible,
+                        f.sweep_excitations);
   }
   write_study_summaries(res, model_, dir_, study_text);
   if (figures) {

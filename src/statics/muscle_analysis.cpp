@@ -1,6 +1,8 @@
 #include <trunkfes/statics/muscle_analysis.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -32,6 +34,30 @@ std::vector<double> sweep_values(double from, double to, double step) {
   std::vector<double> values;
   for (long i = 0; i < static_cast<long>(count); ++i) values.push_back(from + step * static_cast<double>(i));
   return values;
+}
+
+std::vector<int> coupled_coordinates(const Model& model) {
+  std::vector<int> out;
+  for (std::size_t c = 0; c < model.coordinates.size(); ++c) {
+    const int cp = model.coordinates[c].coupler;
+    if (cp >= 0 &&
+        model.coordinates[static_cast<std::size_t>(model.couplers[static_cast<std::size_t>(cp)].independent)].is_free())
+      out.push_back(static_cast<int>(c));
+  }
+  return out;
+}
+
+double opensim_coupled_moment_arm(const Model& model, const PoseWorkspace& ws, int muscle, int coordinate) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (coordinate < 0 || static_cast<std::size_t>(coordinate) >= model.coordinates.size()) return nan;
+  const int cp = model.coordinates[static_cast<std::size_t>(coordinate)].coupler;
+  if (cp < 0) return nan;
+  const int independent = model.couplers[static_cast<std::size_t>(cp)].independent;
+  const auto j = std::find(ws.free.begin(), ws.free.end(), independent);
+  if (j == ws.free.end()) return nan;
+  const double slope = ws.coupler(coordinate, independent);
+  if (slope == 0.0) return nan;
+  return ws.moment_arm_generalized(muscle, static_cast<Eigen::Index>(j - ws.free.begin())) / slope;
 }
 
 std::vector<WrapEvent> run_muscle_analysis(const Model& model, const std::vector<std::pair<int, double>>& held, int swept,

@@ -375,11 +375,16 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   if (sol.feasible) {
     if (const std::string why = used.empty() ? "" : feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
       std::ostringstream os;
-      os << "internal error: case " << c.id << " at trunk pitch " << sol.trunk_pitch * kDegPerRad << " deg, roll "
-         << sol.trunk_roll * kDegPerRad << " deg: the QP reported a solution that " << why;
+      os << "internal error: case " << c.id << " at trunk pitch " << degrees_of(sol.trunk_pitch) << " deg, roll "
+         << degrees_of(sol.trunk_roll) << " deg: the QP reported a solution that " << why;
       throw SolverError(os.str());
     }
-    for (std::size_t k = 0; k < used.size(); ++k) sol.excitation[used[k]] = r.u[static_cast<Eigen::Index>(k)];
+    // Excitations within the QP's feasibility tolerance of 0 are 0: what is left there (4e-17) is
+    // rounding, and the channel is reported off.
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      const double u = r.u[static_cast<Eigen::Index>(k)];
+      sol.excitation[used[k]] = u <= 1e-12 ? 0.0 : u;
+    }
     for (int k = 0; k < nc; ++k) {
       if (sol.excitation[k] >= 1.0 - 1e-9)
         sol.at_upper_bound.push_back(k);

@@ -373,4 +373,12 @@ TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int
   return out;
 }
 
+std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, std::size_t muscles) {
+  std::vector<double> u(muscles, 0.0);
+  if (!s.feasible) return u;
+  for (std::size_t k = 0; k < c.channels.size(); ++k)
+    for (int m : c.channels[k].muscles) u[static_cast<std::size_t>(m)] = s.excitation[static_cast<Eigen::Index>(k)];
+  return u;
+}
+
 }  // namespace trunkfes

@@ -14,8 +14,9 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 // created and writable, the path not a folder); throws naming it.
 void check_output_file(const std::filesystem::path& path);
 
-// Formats a double with 17 significant digits at most (round-trip exact,
-// locale independent, identical on every run).
+// Formats a double as the shortest decimal that reads back to it (round-trip exact, 17
+// significant digits at most, locale independent, identical on every run); zero as "0", never
+// "-0"; NaN as "nan" (CSV writers leave the cell empty instead).
 std::string format_number(double v);
 
 }  // namespace trunkfes

@@ -1,6 +1,8 @@
 // The results folder of a study: summary.csv and summary.json (one row per
 // case), case_NN.csv (every posture), case_NN_excitations.sto and
-// case_NN_forces.sto (OpenSim Storage, the feasible postures), study.toml (the
+// case_NN_forces.sto (OpenSim Storage, the feasible postures), case_NN_controls.sto
+// (OpenSim controls: every muscle's excitation along the zero-roll pitch sweep of the
+// feasible postures connected to nominal, 1 deg/s; absent if nominal is not held), study.toml (the
 // study file, with the program version) and, with figures, the feasible-posture
 // map of each case with case 1's boundary, the maximum-load map with a colour
 // bar, excitation maps of every channel of the excitation cases, a summary

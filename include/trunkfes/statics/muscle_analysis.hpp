@@ -31,6 +31,17 @@ double coordinate_value(const Coordinate& c, double given, AngleUnit unit);
 // 10^6 values.
 std::vector<double> sweep_values(double from, double to, double step);
 
+// The moment arm (m) OpenSim's Muscle::computeMomentArm reports about a coupled coordinate: the
+// independent (free) coordinate's moment arm divided by the coupler's slope
+// d q_dependent / d q_independent at the pose (as measured in OpenSim 4; it is neither the
+// joint-level moment arm nor the free one). `ws` evaluated by evaluate_pose. NaN for a
+// coordinate no coupler drives from a free coordinate, or where the slope is 0.
+double opensim_coupled_moment_arm(const Model& model, const PoseWorkspace& ws, int muscle, int coordinate);
+
+// The coordinates opensim_coupled_moment_arm answers for: coupled to a free coordinate, in
+// model order.
+std::vector<int> coupled_coordinates(const Model& model);
+
 // One muscle's wrap switching on or off between two consecutive poses.
 struct WrapEvent {
   int muscle = 0;  // index into model.muscles

@@ -108,6 +108,10 @@ struct TrackedMotion {
   // are solved with the rhythm's): how far the motion's own split departs from it. 0 otherwise.
   double worst_pelvic_pitch_difference = 0;
 };
+// An OpenSim controls row (issue 13): each model muscle's excitation, its channel's (0 for the
+// muscles outside the case), for a solution `s` of case `c` (dim: the model's muscles).
+std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, std::size_t muscles);
+
 TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
                            int threads);
 
