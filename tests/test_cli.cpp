@@ -250,6 +250,17 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 13: a case that does not hold the nominal posture has no range from it: the printed
+// table says "-" and why, not "nan".
+TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
+  const auto dir = fresh_dir("study14");
+  const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 14 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(-: the case does not hold the nominal posture"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
 // Issue 11: a study says its size before it starts, and one that would need more memory than the
 // machine has is refused (exit 1, nothing written) unless --force.
 TEST(Cli, StudySaysItsSizeAndRefusesWhatCannotFit) {

@@ -1,6 +1,8 @@
 // `trunkfes study`: every case over the posture grid, into a results folder.
 #include <omp.h>
 #include <unistd.h>
+#include <array>
+#include <cmath>
 
 #include <algorithm>
 #include <chrono>
@@ -149,9 +151,23 @@ void add_study(CLI::App& app) {
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
-    for (const auto& c : r.cases)
-      std::printf("%4d  %13zu  %10.1f  %11.0f  %13.0f  %11.0f  %19.1f\n", c.c.id, channels_per_side(c.c, study),
-                  c.feasible_percent_of_case1, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg, c.load_at_nominal);
+    // A range is measured from the nominal posture: "-" where the case does not hold it.
+    auto range = [](double deg, int width) {
+      std::array<char, 32> b{};
+      if (std::isnan(deg))
+        std::snprintf(b.data(), b.size(), "%*s", width, "-");
+      else
+        std::snprintf(b.data(), b.size(), "%*.0f", width, deg);
+      return std::string(b.data());
+    };
+    bool unheld = false;
+    for (const auto& c : r.cases) {
+      std::printf("%4d  %13zu  %10.1f  %s  %s  %s  %19.1f\n", c.c.id, channels_per_side(c.c, study), c.feasible_percent_of_case1,
+                  range(c.max_flexion_deg, 11).c_str(), range(c.max_extension_deg, 13).c_str(),
+                  range(c.max_lateral_bend_deg, 11).c_str(), c.load_at_nominal);
+      unheld |= !c.nominal_feasible;
+    }
+    if (unheld) std::cout << "(-: the case does not hold the nominal posture, from which the ranges are measured)\n";
   });
 }
 
