@@ -79,6 +79,15 @@ TEST(Cli, MuscleAnalysisSweepIsCompleteAndDeterministic) {
   const std::string gravity = slurp(dir / "gravity.csv");
   EXPECT_EQ(std::count(gravity.begin(), gravity.end(), '\n'), 1 + 12);
   EXPECT_NE(slurp(dir / "wrapping_events.csv").find("hamstring,knee_roller,"), std::string::npos);
+  // The toy's coupled thoracic flexion has OpenSim's moment arm column (issue 13).
+  EXPECT_NE(header.find("opensim_moment_arm_m:thoracic_flexion"), std::string::npos) << header;
+  // No artefacts (issue 13): no -0, no rounding dust below 1e-12 written as a number.
+  for (const std::string* table : {&muscles, &gravity}) {
+    EXPECT_EQ(table->find(",-0,"), std::string::npos);
+    EXPECT_EQ(table->find(",-0\n"), std::string::npos);
+    for (const char* dust : {"e-13", "e-14", "e-15", "e-16", "e-17", "e-18", "e-19", "e-2"})
+      EXPECT_EQ(table->find(dust), std::string::npos) << dust;
+  }
   // Same inputs, same bytes.
   const auto dir2 = fresh_dir("sweep2");
   ASSERT_EQ(run("muscle-analysis " + kToy + " --set hip_flexion=30 --sweep knee_angle:-110:0:10 -o " + dir2.string()).status, 0);

@@ -75,6 +75,10 @@ Held parse_held(const Model& model, const std::vector<std::string>& sets) {
 // The three tables (muscles.csv, gravity.csv, wrapping_events.csv), headers first, a pose at a
 // time. Columns: the held and swept coordinates as given, per muscle its state and moment arms
 // about the free coordinates (and, with couplers, joint-level about every unlocked one).
+// Moment arms (m) and generalized forces (N m) below 1e-12 are the rounding of a muscle or a
+// weight that does not act about the coordinate (3.5e-18 m): written as 0.
+std::string cleaned(double v) { return format_number(std::abs(v) < 1e-12 ? 0.0 : v); }
+
 class AnalysisTables {
  public:
   AnalysisTables(const Model& model, const PoseWorkspace& ws, const Held& held, const Sweep& sweep)
@@ -106,9 +110,9 @@ class AnalysisTables {
   void add_pose(std::size_t p, const PoseWorkspace& ws) {
     for (std::size_t m = 0; m < model_.muscles.size(); ++m) add_muscle_row(p, m, ws);
     pose_cells(gravity, p);
-    for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << format_number(ws.gravity_generalized[f]);
+    for (Eigen::Index f = 0; f < ws.gravity_generalized.size(); ++f) gravity << "," << cleaned(ws.gravity_generalized[f]);
     if (coupled_)
-      for (int c : unlocked_) gravity << "," << format_number(ws.gravity_joint_level[c]);
+      for (int c : unlocked_) gravity << "," << cleaned(ws.gravity_joint_level[c]);
     gravity << "\n";
   }
 
@@ -147,12 +151,12 @@ class AnalysisTables {
         first = false;
       }
     for (Eigen::Index f = 0; f < ws.moment_arm_generalized.cols(); ++f)
-      muscles << "," << format_number(ws.moment_arm_generalized(static_cast<Eigen::Index>(m), f));
+      muscles << "," << cleaned(ws.moment_arm_generalized(static_cast<Eigen::Index>(m), f));
     if (coupled_)
-      for (int c : unlocked_) muscles << "," << format_number(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
+      for (int c : unlocked_) muscles << "," << cleaned(ws.geometry.moment_arm(static_cast<Eigen::Index>(m), c));
     for (int c : coupled_coordinates_) {
       const double r = opensim_coupled_moment_arm(model_, ws, static_cast<int>(m), c);
-      muscles << "," << (std::isnan(r) ? "" : format_number(r));
+      muscles << "," << (std::isnan(r) ? "" : cleaned(r));
     }
     muscles << "\n";
   }

@@ -34,6 +34,8 @@ void add_posture(CLI::App& app) {
     const double d = kDeg;
     const PostureSolution s = solve_posture(model, setup, c, o->pitch * d, o->roll * d, ws);
     std::cout << std::fixed << std::setprecision(3);
+    // Printed to 3 decimals: what rounds to zero is shown as 0.000, never -0.000.
+    auto shown = [](double v) { return std::abs(v) < 5e-4 ? 0.0 : v; };
     std::cout << "case " << c.id << " (" << c.name << "), trunk pitch " << o->pitch << " deg, roll " << o->roll << " deg\n";
     const TrunkPosture tp = posture_of(setup.configuration, ws.pose.kin.q);
     std::cout << "posture: pelvic pitch " << tp.pelvic_pitch / d << " deg, lumbar pitch " << tp.lumbar_pitch / d
@@ -44,8 +46,9 @@ void add_posture(CLI::App& app) {
     std::cout << "\n";
     std::cout << "moments (N m)            gravity    passive   required active\n";
     for (std::size_t j = 0; j < setup.dofs.size(); ++j)
-      std::cout << "  " << std::left << std::setw(20) << setup.dofs[j].name << std::right << std::setw(10) << s.gravity_moment[j]
-                << std::setw(11) << s.passive_moment[j] << std::setw(14) << s.required_moment[j] << "\n";
+      std::cout << "  " << std::left << std::setw(20) << setup.dofs[j].name << std::right << std::setw(10)
+                << shown(s.gravity_moment[j]) << std::setw(11) << shown(s.passive_moment[j]) << std::setw(14)
+                << shown(s.required_moment[j]) << "\n";
     if (!s.feasible) {
       std::cout << "NOT FEASIBLE: the case's channels cannot produce these moments"
                 << (s.inconsistent_rows ? " (a DOF no channel of the case moves needs a moment)" : "") << "\n";
@@ -71,8 +74,8 @@ void add_posture(CLI::App& app) {
     for (std::size_t l = 0; l < setup.coupled_levels.size(); ++l) {
       std::cout << "  " << std::left << std::setw(8) << setup.coupled_levels[l].name << std::right;
       for (int a = 0; a < 3; ++a)
-        std::cout << std::setw(10) << s.constraint_moment(static_cast<Eigen::Index>(l), a) << " (" << std::setw(7)
-                  << s.constraint_passive(static_cast<Eigen::Index>(l), a) << ")";
+        std::cout << std::setw(10) << shown(s.constraint_moment(static_cast<Eigen::Index>(l), a)) << " (" << std::setw(7)
+                  << shown(s.constraint_passive(static_cast<Eigen::Index>(l), a)) << ")";
       std::cout << "\n";
     }
     if (s.max_load_unbounded)
