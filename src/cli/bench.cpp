@@ -13,7 +13,6 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/ipopt_reference.hpp>
-#include <trunkfes/optimization/lp.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
@@ -192,23 +191,11 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
                                  std::vector<const Qp*> held;
                                  for (const Qp& q : *qps)
                                    if (q.feasible) held.push_back(&q);
-                                 LpWorkspace ws;
-                                 LpResult r;
-                                 Eigen::MatrixXd M;
-                                 Eigen::VectorXd c, lower, upper;
+                                 HandLoadLp lp;
                                  std::size_t i = 0;
                                  for (auto _ : st) {
                                    const Qp& q = *held[i++ % held.size()];
-                                   const auto n = q.A.cols();
-                                   M.resize(q.A.rows(), n + 1);
-                                   M << q.A, q.load_moment;
-                                   c.setZero(n + 1);
-                                   c[n] = 1.0;
-                                   lower.setZero(n + 1);
-                                   upper.setOnes(n + 1);
-                                   upper[n] = std::numeric_limits<double>::infinity();
-                                   solve_lp(M, q.b, c, lower, upper, ws, r);
-                                   benchmark::DoNotOptimize(r.objective);
+                                   benchmark::DoNotOptimize(max_hand_load(q.A, q.load_moment, q.b, lp));
                                  }
                                })
       ->Unit(benchmark::kMicrosecond)

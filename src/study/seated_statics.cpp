@@ -8,33 +8,7 @@
 #include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
-namespace {
-
-// Largest L >= 0 with A u + L g = tau, 0 <= u <= 1 (SPEC section 2, the maximum hand load): an LP
-// over x = (u, L). Returns -1 when even L = 0 is infeasible, +inf when unbounded.
-double max_load_lp(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau, HandLoadLp& lp) {
-  const Eigen::Index m = A.rows(), n = A.cols();
-  lp.matrix.resize(m, n + 1);
-  lp.matrix.leftCols(n) = A;
-  lp.matrix.col(n) = g;
-  lp.cost.setZero(n + 1);
-  lp.cost[n] = 1.0;
-  lp.lower.setZero(n + 1);
-  lp.upper.setOnes(n + 1);
-  lp.upper[n] = std::numeric_limits<double>::infinity();
-  solve_lp(lp.matrix, tau, lp.cost, lp.lower, lp.upper, lp.workspace, lp.result);
-  switch (lp.result.status) {
-    case LpStatus::Optimal:
-      return lp.result.x[n];
-    case LpStatus::Unbounded:
-      return std::numeric_limits<double>::infinity();
-    case LpStatus::Infeasible:
-      break;
-  }
-  return -1.0;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 PassiveModel passive_model_by_name(const std::string& n) {
   if (n == "none") return PassiveModel::None;
@@ -263,6 +237,28 @@ void build_channel_qp(const Model& model, const SeatedSetup& s, const Case& c, c
   }
 }
 
+double max_hand_load(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau, HandLoadLp& lp) {
+  const Eigen::Index m = A.rows(), n = A.cols();
+  lp.matrix.resize(m, n + 1);
+  lp.matrix.leftCols(n) = A;
+  lp.matrix.col(n) = g;
+  lp.cost.setZero(n + 1);
+  lp.cost[n] = 1.0;
+  lp.lower.setZero(n + 1);
+  lp.upper.setOnes(n + 1);
+  lp.upper[n] = std::numeric_limits<double>::infinity();
+  solve_lp(lp.matrix, tau, lp.cost, lp.lower, lp.upper, lp.workspace, lp.result);
+  switch (lp.result.status) {
+    case LpStatus::Optimal:
+      return lp.result.x[n];
+    case LpStatus::Unbounded:
+      return std::numeric_limits<double>::infinity();
+    case LpStatus::Infeasible:
+      break;
+  }
+  return -1.0;
+}
+
 void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pitch, double roll, SeatedWorkspace& ws,
                              PostureSolution& sol) {
   sol.trunk_pitch = pitch;
@@ -410,7 +406,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
     // Generalized force on the DOFs of 1 N downwards, shared by the hands.
     seated_hand_load_moment(model, s, ws.pose.kin, ws.hand_load.generalized_force, ws.hand_load.load_moment);
     // The load adds its moment to gravity's: A u = -(G + P + L g) = required - L g.
-    const double L = max_load_lp(A, ws.hand_load.load_moment, sol.required_moment, ws.hand_load);
+    const double L = max_hand_load(A, ws.hand_load.load_moment, sol.required_moment, ws.hand_load);
     sol.max_load_unbounded = std::isinf(L);
     sol.max_load = std::max(0.0, L);
   }

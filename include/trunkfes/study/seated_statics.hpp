@@ -137,6 +137,11 @@ struct HandLoadLp {
   LpResult result;
 };
 
+// That LP for channel moments A (dofs x channels), load moment g and required moments b (dim
+// dofs), solved in `lp` (no allocation once sized): the largest L, -1 when even L = 0 cannot be
+// held, +inf when the load asks nothing the channels must balance.
+double max_hand_load(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& b, HandLoadLp& lp);
+
 // Per-thread workspace: buffers reused from posture to posture.
 struct SeatedWorkspace {
   PoseWorkspace pose;
