@@ -7,6 +7,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/report/study_outputs.hpp>
 #include <trunkfes/study/study.hpp>
 #include "cli/commands.hpp"
 
@@ -124,8 +125,6 @@ void add_track(CLI::App& app) {
       std::cout << "frames written to " << o->out << "\n";
       // OpenSim's controls (a forward simulation's input): every muscle's excitation at the
       // holdable frames, at the motion's own times.
-      std::vector<std::string> names = {"time"};
-      for (const Muscle& m : model.muscles) names.push_back(m.name);
       std::vector<std::vector<double>> controls;
       for (std::size_t f = 0; f < t.frames.size(); ++f) {
         if (!t.frames[f].feasible) continue;
@@ -134,8 +133,8 @@ void add_track(CLI::App& app) {
         controls.back().insert(controls.back().end(), u.begin(), u.end());
       }
       const std::filesystem::path controls_path = controls_path_of(o->out);
-      write_file_atomically(
-          controls_path, storage_text("track_case_" + std::to_string(t.c.id) + "_controls", names, controls, AngleUnit::Radians));
+      write_file_atomically(controls_path,
+                            controls_storage_text("track_case_" + std::to_string(t.c.id) + "_controls", model, controls));
       std::cout << "OpenSim controls (every muscle's excitation, holdable frames) written to " << controls_path.string() << "\n";
     }
   });

@@ -364,8 +364,6 @@ void write_controls_file(const std::filesystem::path& path, const std::string& n
   long first = nominal, last = nominal;
   while (first > 0 && feasible[static_cast<std::size_t>(first - 1)]) --first;
   while (last + 1 < static_cast<long>(feasible.size()) && feasible[static_cast<std::size_t>(last + 1)]) ++last;
-  std::vector<std::string> cols = {"time"};
-  for (const Muscle& m : model.muscles) cols.push_back(m.name);
   std::vector<std::vector<double>> rows;
   const double start = res.pitch_deg[static_cast<std::size_t>(first)];
   for (long i = first; i <= last; ++i) {
@@ -375,7 +373,7 @@ void write_controls_file(const std::filesystem::path& path, const std::string& n
     rows.push_back(std::move(row));
   }
   std::ofstream out = open_output(path);
-  out << storage_text(name, cols, rows, AngleUnit::Radians);
+  out << controls_storage_text(name, model, rows);
   out.flush();
   check_written(out, path);
 }
@@ -425,6 +423,12 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text) 
     write_study_index(res, dir_, excitation_cases_);
   }
   for (auto& f : cases_) std::filesystem::remove(f->maps_path);
+}
+
+std::string controls_storage_text(const std::string& name, const Model& model, const std::vector<std::vector<double>>& rows) {
+  std::vector<std::string> columns = {"time"};
+  for (const Muscle& m : model.muscles) columns.push_back(m.name);
+  return storage_text(name, columns, rows, AngleUnit::Radians);
 }
 
 StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases) {

@@ -41,6 +41,10 @@ class StudyWriter {
   std::vector<std::unique_ptr<CaseFiles>> cases_;
 };
 
+// An OpenSim controls file (what the forward tools read as excitations): columns "time" and every
+// model muscle, rows of a time (s) and muscle_excitations' values, inDegrees=no.
+std::string controls_storage_text(const std::string& name, const Model& model, const std::vector<std::vector<double>>& rows);
+
 // What writing a study's results folder takes beyond the run itself (bytes): on disk, and in
 // memory while the figures are drawn.
 struct StudyOutputEstimate {
