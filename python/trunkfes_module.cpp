@@ -39,15 +39,22 @@ struct PyStudy {
   bool builtin = false;
 };
 
-PyModel load_model(const std::string& path) {
-  auto m = std::make_shared<Model>(read_osim_file(path));
-  for (std::string& w : default_pose_muscle_warnings(*m)) m->warnings.push_back(std::move(w));
-  return {m};
+// A model as read, with the warnings about muscles that do nothing at its default pose (as the
+// command line gives them).
+PyModel with_pose_warnings(Model model) {
+  for (std::string& w : default_pose_muscle_warnings(model)) model.warnings.push_back(std::move(w));
+  return {std::make_shared<const Model>(std::move(model))};
 }
 
+PyModel load_model(const std::string& path) { return with_pose_warnings(read_osim_file(path)); }
+
 PyModel builtin_model() {
-  auto m = std::make_shared<Model>(read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel));
-  return {m};
+  return with_pose_warnings(read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel));
+}
+
+// A solution's maximum hand load (N) as Python sees it: +inf when unbounded.
+double hand_load_of(const PostureSolution& s) {
+  return s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load;
 }
 
 PyStudy load_study(const std::string& path) { return {std::make_shared<StudyDefinition>(read_study_file(path)), false}; }
@@ -144,8 +151,7 @@ class Seated {
     d["constraint_moment"] = s.constraint_moment;
     d["constraint_passive"] = s.constraint_passive;
     d["coupled_levels"] = coupled_levels();
-    d["max_load"] = max_load ? (s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load)
-                             : std::numeric_limits<double>::quiet_NaN();
+    d["max_load"] = max_load ? hand_load_of(s) : std::numeric_limits<double>::quiet_NaN();
     std::vector<std::string> saturated, off;
     for (int k : s.at_upper_bound) saturated.push_back(c.channels[static_cast<std::size_t>(k)].name);
     for (int k : s.at_lower_bound) off.push_back(c.channels[static_cast<std::size_t>(k)].name);
@@ -206,7 +212,7 @@ struct PyStudyResult {
         const PostureSolution& s = cr.grid[static_cast<std::size_t>(i * nr + j)];
         f(i, j) = s.feasible;
         o(i, j) = s.feasible ? s.objective : nan;
-        l(i, j) = !s.feasible ? nan : s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load;
+        l(i, j) = s.feasible ? hand_load_of(s) : nan;
         for (py::ssize_t k = 0; k < nc; ++k) e(k, i, j) = s.feasible ? s.excitation[k] : nan;
         for (py::ssize_t k = 0; k < nm; ++k) F(k, i, j) = s.feasible ? s.force[k] : nan;
       }
