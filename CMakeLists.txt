@@ -92,17 +92,32 @@ add_library(trunkfes_io STATIC
 )
 target_link_libraries(trunkfes_io PUBLIC trunkfes_engine PRIVATE pugixml::pugixml)
 
+# Files compiled into a library as std::string_view accessors (cmake/embed_files.cmake): NAMES and
+# FILES pair up; HEADER declares the accessors.
+function(trunkfes_embed_files output header names files comment)
+  list(JOIN names "," names_arg)
+  list(JOIN files "," files_arg)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${output} -DHEADER=${header} -DNAMES=${names_arg} -DFILES=${files_arg}
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${files} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "${comment}"
+    VERBATIM)
+endfunction()
+
 # The built-in model and reference study, compiled in (include/trunkfes/study/builtin.hpp).
-set(builtin_files ${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim ${CMAKE_SOURCE_DIR}/studies/reference.toml)
-add_custom_command(
-  OUTPUT ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
-          -DMODEL=${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim -DSTUDY=${CMAKE_SOURCE_DIR}/studies/reference.toml
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${builtin_files} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding the built-in model and reference study"
-  VERBATIM)
+trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/builtin_files.cpp trunkfes/study/builtin.hpp
+  "builtin_seated_model_osim;builtin_reference_study_toml"
+  "${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim;${CMAKE_SOURCE_DIR}/studies/reference.toml"
+  "Embedding the built-in model and reference study")
+# The interactive report's page scripts and the Plotly.js bundle it draws with
+# (include/trunkfes/report/report_assets.hpp; third_party/plotly/VENDORED.md).
+trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/report_assets.cpp trunkfes/report/report_assets.hpp
+  "report_page_js;report_page_css;report_posture_signs_svg;plotly_bundle_js;plotly_license_text"
+  "${CMAKE_SOURCE_DIR}/src/report/web/report.js;${CMAKE_SOURCE_DIR}/src/report/web/report.css;${CMAKE_SOURCE_DIR}/src/report/web/posture_signs.svg;${CMAKE_SOURCE_DIR}/third_party/plotly/plotly-cartesian.min.js;${CMAKE_SOURCE_DIR}/third_party/plotly/LICENSE"
+  "Embedding the report's scripts and Plotly.js")
 add_library(trunkfes_seated STATIC
   ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
   src/posture/posture.cpp
@@ -110,12 +125,15 @@ add_library(trunkfes_seated STATIC
   src/study/study_file.cpp
   src/study/resolve.cpp
   src/study/study.cpp
+  src/study/mirror.cpp
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 
 add_library(trunkfes_report STATIC
+  ${CMAKE_BINARY_DIR}/generated/report_assets.cpp
   src/report/plot.cpp
   src/report/study_outputs.cpp
+  src/report/interactive_report.cpp
   src/verification/verification.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
@@ -240,6 +258,15 @@ if(TRUNKFES_TESTS)
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
     set_tests_properties(python PROPERTIES TIMEOUT 600 ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+  endif()
+  # The interactive report in headless Chromium (tests/report/test_report.py; Debian chromium,
+  # chromium-driver, python3-selenium): skipped, saying so, when they are absent, except under
+  # CI=true. Its screenshot: build/report_screenshot.png.
+  if(TRUNKFES_PYTHON)
+    add_test(NAME report_browser COMMAND ${Python_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/report)
+    set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};TRUNKFES_REPORT_SCREENSHOT=${CMAKE_BINARY_DIR}/report_screenshot.png;PYTHONDONTWRITEBYTECODE=1"
+      SKIP_REGULAR_EXPRESSION "the browser test is skipped")
   endif()
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)

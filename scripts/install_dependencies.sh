@@ -17,6 +17,7 @@ packages=(
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
   pybind11-dev python3-dev python3-numpy  # the Python module (import trunkfes), for /usr/bin/python3
   python3-pytest python3-matplotlib       # its tests, and the example that draws with matplotlib
+  chromium chromium-driver python3-selenium  # tests: the interactive report in a real (headless) browser
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -194,9 +194,30 @@ TEST(Cli, StudyWritesTheResultsFolder) {
       run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 8,12 --threads 1 -o " + dir1.string())
           .status,
       0);
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    EXPECT_EQ(slurp(e.path()), slurp(dir1 / e.path().filename())) << e.path().filename() << " differs with 1 and 2 threads";
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(e.path(), dir);
+    EXPECT_EQ(slurp(e.path()), slurp(dir1 / rel)) << rel << " differs with 1 and 2 threads";
+    ++files;
+  }
+  EXPECT_GT(files, 40);
   std::filesystem::remove_all(dir1);
+  // The interactive report: its scripts, and each case table as a script holding the CSV's own text.
+  for (const char* f : {"report/report.js", "report/report.css", "report/posture_signs.svg", "report/plotly-cartesian.min.js",
+                        "report/plotly-LICENSE.txt", "report/study.js", "report/case_08.js"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  EXPECT_EQ(slurp(dir / "report/case_08.js"),
+            "trunkfesCaseTable(8, " + nlohmann::json(slurp(dir / "case_08.csv")).dump() + ");\n");
+  const std::string study_js = slurp(dir / "report/study.js");
+  ASSERT_EQ(study_js.rfind("trunkfesStudy(", 0), 0u);
+  const auto data = nlohmann::json::parse(study_js.substr(14, study_js.size() - 14 - 3));
+  EXPECT_TRUE(data["mirror"]["symmetric"].get<bool>()) << data["mirror"]["reason"];
+  ASSERT_EQ(data["cases"].size(), 3u);
+  EXPECT_EQ(data["cases"][1]["files"]["table"], "case_08.csv");
+  EXPECT_EQ(data["cases"][1]["files"]["excitation_figures"].size(), 8u);
+  EXPECT_EQ(data["cases"][1]["channel_mirror"], nlohmann::json({4, 5, 6, 7, 0, 1, 2, 3}));
+  EXPECT_EQ(slurp(dir / "report/plotly-cartesian.min.js").rfind("/**\n* plotly.js (cartesian - minified) v3.7.0", 0), 0u);
   for (const char* f :
        {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv", "case_08_excitations.sto",
         "index.html", "feasible_case_08.png", "feasible_case_08.svg", "load_case_12.png", "excitation_case_08_ES_r.png",

@@ -575,3 +575,65 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
 
 }  // namespace
 }  // namespace trunkfes
+
+namespace trunkfes {
+namespace {
+
+// The report's mirror (issue 13): the built-in study is found left/right symmetric, with the
+// lateral-bend and twist moments changing sign; the rule then predicts the answer at postures the
+// check did not sample; a model made asymmetric is caught, naming what differs.
+TEST(Mirror, ReferenceStudyIsSymmetricAndTheRulePredictsTheOtherSide) {
+  const StudyPlan plan = plan_study(fx().model, fx().study, {1, 8, 12, 23});
+  const MirrorSymmetry m = check_mirror_symmetry(fx().model, plan);
+  ASSERT_TRUE(m.symmetric) << m.reason;
+  EXPECT_EQ(plan.header.dof_names,
+            (std::vector<std::string>{"pelvic_pitch", "L5S1_flexion", "L5S1_lateral_bend", "L5S1_axial_twist"}));
+  EXPECT_EQ(m.dof_sign, (std::vector<int>{1, 1, -1, -1}));
+  EXPECT_EQ(m.constraint_axis_sign, (std::vector<int>{1, -1, -1}));
+  ASSERT_EQ(m.channel_mirror.size(), 4u);
+  EXPECT_EQ(m.channel_mirror[1], (std::vector<int>{4, 5, 6, 7, 0, 1, 2, 3}));
+  SeatedWorkspace ws(fx().model);
+  int feasible = 0;
+  for (std::size_t ci = 0; ci < plan.header.cases.size(); ++ci) {
+    const Case& c = plan.header.cases[ci].c;
+    std::vector<int> muscles;  // the case's muscles in channel order (the case table's force columns)
+    for (const auto& ch : c.channels) muscles.insert(muscles.end(), ch.muscles.begin(), ch.muscles.end());
+    for (const auto& [pitch, roll] : {std::pair{7.0, 3.0}, std::pair{-13.0, 11.0}, std::pair{33.0, 17.0}}) {
+      const PostureSolution plus = solve_posture(fx().model, plan.setup, c, pitch * kDeg, roll * kDeg, ws);
+      const PostureSolution minus = solve_posture(fx().model, plan.setup, c, pitch * kDeg, -roll * kDeg, ws);
+      ASSERT_EQ(plus.feasible, minus.feasible) << c.id << " " << pitch << " " << roll;
+      for (Eigen::Index j = 0; j < 4; ++j)
+        EXPECT_NEAR(minus.required_moment[j], m.dof_sign[static_cast<std::size_t>(j)] * plus.required_moment[j], 1e-9);
+      if (!plus.feasible) continue;
+      ++feasible;
+      EXPECT_NEAR(minus.max_load, plus.max_load, 1e-7 * plus.max_load);
+      for (std::size_t k = 0; k < c.channels.size(); ++k)
+        EXPECT_NEAR(minus.excitation[m.channel_mirror[ci][k]], plus.excitation[static_cast<Eigen::Index>(k)], 1e-8)
+            << c.id << " " << c.channels[k].name;
+      for (std::size_t i = 0; i < muscles.size(); ++i)
+        EXPECT_NEAR(minus.force[muscles[static_cast<std::size_t>(m.muscle_mirror[ci][i])]], plus.force[muscles[i]], 1e-6);
+      for (Eigen::Index l = 0; l < plus.constraint_moment.rows(); ++l)
+        for (Eigen::Index a = 0; a < 3; ++a)
+          EXPECT_NEAR(minus.constraint_moment(l, a),
+                      m.constraint_axis_sign[static_cast<std::size_t>(a)] * plus.constraint_moment(l, a),
+                      1e-7 * std::max(1.0, std::abs(plus.constraint_moment(l, a))));
+    }
+  }
+  EXPECT_GE(feasible, 6);
+
+  Model lopsided = fx().model;
+  lopsided.muscles[static_cast<std::size_t>(lopsided.find_muscle("ES_r"))].max_isometric_force *= 1.2;
+  const MirrorSymmetry n = check_mirror_symmetry(lopsided, plan_study(lopsided, fx().study, {1, 8}));
+  EXPECT_FALSE(n.symmetric);
+  EXPECT_NE(n.reason.find("case 1 at pitch"), std::string::npos) << n.reason;
+  EXPECT_NE(n.reason.find("differs"), std::string::npos) << n.reason;
+
+  StudyDefinition one_sided = fx().study;
+  one_sided.sides = {"r"};
+  const MirrorSymmetry o = check_mirror_symmetry(fx().model, plan_study(fx().model, one_sided, {1}));
+  EXPECT_FALSE(o.symmetric);
+  EXPECT_EQ(o.reason, "the study has 1 side(s), not two");
+}
+
+}  // namespace
+}  // namespace trunkfes

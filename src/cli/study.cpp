@@ -136,7 +136,7 @@ void add_study(CLI::App& app) {
     const StudyPlan plan = plan_study(model, study, cases);
     check_study_size(model, plan, o->threads, maps, folder.target(), o->force);
     const auto t0 = std::chrono::steady_clock::now();
-    StudyWriter writer(plan.header, model, folder.staging(), maps);
+    StudyWriter writer(plan, model, folder.staging(), maps);
     const StudyResult r = run_study_streamed(
         model, plan, o->threads, [&](long first, const auto& block) { writer.append(first, block); },
         [tty](long done, long total) {

@@ -11,6 +11,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {
@@ -18,12 +19,6 @@ namespace {
 
 // A CSV cell: a missing value (an infeasible posture's excitations, say) is an empty cell.
 std::string num(double v) { return std::isnan(v) ? "" : format_number(v); }
-
-std::string case_stem(int id) {
-  std::ostringstream s;
-  s << "case_" << std::setw(2) << std::setfill('0') << id;
-  return s.str();
-}
 
 std::string channel_list(const Case& c) {
   std::string s;
@@ -51,12 +46,6 @@ std::vector<double> grid_field(const StudyResult& res, const std::vector<double>
   return v;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char ch : s) o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
-  return o;
-}
-
 // Figures of every case, its maps read one case at a time by `maps_of(case index)`.
 void write_study_figures(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
                          const std::function<CaseMaps(std::size_t)>& maps_of) {
@@ -71,7 +60,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
   for (std::size_t ci = 0; ci < res.cases.size(); ++ci) {
     const CaseResult& c = res.cases[ci];
     const CaseMaps maps = maps_of(ci);
-    const std::string stem = case_stem(c.c.id);
+    const std::string stem = case_file_stem(c.c.id);
     MapPlot f;
     f.title = "Case " + std::to_string(c.c.id) + ": feasible " +
               format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) + " % of case 1 (line: case 1)";
@@ -125,40 +114,6 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
   }
   summary.series.push_back({"feasible %", ids, pct, PlotStyle::Markers});
   write_line_plot(summary, dir / "summary_feasible");
-}
-
-void write_study_index(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {
-  std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>trunkfes: " << html_escape(res.definition.name)
-    << "</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;"
-       "padding:3px 8px;text-align:right}td.l{text-align:left}img{max-width:32%;margin:4px}</style></head><body>\n";
-  h << "<h1>Study " << html_escape(res.definition.name) << "</h1>\n<p>trunkfes " << TRUNKFES_VERSION << "; study file "
-    << "<a href=\"study.toml\">study.toml</a>; tables <a href=\"summary.csv\">summary.csv</a>, "
-    << "<a href=\"summary.json\">summary.json</a>.</p>\n";
-  h << "<table><tr><th>case</th><th class=l>name</th><th>channels/side</th><th>feasible % of case 1</th><th>max flexion "
-       "(deg)</th>"
-       "<th>max extension (deg)</th><th>max lateral bend (deg)</th><th>load at nominal (N)</th><th>max load (N)</th></tr>\n";
-  for (const auto& c : res.cases)
-    h << "<tr><td>" << c.c.id << "</td><td class=l>" << html_escape(c.c.name) << "</td><td>"
-      << channels_per_side(c.c, res.definition) << "</td><td>" << num(std::round(c.feasible_percent_of_case1 * 10) / 10)
-      << "</td><td>" << num(c.max_flexion_deg) << "</td><td>" << num(c.max_extension_deg) << "</td><td>"
-      << num(c.max_lateral_bend_deg) << "</td><td>" << num(std::floor(c.load_at_nominal + 1e-9)) << "</td><td>"
-      << num(std::floor(c.max_load + 1e-9)) << "</td></tr>\n";
-  h << "</table>\n<h2>Summary</h2>\n<img src=\"summary_feasible.png\" alt=\"feasible per case\">\n";
-  h << "<h2>Eight-channel cases</h2>\n<img style=\"max-width:100%\" src=\"feasible_eight_channel_cases.png\" alt=\"eight-channel "
-       "cases\">\n";
-  h << "<h2>Feasible postures</h2>\n";
-  for (const auto& c : res.cases) h << "<img src=\"feasible_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
-  h << "<h2>Maximum hand load</h2>\n";
-  for (const auto& c : res.cases) h << "<img src=\"load_" << case_stem(c.c.id) << ".png\" alt=\"case " << c.c.id << "\">\n";
-  for (const auto& c : res.cases) {
-    if (std::find(excitation_cases.begin(), excitation_cases.end(), c.c.id) == excitation_cases.end()) continue;
-    h << "<h2>Excitations, case " << c.c.id << "</h2>\n";
-    for (const auto& ch : c.c.channels)
-      h << "<img src=\"excitation_" << case_stem(c.c.id) << "_" << ch.name << ".png\" alt=\"" << ch.name << "\">\n";
-  }
-  h << "</body></html>\n";
-  write_file_atomically(dir / "index.html", h.str());
 }
 
 // summary.csv, summary.json (one row per case) and study.toml.
@@ -263,13 +218,15 @@ struct StudyWriter::CaseFiles {
   std::vector<std::vector<double>> sweep_excitations;
 };
 
-StudyWriter::StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir,
-                         std::vector<int> excitation_cases)
-    : model_(model), dir_(std::move(dir)), excitation_cases_(std::move(excitation_cases)), header_(header) {
+StudyWriter::StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases)
+    : model_(model), dir_(std::move(dir)), excitation_cases_(std::move(excitation_cases)), header_(plan.header) {
+  const StudyResult& header = plan.header;
+  // The report mirrors a one-sided grid only where the study's answers are found symmetric.
+  if (header.definition.figures) mirror_ = check_mirror_symmetry(model, plan);
   for (CaseResult& cr : header_.cases) cr.grid.clear();
   for (const CaseResult& cr : header.cases) {
     auto f = std::make_unique<CaseFiles>();
-    f->stem = case_stem(cr.c.id);
+    f->stem = case_file_stem(cr.c.id);
     f->c = cr.c;
     for (const auto& ch : cr.c.channels)
       for (int m : ch.muscles) f->muscles.push_back(m);
@@ -420,7 +377,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text) 
       return maps;
     };
     write_study_figures(res, dir_, excitation_cases_, maps_of);
-    write_study_index(res, dir_, excitation_cases_);
+    write_interactive_report(res, model_, mirror_, dir_, excitation_cases_);
   }
   for (auto& f : cases_) std::filesystem::remove(f->maps_path);
 }

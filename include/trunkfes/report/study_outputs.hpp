@@ -6,7 +6,7 @@
 // study file, with the program version) and, with figures, the feasible-posture
 // map of each case with case 1's boundary, the maximum-load map with a colour
 // bar, excitation maps of every channel of the excitation cases, a summary
-// chart (PNG and SVG) and index.html (viewable without a server).
+// chart (PNG and SVG) and the interactive report, index.html with report/ (interactive_report.hpp).
 #pragma once
 #include <filesystem>
 #include <memory>
@@ -23,7 +23,8 @@ namespace trunkfes {
 // ResultsFolder's staging folder); throws OutputError naming the file when a write fails.
 class StudyWriter {
  public:
-  StudyWriter(const StudyResult& header, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases);
+  // `plan`: the study about to run (its grid, cases and seated setup).
+  StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases);
   ~StudyWriter();
   StudyWriter(const StudyWriter&) = delete;
   StudyWriter& operator=(const StudyWriter&) = delete;
@@ -37,7 +38,8 @@ class StudyWriter {
   const Model& model_;
   std::filesystem::path dir_;
   std::vector<int> excitation_cases_;
-  StudyResult header_;  // the grid, cases and names (no postures)
+  StudyResult header_;     // the grid, cases and names (no postures)
+  MirrorSymmetry mirror_;  // of the study, when it draws figures
   std::vector<std::unique_ptr<CaseFiles>> cases_;
 };
 

@@ -71,6 +71,25 @@ double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress = {});
 
+// Whether the study's answer at trunk roll -r is its answer at +r with the sides swapped (SPEC
+// section 2: "one side suffices since the model is symmetric"), checked rather than assumed: every
+// case is solved at mirrored sample postures (the grid's pitch ends, nominal and quartiles, at its
+// largest and middle |roll|) and feasibility, objective, maximum load, excitations, forces,
+// required and lumbar constraint moments compared (1e-6 relative, at least 1e-6 absolute). The
+// report mirrors a one-sided grid's maps with it. Needs two sides; a mirrored posture outside the
+// model's coordinate ranges makes it not symmetric.
+struct MirrorSymmetry {
+  bool symmetric = false;
+  std::string reason;                            // why not, naming the case, posture and quantity; empty when symmetric
+  std::vector<int> dof_sign;                     // per equilibrium DOF: +1 or -1, how its moment changes when mirrored
+  std::vector<int> constraint_axis_sign;         // per constraint moment axis (flexion, lateral bend, twist): +1 or -1
+  std::vector<std::vector<int>> channel_mirror;  // per case, per channel: the other side's channel
+  // Per case, per position in its muscle list (the channels' muscles in channel order, as the case
+  // table's force columns): the mirrored muscle's position.
+  std::vector<std::vector<int>> muscle_mirror;
+};
+MirrorSymmetry check_mirror_symmetry(const Model& model, const StudyPlan& plan);
+
 // A recorded motion as numbers, whatever it was read from (an OpenSim Storage file, an array).
 struct RecordedMotion {
   std::string label;                      // names the source in errors (its file name)
