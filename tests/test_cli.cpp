@@ -221,7 +221,7 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   for (const char* f :
        {"summary.csv", "summary.json", "study.toml", "case_01.csv", "case_08.csv", "case_12.csv", "case_08_excitations.sto",
         "index.html", "feasible_case_08.png", "feasible_case_08.svg", "load_case_12.png", "excitation_case_08_ES_r.png",
-        "summary_feasible.svg", "feasible_eight_channel_cases.png"})
+        "summary_goals.svg", "feasible_eight_channel_cases.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   EXPECT_NE(slurp(dir / "index.html").find("<img src=\"feasible_case_12.png\""), std::string::npos);
   const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
@@ -513,11 +513,16 @@ TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
     EXPECT_FALSE(std::filesystem::exists(out));
     EXPECT_TRUE(strays(parent).empty());
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  // The kills below land at fractions of a run's time: the faster of two runs, so that a first
+  // run slowed by a busy machine does not put them past the end.
   int status = 0;
-  waitpid(launch(), &status, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  double seconds = 1e9;
+  for (int i = 0; i < 2; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    waitpid(launch(), &status, 0);
+    seconds = std::min(seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
   const auto complete = folder_bytes(out);
   ASSERT_GT(complete.size(), 20u);
   EXPECT_EQ(complete.count(".trunkfes-results"), 1u);

@@ -110,6 +110,7 @@ std::string study_data_script(const StudyResult& res, const Model& model, const 
     nlohmann::json j = summary["cases"][c];
     j["files"] = case_files(res.cases[c], dir, has_excitation_maps(res.cases[c], excitation_cases));
     j["data"] = "report/" + case_file_stem(res.cases[c].c.id) + ".js";
+    j["channel_set"] = channel_set_label(res.cases[c].c, res.definition);
     if (mirror.symmetric) {
       j["channel_mirror"] = mirror.channel_mirror[c];
       j["muscle_mirror"] = mirror.muscle_mirror[c];
@@ -171,8 +172,10 @@ void glossary_section(std::ostringstream& h, const StudyResult& res) {
 // The static figures, each captioned with its case's full name.
 void figures_section(std::ostringstream& h, const StudyResult& res, const std::vector<int>& excitation_cases) {
   h << "<section id=\"figures\"><h2>Figures</h2>\n<div class=\"figures\">"
-    << "<figure><img src=\"summary_feasible.png\" alt=\"feasible per case\"><figcaption>Feasible postures per "
-       "case</figcaption></figure>\n<figure class=\"wide\"><img src=\"feasible_eight_channel_cases.png\" alt=\"eight-channel "
+    << "<figure class=\"wide\"><img src=\"summary_goals.png\" alt=\"cases ordered per goal\"><figcaption>Which "
+       "channel set for which goal: the cases ordered by feasible postures, forward flexion and load at nominal (case id in "
+       "brackets)</figcaption></figure>\n<figure class=\"wide\"><img src=\"feasible_eight_channel_cases.png\" "
+       "alt=\"eight-channel "
        "cases\"><figcaption>The cases with four channels per side</figcaption></figure></div>\n<h3>Feasible postures</h3><div "
        "class=\"figures\">\n";
   auto figure = [&](const std::string& file, const CaseResult& c, const std::string& what) {

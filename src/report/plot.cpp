@@ -279,6 +279,61 @@ void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::fi
   });
 }
 
+namespace {
+
+void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage) {
+  const auto n = static_cast<double>(p.labels.size());
+  double top = 0.0;
+  for (double v : p.values)
+    if (std::isfinite(v)) top = std::max(top, v);
+  const double xmax = p.value_max.value_or(top > 0 ? 1.05 * top : 1.0);
+  pls.adv(subpage);
+  pls.vpor(0.55, 0.96, 0.08, 0.93);   // the labels go left of the axes
+  pls.wind(0.0, xmax, 0.5, n + 0.5);  // item i at y = n - i: the first on top
+  pls.col0(kLightGrey);
+  pls.box("g", 0, 0, "", 0, 0);
+  for (std::size_t i = 0; i < p.labels.size(); ++i) {
+    const double y = n - static_cast<double>(i), v = p.values[i];
+    const double at = (y - 0.5) / n;  // the label's place along the y axis, 0 bottom .. 1 top
+    pls.col0(1);
+    pls.mtex("lv", 0.6, at, 1.0, p.labels[i].c_str());
+    if (!std::isfinite(v)) {
+      pls.ptex(0.0, y, 1.0, 0.0, 0.0, " -");
+      continue;
+    }
+    const PLFLT bx[4] = {0.0, v, v, 0.0}, by[4] = {y - 0.38, y - 0.38, y + 0.38, y + 0.38};
+    pls.col0(kFirstSeriesColor);
+    pls.fill(4, bx, by);
+  }
+  pls.col0(1);
+  pls.box("bnst", 0, 0, "bc", 0, 0);
+  pls.box("c", 0, 0, "", 0, 0);  // the top edge without ticks
+  pls.mtex("b", 2.6, 0.5, 0.5, p.value_label.c_str());
+  pls.mtex("t", 1.2, 0.0, 0.0, p.title.c_str());
+}
+
+}  // namespace
+
+void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base) {
+  if (panels.empty()) throw InputError(base.string() + ": no bars to draw");
+  for (const auto& p : panels)
+    if (p.values.size() != p.labels.size()) throw InputError(base.string() + ": " + p.title + ": one value per label is needed");
+  const std::size_t items = panels.front().labels.size();
+  const auto width = static_cast<PLINT>(820 * panels.size()), height = static_cast<PLINT>(110 + 20 * items);
+  write_figure(base, [&](const char* device, const std::string& file) {
+    plstream pls;
+    pls.sdev(device);
+    pls.sfnam(file.c_str());
+    pls.spage(0, 0, width, height, 0, 0);
+    pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
+    pls.ssub(static_cast<PLINT>(panels.size()), 1);
+    pls.init();
+    // Text the size of a single 1100 x 560 line figure's, whatever the page.
+    pls.schr(0, 0.8 * (1100.0 + 560.0) / (static_cast<double>(width) + height));
+    for (std::size_t i = 0; i < panels.size(); ++i) draw_bar_panel(pls, panels[i], static_cast<int>(i) + 1);
+  });
+}
+
 void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
   write_figure(base, [&](const char* device, const std::string& file) { draw(p, device, file); });
 }

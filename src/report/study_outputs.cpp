@@ -7,12 +7,14 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
+#include <trunkfes/report/report_assets.hpp>
 
 namespace trunkfes {
 namespace {
@@ -44,6 +46,37 @@ std::vector<double> grid_field(const StudyResult& res, const std::vector<double>
   for (std::size_t ip = 0; ip < np; ++ip)
     for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = by_grid_index[ip * nr + ir];
   return v;
+}
+
+// The summary figure: which channel set for which goal. The cases ordered, best first, by
+// feasible postures, forward flexion held and hand load at nominal, each labelled by its channel set.
+void write_goal_summary(const StudyResult& res, const std::filesystem::path& dir) {
+  const std::vector<std::tuple<std::string, std::string, double CaseResult::*>> goals = {
+      {"Feasible postures", "% of case 1", &CaseResult::feasible_percent_of_case1},
+      {"Forward flexion held", "deg", &CaseResult::max_flexion_deg},
+      {"Hand load at nominal", "N", &CaseResult::load_at_nominal}};
+  std::vector<BarPanel> panels;
+  for (const auto& [title, unit, member] : goals) {
+    std::vector<const CaseResult*> order;
+    for (const auto& c : res.cases) order.push_back(&c);
+    auto value = [&, m = member](const CaseResult* c) {
+      return c->nominal_feasible || m == &CaseResult::feasible_percent_of_case1 ? c->*m : NAN;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](const CaseResult* a, const CaseResult* b) {
+      const double x = value(a), y = value(b);
+      if (std::isnan(x) || std::isnan(y)) return !std::isnan(x) && std::isnan(y);
+      return x > y;
+    });
+    BarPanel p;
+    p.title = title + ", best first";
+    p.value_label = unit;
+    for (const CaseResult* c : order) {
+      p.labels.push_back(channel_set_label(c->c, res.definition) + " (" + std::to_string(c->c.id) + ")");
+      p.values.push_back(value(c));
+    }
+    panels.push_back(std::move(p));
+  }
+  write_bar_panels(panels, dir / "summary_goals");
 }
 
 // Figures of every case, its maps read one case at a time by `maps_of(case index)`.
@@ -97,23 +130,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
       }
   }
   if (!eight_channel.empty()) write_map_grid(eight_channel, 6, dir / "feasible_eight_channel_cases");
-  LinePlot summary{"Feasible postures per case, relative to case 1",
-                   "case",
-                   "feasible (% of case 1)",
-                   {},
-                   {},
-                   0.0,
-                   static_cast<double>(res.cases.back().c.id) + 1.0,
-                   0.0,
-                   105.0,
-                   false};
-  std::vector<double> ids, pct;
-  for (const auto& c : res.cases) {
-    ids.push_back(c.c.id);
-    pct.push_back(c.feasible_percent_of_case1);
-  }
-  summary.series.push_back({"feasible %", ids, pct, PlotStyle::Markers});
-  write_line_plot(summary, dir / "summary_feasible");
+  write_goal_summary(res, dir);
 }
 
 // summary.csv, summary.json (one row per case) and study.toml.
@@ -388,6 +405,25 @@ std::string controls_storage_text(const std::string& name, const Model& model, c
   return storage_text(name, columns, rows, AngleUnit::Radians);
 }
 
+namespace {
+
+// About 20 characters a number (17 significant digits, sign, exponent, separator).
+constexpr double kBytesPerNumber = 20.0;
+
+std::size_t case_muscles(const Case& c) {
+  std::size_t muscles = 0;
+  for (const auto& ch : c.channels) muscles += ch.muscles.size();
+  return muscles;
+}
+
+double case_table_bytes_per_posture(const StudyResult& header, std::size_t case_index) {
+  const Case& c = header.cases[case_index].c;
+  return kBytesPerNumber * static_cast<double>(6 + header.dof_names.size() + c.channels.size() + case_muscles(c) +
+                                               3 * header.coupled_levels.size());
+}
+
+}  // namespace
+
 StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases) {
   const bool figures = header.definition.figures;
   StudyOutputEstimate e;
@@ -399,21 +435,21 @@ StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std:
     const std::size_t width = figure_record_width(cs, mapped);
     widest = std::max(widest, width);
     e.disk_bytes += postures * estimated_bytes_per_posture(header, c);
-    if (figures) e.disk_bytes += 2e5 * static_cast<double>(width);  // about 200 kB per map, PNG + SVG
+    if (figures) {
+      e.disk_bytes += 2e5 * static_cast<double>(width);                    // about 200 kB per map, PNG + SVG
+      e.disk_bytes += postures * case_table_bytes_per_posture(header, c);  // the report's copy of the case table
+    }
   }
+  if (figures) e.disk_bytes += static_cast<double>(plotly_bundle_js().size());
   // The figures read one case's record back at a time, and hold about three copies while drawing.
   if (figures) e.memory_bytes = 3.0 * sizeof(double) * static_cast<double>(widest) * postures;
   return e;
 }
 
 double estimated_bytes_per_posture(const StudyResult& header, std::size_t case_index) {
-  // About 20 characters a number (17 significant digits, sign, exponent, separator).
   const Case& c = header.cases[case_index].c;
-  std::size_t muscles = 0;
-  for (const auto& ch : c.channels) muscles += ch.muscles.size();
-  const double table = 6 + header.dof_names.size() + c.channels.size() + muscles + 3 * header.coupled_levels.size();
-  const double sto = (3 + c.channels.size()) + (3 + muscles);
-  return 20.0 * (table + sto);
+  const double sto = static_cast<double>((3 + c.channels.size()) + (3 + case_muscles(c)));
+  return case_table_bytes_per_posture(header, case_index) + kBytesPerNumber * sto;
 }
 
 }  // namespace trunkfes

@@ -107,6 +107,19 @@ std::size_t channels_per_side(const Case& c, const StudyDefinition& study) {
   return study.sides.empty() ? c.channels.size() : c.channels.size() / study.sides.size();
 }
 
+std::string channel_set_label(const Case& c, const StudyDefinition& study) {
+  const std::size_t n = channels_per_side(c, study);
+  if (n > 6) return std::to_string(n) + " channels per side";
+  const std::string suffix = study.sides.empty() ? "" : "_" + study.sides.front();
+  std::string label;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::string name = c.channels[k].name;
+    if (!suffix.empty() && name.size() > suffix.size() && name.ends_with(suffix)) name.resize(name.size() - suffix.size());
+    label += (k ? ", " : "") + name;
+  }
+  return label;
+}
+
 std::vector<int> parse_case_list(const std::string& list, const StudyDefinition& study) {
   std::vector<int> ids;
   std::stringstream in(list);

@@ -39,6 +39,17 @@ struct LinePlot {
 // Writes base.png and base.svg; throws OutputError naming the file on failure.
 void write_line_plot(const LinePlot& plot, const std::filesystem::path& base);
 
+// Horizontal bars, one per labelled item, listed top to bottom as given; a NaN value draws no
+// bar, only "-" at the axis. Values start at 0; the axis ends at value_max, else past the largest.
+struct BarPanel {
+  std::string title, value_label;
+  std::vector<std::string> labels;
+  std::vector<double> values;  // one per label
+  std::optional<double> value_max;
+};
+// Several bar panels side by side in one figure (base.png and base.svg).
+void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base);
+
 // A map over a regular grid of cells (x: roll, y: pitch, say): either a binary
 // region (grey where value > 0.5) or values on a colour scale with a colour
 // bar; NaN cells stay white. `outline` (same layout) is drawn as the boundary

@@ -23,6 +23,9 @@ SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study);
 
 // Channels per side of a case: its channels over the study's sides ([study] sides).
 std::size_t channels_per_side(const Case& c, const StudyDefinition& study);
+// What a case's channel set is, for labels: the first side's channels without the side suffix
+// ("ES, EO+IO, G1+G2+G3, IL+PM"), or "18 channels per side" past six.
+std::string channel_set_label(const Case& c, const StudyDefinition& study);
 
 // Case ids written as "1,8,12-16": every id once and defined in the study, in the order given.
 // Throws InputError saying what is wrong (not naming the list: the caller does).

@@ -55,14 +55,6 @@ function escapeHtml(s) {
 // "Case 8, ES, EO+IO, G, IP": every title names the case in full.
 function caseTitle(id) { return 'Case ' + id + ', ' + caseInfo(id).name; }
 
-// The channel set of a case, one side's channels without the side suffix.
-function channelSetLabel(c) {
-  const suffix = '_' + study.sides[0];
-  const own = c.channels.filter((n) => n.endsWith(suffix)).map((n) => n.slice(0, -suffix.length));
-  const shown = own.length > 0 ? own : c.channels;
-  return shown.length > 6 ? shown.length + ' channels per side' : shown.join(', ');
-}
-
 // ---- Both sides: a one-sided roll grid mirrored where the study was found symmetric. ----
 
 function rollIsOneSided() {
@@ -342,7 +334,7 @@ function drawGoals() {
     if (x === null || y === null) return (x === null) - (y === null);
     return y - x || a.case - b.case;
   });
-  const names = cases.map((c) => channelSetLabel(c) + ' (case ' + c.case + ')');
+  const names = cases.map((c) => c.channel_set + ' (case ' + c.case + ')');
   Plotly.react('goal-chart', [{
     type: 'bar', orientation: 'h', y: names, x: cases.map((c) => c[key]), marker: { color: '#2c7fb8' },
     text: cases.map((c) => escapeHtml(caseTitle(c.case)) + '<br>' + (c[key] === null ? 'nominal not held' : label + ': ' + c[key])),
