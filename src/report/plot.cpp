@@ -145,6 +145,15 @@ void draw(const LinePlot& p, const char* device, const std::string& file) {
   legend.draw(pls);
 }
 
+std::vector<std::string> title_lines(const std::string& title) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = title.find('\n', start)) != std::string::npos; start = nl + 1)
+    lines.push_back(title.substr(start, nl - start));
+  lines.push_back(title.substr(start));
+  return lines;
+}
+
 double cell(const std::vector<double>& v, double fallback) { return v.size() > 1 ? v[1] - v[0] : fallback; }
 
 void map_page(plstream& pls, const char* device, const std::string& file, PLINT width, PLINT height) {
@@ -166,7 +175,13 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   const double dx = cell(p.x, 1.0), dy = cell(p.y, 1.0);
   const double xmin = p.x.front() - dx / 2, xmax = p.x.back() + dx / 2, ymin = p.y.front() - dy / 2, ymax = p.y.back() + dy / 2;
   pls.adv(subpage);
-  pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, 0.90);
+  // Room above the axes for the title's lines (1.5 character heights each, and a margin).
+  PLFLT def = 0, ht = 0, sx0 = 0, sx1 = 0, sy0 = 0, sy1 = 0;
+  pls.gchr(def, ht);
+  pls.gspa(sx0, sx1, sy0, sy1);
+  const std::vector<std::string> lines = title_lines(p.title);
+  const double top = std::min(0.90, 1.0 - (1.5 * static_cast<double>(lines.size()) + 1.2) * ht / std::max(1e-9, sy1 - sy0));
+  pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, top);
   pls.wind(xmin, xmax, ymin, ymax);
   for (std::size_t ix = 0; ix < nx; ++ix)
     for (std::size_t iy = 0; iy < ny; ++iy) {
@@ -199,8 +214,6 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
     pls.width(1.0);
   }
   if (p.marker) {
-    PLFLT def = 0, ht = 0;
-    pls.gchr(def, ht);
     const PLFLT scale = def > 0 ? ht / def : 1.0;  // the caller's text scale, restored below
     pls.col0(1);
     pls.schr(0, 1.6 * scale);
@@ -211,7 +224,9 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   pls.col0(1);
   pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
   pls.lab(p.x_label.c_str(), p.y_label.c_str(), "");
-  pls.mtex("t", 1.5, 0.0, 0.0, p.title.c_str());
+  // A title of several lines (split by '\n') is stacked, the first on top.
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    pls.mtex("t", 1.5 + 1.5 * static_cast<double>(lines.size() - 1 - i), 0.0, 0.0, lines[i].c_str());
   if (!p.binary) {
     PLFLT w = 0, h = 0;
     const char* axis_opts[1] = {"bcvtm"};

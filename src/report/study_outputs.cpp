@@ -79,6 +79,20 @@ void write_goal_summary(const StudyResult& res, const std::filesystem::path& dir
   write_bar_panels(panels, dir / "summary_goals");
 }
 
+// `text` broken into lines of at most `width` characters at spaces (a longer word stays whole).
+std::string wrapped(const std::string& text, std::size_t width) {
+  std::string out, line;
+  std::istringstream words(text);
+  for (std::string w; words >> w;) {
+    if (!line.empty() && line.size() + 1 + w.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + w;
+  }
+  return out + line;
+}
+
 // Figures of every case, its maps read one case at a time by `maps_of(case index)`.
 void write_study_figures(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
                          const std::function<CaseMaps(std::size_t)>& maps_of) {
@@ -95,8 +109,10 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     const CaseMaps maps = maps_of(ci);
     const std::string stem = case_file_stem(c.c.id);
     MapPlot f;
-    f.title = "Case " + std::to_string(c.c.id) + ": feasible " +
-              format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) + " % of case 1 (line: case 1)";
+    // Every title names the case in full: its name first, wrapped to the figure's width.
+    const std::string named = wrapped("Case " + std::to_string(c.c.id) + ": " + c.c.name, 52) + "\n";
+    f.title =
+        named + "feasible " + format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) + " % of case 1 (line: case 1)";
     f.x_label = "trunk roll (deg)";
     f.y_label = "trunk pitch (deg, flexion +)";
     f.x = res.roll_deg;
@@ -108,12 +124,13 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     write_map_plot(f, dir / ("feasible_" + stem));
     if (c.c.channels.size() == 4 * res.definition.sides.size()) {
       MapPlot small = f;
-      small.title = "Case " + std::to_string(c.c.id) + ": " + format_number(std::round(c.feasible_percent_of_case1)) + " %";
+      small.title = wrapped("Case " + std::to_string(c.c.id) + ": " + c.c.name, 30) + "\n" +
+                    format_number(std::round(c.feasible_percent_of_case1)) + " % of case 1";
       eight_channel.push_back(small);
     }
     MapPlot l = f;
     l.binary = false;
-    l.title = "Case " + std::to_string(c.c.id) + ": maximum hand load";
+    l.title = named + "maximum hand load";
     l.colorbar_label = "N";
     l.values = grid_field(res, maps.load);
     l.value_min = 0.0;
@@ -122,7 +139,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     if (std::find(excitation_cases.begin(), excitation_cases.end(), c.c.id) != excitation_cases.end())
       for (std::size_t k = 0; k < c.c.channels.size(); ++k) {
         MapPlot e = l;
-        e.title = "Case " + std::to_string(c.c.id) + ": excitation of " + c.c.channels[k].name;
+        e.title = named + "excitation of " + c.c.channels[k].name;
         e.colorbar_label = "excitation";
         e.value_max = 1.0;
         e.values = grid_field(res, maps.excitation[k]);

@@ -55,10 +55,10 @@ void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem
 // bar; NaN cells stay white. `outline` (same layout) is drawn as the boundary
 // between its cells > 0.5 and the rest; `marker` puts a "+" at a point.
 struct MapPlot {
-  std::string title, x_label, y_label, colorbar_label;
-  std::vector<double> x, y;     // cell centres, equally spaced
-  std::vector<double> values;   // values[ix * y.size() + iy]
-  std::vector<double> outline;  // optional, same layout
+  std::string title, x_label, y_label, colorbar_label;  // a title may have two lines, split by '\n'
+  std::vector<double> x, y;                             // cell centres, equally spaced
+  std::vector<double> values;                           // values[ix * y.size() + iy]
+  std::vector<double> outline;                          // optional, same layout
   bool binary = false;
   double value_min = 0.0, value_max = 1.0;
   std::optional<std::pair<double, double>> marker;
