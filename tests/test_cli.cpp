@@ -455,7 +455,8 @@ TEST(Cli, BenchReportsTimesAtOneRepetition) {
 // replaces the folder whole; targets that are not results folders are refused.
 std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir) {
   std::map<std::string, std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) files[e.path().filename().string()] = slurp(e.path());
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[std::filesystem::relative(e.path(), dir).string()] = slurp(e.path());
   return files;
 }
 
@@ -513,38 +514,34 @@ TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
     EXPECT_FALSE(std::filesystem::exists(out));
     EXPECT_TRUE(strays(parent).empty());
   }
-  // The kills below land at fractions of a run's time: the faster of two runs, so that a first
-  // run slowed by a busy machine does not put them past the end.
   int status = 0;
-  double seconds = 1e9;
-  for (int i = 0; i < 2; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    waitpid(launch(), &status, 0);
-    seconds = std::min(seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  }
+  waitpid(launch(), &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   const auto complete = folder_bytes(out);
   ASSERT_GT(complete.size(), 20u);
   EXPECT_EQ(complete.count(".trunkfes-results"), 1u);
-  // Reruns into it, killed early (solves) to late (figures, index.html).
+  // Reruns into it, killed in each phase: solving (a case table begun), the summaries written
+  // (figures being drawn), the report being written (report/ begun). Each kill waits for its
+  // phase's file in the staging folder, so a busy machine cannot move it past the end.
   int killed = 0;
-  for (const double at : {0.05, 0.3, 0.6, 0.85}) {
+  for (const char* phase : {"case_08.csv", "summary.json", "report"}) {
     for (const int sig : {SIGINT, SIGTERM}) {
       const pid_t pid = launch();
-      usleep(static_cast<useconds_t>(at * seconds * 1e6));
-      kill(pid, sig);
-      waitpid(pid, &status, 0);
+      const auto staged = parent / (".out.staging-" + std::to_string(pid)) / phase;
+      while (!std::filesystem::exists(staged) && waitpid(pid, &status, WNOHANG) == 0) usleep(200);
+      if (kill(pid, sig) == 0) waitpid(pid, &status, 0);
       killed += WIFSIGNALED(status);
-      EXPECT_TRUE(folder_bytes(out) == complete) << "killed at " << at << " of the run by signal " << sig;
-      EXPECT_TRUE(strays(parent).empty()) << "killed at " << at << " by signal " << sig;
+      EXPECT_TRUE(folder_bytes(out) == complete) << "killed at " << phase << " by signal " << sig;
+      EXPECT_TRUE(strays(parent).empty()) << "killed at " << phase << " by signal " << sig;
     }
   }
-  EXPECT_GE(killed, 6);  // (the last ones may finish first; their folder is then the same complete one)
+  EXPECT_GE(killed, 5);  // (one may finish first; its folder is then the same complete one)
   // SIGKILL cannot be caught: the staging folder stays until the next run into the same target
   // removes it; results moved aside by a commit() killed between its renames are put back.
   {
     const pid_t pid = launch();
-    usleep(static_cast<useconds_t>(0.5 * seconds * 1e6));
+    const auto staged = parent / (".out.staging-" + std::to_string(pid)) / "summary.json";
+    while (!std::filesystem::exists(staged) && waitpid(pid, &status, WNOHANG) == 0) usleep(200);
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
     EXPECT_TRUE(folder_bytes(out) == complete);

@@ -24,25 +24,36 @@ namespace fs = std::filesystem;
 char g_staging[4096] = {0};
 struct sigaction g_previous_int, g_previous_term;
 
-// Removes the staging folder's files (it is flat) and the folder with
-// async-signal-safe calls only, then dies of the signal as it would have.
+// Removes everything inside the open folder `fd` (a results folder has one level of subfolders,
+// report/; up to kRemoveDepth levels are removed) with async-signal-safe calls only, and closes it.
+constexpr int kRemoveDepth = 4;
+void remove_contents_signal_safe(int fd, int depth) {
+  alignas(8) static char buf[kRemoveDepth][8192];  // one buffer per level: a handler runs once
+  long n;
+  while ((n = syscall(SYS_getdents64, fd, buf[depth], sizeof buf[depth])) > 0)
+    for (long off = 0; off < n;) {
+      // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
+      unsigned short reclen;
+      std::memcpy(&reclen, buf[depth] + off + 16, sizeof reclen);
+      const char* name = buf[depth] + off + 19;
+      if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0 && unlinkat(fd, name, 0) != 0 && depth + 1 < kRemoveDepth) {
+        // Not a file (EISDIR): a subfolder, emptied and removed.
+        const int sub = openat(fd, name, O_RDONLY | O_DIRECTORY);
+        if (sub >= 0) {
+          remove_contents_signal_safe(sub, depth + 1);
+          unlinkat(fd, name, AT_REMOVEDIR);
+        }
+      }
+      off += reclen;
+    }
+  close(fd);
+}
+
+// Removes the staging folder, then dies of the signal as it would have.
 extern "C" void remove_staging_and_reraise(int sig) {
   if (g_staging[0] != 0) {
     const int fd = open(g_staging, O_RDONLY | O_DIRECTORY);
-    if (fd >= 0) {
-      alignas(8) static char buf[8192];
-      long n;
-      while ((n = syscall(SYS_getdents64, fd, buf, sizeof buf)) > 0)
-        for (long off = 0; off < n;) {
-          // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
-          unsigned short reclen;
-          std::memcpy(&reclen, buf + off + 16, sizeof reclen);
-          const char* name = buf + off + 19;
-          if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0) unlinkat(fd, name, 0);
-          off += reclen;
-        }
-      close(fd);
-    }
+    if (fd >= 0) remove_contents_signal_safe(fd, 0);
     rmdir(g_staging);
   }
   signal(sig, SIG_DFL);
@@ -147,7 +158,7 @@ void ResultsFolder::commit() {
   const std::error_code failed = ec;
   if (failed && had_old) fs::rename(aside, target_, ec);  // put the old results back
   if (!failed) {
-    // The earlier results (a flat folder too) are what a signal from now on must clean up: the
+    // The earlier results are what a signal from now on must clean up: the
     // handler removes them, so an interrupt while they are deleted leaves no .old folder behind.
     committed_ = true;
     g_staging[0] = 0;
