@@ -170,7 +170,7 @@ class Seated {
 
   py::dict posture_dict(const PostureSolution& s) const {
     return py::dict(
-        "pitch_deg"_a = s.trunk_pitch * kDegPerRad, "roll_deg"_a = s.trunk_roll * kDegPerRad, "dof_names"_a = dof_names(),
+        "pitch_deg"_a = degrees_of(s.trunk_pitch), "roll_deg"_a = degrees_of(s.trunk_roll), "dof_names"_a = dof_names(),
         "coordinates"_a = as_array(ws_.pose.kin.q), "coordinate_names"_a = names_of(model_.model->coordinates),
         "muscle_lengths"_a = as_array(ws_.pose.geometry.length), "moment_arms"_a = ws_.pose.geometry.moment_arm,
         "gravity_moment"_a = s.gravity_moment, "passive_moment"_a = s.passive_moment, "required_moment"_a = s.required_moment);

@@ -124,8 +124,8 @@ std::string num_or_empty(double v) { return std::isnan(v) ? "" : format_number(v
 
 // One row of the case table: each cell's sort value in data-value.
 void case_table_row(std::ostringstream& h, const CaseResult& c, const StudyDefinition& study, const nlohmann::json& files) {
-  auto cell = [&](double v, const std::string& shown) {
-    h << "<td data-value=\"" << num_or_empty(v) << "\">" << shown << "</td>";
+  auto cell = [&](double v, const std::string& shown) {  // "-" for a missing value (nominal not held)
+    h << "<td data-value=\"" << num_or_empty(v) << "\">" << (shown.empty() ? "-" : shown) << "</td>";
   };
   h << "<tr data-case=\"" << c.c.id << "\">";
   cell(c.c.id, std::to_string(c.c.id));

@@ -138,11 +138,10 @@ MirrorSymmetry check_mirror_symmetry(const Model& model, const StudyPlan& plan) 
       out.reason = "the required moment about " + h.dof_names[j] + " neither keeps nor changes sign when mirrored";
       return out;
     }
-  for (std::size_t a = 0; a < axis_allowed.size(); ++a)
-    if (!axis_allowed[a]) {
-      out.reason = "the lumbar constraint moments neither keep nor change sign when mirrored";
-      return out;
-    }
+  if (std::find(axis_allowed.begin(), axis_allowed.end(), 0) != axis_allowed.end()) {
+    out.reason = "the lumbar constraint moments neither keep nor change sign when mirrored";
+    return out;
+  }
   for (int a : dof_allowed) out.dof_sign.push_back(chosen_sign(a));
   for (int a : axis_allowed) out.constraint_axis_sign.push_back(chosen_sign(a));
   out.symmetric = true;
