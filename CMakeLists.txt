@@ -126,6 +126,7 @@ add_library(trunkfes_seated STATIC
   src/study/resolve.cpp
   src/study/study.cpp
   src/study/mirror.cpp
+  src/study/select.cpp
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 
@@ -134,6 +135,7 @@ add_library(trunkfes_report STATIC
   src/report/plot.cpp
   src/report/study_outputs.cpp
   src/report/interactive_report.cpp
+  src/report/select_outputs.cpp
   src/verification/verification.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
@@ -159,6 +161,7 @@ add_executable(trunkfes
   src/cli/verify.cpp
   src/cli/posture.cpp
   src/cli/study.cpp
+  src/cli/select.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
 )
@@ -231,6 +234,7 @@ if(TRUNKFES_TESTS)
     tests/test_errors.cpp
     tests/test_muscle_geometry.cpp
     tests/test_allocations.cpp
+    tests/test_select.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference

@@ -282,6 +282,41 @@ TEST(Cli, StudyWritesTheResultsFolder) {
 
 // Issue 13: a case that does not hold the nominal posture has no range from it: the printed
 // table says "-" and why, not "nan".
+// `select` writes its ranking, with the proof and where the study's cases rank; a study file
+// without [select] is refused.
+TEST(Cli, SelectWritesTheRanking) {
+  const auto dir = fresh_dir("select");
+  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 5 }");
+  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 5 }");
+  text.replace(text.find("../models/"), 10, std::string(TRUNKFES_SOURCE_DIR) + "/models/");
+  const auto study = fresh_dir("select_study").string() + ".toml";
+  std::ofstream(study) << text;
+  const CliResult r = run("select " + study + " --threads 2 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("8139 sets of 25 candidates x 85 postures"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(slurp(dir / "ranking.json"));
+  EXPECT_EQ(j["proof"]["admissible_sets"], 8139);
+  EXPECT_EQ(j["proof"]["verdicts"], 8139 * 85);
+  EXPECT_EQ(j["proof"]["verdicts_solved"].get<long>() + j["proof"]["verdicts_by_feasible_subset"].get<long>() +
+                j["proof"]["verdicts_by_infeasible_relaxation"].get<long>(),
+            8139 * 85);
+  EXPECT_EQ(j["top"].size(), 20u);
+  EXPECT_EQ(j["reference_cases"].size(), 17u);
+  const std::string csv = slurp(dir / "ranking.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8139);
+  EXPECT_EQ(csv.rfind("rank,channels,channels_per_side,feasible_postures,", 0), 0u);
+  // Without [select]: an error naming the file, nothing written.
+  std::string plain = text.substr(0, text.find("[select]"));
+  std::ofstream(study) << plain;
+  const auto other = fresh_dir("select_none");
+  const CliResult e = run("select " + study + " -o " + other.string());
+  EXPECT_EQ(e.status, 1);
+  EXPECT_NE(e.out.find(study + ": no [select] section"), std::string::npos) << e.out;
+  EXPECT_FALSE(std::filesystem::exists(other));
+  std::filesystem::remove(study);
+}
+
 TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
   const auto dir = fresh_dir("study14");
   const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 14 -o " + dir.string());
@@ -442,7 +477,7 @@ TEST(Cli, TrackWritesFramesAsStorage) {
 
 // bench at one repetition reports the run's own time (it printed "0.00 us ... met" and "infx faster").
 TEST(Cli, BenchReportsTimesAtOneRepetition) {
-  const CliResult r = run("bench --repetitions 1 --min-time 0.01");
+  const CliResult r = run("bench --repetitions 1 --min-time 0.01 --skip-select");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out.find(" 0.00 us"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("infx"), std::string::npos) << r.out;

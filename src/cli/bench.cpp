@@ -16,6 +16,7 @@
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 #include "cli/commands.hpp"
 
@@ -85,6 +86,7 @@ struct BenchOptions {
   std::vector<std::string> models;
   double min_time = 0.2;
   int repetitions = 5;
+  bool skip_select = false;
 };
 
 struct BenchModel {
@@ -303,6 +305,33 @@ void print_study_figures(const Model& seated, const Large* large, MedianReporter
   }
 }
 
+// The reference channel-set search (issue 14; studies/reference.toml's [select]), wall time on
+// 2 threads (median of up to 3 runs), with what it solved.
+void print_select_figures(const Model& seated, int repetitions) {
+  const StudyDefinition study = read_study_or_builtin("");
+  std::vector<double> seconds;
+  SelectProof proof;
+  for (int rep = 0; rep < std::min(3, repetitions); ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const SelectResult r = run_select(seated, study, 2);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    proof = r.proof;
+  }
+  std::sort(seconds.begin(), seconds.end());
+  const double median = seconds[seconds.size() / 2];
+  const long qps = proof.own_qps + proof.relaxation_qps;
+  std::cout << "\nChannel-set search (select) over the reference candidates, " << study.select.min_per_side
+            << " channels a side, the full grid, 2 threads:\n  " << std::left << std::setw(40) << "wall time (median)"
+            << std::right << std::setw(10) << median << " s    target <= 10 s  " << (median <= 10.0 ? "met" : "MISSED") << "\n  "
+            << proof.sets << " sets x " << proof.postures << " postures = " << proof.verdicts << " verdicts: " << qps << " QPs ("
+            << std::setprecision(1) << 100.0 * static_cast<double>(qps) / static_cast<double>(std::max(1L, proof.verdicts))
+            << " %); "
+            << 100.0 * static_cast<double>(proof.by_relaxation + proof.by_subset) /
+                   static_cast<double>(std::max(1L, proof.verdicts))
+            << " % of the verdicts proved without a QP of their own\n"
+            << std::setprecision(2);
+}
+
 // Our QP against IPOPT on the same QPs, in the same run.
 void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
   const std::vector<Qp>* qps = &qps_list;
@@ -350,6 +379,7 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--model", o->models, "Extra .osim models to time (repeatable)");
   cmd->add_option("--min-time", o->min_time, "Seconds per repetition")->check(CLI::PositiveNumber);
   cmd->add_option("--repetitions", o->repetitions, "Repetitions (the median is reported)")->check(CLI::Range(1, 100));
+  cmd->add_flag("--skip-select", o->skip_select, "Leave out the channel-set search (about 10 s a run)");
   cmd->callback([o] {
     std::vector<std::unique_ptr<Model>> models;
     const std::vector<BenchModel> cases = register_pose_evaluations(*o, models);
@@ -369,6 +399,7 @@ void add_bench(CLI::App& app) {
     benchmark::Shutdown();
     print_pose_figures(cases, models, reporter);
     print_study_figures(*seated, large.get(), reporter);
+    if (!o->skip_select) print_select_figures(*seated, o->repetitions);
     print_qp_comparison(*qps, reporter);
   });
 }

@@ -31,6 +31,7 @@ void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);
 void add_posture(CLI::App& app);
 void add_study(CLI::App& app);
+void add_select(CLI::App& app);
 void add_track(CLI::App& app);
 void add_export_model(CLI::App& app);
 

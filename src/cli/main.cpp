@@ -32,7 +32,7 @@ void print_model_warnings(const std::vector<std::string>& warnings) {
 }  // namespace trunkfes::cli
 
 namespace {
-constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, posture, track, export-model, bench";
+constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, select, posture, track, export-model, bench";
 }
 
 // The command line, parsed and run: the exit status (see the footer).
@@ -50,6 +50,7 @@ static int run(int argc, char** argv) {
   trunkfes::cli::add_verify(app);
   trunkfes::cli::add_posture(app);
   trunkfes::cli::add_study(app);
+  trunkfes::cli::add_select(app);
   trunkfes::cli::add_track(app);
   trunkfes::cli::add_export_model(app);
   if (argc > 1 && argv[1][0] != '-') {

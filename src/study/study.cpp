@@ -21,35 +21,11 @@ namespace {
 
 // Extent of the feasible region 4-connected to the nominal posture; `feasible` per grid index.
 void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<bool>& feasible) {
-  const int np = static_cast<int>(s.pitch_deg.size()), nr = static_cast<int>(s.roll_deg.size());
-  r.nominal_feasible = feasible[static_cast<std::size_t>(s.nominal_index)];
-  if (!r.nominal_feasible) {
-    r.max_flexion_deg = r.max_extension_deg = r.max_lateral_bend_deg = std::numeric_limits<double>::quiet_NaN();
-    return;
-  }
-  std::vector<bool> seen(feasible.size(), false);
-  std::deque<long> todo{s.nominal_index};
-  seen[static_cast<std::size_t>(s.nominal_index)] = true;
-  double flex = 0, ext = 0, lat = 0;
-  while (!todo.empty()) {
-    const long k = todo.front();
-    todo.pop_front();
-    const int ip = static_cast<int>(k / nr), ir = static_cast<int>(k % nr);
-    flex = std::max(flex, s.pitch_deg[ip]);
-    ext = std::max(ext, -s.pitch_deg[ip]);
-    lat = std::max(lat, std::abs(s.roll_deg[ir]));
-    const int next[4][2] = {{ip + 1, ir}, {ip - 1, ir}, {ip, ir + 1}, {ip, ir - 1}};
-    for (const auto& n : next) {
-      if (n[0] < 0 || n[0] >= np || n[1] < 0 || n[1] >= nr) continue;
-      const long j = static_cast<long>(n[0]) * nr + n[1];
-      if (seen[static_cast<std::size_t>(j)] || !feasible[static_cast<std::size_t>(j)]) continue;
-      seen[static_cast<std::size_t>(j)] = true;
-      todo.push_back(j);
-    }
-  }
-  r.max_flexion_deg = flex;
-  r.max_extension_deg = ext;
-  r.max_lateral_bend_deg = lat;
+  const RegionExtent e = feasible_region_extent(s.pitch_deg, s.roll_deg, s.nominal_index, feasible);
+  r.nominal_feasible = e.nominal_feasible;
+  r.max_flexion_deg = e.max_flexion_deg;
+  r.max_extension_deg = e.max_extension_deg;
+  r.max_lateral_bend_deg = e.max_lateral_bend_deg;
 }
 
 // The error of the lowest index raised inside a parallel loop, rethrown as it was (its type
@@ -86,6 +62,41 @@ void check_grid_inside_model(const Model& model, const StudyPlan& plan) {
 }
 
 }  // namespace
+
+RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg, long nominal_index,
+                                    const std::vector<bool>& feasible) {
+  const int np = static_cast<int>(pitch_deg.size()), nr = static_cast<int>(roll_deg.size());
+  RegionExtent r;
+  r.nominal_feasible = feasible[static_cast<std::size_t>(nominal_index)];
+  if (!r.nominal_feasible) {
+    r.max_flexion_deg = r.max_extension_deg = r.max_lateral_bend_deg = std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
+  std::vector<bool> seen(feasible.size(), false);
+  std::deque<long> todo{nominal_index};
+  seen[static_cast<std::size_t>(nominal_index)] = true;
+  double flex = 0, ext = 0, lat = 0;
+  while (!todo.empty()) {
+    const long k = todo.front();
+    todo.pop_front();
+    const int ip = static_cast<int>(k / nr), ir = static_cast<int>(k % nr);
+    flex = std::max(flex, pitch_deg[ip]);
+    ext = std::max(ext, -pitch_deg[ip]);
+    lat = std::max(lat, std::abs(roll_deg[ir]));
+    const int next[4][2] = {{ip + 1, ir}, {ip - 1, ir}, {ip, ir + 1}, {ip, ir - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[0] >= np || n[1] < 0 || n[1] >= nr) continue;
+      const long j = static_cast<long>(n[0]) * nr + n[1];
+      if (seen[static_cast<std::size_t>(j)] || !feasible[static_cast<std::size_t>(j)]) continue;
+      seen[static_cast<std::size_t>(j)] = true;
+      todo.push_back(j);
+    }
+  }
+  r.max_flexion_deg = flex;
+  r.max_extension_deg = ext;
+  r.max_lateral_bend_deg = lat;
+  return r;
+}
 
 StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids) {
   StudyPlan plan;

@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -276,6 +277,97 @@ void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   }
 }
 
+// A channel list of [select] (candidates, required, excluded): arrays of known segment names.
+std::vector<std::vector<std::string>> select_channels(const Reader& R, const toml::node* n, const std::string& key,
+                                                      const StudyDefinition& s) {
+  if (!n->is_array()) R.fail(n, key, "expected an array of channels, each an array of segment names");
+  std::vector<std::vector<std::string>> out;
+  for (const auto& e : *n->as_array()) {
+    auto names = R.strings(&e, key);
+    if (names.empty()) R.fail(&e, key, "empty channel");
+    for (const auto& name : names)
+      if (!s.segments.count(name)) R.fail(&e, key, "unknown segment '" + name + "'");
+    out.push_back(std::move(names));
+  }
+  return out;
+}
+
+SelectScore select_score(const Reader& R, const toml::node* n, const std::string& key, const std::string& name) {
+  for (int i = 0; i < 5; ++i)
+    if (name == kSelectScoreNames[i]) return static_cast<SelectScore>(i);
+  R.fail(n, key, "unknown score '" + name + "' (feasible, flexion, extension, lateral_bend, load_at_nominal)");
+}
+
+// [select] objective: "feasible" (a score), { weights = { score = w, ... } } or
+// { lexicographic = ["score", ...] }.
+void read_select_objective(const Reader& R, const toml::node* n, SelectDefinition& d) {
+  const std::string key = "select.objective";
+  if (const auto name = n->value<std::string>()) {
+    d.weights = {{select_score(R, n, key, *name), 1.0}};
+    return;
+  }
+  if (!n->is_table()) R.fail(n, key, "expected a score name, { weights = {...} } or { lexicographic = [...] }");
+  const toml::table& t = *n->as_table();
+  R.known_keys(t, key, {"weights", "lexicographic"});
+  if ((t.get("weights") != nullptr) == (t.get("lexicographic") != nullptr))
+    R.fail(n, key, "give either weights or lexicographic");
+  if (const toml::node* w = t.get("weights")) {
+    if (!w->is_table() || w->as_table()->empty()) R.fail(w, key + ".weights", "expected { score = weight, ... }");
+    d.weights.clear();
+    for (const auto& [name, value] : *w->as_table()) {
+      const auto v = value.value<double>();
+      if (!v || !(*v >= 0) || !std::isfinite(*v)) R.fail(&value, key + ".weights", "a weight is a number >= 0");
+      d.weights.emplace_back(select_score(R, &value, key + ".weights", std::string(name.str())), *v);
+    }
+  } else {
+    for (const auto& name : R.strings(t.get("lexicographic"), key + ".lexicographic"))
+      d.lexicographic.push_back(select_score(R, t.get("lexicographic"), key + ".lexicographic", name));
+    if (d.lexicographic.empty()) R.fail(t.get("lexicographic"), key + ".lexicographic", "needs at least one score");
+  }
+}
+
+// [select]: the channel-set search (trunkfes select).
+void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* node = doc.get("select");
+  if (!node) return;
+  if (!node->is_table()) R.fail(node, "select", "expected a table");
+  const toml::table& t = *node->as_table();
+  R.known_keys(t, "select", {"candidates", "channels_per_side", "symmetric", "required", "excluded", "objective", "top"});
+  SelectDefinition& d = s.select;
+  d.present = true;
+  if (const toml::node* c = t.get("candidates")) d.candidates = select_channels(R, c, "select.candidates", s);
+  if (const toml::node* r = t.get("required")) d.required = select_channels(R, r, "select.required", s);
+  if (const toml::node* e = t.get("excluded")) d.excluded = select_channels(R, e, "select.excluded", s);
+  if (const toml::node* k = t.get("channels_per_side")) {
+    if (const auto v = k->value<int64_t>()) {
+      d.min_per_side = d.max_per_side = static_cast<int>(std::clamp<int64_t>(*v, -1, 1000));
+    } else if (const auto text = k->value<std::string>()) {
+      int a = 0, b = 0;
+      char tail = 0;
+      if (std::sscanf(text->c_str(), "%d..%d%c", &a, &b, &tail) != 2)
+        R.fail(k, "select.channels_per_side", "expected N or \"A..B\"");
+      d.min_per_side = a;
+      d.max_per_side = b;
+    } else {
+      R.fail(k, "select.channels_per_side", "expected N or \"A..B\"");
+    }
+    if (d.min_per_side < 1 || d.max_per_side < d.min_per_side || d.max_per_side > 64)
+      R.fail(k, "select.channels_per_side", "needs 1 <= A <= B <= 64");
+  }
+  if (const toml::node* y = t.get("symmetric")) {
+    if (!y->is_boolean()) R.fail(y, "select.symmetric", "expected true or false");
+    d.symmetric = *y->value<bool>();
+    if (!d.symmetric)
+      R.fail(y, "select.symmetric", "only symmetric sets (the same channels on every side) can be searched so far");
+  }
+  if (const toml::node* o = t.get("objective")) read_select_objective(R, o, d);
+  if (const toml::node* n = t.get("top")) {
+    const auto v = n->value<int64_t>();
+    if (!v || *v < 1 || *v > 1000000) R.fail(n, "select.top", "expected a whole number from 1 to 1000000");
+    d.top = static_cast<int>(*v);
+  }
+}
+
 }  // namespace
 
 std::vector<double> GridAxis::values_deg() const {
@@ -310,13 +402,14 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
                          ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs"});
+  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select"});
   read_study_section(R, doc, path, s);
   read_subject(R, doc, s);
   read_seated(R, doc, s);
   read_grid_and_segments(R, doc, s);
   read_cases(R, doc, s);
   read_outputs(R, doc, s);
+  read_select(R, doc, s);
   return s;
 }
 

@@ -32,6 +32,16 @@ struct StudyResult {
   std::vector<std::string> dof_names;       // the equilibrium DOFs, the rows of PostureSolution::required_moment
 };
 
+// How far the feasible region 4-connected to the nominal posture reaches (deg): the largest pitch
+// (flexion), -pitch (extension) and |roll| in it; NaN when the nominal posture is not feasible.
+// `feasible` per grid index (pitch_index * n_roll + roll_index).
+struct RegionExtent {
+  bool nominal_feasible = false;
+  double max_flexion_deg = 0, max_extension_deg = 0, max_lateral_bend_deg = 0;
+};
+RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg, long nominal_index,
+                                    const std::vector<bool>& feasible);
+
 // A study ready to run: the grid, the cases (no postures solved yet), the seated setup. Throws
 // InputError, naming the study file, for an empty grid, a grid without (0, 0) and
 // unknown case ids (a grid leaving the model's coordinate ranges: run_study_streamed, before any

@@ -30,6 +30,26 @@ struct CaseDefinition {
   std::vector<std::vector<std::string>> channels;  // segment names tied per channel (each side its own channel)
 };
 
+// The scores `trunkfes select` ranks channel sets by (every one is reported, whichever ranks).
+enum class SelectScore { Feasible, Flexion, Extension, LateralBend, LoadAtNominal };
+inline constexpr const char* kSelectScoreNames[5] = {"feasible", "flexion", "extension", "lateral_bend", "load_at_nominal"};
+
+// [select]: the channel-set search (trunkfes select; study/select.hpp).
+struct SelectDefinition {
+  bool present = false;  // the study file has a [select] section
+  // Candidate channels, each the segments one electrode drives (one channel per side); empty: every
+  // channel the study's cases use and every segment alone.
+  std::vector<std::vector<std::string>> candidates;
+  int min_per_side = 4, max_per_side = 4;                    // channels per side ("channels_per_side = 4" or "3..6")
+  bool symmetric = true;                                     // the same channels on every side
+  std::vector<std::vector<std::string>> required, excluded;  // channels every set has / no set has
+  // The objective: a weighted sum of scores (weights >= 0; a single score has weight 1), or, when
+  // `lexicographic` is not empty, those scores in order.
+  std::vector<std::pair<SelectScore, double>> weights = {{SelectScore::Feasible, 1.0}};
+  std::vector<SelectScore> lexicographic;
+  int top = 20;  // sets listed as the top in ranking.json
+};
+
 struct StudyDefinition {
   std::string file;  // the study file
   std::string name;
@@ -46,6 +66,7 @@ struct StudyDefinition {
   // [outputs]
   std::vector<int> excitation_map_cases = {8, 12};  // cases whose channel excitation maps are drawn
   bool figures = true;                              // PNG/SVG figures and index.html
+  SelectDefinition select;
 };
 
 StudyDefinition read_study_file(const std::string& path);

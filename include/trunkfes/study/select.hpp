@@ -1,0 +1,68 @@
+// `trunkfes select` (issue 14): the best stimulation channel set, by exhaustive search. Every
+// admissible set of the study's [select] candidates (channels per side in range, no segment in two
+// channels, the required channels in, the excluded ones out; the same channels on every side) gets
+// its exact feasibility at every grid posture, and from it every score: feasible postures (count,
+// % of case 1), forward flexion, extension and lateral bend held (in the region connected to the
+// nominal posture) and the maximum hand load at nominal. Sets are then ranked by the objective.
+//
+// Exact without solving every set at every posture, by monotonicity (docs/select.md): a channel
+// set can hold every posture any of its subsets holds (the extra channels stay off), and none that
+// its relaxation cannot, the relaxation being the chosen channels plus every segment of the
+// candidates still to choose on a channel of its own (any completion's excitations are one choice
+// of the relaxation's: tied segments share a value). At each posture a depth-first walk over the
+// tree of partial sets solves an admissible set's own QP (feasible: every set below it is
+// feasible too) and a node's relaxation's (infeasible: every set below it is infeasible),
+// descending only when neither decides. The QP is the study's: a set's verdicts are those `trunkfes study` gives the same
+// channels. Postures run in parallel into fixed slots: results do not depend on the thread count.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <trunkfes/study/study.hpp>
+
+namespace trunkfes {
+
+struct ChannelSet {
+  std::vector<int> candidates;  // indices into SelectResult::candidates, increasing
+  std::string label;            // one side's channels: "ES, EO+IO, G1+G2+G3, IL+PM"
+  int channels_per_side = 0;
+  int feasible_count = 0;
+  double feasible_percent_of_case1 = 0;
+  RegionExtent extent;             // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
+  double load_at_nominal = 0;      // N; 0 when nominal is not held
+  std::vector<double> objective;   // the weighted sum (one value), or the lexicographic scores in order
+  int reference_case = 0;          // the study case with exactly these channels; 0 if none
+  std::vector<std::uint8_t> feasible;  // per grid index: 1 feasible, 0 not
+};
+
+// How the verdicts were reached: every (set, posture) pair is solved or proved.
+struct SelectProof {
+  long sets = 0;              // admissible sets, all evaluated
+  long postures = 0;          // grid postures
+  long verdicts = 0;          // sets x postures
+  long own_qps = 0;           // QPs solved for admissible sets (a feasible one decides the sets below it)
+  long relaxation_qps = 0;    // QPs solved for relaxations (an infeasible one decides its subtree)
+  long solved = 0;            // verdicts taken from a set's own QP
+  long by_subset = 0;         // verdicts proved by a feasible subset
+  long by_relaxation = 0;     // verdicts proved by an infeasible relaxation
+};
+
+struct SelectResult {
+  StudyResult header;                              // the grid (no cases solved)
+  std::vector<std::vector<std::string>> candidates;  // segment names tied per candidate channel
+  std::vector<ChannelSet> ranking;                 // every admissible set, best first (ties: candidate order)
+  int case1_feasible_count = 0;                    // the study's case 1: what feasible % is relative to
+  SelectProof proof;
+};
+
+// The candidate channels of a study's [select] (its candidates, or every distinct channel of its
+// cases followed by every segment alone; the excluded removed, the required added): throws
+// InputError naming the study file when the required channels share a segment or are excluded.
+std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study);
+
+// Runs the search (threads <= 0: OpenMP's default). InputError naming the study file when it
+// has no [select], no admissible set, or no case 1.
+SelectResult run_select(const Model& model, const StudyDefinition& study, int threads);
+
+}  // namespace trunkfes

@@ -1,0 +1,60 @@
+// `trunkfes select`: the best channel set by exhaustive search, into a results folder.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <trunkfes/io/results_folder.hpp>
+#include <trunkfes/report/select_outputs.hpp>
+#include "cli/commands.hpp"
+
+namespace trunkfes::cli {
+
+void add_select(CLI::App& app) {
+  auto* cmd = app.add_subcommand("select", "Find the best channel set: every admissible set of [select]'s candidates, exactly");
+  struct Options {
+    std::string file, out = "select";
+    int threads = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("FILE", o->file, "Study file (TOML) with a [select] section")->required();
+  cmd->add_option("-o,--output", o->out, "Results folder (default: select)");
+  cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
+      ->check(CLI::Range(0, 256));
+  cmd->callback([o] {
+    const StudyDefinition study = read_study_file(o->file);
+    if (!study.select.present) throw InputError(o->file + ": no [select] section: nothing to search");
+    const Model model = load_model(study.model_path);
+    print_model_warnings(model.warnings);
+    ResultsFolder folder(o->out, {o->file, study.model_path});
+    std::ifstream in(o->file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const auto t0 = std::chrono::steady_clock::now();
+    const SelectResult r = run_select(model, study, o->threads);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_select_outputs(r, model, folder.staging(), text.str());
+    folder.commit();
+    const SelectProof& p = r.proof;
+    std::cout << "select " << study.name << ": " << p.sets << " sets of " << r.candidates.size() << " candidates x "
+              << p.postures << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
+    std::printf("every set evaluated: %ld verdicts, %ld solved, %ld by a feasible subset, %ld by an infeasible relaxation "
+                "(%ld QPs, %.1f %% of one per verdict)\n",
+                p.verdicts, p.solved, p.by_subset, p.by_relaxation, p.own_qps + p.relaxation_qps,
+                100.0 * static_cast<double>(p.own_qps + p.relaxation_qps) / static_cast<double>(std::max(1L, p.verdicts)));
+    std::cout << "rank  feasible %  flexion  extension  lateral  load at nominal (N)  case  channels\n";
+    auto range = [](double deg) { return std::isnan(deg) ? std::string("-") : std::to_string(static_cast<int>(std::lround(deg))); };
+    for (std::size_t i = 0; i < r.ranking.size(); ++i) {
+      const ChannelSet& s = r.ranking[i];
+      if (static_cast<int>(i) >= 10 && s.reference_case == 0) continue;  // the top 10 and every study case
+      std::printf("%4zu  %10.1f  %7s  %9s  %7s  %19.1f  %4s  %s\n", i + 1, s.feasible_percent_of_case1,
+                  range(s.extent.max_flexion_deg).c_str(), range(s.extent.max_extension_deg).c_str(),
+                  range(s.extent.max_lateral_bend_deg).c_str(), s.load_at_nominal,
+                  s.reference_case ? std::to_string(s.reference_case).c_str() : "", s.label.c_str());
+    }
+  });
+}
+
+}  // namespace trunkfes::cli

@@ -1,0 +1,353 @@
+// run_select (select.hpp): the channel-set search, exact by monotonicity (docs/select.md).
+#include <trunkfes/study/select.hpp>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <set>
+
+#include <trunkfes/model/error.hpp>
+
+namespace trunkfes {
+namespace {
+
+using Segments = std::vector<std::string>;  // a channel: its segments, sorted
+
+Segments sorted_segments(Segments s) {
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
+bool share_a_segment(const Segments& a, const Segments& b) {
+  for (const auto& x : a)
+    if (std::find(b.begin(), b.end(), x) != b.end()) return true;
+  return false;
+}
+
+// A node of the search tree, in preorder: the candidates chosen so far and from which candidate
+// on more may be added. Its subtree is nodes [index, end_node) and admissible sets [first_set,
+// end_set) (itself first when admissible).
+struct Node {
+  std::vector<int> chosen;
+  int next = 0;
+  bool admissible = false, has_children = false;
+  int end_node = 0, first_set = 0, end_set = 0;
+  Case own, relaxation;
+};
+
+struct Tree {
+  std::vector<Node> nodes;
+  std::vector<int> set_node;  // per admissible set (preorder): its node
+};
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const Model& model, const StudyDefinition& study, const std::vector<Segments>& candidates,
+              const std::vector<int>& required)
+      : model_(model), study_(study), candidates_(candidates), required_(required) {}
+
+  Tree build() {
+    add(required_, 0);
+    return std::move(tree_);
+  }
+
+ private:
+  bool compatible(const std::vector<int>& chosen, int j) const {
+    if (std::find(required_.begin(), required_.end(), j) != required_.end()) return false;
+    for (int c : chosen)
+      if (share_a_segment(candidates_[static_cast<std::size_t>(c)], candidates_[static_cast<std::size_t>(j)])) return false;
+    return true;
+  }
+
+  Case make_case(const std::vector<Segments>& channels) const {
+    CaseDefinition def;
+    def.channels = channels;
+    return build_case(model_, study_, def);
+  }
+
+  // Adds the node (chosen, next) and its subtree; false (nothing added) when no admissible set
+  // lies in it.
+  bool add(const std::vector<int>& chosen, int next) {
+    const int k = static_cast<int>(chosen.size());
+    const std::size_t index = tree_.nodes.size();
+    tree_.nodes.emplace_back();
+    const int first_set = static_cast<int>(tree_.set_node.size());
+    const bool admissible = k >= study_.select.min_per_side && k <= study_.select.max_per_side;
+    if (admissible) tree_.set_node.push_back(static_cast<int>(index));
+    bool children = false;
+    if (k < study_.select.max_per_side)
+      for (int j = next; j < static_cast<int>(candidates_.size()); ++j) {
+        if (!compatible(chosen, j)) continue;
+        std::vector<int> c = chosen;
+        c.push_back(j);
+        children |= add(c, j + 1);
+      }
+    if (!admissible && !children) {
+      tree_.nodes.resize(index);
+      return false;
+    }
+    Node& n = tree_.nodes[index];
+    n.chosen = chosen;
+    n.next = next;
+    n.admissible = admissible;
+    n.has_children = children;
+    n.end_node = static_cast<int>(tree_.nodes.size());
+    n.first_set = first_set;
+    n.end_set = static_cast<int>(tree_.set_node.size());
+    std::vector<Segments> own;
+    for (int c : chosen) own.push_back(candidates_[static_cast<std::size_t>(c)]);
+    n.own = make_case(own);
+    if (children) {
+      // The relaxation: the chosen channels, and every segment that a completion may add on a
+      // channel of its own.
+      std::vector<Segments> relaxed = own;
+      std::set<std::string> added;
+      for (int j = next; j < static_cast<int>(candidates_.size()); ++j)
+        if (compatible(chosen, j))
+          for (const auto& seg : candidates_[static_cast<std::size_t>(j)])
+            if (added.insert(seg).second) relaxed.push_back({seg});
+      n.relaxation = make_case(relaxed);
+    }
+    return true;
+  }
+
+  const Model& model_;
+  const StudyDefinition& study_;
+  const std::vector<Segments>& candidates_;
+  const std::vector<int>& required_;
+  Tree tree_;
+};
+
+// One posture's verdicts for every admissible set (into feasible[set][g]), by the walk over the
+// tree: a node's own QP, then its relaxation's, descending only when neither decides.
+void walk_posture(const Model& model, const SeatedSetup& setup, const Tree& tree, std::size_t g, SeatedWorkspace& ws,
+                  PostureSolution& sol, std::vector<ChannelSet>& sets, SelectProof& proof) {
+  std::size_t i = 0;
+  while (i < tree.nodes.size()) {
+    const Node& n = tree.nodes[i];
+    const long below = n.end_set - n.first_set - (n.admissible ? 1 : 0);  // admissible sets strictly below
+    // A set's own QP: its verdict, and, when feasible, that of every set below. (A partial set
+    // below the smallest size is not solved: on the reference search it decided 1 % of the
+    // verdicts for 14 % of the QPs.)
+    bool own_feasible = false;
+    if (n.admissible) {
+      ++proof.own_qps;
+      ++proof.solved;
+      solve_evaluated_posture(model, setup, n.own, ws, sol, HandLoad::Skip);
+      own_feasible = sol.feasible;
+    }
+    if (own_feasible) {  // every set below holds it too: its channels and more
+      for (int s = n.first_set; s < n.end_set; ++s) sets[static_cast<std::size_t>(s)].feasible[g] = 1;
+      proof.by_subset += below;
+      i = static_cast<std::size_t>(n.end_node);
+      continue;
+    }
+    if (n.has_children) {
+      ++proof.relaxation_qps;
+      solve_evaluated_posture(model, setup, n.relaxation, ws, sol, HandLoad::Skip);
+      if (!sol.feasible) {  // no set below can hold it: each is a restriction of the relaxation
+        proof.by_relaxation += below;
+        i = static_cast<std::size_t>(n.end_node);
+        continue;
+      }
+    }
+    ++i;
+  }
+}
+
+void add_proof(SelectProof& total, const SelectProof& part) {
+  total.own_qps += part.own_qps;
+  total.relaxation_qps += part.relaxation_qps;
+  total.solved += part.solved;
+  total.by_subset += part.by_subset;
+  total.by_relaxation += part.by_relaxation;
+}
+
+// Every posture walked, in parallel into fixed slots; also case 1's feasible count.
+int walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
+              std::vector<ChannelSet>& sets, SelectProof& proof) {
+  const StudyResult& h = plan.header;
+  const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
+  std::vector<std::uint8_t> case1_feasible(static_cast<std::size_t>(total), 0);
+  std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
+  std::exception_ptr error;
+  long error_at = total;
+#pragma omp parallel num_threads(static_cast<int>(parts.size()))
+  {
+    SeatedWorkspace ws(model);
+    PostureSolution sol;
+    SelectProof& mine = parts[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(dynamic, 4)
+    for (long g = 0; g < total; ++g) {
+      try {
+        evaluate_seated_posture(model, plan.setup, h.pitch_deg[static_cast<std::size_t>(g / nr)] * kDeg,
+                                h.roll_deg[static_cast<std::size_t>(g % nr)] * kDeg, ws, sol);
+        walk_posture(model, plan.setup, tree, static_cast<std::size_t>(g), ws, sol, sets, mine);
+        solve_evaluated_posture(model, plan.setup, case1, ws, sol, HandLoad::Skip);
+        case1_feasible[static_cast<std::size_t>(g)] = sol.feasible ? 1 : 0;
+      } catch (...) {
+#pragma omp critical(trunkfes_select_error)
+        if (g < error_at) {  // the lowest posture's error, whatever the thread count
+          error_at = g;
+          error = std::current_exception();
+        }
+      }
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  for (const auto& p : parts) add_proof(proof, p);
+  return static_cast<int>(std::count(case1_feasible.begin(), case1_feasible.end(), std::uint8_t{1}));
+}
+
+double score_value(const ChannelSet& s, SelectScore score) {
+  auto reach = [](double deg) { return std::isnan(deg) ? 0.0 : deg; };  // nominal not held: no range
+  switch (score) {
+    case SelectScore::Feasible:
+      return s.feasible_percent_of_case1;
+    case SelectScore::Flexion:
+      return reach(s.extent.max_flexion_deg);
+    case SelectScore::Extension:
+      return reach(s.extent.max_extension_deg);
+    case SelectScore::LateralBend:
+      return reach(s.extent.max_lateral_bend_deg);
+    case SelectScore::LoadAtNominal:
+      return s.load_at_nominal;
+  }
+  return 0.0;
+}
+
+std::vector<double> objective_of(const ChannelSet& s, const SelectDefinition& d) {
+  if (!d.lexicographic.empty()) {
+    std::vector<double> v;
+    for (SelectScore sc : d.lexicographic) v.push_back(score_value(s, sc));
+    return v;
+  }
+  double sum = 0;
+  for (const auto& [sc, w] : d.weights) sum += w * score_value(s, sc);
+  return {sum};
+}
+
+// The study case whose channels are exactly the set's, or 0.
+int matching_case(const StudyDefinition& study, std::vector<Segments> channels) {
+  for (auto& c : channels) c = sorted_segments(c);
+  std::sort(channels.begin(), channels.end());
+  for (const auto& c : study.cases) {
+    std::vector<Segments> own;
+    for (const auto& ch : c.channels) own.push_back(sorted_segments(ch));
+    std::sort(own.begin(), own.end());
+    if (own == channels) return c.id;
+  }
+  return 0;
+}
+
+// Scores of every set from its verdicts, and its hand load at nominal (an LP), in parallel.
+void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, const std::vector<Segments>& candidates,
+                int case1_count, int threads, std::vector<ChannelSet>& sets) {
+  const StudyResult& h = plan.header;
+  const double p0 = h.pitch_deg[static_cast<std::size_t>(h.nominal_index) / h.roll_deg.size()] * kDeg;
+  const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
+  const long n = static_cast<long>(sets.size());
+  std::exception_ptr error;
+#pragma omp parallel num_threads(threads > 0 ? threads : omp_get_max_threads())
+  {
+    SeatedWorkspace ws(model);
+#pragma omp for schedule(dynamic, 16)
+    for (long s = 0; s < n; ++s) {
+      ChannelSet& set = sets[static_cast<std::size_t>(s)];
+      const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[static_cast<std::size_t>(s)])];
+      set.feasible_count = static_cast<int>(std::count(set.feasible.begin(), set.feasible.end(), std::uint8_t{1}));
+      set.feasible_percent_of_case1 = case1_count > 0 ? 100.0 * set.feasible_count / case1_count : 0.0;
+      const std::vector<bool> map(set.feasible.begin(), set.feasible.end());
+      set.extent = feasible_region_extent(h.pitch_deg, h.roll_deg, h.nominal_index, map);
+      try {
+        set.load_at_nominal = set.extent.nominal_feasible ? solve_posture(model, plan.setup, node.own, p0, r0, ws).max_load : 0.0;
+      } catch (...) {
+#pragma omp critical(trunkfes_select_error)
+        if (!error) error = std::current_exception();
+      }
+      set.objective = objective_of(set, h.definition.select);
+      std::vector<Segments> channels;
+      for (int c : set.candidates) channels.push_back(candidates[static_cast<std::size_t>(c)]);
+      set.reference_case = matching_case(h.definition, channels);
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study) {
+  const SelectDefinition& d = study.select;
+  std::vector<Segments> out;
+  // Channels compare as segment sets; each keeps the order it was first written in (for labels).
+  auto same = [](const Segments& a, const Segments& b) { return sorted_segments(a) == sorted_segments(b); };
+  auto add = [&](const Segments& c) {
+    if (std::none_of(out.begin(), out.end(), [&](const Segments& o) { return same(o, c); })) out.push_back(c);
+  };
+  if (!d.candidates.empty()) {
+    for (const auto& c : d.candidates) add(c);
+  } else {
+    for (const auto& c : study.cases)
+      for (const auto& ch : c.channels) add(ch);
+    for (const auto& seg : study.segment_order) add({seg});
+  }
+  auto excluded = [&](const Segments& c) {
+    return std::any_of(d.excluded.begin(), d.excluded.end(), [&](const Segments& e) { return same(e, c); });
+  };
+  for (const auto& r : d.required) {
+    if (excluded(r)) throw InputError(study.file + ": [select]: a required channel is also excluded");
+    add(r);
+  }
+  out.erase(std::remove_if(out.begin(), out.end(), excluded), out.end());
+  return out;
+}
+
+SelectResult run_select(const Model& model, const StudyDefinition& study, int threads) {
+  if (!study.select.present) throw InputError(study.file + ": no [select] section: nothing to search");
+  SelectResult res;
+  res.candidates = select_candidates(study);
+  std::vector<int> required;
+  for (const auto& r : study.select.required) {
+    const auto at = std::find_if(res.candidates.begin(), res.candidates.end(),
+                                 [&](const Segments& c) { return sorted_segments(c) == sorted_segments(r); });
+    required.push_back(static_cast<int>(at - res.candidates.begin()));
+  }
+  std::sort(required.begin(), required.end());
+  for (std::size_t a = 0; a < required.size(); ++a)
+    for (std::size_t b = a + 1; b < required.size(); ++b)
+      if (share_a_segment(res.candidates[static_cast<std::size_t>(required[a])],
+                          res.candidates[static_cast<std::size_t>(required[b])]))
+        throw InputError(study.file + ": [select]: two required channels share a segment");
+  const StudyPlan plan = plan_study(model, study, {1});
+  res.header = plan.header;
+  const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
+  if (tree.set_node.empty())
+    throw InputError(study.file + ": [select]: no admissible set (too few compatible candidates for the channels per side)");
+  const std::size_t postures = res.header.pitch_deg.size() * res.header.roll_deg.size();
+  std::vector<ChannelSet> sets(tree.set_node.size());
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[s])];
+    sets[s].candidates = node.chosen;
+    std::sort(sets[s].candidates.begin(), sets[s].candidates.end());
+    sets[s].channels_per_side = static_cast<int>(node.chosen.size());
+    for (int c : sets[s].candidates) {
+      std::string name;
+      for (const auto& seg : res.candidates[static_cast<std::size_t>(c)]) name += (name.empty() ? "" : "+") + seg;
+      sets[s].label += (sets[s].label.empty() ? "" : ", ") + name;
+    }
+    sets[s].feasible.assign(postures, 0);
+  }
+  res.case1_feasible_count = walk_grid(model, plan, tree, plan.header.cases.front().c, threads, sets, res.proof);
+  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, sets);
+  res.proof.sets = static_cast<long>(sets.size());
+  res.proof.postures = static_cast<long>(postures);
+  res.proof.verdicts = res.proof.sets * res.proof.postures;
+  // Best first; equal objectives keep the search's (candidate) order.
+  std::stable_sort(sets.begin(), sets.end(), [](const ChannelSet& a, const ChannelSet& b) { return a.objective > b.objective; });
+  res.ranking = std::move(sets);
+  return res;
+}
+
+}  // namespace trunkfes

@@ -1,0 +1,161 @@
+// trunkfes select (issue 14): the search against brute force (every set solved at every
+// posture), the reference cases' scores against the study's, determinism, and [select] errors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/select.hpp>
+#include "test_support.hpp"
+
+namespace trunkfes {
+namespace {
+
+StudyDefinition reference_with(const std::string& extra, const std::string& grid) {
+  std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  const auto at = text.find("[grid]");
+  const auto end = text.find("[outputs]");
+  text = text.substr(0, at) + grid + "\n" + text.substr(end);
+  text = text.substr(0, text.find("[select]")) + extra;  // the reference's own [select] replaced
+  return read_study_string(text, std::string(TRUNKFES_SOURCE_DIR) + "/studies/select_test.toml");
+}
+
+const Model& model() {
+  static const Model m = read_osim_file(std::string(TRUNKFES_SOURCE_DIR) + "/models/seated_trunk_hip.osim");
+  return m;
+}
+
+const char* kCoarseGrid = "[grid]\npitch_deg = { from = -25, to = 55, step = 5 }\nroll_deg = { from = 0, to = 20, step = 5 }\n";
+
+// Every admissible set solved at every posture, ranked the same way: the search's verdicts, scores
+// and ranking are identical, and every verdict is accounted for by the proof.
+TEST(Select, MatchesBruteForceOnASmallInstance) {
+  const StudyDefinition study = reference_with(
+      "[select]\ncandidates = [[\"ES\"], [\"EO\", \"IO\"], [\"EO\"], [\"G1\", \"G2\", \"G3\"], [\"G2\"], [\"IL\", \"PM\"], [\"PM\"], "
+      "[\"QL\"], [\"LD1\", \"LD2\"]]\nchannels_per_side = \"2..4\"\nobjective = { lexicographic = [\"feasible\", "
+      "\"load_at_nominal\"] }\n",
+      kCoarseGrid);
+  const SelectResult r = run_select(model(), study, 2);
+  const SelectProof& p = r.proof;
+  EXPECT_EQ(p.solved + p.by_subset + p.by_relaxation, p.verdicts);
+  EXPECT_GT(p.by_subset, 0);
+  EXPECT_GT(p.by_relaxation, 0);
+  // Brute force: the sets in candidate order, each a case solved at every posture.
+  const StudyPlan plan = plan_study(model(), study, {1});
+  const auto& h = plan.header;
+  std::vector<std::vector<int>> all;
+  const int n = static_cast<int>(r.candidates.size());
+  for (int mask = 1; mask < (1 << n); ++mask) {
+    std::vector<int> s;
+    for (int j = 0; j < n; ++j)
+      if (mask & (1 << j)) s.push_back(j);
+    if (s.size() < 2 || s.size() > 4) continue;
+    std::set<std::string> segs;
+    bool overlap = false;
+    for (int j : s)
+      for (const auto& seg : r.candidates[static_cast<std::size_t>(j)]) overlap |= !segs.insert(seg).second;
+    if (!overlap) all.push_back(s);
+  }
+  std::sort(all.begin(), all.end());  // lexicographic: the search's order
+  ASSERT_EQ(all.size(), r.ranking.size());
+  SeatedWorkspace ws(model());
+  std::vector<std::pair<std::vector<double>, std::vector<int>>> brute;
+  std::map<std::vector<int>, const ChannelSet*> found;
+  for (const auto& s : r.ranking) found[s.candidates] = &s;
+  const double case1 = r.case1_feasible_count;
+  for (const auto& s : all) {
+    CaseDefinition def;
+    for (int j : s) def.channels.push_back(r.candidates[static_cast<std::size_t>(j)]);
+    const Case c = build_case(model(), study, def);
+    ASSERT_TRUE(found.count(s));
+    const ChannelSet& got = *found[s];
+    int count = 0;
+    for (std::size_t g = 0; g < h.pitch_deg.size() * h.roll_deg.size(); ++g) {
+      const PostureSolution sol = solve_posture(model(), plan.setup, c, h.pitch_deg[g / h.roll_deg.size()] * kDeg,
+                                                h.roll_deg[g % h.roll_deg.size()] * kDeg, ws, HandLoad::Skip);
+      ASSERT_EQ(got.feasible[g] == 1, sol.feasible) << got.label << " at grid index " << g;
+      count += sol.feasible;
+    }
+    const double load = solve_posture(model(), plan.setup, c, 0.0, 0.0, ws).max_load;
+    EXPECT_EQ(got.feasible_count, count);
+    const bool nominal = got.feasible[static_cast<std::size_t>(h.nominal_index)] == 1;
+    EXPECT_EQ(got.load_at_nominal, nominal ? load : 0.0) << got.label;
+    brute.push_back({{100.0 * count / case1, nominal ? load : 0.0}, s});
+  }
+  std::stable_sort(brute.begin(), brute.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t i = 0; i < brute.size(); ++i) {
+    EXPECT_EQ(r.ranking[i].candidates, brute[i].second) << "rank " << i + 1;
+    EXPECT_EQ(r.ranking[i].objective, brute[i].first) << "rank " << i + 1;
+  }
+}
+
+// The reference study's 4-channel cases, found among the sets, score what `study` gives them;
+// the results are the same for 1 and 3 threads.
+TEST(Select, ReferenceCasesScoreAsInTheStudy) {
+  const StudyDefinition study = reference_with("[select]\nchannels_per_side = 4\n", kCoarseGrid);
+  const SelectResult r1 = run_select(model(), study, 1);
+  const SelectResult r3 = run_select(model(), study, 3);
+  ASSERT_EQ(r1.ranking.size(), r3.ranking.size());
+  for (std::size_t i = 0; i < r1.ranking.size(); ++i) {
+    EXPECT_EQ(r1.ranking[i].candidates, r3.ranking[i].candidates);
+    EXPECT_EQ(r1.ranking[i].feasible, r3.ranking[i].feasible);
+    EXPECT_EQ(r1.ranking[i].load_at_nominal, r3.ranking[i].load_at_nominal);
+  }
+  EXPECT_EQ(r1.proof.solved, r3.proof.solved);
+  EXPECT_EQ(r1.proof.by_relaxation, r3.proof.by_relaxation);
+  const StudyResult s = run_study(model(), study, {}, 2);
+  int matched = 0;
+  for (const auto& set : r1.ranking) {
+    if (set.reference_case == 0) continue;
+    ++matched;
+    const auto c = std::find_if(s.cases.begin(), s.cases.end(), [&](const CaseResult& x) { return x.c.id == set.reference_case; });
+    ASSERT_NE(c, s.cases.end());
+    EXPECT_EQ(set.feasible_count, c->feasible_count) << set.reference_case;
+    EXPECT_EQ(set.feasible_percent_of_case1, c->feasible_percent_of_case1) << set.reference_case;
+    EXPECT_EQ(set.load_at_nominal, c->nominal_feasible ? c->load_at_nominal : 0.0) << set.reference_case;
+    if (c->nominal_feasible) {
+      EXPECT_EQ(set.extent.max_flexion_deg, c->max_flexion_deg) << set.reference_case;
+      EXPECT_EQ(set.extent.max_lateral_bend_deg, c->max_lateral_bend_deg) << set.reference_case;
+    }
+  }
+  EXPECT_EQ(matched, 17);  // cases 6-22 have four channels a side
+  EXPECT_EQ(r1.case1_feasible_count, s.cases.front().feasible_count);
+}
+
+TEST(Select, StudyFileErrorsNameTheKey) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"[select]\ncandidates = [[\"XX\"]]\n", "select.candidates: unknown segment 'XX'"},
+      {"[select]\nchannels_per_side = \"4..2\"\n", "select.channels_per_side: needs 1 <= A <= B <= 64"},
+      {"[select]\nchannels_per_side = \"four\"\n", "select.channels_per_side: expected N or \"A..B\""},
+      {"[select]\nsymmetric = false\n", "only symmetric sets"},
+      {"[select]\nobjective = \"speed\"\n", "unknown score 'speed'"},
+      {"[select]\nobjective = { weights = { feasible = -1 } }\n", "a weight is a number >= 0"},
+      {"[select]\ntop = 0\n", "select.top"},
+      {"[select]\nbogus = 1\n", "bogus"},
+  };
+  for (const auto& [text, message] : bad) {
+    try {
+      reference_with(text, kCoarseGrid);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("select_test.toml"), std::string::npos) << e.what();
+    }
+  }
+  // A search with nothing admissible, or required channels that overlap, is refused.
+  for (const auto& [text, message] :
+       {std::pair{"[select]\ncandidates = [[\"ES\"], [\"QL\"]]\nchannels_per_side = 3\n", "no admissible set"},
+        std::pair{"[select]\nrequired = [[\"EO\", \"IO\"], [\"EO\"]]\n", "share a segment"}}) {
+    try {
+      run_select(model(), reference_with(text, kCoarseGrid), 1);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace trunkfes
