@@ -33,7 +33,8 @@ const char* kCoarseGrid = "[grid]\npitch_deg = { from = -25, to = 55, step = 5 }
 // and ranking are identical, and every verdict is accounted for by the proof.
 TEST(Select, MatchesBruteForceOnASmallInstance) {
   const StudyDefinition study = reference_with(
-      "[select]\ncandidates = [[\"ES\"], [\"EO\", \"IO\"], [\"EO\"], [\"G1\", \"G2\", \"G3\"], [\"G2\"], [\"IL\", \"PM\"], [\"PM\"], "
+      "[select]\ncandidates = [[\"ES\"], [\"EO\", \"IO\"], [\"EO\"], [\"G1\", \"G2\", \"G3\"], [\"G2\"], [\"IL\", \"PM\"], "
+      "[\"PM\"], "
       "[\"QL\"], [\"LD1\", \"LD2\"]]\nchannels_per_side = \"2..4\"\nobjective = { lexicographic = [\"feasible\", "
       "\"load_at_nominal\"] }\n",
       kCoarseGrid);
@@ -110,7 +111,8 @@ TEST(Select, ReferenceCasesScoreAsInTheStudy) {
   for (const auto& set : r1.ranking) {
     if (set.reference_case == 0) continue;
     ++matched;
-    const auto c = std::find_if(s.cases.begin(), s.cases.end(), [&](const CaseResult& x) { return x.c.id == set.reference_case; });
+    const auto c =
+        std::find_if(s.cases.begin(), s.cases.end(), [&](const CaseResult& x) { return x.c.id == set.reference_case; });
     ASSERT_NE(c, s.cases.end());
     EXPECT_EQ(set.feasible_count, c->feasible_count) << set.reference_case;
     EXPECT_EQ(set.feasible_percent_of_case1, c->feasible_percent_of_case1) << set.reference_case;

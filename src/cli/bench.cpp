@@ -167,7 +167,7 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
           PostureSolution sol;
           evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
           ChannelQp cq;
-          build_channel_qp(m, setup, c, sw.pose, cq);
+          build_channel_qp(m, c, sw.capacity, cq);
           Qp q{cq.D, sol.required_moment, cq.A, seated_hand_load_moment(m, setup, sw.pose.kin), false};
           q.feasible = solve_qp(q.D, q.A, q.b, sw.qp).status == QpStatus::Optimal;
           qps->push_back(q);

@@ -38,14 +38,17 @@ void add_select(CLI::App& app) {
     write_select_outputs(r, model, folder.staging(), text.str());
     folder.commit();
     const SelectProof& p = r.proof;
-    std::cout << "select " << study.name << ": " << p.sets << " sets of " << r.candidates.size() << " candidates x "
-              << p.postures << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
-    std::printf("every set evaluated: %ld verdicts, %ld solved, %ld by a feasible subset, %ld by an infeasible relaxation "
-                "(%ld QPs, %.1f %% of one per verdict)\n",
-                p.verdicts, p.solved, p.by_subset, p.by_relaxation, p.own_qps + p.relaxation_qps,
-                100.0 * static_cast<double>(p.own_qps + p.relaxation_qps) / static_cast<double>(std::max(1L, p.verdicts)));
+    std::cout << "select " << study.name << ": " << p.sets << " sets of " << r.candidates.size() << " candidates x " << p.postures
+              << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
+    std::printf(
+        "every set evaluated: %ld verdicts, %ld solved, %ld by a feasible subset, %ld by an infeasible relaxation "
+        "(%ld QPs, %.1f %% of one per verdict)\n",
+        p.verdicts, p.solved, p.by_subset, p.by_relaxation, p.own_qps + p.relaxation_qps,
+        100.0 * static_cast<double>(p.own_qps + p.relaxation_qps) / static_cast<double>(std::max(1L, p.verdicts)));
     std::cout << "rank  feasible %  flexion  extension  lateral  load at nominal (N)  case  channels\n";
-    auto range = [](double deg) { return std::isnan(deg) ? std::string("-") : std::to_string(static_cast<int>(std::lround(deg))); };
+    auto range = [](double deg) {
+      return std::isnan(deg) ? std::string("-") : std::to_string(static_cast<int>(std::lround(deg)));
+    };
     for (std::size_t i = 0; i < r.ranking.size(); ++i) {
       const ChannelSet& s = r.ranking[i];
       if (static_cast<int>(i) >= 10 && s.reference_case == 0) continue;  // the top 10 and every study case

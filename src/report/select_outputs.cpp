@@ -32,7 +32,8 @@ nlohmann::json set_json(const ChannelSet& s, long rank) {
 std::string objective_text(const SelectDefinition& d) {
   std::string t;
   if (!d.lexicographic.empty()) {
-    for (SelectScore s : d.lexicographic) t += (t.empty() ? "lexicographic: " : ", then ") + std::string(kSelectScoreNames[static_cast<int>(s)]);
+    for (SelectScore s : d.lexicographic)
+      t += (t.empty() ? "lexicographic: " : ", then ") + std::string(kSelectScoreNames[static_cast<int>(s)]);
     return t;
   }
   for (const auto& [s, w] : d.weights)

@@ -203,23 +203,43 @@ double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const Equilibrium
   return r;
 }
 
-void build_channel_qp(const Model& model, const SeatedSetup& s, const Case& c, const PoseWorkspace& pose, ChannelQp& qp) {
+void muscle_capacity(const Model& model, const SeatedSetup& s, const PoseWorkspace& pose, const std::vector<int>* muscles,
+                     MuscleCapacity& cap) {
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
+  const std::size_t nm = model.muscles.size();
+  cap.max_active_force.resize(nm);
+  cap.weight.resize(nm);
+  cap.moment.resize(nd, static_cast<Eigen::Index>(nm));
+  const double sf = s.subject.stimulated_force_factor;
+  auto one = [&](int i) {
+    const MusculotendonState st = musculotendon_state(model.muscles[static_cast<std::size_t>(i)], pose.geometry.length[i]);
+    const double fmax = sf * st.max_active_force;
+    cap.max_active_force[static_cast<std::size_t>(i)] = fmax;
+    const double ratio = fmax / model.muscles[static_cast<std::size_t>(i)].max_isometric_force;  // F / Fmax at full stimulation
+    cap.weight[static_cast<std::size_t>(i)] = 2.0 * ratio * ratio;
+    for (Eigen::Index j = 0; j < nd; ++j)
+      cap.moment(j, i) = dof_moment_arm(pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * fmax;
+  };
+  if (muscles) {
+    for (int i : *muscles) one(i);
+  } else {
+    for (std::size_t i = 0; i < nm; ++i) one(static_cast<int>(i));
+  }
+}
+
+void build_channel_qp(const Model& model, const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
+  const Eigen::Index nd = cap.moment.rows();
   // One column per channel: the moments of its muscles at full stimulation.
   const int nc = static_cast<int>(c.channels.size());
-  const double sf = s.subject.stimulated_force_factor;
   Eigen::MatrixXd& moment = qp.channel_moment;
   moment.setZero(nd, nc);
   qp.channel_weight.setZero(nc);
   qp.max_active_force.assign(model.muscles.size(), 0.0);
   for (int k = 0; k < nc; ++k)
-    for (int i : c.channels[k].muscles) {
-      const MusculotendonState st = musculotendon_state(model.muscles[i], pose.geometry.length[i]);
-      qp.max_active_force[i] = sf * st.max_active_force;
-      const double ratio = qp.max_active_force[i] / model.muscles[i].max_isometric_force;  // F / Fmax at full stimulation
-      qp.channel_weight[k] += 2.0 * ratio * ratio;
-      for (Eigen::Index j = 0; j < nd; ++j)
-        moment(j, k) += dof_moment_arm(pose.geometry, s.dofs[static_cast<std::size_t>(j)], i) * qp.max_active_force[i];
+    for (int i : c.channels[static_cast<std::size_t>(k)].muscles) {
+      qp.max_active_force[static_cast<std::size_t>(i)] = cap.max_active_force[static_cast<std::size_t>(i)];
+      qp.channel_weight[k] += cap.weight[static_cast<std::size_t>(i)];
+      for (Eigen::Index j = 0; j < nd; ++j) moment(j, k) += cap.moment(j, i);
     }
   // Moment arms of muscles that do not cross a DOF come out as round-off (1e-15 m); they are zeros.
   const double tiny =
@@ -272,6 +292,8 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
   // A seat fixed in ground sees one gravity: evaluate the pose with it (no second gravity pass).
   ws.pose.gravity = s.seat_body == 0 ? s.gravity_nominal : model.gravity;
   evaluate_pose_joint_level(model, ws.pose);
+  // What every muscle can do here: each case's QP is built from it.
+  muscle_capacity(model, s, ws.pose, nullptr, ws.capacity);
 
   // Required active moments about each equilibrium DOF, that DOF alone (joint level).
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
@@ -338,7 +360,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   const auto& L5 = s.subject.lumbosacral;
   const int nc = static_cast<int>(c.channels.size());
   ChannelQp& qp = ws.channel_qp;
-  build_channel_qp(model, s, c, ws.pose, qp);
+  build_channel_qp(model, c, ws.capacity, qp);
   const std::vector<double>& fmax_active = qp.max_active_force;
   const std::vector<int>& used = qp.used;
   const Eigen::MatrixXd& A = qp.A;

@@ -174,7 +174,7 @@ int walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
   std::exception_ptr error;
   long error_at = total;
-#pragma omp parallel num_threads(static_cast<int>(parts.size()))
+#pragma omp parallel num_threads(static_cast <int>(parts.size()))
   {
     SeatedWorkspace ws(model);
     PostureSolution sol;

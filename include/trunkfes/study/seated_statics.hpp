@@ -122,9 +122,22 @@ struct ChannelQp {
   std::vector<double> max_active_force;  // per model muscle (N) at full stimulation (0 outside the case)
 };
 
-// The QP of case `c` at the posture evaluated in `pose` (evaluate_seated_posture), into `qp`
-// (its buffers reused: no allocation once sized for this case).
-void build_channel_qp(const Model& model, const SeatedSetup& setup, const Case& c, const PoseWorkspace& pose, ChannelQp& qp);
+// What each muscle can do at an evaluated posture, whatever the case (every case's QP is built
+// from it, so a posture's muscle states are computed once): per model muscle, the stimulated
+// maximum active force (N), 2 (F/Fmax)^2 at full stimulation, and the moment about each
+// equilibrium DOF at full stimulation (N m; dofs x muscles).
+struct MuscleCapacity {
+  std::vector<double> max_active_force, weight;
+  Eigen::MatrixXd moment;
+};
+// Of the muscles listed (or every muscle when `muscles` is null), at the posture evaluated in
+// `pose`; the others' entries are left as they were. No allocation once sized.
+void muscle_capacity(const Model& model, const SeatedSetup& setup, const PoseWorkspace& pose, const std::vector<int>* muscles,
+                     MuscleCapacity& capacity);
+
+// The QP of case `c` from the muscles' capacity at a posture (SeatedWorkspace::capacity after
+// evaluate_seated_posture), into `qp` (its buffers reused: no allocation once sized for this case).
+void build_channel_qp(const Model& model, const Case& c, const MuscleCapacity& capacity, ChannelQp& qp);
 
 // The maximum-hand-load LP of a case at a posture (SPEC section 2): the largest load L >= 0 with
 // A u + L g = b, 0 <= u <= 1, over x = (u, L). Its data and scratch.
@@ -148,6 +161,7 @@ struct SeatedWorkspace {
   QpWorkspace qp;
   QpResult qp_result;  // scratch of solve_evaluated_posture (its answer is copied into the PostureSolution)
   ChannelQp channel_qp;
+  MuscleCapacity capacity;  // every muscle's, at the posture evaluated (evaluate_seated_posture)
   Eigen::VectorXd gravity;  // seated_gravity_joint_level at the posture evaluated
   HandLoadLp hand_load;     // scratch of HandLoad::Maximize
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}

@@ -29,30 +29,30 @@ struct ChannelSet {
   int channels_per_side = 0;
   int feasible_count = 0;
   double feasible_percent_of_case1 = 0;
-  RegionExtent extent;             // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
-  double load_at_nominal = 0;      // N; 0 when nominal is not held
-  std::vector<double> objective;   // the weighted sum (one value), or the lexicographic scores in order
-  int reference_case = 0;          // the study case with exactly these channels; 0 if none
+  RegionExtent extent;                 // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
+  double load_at_nominal = 0;          // N; 0 when nominal is not held
+  std::vector<double> objective;       // the weighted sum (one value), or the lexicographic scores in order
+  int reference_case = 0;              // the study case with exactly these channels; 0 if none
   std::vector<std::uint8_t> feasible;  // per grid index: 1 feasible, 0 not
 };
 
 // How the verdicts were reached: every (set, posture) pair is solved or proved.
 struct SelectProof {
-  long sets = 0;              // admissible sets, all evaluated
-  long postures = 0;          // grid postures
-  long verdicts = 0;          // sets x postures
-  long own_qps = 0;           // QPs solved for admissible sets (a feasible one decides the sets below it)
-  long relaxation_qps = 0;    // QPs solved for relaxations (an infeasible one decides its subtree)
-  long solved = 0;            // verdicts taken from a set's own QP
-  long by_subset = 0;         // verdicts proved by a feasible subset
-  long by_relaxation = 0;     // verdicts proved by an infeasible relaxation
+  long sets = 0;            // admissible sets, all evaluated
+  long postures = 0;        // grid postures
+  long verdicts = 0;        // sets x postures
+  long own_qps = 0;         // QPs solved for admissible sets (a feasible one decides the sets below it)
+  long relaxation_qps = 0;  // QPs solved for relaxations (an infeasible one decides its subtree)
+  long solved = 0;          // verdicts taken from a set's own QP
+  long by_subset = 0;       // verdicts proved by a feasible subset
+  long by_relaxation = 0;   // verdicts proved by an infeasible relaxation
 };
 
 struct SelectResult {
-  StudyResult header;                              // the grid (no cases solved)
+  StudyResult header;                                // the grid (no cases solved)
   std::vector<std::vector<std::string>> candidates;  // segment names tied per candidate channel
-  std::vector<ChannelSet> ranking;                 // every admissible set, best first (ties: candidate order)
-  int case1_feasible_count = 0;                    // the study's case 1: what feasible % is relative to
+  std::vector<ChannelSet> ranking;                   // every admissible set, best first (ties: candidate order)
+  int case1_feasible_count = 0;                      // the study's case 1: what feasible % is relative to
   SelectProof proof;
 };
 
