@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -84,6 +85,23 @@ TEST(Select, MatchesBruteForceOnASmallInstance) {
     const bool nominal = got.feasible[static_cast<std::size_t>(h.nominal_index)] == 1;
     EXPECT_EQ(got.load_at_nominal, nominal ? load : 0.0) << got.label;
     brute.push_back({{100.0 * count / case1, nominal ? load : 0.0}, s});
+  }
+  // The Pareto front: no set dominates a member; every other set is dominated by one.
+  auto dominates = [](const ChannelSet& a, const ChannelSet& b) {
+    const double fa = std::isnan(a.extent.max_flexion_deg) ? 0 : a.extent.max_flexion_deg;
+    const double fb = std::isnan(b.extent.max_flexion_deg) ? 0 : b.extent.max_flexion_deg;
+    const bool ge =
+        a.feasible_percent_of_case1 >= b.feasible_percent_of_case1 && a.load_at_nominal >= b.load_at_nominal && fa >= fb;
+    const bool gt = a.feasible_percent_of_case1 > b.feasible_percent_of_case1 || a.load_at_nominal > b.load_at_nominal || fa > fb;
+    return ge && gt;
+  };
+  ASSERT_FALSE(r.pareto_front.empty());
+  std::vector<bool> on(r.ranking.size(), false);
+  for (int i : r.pareto_front) on[static_cast<std::size_t>(i)] = true;
+  for (std::size_t i = 0; i < r.ranking.size(); ++i) {
+    bool dominated = false;
+    for (const auto& other : r.ranking) dominated |= dominates(other, r.ranking[i]);
+    EXPECT_EQ(on[i], !dominated) << r.ranking[i].label;
   }
   std::stable_sort(brute.begin(), brute.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   for (std::size_t i = 0; i < brute.size(); ++i) {

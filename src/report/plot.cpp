@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -269,6 +270,19 @@ void write_figure(const std::filesystem::path& base, const Draw& draw) {
 }
 
 }  // namespace
+
+std::string wrap_title(const std::string& text, std::size_t width) {
+  std::string out, line;
+  std::istringstream words(text);
+  for (std::string w; words >> w;) {
+    if (!line.empty() && line.size() + 1 + w.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + w;
+  }
+  return out + line;
+}
 
 void write_map_plot(const MapPlot& p, const std::filesystem::path& base) {
   if (p.values.size() != p.x.size() * p.y.size() || p.x.empty() || p.y.empty())

@@ -1,11 +1,13 @@
 #include <trunkfes/report/select_outputs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {
 namespace {
@@ -41,6 +43,60 @@ std::string objective_text(const SelectDefinition& d) {
   return t;
 }
 
+// The feasible-posture maps of the top sets side by side, each with case 1's boundary.
+void write_top_maps(const SelectResult& r, const std::filesystem::path& dir) {
+  const std::size_t np = r.header.pitch_deg.size(), nr = r.header.roll_deg.size();
+  auto field = [&](const std::vector<std::uint8_t>& by_grid) {  // values[ix * np + ip]: x = roll, y = pitch
+    std::vector<double> v(np * nr);
+    for (std::size_t ip = 0; ip < np; ++ip)
+      for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = by_grid[ip * nr + ir];
+    return v;
+  };
+  std::vector<MapPlot> maps;
+  for (std::size_t i = 0; i < std::min<std::size_t>(6, r.ranking.size()); ++i) {
+    const ChannelSet& s = r.ranking[i];
+    MapPlot m;
+    m.title = wrap_title("#" + std::to_string(i + 1) +
+                             (s.reference_case ? " (case " + std::to_string(s.reference_case) + ")" : "") + ": " + s.label,
+                         24) +
+              "\n" + format_number(std::round(s.feasible_percent_of_case1 * 10) / 10) + " % of case 1";
+    m.x_label = "trunk roll (deg)";
+    m.y_label = "trunk pitch (deg)";
+    m.x = r.header.roll_deg;
+    m.y = r.header.pitch_deg;
+    m.values = field(s.feasible);
+    m.outline = field(r.case1_feasible);
+    m.binary = true;
+    m.marker = std::pair<double, double>{0.0, 0.0};
+    maps.push_back(std::move(m));
+  }
+  write_map_grid(maps, 3, dir / "top_sets");
+}
+
+// Every set's feasible % against its load at nominal, the Pareto front marked.
+void write_pareto_figure(const SelectResult& r, const std::filesystem::path& dir) {
+  std::vector<double> x, y, fx, fy;
+  for (const auto& s : r.ranking) {
+    x.push_back(s.feasible_percent_of_case1);
+    y.push_back(s.load_at_nominal);
+  }
+  for (int i : r.pareto_front) {
+    fx.push_back(x[static_cast<std::size_t>(i)]);
+    fy.push_back(y[static_cast<std::size_t>(i)]);
+  }
+  LinePlot p;
+  p.title = "Every channel set: feasible postures and hand load at nominal";
+  p.x_label = "feasible postures (% of case 1)";
+  p.y_label = "hand load at nominal (N)";
+  p.series.emplace_back("every set", x, y, PlotStyle::Markers);
+  p.series.back().color = 4;
+  p.series.emplace_back("Pareto front (with flexion held)", fx, fy, PlotStyle::Markers);
+  p.series.back().color = 1;
+  p.x_min = 0.0;
+  p.y_min = 0.0;
+  write_line_plot(p, dir / "pareto_front");
+}
+
 }  // namespace
 
 void write_select_outputs(const SelectResult& r, const Model& model, const std::filesystem::path& dir,
@@ -48,7 +104,7 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
   const SelectDefinition& d = r.header.definition.select;
   std::ostringstream csv;
   csv << "rank,channels,channels_per_side,feasible_postures,feasible_percent_of_case1,nominal_feasible,max_flexion_deg,"
-         "max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,objective,reference_case\n";
+         "max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,objective,reference_case,pareto\n";
   nlohmann::json j;
   j["study"] = r.header.definition.name;
   j["program"] = std::string("trunkfes ") + TRUNKFES_VERSION;
@@ -74,6 +130,8 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
                 {"qps_of_relaxations", p.relaxation_qps}};
   j["top"] = nlohmann::json::array();
   j["reference_cases"] = nlohmann::json::array();
+  std::vector<bool> on_front(r.ranking.size(), false);
+  for (int i : r.pareto_front) on_front[static_cast<std::size_t>(i)] = true;
   for (std::size_t i = 0; i < r.ranking.size(); ++i) {
     const ChannelSet& s = r.ranking[i];
     const long rank = static_cast<long>(i) + 1;
@@ -83,12 +141,18 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
         << num(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? "yes" : "no") << ","
         << num(s.extent.max_flexion_deg) << "," << num(s.extent.max_extension_deg) << "," << num(s.extent.max_lateral_bend_deg)
         << "," << num(s.load_at_nominal) << "," << objective << "," << (s.reference_case ? std::to_string(s.reference_case) : "")
-        << "\n";
+        << "," << (on_front[i] ? "yes" : "no") << "\n";
     if (rank <= d.top) j["top"].push_back(set_json(s, rank));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
   }
+  j["pareto_front"] = nlohmann::json::array();
+  for (int i : r.pareto_front) j["pareto_front"].push_back(set_json(r.ranking[static_cast<std::size_t>(i)], i + 1L));
   write_file_atomically(dir / "ranking.csv", csv.str());
   write_file_atomically(dir / "ranking.json", j.dump(2) + "\n");
+  if (r.header.definition.figures) {
+    write_top_maps(r, dir);
+    write_pareto_figure(r, dir);
+  }
   write_file_atomically(dir / "study.toml", "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " +
                                                 r.header.definition.file + "\n" + study_file_text);
 }

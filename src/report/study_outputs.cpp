@@ -79,20 +79,6 @@ void write_goal_summary(const StudyResult& res, const std::filesystem::path& dir
   write_bar_panels(panels, dir / "summary_goals");
 }
 
-// `text` broken into lines of at most `width` characters at spaces (a longer word stays whole).
-std::string wrapped(const std::string& text, std::size_t width) {
-  std::string out, line;
-  std::istringstream words(text);
-  for (std::string w; words >> w;) {
-    if (!line.empty() && line.size() + 1 + w.size() > width) {
-      out += line + "\n";
-      line.clear();
-    }
-    line += (line.empty() ? "" : " ") + w;
-  }
-  return out + line;
-}
-
 // Figures of every case, its maps read one case at a time by `maps_of(case index)`.
 void write_study_figures(const StudyResult& res, const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
                          const std::function<CaseMaps(std::size_t)>& maps_of) {
@@ -110,7 +96,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     const std::string stem = case_file_stem(c.c.id);
     MapPlot f;
     // Every title names the case in full: its name first, wrapped to the figure's width.
-    const std::string named = wrapped("Case " + std::to_string(c.c.id) + ": " + c.c.name, 52) + "\n";
+    const std::string named = wrap_title("Case " + std::to_string(c.c.id) + ": " + c.c.name, 52) + "\n";
     f.title =
         named + "feasible " + format_number(std::round(c.feasible_percent_of_case1 * 10) / 10) + " % of case 1 (line: case 1)";
     f.x_label = "trunk roll (deg)";
@@ -124,7 +110,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     write_map_plot(f, dir / ("feasible_" + stem));
     if (c.c.channels.size() == 4 * res.definition.sides.size()) {
       MapPlot small = f;
-      small.title = wrapped("Case " + std::to_string(c.c.id) + ": " + c.c.name, 30) + "\n" +
+      small.title = wrap_title("Case " + std::to_string(c.c.id) + ": " + c.c.name, 30) + "\n" +
                     format_number(std::round(c.feasible_percent_of_case1)) + " % of case 1";
       eight_channel.push_back(small);
     }

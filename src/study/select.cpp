@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <set>
@@ -166,11 +167,11 @@ void add_proof(SelectProof& total, const SelectProof& part) {
 }
 
 // Every posture walked, in parallel into fixed slots; also case 1's feasible count.
-int walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
-              std::vector<ChannelSet>& sets, SelectProof& proof) {
+void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
+               std::vector<ChannelSet>& sets, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof) {
   const StudyResult& h = plan.header;
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
-  std::vector<std::uint8_t> case1_feasible(static_cast<std::size_t>(total), 0);
+  case1_feasible.assign(static_cast<std::size_t>(total), 0);
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
   std::exception_ptr error;
   long error_at = total;
@@ -198,7 +199,25 @@ int walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const
   }
   if (error) std::rethrow_exception(error);
   for (const auto& p : parts) add_proof(proof, p);
-  return static_cast<int>(std::count(case1_feasible.begin(), case1_feasible.end(), std::uint8_t{1}));
+}
+
+// The Pareto front over (feasible %, load at nominal, forward flexion held), all to be maximised:
+// the sets no other set dominates (at least as good on all three, better on one).
+std::vector<int> pareto_front(const std::vector<ChannelSet>& ranking) {
+  auto key = [](const ChannelSet& s) {
+    return std::array<double, 3>{s.feasible_percent_of_case1, s.load_at_nominal,
+                                 std::isnan(s.extent.max_flexion_deg) ? 0.0 : s.extent.max_flexion_deg};
+  };
+  std::vector<std::array<double, 3>> k;
+  for (const auto& s : ranking) k.push_back(key(s));
+  std::vector<int> front;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    bool dominated = false;
+    for (std::size_t j = 0; j < k.size() && !dominated; ++j)
+      dominated = k[j][0] >= k[i][0] && k[j][1] >= k[i][1] && k[j][2] >= k[i][2] && k[j] != k[i];
+    if (!dominated) front.push_back(static_cast<int>(i));
+  }
+  return front;
 }
 
 double score_value(const ChannelSet& s, SelectScore score) {
@@ -339,7 +358,8 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
     }
     sets[s].feasible.assign(postures, 0);
   }
-  res.case1_feasible_count = walk_grid(model, plan, tree, plan.header.cases.front().c, threads, sets, res.proof);
+  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, sets, res.case1_feasible, res.proof);
+  res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
   score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, sets);
   res.proof.sets = static_cast<long>(sets.size());
   res.proof.postures = static_cast<long>(postures);
@@ -347,6 +367,7 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   // Best first; equal objectives keep the search's (candidate) order.
   std::stable_sort(sets.begin(), sets.end(), [](const ChannelSet& a, const ChannelSet& b) { return a.objective > b.objective; });
   res.ranking = std::move(sets);
+  res.pareto_front = pareto_front(res.ranking);
   return res;
 }
 

@@ -65,6 +65,9 @@ struct MapPlot {
 };
 
 void write_map_plot(const MapPlot& plot, const std::filesystem::path& base);
+// `text` broken into lines of at most `width` characters at spaces ('\n' between; a longer word
+// stays whole): a title that fits its figure.
+std::string wrap_title(const std::string& text, std::size_t width);
 // Several maps side by side, `columns` per row, in one figure.
 void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::filesystem::path& base);
 

@@ -53,6 +53,10 @@ struct SelectResult {
   std::vector<std::vector<std::string>> candidates;  // segment names tied per candidate channel
   std::vector<ChannelSet> ranking;                   // every admissible set, best first (ties: candidate order)
   int case1_feasible_count = 0;                      // the study's case 1: what feasible % is relative to
+  std::vector<std::uint8_t> case1_feasible;          // its verdicts per grid index
+  // The sets no other set beats on all of feasible postures, load at nominal and forward flexion
+  // held while at least equalling it on the others (the Pareto front), as indices into ranking.
+  std::vector<int> pareto_front;
   SelectProof proof;
 };
 
