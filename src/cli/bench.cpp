@@ -305,31 +305,38 @@ void print_study_figures(const Model& seated, const Large* large, MedianReporter
   }
 }
 
-// The reference channel-set search (issue 14; studies/reference.toml's [select]), wall time on
-// 2 threads (median of up to 3 runs), with what it solved.
-void print_select_figures(const Model& seated, int repetitions) {
-  const StudyDefinition study = read_study_or_builtin("");
+// A channel-set search (issue 14; the study file's [select]), wall time on 2 threads (median of
+// up to 3 runs), with what it solved.
+void print_select_figure(const std::string& what, const Model& model, const StudyDefinition& study, int repetitions) {
   std::vector<double> seconds;
   SelectProof proof;
   for (int rep = 0; rep < std::min(3, repetitions); ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
-    const SelectResult r = run_select(seated, study, 2);
+    const SelectResult r = run_select(model, study, 2);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     proof = r.proof;
   }
   std::sort(seconds.begin(), seconds.end());
   const double median = seconds[seconds.size() / 2];
   const long qps = proof.own_qps + proof.relaxation_qps;
-  std::cout << "\nChannel-set search (select) over the reference candidates, " << study.select.min_per_side
-            << " channels a side, the full grid, 2 threads:\n  " << std::left << std::setw(40) << "wall time (median)"
-            << std::right << std::setw(10) << median << " s    target <= 10 s  " << (median <= 10.0 ? "met" : "MISSED") << "\n  "
-            << proof.sets << " sets x " << proof.postures << " postures = " << proof.verdicts << " verdicts: " << qps << " QPs ("
-            << std::setprecision(1) << 100.0 * static_cast<double>(qps) / static_cast<double>(std::max(1L, proof.verdicts))
-            << " %); "
-            << 100.0 * static_cast<double>(proof.by_relaxation + proof.by_subset) /
-                   static_cast<double>(std::max(1L, proof.verdicts))
+  const double verdicts = static_cast<double>(std::max(1L, proof.verdicts));
+  std::cout << "  " << std::left << std::setw(40) << what << std::right << std::setw(10) << median << " s";
+  if (what.find("built-in") != std::string::npos)  // the issue's target is for the built-in model
+    std::cout << "    target <= 10 s  " << (median <= 10.0 ? "met" : "MISSED");
+  std::cout << "\n    " << proof.sets << " sets x " << proof.postures << " postures = " << proof.verdicts << " verdicts: " << qps
+            << " QPs (" << std::setprecision(1) << 100.0 * static_cast<double>(qps) / verdicts << " %); "
+            << 100.0 * static_cast<double>(proof.by_relaxation + proof.by_subset) / verdicts
             << " % of the verdicts proved without a QP of their own\n"
             << std::setprecision(2);
+}
+
+void print_select_figures(const Model& seated, const Large* large, int repetitions) {
+  const StudyDefinition study = read_study_or_builtin("");
+  std::cout << "\nChannel-set search (select) over the reference candidates, " << study.select.min_per_side
+            << " channels a side, the full grid, 2 threads (median of up to 3 runs):\n";
+  print_select_figure("built-in seated model", seated, study, repetitions);
+  if (large && large->study.select.present)
+    print_select_figure("318-fascicle lumbar model", *large->model, large->study, repetitions);
 }
 
 // Our QP against IPOPT on the same QPs, in the same run.
@@ -399,7 +406,7 @@ void add_bench(CLI::App& app) {
     benchmark::Shutdown();
     print_pose_figures(cases, models, reporter);
     print_study_figures(*seated, large.get(), reporter);
-    if (!o->skip_select) print_select_figures(*seated, o->repetitions);
+    if (!o->skip_select) print_select_figures(*seated, large.get(), o->repetitions);
     print_qp_comparison(*qps, reporter);
   });
 }
