@@ -307,7 +307,7 @@ TEST(Cli, SelectWritesTheRanking) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8139);
   EXPECT_EQ(csv.rfind("rank,channels,channels_per_side,feasible_postures,", 0), 0u);
   EXPECT_GE(j["pareto_front"].size(), 1u);
-  for (const char* f : {"top_sets.png", "top_sets.svg", "pareto_front.png", "pareto_front.svg", "study.toml"})
+  for (const char* f : {"top_sets.png", "top_sets.svg", "pareto_front.png", "pareto_front.svg", "study.toml", "index.html"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   // Without [select]: an error naming the file, nothing written.
   std::string plain = text.substr(0, text.find("[select]"));
