@@ -21,6 +21,9 @@ else()
   set(python_default ON)
 endif()
 option(TRUNKFES_PYTHON "Build the Python module (import trunkfes) and its pytest tests" ${python_default})
+# `mpirun -np N trunkfes select` (Debian's OpenMPI): the command line only; not in sanitizer builds,
+# where OpenMPI's own allocations would be reported as leaks.
+option(TRUNKFES_MPI "Build the command line with MPI (select split over processes)" ${python_default})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(pugixml REQUIRED)
@@ -162,12 +165,19 @@ add_executable(trunkfes
   src/cli/posture.cpp
   src/cli/study.cpp
   src/cli/select.cpp
+  src/cli/processes.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
 )
 target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
+if(TRUNKFES_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C interface only (the C++ bindings are deprecated)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(trunkfes PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(trunkfes PRIVATE TRUNKFES_HAVE_MPI)
+endif()
 
 # The installed package (issue 13): the four layers' static libraries, the public headers and the
 # command line, with trunkfesConfig.cmake so that an outside project can
@@ -271,6 +281,14 @@ if(TRUNKFES_TESTS)
     set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT
       "TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};TRUNKFES_REPORT_SCREENSHOT=${CMAKE_BINARY_DIR}/report_screenshot.png;PYTHONDONTWRITEBYTECODE=1"
       SKIP_REGULAR_EXPRESSION "the browser test is skipped")
+  endif()
+  # select under mpirun -np 2 writes the bytes one process writes (cmake/test_select_mpi.cmake).
+  if(TRUNKFES_MPI)
+    add_test(NAME select_mpi
+             COMMAND ${CMAKE_COMMAND} -DTRUNKFES=$<TARGET_FILE:trunkfes> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                     -DSTUDY=${CMAKE_SOURCE_DIR}/tests/data/select_coarse.toml -DWORK=${CMAKE_BINARY_DIR}/select_mpi
+                     -P ${CMAKE_SOURCE_DIR}/cmake/test_select_mpi.cmake)
+    set_tests_properties(select_mpi PROPERTIES TIMEOUT 600)
   endif()
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)

@@ -18,6 +18,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy  # the Python module (import trunkfes), for /usr/bin/python3
   python3-pytest python3-matplotlib       # its tests, and the example that draws with matplotlib
   chromium chromium-driver python3-selenium  # tests: the interactive report in a real (headless) browser
+  openmpi-bin libopenmpi-dev                 # mpirun -np N trunkfes select (-DTRUNKFES_MPI=OFF builds without)
 )
 missing=()
 for p in "${packages[@]}"; do

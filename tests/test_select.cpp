@@ -144,6 +144,42 @@ TEST(Select, ReferenceCasesScoreAsInTheStudy) {
   EXPECT_EQ(r1.case1_feasible_count, s.cases.front().feasible_count);
 }
 
+// Split over processes (PostureShare): each of three shares walks its postures only; their
+// verdicts and counts, combined as MPI_Allreduce would (maximum, sum), are the one-process run's.
+TEST(Select, SharesOfThePosturesCombineToTheWholeRun) {
+  const StudyDefinition study = reference_with(
+      "[select]\ncandidates = [[\"ES\"], [\"EO\", \"IO\"], [\"G1\", \"G2\", \"G3\"], [\"IL\", \"PM\"], [\"QL\"], "
+      "[\"RA\"]]\nchannels_per_side = \"2..3\"\n",
+      kCoarseGrid);
+  const SelectResult whole = run_select(model(), study, 2);
+  std::vector<std::uint8_t> verdicts;
+  std::vector<long> counts(5, 0);
+  for (int i = 0; i < 3; ++i) {
+    PostureShare share;
+    share.index = i;
+    share.count = 3;
+    share.merge = [&](std::vector<std::uint8_t>& v, std::vector<long>& c) {
+      if (verdicts.empty()) verdicts.assign(v.size(), 0);
+      for (std::size_t k = 0; k < v.size(); ++k) verdicts[k] = std::max(verdicts[k], v[k]);
+      for (std::size_t k = 0; k < c.size(); ++k) counts[k] += c[k];
+    };
+    run_select(model(), study, 1, share);
+  }
+  std::vector<std::uint8_t> expected;
+  std::vector<ChannelSet> in_order = whole.ranking;  // back to the search's order, as merged
+  std::sort(in_order.begin(), in_order.end(),
+            [](const ChannelSet& a, const ChannelSet& b) { return a.candidates < b.candidates; });
+  for (const auto& s : in_order) expected.insert(expected.end(), s.feasible.begin(), s.feasible.end());
+  expected.insert(expected.end(), whole.case1_feasible.begin(), whole.case1_feasible.end());
+  EXPECT_EQ(verdicts, expected);
+  EXPECT_EQ(counts, (std::vector<long>{whole.proof.own_qps, whole.proof.relaxation_qps, whole.proof.solved, whole.proof.by_subset,
+                                       whole.proof.by_relaxation}));
+  PostureShare bad;
+  bad.index = 3;
+  bad.count = 3;
+  EXPECT_THROW(run_select(model(), study, 1, bad), InputError);
+}
+
 TEST(Select, StudyFileErrorsNameTheKey) {
   const std::pair<const char*, const char*> bad[] = {
       {"[select]\ncandidates = [[\"XX\"]]\n", "select.candidates: unknown segment 'XX'"},

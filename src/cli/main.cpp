@@ -6,6 +6,7 @@
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/builtin.hpp>
 #include "cli/commands.hpp"
+#include "cli/processes.hpp"
 
 namespace trunkfes::cli {
 Model load_model(const std::string& path) {
@@ -77,20 +78,24 @@ static int run(int argc, char** argv) {
               << "; see trunkfes --help or trunkfes COMMAND --help)\n";
     return 2;
   } catch (const trunkfes::cli::UsageError& e) {
-    std::cerr << "trunkfes: error: " << e.what() << "\n";
+    if (trunkfes::cli::processes().rank == 0) std::cerr << "trunkfes: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "trunkfes: error: " << e.what() << "\n";
+    // Under mpirun every process meets the same input errors: rank 0 tells them.
+    if (trunkfes::cli::processes().rank == 0) std::cerr << "trunkfes: error: " << e.what() << "\n";
     return 1;
   }
   return 0;
 }
 
 int main(int argc, char** argv) {
+  int status = 1;
   try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {  // building the command line itself failed (out of memory)
+    trunkfes::cli::start_processes(argc, argv);
+    status = run(argc, argv);
+  } catch (const std::exception& e) {  // building the command line itself failed (out of memory), or mpirun without MPI
     std::cerr << "trunkfes: error: " << e.what() << "\n";
-    return 1;
   }
+  trunkfes::cli::finish_processes();
+  return status;
 }

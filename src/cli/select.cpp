@@ -2,13 +2,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/select_outputs.hpp>
 #include "cli/commands.hpp"
+#include "cli/processes.hpp"
 
 namespace trunkfes::cli {
 
@@ -28,18 +32,42 @@ void add_select(CLI::App& app) {
     if (!study.select.present) throw InputError(o->file + ": no [select] section: nothing to search");
     const Model model = load_model(study.model_path);
     print_model_warnings(model.warnings);
-    ResultsFolder folder(o->out, {o->file, study.model_path});
+    // Under mpirun every process walks its share of the postures; rank 0 alone writes.
+    const ProcessGroup& group = processes();
+    std::optional<ResultsFolder> folder;
+    std::exception_ptr refused;
+    if (group.rank == 0) try {
+        folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
+      } catch (...) {
+        refused = std::current_exception();
+      }
+    if (!agree_with_rank0(!refused)) {
+      if (refused) std::rethrow_exception(refused);
+      throw InputError("process 0 could not use the results folder");  // told by rank 0
+    }
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
     const auto t0 = std::chrono::steady_clock::now();
-    const SelectResult r = run_select(model, study, o->threads);
+    SelectResult r;
+    try {
+      r = run_select(model, study, o->threads, posture_share());
+    } catch (const std::exception& e) {
+      if (group.size > 1) {  // the others may be waiting for this process's verdicts
+        std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
+        abort_group_on_error(1);
+      }
+      throw;
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_select_outputs(r, model, folder.staging(), text.str());
-    folder.commit();
+    if (group.rank != 0) return;
+    write_select_outputs(r, model, folder->staging(), text.str());
+    folder->commit();
     const SelectProof& p = r.proof;
     std::cout << "select " << study.name << ": " << p.sets << " sets of " << r.candidates.size() << " candidates x " << p.postures
-              << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
+              << " postures in " << seconds << " s";
+    if (group.size > 1) std::cout << " (" << group.size << " processes)";
+    std::cout << " -> " << folder->target().string() << "\n";
     std::printf(
         "every set evaluated: %ld verdicts, %ld solved, %ld by a feasible subset, %ld by an infeasible relaxation "
         "(%ld QPs, %.1f %% of one per verdict)\n",

@@ -168,7 +168,8 @@ void add_proof(SelectProof& total, const SelectProof& part) {
 
 // Every posture walked, in parallel into fixed slots; also case 1's feasible count.
 void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
-               std::vector<ChannelSet>& sets, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof) {
+               const PostureShare& share, std::vector<ChannelSet>& sets, std::vector<std::uint8_t>& case1_feasible,
+               SelectProof& proof) {
   const StudyResult& h = plan.header;
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
   case1_feasible.assign(static_cast<std::size_t>(total), 0);
@@ -182,6 +183,7 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
     SelectProof& mine = parts[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)
     for (long g = 0; g < total; ++g) {
+      if (g % share.count != share.index) continue;  // another process's posture
       try {
         evaluate_seated_posture(model, plan.setup, h.pitch_deg[static_cast<std::size_t>(g / nr)] * kDeg,
                                 h.roll_deg[static_cast<std::size_t>(g % nr)] * kDeg, ws, sol);
@@ -199,6 +201,25 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
   }
   if (error) std::rethrow_exception(error);
   for (const auto& p : parts) add_proof(proof, p);
+  if (!share.merge) return;
+  // Every process's verdicts and counts, combined.
+  std::vector<std::uint8_t> verdicts;
+  verdicts.reserve((sets.size() + 1) * static_cast<std::size_t>(total));
+  for (const auto& s : sets) verdicts.insert(verdicts.end(), s.feasible.begin(), s.feasible.end());
+  verdicts.insert(verdicts.end(), case1_feasible.begin(), case1_feasible.end());
+  std::vector<long> counts = {proof.own_qps, proof.relaxation_qps, proof.solved, proof.by_subset, proof.by_relaxation};
+  share.merge(verdicts, counts);
+  auto at = verdicts.begin();
+  for (auto& s : sets) {
+    std::copy(at, at + total, s.feasible.begin());
+    at += total;
+  }
+  std::copy(at, at + total, case1_feasible.begin());
+  proof.own_qps = counts[0];
+  proof.relaxation_qps = counts[1];
+  proof.solved = counts[2];
+  proof.by_subset = counts[3];
+  proof.by_relaxation = counts[4];
 }
 
 // The Pareto front over (feasible %, load at nominal, forward flexion held), all to be maximised:
@@ -323,7 +344,7 @@ std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& s
   return out;
 }
 
-SelectResult run_select(const Model& model, const StudyDefinition& study, int threads) {
+SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share) {
   if (!study.select.present) throw InputError(study.file + ": no [select] section: nothing to search");
   SelectResult res;
   res.candidates = select_candidates(study);
@@ -339,7 +360,10 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
       if (share_a_segment(res.candidates[static_cast<std::size_t>(required[a])],
                           res.candidates[static_cast<std::size_t>(required[b])]))
         throw InputError(study.file + ": [select]: two required channels share a segment");
+  if (share.count < 1 || share.index < 0 || share.index >= share.count)
+    throw InputError("select: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
   const StudyPlan plan = plan_study(model, study, {1});
+  check_grid_inside_model(model, plan);  // every process, before any solve: the same error everywhere
   res.header = plan.header;
   const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
   if (tree.set_node.empty())
@@ -358,7 +382,7 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
     }
     sets[s].feasible.assign(postures, 0);
   }
-  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, sets, res.case1_feasible, res.proof);
+  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, sets, res.case1_feasible, res.proof);
   res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
   score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, sets);
   res.proof.sets = static_cast<long>(sets.size());

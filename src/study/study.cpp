@@ -55,13 +55,12 @@ void check_grid_posture(const Model& model, const StudyPlan& plan, double pitch_
   if (!why.empty()) throw InputError(plan.header.definition.file + ": the posture grid leaves the model: " + why);
 }
 
-// Every grid posture must map inside the model's coordinate ranges.
+}  // namespace
+
 void check_grid_inside_model(const Model& model, const StudyPlan& plan) {
   for (const double pitch : plan.header.pitch_deg)
     for (const double roll : plan.header.roll_deg) check_grid_posture(model, plan, pitch, roll);
 }
-
-}  // namespace
 
 RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg, long nominal_index,
                                     const std::vector<bool>& feasible) {

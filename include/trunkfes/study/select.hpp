@@ -16,6 +16,7 @@
 // channels. Postures run in parallel into fixed slots: results do not depend on the thread count.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -65,8 +66,21 @@ struct SelectResult {
 // InputError naming the study file when the required channels share a segment or are excluded.
 std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study);
 
+// Which grid postures this process walks (those with grid index % count == index), and how the
+// processes' verdicts become everyone's (issue 14, "beyond one machine"): `merge` gets the
+// verdicts of this process's postures as one byte per (set or case 1, posture), 0 where another
+// process walks the posture, and the proof's counts, and must leave in both the combination over
+// every process (bytes: the maximum; counts: the sum), as MPI_Allreduce does. One process
+// (count 1, no merge) walks every posture. Every process then scores and ranks the same verdicts,
+// so every process holds the same result.
+struct PostureShare {
+  int index = 0, count = 1;
+  std::function<void(std::vector<std::uint8_t>& verdicts, std::vector<long>& counts)> merge;
+};
+
 // Runs the search (threads <= 0: OpenMP's default). InputError naming the study file when it
-// has no [select], no admissible set, or no case 1.
-SelectResult run_select(const Model& model, const StudyDefinition& study, int threads);
+// has no [select], no admissible set, no case 1, or a grid posture outside the model's ranges
+// (checked before any solve, by every process).
+SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share = {});
 
 }  // namespace trunkfes

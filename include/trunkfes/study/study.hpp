@@ -52,6 +52,10 @@ struct StudyPlan {
 };
 StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids);
 
+// Throws InputError naming the study file and the first grid posture that maps outside the
+// model's coordinate ranges (what run_study_streamed checks before any solve).
+void check_grid_inside_model(const Model& model, const StudyPlan& plan);
+
 // Receives the solved postures block by block, in grid order, from one thread: block[c][i] is the
 // c-th case's solution at grid index first + i. It may move the solutions out (the block's storage
 // is refilled for the next one).
