@@ -98,6 +98,7 @@ class TreeBuilder {
     n.first_set = first_set;
     n.end_set = static_cast<int>(tree_.set_node.size());
     std::vector<Segments> own;
+    own.reserve(chosen.size());
     for (int c : chosen) own.push_back(candidates_[static_cast<std::size_t>(c)]);
     n.own = make_case(own);
     if (children) {
@@ -230,6 +231,7 @@ std::vector<int> pareto_front(const std::vector<ChannelSet>& ranking) {
                                  std::isnan(s.extent.max_flexion_deg) ? 0.0 : s.extent.max_flexion_deg};
   };
   std::vector<std::array<double, 3>> k;
+  k.reserve(ranking.size());
   for (const auto& s : ranking) k.push_back(key(s));
   std::vector<int> front;
   for (std::size_t i = 0; i < k.size(); ++i) {
