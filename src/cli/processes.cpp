@@ -18,7 +18,9 @@ namespace trunkfes::cli {
 namespace {
 
 ProcessGroup g_group;
-bool g_mpi = false;
+#ifdef TRUNKFES_HAVE_MPI
+bool g_mpi = false;  // MPI was started (and is to be finalized)
+#endif
 
 int launched_size() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
