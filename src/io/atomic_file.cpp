@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -46,6 +47,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
     throw OutputError(path.string() + ": cannot move the finished file into place: " + ec.message());
   }
 }
+
+std::string format_cell(double v) { return std::isnan(v) ? "" : format_number(v); }
 
 std::string format_number(double v) {
   if (v == 0.0) return "0";  // -0 too: a sign on zero is an artefact of the arithmetic

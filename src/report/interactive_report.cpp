@@ -23,13 +23,6 @@ std::string case_file_stem(int id) {
 
 namespace {
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char ch : s)
-    o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : ch == '"' ? "&quot;" : std::string(1, ch);
-  return o;
-}
-
 std::string read_back(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw OutputError(path.string() + ": cannot read back what was written");
@@ -120,23 +113,21 @@ std::string study_data_script(const StudyResult& res, const Model& model, const 
   return "trunkfesStudy(" + d.dump() + ");\n";
 }
 
-std::string num_or_empty(double v) { return std::isnan(v) ? "" : format_number(v); }
-
 // One row of the case table: each cell's sort value in data-value.
 void case_table_row(std::ostringstream& h, const CaseResult& c, const StudyDefinition& study, const nlohmann::json& files) {
   auto cell = [&](double v, const std::string& shown) {  // "-" for a missing value (nominal not held)
-    h << "<td data-value=\"" << num_or_empty(v) << "\">" << (shown.empty() ? "-" : shown) << "</td>";
+    h << "<td data-value=\"" << format_cell(v) << "\">" << (shown.empty() ? "-" : shown) << "</td>";
   };
   h << "<tr data-case=\"" << c.c.id << "\">";
   cell(c.c.id, std::to_string(c.c.id));
   h << "<td class=\"l\" data-value=\"" << html_escape(c.c.name) << "\">" << html_escape(c.c.name) << "</td>";
   cell(static_cast<double>(channels_per_side(c.c, study)), std::to_string(channels_per_side(c.c, study)));
-  cell(c.feasible_percent_of_case1, num_or_empty(std::round(c.feasible_percent_of_case1 * 10) / 10));
-  cell(c.max_flexion_deg, num_or_empty(c.max_flexion_deg));
-  cell(c.max_extension_deg, num_or_empty(c.max_extension_deg));
-  cell(c.max_lateral_bend_deg, num_or_empty(c.max_lateral_bend_deg));
-  cell(c.load_at_nominal, num_or_empty(std::floor(c.load_at_nominal + 1e-9)));
-  cell(c.max_load, num_or_empty(std::floor(c.max_load + 1e-9)));
+  cell(c.feasible_percent_of_case1, format_cell(std::round(c.feasible_percent_of_case1 * 10) / 10));
+  cell(c.max_flexion_deg, format_cell(c.max_flexion_deg));
+  cell(c.max_extension_deg, format_cell(c.max_extension_deg));
+  cell(c.max_lateral_bend_deg, format_cell(c.max_lateral_bend_deg));
+  cell(c.load_at_nominal, format_cell(std::floor(c.load_at_nominal + 1e-9)));
+  cell(c.max_load, format_cell(std::floor(c.max_load + 1e-9)));
   h << "<td class=\"l files\"><a href=\"" << files["table"].get<std::string>() << "\">CSV</a> <a href=\""
     << files["excitations"].get<std::string>() << "\">excitations.sto</a> <a href=\"" << files["forces"].get<std::string>()
     << "\">forces.sto</a>";
@@ -233,6 +224,13 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
 }
 
 }  // namespace
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s)
+    o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : ch == '"' ? "&quot;" : std::string(1, ch);
+  return o;
+}
 
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {

@@ -7,12 +7,12 @@
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {
 namespace {
 
-std::string num(double v) { return std::isnan(v) ? "" : format_number(v); }
 nlohmann::json jnum(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
 
 nlohmann::json set_json(const ChannelSet& s, long rank) {
@@ -95,12 +95,6 @@ void write_pareto_figure(const SelectResult& r, const std::filesystem::path& dir
   p.x_min = 0.0;
   p.y_min = 0.0;
   write_line_plot(p, dir / "pareto_front");
-}
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char ch : s) o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
-  return o;
 }
 
 // index.html: the search's report (the proof, the top sets, the Pareto front, where the study's
@@ -189,12 +183,12 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
     const ChannelSet& s = r.ranking[i];
     const long rank = static_cast<long>(i) + 1;
     std::string objective;
-    for (double v : s.objective) objective += (objective.empty() ? "" : " ") + num(v);
+    for (double v : s.objective) objective += (objective.empty() ? "" : " ") + format_cell(v);
     csv << rank << ",\"" << s.label << "\"," << s.channels_per_side << "," << s.feasible_count << ","
-        << num(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? "yes" : "no") << ","
-        << num(s.extent.max_flexion_deg) << "," << num(s.extent.max_extension_deg) << "," << num(s.extent.max_lateral_bend_deg)
-        << "," << num(s.load_at_nominal) << "," << objective << "," << (s.reference_case ? std::to_string(s.reference_case) : "")
-        << "," << (on_front[i] ? "yes" : "no") << "\n";
+        << format_cell(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? "yes" : "no") << ","
+        << format_cell(s.extent.max_flexion_deg) << "," << format_cell(s.extent.max_extension_deg) << ","
+        << format_cell(s.extent.max_lateral_bend_deg) << "," << format_cell(s.load_at_nominal) << "," << objective << ","
+        << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no") << "\n";
     if (rank <= d.top) j["top"].push_back(set_json(s, rank));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
   }

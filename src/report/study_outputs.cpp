@@ -19,9 +19,6 @@
 namespace trunkfes {
 namespace {
 
-// A CSV cell: a missing value (an infeasible posture's excitations, say) is an empty cell.
-std::string num(double v) { return std::isnan(v) ? "" : format_number(v); }
-
 std::string channel_list(const Case& c) {
   std::string s;
   for (std::size_t k = 0; k < c.channels.size(); ++k) s += (k ? " " : "") + c.channels[k].name;
@@ -152,10 +149,11 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   for (const CaseResult& c : res.cases) {
     const auto per_side = channels_per_side(c.c, res.definition);
     csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count << ","
-        << num(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << "," << num(c.max_flexion_deg) << ","
-        << num(c.max_extension_deg) << "," << num(c.max_lateral_bend_deg) << "," << num(c.load_at_nominal) << ","
-        << num(std::floor(c.load_at_nominal + 1e-9)) << "," << num(c.max_load) << "," << num(std::floor(c.max_load + 1e-9)) << ","
-        << num(c.max_load_pitch_deg) << "," << num(c.max_load_roll_deg) << "\n";
+        << format_cell(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
+        << format_cell(c.max_flexion_deg) << "," << format_cell(c.max_extension_deg) << "," << format_cell(c.max_lateral_bend_deg)
+        << "," << format_cell(c.load_at_nominal) << "," << format_cell(std::floor(c.load_at_nominal + 1e-9)) << ","
+        << format_cell(c.max_load) << "," << format_cell(std::floor(c.max_load + 1e-9)) << ","
+        << format_cell(c.max_load_pitch_deg) << "," << format_cell(c.max_load_roll_deg) << "\n";
     nlohmann::json j = {{"case", c.c.id},
                         {"name", c.c.name},
                         {"channels_per_side", per_side},
@@ -195,15 +193,17 @@ std::string case_table_header(const StudyResult& res, const Model& model, const 
 void append_case_row(std::string& out, const StudyResult& res, const Case& c, const std::vector<int>& muscles, double pitch,
                      double roll, const PostureSolution& p) {
   std::ostringstream pc;
-  pc << num(pitch) << "," << num(roll) << "," << (p.feasible ? 1 : 0) << "," << num(p.feasible ? p.objective : NAN) << ","
-     << num(p.max_load) << "," << num(std::floor(p.max_load + 1e-9));
-  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(res.dof_names.size()); ++j) pc << "," << num(p.required_moment[j]);
+  pc << format_cell(pitch) << "," << format_cell(roll) << "," << (p.feasible ? 1 : 0) << ","
+     << format_cell(p.feasible ? p.objective : NAN) << "," << format_cell(p.max_load) << ","
+     << format_cell(std::floor(p.max_load + 1e-9));
+  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(res.dof_names.size()); ++j)
+    pc << "," << format_cell(p.required_moment[j]);
   for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(c.channels.size()); ++k)
-    pc << "," << num(p.feasible ? p.excitation[k] : NAN);
-  for (int m : muscles) pc << "," << num(p.feasible ? p.force[m] : NAN);
+    pc << "," << format_cell(p.feasible ? p.excitation[k] : NAN);
+  for (int m : muscles) pc << "," << format_cell(p.feasible ? p.force[m] : NAN);
   const Eigen::Index nlev = static_cast<Eigen::Index>(res.coupled_levels.size());
   for (Eigen::Index l = 0; l < nlev; ++l)
-    for (int a = 0; a < 3; ++a) pc << "," << num(p.feasible ? p.constraint_moment(l, a) : NAN);
+    for (int a = 0; a < 3; ++a) pc << "," << format_cell(p.feasible ? p.constraint_moment(l, a) : NAN);
   pc << "\n";
   out += pc.str();
 }

@@ -16,7 +16,10 @@ void check_output_file(const std::filesystem::path& path);
 
 // Formats a double as the shortest decimal that reads back to it (round-trip exact, 17
 // significant digits at most, locale independent, identical on every run); zero as "0", never
-// "-0"; NaN as "nan" (CSV writers leave the cell empty instead).
+// "-0"; NaN as "nan" (CSV writers leave the cell empty instead: format_cell).
 std::string format_number(double v);
+// A table cell: a missing value (NaN: an unheld posture's excitations, say) is empty; any other
+// is format_number's.
+std::string format_cell(double v);
 
 }  // namespace trunkfes

@@ -22,6 +22,9 @@
 
 namespace trunkfes {
 
+// `s` with <, >, & and " written as HTML entities: text for an HTML page.
+std::string html_escape(const std::string& s);
+
 // "case_08" for case 8: the stem of every file of a case in a results folder.
 std::string case_file_stem(int id);
 
