@@ -10,6 +10,7 @@
 #include <set>
 
 #include <trunkfes/model/error.hpp>
+#include "parallel_error.hpp"
 
 namespace trunkfes {
 namespace {
@@ -175,8 +176,7 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
   case1_feasible.assign(static_cast<std::size_t>(total), 0);
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
-  std::exception_ptr error;
-  long error_at = total;
+  ParallelError error;
 #pragma omp parallel num_threads(static_cast <int>(parts.size()))
   {
     SeatedWorkspace ws(model);
@@ -192,15 +192,11 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
         solve_evaluated_posture(model, plan.setup, case1, ws, sol, HandLoad::Skip);
         case1_feasible[static_cast<std::size_t>(g)] = sol.feasible ? 1 : 0;
       } catch (...) {
-#pragma omp critical(trunkfes_select_error)
-        if (g < error_at) {  // the lowest posture's error, whatever the thread count
-          error_at = g;
-          error = std::current_exception();
-        }
+        error.record(g);  // the lowest posture's error, whatever the thread count
       }
     }
   }
-  if (error) std::rethrow_exception(error);
+  error.rethrow();
   for (const auto& p : parts) add_proof(proof, p);
   if (!share.merge) return;
   // Every process's verdicts and counts, combined.
@@ -291,7 +287,7 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
   const double p0 = h.pitch_deg[static_cast<std::size_t>(h.nominal_index) / h.roll_deg.size()] * kDeg;
   const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
   const long n = static_cast<long>(sets.size());
-  std::exception_ptr error;
+  ParallelError error;
 #pragma omp parallel num_threads(threads > 0 ? threads : omp_get_max_threads())
   {
     SeatedWorkspace ws(model);
@@ -306,8 +302,7 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
       try {
         set.load_at_nominal = set.extent.nominal_feasible ? solve_posture(model, plan.setup, node.own, p0, r0, ws).max_load : 0.0;
       } catch (...) {
-#pragma omp critical(trunkfes_select_error)
-        if (!error) error = std::current_exception();
+        error.record(s);  // the first set's error, whatever the thread count
       }
       set.objective = objective_of(set, h.definition.select);
       std::vector<Segments> channels;
@@ -315,7 +310,7 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
       set.reference_case = matching_case(h.definition, channels);
     }
   }
-  if (error) std::rethrow_exception(error);
+  error.rethrow();
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include <trunkfes/model/error.hpp>
+#include "parallel_error.hpp"
 
 namespace trunkfes {
 namespace {
@@ -27,27 +28,6 @@ void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<boo
   r.max_extension_deg = e.max_extension_deg;
   r.max_lateral_bend_deg = e.max_lateral_bend_deg;
 }
-
-// The error of the lowest index raised inside a parallel loop, rethrown as it was (its type
-// kept) after it: an exception must not leave an OpenMP region, and which error is told must not
-// depend on the thread count (every index runs). Call record() inside the catch block.
-class ParallelError {
- public:
-  void record(long index) {
-#pragma omp critical(trunkfes_parallel_error)
-    if (index < index_) {
-      index_ = index;
-      error_ = std::current_exception();
-    }
-  }
-  void rethrow() const {
-    if (error_) std::rethrow_exception(error_);
-  }
-
- private:
-  long index_ = std::numeric_limits<long>::max();
-  std::exception_ptr error_;
-};
 
 // A grid posture outside the model's coordinate ranges, as an error naming the study file.
 void check_grid_posture(const Model& model, const StudyPlan& plan, double pitch_deg, double roll_deg) {
