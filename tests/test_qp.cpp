@@ -187,6 +187,51 @@ TEST(QpSolver, ClosedForms) {
   EXPECT_THROW(solve_qp(Eigen::VectorXd::Zero(2), A, b, ws), InputError);
 }
 
+// The dual Newton step's Farkas certificate decides only what the active-set method decides too:
+// well outside the reachable set at once, and not within the margin of its boundary.
+TEST(QpSolver, FarkasCertificateOnlyFarFromTheBoundary) {
+  QpWorkspace ws;
+  Eigen::VectorXd D(2), b(1);
+  D << 1.0, 1.0;
+  Eigen::MatrixXd A(1, 2);
+  A << 1.0, 1.0;
+  b << 2.5;  // every u in the box misses by 0.5
+  QpResult r = solve_qp(D, A, b, ws);
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  EXPECT_TRUE(r.infeasible_by_farkas);
+  b << 2.0 + 1e-9;  // misses by 1e-9: inside the margin, the active-set method decides
+  r = solve_qp(D, A, b, ws);
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  EXPECT_FALSE(r.infeasible_by_farkas);
+  QpOptions exact;
+  exact.infeasibility_margin = 0.0;  // off: the same verdict the long way
+  b << 2.5;
+  r = solve_qp(D, A, b, ws, exact);
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  EXPECT_FALSE(r.infeasible_by_farkas);
+}
+
+// On the random instances (barely infeasible ones among them), the verdict with the certificate
+// equals the active-set method's alone, and the certificate decides most infeasible ones.
+TEST(QpSolver, FarkasVerdictsEqualTheActiveSetMethods) {
+  QpWorkspace ws;
+  QpOptions active_set_only;
+  active_set_only.fast_path = false;
+  long infeasible = 0, by_farkas = 0;
+  for (long k = 0; k < 10000; ++k) {
+    std::mt19937_64 rng(2009 + static_cast<std::uint64_t>(k) * 0x9E3779B97F4A7C15ull);
+    const Instance in = random_instance(rng, static_cast<int>(rng() % 5));
+    const QpResult fast = solve_qp(in.D, in.A, in.b, ws);
+    const QpResult slow = solve_qp(in.D, in.A, in.b, ws, active_set_only);
+    ASSERT_EQ(fast.status, slow.status) << "instance " << k << " (" << in.kind << ")";
+    if (fast.status == QpStatus::Infeasible) ++infeasible;
+    by_farkas += fast.infeasible_by_farkas;
+    EXPECT_FALSE(slow.infeasible_by_farkas);
+  }
+  std::cout << by_farkas << " of " << infeasible << " infeasible instances decided by the Farkas certificate\n";
+  EXPECT_GT(by_farkas, infeasible / 2);
+}
+
 // Counts over a run of random instances.
 struct RandomRun {
   long feasible = 0, infeasible = 0, known = 0, compared_ipopt = 0, within_1e6 = 0, ipopt_failed = 0, ipopt_short = 0;

@@ -254,7 +254,7 @@ TEST(SeatedStatics, MaximumLoadMatchesOneNewtonStepping) {
       }
       // The same channel QP solve_posture solved, built again at the posture evaluated.
       ChannelQp cq;
-      build_channel_qp(fx().model, c, ws.capacity, cq);
+      build_channel_qp(c, ws.capacity, cq);
       const Eigen::MatrixXd& A = cq.A;
       const Eigen::VectorXd& D = cq.D;
       QpWorkspace qw;

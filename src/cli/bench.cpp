@@ -167,7 +167,7 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
           PostureSolution sol;
           evaluate_seated_posture(m, setup, pitch * kDeg, roll * kDeg, sw, sol);
           ChannelQp cq;
-          build_channel_qp(m, c, sw.capacity, cq);
+          build_channel_qp(c, sw.capacity, cq);
           Qp q{cq.D, sol.required_moment, cq.A, seated_hand_load_moment(m, setup, sw.pose.kin), false};
           q.feasible = solve_qp(q.D, q.A, q.b, sw.qp).status == QpStatus::Optimal;
           qps->push_back(q);
@@ -345,8 +345,8 @@ void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& report
   const double qp_us = reporter.median_us["qp_solve/seated postures (cases 1 and 8)"];
   std::cout << "Median static-optimization QP solve on the seated model's postures (" << qps->size()
             << " QPs, cases 1 and 8, feasible and infeasible):\n  " << std::left << std::setw(40)
-            << "ours (dual Newton + Goldfarb-Idnani)" << std::right << std::setw(10) << qp_us << " us   target <= 10 us  "
-            << (qp_us <= 10.0 ? "met" : "MISSED") << "\n";
+            << "ours (dual Newton + Goldfarb-Idnani)" << std::right << std::setw(10) << qp_us << " us   target <= 3 us  "
+            << (qp_us <= 3.0 ? "met" : "MISSED") << "\n";
   {  // IPOPT on the same QPs, in the same run.
     QpWorkspace ws;
     std::vector<double> ipopt_us;

@@ -129,10 +129,23 @@ void directions(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen:
 // Fast path: semismooth Newton on the dual, lambda in R^rank. For diagonal D
 // and the box, u(lambda) = clamp(D^-1 A' lambda, 0, 1) satisfies
 // stationarity and dual feasibility by construction; if A u(lambda) = b to
-// round-off, u is the optimum (a KKT certificate). Returns false when it does
-// not certify quickly (infeasible problems always), and the exact dual
-// active-set method decides.
-bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, QpWorkspace& ws) {
+// round-off, u is the optimum (a KKT certificate). On an infeasible problem the
+// dual is unbounded and the iterates grow along a Farkas direction: when an
+// iterate proves that every u in the box misses A u = b by more than the margin
+// (far outside the tolerances the active-set method decides within), the
+// problem is infeasible. Otherwise (no quick certificate either way) the exact
+// dual active-set method decides.
+enum class DualNewton { Optimal, Infeasible, Undecided };
+
+// Farkas: for every u in [0, 1]^n, lambda' A u <= sum_i max(0, (A' lambda)_i), so when that is
+// below b' lambda by c, |A u - b|_inf >= c / |lambda|_1 for all of them.
+bool proves_infeasible(const Eigen::VectorXd& b, const Eigen::VectorXd& lambda, const Eigen::VectorXd& s, double margin) {
+  const double gap = b.dot(lambda) - s.cwiseMax(0.0).sum();
+  return gap > margin * std::max(1.0, b.cwiseAbs().maxCoeff()) * lambda.lpNorm<1>();
+}
+
+DualNewton dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double margin,
+                       QpWorkspace& ws) {
   const Eigen::Index r = A.rows(), n = A.cols();
   const double tol = 1e-11 * std::max(1.0, b.cwiseAbs().maxCoeff());
   Eigen::VectorXd &lambda = ws.lambda, &u = ws.u, &v = ws.v, &res = ws.residual, &step = ws.step, &s = ws.s;
@@ -145,7 +158,7 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
   ws.M.noalias() = ws.AD * A.transpose();
   ws.ldlt.compute(ws.M);
   lambda = ws.ldlt.solve(b);
-  if (!lambda.allFinite()) return false;
+  if (!lambda.allFinite()) return DualNewton::Undecided;
   auto dual = [&](const Eigen::VectorXd& l) {  // g(l) = b'l - sum phi_i((A'l)_i)
     s.noalias() = A.transpose() * l;
     double g = b.dot(l);
@@ -162,15 +175,16 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
     u = v.cwiseMax(0.0).cwiseMin(1.0);
     res.noalias() = A * u;
     res -= b;
-    if (res.cwiseAbs().maxCoeff() <= tol) return true;
+    if (res.cwiseAbs().maxCoeff() <= tol) return DualNewton::Optimal;
+    if (margin > 0.0 && proves_infeasible(b, lambda, s, margin)) return DualNewton::Infeasible;
     ws.M.setZero();
     for (Eigen::Index i = 0; i < n; ++i)
-      if (v[i] >= 0.0 && v[i] <= 1.0)  // M += a_i a_i' / D_i, by element (no temporary)
+      if (v[i] >= 0.0 && v[i] <= 1.0)  // M += a_i a_i' / D_i, by element (no temporary); LDLT reads the lower half only
         for (Eigen::Index k = 0; k < r; ++k)
-          for (Eigen::Index j = 0; j < r; ++j) ws.M(j, k) += A(j, i) * A(k, i) / D[i];
+          for (Eigen::Index j = k; j < r; ++j) ws.M(j, k) += A(j, i) * A(k, i) / D[i];
     ws.ldlt.compute(ws.M);
     if (ws.ldlt.info() != Eigen::Success || !(ws.ldlt.vectorD().minCoeff() > 1e-12 * std::max(1.0, ws.M.diagonal().maxCoeff())))
-      return false;
+      return DualNewton::Undecided;
     step = ws.ldlt.solve(-res);  // ascent direction of the concave dual
     double t = 1.0;
     for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
@@ -180,11 +194,11 @@ bool dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen
         g = gn;
         break;
       }
-      if (ls == 29) return false;
+      if (ls == 29) return DualNewton::Undecided;
     }
     lambda += t * step;
   }
-  return false;
+  return DualNewton::Undecided;
 }
 
 // Phase 1. Independent equality rows: modified Gram-Schmidt with pivoting (the row with the
@@ -244,9 +258,16 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
   return true;
 }
 
-// The fast path: the dual Newton step's certified optimum, with its multipliers, into res.
-bool certified_by_dual_newton(const Eigen::VectorXd& D, QpWorkspace& ws, int m_full, QpResult& res) {
-  if (!dual_newton(D, ws.Arows, ws.brows, ws)) return false;
+// The fast path: the dual Newton step's certified optimum, with its multipliers, or its proof of
+// infeasibility, into res; false when it decided nothing.
+bool decided_by_dual_newton(const Eigen::VectorXd& D, const QpOptions& opt, QpWorkspace& ws, int m_full, QpResult& res) {
+  const DualNewton verdict = dual_newton(D, ws.Arows, ws.brows, opt.infeasibility_margin, ws);
+  if (verdict == DualNewton::Undecided) return false;
+  if (verdict == DualNewton::Infeasible) {  // infeasible on the independent rows: on all of them
+    res.status = QpStatus::Infeasible;
+    res.infeasible_by_farkas = true;
+    return true;
+  }
   const Eigen::VectorXd &lambda = ws.lambda, &u = ws.u;
   res.status = QpStatus::Optimal;
   res.u = u;
@@ -439,7 +460,7 @@ void solve_in_phases(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, co
                      QpWorkspace& ws, QpResult& res) {
   const int n = static_cast<int>(D.size()), m_full = static_cast<int>(A_full.rows());
   if (!independent_rows(A_full, b_full, opt, ws, res)) return;
-  if (res.rank > 0 && opt.fast_path && certified_by_dual_newton(D, ws, m_full, res)) return;
+  if (res.rank > 0 && opt.fast_path && decided_by_dual_newton(D, opt, ws, m_full, res)) return;
   const Problem P{D, ws.Arows, ws.brows, n, res.rank};
   int iq = 0;
   double R_norm = 1.0;
@@ -461,6 +482,7 @@ void solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eig
   res.iterations = 0;
   res.rank = 0;
   res.inconsistent_rows = false;
+  res.infeasible_by_farkas = false;
   solve_in_phases(D, A_full, b_full, opt, ws, res);
   if (res.status != QpStatus::Optimal) {  // no solution: nothing of an earlier one may remain
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();

@@ -227,17 +227,15 @@ void muscle_capacity(const Model& model, const SeatedSetup& s, const PoseWorkspa
   }
 }
 
-void build_channel_qp(const Model& model, const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
+void build_channel_qp(const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
   const Eigen::Index nd = cap.moment.rows();
   // One column per channel: the moments of its muscles at full stimulation.
   const int nc = static_cast<int>(c.channels.size());
   Eigen::MatrixXd& moment = qp.channel_moment;
   moment.setZero(nd, nc);
   qp.channel_weight.setZero(nc);
-  qp.max_active_force.assign(model.muscles.size(), 0.0);
   for (int k = 0; k < nc; ++k)
     for (int i : c.channels[static_cast<std::size_t>(k)].muscles) {
-      qp.max_active_force[static_cast<std::size_t>(i)] = cap.max_active_force[static_cast<std::size_t>(i)];
       qp.channel_weight[k] += cap.weight[static_cast<std::size_t>(i)];
       for (Eigen::Index j = 0; j < nd; ++j) moment(j, k) += cap.moment(j, i);
     }
@@ -353,30 +351,54 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
   return sol;
 }
 
-void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws, PostureSolution& sol,
-                             HandLoad load) {
-  bool with_load = load == HandLoad::Maximize;
-  const std::vector<double>& q = ws.pose.kin.q;
-  const auto& L5 = s.subject.lumbosacral;
-  const int nc = static_cast<int>(c.channels.size());
+namespace {
+
+// The case's QP at the evaluated posture, solved into ws.qp_result (Optimal: feasible); checked
+// against feasible_solution_error before anything reads it.
+void solve_case_qp(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws) {
+  const Eigen::VectorXd& required_moment = evaluated.required_moment;
   ChannelQp& qp = ws.channel_qp;
-  build_channel_qp(model, c, ws.capacity, qp);
-  const std::vector<double>& fmax_active = qp.max_active_force;
-  const std::vector<int>& used = qp.used;
-  const Eigen::MatrixXd& A = qp.A;
+  build_channel_qp(c, ws.capacity, qp);
   // No channel can pull (or the case has none): no QP to solve (the solver
   // needs a variable); the posture holds only if it asks no active moment.
   QpResult& r = ws.qp_result;
-  if (used.empty()) {
-    // The scalar answers only: the result's vectors keep their storage (and are not read below).
-    r.status = sol.required_moment.lpNorm<Eigen::Infinity>() <= kMomentTolerance ? QpStatus::Optimal : QpStatus::Infeasible;
+  if (qp.used.empty()) {
+    // The scalar answers only: the result's vectors keep their storage (and are not read).
+    r.status = required_moment.lpNorm<Eigen::Infinity>() <= kMomentTolerance ? QpStatus::Optimal : QpStatus::Infeasible;
     r.objective = 0.0;
     r.iterations = r.rank = 0;
     r.inconsistent_rows = false;
-    with_load = false;  // no channel to hold a load with
-  } else {
-    solve_qp(qp.D, A, sol.required_moment, ws.qp, r);
+    return;
   }
+  solve_qp(qp.D, qp.A, required_moment, ws.qp, r);
+  if (r.status != QpStatus::Optimal) return;
+  if (const std::string why = feasible_solution_error(qp.A, r.u, required_moment); !why.empty()) {
+    std::ostringstream os;
+    os << "internal error: case " << c.id << " at trunk pitch " << degrees_of(evaluated.trunk_pitch) << " deg, roll "
+       << degrees_of(evaluated.trunk_roll) << " deg: the QP reported a solution that " << why;
+    throw SolverError(os.str());
+  }
+}
+
+}  // namespace
+
+bool holds_evaluated_posture(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws) {
+  solve_case_qp(c, evaluated, ws);
+  return ws.qp_result.status == QpStatus::Optimal;
+}
+
+void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Case& c, SeatedWorkspace& ws, PostureSolution& sol,
+                             HandLoad load) {
+  const std::vector<double>& q = ws.pose.kin.q;
+  const auto& L5 = s.subject.lumbosacral;
+  const int nc = static_cast<int>(c.channels.size());
+  const ChannelQp& qp = ws.channel_qp;
+  const std::vector<double>& fmax_active = ws.capacity.max_active_force;
+  const std::vector<int>& used = qp.used;
+  const Eigen::MatrixXd& A = qp.A;
+  const QpResult& r = ws.qp_result;
+  solve_case_qp(c, sol, ws);
+  const bool with_load = load == HandLoad::Maximize && !used.empty();  // no channel to hold a load with
   // Every case result is set here, so that a PostureSolution reused from an earlier solve (of a
   // posture evaluated again) keeps nothing of it.
   sol.feasible = r.status == QpStatus::Optimal;
@@ -391,12 +413,6 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   sol.excitation.setZero(nc);
   sol.force.setZero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {
-    if (const std::string why = used.empty() ? "" : feasible_solution_error(A, r.u, sol.required_moment); !why.empty()) {
-      std::ostringstream os;
-      os << "internal error: case " << c.id << " at trunk pitch " << degrees_of(sol.trunk_pitch) << " deg, roll "
-         << degrees_of(sol.trunk_roll) << " deg: the QP reported a solution that " << why;
-      throw SolverError(os.str());
-    }
     // Excitations within the QP's feasibility tolerance of 0 are 0: what is left there (4e-17) is
     // rounding, and the channel is reported off.
     for (std::size_t k = 0; k < used.size(); ++k) {

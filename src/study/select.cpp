@@ -125,8 +125,8 @@ class TreeBuilder {
 
 // One posture's verdicts for every admissible set (into feasible[set][g]), by the walk over the
 // tree: a node's own QP, then its relaxation's, descending only when neither decides.
-void walk_posture(const Model& model, const SeatedSetup& setup, const Tree& tree, std::size_t g, SeatedWorkspace& ws,
-                  PostureSolution& sol, std::vector<ChannelSet>& sets, SelectProof& proof) {
+void walk_posture(const Tree& tree, std::size_t g, SeatedWorkspace& ws, const PostureSolution& sol, std::vector<ChannelSet>& sets,
+                  SelectProof& proof) {
   std::size_t i = 0;
   while (i < tree.nodes.size()) {
     const Node& n = tree.nodes[i];
@@ -138,8 +138,7 @@ void walk_posture(const Model& model, const SeatedSetup& setup, const Tree& tree
     if (n.admissible) {
       ++proof.own_qps;
       ++proof.solved;
-      solve_evaluated_posture(model, setup, n.own, ws, sol, HandLoad::Skip);
-      own_feasible = sol.feasible;
+      own_feasible = holds_evaluated_posture(n.own, sol, ws);
     }
     if (own_feasible) {  // every set below holds it too: its channels and more
       for (int s = n.first_set; s < n.end_set; ++s) sets[static_cast<std::size_t>(s)].feasible[g] = 1;
@@ -149,8 +148,7 @@ void walk_posture(const Model& model, const SeatedSetup& setup, const Tree& tree
     }
     if (n.has_children) {
       ++proof.relaxation_qps;
-      solve_evaluated_posture(model, setup, n.relaxation, ws, sol, HandLoad::Skip);
-      if (!sol.feasible) {  // no set below can hold it: each is a restriction of the relaxation
+      if (!holds_evaluated_posture(n.relaxation, sol, ws)) {  // no set below can hold it: each is a restriction of the relaxation
         proof.by_relaxation += below;
         i = static_cast<std::size_t>(n.end_node);
         continue;
@@ -188,9 +186,8 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
       try {
         evaluate_seated_posture(model, plan.setup, h.pitch_deg[static_cast<std::size_t>(g / nr)] * kDeg,
                                 h.roll_deg[static_cast<std::size_t>(g % nr)] * kDeg, ws, sol);
-        walk_posture(model, plan.setup, tree, static_cast<std::size_t>(g), ws, sol, sets, mine);
-        solve_evaluated_posture(model, plan.setup, case1, ws, sol, HandLoad::Skip);
-        case1_feasible[static_cast<std::size_t>(g)] = sol.feasible ? 1 : 0;
+        walk_posture(tree, static_cast<std::size_t>(g), ws, sol, sets, mine);
+        case1_feasible[static_cast<std::size_t>(g)] = holds_evaluated_posture(case1, sol, ws) ? 1 : 0;
       } catch (...) {
         error.record(g);  // the lowest posture's error, whatever the thread count
       }

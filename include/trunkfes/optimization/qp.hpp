@@ -7,6 +7,8 @@
 // unconstrained minimum and adds violated constraints while keeping dual
 // feasibility; it ends either at the optimum or with a constraint that no
 // step can satisfy, which proves the problem infeasible (no failed solve).
+// A semismooth Newton step on the dual decides most problems first, with a
+// KKT certificate or a Farkas certificate of infeasibility (QpOptions).
 // Equality rows that are zero or linearly dependent are handled first:
 // consistent ones are dropped, inconsistent ones make the problem infeasible.
 // (The study's static optimization, SPEC section 2, is one: u the channel
@@ -31,6 +33,7 @@ struct QpResult {
   int iterations = 0;                  // dual active-set iterations (0: certified by the dual Newton fast path)
   int rank = 0;                        // independent equality rows used
   bool inconsistent_rows = false;      // infeasible because dependent rows disagree
+  bool infeasible_by_farkas = false;   // infeasible, proved by the dual Newton step's Farkas certificate
 };
 
 // Per-thread scratch, reused between solves: once sized for a problem's n and m, a solve of the
@@ -71,6 +74,12 @@ struct QpOptions {
   // only when it yields a KKT certificate (equality residual <= 1e-11 relative),
   // otherwise the dual active-set method decides (always, when infeasible).
   bool fast_path = true;
+  // The fast path also proves infeasibility, by a Farkas certificate from its iterates (the dual of
+  // an infeasible problem is unbounded): a lambda with b'lambda - sum_i max(0, (A'lambda)_i) = c
+  // shows that every u in the box misses A u = b by at least c / |lambda|_1. It decides only when
+  // that exceeds this margin times max(1, |b|_inf), far outside the tolerances above, so that it
+  // agrees with the active-set method; nearer the boundary (or with 0) the active-set method decides.
+  double infeasibility_margin = 1e-7;
 };
 
 // D (dim n), A (m x n), b (dim m). Throws InputError on inconsistent sizes or a weight <= 0.

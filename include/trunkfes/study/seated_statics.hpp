@@ -114,12 +114,11 @@ double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const Equilibrium
 //   minimise 1/2 u' diag(D) u  subject to  A u = b (the required moments), 0 <= u <= 1,
 // over the channels that can pull there (D > 0; the others cannot take part).
 struct ChannelQp {
-  Eigen::MatrixXd channel_moment;        // dofs x channels: every case channel's moments at full stimulation (N m)
-  Eigen::VectorXd channel_weight;        // channels: sum over its muscles of 2 (F/Fmax)^2 at full stimulation
-  std::vector<int> used;                 // the case channels that can pull, in order
-  Eigen::MatrixXd A;                     // dofs x used: their columns of channel_moment
-  Eigen::VectorXd D;                     // used: their weights
-  std::vector<double> max_active_force;  // per model muscle (N) at full stimulation (0 outside the case)
+  Eigen::MatrixXd channel_moment;  // dofs x channels: every case channel's moments at full stimulation (N m)
+  Eigen::VectorXd channel_weight;  // channels: sum over its muscles of 2 (F/Fmax)^2 at full stimulation
+  std::vector<int> used;           // the case channels that can pull, in order
+  Eigen::MatrixXd A;               // dofs x used: their columns of channel_moment
+  Eigen::VectorXd D;               // used: their weights
 };
 
 // What each muscle can do at an evaluated posture, whatever the case (every case's QP is built
@@ -137,7 +136,7 @@ void muscle_capacity(const Model& model, const SeatedSetup& setup, const PoseWor
 
 // The QP of case `c` from the muscles' capacity at a posture (SeatedWorkspace::capacity after
 // evaluate_seated_posture), into `qp` (its buffers reused: no allocation once sized for this case).
-void build_channel_qp(const Model& model, const Case& c, const MuscleCapacity& capacity, ChannelQp& qp);
+void build_channel_qp(const Case& c, const MuscleCapacity& capacity, ChannelQp& qp);
 
 // The maximum-hand-load LP of a case at a posture (SPEC section 2): the largest load L >= 0 with
 // A u + L g = b, 0 <= u <= 1, over x = (u, L). Its data and scratch.
@@ -182,6 +181,11 @@ enum class HandLoad { Skip, Maximize };
 // in ws and sol (so one evaluation serves every case of a study).
 void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const Case& c, SeatedWorkspace& ws,
                              PostureSolution& sol, HandLoad load = HandLoad::Maximize);
+
+// Whether case `c` holds the posture evaluated into ws and `evaluated` (its required moments): the
+// verdict of solve_evaluated_posture, from the same QP, without the forces, constraint moments
+// and load the verdict does not need (the channel-set search asks millions of these).
+bool holds_evaluated_posture(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws);
 
 // The invariant every feasible answer is checked against before it is
 // reported (issue 11): excitations u (per channel) finite and in [0, 1]
