@@ -280,10 +280,9 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 13: a case that does not hold the nominal posture has no range from it: the printed
-// table says "-" and why, not "nan".
-// `select` writes its ranking, with the proof and where the study's cases rank; a study file
-// without [select] is refused.
+// `select` writes its ranking, with the proof and where the study's cases rank; `study --select`
+// writes the same search into its select/ and a section of its report on it; a study file
+// without [select] is refused by both.
 TEST(Cli, SelectWritesTheRanking) {
   const auto dir = fresh_dir("select");
   std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
@@ -309,6 +308,18 @@ TEST(Cli, SelectWritesTheRanking) {
   EXPECT_GE(j["pareto_front"].size(), 1u);
   for (const char* f : {"top_sets.png", "top_sets.svg", "pareto_front.png", "pareto_front.svg", "study.toml", "index.html"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // The same search from `study --select` (whatever cases the study runs): the same bytes.
+  const auto with_study = fresh_dir("select_with_study");
+  const CliResult s = run("study " + study + " --select --cases 1,8 --threads 1 -o " + with_study.string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  for (const char* f : {"ranking.csv", "ranking.json", "index.html", "top_sets.svg", "pareto_front.svg"})
+    EXPECT_EQ(slurp(with_study / "select" / f), slurp(dir / f)) << f;
+  const std::string report = slurp(with_study / "index.html");
+  const std::string best = j["top"][0]["channels"].get<std::string>();
+  EXPECT_NE(report.find("<section id=\"select\">"), std::string::npos);
+  EXPECT_NE(report.find("<td class=\"l\">" + best + "</td>"), std::string::npos) << best;
+  EXPECT_NE(report.find("src=\"select/top_sets.png\""), std::string::npos);
+  EXPECT_NE(s.out.find("select: 8139 sets x 85 postures"), std::string::npos) << s.out;
   // Without [select]: an error naming the file, nothing written.
   std::string plain = text.substr(0, text.find("[select]"));
   std::ofstream(study) << plain;
@@ -316,10 +327,16 @@ TEST(Cli, SelectWritesTheRanking) {
   const CliResult e = run("select " + study + " -o " + other.string());
   EXPECT_EQ(e.status, 1);
   EXPECT_NE(e.out.find(study + ": no [select] section"), std::string::npos) << e.out;
+  const CliResult es = run("study " + study + " --select -o " + other.string());
+  EXPECT_EQ(es.status, 2);
+  EXPECT_NE(es.out.find("--select: " + study + " has no [select] section"), std::string::npos) << es.out;
   EXPECT_FALSE(std::filesystem::exists(other));
   std::filesystem::remove(study);
+  std::filesystem::remove_all(with_study);
 }
 
+// Issue 13: a case that does not hold the nominal posture has no range from it: the printed
+// table says "-" and why, not "nan".
 TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
   const auto dir = fresh_dir("study14");
   const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 14 -o " + dir.string());

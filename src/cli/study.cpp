@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <trunkfes/io/osim_reader.hpp>
@@ -105,7 +106,7 @@ void add_study(CLI::App& app) {
   struct Options {
     std::string file, out = "results", cases, excitations;
     int threads = 0;
-    bool force = false;
+    bool force = false, select = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
@@ -113,6 +114,9 @@ void add_study(CLI::App& app) {
   cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
   cmd->add_option("--excitation-maps", o->excitations,
                   "Cases whose channel excitation maps to draw (default: the study file's [outputs], else 8,12)");
+  cmd->add_flag("--select", o->select,
+                "Also search every channel set of the study's [select] (as trunkfes select) into select/, with a section of "
+                "the report on it");
   cmd->add_flag("--force", o->force, "Run even when the estimate says the study needs more memory or disk than is free");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
@@ -121,6 +125,7 @@ void add_study(CLI::App& app) {
     const Model model = load_model(study.model_path);
     print_model_warnings(model.warnings);
     // Everything the command line says is checked before the work.
+    if (o->select && !study.select.present) throw UsageError("--select: " + o->file + " has no [select] section");
     const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
     const std::vector<int> maps =
         o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations, "--excitation-maps", study);
@@ -146,7 +151,10 @@ void add_study(CLI::App& app) {
           if (done == total) std::cerr << "\n";
         });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    writer.finish(r, text.str());
+    std::optional<SelectResult> selection;
+    if (o->select) selection = run_select(model, study, o->threads);
+    const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
+    writer.finish(r, text.str(), selection ? &*selection : nullptr);
     folder.commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
@@ -168,6 +176,14 @@ void add_study(CLI::App& app) {
       unheld |= !c.nominal_feasible;
     }
     if (unheld) std::cout << "(-: the case does not hold the nominal posture, from which the ranges are measured)\n";
+    if (selection) {
+      const SelectProof& p = selection->proof;
+      const ChannelSet& best = selection->ranking.front();
+      std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << select_seconds
+                << " s; best: " << best.label << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1
+                << " % of case 1" << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string())
+                << ") -> " << (folder.target() / "select").string() << "\n";
+    }
   });
 }
 

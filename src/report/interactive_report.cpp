@@ -12,6 +12,7 @@
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/report_assets.hpp>
+#include <trunkfes/report/select_outputs.hpp>
 
 namespace trunkfes {
 
@@ -188,8 +189,22 @@ void figures_section(std::ostringstream& h, const StudyResult& res, const std::v
   h << "</section>\n";
 }
 
+// The channel-set search's section: its summary when it ran with the study, else how to run it.
+void selection_section(std::ostringstream& h, const StudyResult& res, const SelectResult* selection) {
+  if (!selection && !res.definition.select.present) return;
+  h << "<section id=\"select\"><h2>The best channel set</h2>\n";
+  if (selection)
+    h << "<p>Every admissible set of the study's <code>[select]</code> candidates, found exhaustively (<a "
+         "href=\"select/index.html\">the search's own page</a>).</p>\n"
+      << select_summary_html(*selection, "select/", 3);
+  else
+    h << "<p class=\"note\">The study file has a <code>[select]</code> section: <code>trunkfes study --select</code> (or "
+         "<code>trunkfes select</code>) ranks every admissible channel set of its candidates.</p>\n";
+  h << "</section>\n";
+}
+
 std::string index_html(const StudyResult& res, const Model& model, const std::filesystem::path& dir,
-                       const std::vector<int>& excitation_cases) {
+                       const std::vector<int>& excitation_cases, const SelectResult* selection) {
   std::ostringstream h;
   const std::string name = html_escape(res.definition.name);
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trunkfes: " << name
@@ -200,7 +215,9 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "href=\"summary.json\">summary.json</a>. Plots drawn with Plotly.js (MIT, <a "
        "href=\"report/plotly-LICENSE.txt\">licence</a>).</p>\n"
        "<nav><a href=\"#cases-section\">Cases</a> · <a href=\"#explore\">Explore the maps</a> · <a href=\"#goals\">Which "
-       "set for which goal</a> · <a href=\"#glossary\">Segments and signs</a> · <a href=\"#figures\">Figures</a></nav>\n"
+       "set for which goal</a> · "
+    << (selection || res.definition.select.present ? "<a href=\"#select\">The best channel set</a> · " : "")
+    << "<a href=\"#glossary\">Segments and signs</a> · <a href=\"#figures\">Figures</a></nav>\n"
        "<noscript><p class=\"note\">The interactive maps need JavaScript; the table and the figures below do not.</p>"
        "</noscript>\n";
   h << "<section id=\"cases-section\"><h2>Cases</h2>\n<p class=\"note\">Click a column heading to sort. Ranges (deg) are "
@@ -217,6 +234,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "class=\"note\"></p>\n<div id=\"map\"></div>\n<div id=\"posture\"></div></section>\n";
   h << "<section id=\"goals\"><h2>Which set for which goal</h2>\n<div id=\"goal-controls\"></div>\n<div "
        "id=\"goal-chart\"></div></section>\n";
+  selection_section(h, res, selection);
   glossary_section(h, res);
   figures_section(h, res, excitation_cases);
   h << "<script src=\"report/report.js\"></script>\n<script src=\"report/study.js\"></script>\n</body></html>\n";
@@ -233,7 +251,8 @@ std::string html_escape(const std::string& s) {
 }
 
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
-                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {
+                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
+                              const SelectResult* selection) {
   const std::filesystem::path report = dir / "report";
   std::error_code ec;
   std::filesystem::create_directories(report, ec);
@@ -251,7 +270,7 @@ void write_interactive_report(const StudyResult& res, const Model& model, const 
                           "trunkfesCaseTable(" + std::to_string(c.c.id) + ", " + nlohmann::json(table).dump() + ");\n");
   }
   write_file_atomically(report / "study.js", study_data_script(res, model, mirror, dir, excitation_cases));
-  write_file_atomically(dir / "index.html", index_html(res, model, dir, excitation_cases));
+  write_file_atomically(dir / "index.html", index_html(res, model, dir, excitation_cases, selection));
 }
 
 }  // namespace trunkfes

@@ -97,25 +97,34 @@ void write_pareto_figure(const SelectResult& r, const std::filesystem::path& dir
   write_line_plot(p, dir / "pareto_front");
 }
 
-// index.html: the search's report (the proof, the top sets, the Pareto front, where the study's
-// cases rank, the figures).
-std::string select_index_html(const SelectResult& r, const std::string& objective) {
-  const SelectProof& p = r.proof;
+// index.html: the search's report, select_summary_html in a page of its own.
+std::string select_index_html(const SelectResult& r) {
   std::ostringstream h;
   const std::string name = html_escape(r.header.definition.name);
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trunkfes select: " << name
     << "</title><style>body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse}td,th{border:1px "
        "solid #ccc;padding:3px 8px;text-align:right}td.l,th.l{text-align:left}th{background:#eee}img{max-width:100%}</style>"
        "</head><body>\n<h1>Channel sets of study "
-    << name << "</h1>\n<p>trunkfes " << TRUNKFES_VERSION << "; ranked by " << html_escape(objective)
-    << "; every set in <a href=\"ranking.csv\">ranking.csv</a>, settings, proof and front in <a "
-       "href=\"ranking.json\">ranking.json</a>.</p>\n<h2>Every set evaluated</h2>\n<p>"
-    << p.sets << " admissible sets of " << r.candidates.size() << " candidate channels x " << p.postures
-    << " postures = " << p.verdicts << " verdicts: " << p.solved << " solved, " << p.by_subset << " proved by a feasible subset, "
-    << p.by_relaxation << " proved by an infeasible relaxation (docs/select.md says why both rules are sound).</p>\n";
+    << name << "</h1>\n"
+    << select_summary_html(r, "", 2) << "</body></html>\n";
+  return h.str();
+}
+
+}  // namespace
+
+std::string select_summary_html(const SelectResult& r, const std::string& prefix, int level) {
+  const SelectProof& p = r.proof;
+  const std::string hn = "h" + std::to_string(level);
+  std::ostringstream h;
+  h << "<p>trunkfes " << TRUNKFES_VERSION << "; ranked by " << html_escape(objective_text(r.header.definition.select))
+    << "; every set in <a href=\"" << prefix << "ranking.csv\">ranking.csv</a>, settings, proof and front in <a href=\"" << prefix
+    << "ranking.json\">ranking.json</a>.</p>\n<" << hn << ">Every set evaluated</" << hn << ">\n<p>" << p.sets
+    << " admissible sets of " << r.candidates.size() << " candidate channels x " << p.postures << " postures = " << p.verdicts
+    << " verdicts: " << p.solved << " solved, " << p.by_subset << " proved by a feasible subset, " << p.by_relaxation
+    << " proved by an infeasible relaxation (docs/select.md says why both rules are sound).</p>\n";
   auto table = [&](const std::string& title, const std::vector<std::size_t>& rows) {
-    h << "<h2>" << title
-      << "</h2>\n<table><tr><th>rank</th><th class=\"l\">channels (each side)</th><th>feasible % of case "
+    h << "<" << hn << ">" << title << "</" << hn
+      << ">\n<table><tr><th>rank</th><th class=\"l\">channels (each side)</th><th>feasible % of case "
          "1</th><th>flexion (deg)</th><th>extension (deg)</th><th>lateral bend (deg)</th><th>load at nominal (N)</th><th>study "
          "case</th></tr>\n";
     for (std::size_t i : rows) {
@@ -136,15 +145,12 @@ std::string select_index_html(const SelectResult& r, const std::string& objectiv
   }
   for (int i : r.pareto_front) front.push_back(static_cast<std::size_t>(i));
   table("The best sets", top);
-  h << "<p><img src=\"top_sets.png\" alt=\"feasible postures of the best sets\"></p>\n";
+  h << "<p><img src=\"" << prefix << "top_sets.png\" alt=\"feasible postures of the best sets\"></p>\n";
   table("The Pareto front (feasible postures, load at nominal, forward flexion)", front);
-  h << "<p><img src=\"pareto_front.png\" alt=\"every set: feasible postures and load at nominal\"></p>\n";
+  h << "<p><img src=\"" << prefix << "pareto_front.png\" alt=\"every set: feasible postures and load at nominal\"></p>\n";
   table("Where the study's cases rank", cases);
-  h << "</body></html>\n";
   return h.str();
 }
-
-}  // namespace
 
 void write_select_outputs(const SelectResult& r, const Model& model, const std::filesystem::path& dir,
                           const std::string& study_file_text) {
@@ -199,7 +205,7 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
   if (r.header.definition.figures) {
     write_top_maps(r, dir);
     write_pareto_figure(r, dir);
-    write_file_atomically(dir / "index.html", select_index_html(r, objective_text(d)));
+    write_file_atomically(dir / "index.html", select_index_html(r));
   }
   write_file_atomically(dir / "study.toml", "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " +
                                                 r.header.definition.file + "\n" + study_file_text);

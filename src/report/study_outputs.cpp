@@ -15,6 +15,7 @@
 #include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 #include <trunkfes/report/report_assets.hpp>
+#include <trunkfes/report/select_outputs.hpp>
 
 namespace trunkfes {
 namespace {
@@ -357,7 +358,7 @@ void write_controls_file(const std::filesystem::path& path, const std::string& n
 
 }  // namespace
 
-void StudyWriter::finish(const StudyResult& res, const std::string& study_text) {
+void StudyWriter::finish(const StudyResult& res, const std::string& study_text, const SelectResult* selection) {
   const bool figures = res.definition.figures;
   const std::size_t per_case = header_.pitch_deg.size() * header_.roll_deg.size();
   for (auto& fp : cases_) {
@@ -376,6 +377,13 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text) 
                         f.sweep_excitations);
   }
   write_study_summaries(res, model_, dir_, study_text);
+  if (selection) {
+    const std::filesystem::path select_dir = dir_ / "select";
+    std::error_code ec;
+    std::filesystem::create_directories(select_dir, ec);
+    if (ec) throw OutputError(select_dir.string() + ": cannot create the folder (" + ec.message() + ")");
+    write_select_outputs(*selection, model_, select_dir, study_text);
+  }
   if (figures) {
     // The figures read each case's maps back from its scratch file, one case at a time.
     auto maps_of = [&](std::size_t ci) {
@@ -397,7 +405,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text) 
       return maps;
     };
     write_study_figures(res, dir_, excitation_cases_, maps_of);
-    write_interactive_report(res, model_, mirror_, dir_, excitation_cases_);
+    write_interactive_report(res, model_, mirror_, dir_, excitation_cases_, selection);
   }
   for (auto& f : cases_) std::filesystem::remove(f->maps_path);
 }

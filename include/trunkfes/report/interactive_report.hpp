@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
@@ -29,8 +30,11 @@ std::string html_escape(const std::string& s);
 std::string case_file_stem(int id);
 
 // Writes index.html and report/ into `dir`, which already holds the case tables (case_NN.csv),
-// .sto files and figures of `res`; throws OutputError naming the file when a write fails.
+// .sto files and figures of `res`; throws OutputError naming the file when a write fails. With
+// `selection` (the channel-set search, its folder written as dir/select), the page has a section
+// on it (select_summary_html); without, and with a [select] in the study, it says how to run it.
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
-                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases);
+                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
+                              const SelectResult* selection = nullptr);
 
 }  // namespace trunkfes

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
@@ -30,8 +31,10 @@ class StudyWriter {
   StudyWriter& operator=(const StudyWriter&) = delete;
   void append(long first, const std::vector<std::vector<PostureSolution>>& block);
   // The summaries, study.toml and the .sto files; then, when the study asks for figures
-  // (result.definition.figures, [outputs] figures), every figure and index.html.
-  void finish(const StudyResult& result, const std::string& study_file_text);
+  // (result.definition.figures, [outputs] figures), every figure and index.html. With
+  // `selection` (the study's channel-set search), its folder as select/ (write_select_outputs)
+  // and a section of index.html on it.
+  void finish(const StudyResult& result, const std::string& study_file_text, const SelectResult* selection = nullptr);
 
  private:
   struct CaseFiles;
