@@ -282,13 +282,13 @@ if(TRUNKFES_TESTS)
       "TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};TRUNKFES_REPORT_SCREENSHOT=${CMAKE_BINARY_DIR}/report_screenshot.png;PYTHONDONTWRITEBYTECODE=1"
       SKIP_REGULAR_EXPRESSION "the browser test is skipped")
   endif()
-  # select under mpirun -np 2 writes the bytes one process writes (cmake/test_select_mpi.cmake).
+  # select and study under mpirun -np 2 write the bytes one process writes (cmake/test_mpi.cmake).
   if(TRUNKFES_MPI)
-    add_test(NAME select_mpi
+    add_test(NAME mpi
              COMMAND ${CMAKE_COMMAND} -DTRUNKFES=$<TARGET_FILE:trunkfes> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
-                     -DSTUDY=${CMAKE_SOURCE_DIR}/tests/data/select_coarse.toml -DWORK=${CMAKE_BINARY_DIR}/select_mpi
-                     -P ${CMAKE_SOURCE_DIR}/cmake/test_select_mpi.cmake)
-    set_tests_properties(select_mpi PROPERTIES TIMEOUT 600)
+                     -DSTUDY=${CMAKE_SOURCE_DIR}/tests/data/select_coarse.toml -DWORK=${CMAKE_BINARY_DIR}/mpi_test
+                     -P ${CMAKE_SOURCE_DIR}/cmake/test_mpi.cmake)
+    set_tests_properties(mpi PROPERTIES TIMEOUT 600)
   endif()
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)

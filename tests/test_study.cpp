@@ -2,6 +2,9 @@
 // symmetry, the exact maximum load against 1 N stepping, and study-file errors.
 #include <gtest/gtest.h>
 
+#include <barrier>
+#include <thread>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -420,6 +423,72 @@ TEST(Study, StreamedRunMatchesTheInMemoryRun) {
   big.roll = {0, 20, 0.016};
   const StudyPlan big_plan = plan_study(fx().model, big, {1});
   EXPECT_LT(estimated_streaming_bytes(fx().model, big_plan), 50e6);  // 10^6 postures, one case
+}
+
+// Split over processes (BlockShare): three shares, here threads exchanging their packs as
+// MPI_Gatherv would, each solve their postures of every block; process 0 receives every solution,
+// every field exactly as one process computes it, and the same summaries.
+TEST(Study, SharesOfEachBlockGatherToTheWholeRun) {
+  StudyDefinition s = fx().study;
+  s.pitch = {-25, 55, 5};
+  s.roll = {0, 20, 5};
+  const StudyResult whole = run_study(fx().model, s, {1, 8, 12}, 1);
+  const StudyPlan plan = plan_study(fx().model, s, {1, 8, 12});
+  constexpr int kShares = 3;
+  std::vector<std::vector<double>> packs(kShares);
+  std::barrier sync(kShares);
+  long compared = 0;
+  StudyResult on_process0;
+  std::vector<std::thread> processes;
+  for (int index = 0; index < kShares; ++index)
+    processes.emplace_back([&, index] {
+      BlockShare share;
+      share.index = index;
+      share.count = kShares;
+      share.gather = [&](const std::vector<double>& mine) {
+        packs[static_cast<std::size_t>(index)] = mine;
+        sync.arrive_and_wait();
+        std::vector<std::vector<double>> all;
+        if (index == 0) all = packs;
+        sync.arrive_and_wait();  // nobody refills its pack before process 0 has them all
+        return all;
+      };
+      PostureBlockSink sink;
+      if (index == 0)
+        sink = [&](long first, std::vector<std::vector<PostureSolution>>& b) {
+          for (std::size_t c = 0; c < b.size(); ++c)
+            for (std::size_t i = 0; i < b[c].size(); ++i, ++compared) {
+              const PostureSolution &got = b[c][i], &w = whole.cases[c].grid[static_cast<std::size_t>(first) + i];
+              ASSERT_EQ(got.feasible, w.feasible);
+              EXPECT_EQ(got.trunk_pitch, w.trunk_pitch);
+              EXPECT_EQ(got.trunk_roll, w.trunk_roll);
+              EXPECT_EQ(got.required_moment, w.required_moment);
+              EXPECT_EQ(got.gravity_moment, w.gravity_moment);
+              EXPECT_EQ(got.passive_moment, w.passive_moment);
+              EXPECT_EQ(got.excitation, w.excitation);
+              EXPECT_EQ(got.force, w.force);
+              EXPECT_EQ(got.at_upper_bound, w.at_upper_bound);
+              EXPECT_EQ(got.at_lower_bound, w.at_lower_bound);
+              EXPECT_EQ(got.objective, w.objective);
+              EXPECT_EQ(got.constraint_moment, w.constraint_moment);
+              EXPECT_EQ(got.constraint_passive, w.constraint_passive);
+              EXPECT_EQ(got.max_load, w.max_load);
+            }
+        };
+      StudyResult r = run_study_streamed(fx().model, plan, 1, sink, {}, 7, share);
+      if (index == 0) on_process0 = std::move(r);
+    });
+  for (auto& t : processes) t.join();
+  EXPECT_EQ(compared, 3 * 17 * 5);
+  for (std::size_t c = 0; c < whole.cases.size(); ++c) {
+    EXPECT_EQ(on_process0.cases[c].feasible_count, whole.cases[c].feasible_count);
+    EXPECT_EQ(on_process0.cases[c].max_load, whole.cases[c].max_load);
+    EXPECT_EQ(on_process0.cases[c].load_at_nominal, whole.cases[c].load_at_nominal);
+  }
+  BlockShare bad;
+  bad.index = 3;
+  bad.count = 3;
+  EXPECT_THROW(run_study_streamed(fx().model, plan, 1, {}, {}, 0, bad), InputError);
 }
 
 // Same inputs, same numbers, whatever the thread count; summaries consistent with the grid.

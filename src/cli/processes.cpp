@@ -76,6 +76,33 @@ PostureShare posture_share() {
   return share;
 }
 
+BlockShare block_share() {
+  BlockShare share;
+  share.index = g_group.rank;
+  share.count = g_group.size;
+#ifdef TRUNKFES_HAVE_MPI
+  if (g_mpi && g_group.size > 1)
+    share.gather = [](const std::vector<double>& mine) {
+      // A block (about 8192 solutions of a few hundred doubles) is far below 2^31 doubles: int counts.
+      const int n = static_cast<int>(mine.size());
+      std::vector<int> sizes(static_cast<std::size_t>(g_group.size), 0), offsets(sizes.size(), 0);
+      PMPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+      std::vector<double> all;
+      if (g_group.rank == 0) {
+        for (std::size_t p = 1; p < sizes.size(); ++p) offsets[p] = offsets[p - 1] + sizes[p - 1];
+        all.resize(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(sizes.back()));
+      }
+      PMPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), sizes.data(), offsets.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+      std::vector<std::vector<double>> packs;
+      if (g_group.rank == 0)
+        for (std::size_t p = 0; p < sizes.size(); ++p)
+          packs.emplace_back(all.begin() + offsets[p], all.begin() + offsets[p] + sizes[p]);
+      return packs;
+    };
+#endif
+  return share;
+}
+
 bool agree_with_rank0(bool ok) {
 #ifdef TRUNKFES_HAVE_MPI
   if (g_mpi && g_group.size > 1) {

@@ -1,8 +1,10 @@
 // The processes one run is split over (issue 14): under mpirun, MPI's world; otherwise one. The
 // engine knows nothing of MPI: a command hands run_select a PostureShare whose merge is an
-// MPI_Allreduce (processes.cpp, built with -DTRUNKFES_MPI=ON).
+// MPI_Allreduce, and run_study_streamed a BlockShare whose gather is an MPI_Gatherv
+// (processes.cpp, built with -DTRUNKFES_MPI=ON).
 #pragma once
 #include <trunkfes/study/select.hpp>
+#include <trunkfes/study/study.hpp>
 
 namespace trunkfes::cli {
 
@@ -18,8 +20,10 @@ ProcessGroup start_processes(int& argc, char**& argv);
 void finish_processes();
 const ProcessGroup& processes();
 
-// This process's share of a grid's postures, merged over the group.
+// This process's share of a grid's postures, merged over the group: for select (verdicts, to
+// everyone) and for study (each block's solutions, to rank 0).
 PostureShare posture_share();
+BlockShare block_share();
 // Rank 0's `ok` given to every process (a check only rank 0 makes, e.g. the results folder).
 bool agree_with_rank0(bool ok);
 // After an error in one process while the others may wait for it: ends every process (MPI_Abort)

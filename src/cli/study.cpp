@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -17,6 +18,7 @@
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/study_outputs.hpp>
 #include "cli/commands.hpp"
+#include "cli/processes.hpp"
 
 namespace trunkfes::cli {
 namespace {
@@ -133,31 +135,61 @@ void add_study(CLI::App& app) {
       for (int id : maps)
         if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
           throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
-    ResultsFolder folder(o->out, {o->file, study.model_path});  // filled, then swapped in whole
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
     const bool tty = isatty(2) && !std::getenv("CI");
     const StudyPlan plan = plan_study(model, study, cases);
-    check_study_size(model, plan, o->threads, maps, folder.target(), o->force);
+    // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
+    // writes, and tells the others when it cannot.
+    const ProcessGroup& group = processes();
+    std::optional<ResultsFolder> folder;  // filled, then swapped in whole
+    std::optional<StudyWriter> writer;
+    std::exception_ptr refused;
+    if (group.rank == 0) try {
+        folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
+        check_study_size(model, plan, o->threads, maps, folder->target(), o->force);
+        writer.emplace(plan, model, folder->staging(), maps);
+      } catch (...) {
+        refused = std::current_exception();
+      }
+    if (!agree_with_rank0(!refused)) {
+      if (refused) std::rethrow_exception(refused);
+      throw InputError("process 0 could not start the study");  // told by rank 0
+    }
     const auto t0 = std::chrono::steady_clock::now();
-    StudyWriter writer(plan, model, folder.staging(), maps);
-    const StudyResult r = run_study_streamed(
-        model, plan, o->threads, [&](long first, const auto& block) { writer.append(first, block); },
-        [tty](long done, long total) {
-          if (!tty) return;
-          const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
-          std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total << std::flush;
-          if (done == total) std::cerr << "\n";
-        });
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    StudyResult r;
     std::optional<SelectResult> selection;
-    if (o->select) selection = run_select(model, study, o->threads);
+    double seconds = 0;
+    try {
+      PostureBlockSink sink;
+      if (writer) sink = [&](long first, auto& block) { writer->append(first, block); };
+      r = run_study_streamed(
+          model, plan, o->threads, sink,
+          [tty](long done, long total) {
+            if (!tty) return;
+            const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
+            std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total << std::flush;
+            if (done == total) std::cerr << "\n";
+          },
+          0, block_share());
+      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (o->select) selection = run_select(model, study, o->threads, posture_share());
+    } catch (const std::exception& e) {
+      if (group.size > 1) {  // the others may be waiting for this process's solutions
+        std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
+        abort_group_on_error(1);
+      }
+      throw;
+    }
     const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
-    writer.finish(r, text.str(), selection ? &*selection : nullptr);
-    folder.commit();
+    if (group.rank != 0) return;
+    writer->finish(r, text.str(), selection ? &*selection : nullptr);
+    folder->commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-              << " postures in " << seconds << " s -> " << folder.target().string() << "\n";
+              << " postures in " << seconds << " s";
+    if (group.size > 1) std::cout << " (" << group.size << " processes)";
+    std::cout << " -> " << folder->target().string() << "\n";
     std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
     // A range is measured from the nominal posture: "-" where the case does not hold it.
     auto range = [](double deg, int width) {
@@ -182,7 +214,7 @@ void add_study(CLI::App& app) {
       std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << select_seconds
                 << " s; best: " << best.label << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1
                 << " % of case 1" << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string())
-                << ") -> " << (folder.target() / "select").string() << "\n";
+                << ") -> " << (folder->target() / "select").string() << "\n";
     }
   });
 }

@@ -125,8 +125,96 @@ long default_block_postures(std::size_t cases) {
   return std::max(16L, 8192L / static_cast<long>(std::max<std::size_t>(1, cases)));
 }
 
+namespace {
+
+// A solution as doubles (every field; integers and flags exactly), for BlockShare::gather.
+void pack_solution(const PostureSolution& p, std::vector<double>& out) {
+  auto vec = [&](const Eigen::VectorXd& v) {
+    out.push_back(static_cast<double>(v.size()));
+    out.insert(out.end(), v.data(), v.data() + v.size());
+  };
+  auto mat = [&](const Eigen::MatrixXd& m) {
+    out.push_back(static_cast<double>(m.rows()));
+    out.push_back(static_cast<double>(m.cols()));
+    out.insert(out.end(), m.data(), m.data() + m.size());
+  };
+  auto ints = [&](const std::vector<int>& v) {
+    out.push_back(static_cast<double>(v.size()));
+    for (int i : v) out.push_back(i);
+  };
+  out.insert(out.end(), {p.feasible ? 1.0 : 0.0, p.inconsistent_rows ? 1.0 : 0.0, p.trunk_pitch, p.trunk_roll, p.objective,
+                         p.max_load, p.max_load_unbounded ? 1.0 : 0.0});
+  vec(p.required_moment);
+  vec(p.gravity_moment);
+  vec(p.passive_moment);
+  vec(p.excitation);
+  vec(p.force);
+  ints(p.at_upper_bound);
+  ints(p.at_lower_bound);
+  mat(p.constraint_moment);
+  mat(p.constraint_passive);
+}
+
+// The solution pack_solution wrote at `at`; advances `at` past it.
+void unpack_solution(const std::vector<double>& in, std::size_t& at, PostureSolution& p) {
+  auto next = [&] {
+    if (at >= in.size()) throw SolverError("internal error: a gathered block of solutions is shorter than its postures");
+    return in[at++];
+  };
+  auto count = [&] { return static_cast<Eigen::Index>(next()); };
+  auto vec = [&](Eigen::VectorXd& v) {
+    v.resize(count());
+    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = next();
+  };
+  auto mat = [&](Eigen::MatrixXd& m) {
+    const Eigen::Index r = count(), c = count();
+    m.resize(r, c);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = next();
+  };
+  auto ints = [&](std::vector<int>& v) {
+    v.resize(static_cast<std::size_t>(count()));
+    for (int& i : v) i = static_cast<int>(next());
+  };
+  p.feasible = next() != 0.0;
+  p.inconsistent_rows = next() != 0.0;
+  p.trunk_pitch = next();
+  p.trunk_roll = next();
+  p.objective = next();
+  p.max_load = next();
+  p.max_load_unbounded = next() != 0.0;
+  vec(p.required_moment);
+  vec(p.gravity_moment);
+  vec(p.passive_moment);
+  vec(p.excitation);
+  vec(p.force);
+  ints(p.at_upper_bound);
+  ints(p.at_lower_bound);
+  mat(p.constraint_moment);
+  mat(p.constraint_passive);
+}
+
+// Every process's solutions of the block onto process 0 (each solved those of its share).
+void gather_block(const BlockShare& share, long first, std::vector<std::vector<PostureSolution>>& solved) {
+  const long count = static_cast<long>(solved.front().size());
+  std::vector<double> mine;
+  for (long i = 0; i < count; ++i)
+    if ((first + i) % share.count == share.index)
+      for (const auto& c : solved) pack_solution(c[static_cast<std::size_t>(i)], mine);
+  const std::vector<std::vector<double>> all = share.gather(mine);
+  if (all.empty()) return;  // not process 0
+  std::vector<std::size_t> at(all.size(), 0);
+  for (long i = 0; i < count; ++i) {
+    const auto owner = static_cast<std::size_t>((first + i) % share.count);
+    for (auto& c : solved) unpack_solution(all[owner], at[owner], c[static_cast<std::size_t>(i)]);
+  }
+}
+
+}  // namespace
+
 StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int threads, const PostureBlockSink& sink,
-                               const std::function<void(long, long)>& progress, long block_postures) {
+                               const std::function<void(long, long)>& progress, long block_postures, const BlockShare& share) {
+  if (share.count < 1 || share.index < 0 || share.index >= share.count)
+    throw InputError("study: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
   StudyResult res = plan.header;
   const SeatedSetup& setup = plan.setup;
   const int nr = static_cast<int>(res.roll_deg.size());
@@ -154,6 +242,7 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
 #pragma omp for schedule(dynamic, 4)
       for (long i = 0; i < count; ++i) {
         const long g = first + i;
+        if (g % share.count != share.index) continue;  // another process's posture
         const int ip = static_cast<int>(g / nr), ir = static_cast<int>(g % nr);
         try {
           evaluate_seated_posture(model, setup, res.pitch_deg[ip] * kDeg, res.roll_deg[ir] * kDeg, ws, evaluated);
@@ -168,6 +257,7 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
       }
     }
     error.rethrow();
+    if (share.gather) gather_block(share, first, solved);
     // Summaries in grid order (serial): the first posture of the largest load wins ties.
     for (std::size_t c = 0; c < ncases; ++c) {
       CaseResult& cr = res.cases[c];

@@ -64,13 +64,26 @@ using PostureBlockSink = std::function<void(long first, std::vector<std::vector<
 // Postures per block when none is given: about 8192 solutions held at once, whatever the cases.
 long default_block_postures(std::size_t cases);
 
+// Which postures of each block this process solves (those with grid index % count == index), and
+// how the block's solutions reach process 0, which writes (issue 14, "beyond one machine"):
+// `gather` gets this process's solutions packed as doubles and must return, on process 0, every
+// process's pack in rank order (as MPI_Gatherv gives them), elsewhere nothing. One process
+// (count 1, no gather) solves every posture.
+struct BlockShare {
+  int index = 0, count = 1;
+  std::function<std::vector<std::vector<double>>(const std::vector<double>& mine)> gather;
+};
+
 // Runs a plan block by block and hands each block to `sink`; first checks that every grid
 // posture maps inside the model's coordinate ranges (InputError naming the study file,
 // the posture and the coordinate). Memory is one block of solutions
 // plus 1 bit per posture and case (the summaries'), however large the grid. The returned result
-// has every summary and empty grids. Results do not depend on the block size or thread count.
+// has every summary and empty grids. Results do not depend on the block size, thread count or
+// process count; with a BlockShare of several processes, the sink's blocks and the summaries are
+// whole on process 0 only (the others see their own postures).
 StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int threads, const PostureBlockSink& sink,
-                               const std::function<void(long, long)>& progress = {}, long block_postures = 0);
+                               const std::function<void(long, long)>& progress = {}, long block_postures = 0,
+                               const BlockShare& share = {});
 
 // Seconds one posture takes on one thread, every case of the plan solved (evaluation, QPs, load
 // LPs), measured on up to `samples` postures spread over the grid: for the estimate before a run.
