@@ -180,12 +180,84 @@ TEST(Select, SharesOfThePosturesCombineToTheWholeRun) {
   EXPECT_THROW(run_select(model(), study, 1, bad), InputError);
 }
 
+const char* kTwoSidedGrid =
+    "[grid]\npitch_deg = { from = -25, to = 55, step = 5 }\nroll_deg = { from = -20, to = 20, step = 10 }\n";
+
+// symmetric = false: each side its own channels. Every (right, left) pair of one-side sets solved
+// at every posture of a two-sided grid gives the search's verdicts; the model being symmetric, a
+// set's verdict at roll r is its mirror's (sides swapped) at -r, and a set with the same channels
+// on both sides has the verdicts the symmetric search gives it.
+TEST(Select, AsymmetricSetsMatchBruteForceAndMirror) {
+  const std::string select =
+      "[select]\ncandidates = [[\"ES\"], [\"EO\", \"IO\"], [\"IL\", \"PM\"], [\"QL\"], [\"G1\", \"G2\", "
+      "\"G3\"]]\nrequired = [[\"ES\"]]\nchannels_per_side = \"2..3\"\n";
+  const StudyDefinition study = reference_with(select + "symmetric = false\n", kTwoSidedGrid);
+  const SelectResult r = run_select(model(), study, 2);
+  const SelectResult sym = run_select(model(), reference_with(select, kTwoSidedGrid), 2);
+  EXPECT_EQ(r.proof.solved + r.proof.by_subset + r.proof.by_relaxation, r.proof.verdicts);
+  // One side's sets: ES and one or two more of the other four, no segment twice (none share one).
+  std::vector<std::vector<int>> side_sets;
+  for (int mask = 1; mask < 16; ++mask) {
+    std::vector<int> s = {0};
+    for (int j = 0; j < 4; ++j)
+      if (mask & (1 << j)) s.push_back(j + 1);
+    if (s.size() <= 3) side_sets.push_back(s);
+  }
+  ASSERT_EQ(side_sets.size(), 10u);
+  ASSERT_EQ(r.ranking.size(), 100u);
+  ASSERT_EQ(sym.ranking.size(), 10u);
+  std::map<std::pair<std::vector<int>, std::vector<int>>, const ChannelSet*> found;
+  for (const auto& s : r.ranking) {
+    std::vector<int> right, left;
+    for (std::size_t i = 0; i < s.candidates.size(); ++i) (s.sides[i] == 0 ? right : left).push_back(s.candidates[i]);
+    found[{right, left}] = &s;
+  }
+  std::map<std::vector<int>, const ChannelSet*> symmetric;
+  for (const auto& s : sym.ranking) symmetric[s.candidates] = &s;
+  const StudyPlan plan = plan_study(model(), study, {1});
+  const auto& h = plan.header;
+  const std::size_t nr = h.roll_deg.size(), postures = h.pitch_deg.size() * nr;
+  SeatedWorkspace ws(model());
+  for (const auto& right : side_sets)
+    for (const auto& left : side_sets) {
+      Case c;
+      for (const auto& [side, list] : {std::pair{std::string("r"), right}, std::pair{std::string("l"), left}}) {
+        StudyDefinition one = study;
+        one.sides = {side};
+        CaseDefinition def;
+        for (int j : list) def.channels.push_back(r.candidates[static_cast<std::size_t>(j)]);
+        const Case part = build_case(model(), one, def);
+        c.channels.insert(c.channels.end(), part.channels.begin(), part.channels.end());
+      }
+      ASSERT_TRUE(found.count({right, left}));
+      const ChannelSet& got = *found[{right, left}];
+      const ChannelSet& mirror = *found[{left, right}];
+      for (std::size_t g = 0; g < postures; ++g) {
+        const PostureSolution sol =
+            solve_posture(model(), plan.setup, c, h.pitch_deg[g / nr] * kDeg, h.roll_deg[g % nr] * kDeg, ws, HandLoad::Skip);
+        ASSERT_EQ(got.feasible[g] == 1, sol.feasible) << got.label << " at grid index " << g;
+        EXPECT_EQ(got.feasible[g], mirror.feasible[g / nr * nr + (nr - 1 - g % nr)]) << got.label << " mirrored, at " << g;
+      }
+      EXPECT_EQ(got.feasible_count, mirror.feasible_count);
+      // (the LP's channels in another order: the same load to rounding)
+      EXPECT_NEAR(got.load_at_nominal, mirror.load_at_nominal, 1e-9 * std::max(1.0, mirror.load_at_nominal));
+      if (right == left) {
+        EXPECT_EQ(got.feasible, symmetric.at(right)->feasible) << got.label;
+        EXPECT_EQ(got.reference_case, symmetric.at(right)->reference_case) << got.label;
+        EXPECT_EQ(got.load_at_nominal, symmetric.at(right)->load_at_nominal) << got.label;
+      } else {
+        EXPECT_EQ(got.reference_case, 0);
+        EXPECT_NE(got.label.find("r: "), std::string::npos) << got.label;
+        EXPECT_NE(got.label.find("; l: "), std::string::npos) << got.label;
+      }
+    }
+}
+
 TEST(Select, StudyFileErrorsNameTheKey) {
   const std::pair<const char*, const char*> bad[] = {
       {"[select]\ncandidates = [[\"XX\"]]\n", "select.candidates: unknown segment 'XX'"},
       {"[select]\nchannels_per_side = \"4..2\"\n", "select.channels_per_side: needs 1 <= A <= B <= 64"},
       {"[select]\nchannels_per_side = \"four\"\n", "select.channels_per_side: expected N or \"A..B\""},
-      {"[select]\nsymmetric = false\n", "only symmetric sets"},
       {"[select]\nobjective = \"speed\"\n", "unknown score 'speed'"},
       {"[select]\nobjective = { weights = { feasible = -1 } }\n", "a weight is a number >= 0"},
       {"[select]\ntop = 0\n", "select.top"},
@@ -203,9 +275,13 @@ TEST(Select, StudyFileErrorsNameTheKey) {
   // A search with nothing admissible, or required channels that overlap, is refused.
   for (const auto& [text, message] :
        {std::pair{"[select]\ncandidates = [[\"ES\"], [\"QL\"]]\nchannels_per_side = 3\n", "no admissible set"},
-        std::pair{"[select]\nrequired = [[\"EO\", \"IO\"], [\"EO\"]]\n", "share a segment"}}) {
-    try {
-      run_select(model(), reference_with(text, kCoarseGrid), 1);
+        std::pair{"[select]\nrequired = [[\"EO\", \"IO\"], [\"EO\"]]\n", "share a segment"},
+        std::pair{"[select]\nsymmetric = false\nchannels_per_side = 2\n",
+                  "needs a roll grid over both sides (roll 5 deg has no -5)"},
+        std::pair{"[select]\nsymmetric = false\n", "more than 1000000 partial sets"}}) {
+    try {  // (the last on a grid over both sides: the reference's 25 candidates, 4 a side, on each side)
+      run_select(model(),
+                 reference_with(text, std::string(text).find("channels") == std::string::npos ? kTwoSidedGrid : kCoarseGrid), 1);
       ADD_FAILURE() << "accepted: " << text;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();

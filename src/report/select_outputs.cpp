@@ -15,20 +15,26 @@ namespace {
 
 nlohmann::json jnum(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
 
-nlohmann::json set_json(const ChannelSet& s, long rank) {
-  return {{"rank", rank},
-          {"channels", s.label},
-          {"candidates", s.candidates},
-          {"channels_per_side", s.channels_per_side},
-          {"feasible_postures", s.feasible_count},
-          {"feasible_percent_of_case1", s.feasible_percent_of_case1},
-          {"nominal_feasible", s.extent.nominal_feasible},
-          {"max_flexion_deg", jnum(s.extent.max_flexion_deg)},
-          {"max_extension_deg", jnum(s.extent.max_extension_deg)},
-          {"max_lateral_bend_deg", jnum(s.extent.max_lateral_bend_deg)},
-          {"load_at_nominal_N", s.load_at_nominal},
-          {"objective", s.objective},
-          {"reference_case", s.reference_case == 0 ? nlohmann::json() : nlohmann::json(s.reference_case)}};
+nlohmann::json set_json(const ChannelSet& s, long rank, const std::vector<std::string>& side_names) {
+  nlohmann::json j = {{"rank", rank},
+                      {"channels", s.label},
+                      {"candidates", s.candidates},
+                      {"channels_per_side", s.channels_per_side},
+                      {"feasible_postures", s.feasible_count},
+                      {"feasible_percent_of_case1", s.feasible_percent_of_case1},
+                      {"nominal_feasible", s.extent.nominal_feasible},
+                      {"max_flexion_deg", jnum(s.extent.max_flexion_deg)},
+                      {"max_extension_deg", jnum(s.extent.max_extension_deg)},
+                      {"max_lateral_bend_deg", jnum(s.extent.max_lateral_bend_deg)},
+                      {"load_at_nominal_N", s.load_at_nominal},
+                      {"objective", s.objective},
+                      {"reference_case", s.reference_case == 0 ? nlohmann::json() : nlohmann::json(s.reference_case)}};
+  if (std::any_of(s.sides.begin(), s.sides.end(), [](int side) { return side >= 0; })) {  // an asymmetric search's set
+    std::vector<std::string> sides;
+    for (int side : s.sides) sides.push_back(side_names[static_cast<std::size_t>(side)]);
+    j["candidate_sides"] = sides;
+  }
+  return j;
 }
 
 std::string objective_text(const SelectDefinition& d) {
@@ -195,11 +201,12 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
         << format_cell(s.extent.max_flexion_deg) << "," << format_cell(s.extent.max_extension_deg) << ","
         << format_cell(s.extent.max_lateral_bend_deg) << "," << format_cell(s.load_at_nominal) << "," << objective << ","
         << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no") << "\n";
-    if (rank <= d.top) j["top"].push_back(set_json(s, rank));
+    if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.definition.sides));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
   }
   j["pareto_front"] = nlohmann::json::array();
-  for (int i : r.pareto_front) j["pareto_front"].push_back(set_json(r.ranking[static_cast<std::size_t>(i)], i + 1L));
+  for (int i : r.pareto_front)
+    j["pareto_front"].push_back(set_json(r.ranking[static_cast<std::size_t>(i)], i + 1L, r.header.definition.sides));
   write_file_atomically(dir / "ranking.csv", csv.str());
   write_file_atomically(dir / "ranking.json", j.dump(2) + "\n");
   if (r.header.definition.figures) {

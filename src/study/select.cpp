@@ -7,7 +7,9 @@
 #include <array>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include <trunkfes/model/error.hpp>
 #include "parallel_error.hpp"
@@ -28,11 +30,17 @@ bool share_a_segment(const Segments& a, const Segments& b) {
   return false;
 }
 
-// A node of the search tree, in preorder: the candidates chosen so far and from which candidate
-// on more may be added. Its subtree is nodes [index, end_node) and admissible sets [first_set,
-// end_set) (itself first when admissible).
+// One entry a set may hold: a candidate channel on one side of the study (side index), or on
+// every side (side -1: a symmetric search, where each side has the same channels).
+struct Choice {
+  int candidate = 0, side = -1;
+};
+
+// A node of the search tree, in preorder: the choices made so far and from which choice on more
+// may be added. Its subtree is nodes [index, end_node) and admissible sets [first_set, end_set)
+// (itself first when admissible).
 struct Node {
-  std::vector<int> chosen;
+  std::vector<int> chosen;  // indices into the choices
   int next = 0;
   bool admissible = false, has_children = false;
   int end_node = 0, first_set = 0, end_set = 0;
@@ -40,77 +48,152 @@ struct Node {
 };
 
 struct Tree {
+  std::vector<Choice> choices;
   std::vector<Node> nodes;
   std::vector<int> set_node;  // per admissible set (preorder): its node
 };
+
+// Nodes a search may have: the tree holds two cases per node (about a kilobyte), and every set a
+// byte per posture.
+constexpr long kMaxNodes = 1'000'000;
 
 class TreeBuilder {
  public:
   TreeBuilder(const Model& model, const StudyDefinition& study, const std::vector<Segments>& candidates,
               const std::vector<int>& required)
-      : model_(model), study_(study), candidates_(candidates), required_(required) {}
+      : model_(model), study_(study), candidates_(candidates) {
+    const SelectDefinition& d = study.select;
+    const int sides = d.symmetric ? 1 : static_cast<int>(study.sides.size());
+    for (int side = 0; side < sides; ++side) {
+      for (int c = 0; c < static_cast<int>(candidates.size()); ++c) choices_.push_back({c, d.symmetric ? -1 : side});
+      for (int r : required) required_.push_back(side * static_cast<int>(candidates.size()) + r);
+      if (!d.symmetric) {  // a side's channels are built by the study's rules for that side alone
+        one_side_.push_back(study);
+        one_side_.back().sides = {study.sides[static_cast<std::size_t>(side)]};
+      }
+    }
+    counts_.assign(static_cast<std::size_t>(sides), 0);
+  }
 
   Tree build() {
+    long nodes = 0;
+    count(required_, 0, nodes);
+    if (nodes > kMaxNodes)
+      throw InputError(study_.file + ": [select]: the search has more than " + std::to_string(kMaxNodes) +
+                       " partial sets to walk: narrow the candidates or channels_per_side" +
+                       (study_.select.symmetric ? "" : ", or search symmetric sets"));
     add(required_, 0);
+    tree_.choices = choices_;
     return std::move(tree_);
   }
 
  private:
-  bool compatible(const std::vector<int>& chosen, int j) const {
-    if (std::find(required_.begin(), required_.end(), j) != required_.end()) return false;
-    for (int c : chosen)
-      if (share_a_segment(candidates_[static_cast<std::size_t>(c)], candidates_[static_cast<std::size_t>(j)])) return false;
-    return true;
+  int side_index(int choice) const { return std::max(0, choices_[static_cast<std::size_t>(choice)].side); }
+  const Segments& segments(int choice) const {
+    return candidates_[static_cast<std::size_t>(choices_[static_cast<std::size_t>(choice)].candidate)];
   }
 
-  Case make_case(const std::vector<Segments>& channels) const {
-    CaseDefinition def;
-    def.channels = channels;
-    return build_case(model_, study_, def);
+  // j may join `chosen`: not already in (required), its side not full, no segment twice on a side.
+  bool compatible(const std::vector<int>& chosen, int j) const {
+    if (std::find(required_.begin(), required_.end(), j) != required_.end()) return false;
+    int on_side = 0;
+    for (int c : chosen) {
+      if (side_index(c) != side_index(j)) continue;
+      ++on_side;
+      if (share_a_segment(segments(c), segments(j))) return false;
+    }
+    return on_side < study_.select.max_per_side;
+  }
+
+  // Channels per side of `chosen`; whether each is in range, and whether each can still reach the
+  // smallest size with the choices from `next` on.
+  void side_counts(const std::vector<int>& chosen) {
+    std::fill(counts_.begin(), counts_.end(), 0);
+    for (int c : chosen) ++counts_[static_cast<std::size_t>(side_index(c))];
+  }
+  bool admissible(const std::vector<int>& chosen) {
+    side_counts(chosen);
+    return std::all_of(counts_.begin(), counts_.end(),
+                       [&](int k) { return k >= study_.select.min_per_side && k <= study_.select.max_per_side; });
+  }
+  bool can_complete(const std::vector<int>& chosen, int next) {
+    side_counts(chosen);
+    for (int j = next; j < static_cast<int>(choices_.size()); ++j) ++counts_[static_cast<std::size_t>(side_index(j))];
+    return std::all_of(counts_.begin(), counts_.end(), [&](int k) { return k >= study_.select.min_per_side; });
+  }
+
+  // Nodes of the subtree of (chosen, next), counted up to just past kMaxNodes.
+  void count(const std::vector<int>& chosen, int next, long& nodes) {
+    if (nodes > kMaxNodes || !can_complete(chosen, next)) return;
+    ++nodes;
+    for (int j = next; j < static_cast<int>(choices_.size()) && nodes <= kMaxNodes; ++j) {
+      if (!compatible(chosen, j)) continue;
+      std::vector<int> c = chosen;
+      c.push_back(j);
+      count(c, j + 1, nodes);
+    }
+  }
+
+  // The case of choices' channels: each on its side, or (symmetric) on every side.
+  Case make_case(const std::vector<std::pair<Segments, int>>& channels) const {
+    if (study_.select.symmetric) {
+      CaseDefinition def;
+      for (const auto& [segs, side] : channels) def.channels.push_back(segs);
+      return build_case(model_, study_, def);
+    }
+    Case c;
+    for (std::size_t side = 0; side < one_side_.size(); ++side) {
+      CaseDefinition def;
+      for (const auto& [segs, at] : channels)
+        if (at == static_cast<int>(side)) def.channels.push_back(segs);
+      const Case part = build_case(model_, one_side_[side], def);
+      c.channels.insert(c.channels.end(), part.channels.begin(), part.channels.end());
+    }
+    return c;
   }
 
   // Adds the node (chosen, next) and its subtree; false (nothing added) when no admissible set
   // lies in it.
   bool add(const std::vector<int>& chosen, int next) {
-    const int k = static_cast<int>(chosen.size());
+    if (!can_complete(chosen, next)) return false;
     const std::size_t index = tree_.nodes.size();
     tree_.nodes.emplace_back();
     const int first_set = static_cast<int>(tree_.set_node.size());
-    const bool admissible = k >= study_.select.min_per_side && k <= study_.select.max_per_side;
-    if (admissible) tree_.set_node.push_back(static_cast<int>(index));
+    const bool is_set = admissible(chosen);
+    if (is_set) tree_.set_node.push_back(static_cast<int>(index));
     bool children = false;
-    if (k < study_.select.max_per_side)
-      for (int j = next; j < static_cast<int>(candidates_.size()); ++j) {
-        if (!compatible(chosen, j)) continue;
-        std::vector<int> c = chosen;
-        c.push_back(j);
-        children |= add(c, j + 1);
-      }
-    if (!admissible && !children) {
+    for (int j = next; j < static_cast<int>(choices_.size()); ++j) {
+      if (!compatible(chosen, j)) continue;
+      std::vector<int> c = chosen;
+      c.push_back(j);
+      children |= add(c, j + 1);
+    }
+    if (!is_set && !children) {
       tree_.nodes.resize(index);
       return false;
     }
     Node& n = tree_.nodes[index];
     n.chosen = chosen;
     n.next = next;
-    n.admissible = admissible;
+    n.admissible = is_set;
     n.has_children = children;
     n.end_node = static_cast<int>(tree_.nodes.size());
     n.first_set = first_set;
     n.end_set = static_cast<int>(tree_.set_node.size());
-    std::vector<Segments> own;
+    std::vector<std::pair<Segments, int>> own;
     own.reserve(chosen.size());
-    for (int c : chosen) own.push_back(candidates_[static_cast<std::size_t>(c)]);
+    for (int c : chosen) own.emplace_back(segments(c), choices_[static_cast<std::size_t>(c)].side);
     n.own = make_case(own);
     if (children) {
       // The relaxation: the chosen channels, and every segment that a completion may add on a
-      // channel of its own.
-      std::vector<Segments> relaxed = own;
-      std::set<std::string> added;
-      for (int j = next; j < static_cast<int>(candidates_.size()); ++j)
+      // channel of its own (on its side).
+      std::vector<std::pair<Segments, int>> relaxed = own;
+      std::set<std::pair<std::string, int>> added;
+      for (int j = next; j < static_cast<int>(choices_.size()); ++j)
         if (compatible(chosen, j))
-          for (const auto& seg : candidates_[static_cast<std::size_t>(j)])
-            if (added.insert(seg).second) relaxed.push_back({seg});
+          for (const auto& seg : segments(j))
+            if (added.insert({seg, choices_[static_cast<std::size_t>(j)].side}).second)
+              relaxed.push_back({{seg}, choices_[static_cast<std::size_t>(j)].side});
       n.relaxation = make_case(relaxed);
     }
     return true;
@@ -119,7 +202,10 @@ class TreeBuilder {
   const Model& model_;
   const StudyDefinition& study_;
   const std::vector<Segments>& candidates_;
-  const std::vector<int>& required_;
+  std::vector<Choice> choices_;
+  std::vector<int> required_;              // choice indices
+  std::vector<StudyDefinition> one_side_;  // per side, the study with that side alone (asymmetric)
+  std::vector<int> counts_;                // scratch: channels per side
   Tree tree_;
 };
 
@@ -277,6 +363,18 @@ int matching_case(const StudyDefinition& study, std::vector<Segments> channels) 
   return 0;
 }
 
+// One side's channels of a set whose sides all have the same channels (every set of a symmetric
+// search); empty when its sides differ (no study case can equal it: the cases are symmetric).
+std::vector<Segments> set_channels_if_symmetric(const ChannelSet& set, const std::vector<Segments>& candidates) {
+  std::map<int, std::vector<int>> by_side;
+  for (std::size_t i = 0; i < set.candidates.size(); ++i) by_side[set.sides[i]].push_back(set.candidates[i]);
+  for (const auto& [side, list] : by_side)
+    if (list != by_side.begin()->second) return {};
+  std::vector<Segments> channels;
+  for (int c : by_side.begin()->second) channels.push_back(candidates[static_cast<std::size_t>(c)]);
+  return channels;
+}
+
 // Scores of every set from its verdicts, and its hand load at nominal (an LP), in parallel.
 void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, const std::vector<Segments>& candidates,
                 int case1_count, int threads, std::vector<ChannelSet>& sets) {
@@ -302,9 +400,8 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
         error.record(s);  // the first set's error, whatever the thread count
       }
       set.objective = objective_of(set, h.definition.select);
-      std::vector<Segments> channels;
-      for (int c : set.candidates) channels.push_back(candidates[static_cast<std::size_t>(c)]);
-      set.reference_case = matching_case(h.definition, channels);
+      const std::vector<Segments> channels = set_channels_if_symmetric(set, candidates);
+      set.reference_case = channels.empty() ? 0 : matching_case(h.definition, channels);
     }
   }
   error.rethrow();
@@ -358,6 +455,15 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
     throw InputError("select: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
   const StudyPlan plan = plan_study(model, study, {1});
   check_grid_inside_model(model, plan);  // every process, before any solve: the same error everywhere
+  if (!study.select.symmetric)           // a set whose sides differ holds different postures either side of roll
+    for (double r : plan.header.roll_deg)
+      if (std::none_of(plan.header.roll_deg.begin(), plan.header.roll_deg.end(),
+                       [&](double o) { return std::abs(o + r) <= 1e-9 * std::max(1.0, std::abs(r)); })) {
+        std::ostringstream os;
+        os << study.file << ": [select] symmetric = false needs a roll grid over both sides (roll " << r << " deg has no " << -r
+           << "): a set whose sides differ is not the same either side of roll";
+        throw InputError(os.str());
+      }
   res.header = plan.header;
   const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
   if (tree.set_node.empty())
@@ -366,14 +472,26 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   std::vector<ChannelSet> sets(tree.set_node.size());
   for (std::size_t s = 0; s < sets.size(); ++s) {
     const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[s])];
-    sets[s].candidates = node.chosen;
-    std::sort(sets[s].candidates.begin(), sets[s].candidates.end());
-    sets[s].channels_per_side = static_cast<int>(node.chosen.size());
-    for (int c : sets[s].candidates) {
+    std::vector<std::pair<int, int>> entries;  // (side, candidate), in that order
+    for (int c : node.chosen)
+      entries.emplace_back(tree.choices[static_cast<std::size_t>(c)].side, tree.choices[static_cast<std::size_t>(c)].candidate);
+    std::sort(entries.begin(), entries.end());
+    std::vector<int> per_side(study.sides.size(), 0);
+    int last_side = -2;
+    for (const auto& [side, c] : entries) {
+      sets[s].candidates.push_back(c);
+      sets[s].sides.push_back(side);
+      per_side[static_cast<std::size_t>(std::max(0, side))]++;
       std::string name;
       for (const auto& seg : res.candidates[static_cast<std::size_t>(c)]) name += (name.empty() ? "" : "+") + seg;
-      sets[s].label += (sets[s].label.empty() ? "" : ", ") + name;
+      std::string& label = sets[s].label;
+      if (side != last_side && side >= 0)  // an asymmetric set names each side: "r: ES, QL; l: ES, EO+IO"
+        label += (label.empty() ? "" : "; ") + study.sides[static_cast<std::size_t>(side)] + ": " + name;
+      else
+        label += (label.empty() ? "" : ", ") + name;
+      last_side = side;
     }
+    sets[s].channels_per_side = *std::max_element(per_side.begin(), per_side.end());
     sets[s].feasible.assign(postures, 0);
   }
   walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, sets, res.case1_feasible, res.proof);

@@ -357,8 +357,6 @@ void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   if (const toml::node* y = t.get("symmetric")) {
     if (!y->is_boolean()) R.fail(y, "select.symmetric", "expected true or false");
     d.symmetric = *y->value<bool>();
-    if (!d.symmetric)
-      R.fail(y, "select.symmetric", "only symmetric sets (the same channels on every side) can be searched so far");
   }
   if (const toml::node* o = t.get("objective")) read_select_objective(R, o, d);
   if (const toml::node* n = t.get("top")) {

@@ -1,6 +1,7 @@
 // `trunkfes select` (issue 14): the best stimulation channel set, by exhaustive search. Every
 // admissible set of the study's [select] candidates (channels per side in range, no segment in two
-// channels, the required channels in, the excluded ones out; the same channels on every side) gets
+// channels of a side, the required channels in, the excluded ones out; the same channels on every
+// side, or, with `symmetric = false`, each side its own) gets
 // its exact feasibility at every grid posture, and from it every score: feasible postures (count,
 // % of case 1), forward flexion, extension and lateral bend held (in the region connected to the
 // nominal posture) and the maximum hand load at nominal. Sets are then ranked by the objective.
@@ -25,9 +26,14 @@
 namespace trunkfes {
 
 struct ChannelSet {
-  std::vector<int> candidates;  // indices into SelectResult::candidates, increasing
-  std::string label;            // one side's channels: "ES, EO+IO, G1+G2+G3, IL+PM"
-  int channels_per_side = 0;
+  // Its channels: indices into SelectResult::candidates, each on the study side `sides` gives
+  // (index into StudyDefinition::sides), or -1 (every side: a symmetric search); ordered by side,
+  // then candidate.
+  std::vector<int> candidates, sides;
+  // The channels: one side's for a symmetric set ("ES, EO+IO, G1+G2+G3, IL+PM"), each side's
+  // otherwise ("r: ES, QL; l: ES, EO+IO").
+  std::string label;
+  int channels_per_side = 0;  // the most on any side
   int feasible_count = 0;
   double feasible_percent_of_case1 = 0;
   RegionExtent extent;                 // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
