@@ -77,12 +77,12 @@ TEST(Select, MatchesBruteForceOnASmallInstance) {
     for (std::size_t g = 0; g < h.pitch_deg.size() * h.roll_deg.size(); ++g) {
       const PostureSolution sol = solve_posture(model(), plan.setup, c, h.pitch_deg[g / h.roll_deg.size()] * kDeg,
                                                 h.roll_deg[g % h.roll_deg.size()] * kDeg, ws, HandLoad::Skip);
-      ASSERT_EQ(got.feasible[g] == 1, sol.feasible) << got.label << " at grid index " << g;
+      ASSERT_EQ(r.holds(got, g), sol.feasible) << got.label << " at grid index " << g;
       count += sol.feasible;
     }
     const double load = solve_posture(model(), plan.setup, c, 0.0, 0.0, ws).max_load;
     EXPECT_EQ(got.feasible_count, count);
-    const bool nominal = got.feasible[static_cast<std::size_t>(h.nominal_index)] == 1;
+    const bool nominal = r.holds(got, static_cast<std::size_t>(h.nominal_index));
     EXPECT_EQ(got.load_at_nominal, nominal ? load : 0.0) << got.label;
     brute.push_back({{100.0 * count / case1, nominal ? load : 0.0}, s});
   }
@@ -119,9 +119,10 @@ TEST(Select, ReferenceCasesScoreAsInTheStudy) {
   ASSERT_EQ(r1.ranking.size(), r3.ranking.size());
   for (std::size_t i = 0; i < r1.ranking.size(); ++i) {
     EXPECT_EQ(r1.ranking[i].candidates, r3.ranking[i].candidates);
-    EXPECT_EQ(r1.ranking[i].feasible, r3.ranking[i].feasible);
+    EXPECT_EQ(r1.ranking[i].search_index, r3.ranking[i].search_index);
     EXPECT_EQ(r1.ranking[i].load_at_nominal, r3.ranking[i].load_at_nominal);
   }
+  EXPECT_EQ(r1.verdicts.words, r3.verdicts.words);
   EXPECT_EQ(r1.proof.solved, r3.proof.solved);
   EXPECT_EQ(r1.proof.by_relaxation, r3.proof.by_relaxation);
   const StudyResult s = run_study(model(), study, {}, 2);
@@ -152,25 +153,25 @@ TEST(Select, SharesOfThePosturesCombineToTheWholeRun) {
       "[\"RA\"]]\nchannels_per_side = \"2..3\"\n",
       kCoarseGrid);
   const SelectResult whole = run_select(model(), study, 2);
-  std::vector<std::uint8_t> verdicts;
+  std::vector<std::uint64_t> verdicts;
   std::vector<long> counts(5, 0);
   for (int i = 0; i < 3; ++i) {
     PostureShare share;
     share.index = i;
     share.count = 3;
-    share.merge = [&](std::vector<std::uint8_t>& v, std::vector<long>& c) {
+    share.merge = [&](std::vector<std::uint64_t>& v, std::vector<long>& c) {
       if (verdicts.empty()) verdicts.assign(v.size(), 0);
-      for (std::size_t k = 0; k < v.size(); ++k) verdicts[k] = std::max(verdicts[k], v[k]);
+      for (std::size_t k = 0; k < v.size(); ++k) verdicts[k] |= v[k];
       for (std::size_t k = 0; k < c.size(); ++k) counts[k] += c[k];
     };
     run_select(model(), study, 1, share);
   }
-  std::vector<std::uint8_t> expected;
-  std::vector<ChannelSet> in_order = whole.ranking;  // back to the search's order, as merged
-  std::sort(in_order.begin(), in_order.end(),
-            [](const ChannelSet& a, const ChannelSet& b) { return a.candidates < b.candidates; });
-  for (const auto& s : in_order) expected.insert(expected.end(), s.feasible.begin(), s.feasible.end());
-  expected.insert(expected.end(), whole.case1_feasible.begin(), whole.case1_feasible.end());
+  // The sets' words, then case 1's bits by posture.
+  std::vector<std::uint64_t> expected = whole.verdicts.words;
+  const std::size_t postures = whole.case1_feasible.size();
+  expected.resize(expected.size() + (postures + 63) / 64, 0);
+  for (std::size_t g = 0; g < postures; ++g)
+    if (whole.case1_feasible[g]) expected[whole.verdicts.words.size() + g / 64] |= std::uint64_t{1} << (g % 64);
   EXPECT_EQ(verdicts, expected);
   EXPECT_EQ(counts, (std::vector<long>{whole.proof.own_qps, whole.proof.relaxation_qps, whole.proof.solved, whole.proof.by_subset,
                                        whole.proof.by_relaxation}));
@@ -235,14 +236,16 @@ TEST(Select, AsymmetricSetsMatchBruteForceAndMirror) {
       for (std::size_t g = 0; g < postures; ++g) {
         const PostureSolution sol =
             solve_posture(model(), plan.setup, c, h.pitch_deg[g / nr] * kDeg, h.roll_deg[g % nr] * kDeg, ws, HandLoad::Skip);
-        ASSERT_EQ(got.feasible[g] == 1, sol.feasible) << got.label << " at grid index " << g;
-        EXPECT_EQ(got.feasible[g], mirror.feasible[g / nr * nr + (nr - 1 - g % nr)]) << got.label << " mirrored, at " << g;
+        ASSERT_EQ(r.holds(got, g), sol.feasible) << got.label << " at grid index " << g;
+        EXPECT_EQ(r.holds(got, g), r.holds(mirror, g / nr * nr + (nr - 1 - g % nr))) << got.label << " mirrored, at " << g;
+        if (right == left) {
+          EXPECT_EQ(r.holds(got, g), sym.holds(*symmetric.at(right), g)) << got.label << " at " << g;
+        }
       }
       EXPECT_EQ(got.feasible_count, mirror.feasible_count);
       // (the LP's channels in another order: the same load to rounding)
       EXPECT_NEAR(got.load_at_nominal, mirror.load_at_nominal, 1e-9 * std::max(1.0, mirror.load_at_nominal));
       if (right == left) {
-        EXPECT_EQ(got.feasible, symmetric.at(right)->feasible) << got.label;
         EXPECT_EQ(got.reference_case, symmetric.at(right)->reference_case) << got.label;
         EXPECT_EQ(got.load_at_nominal, symmetric.at(right)->load_at_nominal) << got.label;
       } else {

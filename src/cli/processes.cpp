@@ -64,12 +64,12 @@ PostureShare posture_share() {
   share.count = g_group.size;
 #ifdef TRUNKFES_HAVE_MPI
   if (g_mpi && g_group.size > 1)
-    share.merge = [](std::vector<std::uint8_t>& verdicts, std::vector<long>& counts) {
+    share.merge = [](std::vector<std::uint64_t>& verdicts, std::vector<long>& counts) {
       // In pieces: MPI counts are ints.
-      constexpr std::size_t kPiece = 1 << 30;
+      constexpr std::size_t kPiece = 1 << 28;
       for (std::size_t at = 0; at < verdicts.size(); at += kPiece)
-        PMPI_Allreduce(MPI_IN_PLACE, verdicts.data() + at, static_cast<int>(std::min(kPiece, verdicts.size() - at)),
-                       MPI_UNSIGNED_CHAR, MPI_MAX, MPI_COMM_WORLD);
+        PMPI_Allreduce(MPI_IN_PLACE, verdicts.data() + at, static_cast<int>(std::min(kPiece, verdicts.size() - at)), MPI_UINT64_T,
+                       MPI_BOR, MPI_COMM_WORLD);
       PMPI_Allreduce(MPI_IN_PLACE, counts.data(), static_cast<int>(counts.size()), MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
     };
 #endif

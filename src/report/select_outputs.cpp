@@ -70,7 +70,9 @@ void write_top_maps(const SelectResult& r, const std::filesystem::path& dir) {
     m.y_label = "trunk pitch (deg)";
     m.x = r.header.roll_deg;
     m.y = r.header.pitch_deg;
-    m.values = field(s.feasible);
+    std::vector<std::uint8_t> held(np * nr);
+    for (std::size_t g = 0; g < held.size(); ++g) held[g] = r.holds(s, g) ? 1 : 0;
+    m.values = field(held);
     m.outline = field(r.case1_feasible);
     m.binary = true;
     m.marker = std::pair<double, double>{0.0, 0.0};

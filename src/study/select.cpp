@@ -211,7 +211,7 @@ class TreeBuilder {
 
 // One posture's verdicts for every admissible set (into feasible[set][g]), by the walk over the
 // tree: a node's own QP, then its relaxation's, descending only when neither decides.
-void walk_posture(const Tree& tree, std::size_t g, SeatedWorkspace& ws, const PostureSolution& sol, std::vector<ChannelSet>& sets,
+void walk_posture(const Tree& tree, std::size_t g, SeatedWorkspace& ws, const PostureSolution& sol, SetVerdicts& verdicts,
                   SelectProof& proof) {
   std::size_t i = 0;
   while (i < tree.nodes.size()) {
@@ -227,7 +227,7 @@ void walk_posture(const Tree& tree, std::size_t g, SeatedWorkspace& ws, const Po
       own_feasible = holds_evaluated_posture(n.own, sol, ws);
     }
     if (own_feasible) {  // every set below holds it too: its channels and more
-      for (int s = n.first_set; s < n.end_set; ++s) sets[static_cast<std::size_t>(s)].feasible[g] = 1;
+      for (int s = n.first_set; s < n.end_set; ++s) verdicts.mark_held(static_cast<std::size_t>(s), g);
       proof.by_subset += below;
       i = static_cast<std::size_t>(n.end_node);
       continue;
@@ -254,8 +254,7 @@ void add_proof(SelectProof& total, const SelectProof& part) {
 
 // Every posture walked, in parallel into fixed slots; also case 1's feasible count.
 void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
-               const PostureShare& share, std::vector<ChannelSet>& sets, std::vector<std::uint8_t>& case1_feasible,
-               SelectProof& proof) {
+               const PostureShare& share, SetVerdicts& verdicts, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof) {
   const StudyResult& h = plan.header;
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
   case1_feasible.assign(static_cast<std::size_t>(total), 0);
@@ -272,7 +271,7 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
       try {
         evaluate_seated_posture(model, plan.setup, h.pitch_deg[static_cast<std::size_t>(g / nr)] * kDeg,
                                 h.roll_deg[static_cast<std::size_t>(g % nr)] * kDeg, ws, sol);
-        walk_posture(tree, static_cast<std::size_t>(g), ws, sol, sets, mine);
+        walk_posture(tree, static_cast<std::size_t>(g), ws, sol, verdicts, mine);
         case1_feasible[static_cast<std::size_t>(g)] = holds_evaluated_posture(case1, sol, ws) ? 1 : 0;
       } catch (...) {
         error.record(g);  // the lowest posture's error, whatever the thread count
@@ -282,19 +281,16 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
   error.rethrow();
   for (const auto& p : parts) add_proof(proof, p);
   if (!share.merge) return;
-  // Every process's verdicts and counts, combined.
-  std::vector<std::uint8_t> verdicts;
-  verdicts.reserve((sets.size() + 1) * static_cast<std::size_t>(total));
-  for (const auto& s : sets) verdicts.insert(verdicts.end(), s.feasible.begin(), s.feasible.end());
-  verdicts.insert(verdicts.end(), case1_feasible.begin(), case1_feasible.end());
+  // Every process's verdicts and counts, combined: case 1's bits ride after the sets' words.
+  std::vector<std::uint64_t>& words = verdicts.words;
+  const std::size_t set_words = words.size();
+  words.resize(set_words + (static_cast<std::size_t>(total) + 63) / 64, 0);
+  for (std::size_t g = 0; g < case1_feasible.size(); ++g)
+    if (case1_feasible[g]) words[set_words + g / 64] |= std::uint64_t{1} << (g % 64);
   std::vector<long> counts = {proof.own_qps, proof.relaxation_qps, proof.solved, proof.by_subset, proof.by_relaxation};
-  share.merge(verdicts, counts);
-  auto at = verdicts.begin();
-  for (auto& s : sets) {
-    std::copy(at, at + total, s.feasible.begin());
-    at += total;
-  }
-  std::copy(at, at + total, case1_feasible.begin());
+  share.merge(words, counts);
+  for (std::size_t g = 0; g < case1_feasible.size(); ++g) case1_feasible[g] = (words[set_words + g / 64] >> (g % 64)) & 1u;
+  words.resize(set_words);
   proof.own_qps = counts[0];
   proof.relaxation_qps = counts[1];
   proof.solved = counts[2];
@@ -377,7 +373,7 @@ std::vector<Segments> set_channels_if_symmetric(const ChannelSet& set, const std
 
 // Scores of every set from its verdicts, and its hand load at nominal (an LP), in parallel.
 void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, const std::vector<Segments>& candidates,
-                int case1_count, int threads, std::vector<ChannelSet>& sets) {
+                int case1_count, int threads, const SetVerdicts& verdicts, std::vector<ChannelSet>& sets) {
   const StudyResult& h = plan.header;
   const double p0 = h.pitch_deg[static_cast<std::size_t>(h.nominal_index) / h.roll_deg.size()] * kDeg;
   const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
@@ -390,9 +386,10 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
     for (long s = 0; s < n; ++s) {
       ChannelSet& set = sets[static_cast<std::size_t>(s)];
       const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[static_cast<std::size_t>(s)])];
-      set.feasible_count = static_cast<int>(std::count(set.feasible.begin(), set.feasible.end(), std::uint8_t{1}));
+      std::vector<bool> map(verdicts.postures);
+      for (std::size_t g = 0; g < map.size(); ++g) map[g] = verdicts.holds(static_cast<std::size_t>(s), g);
+      set.feasible_count = static_cast<int>(std::count(map.begin(), map.end(), true));
       set.feasible_percent_of_case1 = case1_count > 0 ? 100.0 * set.feasible_count / case1_count : 0.0;
-      const std::vector<bool> map(set.feasible.begin(), set.feasible.end());
       set.extent = feasible_region_extent(h.pitch_deg, h.roll_deg, h.nominal_index, map);
       try {
         set.load_at_nominal = set.extent.nominal_feasible ? solve_posture(model, plan.setup, node.own, p0, r0, ws).max_load : 0.0;
@@ -492,11 +489,12 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
       last_side = side;
     }
     sets[s].channels_per_side = *std::max_element(per_side.begin(), per_side.end());
-    sets[s].feasible.assign(postures, 0);
+    sets[s].search_index = static_cast<int>(s);
   }
-  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, sets, res.case1_feasible, res.proof);
+  res.verdicts.reset(sets.size(), postures);
+  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, res.verdicts, res.case1_feasible, res.proof);
   res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
-  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, sets);
+  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts, sets);
   res.proof.sets = static_cast<long>(sets.size());
   res.proof.postures = static_cast<long>(postures);
   res.proof.verdicts = res.proof.sets * res.proof.postures;

@@ -36,11 +36,27 @@ struct ChannelSet {
   int channels_per_side = 0;  // the most on any side
   int feasible_count = 0;
   double feasible_percent_of_case1 = 0;
-  RegionExtent extent;                 // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
-  double load_at_nominal = 0;          // N; 0 when nominal is not held
-  std::vector<double> objective;       // the weighted sum (one value), or the lexicographic scores in order
-  int reference_case = 0;              // the study case with exactly these channels; 0 if none
-  std::vector<std::uint8_t> feasible;  // per grid index: 1 feasible, 0 not
+  RegionExtent extent;            // flexion, extension, lateral bend held (deg; NaN if nominal is not held)
+  double load_at_nominal = 0;     // N; 0 when nominal is not held
+  std::vector<double> objective;  // the weighted sum (one value), or the lexicographic scores in order
+  int reference_case = 0;         // the study case with exactly these channels; 0 if none
+  int search_index = 0;           // its place in the search's order (SetVerdicts' set index)
+};
+
+// Whether each set holds each grid posture, one bit each: a search's verdicts take sets x
+// postures / 8 bytes. Posture-major, so that the threads walking different postures never write
+// the same word.
+struct SetVerdicts {
+  std::size_t sets = 0, postures = 0, words_per_posture = 0;
+  std::vector<std::uint64_t> words;
+  void reset(std::size_t set_count, std::size_t posture_count) {
+    sets = set_count;
+    postures = posture_count;
+    words_per_posture = (sets + 63) / 64;
+    words.assign(words_per_posture * postures, 0);
+  }
+  bool holds(std::size_t set, std::size_t g) const { return (words[g * words_per_posture + set / 64] >> (set % 64)) & 1u; }
+  void mark_held(std::size_t set, std::size_t g) { words[g * words_per_posture + set / 64] |= std::uint64_t{1} << (set % 64); }
 };
 
 // How the verdicts were reached: every (set, posture) pair is solved or proved.
@@ -59,8 +75,12 @@ struct SelectResult {
   StudyResult header;                                // the grid (no cases solved)
   std::vector<std::vector<std::string>> candidates;  // segment names tied per candidate channel
   std::vector<ChannelSet> ranking;                   // every admissible set, best first (ties: candidate order)
-  int case1_feasible_count = 0;                      // the study's case 1: what feasible % is relative to
-  std::vector<std::uint8_t> case1_feasible;          // its verdicts per grid index
+  SetVerdicts verdicts;                              // by ChannelSet::search_index
+  bool holds(const ChannelSet& set, std::size_t grid_index) const {
+    return verdicts.holds(static_cast<std::size_t>(set.search_index), grid_index);
+  }
+  int case1_feasible_count = 0;              // the study's case 1: what feasible % is relative to
+  std::vector<std::uint8_t> case1_feasible;  // its verdicts per grid index
   // The sets no other set beats on all of feasible postures, load at nominal and forward flexion
   // held while at least equalling it on the others (the Pareto front), as indices into ranking.
   std::vector<int> pareto_front;
@@ -74,14 +94,15 @@ std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& s
 
 // Which grid postures this process walks (those with grid index % count == index), and how the
 // processes' verdicts become everyone's (issue 14, "beyond one machine"): `merge` gets the
-// verdicts of this process's postures as one byte per (set or case 1, posture), 0 where another
-// process walks the posture, and the proof's counts, and must leave in both the combination over
-// every process (bytes: the maximum; counts: the sum), as MPI_Allreduce does. One process
+// verdicts of this process's postures as bits (SetVerdicts' words, then case 1's bits by
+// posture), 0 where another process walks the posture, and the proof's counts, and must leave in
+// both the combination over every process (words: bitwise or; counts: the sum), as
+// MPI_Allreduce does. One process
 // (count 1, no merge) walks every posture. Every process then scores and ranks the same verdicts,
 // so every process holds the same result.
 struct PostureShare {
   int index = 0, count = 1;
-  std::function<void(std::vector<std::uint8_t>& verdicts, std::vector<long>& counts)> merge;
+  std::function<void(std::vector<std::uint64_t>& verdicts, std::vector<long>& counts)> merge;
 };
 
 // Runs the search (threads <= 0: OpenMP's default). InputError naming the study file when it
