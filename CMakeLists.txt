@@ -78,6 +78,7 @@ add_library(trunkfes_engine STATIC
   src/statics/passive_moments.cpp
   src/statics/muscle_analysis.cpp
   src/optimization/qp.cpp
+  src/optimization/recruitment.cpp
   src/optimization/lp.cpp
 )
 target_include_directories(trunkfes_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -237,6 +238,7 @@ if(TRUNKFES_TESTS)
     tests/test_seated_model.cpp
     tests/test_verification.cpp
     tests/test_qp.cpp
+    tests/test_recruitment.cpp
     tests/test_lp.cpp
     tests/test_study.cpp
     tests/test_seated_configuration.cpp

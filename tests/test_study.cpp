@@ -322,7 +322,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"passive = \"lumbosacral_flexion\"", "passive = \"lumbar\"", "unknown passive model 'lumbar'"},
         BadStudy{"hip_flexion = { femur_angle_r = 1, pelvic_pitch = 1 }", "",
                  "hip_flexion: the hip passive model needs the hip flexion angle"},
-        BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"}));
+        BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"},
+        BadStudy{"name = \"reference\"", "name = \"reference\"\ncriterion = \"cubic\"",
+                 "study.criterion: unknown criterion 'cubic' (expected sum_of_squares, sum_of_cubes or min_max)"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();
@@ -489,6 +491,79 @@ TEST(Study, SharesOfEachBlockGatherToTheWholeRun) {
   bad.index = 3;
   bad.count = 3;
   EXPECT_THROW(run_study_streamed(fx().model, plan, 1, {}, {}, 0, bad), InputError);
+}
+
+// Issue 15: the recruitment criteria. On every posture of a coarse grid, cases 8 and 12 are held
+// under each criterion exactly where the min-max LP (GLPK-tested simplex) finds the moments
+// reachable, an independent check of the one feasible set; each criterion's excitations meet the
+// moments and are optimal for it against the others' (the sum of squares is lowest for its own,
+// the sum of cubes for its own, the largest excitation for min-max), and they differ.
+TEST(Study, RecruitmentCriteriaShareFeasibilityAndOptimiseTheirOwn) {
+  StudyDefinition s = fx().study;
+  s.pitch = {-25, 55, 5};
+  s.roll = {0, 20, 5};
+  std::vector<StudyResult> runs;
+  for (auto criterion : {RecruitmentCriterion::SumOfSquares, RecruitmentCriterion::SumOfCubes, RecruitmentCriterion::MinMax}) {
+    s.criterion = criterion;
+    runs.push_back(run_study(fx().model, s, {1, 8, 12}, 2));
+  }
+  SeatedWorkspace ws(fx().model);
+  const SeatedSetup setup = make_study_setup(fx().model, s);
+  long held = 0, differ = 0;
+  for (std::size_t c = 1; c < 3; ++c) {
+    const Case& k = runs[0].cases[c].c;
+    for (std::size_t g = 0; g < runs[0].cases[c].grid.size(); ++g) {
+      const PostureSolution& sq = runs[0].cases[c].grid[g];
+      const PostureSolution& cu = runs[1].cases[c].grid[g];
+      const PostureSolution& mm = runs[2].cases[c].grid[g];
+      ASSERT_EQ(cu.feasible, sq.feasible) << g;
+      ASSERT_EQ(mm.feasible, sq.feasible) << g;
+      // The LP alone on the same moments.
+      PostureSolution ev;
+      evaluate_seated_posture(fx().model, setup, sq.trunk_pitch, sq.trunk_roll, ws, ev);
+      build_channel_qp(k, ws.capacity, ws.channel_qp);
+      const ChannelQp& qp = ws.channel_qp;
+      ASSERT_FALSE(qp.used.empty());
+      const MinMaxResult lp = solve_min_max(qp.D, qp.A, ev.required_moment, ws.min_max_lp, ws.qp);
+      ASSERT_EQ(lp.solved, sq.feasible) << k.id << " at grid index " << g;
+      if (!sq.feasible) continue;
+      ++held;
+      Eigen::VectorXd w(static_cast<Eigen::Index>(qp.used.size()));
+      auto used = [&](const PostureSolution& p) {
+        Eigen::VectorXd u(w.size());
+        for (std::size_t j = 0; j < qp.used.size(); ++j) u[static_cast<Eigen::Index>(j)] = p.excitation[qp.used[j]];
+        return u;
+      };
+      for (std::size_t j = 0; j < qp.used.size(); ++j) {
+        double sum = 0;
+        for (int i : k.channels[static_cast<std::size_t>(qp.used[j])].muscles)
+          sum += std::pow(0.5 * ws.capacity.weight[static_cast<std::size_t>(i)], 1.5);
+        w[static_cast<Eigen::Index>(j)] = sum;
+      }
+      const Eigen::VectorXd usq = used(sq), ucu = used(cu), umm = used(mm);
+      for (const Eigen::VectorXd* u : {&usq, &ucu, &umm})
+        EXPECT_LE((qp.A * *u - ev.required_moment).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, ev.required_moment.norm()));
+      auto squares = [&](const Eigen::VectorXd& u) { return 0.5 * u.dot(qp.D.cwiseProduct(u)); };
+      auto cubes = [&](const Eigen::VectorXd& u) { return (w.array() * u.array().cube()).sum(); };
+      const double tol = 1e-9;
+      EXPECT_LE(squares(usq), squares(ucu) * (1 + tol) + 1e-15) << g;
+      EXPECT_LE(squares(usq), squares(umm) * (1 + tol) + 1e-15) << g;
+      EXPECT_LE(cubes(ucu), cubes(usq) * (1 + tol) + 1e-15) << g;
+      EXPECT_LE(cubes(ucu), cubes(umm) * (1 + tol) + 1e-15) << g;
+      EXPECT_LE(umm.maxCoeff(), usq.maxCoeff() * (1 + 1e-7) + 1e-12) << g;
+      EXPECT_LE(umm.maxCoeff(), ucu.maxCoeff() * (1 + 1e-7) + 1e-12) << g;
+      EXPECT_NEAR(cu.objective, cubes(ucu), 1e-12 * std::max(1.0, cubes(ucu)));
+      EXPECT_NEAR(mm.objective, umm.maxCoeff(), 1e-15);
+      differ += (ucu - usq).lpNorm<Eigen::Infinity>() > 1e-3;
+    }
+  }
+  EXPECT_GT(held, 50);
+  EXPECT_GT(differ, held / 2);  // the criteria choose differently where they can
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(runs[1].cases[c].feasible_count, runs[0].cases[c].feasible_count);
+    EXPECT_EQ(runs[2].cases[c].feasible_count, runs[0].cases[c].feasible_count);
+    EXPECT_EQ(runs[1].cases[c].load_at_nominal, runs[0].cases[c].load_at_nominal);  // the load LP: feasibility only
+  }
 }
 
 // Same inputs, same numbers, whatever the thread count; summaries consistent with the grid.

@@ -6,20 +6,22 @@
 
 namespace trunkfes {
 namespace {
+// The objective sum_i D_i x_i^2 / 2 (cubic false) or sum_i D_i x_i^3 (cubic true).
 struct IpoptData {
   const Eigen::VectorXd* D;
   const Eigen::MatrixXd* A;
+  bool cubic = false;
 };
 
 Bool f_cb(Index n, Number* x, Bool, Number* obj, UserDataPtr u) {
   const auto* d = static_cast<IpoptData*>(u);
   *obj = 0;
-  for (Index i = 0; i < n; ++i) *obj += 0.5 * (*d->D)[i] * x[i] * x[i];
+  for (Index i = 0; i < n; ++i) *obj += d->cubic ? (*d->D)[i] * x[i] * x[i] * x[i] : 0.5 * (*d->D)[i] * x[i] * x[i];
   return true;
 }
 Bool grad_cb(Index n, Number* x, Bool, Number* g, UserDataPtr u) {
   const auto* d = static_cast<IpoptData*>(u);
-  for (Index i = 0; i < n; ++i) g[i] = (*d->D)[i] * x[i];
+  for (Index i = 0; i < n; ++i) g[i] = d->cubic ? 3.0 * (*d->D)[i] * x[i] * x[i] : (*d->D)[i] * x[i];
   return true;
 }
 Bool g_cb(Index n, Number* x, Bool, Index m, Number* g, UserDataPtr u) {
@@ -44,12 +46,12 @@ Bool jac_cb(Index n, Number*, Bool, Index m, Index, Index* rows, Index* cols, Nu
     }
   return true;
 }
-Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols, Number* values,
+Bool h_cb(Index n, Number* x, Bool, Number sigma, Index, Number*, Bool, Index, Index* rows, Index* cols, Number* values,
           UserDataPtr u) {
   const auto* d = static_cast<IpoptData*>(u);
   for (Index i = 0; i < n; ++i) {
     if (values)
-      values[i] = sigma * (*d->D)[i];
+      values[i] = sigma * (d->cubic ? 6.0 * (*d->D)[i] * x[i] : (*d->D)[i]);
     else
       rows[i] = cols[i] = i;
   }
@@ -58,7 +60,9 @@ Bool h_cb(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, Ind
 
 }  // namespace
 
-IpoptQpResult solve_qp_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+namespace {
+
+IpoptQpResult solve_with_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, bool cubic) {
   const Index n = static_cast<Index>(D.size()), m = static_cast<Index>(A.rows());
   std::vector<Number> xl(n, 0.0), xu(n, 1.0), gl(b.data(), b.data() + m), gu(b.data(), b.data() + m);
   IpoptProblem p =
@@ -67,16 +71,26 @@ IpoptQpResult solve_qp_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& A,
   AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-12);
   AddIpoptIntOption(p, const_cast<char*>("max_iter"), 3000);
   AddIpoptStrOption(p, const_cast<char*>("sb"), const_cast<char*>("yes"));
-  AddIpoptStrOption(p, const_cast<char*>("hessian_constant"), const_cast<char*>("yes"));
+  if (!cubic) AddIpoptStrOption(p, const_cast<char*>("hessian_constant"), const_cast<char*>("yes"));
   AddIpoptNumOption(p, const_cast<char*>("constr_viol_tol"), 1e-10);
   AddIpoptNumOption(p, const_cast<char*>("bound_relax_factor"), 0.0);  // exact bounds
   IpoptQpResult r;
   r.u = Eigen::VectorXd::Constant(n, 0.5);
-  IpoptData data{&D, &A};
+  IpoptData data{&D, &A, cubic};
   r.status = IpoptSolve(p, r.u.data(), nullptr, &r.objective, nullptr, nullptr, nullptr, &data);
   r.solved = r.status == Solve_Succeeded || r.status == Solved_To_Acceptable_Level;
   FreeIpoptProblem(p);
   return r;
+}
+
+}  // namespace
+
+IpoptQpResult solve_qp_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  return solve_with_ipopt(D, A, b, false);
+}
+
+IpoptQpResult solve_sum_of_cubes_ipopt(const Eigen::VectorXd& w, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  return solve_with_ipopt(w, A, b, true);
 }
 
 }  // namespace trunkfes

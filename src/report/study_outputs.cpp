@@ -145,6 +145,7 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   summary["study"] = res.definition.name;
   summary["program"] = std::string("trunkfes ") + TRUNKFES_VERSION;
   summary["model"] = model.name;
+  summary["criterion"] = kRecruitmentCriterionNames[static_cast<int>(res.definition.criterion)];
   summary["grid"] = {{"pitch_deg", res.pitch_deg}, {"roll_deg", res.roll_deg}};
   auto jnum = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   for (const CaseResult& c : res.cases) {

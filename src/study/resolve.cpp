@@ -91,7 +91,9 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
 
 SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
   try {
-    return make_seated_setup(model, study.seated, study.subject);
+    SeatedSetup setup = make_seated_setup(model, study.seated, study.subject);
+    setup.criterion = study.criterion;
+    return setup;
   } catch (const InputError& e) {
     throw InputError(study.file + ": [seated]: " + e.what());
   }

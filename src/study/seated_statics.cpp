@@ -1,5 +1,7 @@
 #include <trunkfes/study/seated_statics.hpp>
 
+#include <trunkfes/optimization/recruitment.hpp>
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -353,9 +355,46 @@ PostureSolution solve_posture(const Model& model, const SeatedSetup& s, const Ca
 
 namespace {
 
-// The case's QP at the evaluated posture, solved into ws.qp_result (Optimal: feasible); checked
-// against feasible_solution_error before anything reads it.
-void solve_case_qp(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws) {
+std::string where(const Case& c, const PostureSolution& evaluated) {
+  std::ostringstream os;
+  os << "case " << c.id << " at trunk pitch " << degrees_of(evaluated.trunk_pitch) << " deg, roll "
+     << degrees_of(evaluated.trunk_roll) << " deg";
+  return os.str();
+}
+
+// A criterion other than the QP's sum of squares, on a posture the QP holds: its excitations and
+// objective replace the QP's in ws.qp_result (the same feasible set: recruitment.hpp).
+void apply_criterion(RecruitmentCriterion criterion, const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws) {
+  const ChannelQp& qp = ws.channel_qp;
+  QpResult& r = ws.qp_result;
+  if (criterion == RecruitmentCriterion::SumOfCubes) {
+    // w_k: sum over the channel's muscles of (F/Fmax)^3 at full stimulation (weight = 2 (F/Fmax)^2).
+    Eigen::VectorXd& w = ws.criterion_weight;
+    w.resize(qp.D.size());
+    for (std::size_t k = 0; k < qp.used.size(); ++k) {
+      double sum = 0.0;
+      for (int i : c.channels[static_cast<std::size_t>(qp.used[k])].muscles)
+        sum += std::pow(0.5 * ws.capacity.weight[static_cast<std::size_t>(i)], 1.5);
+      w[static_cast<Eigen::Index>(k)] = sum;
+    }
+    const CubicResult cubic = solve_sum_of_cubes(w, qp.A, evaluated.required_moment, r.u);
+    if (!cubic.certified)
+      throw SolverError("internal error: " + where(c, evaluated) + ": the sum-of-cubes solve reached no optimality certificate");
+    r.u = cubic.u;
+    r.objective = cubic.objective;
+  } else {
+    const MinMaxResult mm = solve_min_max(qp.D, qp.A, evaluated.required_moment, ws.min_max_lp, ws.qp);
+    if (!mm.solved) throw SolverError("internal error: " + where(c, evaluated) + ": the min-max LP found no solution");
+    r.u = mm.u;
+    r.objective = mm.max_excitation;
+  }
+}
+
+// The case's QP at the evaluated posture, solved into ws.qp_result (Optimal: feasible), and
+// under another criterion that criterion's solution; checked against feasible_solution_error
+// before anything reads it.
+void solve_case_qp(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws,
+                   RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares) {
   const Eigen::VectorXd& required_moment = evaluated.required_moment;
   ChannelQp& qp = ws.channel_qp;
   build_channel_qp(c, ws.capacity, qp);
@@ -372,12 +411,9 @@ void solve_case_qp(const Case& c, const PostureSolution& evaluated, SeatedWorksp
   }
   solve_qp(qp.D, qp.A, required_moment, ws.qp, r);
   if (r.status != QpStatus::Optimal) return;
-  if (const std::string why = feasible_solution_error(qp.A, r.u, required_moment); !why.empty()) {
-    std::ostringstream os;
-    os << "internal error: case " << c.id << " at trunk pitch " << degrees_of(evaluated.trunk_pitch) << " deg, roll "
-       << degrees_of(evaluated.trunk_roll) << " deg: the QP reported a solution that " << why;
-    throw SolverError(os.str());
-  }
+  if (criterion != RecruitmentCriterion::SumOfSquares) apply_criterion(criterion, c, evaluated, ws);
+  if (const std::string why = feasible_solution_error(qp.A, r.u, required_moment); !why.empty())
+    throw SolverError("internal error: " + where(c, evaluated) + ": the solver reported a solution that " + why);
 }
 
 }  // namespace
@@ -397,7 +433,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   const std::vector<int>& used = qp.used;
   const Eigen::MatrixXd& A = qp.A;
   const QpResult& r = ws.qp_result;
-  solve_case_qp(c, sol, ws);
+  solve_case_qp(c, sol, ws, s.criterion);
   const bool with_load = load == HandLoad::Maximize && !used.empty();  // no channel to hold a load with
   // Every case result is set here, so that a PostureSolution reused from an earlier solve (of a
   // posture evaluated again) keeps nothing of it.

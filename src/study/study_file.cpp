@@ -118,11 +118,18 @@ class Reader {
   std::string file_;
 };
 
-// [study]: name, model (relative to the study file), sides.
+// [study]: name, model (relative to the study file), sides, recruitment criterion.
 void read_study_section(const Reader& R, const toml::table& doc, const std::string& path, StudyDefinition& s) {
   const toml::table& study = R.table(doc, "study", "");
-  R.known_keys(study, "study", {"name", "model", "sides"});
+  R.known_keys(study, "study", {"name", "model", "sides", "criterion"});
   s.name = R.string(study, "name", "study.", std::string("study"));
+  if (const toml::node* c = study.get("criterion")) {
+    const std::string name = R.string(study, "criterion", "study.");
+    const auto* at = std::find(std::begin(kRecruitmentCriterionNames), std::end(kRecruitmentCriterionNames), name);
+    if (at == std::end(kRecruitmentCriterionNames))
+      R.fail(c, "study.criterion", "unknown criterion '" + name + "' (expected sum_of_squares, sum_of_cubes or min_max)");
+    s.criterion = static_cast<RecruitmentCriterion>(at - std::begin(kRecruitmentCriterionNames));
+  }
   if (study.get("sides")) {
     s.sides = R.strings(study.get("sides"), "study.sides");
     if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");

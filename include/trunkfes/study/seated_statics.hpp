@@ -11,6 +11,7 @@
 
 #include <trunkfes/optimization/lp.hpp>
 #include <trunkfes/optimization/qp.hpp>
+#include <trunkfes/optimization/recruitment.hpp>
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
@@ -80,6 +81,10 @@ struct SeatedSetup {
     double sign[3];
   };
   std::vector<Level> coupled_levels;
+  // How the excitations of a held posture are chosen ([study] criterion): the QP's sum of squared
+  // muscle stresses (SPEC), or the sum of cubes or min-max (recruitment.hpp). Feasibility is the
+  // same under each.
+  RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares;
   SubjectSettings subject;
 };
 
@@ -160,9 +165,11 @@ struct SeatedWorkspace {
   QpWorkspace qp;
   QpResult qp_result;  // scratch of solve_evaluated_posture (its answer is copied into the PostureSolution)
   ChannelQp channel_qp;
-  MuscleCapacity capacity;  // every muscle's, at the posture evaluated (evaluate_seated_posture)
-  Eigen::VectorXd gravity;  // seated_gravity_joint_level at the posture evaluated
-  HandLoadLp hand_load;     // scratch of HandLoad::Maximize
+  MuscleCapacity capacity;           // every muscle's, at the posture evaluated (evaluate_seated_posture)
+  Eigen::VectorXd gravity;           // seated_gravity_joint_level at the posture evaluated
+  HandLoadLp hand_load;              // scratch of HandLoad::Maximize
+  Eigen::VectorXd criterion_weight;  // scratch of the sum-of-cubes criterion
+  LpWorkspace min_max_lp;            // scratch of the min-max criterion
   explicit SeatedWorkspace(const Model& m) : pose(make_pose_workspace(m)) {}
 };
 

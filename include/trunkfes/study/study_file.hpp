@@ -5,7 +5,9 @@
 #pragma once
 #include <map>
 #include <string>
+
 #include <vector>
+#include <trunkfes/optimization/recruitment.hpp>
 
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/study/seated_statics.hpp>
@@ -59,6 +61,8 @@ struct StudyDefinition {
   SeatedSetupSettings seated;  // [seated]: how a posture maps to the model, and the equilibrium DOFs
   GridAxis pitch, roll;
   std::vector<std::string> sides = {"r", "l"};  // [study] sides: each segment is one channel per side
+  // [study] criterion: "sum_of_squares" (SPEC's, the default), "sum_of_cubes" or "min_max"
+  RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares;
   // segment -> muscle names or patterns ("*" any characters; "{side}" becomes each side)
   std::map<std::string, std::vector<std::string>> segments;
   std::vector<std::string> segment_order;
