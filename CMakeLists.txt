@@ -140,6 +140,7 @@ add_library(trunkfes_report STATIC
   src/report/study_outputs.cpp
   src/report/interactive_report.cpp
   src/report/select_outputs.cpp
+  src/report/criteria_outputs.cpp
   src/verification/verification.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)

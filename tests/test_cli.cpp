@@ -335,6 +335,63 @@ TEST(Cli, SelectWritesTheRanking) {
   std::filesystem::remove_all(with_study);
 }
 
+// Issue 15: [outputs] compare_criteria solves the excitation-map cases under the other criteria:
+// criteria.csv holds every case and criterion, each criterion's excitations measured by all three
+// (each lowest by its own measure), the same postures held; the figures and a report section.
+TEST(Cli, StudyComparesRecruitmentCriteria) {
+  const auto dir = fresh_dir("criteria");
+  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 5 }");
+  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 5 }");
+  text.replace(text.find("../models/"), 10, std::string(TRUNKFES_SOURCE_DIR) + "/models/");
+  const std::string listed = "compare_criteria = [\"sum_of_cubes\", \"min_max\"]";  // the reference's own, reordered
+  text.replace(text.find(listed), listed.size(), "compare_criteria = [\"min_max\", \"sum_of_cubes\"]");
+  const auto study = fresh_dir("criteria_study").string() + ".toml";
+  std::ofstream(study) << text;
+  const CliResult r = run("study " + study + " --cases 1,8,12 --threads 2 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream csv(slurp(dir / "criteria" / "criteria.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("case,criterion,held_postures,mean_sum_squared_stress,mean_sum_cubed_stress,mean_max_excitation,", 0), 0u);
+  std::map<std::pair<int, std::string>, std::vector<double>> rows;
+  while (std::getline(csv, line)) {
+    std::istringstream in(line);
+    std::string id, criterion, cell;
+    std::getline(in, id, ',');
+    std::getline(in, criterion, ',');
+    std::vector<double> v;
+    while (std::getline(in, cell, ',')) v.push_back(std::stod(cell));
+    rows[{std::stoi(id), criterion}] = v;
+  }
+  ASSERT_EQ(rows.size(), 6u);  // cases 8 and 12 (case 1 is not an excitation case), three criteria
+  for (int id : {8, 12}) {
+    const auto& sq = rows.at({id, "sum_of_squares"});
+    const auto& cu = rows.at({id, "sum_of_cubes"});
+    const auto& mm = rows.at({id, "min_max"});
+    EXPECT_EQ(sq[0], cu[0]);  // held postures
+    EXPECT_EQ(sq[0], mm[0]);
+    EXPECT_GT(sq[0], 0);
+    EXPECT_LE(sq[1], cu[1] * (1 + 1e-9));  // each criterion lowest by its own measure
+    EXPECT_LE(sq[1], mm[1] * (1 + 1e-9));
+    EXPECT_LE(cu[2], sq[2] * (1 + 1e-9));
+    EXPECT_LE(cu[2], mm[2] * (1 + 1e-9));
+    EXPECT_LE(mm[3], sq[3] * (1 + 1e-7));
+    EXPECT_LE(mm[3], cu[3] * (1 + 1e-7));
+    EXPECT_EQ(sq[5], 0.0);  // the study's own criterion against itself
+    EXPECT_GT(cu[5], 0.0);
+  }
+  for (const char* f : {"case_08_ES_r.png", "case_08_ES_r.svg", "case_08_ES_r_difference.png", "case_12_QL_l.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "criteria" / f)) << f;
+  const std::string report = slurp(dir / "index.html");
+  EXPECT_NE(report.find("<section id=\"criteria\">"), std::string::npos);
+  EXPECT_NE(report.find("src=\"criteria/case_08_ES_r_difference.png\""), std::string::npos);
+  const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+  EXPECT_EQ(summary["criterion"], "sum_of_squares");
+  std::filesystem::remove(study);
+  std::filesystem::remove_all(dir);
+}
+
 // Issue 13: a case that does not hold the nominal posture has no range from it: the printed
 // table says "-" and why, not "nan".
 TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {

@@ -324,7 +324,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "hip_flexion: the hip passive model needs the hip flexion angle"},
         BadStudy{"name = \"L5S1_lateral_bend\"", "name = \"L5S1_flexion\"", "duplicate equilibrium DOF name"},
         BadStudy{"name = \"reference\"", "name = \"reference\"\ncriterion = \"cubic\"",
-                 "study.criterion: unknown criterion 'cubic' (expected sum_of_squares, sum_of_cubes or min_max)"}));
+                 "study.criterion: unknown criterion 'cubic' (expected sum_of_squares, sum_of_cubes or min_max)"},
+        BadStudy{"compare_criteria = [\"sum_of_cubes\", \"min_max\"]", "compare_criteria = [\"min_max\", \"min_max\"]",
+                 "outputs.compare_criteria: a criterion listed twice"},
+        BadStudy{"compare_criteria = [\"sum_of_cubes\", \"min_max\"]", "compare_criteria = [\"minmax\"]",
+                 "outputs.compare_criteria: unknown criterion 'minmax'"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

@@ -160,6 +160,7 @@ void add_study(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     StudyResult r;
     std::optional<SelectResult> selection;
+    std::optional<std::vector<CriterionRun>> criteria;
     double seconds = 0;
     try {
       PostureBlockSink sink;
@@ -175,6 +176,13 @@ void add_study(CLI::App& app) {
           0, block_share());
       seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (o->select) selection = run_select(model, study, o->threads, posture_share());
+      // The excitation-map cases under the other criteria: small (process 0, which writes them).
+      if (!study.compare_criteria.empty() && group.rank == 0) {
+        std::vector<int> compared;  // the excitation-map cases this run solves
+        for (const auto& c : r.cases)
+          if (std::find(maps.begin(), maps.end(), c.c.id) != maps.end()) compared.push_back(c.c.id);
+        criteria = run_criteria_comparison(model, study, compared, o->threads);
+      }
     } catch (const std::exception& e) {
       if (group.size > 1) {  // the others may be waiting for this process's solutions
         std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
@@ -184,7 +192,7 @@ void add_study(CLI::App& app) {
     }
     const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
     if (group.rank != 0) return;
-    writer->finish(r, text.str(), selection ? &*selection : nullptr);
+    writer->finish(r, text.str(), {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr});
     folder->commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s";

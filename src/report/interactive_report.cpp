@@ -11,6 +11,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/report/criteria_outputs.hpp>
 #include <trunkfes/report/report_assets.hpp>
 #include <trunkfes/report/select_outputs.hpp>
 
@@ -204,7 +205,8 @@ void selection_section(std::ostringstream& h, const StudyResult& res, const Sele
 }
 
 std::string index_html(const StudyResult& res, const Model& model, const std::filesystem::path& dir,
-                       const std::vector<int>& excitation_cases, const SelectResult* selection) {
+                       const std::vector<int>& excitation_cases, const StudyExtras& extras) {
+  const SelectResult* selection = extras.selection;
   std::ostringstream h;
   const std::string name = html_escape(res.definition.name);
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trunkfes: " << name
@@ -217,6 +219,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "<nav><a href=\"#cases-section\">Cases</a> · <a href=\"#explore\">Explore the maps</a> · <a href=\"#goals\">Which "
        "set for which goal</a> · "
     << (selection || res.definition.select.present ? "<a href=\"#select\">The best channel set</a> · " : "")
+    << (extras.criteria ? "<a href=\"#criteria\">Recruitment criteria</a> · " : "")
     << "<a href=\"#glossary\">Segments and signs</a> · <a href=\"#figures\">Figures</a></nav>\n"
        "<noscript><p class=\"note\">The interactive maps need JavaScript; the table and the figures below do not.</p>"
        "</noscript>\n";
@@ -235,6 +238,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
   h << "<section id=\"goals\"><h2>Which set for which goal</h2>\n<div id=\"goal-controls\"></div>\n<div "
        "id=\"goal-chart\"></div></section>\n";
   selection_section(h, res, selection);
+  if (extras.criteria) h << criteria_section_html(*extras.criteria, model);
   glossary_section(h, res);
   figures_section(h, res, excitation_cases);
   h << "<script src=\"report/report.js\"></script>\n<script src=\"report/study.js\"></script>\n</body></html>\n";
@@ -252,7 +256,7 @@ std::string html_escape(const std::string& s) {
 
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
-                              const SelectResult* selection) {
+                              const StudyExtras& extras) {
   const std::filesystem::path report = dir / "report";
   std::error_code ec;
   std::filesystem::create_directories(report, ec);
@@ -270,7 +274,7 @@ void write_interactive_report(const StudyResult& res, const Model& model, const 
                           "trunkfesCaseTable(" + std::to_string(c.c.id) + ", " + nlohmann::json(table).dump() + ");\n");
   }
   write_file_atomically(report / "study.js", study_data_script(res, model, mirror, dir, excitation_cases));
-  write_file_atomically(dir / "index.html", index_html(res, model, dir, excitation_cases, selection));
+  write_file_atomically(dir / "index.html", index_html(res, model, dir, excitation_cases, extras));
 }
 
 }  // namespace trunkfes

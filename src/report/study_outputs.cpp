@@ -12,6 +12,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/report/criteria_outputs.hpp>
 #include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 #include <trunkfes/report/report_assets.hpp>
@@ -359,7 +360,8 @@ void write_controls_file(const std::filesystem::path& path, const std::string& n
 
 }  // namespace
 
-void StudyWriter::finish(const StudyResult& res, const std::string& study_text, const SelectResult* selection) {
+void StudyWriter::finish(const StudyResult& res, const std::string& study_text, const StudyExtras& extras) {
+  const SelectResult* selection = extras.selection;
   const bool figures = res.definition.figures;
   const std::size_t per_case = header_.pitch_deg.size() * header_.roll_deg.size();
   for (auto& fp : cases_) {
@@ -385,6 +387,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
     if (ec) throw OutputError(select_dir.string() + ": cannot create the folder (" + ec.message() + ")");
     write_select_outputs(*selection, model_, select_dir, study_text);
   }
+  if (extras.criteria) write_criteria_outputs(*extras.criteria, model_, dir_);
   if (figures) {
     // The figures read each case's maps back from its scratch file, one case at a time.
     auto maps_of = [&](std::size_t ci) {
@@ -406,7 +409,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
       return maps;
     };
     write_study_figures(res, dir_, excitation_cases_, maps_of);
-    write_interactive_report(res, model_, mirror_, dir_, excitation_cases_, selection);
+    write_interactive_report(res, model_, mirror_, dir_, excitation_cases_, extras);
   }
   for (auto& f : cases_) std::filesystem::remove(f->maps_path);
 }

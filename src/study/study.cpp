@@ -461,4 +461,22 @@ std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, 
   return u;
 }
 
+std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyDefinition& study,
+                                                  const std::vector<int>& case_ids, int threads) {
+  std::vector<RecruitmentCriterion> criteria = {study.criterion};
+  for (RecruitmentCriterion c : study.compare_criteria)
+    if (c != study.criterion) criteria.push_back(c);
+  std::vector<CriterionRun> runs;
+  for (RecruitmentCriterion c : criteria) {
+    StudyDefinition under = study;
+    under.criterion = c;
+    StudyResult r = run_study(model, under, case_ids, threads);
+    std::erase_if(r.cases, [&](const CaseResult& cr) {  // case 1 runs with any study; kept only when asked for
+      return std::find(case_ids.begin(), case_ids.end(), cr.c.id) == case_ids.end();
+    });
+    runs.push_back({c, std::move(r)});
+  }
+  return runs;
+}
+
 }  // namespace trunkfes

@@ -118,18 +118,24 @@ class Reader {
   std::string file_;
 };
 
+// A recruitment criterion's name at `n` (key: what the message calls it).
+RecruitmentCriterion criterion_named(const Reader& R, const toml::node* n, const std::string& key) {
+  const auto name = n->value<std::string>();
+  const auto* at = name ? std::find(std::begin(kRecruitmentCriterionNames), std::end(kRecruitmentCriterionNames), *name)
+                        : std::end(kRecruitmentCriterionNames);
+  if (at == std::end(kRecruitmentCriterionNames))
+    R.fail(n, key,
+           (name ? "unknown criterion '" + *name + "'" : std::string("expected a string")) +
+               " (expected sum_of_squares, sum_of_cubes or min_max)");
+  return static_cast<RecruitmentCriterion>(at - std::begin(kRecruitmentCriterionNames));
+}
+
 // [study]: name, model (relative to the study file), sides, recruitment criterion.
 void read_study_section(const Reader& R, const toml::table& doc, const std::string& path, StudyDefinition& s) {
   const toml::table& study = R.table(doc, "study", "");
   R.known_keys(study, "study", {"name", "model", "sides", "criterion"});
   s.name = R.string(study, "name", "study.", std::string("study"));
-  if (const toml::node* c = study.get("criterion")) {
-    const std::string name = R.string(study, "criterion", "study.");
-    const auto* at = std::find(std::begin(kRecruitmentCriterionNames), std::end(kRecruitmentCriterionNames), name);
-    if (at == std::end(kRecruitmentCriterionNames))
-      R.fail(c, "study.criterion", "unknown criterion '" + name + "' (expected sum_of_squares, sum_of_cubes or min_max)");
-    s.criterion = static_cast<RecruitmentCriterion>(at - std::begin(kRecruitmentCriterionNames));
-  }
+  if (const toml::node* c = study.get("criterion")) s.criterion = criterion_named(R, c, "study.criterion");
   if (study.get("sides")) {
     s.sides = R.strings(study.get("sides"), "study.sides");
     if (s.sides.empty()) R.fail(study.get("sides"), "study.sides", "needs at least one side");
@@ -261,12 +267,22 @@ void read_cases(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   }
 }
 
-// [outputs]: figures on or off, the cases whose excitation maps are drawn (ids of read cases).
+// [outputs]: figures on or off, the cases whose excitation maps are drawn (ids of read cases), the
+// criteria those cases are also solved under.
 void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   if (const toml::node* out = doc.get("outputs")) {
     if (!out->is_table()) R.fail(out, "outputs", "expected a table");
     const toml::table& t = *out->as_table();
-    R.known_keys(t, "outputs", {"excitation_maps", "figures"});
+    R.known_keys(t, "outputs", {"excitation_maps", "figures", "compare_criteria"});
+    if (const toml::node* c = t.get("compare_criteria")) {
+      if (!c->is_array()) R.fail(c, "outputs.compare_criteria", "expected an array of criterion names");
+      for (const auto& n : *c->as_array()) {
+        const RecruitmentCriterion k = criterion_named(R, &n, "outputs.compare_criteria");
+        if (std::find(s.compare_criteria.begin(), s.compare_criteria.end(), k) != s.compare_criteria.end())
+          R.fail(&n, "outputs.compare_criteria", "a criterion listed twice");
+        s.compare_criteria.push_back(k);
+      }
+    }
     if (const toml::node* f = t.get("figures")) {
       if (!f->is_boolean()) R.fail(f, "outputs.figures", "expected true or false");
       s.figures = *f->value<bool>();

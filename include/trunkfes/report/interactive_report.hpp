@@ -30,11 +30,17 @@ std::string html_escape(const std::string& s);
 std::string case_file_stem(int id);
 
 // Writes index.html and report/ into `dir`, which already holds the case tables (case_NN.csv),
-// .sto files and figures of `res`; throws OutputError naming the file when a write fails. With
-// `selection` (the channel-set search, its folder written as dir/select), the page has a section
-// on it (select_summary_html); without, and with a [select] in the study, it says how to run it.
+// .sto files and figures of `res`; throws OutputError naming the file when a write fails.
+// With `extras.selection` (the channel-set search, its folder written as dir/select), the page
+// has a section on it (select_summary_html); without, and with a [select] in the study, it says
+// how to run it. With `extras.criteria` (written as dir/criteria), a section on the recruitment
+// criteria side by side (criteria_section_html).
+struct StudyExtras {
+  const SelectResult* selection = nullptr;
+  const std::vector<CriterionRun>* criteria = nullptr;
+};
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
-                              const SelectResult* selection = nullptr);
+                              const StudyExtras& extras = {});
 
 }  // namespace trunkfes

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
@@ -32,9 +33,10 @@ class StudyWriter {
   void append(long first, const std::vector<std::vector<PostureSolution>>& block);
   // The summaries, study.toml and the .sto files; then, when the study asks for figures
   // (result.definition.figures, [outputs] figures), every figure and index.html. With
-  // `selection` (the study's channel-set search), its folder as select/ (write_select_outputs)
-  // and a section of index.html on it.
-  void finish(const StudyResult& result, const std::string& study_file_text, const SelectResult* selection = nullptr);
+  // `extras.selection` (the study's channel-set search), its folder as select/
+  // (write_select_outputs), with `extras.criteria` (run_criteria_comparison) criteria/
+  // (write_criteria_outputs), and a section of index.html on each.
+  void finish(const StudyResult& result, const std::string& study_file_text, const StudyExtras& extras = {});
 
  private:
   struct CaseFiles;

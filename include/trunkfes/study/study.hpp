@@ -93,6 +93,16 @@ double measure_seconds_per_posture(const Model& model, const StudyPlan& plan, in
 // summaries' bits.
 double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long block_postures = 0);
 
+// Issue 15: cases solved under each recruitment criterion, to set side by side: the study's own
+// criterion first, then each of [outputs] compare_criteria (the study's own skipped). Each result
+// keeps its grids (run_study); feasibility is the same in all (recruitment.hpp).
+struct CriterionRun {
+  RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares;
+  StudyResult result;
+};
+std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyDefinition& study,
+                                                  const std::vector<int>& case_ids, int threads);
+
 // Runs the listed cases (all when empty), keeping every posture's solution in CaseResult::grid.
 // `progress(done, total)` is called after each block; threads <= 0 uses OpenMP's default.
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,

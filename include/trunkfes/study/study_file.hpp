@@ -70,6 +70,9 @@ struct StudyDefinition {
   // [outputs]
   std::vector<int> excitation_map_cases = {8, 12};  // cases whose channel excitation maps are drawn
   bool figures = true;                              // PNG/SVG figures and index.html
+  // The criteria the excitation-map cases are also solved under, set beside the study's own
+  // (issue 15): criteria.csv, side-by-side and difference maps, a section of the report.
+  std::vector<RecruitmentCriterion> compare_criteria;
   SelectDefinition select;
 };
 
