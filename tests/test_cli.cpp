@@ -280,15 +280,22 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   std::filesystem::remove_all(dir);
 }
 
+// The reference study on a 5-degree grid (85 postures), its model path made absolute: the text of
+// a study file to write anywhere.
+std::string coarse_reference_text() {
+  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 5 }");
+  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 5 }");
+  text.replace(text.find("../models/"), 10, std::string(TRUNKFES_SOURCE_DIR) + "/models/");
+  return text;
+}
+
 // `select` writes its ranking, with the proof and where the study's cases rank; `study --select`
 // writes the same search into its select/ and a section of its report on it; a study file
 // without [select] is refused by both.
 TEST(Cli, SelectWritesTheRanking) {
   const auto dir = fresh_dir("select");
-  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
-  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 5 }");
-  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 5 }");
-  text.replace(text.find("../models/"), 10, std::string(TRUNKFES_SOURCE_DIR) + "/models/");
+  std::string text = coarse_reference_text();
   const auto study = fresh_dir("select_study").string() + ".toml";
   std::ofstream(study) << text;
   const CliResult r = run("select " + study + " --threads 2 -o " + dir.string());
@@ -340,10 +347,7 @@ TEST(Cli, SelectWritesTheRanking) {
 // (each lowest by its own measure), the same postures held; the figures and a report section.
 TEST(Cli, StudyComparesRecruitmentCriteria) {
   const auto dir = fresh_dir("criteria");
-  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
-  text.replace(text.find("pitch_deg = { from = -25, to = 55, step = 1 }"), 45, "pitch_deg = { from = -25, to = 55, step = 5 }");
-  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 1 }"), 42, "roll_deg = { from = 0, to = 20, step = 5 }");
-  text.replace(text.find("../models/"), 10, std::string(TRUNKFES_SOURCE_DIR) + "/models/");
+  std::string text = coarse_reference_text();
   const std::string listed = "compare_criteria = [\"sum_of_cubes\", \"min_max\"]";  // the reference's own, reordered
   text.replace(text.find(listed), listed.size(), "compare_criteria = [\"min_max\", \"sum_of_cubes\"]");
   const auto study = fresh_dir("criteria_study").string() + ".toml";

@@ -15,13 +15,8 @@ namespace {
 
 const char* name_of(RecruitmentCriterion c) { return kRecruitmentCriterionNames[static_cast<int>(c)]; }
 
-// values[ix * ny + iy] (x = roll, y = pitch) of a grid-indexed field.
 std::vector<double> map_field(const StudyResult& res, const std::vector<double>& by_grid) {
-  const std::size_t np = res.pitch_deg.size(), nr = res.roll_deg.size();
-  std::vector<double> v(np * nr);
-  for (std::size_t ip = 0; ip < np; ++ip)
-    for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = by_grid[ip * nr + ir];
-  return v;
+  return map_values(res.pitch_deg.size(), res.roll_deg.size(), by_grid);
 }
 
 std::string figure_stem(const CaseResult& c, std::size_t channel) {
@@ -133,8 +128,8 @@ void write_criteria_outputs(const std::vector<CriterionRun>& runs, const Model& 
       const CriterionSummary s = summarise_criterion(runs, r, c, model);
       csv << base.cases[c].c.id << "," << name_of(runs[r].criterion) << "," << s.held << "," << format_cell(s.mean_sum_squares)
           << "," << format_cell(s.mean_sum_cubes) << "," << format_cell(s.mean_max_excitation) << ","
-          << format_cell(s.max_max_excitation) << "," << format_cell(s.mean_difference) << ","
-          << format_cell(s.max_difference) << "\n";
+          << format_cell(s.max_max_excitation) << "," << format_cell(s.mean_difference) << "," << format_cell(s.max_difference)
+          << "\n";
     }
   write_file_atomically(out / "criteria.csv", csv.str());
   if (!base.definition.figures) return;

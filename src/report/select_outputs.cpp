@@ -52,12 +52,7 @@ std::string objective_text(const SelectDefinition& d) {
 // The feasible-posture maps of the top sets side by side, each with case 1's boundary.
 void write_top_maps(const SelectResult& r, const std::filesystem::path& dir) {
   const std::size_t np = r.header.pitch_deg.size(), nr = r.header.roll_deg.size();
-  auto field = [&](const std::vector<std::uint8_t>& by_grid) {  // values[ix * np + ip]: x = roll, y = pitch
-    std::vector<double> v(np * nr);
-    for (std::size_t ip = 0; ip < np; ++ip)
-      for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = by_grid[ip * nr + ir];
-    return v;
-  };
+  auto field = [&](const std::vector<std::uint8_t>& by_grid) { return map_values(np, nr, by_grid); };
   std::vector<MapPlot> maps;
   for (std::size_t i = 0; i < std::min<std::size_t>(6, r.ranking.size()); ++i) {
     const ChannelSet& s = r.ranking[i];

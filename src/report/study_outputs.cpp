@@ -40,11 +40,7 @@ struct CaseMaps {
 
 // Map layout: values[ix * n_pitch + ip] with x = roll, y = pitch.
 std::vector<double> grid_field(const StudyResult& res, const std::vector<double>& by_grid_index) {
-  const std::size_t np = res.pitch_deg.size(), nr = res.roll_deg.size();
-  std::vector<double> v(np * nr);
-  for (std::size_t ip = 0; ip < np; ++ip)
-    for (std::size_t ir = 0; ir < nr; ++ir) v[ir * np + ip] = by_grid_index[ip * nr + ir];
-  return v;
+  return map_values(res.pitch_deg.size(), res.roll_deg.size(), by_grid_index);
 }
 
 // The summary figure: which channel set for which goal. The cases ordered, best first, by

@@ -127,71 +127,73 @@ long default_block_postures(std::size_t cases) {
 
 namespace {
 
-// A solution as doubles (every field; integers and flags exactly), for BlockShare::gather.
-void pack_solution(const PostureSolution& p, std::vector<double>& out) {
-  auto vec = [&](const Eigen::VectorXd& v) {
+// Every field of a solution, in one order, handed to `v` (flag, number, vector, ints, matrix): the
+// one list that packing and unpacking share.
+template <class Solution, class Visitor>
+void visit_fields(Solution& p, Visitor& v) {
+  v.flag(p.feasible);
+  v.flag(p.inconsistent_rows);
+  v.number(p.trunk_pitch);
+  v.number(p.trunk_roll);
+  v.number(p.objective);
+  v.number(p.max_load);
+  v.flag(p.max_load_unbounded);
+  v.vector(p.required_moment);
+  v.vector(p.gravity_moment);
+  v.vector(p.passive_moment);
+  v.vector(p.excitation);
+  v.vector(p.force);
+  v.ints(p.at_upper_bound);
+  v.ints(p.at_lower_bound);
+  v.matrix(p.constraint_moment);
+  v.matrix(p.constraint_passive);
+}
+
+// A solution as doubles (integers and flags exactly; sizes before contents), for BlockShare::gather.
+struct Packer {
+  std::vector<double>& out;
+  void flag(bool b) { out.push_back(b ? 1.0 : 0.0); }
+  void number(double x) { out.push_back(x); }
+  void vector(const Eigen::VectorXd& v) {
     out.push_back(static_cast<double>(v.size()));
     out.insert(out.end(), v.data(), v.data() + v.size());
-  };
-  auto mat = [&](const Eigen::MatrixXd& m) {
+  }
+  void ints(const std::vector<int>& v) {
+    out.push_back(static_cast<double>(v.size()));
+    for (int i : v) out.push_back(i);
+  }
+  void matrix(const Eigen::MatrixXd& m) {
     out.push_back(static_cast<double>(m.rows()));
     out.push_back(static_cast<double>(m.cols()));
     out.insert(out.end(), m.data(), m.data() + m.size());
-  };
-  auto ints = [&](const std::vector<int>& v) {
-    out.push_back(static_cast<double>(v.size()));
-    for (int i : v) out.push_back(i);
-  };
-  out.insert(out.end(), {p.feasible ? 1.0 : 0.0, p.inconsistent_rows ? 1.0 : 0.0, p.trunk_pitch, p.trunk_roll, p.objective,
-                         p.max_load, p.max_load_unbounded ? 1.0 : 0.0});
-  vec(p.required_moment);
-  vec(p.gravity_moment);
-  vec(p.passive_moment);
-  vec(p.excitation);
-  vec(p.force);
-  ints(p.at_upper_bound);
-  ints(p.at_lower_bound);
-  mat(p.constraint_moment);
-  mat(p.constraint_passive);
-}
+  }
+};
 
-// The solution pack_solution wrote at `at`; advances `at` past it.
-void unpack_solution(const std::vector<double>& in, std::size_t& at, PostureSolution& p) {
-  auto next = [&] {
+// The solution a Packer wrote at `at`; advances `at` past it.
+struct Unpacker {
+  const std::vector<double>& in;
+  std::size_t& at;
+  double next() {
     if (at >= in.size()) throw SolverError("internal error: a gathered block of solutions is shorter than its postures");
     return in[at++];
-  };
-  auto count = [&] { return static_cast<Eigen::Index>(next()); };
-  auto vec = [&](Eigen::VectorXd& v) {
+  }
+  Eigen::Index count() { return static_cast<Eigen::Index>(next()); }
+  void flag(bool& b) { b = next() != 0.0; }
+  void number(double& x) { x = next(); }
+  void vector(Eigen::VectorXd& v) {
     v.resize(count());
     for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = next();
-  };
-  auto mat = [&](Eigen::MatrixXd& m) {
+  }
+  void ints(std::vector<int>& v) {
+    v.resize(static_cast<std::size_t>(count()));
+    for (int& i : v) i = static_cast<int>(next());
+  }
+  void matrix(Eigen::MatrixXd& m) {
     const Eigen::Index r = count(), c = count();
     m.resize(r, c);
     for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = next();
-  };
-  auto ints = [&](std::vector<int>& v) {
-    v.resize(static_cast<std::size_t>(count()));
-    for (int& i : v) i = static_cast<int>(next());
-  };
-  p.feasible = next() != 0.0;
-  p.inconsistent_rows = next() != 0.0;
-  p.trunk_pitch = next();
-  p.trunk_roll = next();
-  p.objective = next();
-  p.max_load = next();
-  p.max_load_unbounded = next() != 0.0;
-  vec(p.required_moment);
-  vec(p.gravity_moment);
-  vec(p.passive_moment);
-  vec(p.excitation);
-  vec(p.force);
-  ints(p.at_upper_bound);
-  ints(p.at_lower_bound);
-  mat(p.constraint_moment);
-  mat(p.constraint_passive);
-}
+  }
+};
 
 // Every process's solutions of the block onto process 0 (each solved those of its share).
 void gather_block(const BlockShare& share, long first, std::vector<std::vector<PostureSolution>>& solved) {
@@ -199,13 +201,19 @@ void gather_block(const BlockShare& share, long first, std::vector<std::vector<P
   std::vector<double> mine;
   for (long i = 0; i < count; ++i)
     if ((first + i) % share.count == share.index)
-      for (const auto& c : solved) pack_solution(c[static_cast<std::size_t>(i)], mine);
+      for (const auto& c : solved) {
+        Packer packer{mine};
+        visit_fields(c[static_cast<std::size_t>(i)], packer);
+      }
   const std::vector<std::vector<double>> all = share.gather(mine);
   if (all.empty()) return;  // not process 0
   std::vector<std::size_t> at(all.size(), 0);
   for (long i = 0; i < count; ++i) {
     const auto owner = static_cast<std::size_t>((first + i) % share.count);
-    for (auto& c : solved) unpack_solution(all[owner], at[owner], c[static_cast<std::size_t>(i)]);
+    for (auto& c : solved) {
+      Unpacker unpacker{all[owner], at[owner]};
+      visit_fields(c[static_cast<std::size_t>(i)], unpacker);
+    }
   }
 }
 

@@ -15,10 +15,10 @@ namespace trunkfes {
 
 // What one criterion's excitations of one case come to over the postures it holds.
 struct CriterionSummary {
-  int held = 0;                                      // postures held (the same under every criterion)
-  double mean_sum_squares = 0, mean_sum_cubes = 0;   // of sum (F/Fmax)^2 and sum (F/Fmax)^3
+  int held = 0;                                     // postures held (the same under every criterion)
+  double mean_sum_squares = 0, mean_sum_cubes = 0;  // of sum (F/Fmax)^2 and sum (F/Fmax)^3
   double mean_max_excitation = 0, max_max_excitation = 0;
-  double mean_difference = 0, max_difference = 0;    // |u - u of the study's criterion|, over channels and postures
+  double mean_difference = 0, max_difference = 0;  // |u - u of the study's criterion|, over channels and postures
 };
 // `runs` as run_criteria_comparison gives them; case index c of each run's cases.
 CriterionSummary summarise_criterion(const std::vector<CriterionRun>& runs, std::size_t run, std::size_t c, const Model& model);

@@ -65,6 +65,15 @@ struct MapPlot {
 };
 
 void write_map_plot(const MapPlot& plot, const std::filesystem::path& base);
+// A study grid's field (by grid index: pitch index * rolls + roll index) as MapPlot::values
+// (x = roll, y = pitch).
+template <class T>
+std::vector<double> map_values(std::size_t pitches, std::size_t rolls, const std::vector<T>& by_grid_index) {
+  std::vector<double> v(pitches * rolls);
+  for (std::size_t ip = 0; ip < pitches; ++ip)
+    for (std::size_t ir = 0; ir < rolls; ++ir) v[ir * pitches + ip] = static_cast<double>(by_grid_index[ip * rolls + ir]);
+  return v;
+}
 // `text` broken into lines of at most `width` characters at spaces ('\n' between; a longer word
 // stays whole): a title that fits its figure.
 std::string wrap_title(const std::string& text, std::size_t width);
