@@ -308,7 +308,10 @@ TEST(Cli, SelectWritesTheRanking) {
                 j["proof"]["verdicts_by_infeasible_relaxation"].get<long>(),
             8139 * 85);
   EXPECT_EQ(j["top"].size(), 20u);
-  EXPECT_EQ(j["reference_cases"].size(), 17u);
+  EXPECT_EQ(j["reference_cases"].size(), 29u);  // every case: 17 in the search, 12 placed from outside it
+  EXPECT_EQ(std::count_if(j["reference_cases"].begin(), j["reference_cases"].end(),
+                          [](const nlohmann::json& c) { return c.contains("in_search"); }),
+            12);
   const std::string csv = slurp(dir / "ranking.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8139);
   EXPECT_EQ(csv.rfind("rank,channels,channels_per_side,feasible_postures,", 0), 0u);

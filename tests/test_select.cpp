@@ -143,6 +143,25 @@ TEST(Select, ReferenceCasesScoreAsInTheStudy) {
   }
   EXPECT_EQ(matched, 17);  // cases 6-22 have four channels a side
   EXPECT_EQ(r1.case1_feasible_count, s.cases.front().feasible_count);
+  // The other 12 are outside the search, scored as `study` gives them, each placed where its
+  // objective falls among the ranked sets.
+  ASSERT_EQ(r1.outside_cases.size(), 12u);
+  for (const auto& o : r1.outside_cases) {
+    const auto c = std::find_if(s.cases.begin(), s.cases.end(), [&](const CaseResult& x) { return x.c.id == o.id; });
+    ASSERT_NE(c, s.cases.end());
+    EXPECT_NE(o.scores.channels_per_side, 4) << o.id;
+    EXPECT_EQ(o.scores.feasible_count, c->feasible_count) << o.id;
+    EXPECT_EQ(o.scores.load_at_nominal, c->nominal_feasible ? c->load_at_nominal : 0.0) << o.id;
+    const auto rank = static_cast<std::size_t>(o.rank_if_admitted);
+    ASSERT_GE(rank, 1u);
+    ASSERT_LE(rank, r1.ranking.size() + 1);
+    if (rank > 1) {
+      EXPECT_GT(r1.ranking[rank - 2].objective, o.scores.objective) << o.id;
+    }
+    if (rank <= r1.ranking.size()) {
+      EXPECT_LE(r1.ranking[rank - 1].objective, o.scores.objective) << o.id;
+    }
+  }
 }
 
 // Split over processes (PostureShare): each of three shares walks its postures only; their

@@ -73,7 +73,8 @@ void add_select(CLI::App& app) {
         "(%ld QPs, %.1f %% of one per verdict)\n",
         p.verdicts, p.solved, p.by_subset, p.by_relaxation, p.own_qps + p.relaxation_qps,
         100.0 * static_cast<double>(p.own_qps + p.relaxation_qps) / static_cast<double>(std::max(1L, p.verdicts)));
-    std::cout << "rank  feasible %  flexion  extension  lateral  load at nominal (N)  case  channels\n";
+    std::cout << "rank  feasible %  flexion  extension  lateral  load at nominal (N)  case  channels   ((N): the rank a case "
+                 "outside the search would take)\n";
     auto range = [](double deg) {
       return std::isnan(deg) ? std::string("-") : std::to_string(static_cast<int>(std::lround(deg)));
     };
@@ -85,6 +86,11 @@ void add_select(CLI::App& app) {
                   range(s.extent.max_lateral_bend_deg).c_str(), s.load_at_nominal,
                   s.reference_case ? std::to_string(s.reference_case).c_str() : "", s.label.c_str());
     }
+    for (const auto& o : r.outside_cases)  // not in the search: (the rank each would take)
+      std::printf("%4s  %10.1f  %7s  %9s  %7s  %19.1f  %4d  %s (not in this search)\n",
+                  ("(" + std::to_string(o.rank_if_admitted) + ")").c_str(), o.scores.feasible_percent_of_case1,
+                  range(o.scores.extent.max_flexion_deg).c_str(), range(o.scores.extent.max_extension_deg).c_str(),
+                  range(o.scores.extent.max_lateral_bend_deg).c_str(), o.scores.load_at_nominal, o.id, o.scores.label.c_str());
   });
 }
 

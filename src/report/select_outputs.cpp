@@ -152,6 +152,17 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
   table("The Pareto front (feasible postures, load at nominal, forward flexion)", front);
   h << "<p><img src=\"" << prefix << "pareto_front.png\" alt=\"every set: feasible postures and load at nominal\"></p>\n";
   table("Where the study's cases rank", cases);
+  if (!r.outside_cases.empty()) {
+    h << "<p>The study's other cases are not in this search (another number of channels a side, or a channel that is "
+         "no candidate); solved as <code>study</code> solves them, each would stand at the rank shown.</p>\n<table><tr><th>would "
+         "rank</th><th class=\"l\">channels (each side)</th><th>channels a side</th><th>feasible % of case 1</th><th>load at "
+         "nominal (N)</th><th>study case</th></tr>\n";
+    for (const auto& o : r.outside_cases)
+      h << "<tr><td>" << o.rank_if_admitted << "</td><td class=\"l\">" << html_escape(o.scores.label) << "</td><td>"
+        << o.scores.channels_per_side << "</td><td>" << format_number(std::round(o.scores.feasible_percent_of_case1 * 10) / 10)
+        << "</td><td>" << format_number(std::floor(o.scores.load_at_nominal + 1e-9)) << "</td><td>" << o.id << "</td></tr>\n";
+    h << "</table>\n";
+  }
   return h.str();
 }
 
@@ -200,6 +211,16 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
         << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no") << "\n";
     if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.definition.sides));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
+  }
+  // The cases outside the search, where they would stand (every case of the study has a place).
+  for (const auto& o : r.outside_cases) {
+    nlohmann::json e = set_json(o.scores, o.rank_if_admitted, r.header.definition.sides);
+    e.erase("rank");
+    e.erase("candidates");
+    e["case"] = o.id;
+    e["in_search"] = false;
+    e["rank_if_admitted"] = o.rank_if_admitted;
+    j["reference_cases"].push_back(e);
   }
   j["pareto_front"] = nlohmann::json::array();
   for (int i : r.pareto_front)

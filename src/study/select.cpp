@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "parallel_error.hpp"
 
 namespace trunkfes {
@@ -404,6 +405,37 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
   error.rethrow();
 }
 
+// The study's cases no set equals, solved as `study` solves them, scored and placed.
+std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const StudyDefinition& study,
+                                                     const std::vector<ChannelSet>& ranking, int threads) {
+  std::vector<int> ids;
+  for (const auto& c : study.cases)
+    if (std::none_of(ranking.begin(), ranking.end(), [&](const ChannelSet& s) { return s.reference_case == c.id; }))
+      ids.push_back(c.id);
+  std::vector<SelectResult::OutsideCase> out;
+  if (ids.empty()) return out;
+  const StudyResult solved = run_study(model, study, ids, threads);
+  for (const CaseResult& c : solved.cases) {
+    if (std::find(ids.begin(), ids.end(), c.c.id) == ids.end()) continue;  // case 1 runs with any study
+    SelectResult::OutsideCase o;
+    o.id = c.c.id;
+    ChannelSet& s = o.scores;
+    s.label = channel_set_label(c.c, study);
+    s.channels_per_side = static_cast<int>(channels_per_side(c.c, study));
+    s.feasible_count = c.feasible_count;
+    s.feasible_percent_of_case1 = c.feasible_percent_of_case1;
+    s.extent = {c.nominal_feasible, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg};
+    s.load_at_nominal = c.nominal_feasible ? c.load_at_nominal : 0.0;
+    s.objective = objective_of(s, study.select);
+    s.reference_case = c.c.id;
+    s.search_index = -1;
+    o.rank_if_admitted =
+        1 + std::count_if(ranking.begin(), ranking.end(), [&](const ChannelSet& r) { return r.objective > s.objective; });
+    out.push_back(o);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study) {
@@ -502,6 +534,7 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   std::stable_sort(sets.begin(), sets.end(), [](const ChannelSet& a, const ChannelSet& b) { return a.objective > b.objective; });
   res.ranking = std::move(sets);
   res.pareto_front = pareto_front(res.ranking);
+  res.outside_cases = outside_cases(model, study, res.ranking, threads);
   return res;
 }
 

@@ -85,6 +85,16 @@ struct SelectResult {
   // held while at least equalling it on the others (the Pareto front), as indices into ranking.
   std::vector<int> pareto_front;
   SelectProof proof;
+  // The study's cases that are not among the sets (another number of channels a side, a channel
+  // that is no candidate, ...), each solved over the grid as `study` solves it and scored as a set
+  // is; rank_if_admitted is where its objective would stand among the sets (1 + the sets that
+  // beat it), so that every case of the study has its place.
+  struct OutsideCase {
+    int id = 0;
+    ChannelSet scores;  // label, channels per side and every score (no search index)
+    long rank_if_admitted = 0;
+  };
+  std::vector<OutsideCase> outside_cases;
 };
 
 // The candidate channels of a study's [select] (its candidates, or every distinct channel of its
