@@ -33,6 +33,7 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Qhull REQUIRED)  # convex hulls of the hand-force polytopes (libqhull-dev)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
 # Warnings are errors (GCC and Clang); -DTRUNKFES_WERROR=OFF only to try a new compiler.
@@ -131,8 +132,9 @@ add_library(trunkfes_seated STATIC
   src/study/study.cpp
   src/study/mirror.cpp
   src/study/select.cpp
+  src/study/hand_force.cpp
 )
-target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r)
 
 add_library(trunkfes_report STATIC
   ${CMAKE_BINARY_DIR}/generated/report_assets.cpp
@@ -141,6 +143,7 @@ add_library(trunkfes_report STATIC
   src/report/interactive_report.cpp
   src/report/select_outputs.cpp
   src/report/criteria_outputs.cpp
+  src/report/hand_force_outputs.cpp
   src/verification/verification.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
@@ -248,6 +251,7 @@ if(TRUNKFES_TESTS)
     tests/test_muscle_geometry.cpp
     tests/test_allocations.cpp
     tests/test_select.cpp
+    tests/test_hand_force.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference

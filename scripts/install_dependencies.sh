@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libglpk-dev          # tests: GLPK, the independent LP solver the QP verdicts and solve_lp are checked against
   libtomlplusplus-dev  # study files (TOML)
+  libqhull-dev         # convex hulls (hand-force polytopes)
   coinor-libipopt-dev  # tests only: an independent solver for the QP
   libbenchmark-dev     # trunkfes bench
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)

@@ -14,6 +14,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/study/builtin.hpp>
@@ -343,6 +344,83 @@ TEST(Cli, SelectWritesTheRanking) {
   EXPECT_FALSE(std::filesystem::exists(other));
   std::filesystem::remove(study);
   std::filesystem::remove_all(with_study);
+}
+
+// Issue 15: [outputs] hand_force maps the hand-force polytopes: hand_force.csv has every case and
+// posture, its lift the case table's maximum load to the last digit; the polygons' vertices, the
+// 3D polytopes (JSON), the figures and a report section. A polytope posture outside the model is
+// refused before the study runs, naming the key.
+TEST(Cli, StudyMapsHandForceInEveryDirection) {
+  const auto dir = fresh_dir("hand_force");
+  const auto study = fresh_dir("hand_force_study").string() + ".toml";
+  std::ofstream(study) << coarse_reference_text();
+  const CliResult r = run("study " + study + " --cases 1,8 --threads 2 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream csv(slurp(dir / "hand_force" / "hand_force.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "case,trunk_pitch_deg,trunk_roll_deg,held_unloaded,lift_N,push_N,pull_N,push_right_N,push_left_N,"
+            "sagittal_status,sagittal_vertices,sagittal_area_N2");
+  std::map<std::tuple<int, std::string, std::string>, std::vector<std::string>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    if (line.back() == ',') cells.emplace_back();
+    ASSERT_EQ(cells.size(), 12u) << line;
+    rows[{std::stoi(cells[0]), cells[1], cells[2]}] = cells;
+  }
+  // The case tables: max_load_N per posture.
+  int compared = 0;
+  for (int id : {1, 8}) {
+    std::istringstream table(slurp(dir / (id == 1 ? "case_01.csv" : "case_08.csv")));
+    std::getline(table, line);
+    std::vector<std::string> head;
+    std::istringstream h(line);
+    for (std::string cell; std::getline(h, cell, ',');) head.push_back(cell);
+    const auto col = [&](const std::string& n) { return std::find(head.begin(), head.end(), n) - head.begin(); };
+    const auto pitch = col("pitch_deg"), roll = col("roll_deg"), feasible = col("feasible"), load = col("max_load_N");
+    ASSERT_LT(load, static_cast<long>(head.size()));
+    while (std::getline(table, line)) {
+      std::vector<std::string> cells;
+      std::istringstream in(line);
+      for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+      const auto& hf = rows.at({id, cells[pitch], cells[roll]});
+      EXPECT_EQ(hf[3], cells[feasible] == "1" ? "1" : "0");
+      if (cells[feasible] == "1") {
+        EXPECT_EQ(hf[4], cells[load]) << line;
+        EXPECT_EQ(hf[9], "bounded");
+        EXPECT_GE(std::stoi(hf[10]), 3);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 20);
+  const auto polytopes = nlohmann::json::parse(slurp(dir / "hand_force" / "case_08_polytopes.json"));
+  ASSERT_EQ(polytopes["postures"].size(), 3u);
+  EXPECT_EQ(polytopes["postures"][0]["status"], "bounded");
+  EXPECT_GT(polytopes["postures"][0]["vertices"].size(), 8u);
+  EXPECT_GT(polytopes["postures"][0]["volume_N3"].get<double>(), 0.0);
+  EXPECT_NE(slurp(dir / "hand_force" / "case_08_sagittal.csv").find("8,0,0,0,"), std::string::npos);
+  for (const char* f :
+       {"case_01_directions.png", "case_08_sagittal.svg", "case_08_polytope_1_sagittal.png", "case_08_polytope_3_transverse.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "hand_force" / f)) << f;
+  const std::string report = slurp(dir / "index.html");
+  EXPECT_NE(report.find("<section id=\"hand-force\">"), std::string::npos);
+  EXPECT_NE(report.find("src=\"hand_force/case_08_polytope_2_frontal.png\""), std::string::npos);
+
+  std::string outside = coarse_reference_text();
+  const std::string listed = "hand_force_postures = [[0, 0], [30, 0], [0, 15]]";
+  outside.replace(outside.find(listed), listed.size(), "hand_force_postures = [[0, 0], [170, 0]]");
+  std::ofstream(study) << outside;
+  const auto refused = fresh_dir("hand_force_refused");
+  const CliResult bad = run("study " + study + " --cases 8 -o " + refused.string());
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find(study + ": outputs.hand_force_postures: "), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(refused));
+  std::filesystem::remove(study);
+  std::filesystem::remove_all(dir);
 }
 
 // Issue 15: [outputs] compare_criteria solves the excitation-map cases under the other criteria:

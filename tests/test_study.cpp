@@ -328,7 +328,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"compare_criteria = [\"sum_of_cubes\", \"min_max\"]", "compare_criteria = [\"min_max\", \"min_max\"]",
                  "outputs.compare_criteria: a criterion listed twice"},
         BadStudy{"compare_criteria = [\"sum_of_cubes\", \"min_max\"]", "compare_criteria = [\"minmax\"]",
-                 "outputs.compare_criteria: unknown criterion 'minmax'"}));
+                 "outputs.compare_criteria: unknown criterion 'minmax'"},
+        BadStudy{"hand_force = [1, 8]", "hand_force = [1, 30]", "outputs.hand_force: not a case id"},
+        BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, 0], [30]]",
+                 "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"},
+        BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, nan]]",
+                 "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

@@ -16,6 +16,7 @@
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/hand_force.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 #include "cli/commands.hpp"
@@ -339,6 +340,45 @@ void print_select_figures(const Model& seated, const Large* large, int repetitio
     print_select_figure("318-fascicle lumbar model", *large->model, large->study, repetitions);
 }
 
+// Hand-force polytopes (issue 15) of the reference study's [outputs] hand_force cases over the
+// whole grid (sagittal polygons and directional forces, and the 3D polytopes), 2 threads.
+void print_hand_force_figure(const Model& seated) {
+  const StudyDefinition study = read_study_or_builtin("");
+  std::vector<double> seconds;
+  HandForceStudy hf;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    hf = run_hand_force(seated, study, study.hand_force_cases, 2);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  long postures = 0, vertices = 0, polytope_vertices = 0, polytope_lps = 0;
+  for (const HandForceCase& c : hf.cases) {
+    for (const HandForceAtPosture& at : c.grid) {
+      ++postures;
+      vertices += static_cast<long>(at.sagittal.vertices.size());
+    }
+    for (const HandForcePolytope& p : c.polytopes) {
+      polytope_vertices += static_cast<long>(p.vertices.size());
+      polytope_lps += p.lp_count;
+    }
+  }
+  const double n = static_cast<double>(std::max(1L, postures));
+  std::cout << "\nHand-force polytopes of the reference study's cases " << hf.cases.size() << " x "
+            << hf.pitch_deg.size() * hf.roll_deg.size() << " postures (sagittal polygon, 5 directional LPs each; 3D at "
+            << hf.polytope_postures_deg.size() << " postures), 2 threads:\n  " << std::left << std::setw(40)
+            << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1] << " s\n    " << hf.support_lps
+            << " support LPs; per polygon " << std::setprecision(1) << static_cast<double>(hf.support_lps - polytope_lps) / n
+            << " LPs and " << static_cast<double>(vertices) / n << " vertices; per 3D polytope "
+            << static_cast<double>(polytope_lps) /
+                   static_cast<double>(std::max<std::size_t>(1, hf.cases.size() * hf.polytope_postures_deg.size()))
+            << " LPs and "
+            << static_cast<double>(polytope_vertices) /
+                   static_cast<double>(std::max<std::size_t>(1, hf.cases.size() * hf.polytope_postures_deg.size()))
+            << " vertices\n"
+            << std::setprecision(2);
+}
+
 // Our QP against IPOPT on the same QPs, in the same run.
 void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
   const std::vector<Qp>* qps = &qps_list;
@@ -407,6 +447,7 @@ void add_bench(CLI::App& app) {
     print_pose_figures(cases, models, reporter);
     print_study_figures(*seated, large.get(), reporter);
     if (!o->skip_select) print_select_figures(*seated, large.get(), o->repetitions);
+    print_hand_force_figure(*seated);
     print_qp_comparison(*qps, reporter);
   });
 }

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/hand_force.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include "cli/commands.hpp"
 
@@ -82,6 +83,18 @@ void add_posture(CLI::App& app) {
       std::cout << "maximum hand load: unbounded (the load has no moment the channels cannot balance)\n";
     else
       std::cout << "maximum hand load: " << s.max_load << " N (floored: " << std::floor(s.max_load + 1e-9) << " N)\n";
+    // Issue 15: the hand forces held in every direction here.
+    HandForceAtPosture at;
+    const HandForcePolytope polytope = hand_force_polytope_at(model, setup, c, o->pitch * d, o->roll * d, &at);
+    const DirectionalHandForce& f = at.directional;
+    std::cout << "largest hand force along one direction (N): lift " << f.lift << ", push forward " << f.push << ", pull back "
+              << f.pull << ", push right " << f.push_right << ", push left " << f.push_left << "\n";
+    std::cout << "hand forces held with no lateral force (forward, up; N), polygon of " << at.sagittal.vertices.size()
+              << " vertices:";
+    for (const auto& v : at.sagittal.vertices) std::cout << " (" << shown(v[0]) << ", " << shown(v[1]) << ")";
+    std::cout << "\nhand forces held in 3D: polytope of " << polytope.vertices.size() << " vertices, "
+              << polytope.triangles.size() << " triangles, volume " << polytope.volume() << " N^3"
+              << (polytope.status == HandForceStatus::Unbounded ? " (unbounded: clipped at 1e5 N)" : "") << "\n";
   });
 }
 

@@ -17,6 +17,7 @@
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/study_outputs.hpp>
+#include <trunkfes/study/hand_force.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
 
@@ -149,6 +150,7 @@ void add_study(CLI::App& app) {
     if (group.rank == 0) try {
         folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
         check_study_size(model, plan, o->threads, maps, folder->target(), o->force);
+        if (!study.hand_force_cases.empty()) check_hand_force_postures(model, plan, study);
         writer.emplace(plan, model, folder->staging(), maps);
       } catch (...) {
         refused = std::current_exception();
@@ -161,6 +163,7 @@ void add_study(CLI::App& app) {
     StudyResult r;
     std::optional<SelectResult> selection;
     std::optional<std::vector<CriterionRun>> criteria;
+    std::optional<HandForceStudy> hand_force;
     double seconds = 0;
     try {
       PostureBlockSink sink;
@@ -183,6 +186,14 @@ void add_study(CLI::App& app) {
           if (std::find(maps.begin(), maps.end(), c.c.id) != maps.end()) compared.push_back(c.c.id);
         criteria = run_criteria_comparison(model, study, compared, o->threads);
       }
+      // The hand-force polytopes of [outputs] hand_force (process 0).
+      if (!study.hand_force_cases.empty() && group.rank == 0) {
+        std::vector<int> mapped;
+        for (const auto& c : r.cases)
+          if (std::find(study.hand_force_cases.begin(), study.hand_force_cases.end(), c.c.id) != study.hand_force_cases.end())
+            mapped.push_back(c.c.id);
+        if (!mapped.empty()) hand_force = run_hand_force(model, study, mapped, o->threads);
+      }
     } catch (const std::exception& e) {
       if (group.size > 1) {  // the others may be waiting for this process's solutions
         std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
@@ -192,7 +203,8 @@ void add_study(CLI::App& app) {
     }
     const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
     if (group.rank != 0) return;
-    writer->finish(r, text.str(), {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr});
+    writer->finish(r, text.str(),
+                   {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr, hand_force ? &*hand_force : nullptr});
     folder->commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s";

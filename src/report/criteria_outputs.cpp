@@ -64,6 +64,7 @@ void write_case_figures(const std::vector<CriterionRun>& runs, std::size_t c, co
         }
     maps.clear();
     m.colorbar_label = "difference";
+    m.diverging = true;
     m.value_min = -largest;
     m.value_max = largest;
     for (std::size_t r = 1; r < runs.size(); ++r) {

@@ -12,6 +12,7 @@
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/criteria_outputs.hpp>
+#include <trunkfes/report/hand_force_outputs.hpp>
 #include <trunkfes/report/report_assets.hpp>
 #include <trunkfes/report/select_outputs.hpp>
 
@@ -220,6 +221,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "set for which goal</a> · "
     << (selection || res.definition.select.present ? "<a href=\"#select\">The best channel set</a> · " : "")
     << (extras.criteria ? "<a href=\"#criteria\">Recruitment criteria</a> · " : "")
+    << (extras.hand_force ? "<a href=\"#hand-force\">Hand force</a> · " : "")
     << "<a href=\"#glossary\">Segments and signs</a> · <a href=\"#figures\">Figures</a></nav>\n"
        "<noscript><p class=\"note\">The interactive maps need JavaScript; the table and the figures below do not.</p>"
        "</noscript>\n";
@@ -239,6 +241,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "id=\"goal-chart\"></div></section>\n";
   selection_section(h, res, selection);
   if (extras.criteria) h << criteria_section_html(*extras.criteria, model);
+  if (extras.hand_force) h << hand_force_section_html(*extras.hand_force, true);
   glossary_section(h, res);
   figures_section(h, res, excitation_cases);
   h << "<script src=\"report/report.js\"></script>\n<script src=\"report/study.js\"></script>\n</body></html>\n";

@@ -162,11 +162,22 @@ void map_page(plstream& pls, const char* device, const std::string& file, PLINT 
   pls.sfnam(file.c_str());
   pls.spage(0, 0, width, height, 0, 0);
   pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
+  pls.scmap1n(256);
+}
+
+void set_value_colours(plstream& pls, bool diverging) {
+  if (diverging) {
+    // Blue - grey - red (Moreland's cool-warm): the sign reads at a glance; the middle is grey
+    // so that a zero difference is not the white of a posture not held.
+    const PLFLT pos[3] = {0.0, 0.5, 1.0};
+    const PLFLT r[3] = {0.230, 0.865, 0.706}, g[3] = {0.299, 0.865, 0.016}, b[3] = {0.754, 0.865, 0.150};
+    pls.scmap1l(true, 3, pos, r, g, b, nullptr);
+    return;
+  }
   // A perceptually ordered colour map (viridis-like) for values.
   const PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
   const PLFLT r[5] = {0.267, 0.229, 0.128, 0.369, 0.993}, g[5] = {0.005, 0.322, 0.567, 0.789, 0.906},
               b[5] = {0.329, 0.545, 0.551, 0.383, 0.144};
-  pls.scmap1n(256);
   pls.scmap1l(true, 5, pos, r, g, b, nullptr);
 }
 
@@ -184,6 +195,7 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   const double top = std::min(0.90, 1.0 - (1.5 * static_cast<double>(lines.size()) + 1.2) * ht / std::max(1e-9, sy1 - sy0));
   pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, top);
   pls.wind(xmin, xmax, ymin, ymax);
+  set_value_colours(pls, p.diverging);
   for (std::size_t ix = 0; ix < nx; ++ix)
     for (std::size_t iy = 0; iy < ny; ++iy) {
       const double v = p.values[ix * ny + iy];

@@ -13,6 +13,7 @@
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/criteria_outputs.hpp>
+#include <trunkfes/report/hand_force_outputs.hpp>
 #include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 #include <trunkfes/report/report_assets.hpp>
@@ -384,6 +385,7 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
     write_select_outputs(*selection, model_, select_dir, study_text);
   }
   if (extras.criteria) write_criteria_outputs(*extras.criteria, model_, dir_);
+  if (extras.hand_force) write_hand_force_outputs(*extras.hand_force, figures, dir_);
   if (figures) {
     // The figures read each case's maps back from its scratch file, one case at a time.
     auto maps_of = [&](std::size_t ci) {

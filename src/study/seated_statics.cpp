@@ -136,13 +136,11 @@ SeatedSetup make_seated_setup(const Model& model, const SeatedSetupSettings& set
   return s;
 }
 
-namespace {
 // Gravity as the seat sees it: fixed in the seat body's frame.
 Vec3 seat_gravity(const Model&, const SeatedSetup& s, const KinematicsWorkspace& kin) {
   if (s.seat_body == 0) return s.gravity_nominal;
   return kin.body_in_ground[s.seat_body].R * s.seat_orientation_nominal.transpose() * s.gravity_nominal;
 }
-}  // namespace
 
 Vec3 nominal_seat_gravity(const Model&, const SeatedSetup& setup) { return setup.gravity_nominal; }
 
@@ -173,11 +171,16 @@ void seated_gravity_moment(const SeatedSetup& s, const Eigen::VectorXd& Q, Eigen
 
 void seated_hand_load_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin, Eigen::VectorXd& Q,
                              Eigen::VectorXd& moment) {
+  const Vec3 g = seat_gravity(model, s, kin);
+  seated_hand_force_moment(model, s, kin, g / g.norm(), Q, moment);
+}
+
+void seated_hand_force_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin, const Vec3& direction,
+                              Eigen::VectorXd& Q, Eigen::VectorXd& moment) {
   const auto n = static_cast<Eigen::Index>(s.dofs.size());
   moment.setZero(n);
   if (s.hand_points.empty()) return;
-  const Vec3 g = seat_gravity(model, s, kin);
-  const Vec3 F = g / g.norm() / static_cast<double>(s.hand_points.size());
+  const Vec3 F = direction / static_cast<double>(s.hand_points.size());
   for (const auto& h : s.hand_points) {
     const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
     Q.setZero(kin.coordinate_jacobian.cols());

@@ -267,13 +267,41 @@ void read_cases(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   }
 }
 
+// Case ids of this study, as an array (outputs.excitation_maps, outputs.hand_force).
+std::vector<int> case_ids(const Reader& R, const toml::node* e, const std::string& key, const StudyDefinition& s) {
+  if (!e->is_array()) R.fail(e, key, "expected an array of case ids");
+  std::vector<int> ids;
+  for (const auto& id : *e->as_array()) {
+    const auto v = id.value<int64_t>();
+    if (!v || std::none_of(s.cases.begin(), s.cases.end(), [&](const CaseDefinition& c) { return c.id == *v; }))
+      R.fail(&id, key, "not a case id of this study");
+    ids.push_back(static_cast<int>(*v));
+  }
+  return ids;
+}
+
+// outputs.hand_force_postures: [[pitch_deg, roll_deg], ...], finite numbers.
+std::vector<std::pair<double, double>> posture_list(const Reader& R, const toml::node* e, const std::string& key) {
+  const char* expected = "expected an array of [trunk pitch, trunk roll] pairs (deg)";
+  if (!e->is_array()) R.fail(e, key, expected);
+  std::vector<std::pair<double, double>> out;
+  for (const auto& p : *e->as_array()) {
+    const toml::array* a = p.as_array();
+    if (!a || a->size() != 2) R.fail(&p, key, expected);
+    const auto pitch = (*a)[0].value<double>(), roll = (*a)[1].value<double>();
+    if (!pitch || !roll || !std::isfinite(*pitch) || !std::isfinite(*roll)) R.fail(&p, key, expected);
+    out.emplace_back(*pitch, *roll);
+  }
+  return out;
+}
+
 // [outputs]: figures on or off, the cases whose excitation maps are drawn (ids of read cases), the
-// criteria those cases are also solved under.
+// criteria those cases are also solved under, the cases whose hand-force polytopes are mapped.
 void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   if (const toml::node* out = doc.get("outputs")) {
     if (!out->is_table()) R.fail(out, "outputs", "expected a table");
     const toml::table& t = *out->as_table();
-    R.known_keys(t, "outputs", {"excitation_maps", "figures", "compare_criteria"});
+    R.known_keys(t, "outputs", {"excitation_maps", "figures", "compare_criteria", "hand_force", "hand_force_postures"});
     if (const toml::node* c = t.get("compare_criteria")) {
       if (!c->is_array()) R.fail(c, "outputs.compare_criteria", "expected an array of criterion names");
       for (const auto& n : *c->as_array()) {
@@ -287,16 +315,10 @@ void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
       if (!f->is_boolean()) R.fail(f, "outputs.figures", "expected true or false");
       s.figures = *f->value<bool>();
     }
-    if (const toml::node* e = t.get("excitation_maps")) {
-      if (!e->is_array()) R.fail(e, "outputs.excitation_maps", "expected an array of case ids");
-      s.excitation_map_cases.clear();
-      for (const auto& id : *e->as_array()) {
-        const auto v = id.value<int64_t>();
-        if (!v || std::none_of(s.cases.begin(), s.cases.end(), [&](const CaseDefinition& c) { return c.id == *v; }))
-          R.fail(&id, "outputs.excitation_maps", "not a case id of this study");
-        s.excitation_map_cases.push_back(static_cast<int>(*v));
-      }
-    }
+    if (const toml::node* e = t.get("excitation_maps")) s.excitation_map_cases = case_ids(R, e, "outputs.excitation_maps", s);
+    if (const toml::node* e = t.get("hand_force")) s.hand_force_cases = case_ids(R, e, "outputs.hand_force", s);
+    if (const toml::node* e = t.get("hand_force_postures"))
+      s.hand_force_postures_deg = posture_list(R, e, "outputs.hand_force_postures");
   }
 }
 

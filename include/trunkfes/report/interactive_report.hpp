@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/study/hand_force.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
@@ -38,6 +39,7 @@ std::string case_file_stem(int id);
 struct StudyExtras {
   const SelectResult* selection = nullptr;
   const std::vector<CriterionRun>* criteria = nullptr;
+  const HandForceStudy* hand_force = nullptr;
 };
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,

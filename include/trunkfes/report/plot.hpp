@@ -60,6 +60,7 @@ struct MapPlot {
   std::vector<double> values;                           // values[ix * y.size() + iy]
   std::vector<double> outline;                          // optional, same layout
   bool binary = false;
+  bool diverging = false;  // a signed quantity (a difference): blue below the middle, red above
   double value_min = 0.0, value_max = 1.0;
   std::optional<std::pair<double, double>> marker;
 };

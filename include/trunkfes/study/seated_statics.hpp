@@ -108,6 +108,11 @@ void seated_gravity_moment(const SeatedSetup& setup, const Eigen::VectorXd& seat
 void seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin, Eigen::VectorXd& Q,
                              Eigen::VectorXd& moment);
 Eigen::VectorXd seated_hand_load_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
+// The same for 1 N along `direction` (a unit vector in ground), shared by the hand points.
+void seated_hand_force_moment(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin, const Vec3& direction,
+                              Eigen::VectorXd& Q, Eigen::VectorXd& moment);
+// Gravity (m/s^2, ground frame) as the seat sees it at the pose in `kin` (fixed in the seat's frame).
+Vec3 seat_gravity(const Model& model, const SeatedSetup& setup, const KinematicsWorkspace& kin);
 // Index into setup.dofs of the first equilibrium DOF with this passive model (the hip DOF,
 // lumbosacral flexion, ...); InputError naming the model if there is none.
 int equilibrium_dof_index(const Model& model, const SeatedSetup& setup, PassiveModel passive);

@@ -5,7 +5,7 @@
 #pragma once
 #include <map>
 #include <string>
-
+#include <utility>
 #include <vector>
 #include <trunkfes/optimization/recruitment.hpp>
 
@@ -73,6 +73,10 @@ struct StudyDefinition {
   // The criteria the excitation-map cases are also solved under, set beside the study's own
   // (issue 15): criteria.csv, side-by-side and difference maps, a section of the report.
   std::vector<RecruitmentCriterion> compare_criteria;
+  // The cases whose hand-force polytopes are mapped over the grid (issue 15; hand_force.hpp), and
+  // the postures (trunk pitch, roll; deg) their 3D polytopes are found at.
+  std::vector<int> hand_force_cases;
+  std::vector<std::pair<double, double>> hand_force_postures_deg = {{0.0, 0.0}};
   SelectDefinition select;
 };
 
