@@ -133,6 +133,7 @@ add_library(trunkfes_seated STATIC
   src/study/mirror.cpp
   src/study/select.cpp
   src/study/hand_force.cpp
+  src/study/robustness.cpp
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r)
 
@@ -144,6 +145,7 @@ add_library(trunkfes_report STATIC
   src/report/select_outputs.cpp
   src/report/criteria_outputs.cpp
   src/report/hand_force_outputs.cpp
+  src/report/robustness_outputs.cpp
   src/verification/verification.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
@@ -170,6 +172,7 @@ add_executable(trunkfes
   src/cli/posture.cpp
   src/cli/study.cpp
   src/cli/select.cpp
+  src/cli/robustness.cpp
   src/cli/processes.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
@@ -252,6 +255,7 @@ if(TRUNKFES_TESTS)
     tests/test_allocations.cpp
     tests/test_select.cpp
     tests/test_hand_force.cpp
+    tests/test_robustness.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-# The MPI test (issue 14): `trunkfes select` and `trunkfes study --select` on the coarse-grid
+# The MPI test (issues 14, 15): `trunkfes select`, `trunkfes study --select` and `trunkfes robustness` on the coarse-grid
 # reference study, each run by one process and by `mpirun -np 2` (as root in CI:
 # --allow-run-as-root; --oversubscribe for 2 slots on any machine), must write the same bytes,
 # file for file.
@@ -26,7 +26,7 @@ function(compare_runs command one two)
   message(STATUS "${command}: ${n} files identical with 1 process and mpirun -np 2")
 endfunction()
 
-foreach(command IN ITEMS select study)
+foreach(command IN ITEMS select study robustness)
   set(args "${command}" "${STUDY}")
   if(command STREQUAL "study")
     list(APPEND args --select)  # the search too, inside the study's folder

@@ -7,7 +7,7 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
 # The main job: the reference study on the built-in seated model with the search for the best
 # channel set, then the model's verification against published data and the speed figures.
-./build/trunkfes study studies/reference.toml --select -o results/reference
+./build/trunkfes study studies/reference.toml --select --robustness -o results/reference
 # verify exits 3 when an asserted check misses (it has still written everything): say so and go on.
 status=0
 ./build/trunkfes verify -o results/verification || status=$?

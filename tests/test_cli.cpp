@@ -346,6 +346,95 @@ TEST(Cli, SelectWritesTheRanking) {
   std::filesystem::remove_all(with_study);
 }
 
+// Issue 15: `robustness` writes its folder: summary.json with every case's nominal, worst case and
+// bands (the nominal the study's own), the probability and sample tables (probabilities in [0, 1],
+// one row per posture and sample), figures and index.html; the same bytes for 1 and 3 threads;
+// `study --robustness` writes the same folder inside the study's with a report section; without
+// [robustness] an error naming the file and nothing written.
+TEST(Cli, RobustnessWritesItsFolder) {
+  const auto dir = fresh_dir("robustness");
+  const std::string text = coarse_reference_text();
+  const auto study = fresh_dir("robustness_study").string() + ".toml";
+  std::ofstream(study) << text;
+  const CliResult r = run("robustness " + study + " --samples 60 --threads 1 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("1 cases x 60 samples x 85 postures"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  ASSERT_EQ(j["cases"].size(), 1u);
+  const auto& c = j["cases"][0];
+  EXPECT_EQ(c["case"], 8);
+  EXPECT_EQ(j["samples"], 60);
+  EXPECT_EQ(j["parameters"].size(), 6u);
+  EXPECT_FALSE(c["worst_case_exact"].get<bool>());  // strength per muscle, tied channels
+  EXPECT_EQ(c["tornado"].size(), 6u);
+  const auto& band = c["samples"]["feasible_percent"];
+  EXPECT_LE(band["p5"].get<double>(), band["median"].get<double>());
+  EXPECT_LE(band["median"].get<double>(), band["p95"].get<double>());
+  // The nominal model is the study's case 8 (the case table's feasible rows).
+  const auto plain_dir = fresh_dir("robustness_plain");
+  ASSERT_EQ(run("study " + study + " --cases 1,8 --threads 2 -o " + plain_dir.string()).status, 0);
+  const auto summary = nlohmann::json::parse(slurp(plain_dir / "summary.json"));
+  int found = 0;
+  for (const auto& s : summary["cases"])
+    if (s["case"] == 8) {
+      EXPECT_EQ(s["feasible_postures"], c["nominal"]["feasible_count"]) << s.dump();
+      EXPECT_EQ(s["load_at_nominal_N"], c["nominal"]["load_at_nominal_N"]) << s.dump();
+      ++found;
+    }
+  EXPECT_EQ(found, 1);
+  std::istringstream prob(slurp(dir / "case_08_probability.csv"));
+  std::string line;
+  std::getline(prob, line);
+  EXPECT_EQ(line, "pitch_deg,roll_deg,probability_held,nominal_held,worst_case_held");
+  int rows = 0;
+  while (std::getline(prob, line)) {
+    ++rows;
+    std::istringstream in(line);
+    std::string pitch, roll, p;
+    std::getline(in, pitch, ',');
+    std::getline(in, roll, ',');
+    std::getline(in, p, ',');
+    EXPECT_GE(std::stod(p), 0.0);
+    EXPECT_LE(std::stod(p), 1.0);
+  }
+  EXPECT_EQ(rows, 85);
+  const std::string samples = slurp(dir / "case_08_samples.csv");
+  EXPECT_EQ(std::count(samples.begin(), samples.end(), '\n'), 61);
+  for (const char* f :
+       {"case_08_probability.png", "case_08_tornado.svg", "case_08_load_distribution.png", "index.html", "study.toml"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // Any thread count, the same bytes; and inside the study's folder.
+  const auto three = fresh_dir("robustness_three");
+  ASSERT_EQ(run("robustness " + study + " --samples 60 --threads 3 -o " + three.string()).status, 0);
+  for (const char* f :
+       {"summary.json", "case_08_probability.csv", "case_08_samples.csv", "case_08_probability.svg", "index.html"})
+    EXPECT_EQ(slurp(three / f), slurp(dir / f)) << f;
+  std::string sixty = text;
+  sixty.replace(sixty.find("samples = 1000"), 14, "samples = 60");
+  std::ofstream(study) << sixty;
+  const auto with_study = fresh_dir("robustness_with_study");
+  const CliResult s = run("study " + study + " --robustness --cases 1,8 --threads 2 -o " + with_study.string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  for (const char* f : {"summary.json", "case_08_samples.csv", "case_08_tornado.svg"})
+    EXPECT_EQ(slurp(with_study / "robustness" / f), slurp(dir / f)) << f;
+  const std::string report = slurp(with_study / "index.html");
+  EXPECT_NE(report.find("<section id=\"robustness\">"), std::string::npos);
+  EXPECT_NE(report.find("src=\"robustness/case_08_probability.png\""), std::string::npos);
+  // Without [robustness].
+  std::string none = text;
+  none.erase(none.find("[robustness]"), none.find("[segments]") - none.find("[robustness]"));
+  std::ofstream(study) << none;
+  const auto other = fresh_dir("robustness_none");
+  const CliResult e = run("robustness " + study + " -o " + other.string());
+  EXPECT_EQ(e.status, 1);
+  EXPECT_NE(e.out.find(study + ": no [robustness] section"), std::string::npos) << e.out;
+  const CliResult es = run("study " + study + " --robustness -o " + other.string());
+  EXPECT_EQ(es.status, 2);
+  EXPECT_FALSE(std::filesystem::exists(other));
+  std::filesystem::remove(study);
+  for (const auto& d : {dir, plain_dir, three, with_study}) std::filesystem::remove_all(d);
+}
+
 // Issue 15: [outputs] hand_force maps the hand-force polytopes: hand_force.csv has every case and
 // posture, its lift the case table's maximum load to the last digit; the polygons' vertices, the
 // 3D polytopes (JSON), the figures and a report section. A polytope posture outside the model is

@@ -333,7 +333,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, 0], [30]]",
                  "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"},
         BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, nan]]",
-                 "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"}));
+                 "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"},
+        BadStudy{"kind = \"strength\"", "kind = \"stiffness\"", "robustness.parameter 1.kind: unknown kind 'stiffness'"},
+        BadStudy{"range = [0.26, 0.50]", "range = [0.50, 0.26]",
+                 "robustness.parameter 1.range: expected [low, high], finite numbers with low <= high"},
+        BadStudy{"range = [0.26, 0.50]", "range = [0.26, 1.5]", "robustness.parameter 1.range: a strength is a share of Fmax"},
+        BadStudy{"range = [0.9, 1.1]\n\n[[robustness.parameter]]\nname = \"trunk mass\"",
+                 "range = [0.9, 1.1]\nper = \"segment\"\n\n[[robustness.parameter]]\nname = \"trunk mass\"",
+                 "robustness.parameter 2.per: expected body or all"},
+        BadStudy{"samples = 1000", "samples = 0", "robustness.samples: expected a whole number from 1 to 10000000"},
+        BadStudy{"probability = 0.9 ", "probability = 1.5 ", "robustness.probability: expected 0 < p <= 1"},
+        BadStudy{"cases = [8]\nprobability", "cases = [99]\nprobability", "robustness.cases: not a case id"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

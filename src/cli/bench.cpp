@@ -17,6 +17,7 @@
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 #include "cli/commands.hpp"
@@ -379,6 +380,23 @@ void print_hand_force_figure(const Model& seated) {
             << std::setprecision(2);
 }
 
+// [robustness] of the reference study (issue 15): its samples x case 8 x the whole grid, 2 threads.
+void print_robustness_figure(const Model& seated) {
+  const StudyDefinition study = read_study_or_builtin("");
+  std::vector<double> seconds;
+  RobustnessResult r;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = run_robustness(seated, study, {8}, 2);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  std::cout << "\nRobustness (Monte Carlo) of the reference study: " << r.samples << " samples x case 8 x "
+            << r.pitch_deg.size() * r.roll_deg.size() << " postures (" << r.draw_labels.size()
+            << " draws a sample), 2 threads:\n  " << std::left << std::setw(40) << "wall time (median of 3)" << std::right
+            << std::setw(10) << seconds[1] << " s    target <= 20 s  " << (seconds[1] <= 20.0 ? "met" : "MISSED") << "\n";
+}
+
 // Our QP against IPOPT on the same QPs, in the same run.
 void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
   const std::vector<Qp>* qps = &qps_list;
@@ -448,6 +466,7 @@ void add_bench(CLI::App& app) {
     print_study_figures(*seated, large.get(), reporter);
     if (!o->skip_select) print_select_figures(*seated, large.get(), o->repetitions);
     print_hand_force_figure(*seated);
+    print_robustness_figure(*seated);
     print_qp_comparison(*qps, reporter);
   });
 }

@@ -32,6 +32,9 @@ void add_verify(CLI::App& app);
 void add_posture(CLI::App& app);
 void add_study(CLI::App& app);
 void add_select(CLI::App& app);
+void add_robustness(CLI::App& app);
+// A case list given as `flag` ("1,8,12-16"): its errors are usage errors naming the flag and the list.
+std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study);
 void add_track(CLI::App& app);
 void add_export_model(CLI::App& app);
 

@@ -52,6 +52,7 @@ static int run(int argc, char** argv) {
   trunkfes::cli::add_posture(app);
   trunkfes::cli::add_study(app);
   trunkfes::cli::add_select(app);
+  trunkfes::cli::add_robustness(app);
   trunkfes::cli::add_track(app);
   trunkfes::cli::add_export_model(app);
   if (argc > 1 && argv[1][0] != '-') {

@@ -76,6 +76,23 @@ PostureShare posture_share() {
   return share;
 }
 
+SampleShare sample_share() {
+  SampleShare share;
+  share.index = g_group.rank;
+  share.count = g_group.size;
+#ifdef TRUNKFES_HAVE_MPI
+  if (g_mpi && g_group.size > 1)
+    share.sum = [](std::vector<double>& values) {
+      // Each entry is one process's (the others give 0): the sum is exact in any order.
+      constexpr std::size_t kPiece = 1 << 28;
+      for (std::size_t at = 0; at < values.size(); at += kPiece)
+        PMPI_Allreduce(MPI_IN_PLACE, values.data() + at, static_cast<int>(std::min(kPiece, values.size() - at)), MPI_DOUBLE,
+                       MPI_SUM, MPI_COMM_WORLD);
+    };
+#endif
+  return share;
+}
+
 BlockShare block_share() {
   BlockShare share;
   share.index = g_group.rank;

@@ -3,6 +3,7 @@
 // MPI_Allreduce, and run_study_streamed a BlockShare whose gather is an MPI_Gatherv
 // (processes.cpp, built with -DTRUNKFES_MPI=ON).
 #pragma once
+#include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
@@ -24,6 +25,7 @@ const ProcessGroup& processes();
 // everyone) and for study (each block's solutions, to rank 0).
 PostureShare posture_share();
 BlockShare block_share();
+SampleShare sample_share();  // for robustness: samples split, results summed to everyone
 // Rank 0's `ok` given to every process (a check only rank 0 makes, e.g. the results folder).
 bool agree_with_rank0(bool ok);
 // After an error in one process while the others may wait for it: ends every process (MPI_Abort)

@@ -22,8 +22,7 @@
 #include "cli/processes.hpp"
 
 namespace trunkfes::cli {
-namespace {
-// A case list given as `flag`: its errors are usage errors naming the flag and the list.
+
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study) {
   try {
     return parse_case_list(list, study);
@@ -31,6 +30,8 @@ std::vector<int> parse_cases(const std::string& list, const std::string& flag, c
     throw UsageError(flag + " '" + list + "': " + e.what());
   }
 }
+
+namespace {
 // Bytes of memory available (MemAvailable), or a negative number when unknown.
 double available_memory_bytes() {
   std::ifstream in("/proc/meminfo");
@@ -109,7 +110,7 @@ void add_study(CLI::App& app) {
   struct Options {
     std::string file, out = "results", cases, excitations;
     int threads = 0;
-    bool force = false, select = false;
+    bool force = false, select = false, robustness = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
@@ -120,6 +121,9 @@ void add_study(CLI::App& app) {
   cmd->add_flag("--select", o->select,
                 "Also search every channel set of the study's [select] (as trunkfes select) into select/, with a section of "
                 "the report on it");
+  cmd->add_flag("--robustness", o->robustness,
+                "Also run the study's [robustness] Monte Carlo (as trunkfes robustness) into robustness/, with a section of "
+                "the report on it");
   cmd->add_flag("--force", o->force, "Run even when the estimate says the study needs more memory or disk than is free");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
@@ -129,6 +133,7 @@ void add_study(CLI::App& app) {
     print_model_warnings(model.warnings);
     // Everything the command line says is checked before the work.
     if (o->select && !study.select.present) throw UsageError("--select: " + o->file + " has no [select] section");
+    if (o->robustness && !study.robustness.present) throw UsageError("--robustness: " + o->file + " has no [robustness] section");
     const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
     const std::vector<int> maps =
         o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations, "--excitation-maps", study);
@@ -164,6 +169,7 @@ void add_study(CLI::App& app) {
     std::optional<SelectResult> selection;
     std::optional<std::vector<CriterionRun>> criteria;
     std::optional<HandForceStudy> hand_force;
+    std::optional<RobustnessResult> robustness;
     double seconds = 0;
     try {
       PostureBlockSink sink;
@@ -186,6 +192,8 @@ void add_study(CLI::App& app) {
           if (std::find(maps.begin(), maps.end(), c.c.id) != maps.end()) compared.push_back(c.c.id);
         criteria = run_criteria_comparison(model, study, compared, o->threads);
       }
+      // [robustness], every process its share of the samples.
+      if (o->robustness) robustness = run_robustness(model, study, {}, o->threads, 0, sample_share());
       // The hand-force polytopes of [outputs] hand_force (process 0).
       if (!study.hand_force_cases.empty() && group.rank == 0) {
         std::vector<int> mapped;
@@ -204,7 +212,8 @@ void add_study(CLI::App& app) {
     const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
     if (group.rank != 0) return;
     writer->finish(r, text.str(),
-                   {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr, hand_force ? &*hand_force : nullptr});
+                   {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr, hand_force ? &*hand_force : nullptr,
+                    robustness ? &*robustness : nullptr});
     folder->commit();
     std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
               << " postures in " << seconds << " s";

@@ -14,6 +14,7 @@
 #include <trunkfes/report/criteria_outputs.hpp>
 #include <trunkfes/report/hand_force_outputs.hpp>
 #include <trunkfes/report/report_assets.hpp>
+#include <trunkfes/report/robustness_outputs.hpp>
 #include <trunkfes/report/select_outputs.hpp>
 
 namespace trunkfes {
@@ -222,6 +223,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
     << (selection || res.definition.select.present ? "<a href=\"#select\">The best channel set</a> · " : "")
     << (extras.criteria ? "<a href=\"#criteria\">Recruitment criteria</a> · " : "")
     << (extras.hand_force ? "<a href=\"#hand-force\">Hand force</a> · " : "")
+    << (extras.robustness ? "<a href=\"#robustness\">Robustness</a> · " : "")
     << "<a href=\"#glossary\">Segments and signs</a> · <a href=\"#figures\">Figures</a></nav>\n"
        "<noscript><p class=\"note\">The interactive maps need JavaScript; the table and the figures below do not.</p>"
        "</noscript>\n";
@@ -242,6 +244,9 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
   selection_section(h, res, selection);
   if (extras.criteria) h << criteria_section_html(*extras.criteria, model);
   if (extras.hand_force) h << hand_force_section_html(*extras.hand_force, true);
+  if (extras.robustness)
+    h << "<section id=\"robustness\"><h2>Robustness</h2>\n"
+      << robustness_summary_html(*extras.robustness, "robustness/", 2) << "</section>\n";
   glossary_section(h, res);
   figures_section(h, res, excitation_cases);
   h << "<script src=\"report/report.js\"></script>\n<script src=\"report/study.js\"></script>\n</body></html>\n";
@@ -255,6 +260,14 @@ std::string html_escape(const std::string& s) {
   for (char ch : s)
     o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : ch == '"' ? "&quot;" : std::string(1, ch);
   return o;
+}
+
+std::string standalone_page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+         "</title><style>body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse}td,th{border:1px "
+         "solid #ccc;padding:3px 8px;text-align:right}td.l,th.l{text-align:left}th{background:#eee}img{max-width:100%}</style>"
+         "</head><body>\n" +
+         body + "</body></html>\n";
 }
 
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,

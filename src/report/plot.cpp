@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <tuple>
+#include <utility>
 
 #include <trunkfes/model/error.hpp>
 
@@ -322,15 +324,30 @@ void write_map_grid(const std::vector<MapPlot>& maps, int columns, const std::fi
 
 namespace {
 
+// A tornado panel's axis: every bar end, padded, with the reference inside.
+std::pair<double, double> tornado_range(const BarPanel& p) {
+  double lo = p.reference.value_or(0.0), hi = lo;
+  for (const auto* v : {&p.starts, &p.values, &p.second})
+    for (double x : *v)
+      if (std::isfinite(x)) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+  const double pad = hi > lo ? 0.05 * (hi - lo) : 1.0;
+  return {lo - pad, hi + pad};
+}
+
 void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage) {
   const auto n = static_cast<double>(p.labels.size());
+  const bool tornado = !p.starts.empty();
   double top = 0.0;
   for (double v : p.values)
     if (std::isfinite(v)) top = std::max(top, v);
-  const double xmax = p.value_max.value_or(top > 0 ? 1.05 * top : 1.0);
+  double xmin = 0.0, xmax = p.value_max.value_or(top > 0 ? 1.05 * top : 1.0);
+  if (tornado) std::tie(xmin, xmax) = tornado_range(p);
   pls.adv(subpage);
-  pls.vpor(0.55, 0.96, 0.08, 0.93);   // the labels go left of the axes
-  pls.wind(0.0, xmax, 0.5, n + 0.5);  // item i at y = n - i: the first on top
+  pls.vpor(0.55, 0.96, 0.08, 0.93);    // the labels go left of the axes
+  pls.wind(xmin, xmax, 0.5, n + 0.5);  // item i at y = n - i: the first on top
   pls.col0(kLightGrey);
   pls.box("g", 0, 0, "", 0, 0);
   for (std::size_t i = 0; i < p.labels.size(); ++i) {
@@ -342,9 +359,21 @@ void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage) {
       pls.ptex(0.0, y, 1.0, 0.0, 0.0, " -");
       continue;
     }
-    const PLFLT bx[4] = {0.0, v, v, 0.0}, by[4] = {y - 0.38, y - 0.38, y + 0.38, y + 0.38};
+    const double x0 = tornado ? p.starts[i] : 0.0;
+    const PLFLT bx[4] = {x0, v, v, x0}, by[4] = {y - 0.38, y - 0.38, y + 0.38, y + 0.38};
     pls.col0(kFirstSeriesColor);
     pls.fill(4, bx, by);
+    if (tornado && i < p.second.size() && std::isfinite(p.second[i])) {
+      const PLFLT sx[4] = {x0, p.second[i], p.second[i], x0};
+      pls.col0(kFirstSeriesColor + 1);
+      pls.fill(4, sx, by);
+    }
+  }
+  if (p.reference) {
+    pls.col0(1);
+    pls.width(2.0);
+    pls.join(*p.reference, 0.5, *p.reference, n + 0.5);
+    pls.width(1.0);
   }
   pls.col0(1);
   pls.box("bnst", 0, 0, "bc", 0, 0);

@@ -102,15 +102,9 @@ void write_pareto_figure(const SelectResult& r, const std::filesystem::path& dir
 
 // index.html: the search's report, select_summary_html in a page of its own.
 std::string select_index_html(const SelectResult& r) {
-  std::ostringstream h;
-  const std::string name = html_escape(r.header.definition.name);
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trunkfes select: " << name
-    << "</title><style>body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse}td,th{border:1px "
-       "solid #ccc;padding:3px 8px;text-align:right}td.l,th.l{text-align:left}th{background:#eee}img{max-width:100%}</style>"
-       "</head><body>\n<h1>Channel sets of study "
-    << name << "</h1>\n"
-    << select_summary_html(r, "", 2) << "</body></html>\n";
-  return h.str();
+  const std::string& name = r.header.definition.name;
+  return standalone_page("trunkfes select: " + name,
+                         "<h1>Channel sets of study " + html_escape(name) + "</h1>\n" + select_summary_html(r, "", 2));
 }
 
 }  // namespace

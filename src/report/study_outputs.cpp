@@ -17,6 +17,7 @@
 #include <trunkfes/report/interactive_report.hpp>
 #include <trunkfes/report/plot.hpp>
 #include <trunkfes/report/report_assets.hpp>
+#include <trunkfes/report/robustness_outputs.hpp>
 #include <trunkfes/report/select_outputs.hpp>
 
 namespace trunkfes {
@@ -386,6 +387,13 @@ void StudyWriter::finish(const StudyResult& res, const std::string& study_text, 
   }
   if (extras.criteria) write_criteria_outputs(*extras.criteria, model_, dir_);
   if (extras.hand_force) write_hand_force_outputs(*extras.hand_force, figures, dir_);
+  if (extras.robustness) {
+    const std::filesystem::path robustness_dir = dir_ / "robustness";
+    std::error_code ec;
+    std::filesystem::create_directories(robustness_dir, ec);
+    if (ec) throw OutputError(robustness_dir.string() + ": cannot create the folder (" + ec.message() + ")");
+    write_robustness_outputs(*extras.robustness, robustness_dir, study_text);
+  }
   if (figures) {
     // The figures read each case's maps back from its scratch file, one case at a time.
     auto maps_of = [&](std::size_t ci) {

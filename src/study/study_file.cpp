@@ -411,6 +411,101 @@ void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   }
 }
 
+// One [[robustness.parameter]] table.
+UncertainParameter read_uncertain_parameter(const Reader& R, const toml::table& t, const StudyDefinition& s, std::size_t index) {
+  const std::string key = "robustness.parameter " + std::to_string(index + 1);
+  R.known_keys(t, key, {"name", "kind", "segments", "bodies", "range", "distribution", "mean", "sd", "per", "axis"});
+  UncertainParameter p;
+  const std::string kind = R.string(t, "kind", key + ".");
+  const auto* k =
+      std::find_if(std::begin(kUncertainKindNames), std::end(kUncertainKindNames), [&](const char* n) { return kind == n; });
+  if (k == std::end(kUncertainKindNames))
+    R.fail(t.get("kind"), key + ".kind",
+           "unknown kind '" + kind + "' (expected strength, moment_arm, mass, mass_center_height or hand_load_position)");
+  p.kind = static_cast<UncertainKind>(k - std::begin(kUncertainKindNames));
+  p.name = R.string(t, "name", key + ".", kind);
+  const bool muscles = p.kind == UncertainKind::Strength || p.kind == UncertainKind::MomentArm;
+  const bool bodies = p.kind == UncertainKind::Mass || p.kind == UncertainKind::MassCenterHeight;
+  if (const toml::node* n = t.get("segments")) {
+    if (!muscles) R.fail(n, key + ".segments", "only strength and moment_arm parameters name segments");
+    p.segments = R.strings(n, key + ".segments");
+    for (const auto& name : p.segments)
+      if (!s.segments.count(name)) R.fail(n, key + ".segments", "unknown segment '" + name + "'");
+  }
+  if (const toml::node* n = t.get("bodies")) {
+    if (!bodies) R.fail(n, key + ".bodies", "only mass and mass_center_height parameters name bodies");
+    p.bodies = R.strings(n, key + ".bodies");
+  }
+  const toml::node* range = t.get("range");
+  const toml::array* a = range ? range->as_array() : nullptr;
+  const auto lo = a && a->size() == 2 ? (*a)[0].value<double>() : std::nullopt;
+  const auto hi = a && a->size() == 2 ? (*a)[1].value<double>() : std::nullopt;
+  if (!lo || !hi || !std::isfinite(*lo) || !std::isfinite(*hi) || *hi < *lo)
+    R.fail(range ? range : &t, key + ".range", "expected [low, high], finite numbers with low <= high");
+  p.low = *lo;
+  p.high = *hi;
+  if ((muscles || p.kind == UncertainKind::Mass) && p.low <= 0)
+    R.fail(range, key + ".range", "a strength or scale must be positive");
+  if (p.kind == UncertainKind::Strength && p.high > 1) R.fail(range, key + ".range", "a strength is a share of Fmax, at most 1");
+  const std::string dist = R.string(t, "distribution", key + ".", std::string("uniform"));
+  if (dist == "normal") {
+    p.distribution = Distribution::Normal;
+  } else if (dist != "uniform") {
+    R.fail(t.get("distribution"), key + ".distribution", "expected uniform or normal");
+  }
+  p.mean = R.number(t, "mean", key + ".", 0.5 * (p.low + p.high));
+  p.sd = R.number(t, "sd", key + ".", 0.25 * (p.high - p.low));
+  if (p.distribution == Distribution::Normal && (p.sd < 0 || p.mean < p.low || p.mean > p.high))
+    R.fail(&t, key, "a normal distribution needs sd >= 0 and its mean inside the range");
+  const std::string per = R.string(t, "per", key + ".", std::string("all"));
+  if (per == "muscle" && muscles) {
+    p.per = DrawPer::Each;
+  } else if (per == "body" && bodies) {
+    p.per = DrawPer::Each;
+  } else if (per == "segment" && muscles) {
+    p.per = DrawPer::Segment;
+  } else if (per != "all") {
+    R.fail(t.get("per"), key + ".per",
+           std::string("expected ") + (muscles  ? "muscle, segment or all"
+                                       : bodies ? "body or all"
+                                                : "all"));
+  }
+  const std::string axis = R.string(t, "axis", key + ".", std::string("x"));
+  if (t.get("axis") && p.kind != UncertainKind::HandLoadPosition)
+    R.fail(t.get("axis"), key + ".axis", "only a hand_load_position parameter has an axis");
+  if (axis != "x" && axis != "y" && axis != "z") R.fail(t.get("axis"), key + ".axis", "expected x, y or z");
+  p.axis = axis[0] - 'x';
+  return p;
+}
+
+void read_robustness(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* node = doc.get("robustness");
+  if (!node) return;
+  if (!node->is_table()) R.fail(node, "robustness", "expected a table");
+  const toml::table& t = *node->as_table();
+  R.known_keys(t, "robustness", {"samples", "seed", "cases", "probability", "parameter"});
+  RobustnessDefinition& d = s.robustness;
+  d.present = true;
+  if (const toml::node* n = t.get("samples")) {
+    const auto v = n->value<int64_t>();
+    if (!v || *v < 1 || *v > 10000000) R.fail(n, "robustness.samples", "expected a whole number from 1 to 10000000");
+    d.samples = static_cast<long>(*v);
+  }
+  if (const toml::node* n = t.get("seed")) {
+    const auto v = n->value<int64_t>();
+    if (!v || *v < 0) R.fail(n, "robustness.seed", "expected a whole number >= 0");
+    d.seed = static_cast<std::uint64_t>(*v);
+  }
+  if (const toml::node* n = t.get("cases")) d.cases = case_ids(R, n, "robustness.cases", s);
+  d.probability = R.number(t, "probability", "robustness.", 0.9);
+  if (!(d.probability > 0 && d.probability <= 1)) R.fail(t.get("probability"), "robustness.probability", "expected 0 < p <= 1");
+  const toml::node* params = t.get("parameter");
+  if (!params || !params->is_array_of_tables())
+    R.fail(params ? params : node, "robustness.parameter", "expected [[robustness.parameter]] tables");
+  std::size_t i = 0;
+  for (const auto& p : *params->as_array()) d.parameters.push_back(read_uncertain_parameter(R, *p.as_table(), s, i++));
+}
+
 }  // namespace
 
 std::vector<double> GridAxis::values_deg() const {
@@ -445,7 +540,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
                          ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select"});
+  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness"});
   read_study_section(R, doc, path, s);
   read_subject(R, doc, s);
   read_seated(R, doc, s);
@@ -453,6 +548,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_cases(R, doc, s);
   read_outputs(R, doc, s);
   read_select(R, doc, s);
+  read_robustness(R, doc, s);
   return s;
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
@@ -26,6 +27,10 @@ namespace trunkfes {
 
 // `s` with <, >, & and " written as HTML entities: text for an HTML page.
 std::string html_escape(const std::string& s);
+
+// A page of its own (select's, robustness's index.html): `title` (text) and `body` (HTML), with
+// plain table and figure styles, no script.
+std::string standalone_page(const std::string& title, const std::string& body);
 
 // "case_08" for case 8: the stem of every file of a case in a results folder.
 std::string case_file_stem(int id);
@@ -40,6 +45,7 @@ struct StudyExtras {
   const SelectResult* selection = nullptr;
   const std::vector<CriterionRun>* criteria = nullptr;
   const HandForceStudy* hand_force = nullptr;
+  const RobustnessResult* robustness = nullptr;  // written as dir/robustness
 };
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,

@@ -46,6 +46,11 @@ struct BarPanel {
   std::vector<std::string> labels;
   std::vector<double> values;  // one per label
   std::optional<double> value_max;
+  // A tornado chart: bar i spans starts[i] to values[i], and a second bar in the next colour spans
+  // starts[i] to second[i]; a vertical line marks `reference` (the nominal value). The axis then
+  // covers every end. Empty: bars from 0.
+  std::vector<double> starts, second;
+  std::optional<double> reference;
 };
 // Several bar panels side by side in one figure (base.png and base.svg).
 void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base);

@@ -3,6 +3,7 @@
 // and the cases. Unknown keys, unknown segment or muscle names, empty or
 // reversed grids are errors naming the file, the key and the line.
 #pragma once
+#include <cstdint>
 #include <map>
 #include <string>
 #include <utility>
@@ -52,6 +53,39 @@ struct SelectDefinition {
   int top = 20;  // sets listed as the top in ranking.json
 };
 
+// [robustness] (issue 15; study/robustness.hpp): the uncertain parameters of `trunkfes robustness`.
+enum class UncertainKind {
+  Strength,          // stimulated maximum force / Fmax of the muscles (replaces subject.stimulated_force_factor)
+  MomentArm,         // a scale on the muscles' moment arms
+  Mass,              // a scale on the bodies' masses
+  MassCenterHeight,  // a shift (m) of the bodies' centres of mass along their own y axis
+  HandLoadPosition,  // a shift (m) of the hand load points along an axis of their bodies
+};
+inline constexpr const char* kUncertainKindNames[5] = {"strength", "moment_arm", "mass", "mass_center_height",
+                                                       "hand_load_position"};
+enum class Distribution { Uniform, Normal };
+// Which muscles or bodies share one draw: each its own, each segment its own (both sides), or one for all.
+enum class DrawPer { Each, Segment, All };
+struct UncertainParameter {
+  std::string name;  // as reported (default: the kind)
+  UncertainKind kind = UncertainKind::Strength;
+  std::vector<std::string> segments;  // strength, moment_arm: empty = every segment of the study
+  std::vector<std::string> bodies;    // mass, mass_center_height: empty = every body but ground
+  double low = 0, high = 0;           // the interval (a normal distribution is truncated to it)
+  Distribution distribution = Distribution::Uniform;
+  double mean = 0, sd = 0;  // normal: default the interval's middle and a quarter of its width
+  DrawPer per = DrawPer::All;
+  int axis = 0;  // hand_load_position: 0 x, 1 y, 2 z of the hand point's body
+};
+struct RobustnessDefinition {
+  bool present = false;
+  long samples = 1000;
+  std::uint64_t seed = 1;
+  std::vector<int> cases;    // empty: the excitation-map cases
+  double probability = 0.9;  // "robust": held in at least this share of the samples
+  std::vector<UncertainParameter> parameters;
+};
+
 struct StudyDefinition {
   std::string file;  // the study file
   std::string name;
@@ -78,6 +112,7 @@ struct StudyDefinition {
   std::vector<int> hand_force_cases;
   std::vector<std::pair<double, double>> hand_force_postures_deg = {{0.0, 0.0}};
   SelectDefinition select;
+  RobustnessDefinition robustness;
 };
 
 StudyDefinition read_study_file(const std::string& path);

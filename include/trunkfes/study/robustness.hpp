@@ -1,0 +1,88 @@
+// How sure the answer is (issue 15, section 1): the study's cases under uncertain parameters
+// ([robustness] of the study file). Monte Carlo with a stated seed: sample s draws its parameters
+// from its own random stream (SplitMix64 of seed and s), so the results do not depend on the thread
+// count. Every parameter kind leaves the postures' kinematics and muscle paths as they are, so each
+// posture is evaluated once and each sample rebuilds only its moments:
+//   channel moments  sum over the channel's muscles of strength x moment-arm scale x r x F_active
+//   required moments b - sum over bodies of (mass scale - 1) x gravity moment + scale x shift x
+//                    (its change per metre of centre-of-mass shift), gravity being affine in both
+//   hand load        the load moment at nominal, affine in the hand points' shift
+// and solves the case's QP (SPEC's static optimization) at every posture, and the maximum-load LP at
+// nominal. Where each channel's muscles share their strength and moment-arm draws, those enter as
+// scales of the channel's moment column, so the set of postures held only grows with them: then,
+// with nothing else varying, every strength and moment-arm scale at its lower bound is the exact
+// worst case over their intervals. Muscles of one channel drawn apart turn its column as well as
+// scale it, and the lower bounds are then only one corner (reported, not called a bound).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <trunkfes/study/study.hpp>
+
+namespace trunkfes {
+
+// What one run of a case gives (a sample, the nominal model, the worst case, a tornado end).
+struct RobustnessSummary {
+  int feasible_count = 0;
+  double feasible_percent = 0;                                                  // of the grid's postures
+  double max_flexion_deg = 0, max_extension_deg = 0, max_lateral_bend_deg = 0;  // NaN when nominal is not held
+  double load_at_nominal = 0;                                                   // N (0 when not held)
+};
+inline constexpr const char* kRobustnessSummaryNames[5] = {"feasible_percent", "max_flexion_deg", "max_extension_deg",
+                                                           "max_lateral_bend_deg", "load_at_nominal_N"};
+double summary_value(const RobustnessSummary& s, int which);  // which: index into kRobustnessSummaryNames
+
+// The 5th, 50th and 95th percentiles of a result over the samples (NaN samples left out; NaN when
+// all are). Linear interpolation between order statistics (Hyndman & Fan type 7, R's default).
+struct Band {
+  double p5 = 0, median = 0, p95 = 0;
+  int defined = 0;  // samples where the result is defined
+};
+Band percentile_band(std::vector<double> values);
+
+struct RobustnessCase {
+  Case c;
+  RobustnessSummary nominal, worst_case;  // worst_case: every strength and moment-arm scale at its lower bound
+  bool worst_case_exact = false;          // that corner is the exact worst case (see above)
+  std::vector<RobustnessSummary> samples;
+  std::vector<int> held_count;                 // per grid posture: samples holding it
+  std::vector<char> nominal_held, worst_held;  // per grid posture
+  Band bands[5];                               // per kRobustnessSummaryNames
+  int robust_count = 0;                        // postures held in >= probability of the samples
+  // Tornado: per parameter, the case at its low and high end (the others nominal).
+  std::vector<RobustnessSummary> low, high;
+};
+
+struct RobustnessResult {
+  StudyDefinition definition;
+  std::vector<double> pitch_deg, roll_deg;
+  long nominal_index = 0;
+  long samples = 0;
+  std::uint64_t seed = 0;
+  double probability = 0.9;
+  std::vector<std::string> parameter_names;
+  // Per sample, the draws in order (each parameter's groups: muscles, segments or bodies drawn
+  // apart), and their labels.
+  std::vector<std::string> draw_labels;
+  std::vector<std::vector<double>> draws;
+  std::vector<RobustnessCase> cases;
+};
+
+// Which samples this process solves (those with index % count == this index) and how the
+// processes' results are summed (every process gets the sum: an MPI_Allreduce). One process
+// (count 1, no sum) solves every sample.
+struct SampleShare {
+  int index = 0, count = 1;
+  std::function<void(std::vector<double>& values)> sum;
+};
+
+// Runs [robustness] (samples: the study file's unless > 0 here; the cases: the study file's, else
+// the excitation-map cases, unless `case_ids` is given). InputError naming the study file and
+// key for what the model lacks (a body, a muscle in two parameters of one kind) or a grid outside
+// the model. Results do not depend on `threads` (<= 0: OpenMP's default).
+RobustnessResult run_robustness(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
+                                long samples = 0, const SampleShare& share = {});
+
+}  // namespace trunkfes
