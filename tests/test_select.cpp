@@ -8,6 +8,7 @@
 #include <set>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include "test_support.hpp"
 
@@ -173,7 +174,7 @@ TEST(Select, SharesOfThePosturesCombineToTheWholeRun) {
       kCoarseGrid);
   const SelectResult whole = run_select(model(), study, 2);
   std::vector<std::uint64_t> verdicts;
-  std::vector<long> counts(5, 0);
+  std::vector<long> counts(6, 0);
   for (int i = 0; i < 3; ++i) {
     PostureShare share;
     share.index = i;
@@ -193,11 +194,73 @@ TEST(Select, SharesOfThePosturesCombineToTheWholeRun) {
     if (whole.case1_feasible[g]) expected[whole.verdicts.words.size() + g / 64] |= std::uint64_t{1} << (g % 64);
   EXPECT_EQ(verdicts, expected);
   EXPECT_EQ(counts, (std::vector<long>{whole.proof.own_qps, whole.proof.relaxation_qps, whole.proof.solved, whole.proof.by_subset,
-                                       whole.proof.by_relaxation}));
+                                       whole.proof.by_relaxation, whole.robust_qps}));
   PostureShare bad;
   bad.index = 3;
   bad.count = 3;
   EXPECT_THROW(run_select(model(), study, 1, bad), InputError);
+}
+
+// [select] robust_samples: each set's robust score is the robustness command's for the same
+// channels (its samples are the same, each sample's verdicts found by the search's walk), for the
+// sets that are study cases and for the cases outside the search; every set holds robustly at most
+// what it holds in every sample... and with no spread, robust is nominal.
+TEST(Select, RobustScoreIsTheRobustnessOfTheSameChannels) {
+  StudyDefinition study =
+      reference_with("[select]\nchannels_per_side = 4\nrobust_samples = 4\nobjective = \"robust_feasible\"\n", kCoarseGrid);
+  ASSERT_EQ(study.select.robust_samples, 4);
+  const SelectResult r = run_select(model(), study, 2);
+  EXPECT_GT(r.robust_qps, 0);
+  std::vector<int> ids;
+  for (const auto& set : r.ranking)
+    if (set.reference_case) ids.push_back(set.reference_case);
+  ASSERT_EQ(ids.size(), 17u);
+  const RobustnessResult rob = run_robustness(model(), study, ids, 2, 4);
+  for (const auto& set : r.ranking) {
+    ASSERT_GE(set.robust_count, 0);
+    EXPECT_EQ(set.objective.front(), set.robust_percent_of_case1);
+    if (!set.reference_case) continue;
+    const auto c =
+        std::find_if(rob.cases.begin(), rob.cases.end(), [&](const RobustnessCase& x) { return x.c.id == set.reference_case; });
+    ASSERT_NE(c, rob.cases.end());
+    EXPECT_EQ(set.robust_count, c->robust_count) << set.reference_case;
+  }
+  for (const auto& o : r.outside_cases) {
+    const RobustnessResult one = run_robustness(model(), study, {o.id}, 2, 4);
+    EXPECT_EQ(o.scores.robust_count, one.cases[0].robust_count) << o.id;
+  }
+  // Ranked by it: best first.
+  for (std::size_t i = 1; i < r.ranking.size(); ++i)
+    EXPECT_GE(r.ranking[i - 1].robust_percent_of_case1, r.ranking[i].robust_percent_of_case1);
+  // No spread: robust is nominal, set for set.
+  for (UncertainParameter& p : study.robustness.parameters) {
+    const double nominal = p.kind == UncertainKind::Strength ? study.subject.stimulated_force_factor
+                           : p.kind == UncertainKind::Mass || p.kind == UncertainKind::MomentArm ? 1.0
+                                                                                                 : 0.0;
+    p.low = p.high = nominal;
+  }
+  const SelectResult flat = run_select(model(), study, 2);
+  for (const auto& set : flat.ranking) EXPECT_EQ(set.robust_count, set.feasible_count) << set.label;
+  // Needs [robustness]; the objective needs the samples.
+  std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  std::string no_samples = text;
+  no_samples.replace(no_samples.find("objective = \"feasible\""), 22, "objective = \"robust_feasible\"");
+  try {
+    read_study_string(no_samples, "x.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const StudyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("select.objective: robust_feasible needs select.robust_samples > 0"), std::string::npos)
+        << e.what();
+  }
+  std::string no_robustness = text;
+  no_robustness.erase(no_robustness.find("[robustness]"), no_robustness.find("[segments]") - no_robustness.find("[robustness]"));
+  no_robustness.replace(no_robustness.find("top = 20"), 8, "top = 20\nrobust_samples = 5");
+  try {
+    read_study_string(no_robustness, "x.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const StudyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("select.robust_samples: needs a [robustness] section"), std::string::npos) << e.what();
+  }
 }
 
 const char* kTwoSidedGrid =

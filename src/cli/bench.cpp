@@ -312,24 +312,28 @@ void print_study_figures(const Model& seated, const Large* large, MedianReporter
 void print_select_figure(const std::string& what, const Model& model, const StudyDefinition& study, int repetitions) {
   std::vector<double> seconds;
   SelectProof proof;
+  long robust_qps = 0;
   for (int rep = 0; rep < std::min(3, repetitions); ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
     const SelectResult r = run_select(model, study, 2);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     proof = r.proof;
+    robust_qps = r.robust_qps;
   }
   std::sort(seconds.begin(), seconds.end());
   const double median = seconds[seconds.size() / 2];
   const long qps = proof.own_qps + proof.relaxation_qps;
   const double verdicts = static_cast<double>(std::max(1L, proof.verdicts));
   std::cout << "  " << std::left << std::setw(40) << what << std::right << std::setw(10) << median << " s";
-  if (what.find("built-in") != std::string::npos)  // the target is for the built-in model
+  if (what == "built-in seated model")  // the target is for the built-in model
     std::cout << "    target <= 10 s  " << (median <= 10.0 ? "met" : "MISSED");
   std::cout << "\n    " << proof.sets << " sets x " << proof.postures << " postures = " << proof.verdicts << " verdicts: " << qps
             << " QPs (" << std::setprecision(1) << 100.0 * static_cast<double>(qps) / verdicts << " %); "
             << 100.0 * static_cast<double>(proof.by_relaxation + proof.by_subset) / verdicts
             << " % of the verdicts proved without a QP of their own\n"
             << std::setprecision(2);
+  if (study.select.robust_samples > 0)
+    std::cout << "    and " << robust_qps << " QPs for " << study.select.robust_samples << " samples' searches\n";
 }
 
 void print_select_figures(const Model& seated, const Large* large, int repetitions) {
@@ -337,6 +341,9 @@ void print_select_figures(const Model& seated, const Large* large, int repetitio
   std::cout << "\nChannel-set search (select) over the reference candidates, " << study.select.min_per_side
             << " channels a side, the full grid, 2 threads (median of up to 3 runs):\n";
   print_select_figure("built-in seated model", seated, study, repetitions);
+  StudyDefinition robust = study;  // the robust score over 4 of [robustness]'s samples: a search per sample
+  robust.select.robust_samples = 4;
+  print_select_figure("built-in, robust score, 4 samples", seated, robust, 1);
   if (large && large->study.select.present)
     print_select_figure("318-fascicle lumbar model", *large->model, large->study, repetitions);
 }

@@ -131,6 +131,20 @@ bool agree_with_rank0(bool ok) {
   return ok;
 }
 
+void open_results_folder_on_rank0(std::optional<ResultsFolder>& folder, const std::string& out,
+                                  const std::vector<std::filesystem::path>& inputs) {
+  std::exception_ptr refused;
+  if (g_group.rank == 0) try {
+      folder.emplace(out, inputs);
+    } catch (...) {
+      refused = std::current_exception();
+    }
+  if (!agree_with_rank0(!refused)) {
+    if (refused) std::rethrow_exception(refused);
+    throw InputError("process 0 could not use the results folder");  // told by rank 0
+  }
+}
+
 void abort_group_on_error(int status) {
 #ifdef TRUNKFES_HAVE_MPI
   if (g_mpi && g_group.size > 1) PMPI_Abort(MPI_COMM_WORLD, status);

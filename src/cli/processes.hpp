@@ -3,6 +3,14 @@
 // MPI_Allreduce, and run_study_streamed a BlockShare whose gather is an MPI_Gatherv
 // (processes.cpp, built with -DTRUNKFES_MPI=ON).
 #pragma once
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
@@ -31,5 +39,27 @@ bool agree_with_rank0(bool ok);
 // After an error in one process while the others may wait for it: ends every process (MPI_Abort)
 // when there are several; returns otherwise.
 void abort_group_on_error(int status);
+
+// The results folder `out` (`inputs`: files it must not replace) into `folder`, opened by process
+// 0 alone; every process throws when process 0 could not (process 0 its own error).
+void open_results_folder_on_rank0(std::optional<ResultsFolder>& folder, const std::string& out,
+                                  const std::vector<std::filesystem::path>& inputs);
+
+// Runs `work` (a share of a run every process takes part in). An error in one process while there
+// are several is printed with the process's rank and ends them all (the others may be waiting for
+// its share); with one process it propagates.
+template <class Work>
+auto run_share(Work&& work) -> decltype(work()) {
+  try {
+    return work();
+  } catch (const std::exception& e) {
+    const ProcessGroup& group = processes();
+    if (group.size > 1) {
+      std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
+      abort_group_on_error(1);
+    }
+    throw;
+  }
+}
 
 }  // namespace trunkfes::cli

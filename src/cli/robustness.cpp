@@ -41,30 +41,13 @@ void add_robustness(CLI::App& app) {
     // Under mpirun every process solves its share of the samples; rank 0 alone writes.
     const ProcessGroup& group = processes();
     std::optional<ResultsFolder> folder;
-    std::exception_ptr refused;
-    if (group.rank == 0) try {
-        folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
-      } catch (...) {
-        refused = std::current_exception();
-      }
-    if (!agree_with_rank0(!refused)) {
-      if (refused) std::rethrow_exception(refused);
-      throw InputError("process 0 could not use the results folder");  // told by rank 0
-    }
+    open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
     const auto t0 = std::chrono::steady_clock::now();
-    RobustnessResult r;
-    try {
-      r = run_robustness(model, study, cases, o->threads, o->samples, sample_share());
-    } catch (const std::exception& e) {
-      if (group.size > 1) {
-        std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
-        abort_group_on_error(1);
-      }
-      throw;
-    }
+    const RobustnessResult r =
+        run_share([&] { return run_robustness(model, study, cases, o->threads, o->samples, sample_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
     write_robustness_outputs(r, folder->staging(), text.str());

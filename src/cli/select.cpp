@@ -35,30 +35,12 @@ void add_select(CLI::App& app) {
     // Under mpirun every process walks its share of the postures; rank 0 alone writes.
     const ProcessGroup& group = processes();
     std::optional<ResultsFolder> folder;
-    std::exception_ptr refused;
-    if (group.rank == 0) try {
-        folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
-      } catch (...) {
-        refused = std::current_exception();
-      }
-    if (!agree_with_rank0(!refused)) {
-      if (refused) std::rethrow_exception(refused);
-      throw InputError("process 0 could not use the results folder");  // told by rank 0
-    }
+    open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
     std::ifstream in(o->file);
     std::stringstream text;
     text << in.rdbuf();
     const auto t0 = std::chrono::steady_clock::now();
-    SelectResult r;
-    try {
-      r = run_select(model, study, o->threads, posture_share());
-    } catch (const std::exception& e) {
-      if (group.size > 1) {  // the others may be waiting for this process's verdicts
-        std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
-        abort_group_on_error(1);
-      }
-      throw;
-    }
+    const SelectResult r = run_share([&] { return run_select(model, study, o->threads, posture_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
     write_select_outputs(r, model, folder->staging(), text.str());
@@ -73,24 +55,36 @@ void add_select(CLI::App& app) {
         "(%ld QPs, %.1f %% of one per verdict)\n",
         p.verdicts, p.solved, p.by_subset, p.by_relaxation, p.own_qps + p.relaxation_qps,
         100.0 * static_cast<double>(p.own_qps + p.relaxation_qps) / static_cast<double>(std::max(1L, p.verdicts)));
-    std::cout << "rank  feasible %  flexion  extension  lateral  load at nominal (N)  case  channels   ((N): the rank a case "
+    const bool robust = r.robust_samples > 0;
+    if (robust)
+      std::printf(
+          "robust score: held in >= %.0f %% of %ld samples of [robustness], each searched as the nominal model (%ld QPs)\n",
+          100.0 * study.robustness.probability, r.robust_samples, r.robust_qps);
+    std::cout << "rank  feasible %" << (robust ? "  robust %" : "")
+              << "  flexion  extension  lateral  load at nominal (N)  case  channels   ((N): the rank a case "
                  "outside the search would take)\n";
+    auto robust_cell = [&](const ChannelSet& s) {
+      char cell[16];
+      std::snprintf(cell, sizeof cell, "  %8.1f", s.robust_percent_of_case1);
+      return robust ? std::string(cell) : std::string();
+    };
     auto range = [](double deg) {
       return std::isnan(deg) ? std::string("-") : std::to_string(static_cast<int>(std::lround(deg)));
     };
     for (std::size_t i = 0; i < r.ranking.size(); ++i) {
       const ChannelSet& s = r.ranking[i];
       if (static_cast<int>(i) >= 10 && s.reference_case == 0) continue;  // the top 10 and every study case
-      std::printf("%4zu  %10.1f  %7s  %9s  %7s  %19.1f  %4s  %s\n", i + 1, s.feasible_percent_of_case1,
+      std::printf("%4zu  %10.1f%s  %7s  %9s  %7s  %19.1f  %4s  %s\n", i + 1, s.feasible_percent_of_case1, robust_cell(s).c_str(),
                   range(s.extent.max_flexion_deg).c_str(), range(s.extent.max_extension_deg).c_str(),
                   range(s.extent.max_lateral_bend_deg).c_str(), s.load_at_nominal,
                   s.reference_case ? std::to_string(s.reference_case).c_str() : "", s.label.c_str());
     }
     for (const auto& o : r.outside_cases)  // not in the search: (the rank each would take)
-      std::printf("%4s  %10.1f  %7s  %9s  %7s  %19.1f  %4d  %s (not in this search)\n",
+      std::printf("%4s  %10.1f%s  %7s  %9s  %7s  %19.1f  %4d  %s (not in this search)\n",
                   ("(" + std::to_string(o.rank_if_admitted) + ")").c_str(), o.scores.feasible_percent_of_case1,
-                  range(o.scores.extent.max_flexion_deg).c_str(), range(o.scores.extent.max_extension_deg).c_str(),
-                  range(o.scores.extent.max_lateral_bend_deg).c_str(), o.scores.load_at_nominal, o.id, o.scores.label.c_str());
+                  robust_cell(o.scores).c_str(), range(o.scores.extent.max_flexion_deg).c_str(),
+                  range(o.scores.extent.max_extension_deg).c_str(), range(o.scores.extent.max_lateral_bend_deg).c_str(),
+                  o.scores.load_at_nominal, o.id, o.scores.label.c_str());
   });
 }
 

@@ -38,12 +38,7 @@ void write_case_figures(const std::vector<CriterionRun>& runs, std::size_t c, co
         if (p.feasible) u[r][g] = p.excitation[static_cast<Eigen::Index>(k)];
       }
     std::vector<MapPlot> maps;
-    MapPlot m;
-    m.x_label = "trunk roll (deg)";
-    m.y_label = "trunk pitch (deg, flexion +)";
-    m.x = base.roll_deg;
-    m.y = base.pitch_deg;
-    m.marker = std::pair<double, double>{0.0, 0.0};
+    MapPlot m = posture_map(base.pitch_deg, base.roll_deg);
     m.colorbar_label = "excitation";
     for (std::size_t r = 0; r < runs.size(); ++r) {
       m.title = cr.c.channels[k].name + "\n" + name_of(runs[r].criterion);

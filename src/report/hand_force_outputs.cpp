@@ -122,16 +122,11 @@ void write_direction_maps(const HandForceStudy& hf, const HandForceCase& hc, con
   for (const Direction& d : kDirections) {
     std::vector<double> v(hc.grid.size());
     for (std::size_t g = 0; g < v.size(); ++g) v[g] = hc.grid[g].directional.*d.value;
-    MapPlot m;
+    MapPlot m = posture_map(hf.pitch_deg, hf.roll_deg);
     m.title = "case " + std::to_string(hc.c.id) + "\n" + d.label;
-    m.x_label = "trunk roll (deg)";
-    m.y_label = "trunk pitch (deg, flexion +)";
     m.colorbar_label = "N";
-    m.x = hf.roll_deg;
-    m.y = hf.pitch_deg;
     m.values = map_values(np, nr, v);
     m.value_max = largest;  // one scale for every direction
-    m.marker = std::pair<double, double>{0.0, 0.0};
     maps.push_back(m);
   }
   write_map_grid(maps, 5, dir / (case_file_stem(hc.c.id) + "_directions"));

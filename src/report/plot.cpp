@@ -404,6 +404,16 @@ void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem
   });
 }
 
+MapPlot posture_map(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg) {
+  MapPlot m;
+  m.x_label = "trunk roll (deg)";
+  m.y_label = "trunk pitch (deg, flexion +)";
+  m.x = roll_deg;
+  m.y = pitch_deg;
+  m.marker = std::pair<double, double>{0.0, 0.0};
+  return m;
+}
+
 void write_line_plot(const LinePlot& p, const std::filesystem::path& base) {
   write_figure(base, [&](const char* device, const std::string& file) { draw(p, device, file); });
 }

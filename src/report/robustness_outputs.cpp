@@ -107,18 +107,13 @@ void write_probability_map(const RobustnessResult& r, const RobustnessCase& rc, 
   const std::size_t np = r.pitch_deg.size(), nr = r.roll_deg.size();
   std::vector<double> prob(rc.held_count.size());
   for (std::size_t g = 0; g < prob.size(); ++g) prob[g] = static_cast<double>(rc.held_count[g]) / static_cast<double>(r.samples);
-  MapPlot m;
+  MapPlot m = posture_map(r.pitch_deg, r.roll_deg);
   m.title = wrap_title("Case " + std::to_string(rc.c.id) + ": share of " + std::to_string(r.samples) +
                            " samples holding each posture (line: the nominal model's region)",
                        44);
-  m.x_label = "trunk roll (deg)";
-  m.y_label = "trunk pitch (deg, flexion +)";
   m.colorbar_label = "probability";
-  m.x = r.roll_deg;
-  m.y = r.pitch_deg;
   m.values = map_values(np, nr, prob);
   m.outline = map_values(np, nr, rc.nominal_held);
-  m.marker = std::pair<double, double>{0.0, 0.0};
   write_map_plot(m, dir / (case_stem(rc) + "_probability"));
 }
 

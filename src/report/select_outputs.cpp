@@ -29,6 +29,10 @@ nlohmann::json set_json(const ChannelSet& s, long rank, const std::vector<std::s
                       {"load_at_nominal_N", s.load_at_nominal},
                       {"objective", s.objective},
                       {"reference_case", s.reference_case == 0 ? nlohmann::json() : nlohmann::json(s.reference_case)}};
+  if (s.robust_count >= 0) {  // [select] robust_samples
+    j["robust_postures"] = s.robust_count;
+    j["robust_feasible_percent_of_case1"] = s.robust_percent_of_case1;
+  }
   if (std::any_of(s.sides.begin(), s.sides.end(), [](int side) { return side >= 0; })) {  // an asymmetric search's set
     std::vector<std::string> sides;
     for (int side : s.sides) sides.push_back(side_names[static_cast<std::size_t>(side)]);
@@ -119,19 +123,28 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
     << " admissible sets of " << r.candidates.size() << " candidate channels x " << p.postures << " postures = " << p.verdicts
     << " verdicts: " << p.solved << " solved, " << p.by_subset << " proved by a feasible subset, " << p.by_relaxation
     << " proved by an infeasible relaxation (docs/select.md says why both rules are sound).</p>\n";
+  const bool robust = r.robust_samples > 0;
+  if (robust)
+    h << "<p>Robust score: the postures a set holds in at least "
+      << format_number(100 * r.header.definition.robustness.probability) << " % of " << r.robust_samples
+      << " samples of [robustness] (each sample searched as the nominal model is: " << r.robust_qps
+      << " QPs), as % of case 1's nominal postures.</p>\n";
   auto table = [&](const std::string& title, const std::vector<std::size_t>& rows) {
     h << "<" << hn << ">" << title << "</" << hn
       << ">\n<table><tr><th>rank</th><th class=\"l\">channels (each side)</th><th>feasible % of case "
-         "1</th><th>flexion (deg)</th><th>extension (deg)</th><th>lateral bend (deg)</th><th>load at nominal (N)</th><th>study "
+         "1</th>"
+      << (robust ? "<th>robust feasible %</th>" : "")
+      << "<th>flexion (deg)</th><th>extension (deg)</th><th>lateral bend (deg)</th><th>load at nominal (N)</th><th>study "
          "case</th></tr>\n";
     for (std::size_t i : rows) {
       const ChannelSet& s = r.ranking[i];
       auto cell = [](double v) { return std::isnan(v) ? std::string("-") : format_number(v); };
       h << "<tr><td>" << i + 1 << "</td><td class=\"l\">" << html_escape(s.label) << "</td><td>"
-        << format_number(std::round(s.feasible_percent_of_case1 * 10) / 10) << "</td><td>" << cell(s.extent.max_flexion_deg)
-        << "</td><td>" << cell(s.extent.max_extension_deg) << "</td><td>" << cell(s.extent.max_lateral_bend_deg) << "</td><td>"
-        << format_number(std::floor(s.load_at_nominal + 1e-9)) << "</td><td>"
-        << (s.reference_case ? std::to_string(s.reference_case) : "") << "</td></tr>\n";
+        << format_number(std::round(s.feasible_percent_of_case1 * 10) / 10) << "</td><td>"
+        << (robust ? format_number(std::round(s.robust_percent_of_case1 * 10) / 10) + "</td><td>" : "")
+        << cell(s.extent.max_flexion_deg) << "</td><td>" << cell(s.extent.max_extension_deg) << "</td><td>"
+        << cell(s.extent.max_lateral_bend_deg) << "</td><td>" << format_number(std::floor(s.load_at_nominal + 1e-9))
+        << "</td><td>" << (s.reference_case ? std::to_string(s.reference_case) : "") << "</td></tr>\n";
     }
     h << "</table>\n";
   };
@@ -164,8 +177,10 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
                           const std::string& study_file_text) {
   const SelectDefinition& d = r.header.definition.select;
   std::ostringstream csv;
+  const bool robust = r.robust_samples > 0;  // the robust columns only then: other searches' bytes stay
   csv << "rank,channels,channels_per_side,feasible_postures,feasible_percent_of_case1,nominal_feasible,max_flexion_deg,"
-         "max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,objective,reference_case,pareto\n";
+         "max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,objective,reference_case,pareto"
+      << (robust ? ",robust_postures,robust_feasible_percent_of_case1" : "") << "\n";
   nlohmann::json j;
   j["study"] = r.header.definition.name;
   j["program"] = std::string("trunkfes ") + TRUNKFES_VERSION;
@@ -177,6 +192,11 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
                    {"required", d.required},
                    {"excluded", d.excluded},
                    {"objective", objective_text(d)}};
+  if (robust) {
+    j["settings"]["robust_samples"] = r.robust_samples;
+    j["settings"]["robust_probability"] = r.header.definition.robustness.probability;
+    j["robust_qps"] = r.robust_qps;
+  }
   j["case1_feasible_postures"] = r.case1_feasible_count;
   const SelectProof& p = r.proof;
   j["proof"] = {{"admissible_sets", p.sets},
@@ -202,7 +222,9 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
         << format_cell(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? "yes" : "no") << ","
         << format_cell(s.extent.max_flexion_deg) << "," << format_cell(s.extent.max_extension_deg) << ","
         << format_cell(s.extent.max_lateral_bend_deg) << "," << format_cell(s.load_at_nominal) << "," << objective << ","
-        << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no") << "\n";
+        << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no");
+    if (robust) csv << "," << s.robust_count << "," << format_cell(s.robust_percent_of_case1);
+    csv << "\n";
     if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.definition.sides));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
   }

@@ -226,14 +226,6 @@ double draw(const UncertainParameter& p, SampleStream& rng) {
   return p.mean;  // a window far in the tail (never met by a mean inside the range)
 }
 
-// What each posture keeps from its one evaluation.
-struct PostureBasis {
-  Eigen::MatrixXd moment_arm;          // dofs x muscles: about each equilibrium DOF (m)
-  std::vector<double> max_active;      // per muscle: its active force at full activation, Fmax f_L (N)
-  Eigen::VectorXd required;            // the required active moments of the model (N m)
-  Eigen::MatrixXd gravity, com_slope;  // dofs x bodies: each body's gravity moment, its change per m of shift
-};
-
 // Gravity's moment about each DOF of body b's weight acting at `point` (ground), as
 // seated_gravity_joint_level takes it (relative to the seat).
 void body_weight_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin, int b, const Vec3& point,
@@ -245,8 +237,10 @@ void body_weight_moment(const Model& model, const SeatedSetup& s, const Kinemati
   for (std::size_t j = 0; j < s.dofs.size(); ++j) out[static_cast<Eigen::Index>(j)] = s.dofs[j].direction.of(Q);
 }
 
-void fill_basis(const Model& model, const SeatedSetup& s, SeatedWorkspace& ws, const PostureSolution& sol, bool gravity,
-                PostureBasis& basis) {
+}  // namespace
+
+void posture_basis(const Model& model, const SeatedSetup& s, const SeatedWorkspace& ws, const PostureSolution& sol, bool gravity,
+                   PostureBasis& basis) {
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
   const std::size_t nm = model.muscles.size(), nb = model.bodies.size();
   basis.moment_arm.resize(nd, static_cast<Eigen::Index>(nm));
@@ -270,6 +264,31 @@ void fill_basis(const Model& model, const SeatedSetup& s, SeatedWorkspace& ws, c
     body_weight_moment(model, s, ws.pose.kin, static_cast<int>(b), c + X.R.col(1), Q, shifted);
     basis.com_slope.col(static_cast<Eigen::Index>(b)) = shifted - basis.gravity.col(static_cast<Eigen::Index>(b));
   }
+}
+
+namespace {
+
+// Variation v at a posture of basis B: the capacity of `muscles` (as muscle_capacity computes it,
+// the same operations: a nominal variation gives the study's bits) and the required moments.
+void apply_variation(const Model& model, const PostureBasis& B, const ModelVariation& v, const std::vector<int>& muscles,
+                     MuscleCapacity& cap, Eigen::VectorXd& required) {
+  const std::size_t nm = model.muscles.size();
+  cap.max_active_force.resize(nm);
+  cap.weight.resize(nm);
+  cap.moment.resize(B.moment_arm.rows(), static_cast<Eigen::Index>(nm));
+  for (int i : muscles) {
+    const auto k = static_cast<std::size_t>(i);
+    const double fmax = v.strength[k] * B.max_active[k];
+    const double ratio = fmax / model.muscles[k].max_isometric_force;
+    cap.max_active_force[k] = fmax;
+    cap.weight[k] = 2.0 * ratio * ratio;
+    for (Eigen::Index j = 0; j < B.moment_arm.rows(); ++j) cap.moment(j, i) = B.moment_arm(j, i) * fmax * v.arm_scale[k];
+  }
+  required = B.required;
+  if (v.moves_gravity)
+    for (std::size_t k = 1; k < v.mass_scale.size(); ++k)
+      required -= (v.mass_scale[k] - 1.0) * B.gravity.col(static_cast<Eigen::Index>(k)) +
+                  v.mass_scale[k] * v.com_shift[k] * B.com_slope.col(static_cast<Eigen::Index>(k));
 }
 
 // The hand load's moment at the nominal posture (per N down) and its change per m of the hand
@@ -299,37 +318,20 @@ struct RunScratch {
   SeatedWorkspace ws;
   PostureSolution evaluated;
   std::vector<char> held;
+  std::vector<int> muscles;  // the case's, in channel order
   explicit RunScratch(const Model& m) : ws(m) {}
 };
 
 // Case c under variation v at every posture: which are held, and the summary.
 RobustnessSummary run_case(const Model& model, const Case& c, const std::vector<PostureBasis>& bases,
                            const RobustnessResult& shape, const NominalLoad& load, const ModelVariation& v, RunScratch& r) {
-  MuscleCapacity& cap = r.ws.capacity;
-  const std::size_t nm = model.muscles.size();
-  cap.max_active_force.resize(nm);
-  cap.weight.resize(nm);
   r.held.assign(bases.size(), 0);
+  r.muscles.clear();
+  for (const Channel& ch : c.channels) r.muscles.insert(r.muscles.end(), ch.muscles.begin(), ch.muscles.end());
   RobustnessSummary out;
   for (std::size_t g = 0; g < bases.size(); ++g) {
-    const PostureBasis& B = bases[g];
-    cap.moment.resize(B.moment_arm.rows(), static_cast<Eigen::Index>(nm));
-    // As muscle_capacity computes them (the same operations: nominal runs give the study's bits).
-    for (const Channel& ch : c.channels)
-      for (int i : ch.muscles) {
-        const auto k = static_cast<std::size_t>(i);
-        const double fmax = v.strength[k] * B.max_active[k];
-        const double ratio = fmax / model.muscles[k].max_isometric_force;
-        cap.max_active_force[k] = fmax;
-        cap.weight[k] = 2.0 * ratio * ratio;
-        for (Eigen::Index j = 0; j < B.moment_arm.rows(); ++j) cap.moment(j, i) = B.moment_arm(j, i) * fmax * v.arm_scale[k];
-      }
     Eigen::VectorXd& b = r.evaluated.required_moment;
-    b = B.required;
-    if (v.moves_gravity)
-      for (std::size_t k = 1; k < v.mass_scale.size(); ++k)
-        b -= (v.mass_scale[k] - 1.0) * B.gravity.col(static_cast<Eigen::Index>(k)) +
-             v.mass_scale[k] * v.com_shift[k] * B.com_slope.col(static_cast<Eigen::Index>(k));
+    apply_variation(model, bases[g], v, r.muscles, r.ws.capacity, b);
     r.evaluated.trunk_pitch = shape.pitch_deg[g / shape.roll_deg.size()] * kDeg;
     r.evaluated.trunk_roll = shape.roll_deg[g % shape.roll_deg.size()] * kDeg;
     r.held[g] = holds_evaluated_posture(c, r.evaluated, r.ws) ? 1 : 0;
@@ -368,6 +370,31 @@ void sum_over_processes(const SampleShare& share, RobustnessCase& rc) {
   }
 }
 
+// The nominal model with each (parameter, group) that value_of gives a value set to it.
+template <class ValueOf>
+ModelVariation vary(const std::vector<ResolvedParameter>& params, const ModelVariation& nominal, ValueOf value_of) {
+  ModelVariation v = nominal;
+  for (const ResolvedParameter& p : params)
+    for (std::size_t g = 0; g < p.groups.size(); ++g)
+      if (const std::optional<double> x = value_of(p, g)) set_group(p, g, *x, v);
+  return v;
+}
+
+// Sample k's draws, in order: parameters, then their groups, from its own stream.
+std::vector<double> sample_draws(const std::vector<ResolvedParameter>& params, std::uint64_t seed, long k) {
+  SampleStream rng(seed, k);
+  std::vector<double> d;
+  for (const ResolvedParameter& p : params)
+    for (std::size_t g = 0; g < p.groups.size(); ++g) d.push_back(draw(p.p, rng));
+  return d;
+}
+
+ModelVariation variation_of_draws(const std::vector<ResolvedParameter>& params, const ModelVariation& nominal,
+                                  const std::vector<double>& d) {
+  std::size_t next = 0;
+  return vary(params, nominal, [&](const ResolvedParameter&, std::size_t) { return std::optional<double>(d[next++]); });
+}
+
 // What every run of every case shares: the parameters, the postures' bases, the nominal load.
 struct Sampling {
   const Model& model;
@@ -376,14 +403,9 @@ struct Sampling {
   const NominalLoad& load;
   const RobustnessResult& res;
   ModelVariation nominal;
-  // The nominal model with each (parameter, group) that value_of gives a value set to it.
   template <class ValueOf>
   ModelVariation variation(ValueOf value_of) const {
-    ModelVariation v = nominal;
-    for (const ResolvedParameter& p : params)
-      for (std::size_t g = 0; g < p.groups.size(); ++g)
-        if (const std::optional<double> x = value_of(p, g)) set_group(p, g, *x, v);
-    return v;
+    return vary(params, nominal, value_of);
   }
   RobustnessSummary run(const Case& c, const ModelVariation& v, RunScratch& r) const {
     return run_case(model, c, bases, res, load, v, r);
@@ -405,7 +427,7 @@ std::vector<PostureBasis> evaluate_postures(const Model& model, const SeatedSetu
     for (long g = 0; g < postures; ++g) try {
         evaluate_seated_posture(model, s, res.pitch_deg[static_cast<std::size_t>(g) / nr] * kDeg,
                                 res.roll_deg[static_cast<std::size_t>(g) % nr] * kDeg, ws, sol);
-        fill_basis(model, s, ws, sol, gravity, bases[static_cast<std::size_t>(g)]);
+        posture_basis(model, s, ws, sol, gravity, bases[static_cast<std::size_t>(g)]);
         if (g == res.nominal_index) load = nominal_load(model, s, ws);
       } catch (...) {
         error.record(g);
@@ -449,10 +471,7 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
 #pragma omp for schedule(dynamic, 4)
     for (long k = 0; k < res.samples; ++k) try {
         if (k % share.count != share.index) continue;
-        const std::vector<double>& d = res.draws[static_cast<std::size_t>(k)];
-        std::size_t next = 0;
-        const ModelVariation v =
-            S.variation([&](const ResolvedParameter&, std::size_t) { return std::optional<double>(d[next++]); });
+        const ModelVariation v = variation_of_draws(S.params, S.nominal, res.draws[static_cast<std::size_t>(k)]);
         rc.samples[static_cast<std::size_t>(k)] = S.run(rc.c, v, mine);
         for (std::size_t g = 0; g < postures; ++g) count[g] += mine.held[g];
       } catch (...) {
@@ -495,13 +514,7 @@ RobustnessResult run_robustness(const Model& model, const StudyDefinition& study
     res.draw_labels.insert(res.draw_labels.end(), p.labels.begin(), p.labels.end());
     gravity |= p.p.kind == UncertainKind::Mass || p.p.kind == UncertainKind::MassCenterHeight;
   }
-  // The samples' draws, in order: parameters, then their groups.
-  res.draws.resize(static_cast<std::size_t>(res.samples));
-  for (long k = 0; k < res.samples; ++k) {
-    SampleStream rng(res.seed, k);
-    for (const ResolvedParameter& p : params)
-      for (std::size_t g = 0; g < p.groups.size(); ++g) res.draws[static_cast<std::size_t>(k)].push_back(draw(p.p, rng));
-  }
+  for (long k = 0; k < res.samples; ++k) res.draws.push_back(sample_draws(params, res.seed, k));
   if (threads <= 0) threads = omp_get_max_threads();
   NominalLoad load;
   const std::vector<PostureBasis> bases = evaluate_postures(model, plan.setup, res, gravity, threads, load);
@@ -515,6 +528,27 @@ RobustnessResult run_robustness(const Model& model, const StudyDefinition& study
     res.cases.push_back(std::move(rc));
   }
   return res;
+}
+
+struct PostureSampler::Variations {
+  std::vector<ModelVariation> samples;
+};
+
+PostureSampler::PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples)
+    : model_(&model), samples_(samples) {
+  const std::vector<ResolvedParameter> params = resolve_parameters(model, study);
+  auto v = std::make_shared<Variations>();
+  const ModelVariation nominal = nominal_variation(model, setup);
+  for (long k = 0; k < samples; ++k)
+    v->samples.push_back(variation_of_draws(params, nominal, sample_draws(params, study.robustness.seed, k)));
+  for (const ResolvedParameter& p : params)
+    moves_gravity_ |= p.p.kind == UncertainKind::Mass || p.p.kind == UncertainKind::MassCenterHeight;
+  for (std::size_t i = 0; i < model.muscles.size(); ++i) all_muscles_.push_back(static_cast<int>(i));
+  variations_ = std::move(v);
+}
+
+void PostureSampler::apply(long k, const PostureBasis& B, SeatedWorkspace& ws, Eigen::VectorXd& required) const {
+  apply_variation(*model_, B, variations_->samples[static_cast<std::size_t>(k)], all_muscles_, ws.capacity, required);
 }
 
 }  // namespace trunkfes

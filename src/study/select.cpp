@@ -8,11 +8,13 @@
 #include <cmath>
 #include <exception>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/robustness.hpp>
 #include "parallel_error.hpp"
 
 namespace trunkfes {
@@ -253,13 +255,44 @@ void add_proof(SelectProof& total, const SelectProof& part) {
   total.by_relaxation += part.by_relaxation;
 }
 
-// Every posture walked, in parallel into fixed slots; also case 1's feasible count.
+// Each sample's verdicts at the posture evaluated into ws and sol (its own walk, the sample's
+// capacity and required moments): the sets holding it in at least `probability` of them, marked
+// in `robust`. Scratch: `one` (a posture's verdicts), `count` (per set).
+struct RobustWalk {
+  const PostureSampler* sampler = nullptr;
+  double probability = 0.9;
+  SetVerdicts* robust = nullptr;
+};
+long walk_samples(const Model& model, const SeatedSetup& setup, const Tree& tree, const RobustWalk& rw, std::size_t g,
+                  SeatedWorkspace& ws, const PostureSolution& sol) {
+  PostureBasis basis;
+  posture_basis(model, setup, ws, sol, rw.sampler->moves_gravity(), basis);
+  PostureSolution varied = sol;
+  SetVerdicts one;
+  SelectProof proof;
+  std::vector<int> count(rw.robust->sets, 0);
+  for (long k = 0; k < rw.sampler->samples(); ++k) {
+    rw.sampler->apply(k, basis, ws, varied.required_moment);
+    one.reset(rw.robust->sets, 1);
+    walk_posture(tree, 0, ws, varied, one, proof);
+    for (std::size_t s = 0; s < count.size(); ++s) count[s] += one.holds(s, 0) ? 1 : 0;
+  }
+  const double needed = rw.probability * static_cast<double>(rw.sampler->samples());
+  for (std::size_t s = 0; s < count.size(); ++s)
+    if (count[s] >= needed) rw.robust->mark_held(s, g);
+  return proof.own_qps + proof.relaxation_qps;
+}
+
+// Every posture walked, in parallel into fixed slots; also case 1's feasible count, and with
+// rw.sampler each sample's walk.
 void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
-               const PostureShare& share, SetVerdicts& verdicts, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof) {
+               const PostureShare& share, SetVerdicts& verdicts, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof,
+               const RobustWalk& rw, long& robust_qps) {
   const StudyResult& h = plan.header;
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
   case1_feasible.assign(static_cast<std::size_t>(total), 0);
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
+  std::vector<long> sample_qps(parts.size(), 0);
   ParallelError error;
 #pragma omp parallel num_threads(static_cast <int>(parts.size()))
   {
@@ -274,6 +307,9 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
                                 h.roll_deg[static_cast<std::size_t>(g % nr)] * kDeg, ws, sol);
         walk_posture(tree, static_cast<std::size_t>(g), ws, sol, verdicts, mine);
         case1_feasible[static_cast<std::size_t>(g)] = holds_evaluated_posture(case1, sol, ws) ? 1 : 0;
+        if (rw.sampler)  // after case 1: the samples overwrite ws.capacity
+          sample_qps[static_cast<std::size_t>(omp_get_thread_num())] +=
+              walk_samples(model, plan.setup, tree, rw, static_cast<std::size_t>(g), ws, sol);
       } catch (...) {
         error.record(g);  // the lowest posture's error, whatever the thread count
       }
@@ -281,17 +317,23 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
   }
   error.rethrow();
   for (const auto& p : parts) add_proof(proof, p);
+  for (long q : sample_qps) robust_qps += q;
   if (!share.merge) return;
-  // Every process's verdicts and counts, combined: case 1's bits ride after the sets' words.
+  // Every process's verdicts and counts, combined: case 1's bits ride after the sets' words, the
+  // robust verdicts after those.
   std::vector<std::uint64_t>& words = verdicts.words;
-  const std::size_t set_words = words.size();
-  words.resize(set_words + (static_cast<std::size_t>(total) + 63) / 64, 0);
+  const std::size_t set_words = words.size(), case1_words = (static_cast<std::size_t>(total) + 63) / 64;
+  words.resize(set_words + case1_words, 0);
   for (std::size_t g = 0; g < case1_feasible.size(); ++g)
     if (case1_feasible[g]) words[set_words + g / 64] |= std::uint64_t{1} << (g % 64);
-  std::vector<long> counts = {proof.own_qps, proof.relaxation_qps, proof.solved, proof.by_subset, proof.by_relaxation};
+  if (rw.robust) words.insert(words.end(), rw.robust->words.begin(), rw.robust->words.end());
+  std::vector<long> counts = {proof.own_qps,   proof.relaxation_qps, proof.solved,
+                              proof.by_subset, proof.by_relaxation,  robust_qps};
   share.merge(words, counts);
   for (std::size_t g = 0; g < case1_feasible.size(); ++g) case1_feasible[g] = (words[set_words + g / 64] >> (g % 64)) & 1u;
+  if (rw.robust) std::copy(words.begin() + static_cast<long>(set_words + case1_words), words.end(), rw.robust->words.begin());
   words.resize(set_words);
+  robust_qps = counts[5];
   proof.own_qps = counts[0];
   proof.relaxation_qps = counts[1];
   proof.solved = counts[2];
@@ -332,6 +374,8 @@ double score_value(const ChannelSet& s, SelectScore score) {
       return reach(s.extent.max_lateral_bend_deg);
     case SelectScore::LoadAtNominal:
       return s.load_at_nominal;
+    case SelectScore::RobustFeasible:
+      return std::isnan(s.robust_percent_of_case1) ? 0.0 : s.robust_percent_of_case1;
   }
   return 0.0;
 }
@@ -374,7 +418,8 @@ std::vector<Segments> set_channels_if_symmetric(const ChannelSet& set, const std
 
 // Scores of every set from its verdicts, and its hand load at nominal (an LP), in parallel.
 void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, const std::vector<Segments>& candidates,
-                int case1_count, int threads, const SetVerdicts& verdicts, std::vector<ChannelSet>& sets) {
+                int case1_count, int threads, const SetVerdicts& verdicts, const SetVerdicts* robust,
+                std::vector<ChannelSet>& sets) {
   const StudyResult& h = plan.header;
   const double p0 = h.pitch_deg[static_cast<std::size_t>(h.nominal_index) / h.roll_deg.size()] * kDeg;
   const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
@@ -392,6 +437,11 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
       set.feasible_count = static_cast<int>(std::count(map.begin(), map.end(), true));
       set.feasible_percent_of_case1 = case1_count > 0 ? 100.0 * set.feasible_count / case1_count : 0.0;
       set.extent = feasible_region_extent(h.pitch_deg, h.roll_deg, h.nominal_index, map);
+      if (robust) {
+        set.robust_count = 0;
+        for (std::size_t g = 0; g < map.size(); ++g) set.robust_count += robust->holds(static_cast<std::size_t>(s), g) ? 1 : 0;
+        set.robust_percent_of_case1 = case1_count > 0 ? 100.0 * set.robust_count / case1_count : 0.0;
+      }
       try {
         set.load_at_nominal = set.extent.nominal_feasible ? solve_posture(model, plan.setup, node.own, p0, r0, ws).max_load : 0.0;
       } catch (...) {
@@ -407,7 +457,7 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
 
 // The study's cases no set equals, solved as `study` solves them, scored and placed.
 std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const StudyDefinition& study,
-                                                     const std::vector<ChannelSet>& ranking, int threads) {
+                                                     const std::vector<ChannelSet>& ranking, int threads, int case1_count) {
   std::vector<int> ids;
   for (const auto& c : study.cases)
     if (std::none_of(ranking.begin(), ranking.end(), [&](const ChannelSet& s) { return s.reference_case == c.id; }))
@@ -415,6 +465,9 @@ std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const S
   std::vector<SelectResult::OutsideCase> out;
   if (ids.empty()) return out;
   const StudyResult solved = run_study(model, study, ids, threads);
+  // Their robust score from the same samples (robustness's QP is the study's).
+  std::vector<RobustnessCase> robust;
+  if (study.select.robust_samples > 0) robust = run_robustness(model, study, ids, threads, study.select.robust_samples).cases;
   for (const CaseResult& c : solved.cases) {
     if (std::find(ids.begin(), ids.end(), c.c.id) == ids.end()) continue;  // case 1 runs with any study
     SelectResult::OutsideCase o;
@@ -426,6 +479,11 @@ std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const S
     s.feasible_percent_of_case1 = c.feasible_percent_of_case1;
     s.extent = {c.nominal_feasible, c.max_flexion_deg, c.max_extension_deg, c.max_lateral_bend_deg};
     s.load_at_nominal = c.nominal_feasible ? c.load_at_nominal : 0.0;
+    for (const RobustnessCase& rc : robust)
+      if (rc.c.id == c.c.id) {
+        s.robust_count = rc.robust_count;
+        s.robust_percent_of_case1 = case1_count > 0 ? 100.0 * rc.robust_count / case1_count : 0.0;
+      }
     s.objective = objective_of(s, study.select);
     s.reference_case = c.c.id;
     s.search_index = -1;
@@ -524,9 +582,20 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
     sets[s].search_index = static_cast<int>(s);
   }
   res.verdicts.reset(sets.size(), postures);
-  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, res.verdicts, res.case1_feasible, res.proof);
+  // The robust score's samples: each posture's walk is repeated under every sample.
+  std::optional<PostureSampler> sampler;
+  RobustWalk rw;
+  if (study.select.robust_samples > 0) {
+    sampler.emplace(model, study, plan.setup, study.select.robust_samples);
+    res.robust_samples = study.select.robust_samples;
+    res.robust.reset(sets.size(), postures);
+    rw = {&*sampler, study.robustness.probability, &res.robust};
+  }
+  walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, res.verdicts, res.case1_feasible, res.proof, rw,
+            res.robust_qps);
   res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
-  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts, sets);
+  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts, sampler ? &res.robust : nullptr,
+             sets);
   res.proof.sets = static_cast<long>(sets.size());
   res.proof.postures = static_cast<long>(postures);
   res.proof.verdicts = res.proof.sets * res.proof.postures;
@@ -534,7 +603,7 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   std::stable_sort(sets.begin(), sets.end(), [](const ChannelSet& a, const ChannelSet& b) { return a.objective > b.objective; });
   res.ranking = std::move(sets);
   res.pareto_front = pareto_front(res.ranking);
-  res.outside_cases = outside_cases(model, study, res.ranking, threads);
+  res.outside_cases = outside_cases(model, study, res.ranking, threads, res.case1_feasible_count);
   return res;
 }
 

@@ -338,9 +338,9 @@ std::vector<std::vector<std::string>> select_channels(const Reader& R, const tom
 }
 
 SelectScore select_score(const Reader& R, const toml::node* n, const std::string& key, const std::string& name) {
-  for (int i = 0; i < 5; ++i)
+  for (int i = 0; i < 6; ++i)
     if (name == kSelectScoreNames[i]) return static_cast<SelectScore>(i);
-  R.fail(n, key, "unknown score '" + name + "' (feasible, flexion, extension, lateral_bend, load_at_nominal)");
+  R.fail(n, key, "unknown score '" + name + "' (feasible, flexion, extension, lateral_bend, load_at_nominal, robust_feasible)");
 }
 
 // [select] objective: "feasible" (a score), { weights = { score = w, ... } } or
@@ -377,7 +377,8 @@ void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   if (!node) return;
   if (!node->is_table()) R.fail(node, "select", "expected a table");
   const toml::table& t = *node->as_table();
-  R.known_keys(t, "select", {"candidates", "channels_per_side", "symmetric", "required", "excluded", "objective", "top"});
+  R.known_keys(t, "select",
+               {"candidates", "channels_per_side", "symmetric", "required", "excluded", "objective", "top", "robust_samples"});
   SelectDefinition& d = s.select;
   d.present = true;
   if (const toml::node* c = t.get("candidates")) d.candidates = select_channels(R, c, "select.candidates", s);
@@ -408,6 +409,11 @@ void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
     const auto v = n->value<int64_t>();
     if (!v || *v < 1 || *v > 1000000) R.fail(n, "select.top", "expected a whole number from 1 to 1000000");
     d.top = static_cast<int>(*v);
+  }
+  if (const toml::node* n = t.get("robust_samples")) {
+    const auto v = n->value<int64_t>();
+    if (!v || *v < 0 || *v > 100000) R.fail(n, "select.robust_samples", "expected a whole number from 0 to 100000");
+    d.robust_samples = static_cast<long>(*v);
   }
 }
 
@@ -458,9 +464,7 @@ UncertainParameter read_uncertain_parameter(const Reader& R, const toml::table& 
   if (p.distribution == Distribution::Normal && (p.sd < 0 || p.mean < p.low || p.mean > p.high))
     R.fail(&t, key, "a normal distribution needs sd >= 0 and its mean inside the range");
   const std::string per = R.string(t, "per", key + ".", std::string("all"));
-  if (per == "muscle" && muscles) {
-    p.per = DrawPer::Each;
-  } else if (per == "body" && bodies) {
+  if ((per == "muscle" && muscles) || (per == "body" && bodies)) {
     p.per = DrawPer::Each;
   } else if (per == "segment" && muscles) {
     p.per = DrawPer::Segment;
@@ -549,6 +553,16 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_outputs(R, doc, s);
   read_select(R, doc, s);
   read_robustness(R, doc, s);
+  // The robust score needs samples, and the samples [robustness].
+  const SelectDefinition& sel = s.select;
+  bool robust_objective =
+      std::find(sel.lexicographic.begin(), sel.lexicographic.end(), SelectScore::RobustFeasible) != sel.lexicographic.end();
+  for (const auto& [score, w] : sel.weights)
+    robust_objective |= score == SelectScore::RobustFeasible && sel.lexicographic.empty();
+  if (sel.robust_samples > 0 && !s.robustness.present)
+    R.fail(doc.get("select"), "select.robust_samples", "needs a [robustness] section (its parameters and seed)");
+  if (robust_objective && sel.robust_samples == 0)
+    R.fail(doc.get("select"), "select.objective", "robust_feasible needs select.robust_samples > 0");
   return s;
 }
 

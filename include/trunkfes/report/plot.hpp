@@ -71,6 +71,9 @@ struct MapPlot {
 };
 
 void write_map_plot(const MapPlot& plot, const std::filesystem::path& base);
+// A map over a study grid: x roll, y pitch (deg, their cell centres), the axes labelled, a "+" at
+// the nominal posture (0, 0); the title, values and scale are the caller's.
+MapPlot posture_map(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg);
 // A study grid's field (by grid index: pitch index * rolls + roll index) as MapPlot::values
 // (x = roll, y = pitch).
 template <class T>

@@ -16,6 +16,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,40 @@ struct RobustnessResult {
   std::vector<std::string> draw_labels;
   std::vector<std::vector<double>> draws;
   std::vector<RobustnessCase> cases;
+};
+
+// What one evaluation of a posture leaves for the samples: per muscle its moment arm about each
+// equilibrium DOF (dofs x muscles, m) and active force at full activation (Fmax f_L, N), the
+// model's required active moments (N m) and, with `gravity`, per body its weight's moment about
+// each DOF and that moment's change per metre of its centre's shift along its y axis (dofs x bodies).
+struct PostureBasis {
+  Eigen::MatrixXd moment_arm;
+  std::vector<double> max_active;
+  Eigen::VectorXd required;
+  Eigen::MatrixXd gravity, com_slope;
+};
+// Of the posture evaluated into ws and `evaluated` (evaluate_seated_posture).
+void posture_basis(const Model& model, const SeatedSetup& setup, const SeatedWorkspace& ws, const PostureSolution& evaluated,
+                   bool gravity, PostureBasis& basis);
+
+// [robustness]'s first `samples` samples, one posture at a time, for a search that evaluates its
+// postures itself (select's robust score): sample k is `trunkfes robustness`'s sample k.
+class PostureSampler {
+ public:
+  PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples);
+  long samples() const { return samples_; }
+  bool moves_gravity() const { return moves_gravity_; }  // posture_basis needs `gravity`
+  // Sample k at the posture of basis B: every muscle's capacity into ws.capacity, the required
+  // moments into `required`.
+  void apply(long k, const PostureBasis& B, SeatedWorkspace& ws, Eigen::VectorXd& required) const;
+
+ private:
+  struct Variations;
+  std::shared_ptr<const Variations> variations_;
+  const Model* model_ = nullptr;
+  std::vector<int> all_muscles_;
+  long samples_ = 0;
+  bool moves_gravity_ = false;
 };
 
 // Which samples this process solves (those with index % count == this index) and how the

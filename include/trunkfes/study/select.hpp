@@ -18,6 +18,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,10 @@ struct ChannelSet {
   std::vector<double> objective;  // the weighted sum (one value), or the lexicographic scores in order
   int reference_case = 0;         // the study case with exactly these channels; 0 if none
   int search_index = 0;           // its place in the search's order (SetVerdicts' set index)
+  // With [select] robust_samples: the postures it holds in at least [robustness] probability of
+  // the samples, and as % of case 1's nominal postures (-1 and NaN without).
+  int robust_count = -1;
+  double robust_percent_of_case1 = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Whether each set holds each grid posture, one bit each: a search's verdicts take sets x
@@ -95,6 +100,12 @@ struct SelectResult {
     long rank_if_admitted = 0;
   };
   std::vector<OutsideCase> outside_cases;
+  // With [select] robust_samples: per set and posture, held in at least [robustness] probability
+  // of the samples (each sample's verdicts found as the nominal ones are, its own walk), and the
+  // QPs those walks took.
+  long robust_samples = 0;
+  SetVerdicts robust;
+  long robust_qps = 0;
 };
 
 // The candidate channels of a study's [select] (its candidates, or every distinct channel of its

@@ -34,8 +34,11 @@ struct CaseDefinition {
 };
 
 // The scores `trunkfes select` ranks channel sets by (every one is reported, whichever ranks).
-enum class SelectScore { Feasible, Flexion, Extension, LateralBend, LoadAtNominal };
-inline constexpr const char* kSelectScoreNames[5] = {"feasible", "flexion", "extension", "lateral_bend", "load_at_nominal"};
+// robust_feasible: the postures held in at least [robustness] probability of [select]
+// robust_samples samples (% of case 1's nominal postures).
+enum class SelectScore { Feasible, Flexion, Extension, LateralBend, LoadAtNominal, RobustFeasible };
+inline constexpr const char* kSelectScoreNames[6] = {"feasible",     "flexion",         "extension",
+                                                     "lateral_bend", "load_at_nominal", "robust_feasible"};
 
 // [select]: the channel-set search (trunkfes select; study/select.hpp).
 struct SelectDefinition {
@@ -51,6 +54,9 @@ struct SelectDefinition {
   std::vector<std::pair<SelectScore, double>> weights = {{SelectScore::Feasible, 1.0}};
   std::vector<SelectScore> lexicographic;
   int top = 20;  // sets listed as the top in ranking.json
+  // > 0: every set also gets robust_feasible over the first this many of [robustness]'s samples
+  // (each sample a search of its own: the time grows about this many times).
+  long robust_samples = 0;
 };
 
 // [robustness] (issue 15; study/robustness.hpp): the uncertain parameters of `trunkfes robustness`.
