@@ -82,7 +82,8 @@ bool has_excitation_maps(const CaseResult& c, const std::vector<int>& excitation
 
 // report/study.js: what the page knows of the study before it loads any case table.
 std::string study_data_script(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
-                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases) {
+                              const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
+                              const HandForceStudy* hand_force) {
   const nlohmann::json summary = nlohmann::json::parse(read_back(dir / "summary.json"));
   nlohmann::json d = {{"study", res.definition.name}, {"program", summary["program"]},
                       {"model", model.name},          {"pitch_deg", res.pitch_deg},
@@ -108,6 +109,9 @@ std::string study_data_script(const StudyResult& res, const Model& model, const 
     j["files"] = case_files(res.cases[c], dir, has_excitation_maps(res.cases[c], excitation_cases));
     j["data"] = "report/" + case_file_stem(res.cases[c].c.id) + ".js";
     j["channel_set"] = channel_set_label(res.cases[c].c, res.definition);
+    if (hand_force)  // its sagittal hand-force polygons, shown with a clicked posture
+      for (const HandForceCase& hc : hand_force->cases)
+        if (hc.c.id == res.cases[c].c.id) j["hand_force_data"] = "report/hand_force_" + case_file_stem(hc.c.id) + ".js";
     if (mirror.symmetric) {
       j["channel_mirror"] = mirror.channel_mirror[c];
       j["muscle_mirror"] = mirror.muscle_mirror[c];
@@ -289,7 +293,15 @@ void write_interactive_report(const StudyResult& res, const Model& model, const 
     write_file_atomically(report / (stem + ".js"),
                           "trunkfesCaseTable(" + std::to_string(c.c.id) + ", " + nlohmann::json(table).dump() + ");\n");
   }
-  write_file_atomically(report / "study.js", study_data_script(res, model, mirror, dir, excitation_cases));
+  // Each hand-force case's polygons (hand_force/case_NN_sagittal.csv) as a script, the same way.
+  if (extras.hand_force)
+    for (const HandForceCase& hc : extras.hand_force->cases) {
+      const std::string stem = case_file_stem(hc.c.id);
+      const std::string text = read_back(dir / "hand_force" / (stem + "_sagittal.csv"));
+      write_file_atomically(report / ("hand_force_" + stem + ".js"),
+                            "trunkfesHandForce(" + std::to_string(hc.c.id) + ", " + nlohmann::json(text).dump() + ");\n");
+    }
+  write_file_atomically(report / "study.js", study_data_script(res, model, mirror, dir, excitation_cases, extras.hand_force));
   write_file_atomically(dir / "index.html", index_html(res, model, dir, excitation_cases, extras));
 }
 

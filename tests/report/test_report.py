@@ -154,6 +154,25 @@ def test_clicked_posture_shows_the_case_table_digits(page, results):
     assert forces == [float(v) for k, v in row.items() if k.startswith("force_N:")]
 
 
+def test_clicked_posture_shows_its_hand_force_polygon(page, results):
+    """Issue 15: a hand-force case's clicked posture draws its sagittal polygon, the vertices of
+    hand_force/case_08_sagittal.csv (closed), and the same polygon on the mirrored side."""
+    with open(os.path.join(results, "hand_force", "case_08_sagittal.csv"), newline="") as f:
+        rows = [r for r in csv.DictReader(f) if float(r["trunk_pitch_deg"]) == 20.0 and float(r["trunk_roll_deg"]) == 5.0]
+    assert len(rows) >= 3
+    expected_x = [float(r["forward_N"]) for r in rows] + [float(rows[0]["forward_N"])]
+    expected_y = [float(r["up_N"]) for r in rows] + [float(rows[0]["up_N"])]
+    for roll in (5, -5):
+        click_posture(page, 8, 20, roll)
+        WebDriverWait(page, 30).until(lambda d: d.execute_script(
+            "const gd = document.getElementById('hand-force-polygon'); return gd && gd.data && gd.data.length > 0;"))
+        x = page.execute_script("return document.getElementById('hand-force-polygon').data[0].x;")
+        y = page.execute_script("return document.getElementById('hand-force-polygon').data[0].y;")
+        assert x == expected_x and y == expected_y, roll
+    click_posture(page, 12, 20, 5)  # not a hand-force case: no polygon
+    assert not page.find_elements(By.ID, "hand-force-polygon")
+
+
 def test_mirrored_side_swaps_the_channels(page, results):
     note = page.find_element(By.ID, "mirror-note").text
     assert "left/right symmetric" in note

@@ -17,6 +17,35 @@ function trunkfesCaseTable(id, text) {
   delete waiting[id];
 }
 
+// report/hand_force_case_NN.js calls this with hand_force/case_NN_sagittal.csv's text: each grid
+// posture's polygon of hand forces held (forward, up; N), its vertices counter-clockwise.
+const polygons = {};        // case id -> "pitch,roll" -> [[forward, up], ...]
+const polygonWaiting = {};  // case id -> callbacks
+function trunkfesHandForce(id, text) {
+  const byPosture = {};
+  for (const line of text.split('\n').slice(1)) {
+    if (!line) continue;
+    const c = line.split(',');
+    const key = c[1] + ',' + c[2];
+    (byPosture[key] = byPosture[key] || []).push([Number(c[4]), Number(c[5])]);
+  }
+  polygons[id] = byPosture;
+  for (const resolve of polygonWaiting[id] || []) resolve(byPosture);
+  delete polygonWaiting[id];
+}
+
+function loadPolygons(id) {
+  if (polygons[id]) return Promise.resolve(polygons[id]);
+  return new Promise((resolve, reject) => {
+    if (polygonWaiting[id]) { polygonWaiting[id].push(resolve); return; }
+    polygonWaiting[id] = [resolve];
+    const s = document.createElement('script');
+    s.src = caseInfo(id).hand_force_data;
+    s.onerror = () => reject(new Error('cannot load ' + s.src));
+    document.head.appendChild(s);
+  });
+}
+
 // The columns of a case table (docs/commands.md, "trunkfes study"), by their header names.
 function parseCaseTable(text) {
   const lines = text.split('\n').filter((l) => l.length > 0);
@@ -299,13 +328,34 @@ async function showPosture(id, pitch, roll) {
   }
   h += '<div class="side-by-side">' + side.join('') + '</div>';
   if (p.feasible) h += '<div class="side-by-side"><div id="excitation-bars" class="bars"></div><div id="force-bars" class="bars"></div></div>';
+  const withPolygon = caseInfo(id).hand_force_data !== undefined;
+  if (withPolygon) h += '<div id="hand-force-polygon" class="bars"></div>';
   div.innerHTML = h;
+  // The hand forces held here with no lateral force: the same polygon on the mirrored side (the
+  // sagittal components do not change sides).
+  if (withPolygon) await drawPolygon(id, p.pitch, p.sourceRoll);
   if (!p.feasible) return;
   const config = { displaylogo: false };
   await Plotly.newPlot('excitation-bars', [{ type: 'bar', x: p.excitation.map((e) => e.name), y: p.excitation.map((e) => Number(e.value)), marker: { color: '#2c7fb8' } }],
     { title: { text: 'Channel excitations', font: { size: 13 } }, yaxis: { range: [0, 1], title: { text: 'excitation' } }, margin: { t: 40, b: 90 } }, config);
   await Plotly.newPlot('force-bars', [{ type: 'bar', x: p.force.map((f) => f.name), y: p.force.map((f) => Number(f.value)), marker: { color: '#e6550d' } }],
     { title: { text: 'Muscle forces', font: { size: 13 } }, yaxis: { title: { text: 'N' } }, margin: { t: 40, b: 90 } }, config);
+}
+
+async function drawPolygon(id, pitch, roll) {
+  const byPosture = await loadPolygons(id);
+  const v = byPosture[pitch + ',' + roll] || [];
+  const x = v.map((p) => p[0]), y = v.map((p) => p[1]);
+  if (v.length > 0) { x.push(v[0][0]); y.push(v[0][1]); }
+  await Plotly.newPlot('hand-force-polygon', [
+    { type: 'scatter', mode: 'lines', x: x, y: y, fill: 'toself', name: 'forces held', line: { color: '#2c7fb8' } },
+    { type: 'scatter', mode: 'markers', x: [0], y: [0], name: 'no hand force', marker: { color: '#000', symbol: 'cross' } },
+  ], {
+    title: { text: v.length > 0 ? 'Hand forces held (no lateral force)' : 'No hand force holds this posture', font: { size: 13 } },
+    xaxis: { title: { text: 'forward force on the hands (N)' } },
+    yaxis: { title: { text: 'upward force on the hands (N)' }, scaleanchor: 'x' },
+    margin: { t: 40 }, showlegend: false,
+  }, { displaylogo: false });
 }
 
 // ---- Which set for which goal: the cases ordered by one headline result. ----
