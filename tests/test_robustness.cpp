@@ -171,9 +171,26 @@ TEST(Robustness, HeldPosturesGrowWithStrength) {
   // Per muscle, case 8's tied channels (G1+G2+G3, ...) turn as well as scale: not exact.
   study.robustness.parameters[0].per = DrawPer::Each;
   EXPECT_FALSE(run_robustness(model, study, {8}, 2, 2).cases[0].worst_case_exact);
+  // Per channel of the case: each channel one draw, exact again; and the worst case bounds the
+  // samples (as above, now for tied channels).
+  study.robustness.parameters[0].per = DrawPer::Channel;
+  study.robustness.parameters[1].per = DrawPer::Channel;
+  const RobustnessResult per_channel = run_robustness(model, study, {8}, 2, 30);
+  const RobustnessCase& c8 = per_channel.cases[0];
+  EXPECT_TRUE(c8.worst_case_exact);
+  EXPECT_EQ(c8.draw_labels.size(), 16u);  // 8 channels (4 a side), two parameters
+  EXPECT_EQ(c8.draw_labels.front(), "strength:ES_r");
+  for (std::size_t g = 0; g < c8.held_count.size(); ++g)
+    if (c8.worst_held[g]) {
+      EXPECT_EQ(c8.held_count[g], 30);
+    }
+  for (const RobustnessSummary& s : c8.samples) EXPECT_GE(s.feasible_count, c8.worst_case.feasible_count);
   study.robustness.parameters[0].per = DrawPer::All;
   study.robustness.parameters[1].per = DrawPer::All;
   EXPECT_TRUE(run_robustness(model, study, {8}, 2, 2).cases[0].worst_case_exact);
+  // A search without a case cannot draw per channel.
+  study.robustness.parameters[0].per = DrawPer::Channel;
+  EXPECT_THROW(PostureSampler(model, study, make_study_setup(model, study), 2), InputError);
 }
 
 TEST(Robustness, SameResultsForAnyThreadCountAndSeedMatters) {
@@ -181,17 +198,17 @@ TEST(Robustness, SameResultsForAnyThreadCountAndSeedMatters) {
   const Model model = read_osim_file(study.model_path);
   const RobustnessResult one = run_robustness(model, study, {8}, 1, 16);
   const RobustnessResult three = run_robustness(model, study, {8}, 3, 16);
-  EXPECT_EQ(one.draws, three.draws);
+  EXPECT_EQ(one.cases[0].draws, three.cases[0].draws);
   EXPECT_EQ(one.cases[0].held_count, three.cases[0].held_count);
   for (std::size_t k = 0; k < 16; ++k) {
     EXPECT_EQ(one.cases[0].samples[k].feasible_count, three.cases[0].samples[k].feasible_count);
     EXPECT_EQ(one.cases[0].samples[k].load_at_nominal, three.cases[0].samples[k].load_at_nominal);
   }
   // Uniform draws inside each range; another seed, other draws.
-  ASSERT_EQ(one.draws[0].size(), one.draw_labels.size());
+  ASSERT_EQ(one.cases[0].draws[0].size(), one.cases[0].draw_labels.size());
   study.robustness.seed += 1;
   const RobustnessResult other = run_robustness(model, study, {8}, 2, 16);
-  EXPECT_NE(other.draws, one.draws);
+  EXPECT_NE(other.cases[0].draws, one.cases[0].draws);
 }
 
 TEST(Robustness, ErrorsNameTheParameter) {

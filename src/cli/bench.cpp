@@ -399,7 +399,7 @@ void print_robustness_figure(const Model& seated) {
   }
   std::sort(seconds.begin(), seconds.end());
   std::cout << "\nRobustness (Monte Carlo) of the reference study: " << r.samples << " samples x case 8 x "
-            << r.pitch_deg.size() * r.roll_deg.size() << " postures (" << r.draw_labels.size()
+            << r.pitch_deg.size() * r.roll_deg.size() << " postures (" << (r.cases.empty() ? 0 : r.cases[0].draw_labels.size())
             << " draws a sample), 2 threads:\n  " << std::left << std::setw(40) << "wall time (median of 3)" << std::right
             << std::setw(10) << seconds[1] << " s    target <= 20 s  " << (seconds[1] <= 20.0 ? "met" : "MISSED") << "\n";
 }

@@ -31,6 +31,7 @@ const char* distribution_name(Distribution d) { return d == Distribution::Unifor
 const char* per_name(const UncertainParameter& p) {
   if (p.per == DrawPer::All) return "all";
   if (p.per == DrawPer::Segment) return "segment";
+  if (p.per == DrawPer::Channel) return "channel";
   return p.kind == UncertainKind::Mass || p.kind == UncertainKind::MassCenterHeight ? "body" : "muscle";
 }
 
@@ -72,6 +73,7 @@ nlohmann::json case_json(const RobustnessResult& r, const RobustnessCase& rc) {
           {"worst_case", summary_json(rc.worst_case)},
           {"worst_case_exact", rc.worst_case_exact},
           {"samples", bands},
+          {"draws", rc.draw_labels},
           {"robust_postures", rc.robust_count},
           {"robust_percent", 100.0 * rc.robust_count / postures},
           {"tornado", tornado}};
@@ -91,12 +93,12 @@ void write_case_tables(const RobustnessResult& r, const RobustnessCase& rc, cons
   std::ostringstream s;
   s << "sample,feasible_count";
   for (const char* n : kRobustnessSummaryNames) s << "," << n;
-  for (const std::string& l : r.draw_labels) s << ",\"" << l << "\"";
+  for (const std::string& l : rc.draw_labels) s << ",\"" << l << "\"";
   s << "\n";
   for (std::size_t k = 0; k < rc.samples.size(); ++k) {
     s << k << "," << rc.samples[k].feasible_count;
     for (int m = 0; m < 5; ++m) s << "," << format_cell(summary_value(rc.samples[k], m));
-    for (double d : r.draws[k]) s << "," << format_number(d);
+    for (double d : rc.draws[k]) s << "," << format_number(d);
     s << "\n";
   }
   write_file_atomically(dir / (case_stem(rc) + "_samples.csv"), s.str());
@@ -229,10 +231,13 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
 }
 
 void write_robustness_outputs(const RobustnessResult& r, const std::filesystem::path& dir, const std::string& study_text) {
-  nlohmann::json j = {{"trunkfes", TRUNKFES_VERSION}, {"study", r.definition.name},
-                      {"samples", r.samples},         {"seed", r.seed},
-                      {"probability", r.probability}, {"parameters", parameters_json(r)},
-                      {"draws", r.draw_labels},       {"cases", nlohmann::json::array()}};
+  nlohmann::json j = {{"trunkfes", TRUNKFES_VERSION},
+                      {"study", r.definition.name},
+                      {"samples", r.samples},
+                      {"seed", r.seed},
+                      {"probability", r.probability},
+                      {"parameters", parameters_json(r)},
+                      {"cases", nlohmann::json::array()}};
   for (const RobustnessCase& rc : r.cases) {
     j["cases"].push_back(case_json(r, rc));
     write_case_tables(r, rc, dir);

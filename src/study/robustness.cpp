@@ -83,7 +83,8 @@ struct ResolvedParameter {
   std::vector<std::string> labels;
 };
 
-std::vector<ResolvedParameter> resolve_parameters(const Model& model, const StudyDefinition& study) {
+// For case `c` (per = "channel" draws one value per channel of it; without a case, an error).
+std::vector<ResolvedParameter> resolve_parameters(const Model& model, const StudyDefinition& study, const Case* c) {
   std::vector<ResolvedParameter> out;
   std::set<std::pair<int, int>> taken;  // (kind, muscle): a muscle in two strength parameters
   for (std::size_t n = 0; n < study.robustness.parameters.size(); ++n) {
@@ -122,6 +123,17 @@ std::vector<ResolvedParameter> resolve_parameters(const Model& model, const Stud
       if (p.per == DrawPer::All) {
         r.groups.push_back(all);
         r.labels.push_back(p.name);
+      }
+      if (p.per == DrawPer::Channel) {  // each of the case's channels: its muscles among the parameter's
+        if (!c) throw InputError(key + ": per = \"channel\" draws for a case's channels; this search has no case");
+        for (const Channel& ch : c->channels) {
+          std::vector<int> mine;
+          for (int i : ch.muscles)
+            if (std::find(all.begin(), all.end(), i) != all.end()) mine.push_back(i);
+          if (mine.empty()) continue;
+          r.groups.push_back(mine);
+          r.labels.push_back(p.name + ":" + ch.name);
+        }
       }
     } else if (p.kind == UncertainKind::Mass || p.kind == UncertainKind::MassCenterHeight) {
       std::vector<int> bodies;
@@ -471,7 +483,7 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
 #pragma omp for schedule(dynamic, 4)
     for (long k = 0; k < res.samples; ++k) try {
         if (k % share.count != share.index) continue;
-        const ModelVariation v = variation_of_draws(S.params, S.nominal, res.draws[static_cast<std::size_t>(k)]);
+        const ModelVariation v = variation_of_draws(S.params, S.nominal, rc.draws[static_cast<std::size_t>(k)]);
         rc.samples[static_cast<std::size_t>(k)] = S.run(rc.c, v, mine);
         for (std::size_t g = 0; g < postures; ++g) count[g] += mine.held[g];
       } catch (...) {
@@ -499,7 +511,6 @@ RobustnessResult run_robustness(const Model& model, const StudyDefinition& study
   if (ids.empty()) ids = study.robustness.cases.empty() ? study.excitation_map_cases : study.robustness.cases;
   const StudyPlan plan = plan_study(model, study, ids);
   check_grid_inside_model(model, plan);
-  const std::vector<ResolvedParameter> params = resolve_parameters(model, study);
   RobustnessResult res;
   res.definition = study;
   res.pitch_deg = plan.header.pitch_deg;
@@ -509,23 +520,30 @@ RobustnessResult run_robustness(const Model& model, const StudyDefinition& study
   res.seed = study.robustness.seed;
   res.probability = study.robustness.probability;
   bool gravity = false;
-  for (const ResolvedParameter& p : params) {
-    res.parameter_names.push_back(p.p.name);
-    res.draw_labels.insert(res.draw_labels.end(), p.labels.begin(), p.labels.end());
-    gravity |= p.p.kind == UncertainKind::Mass || p.p.kind == UncertainKind::MassCenterHeight;
+  for (const UncertainParameter& p : study.robustness.parameters) {
+    res.parameter_names.push_back(p.name);
+    gravity |= p.kind == UncertainKind::Mass || p.kind == UncertainKind::MassCenterHeight;
   }
-  for (long k = 0; k < res.samples; ++k) res.draws.push_back(sample_draws(params, res.seed, k));
-  if (threads <= 0) threads = omp_get_max_threads();
-  NominalLoad load;
-  const std::vector<PostureBasis> bases = evaluate_postures(model, plan.setup, res, gravity, threads, load);
-  const Sampling S{model, params, bases, load, res, nominal_variation(model, plan.setup)};
+  std::vector<RobustnessCase> cases;
+  std::vector<std::vector<ResolvedParameter>> params;  // per case: "per channel" draws are the case's
   for (const CaseResult& planned : plan.header.cases) {
     if (std::find(ids.begin(), ids.end(), planned.c.id) == ids.end()) continue;  // plan_study adds case 1
     RobustnessCase rc;
     rc.c = planned.c;
-    rc.worst_case_exact = worst_case_is_exact(params, rc.c);
-    sample_case(S, threads, share, rc);
-    res.cases.push_back(std::move(rc));
+    params.push_back(resolve_parameters(model, study, &rc.c));  // before any solve: errors first
+    for (const ResolvedParameter& p : params.back())
+      rc.draw_labels.insert(rc.draw_labels.end(), p.labels.begin(), p.labels.end());
+    for (long k = 0; k < res.samples; ++k) rc.draws.push_back(sample_draws(params.back(), res.seed, k));
+    rc.worst_case_exact = worst_case_is_exact(params.back(), rc.c);
+    cases.push_back(std::move(rc));
+  }
+  if (threads <= 0) threads = omp_get_max_threads();
+  NominalLoad load;
+  const std::vector<PostureBasis> bases = evaluate_postures(model, plan.setup, res, gravity, threads, load);
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const Sampling S{model, params[c], bases, load, res, nominal_variation(model, plan.setup)};
+    sample_case(S, threads, share, cases[c]);
+    res.cases.push_back(std::move(cases[c]));
   }
   return res;
 }
@@ -536,7 +554,7 @@ struct PostureSampler::Variations {
 
 PostureSampler::PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples)
     : model_(&model), samples_(samples) {
-  const std::vector<ResolvedParameter> params = resolve_parameters(model, study);
+  const std::vector<ResolvedParameter> params = resolve_parameters(model, study, nullptr);
   auto v = std::make_shared<Variations>();
   const ModelVariation nominal = nominal_variation(model, setup);
   for (long k = 0; k < samples; ++k)

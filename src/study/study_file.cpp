@@ -468,9 +468,11 @@ UncertainParameter read_uncertain_parameter(const Reader& R, const toml::table& 
     p.per = DrawPer::Each;
   } else if (per == "segment" && muscles) {
     p.per = DrawPer::Segment;
+  } else if (per == "channel" && muscles) {
+    p.per = DrawPer::Channel;
   } else if (per != "all") {
     R.fail(t.get("per"), key + ".per",
-           std::string("expected ") + (muscles  ? "muscle, segment or all"
+           std::string("expected ") + (muscles  ? "muscle, segment, channel or all"
                                        : bodies ? "body or all"
                                                 : "all"));
   }

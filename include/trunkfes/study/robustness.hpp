@@ -54,6 +54,10 @@ struct RobustnessCase {
   int robust_count = 0;                        // postures held in >= probability of the samples
   // Tornado: per parameter, the case at its low and high end (the others nominal).
   std::vector<RobustnessSummary> low, high;
+  // Per sample, the draws in order (each parameter's groups: muscles, segments, the case's
+  // channels or bodies drawn apart), and their labels.
+  std::vector<std::string> draw_labels;
+  std::vector<std::vector<double>> draws;
 };
 
 struct RobustnessResult {
@@ -64,10 +68,6 @@ struct RobustnessResult {
   std::uint64_t seed = 0;
   double probability = 0.9;
   std::vector<std::string> parameter_names;
-  // Per sample, the draws in order (each parameter's groups: muscles, segments or bodies drawn
-  // apart), and their labels.
-  std::vector<std::string> draw_labels;
-  std::vector<std::vector<double>> draws;
   std::vector<RobustnessCase> cases;
 };
 
@@ -86,7 +86,8 @@ void posture_basis(const Model& model, const SeatedSetup& setup, const SeatedWor
                    bool gravity, PostureBasis& basis);
 
 // [robustness]'s first `samples` samples, one posture at a time, for a search that evaluates its
-// postures itself (select's robust score): sample k is `trunkfes robustness`'s sample k.
+// postures itself (select's robust score): sample k is `trunkfes robustness`'s sample k. Without
+// a case, a parameter drawn per channel is refused (InputError naming it).
 class PostureSampler {
  public:
   PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples);

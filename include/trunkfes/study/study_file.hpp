@@ -70,8 +70,9 @@ enum class UncertainKind {
 inline constexpr const char* kUncertainKindNames[5] = {"strength", "moment_arm", "mass", "mass_center_height",
                                                        "hand_load_position"};
 enum class Distribution { Uniform, Normal };
-// Which muscles or bodies share one draw: each its own, each segment its own (both sides), or one for all.
-enum class DrawPer { Each, Segment, All };
+// Which muscles or bodies share one draw: each its own, each segment its own (both sides), each
+// channel of the case its own, or one for all.
+enum class DrawPer { Each, Segment, Channel, All };
 struct UncertainParameter {
   std::string name;  // as reported (default: the kind)
   UncertainKind kind = UncertainKind::Strength;
