@@ -337,7 +337,8 @@ std::pair<double, double> tornado_range(const BarPanel& p) {
   return {lo - pad, hi + pad};
 }
 
-void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage) {
+// One bar panel; `height` (px) of the page: a short panel keeps room for its title and x labels.
+void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage, double height) {
   const auto n = static_cast<double>(p.labels.size());
   const bool tornado = !p.starts.empty();
   double top = 0.0;
@@ -346,7 +347,8 @@ void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage) {
   double xmin = 0.0, xmax = p.value_max.value_or(top > 0 ? 1.05 * top : 1.0);
   if (tornado) std::tie(xmin, xmax) = tornado_range(p);
   pls.adv(subpage);
-  pls.vpor(0.55, 0.96, 0.08, 0.93);    // the labels go left of the axes
+  // The labels go left of the axes; at least 55 px below (ticks, label) and 48 px above (title).
+  pls.vpor(0.55, 0.96, std::max(0.08, 55.0 / height), std::min(0.93, 1.0 - 48.0 / height));
   pls.wind(xmin, xmax, 0.5, n + 0.5);  // item i at y = n - i: the first on top
   pls.col0(kLightGrey);
   pls.box("g", 0, 0, "", 0, 0);
@@ -400,7 +402,8 @@ void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem
     pls.init();
     // Text the size of a single 1100 x 560 line figure's, whatever the page.
     pls.schr(0, 0.8 * (1100.0 + 560.0) / (static_cast<double>(width) + height));
-    for (std::size_t i = 0; i < panels.size(); ++i) draw_bar_panel(pls, panels[i], static_cast<int>(i) + 1);
+    for (std::size_t i = 0; i < panels.size(); ++i)
+      draw_bar_panel(pls, panels[i], static_cast<int>(i) + 1, static_cast<double>(height));
   });
 }
 
