@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(trunkfes VERSION 0.1.0 LANGUAGES CXX)
+project(trunkfes VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -65,7 +65,7 @@ endif()
 # under src/ and include/trunkfes/ are the stages, in data-flow order (see README and docs/api.md).
 #   engine:  model, kinematics, geometry, statics, optimization (Eigen only)
 #   io:      model files (.osim read and written), motion files (.sto), atomic files, results folders
-#   seated:  posture, seat, cases, study (toml++ for study files, OpenMP)
+#   seated:  posture, seat, cases, study, controller (toml++ for study files, OpenMP)
 #   report:  figures, study outputs, verification (PLplot, nlohmann::json)
 add_library(trunkfes_engine STATIC
   src/model/units.cpp
@@ -123,6 +123,16 @@ trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/report_assets.cpp trunkfes/re
   "report_page_js;report_page_css;report_posture_signs_svg;plotly_bundle_js;plotly_license_text"
   "${CMAKE_SOURCE_DIR}/src/report/web/report.js;${CMAKE_SOURCE_DIR}/src/report/web/report.css;${CMAKE_SOURCE_DIR}/src/report/web/posture_signs.svg;${CMAKE_SOURCE_DIR}/third_party/plotly/plotly-cartesian.min.js;${CMAKE_SOURCE_DIR}/third_party/plotly/LICENSE"
   "Embedding the report's scripts and Plotly.js")
+# The posture controller's runtime (runtime/, issue 16): dependency-free C99 for a stimulator's
+# firmware, built here as firmware builds it (-std=c99, the warnings above, as errors); the seated
+# layer's controller stage checks tables through it, and export-controller ships its sources.
+add_library(trunkfes_controller_runtime STATIC runtime/trunkfes_controller.c)
+set_target_properties(trunkfes_controller_runtime PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                      POSITION_INDEPENDENT_CODE ON EXPORT_NAME controller_runtime)
+target_include_directories(trunkfes_controller_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/runtime>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(trunkfes_controller_runtime PRIVATE m)
+
 add_library(trunkfes_seated STATIC
   ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
   src/posture/posture.cpp
@@ -134,11 +144,19 @@ add_library(trunkfes_seated STATIC
   src/study/select.cpp
   src/study/hand_force.cpp
   src/study/robustness.cpp
+  src/controller/controller.cpp
 )
-target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r)
+target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine trunkfes_controller_runtime PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r)
 
+# The controller runtime's sources, copied beside every exported table (trunkfes/report/controller_runtime.hpp).
+trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/controller_runtime.cpp trunkfes/report/controller_runtime.hpp
+  "controller_runtime_header;controller_runtime_source"
+  "${CMAKE_SOURCE_DIR}/runtime/trunkfes_controller.h;${CMAKE_SOURCE_DIR}/runtime/trunkfes_controller.c"
+  "Embedding the controller runtime")
 add_library(trunkfes_report STATIC
   ${CMAKE_BINARY_DIR}/generated/report_assets.cpp
+  ${CMAKE_BINARY_DIR}/generated/controller_runtime.cpp
+  src/report/controller_outputs.cpp
   src/report/plot.cpp
   src/report/study_outputs.cpp
   src/report/interactive_report.cpp
@@ -176,6 +194,7 @@ add_executable(trunkfes
   src/cli/processes.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
+  src/cli/export_controller.cpp
 )
 target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
@@ -196,10 +215,12 @@ set_target_properties(trunkfes_io PROPERTIES EXPORT_NAME io)
 set_target_properties(trunkfes_seated PROPERTIES EXPORT_NAME seated)
 set_target_properties(trunkfes_report PROPERTIES EXPORT_NAME report)
 set_target_properties(trunkfes_core PROPERTIES EXPORT_NAME trunkfes)
-install(TARGETS trunkfes_engine trunkfes_io trunkfes_seated trunkfes_report trunkfes_core EXPORT trunkfesTargets
+install(TARGETS trunkfes_engine trunkfes_io trunkfes_seated trunkfes_report trunkfes_core trunkfes_controller_runtime
+        EXPORT trunkfesTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS trunkfes RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/trunkfes DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES runtime/trunkfes_controller.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(trunkfes_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/trunkfes)
 install(EXPORT trunkfesTargets NAMESPACE trunkfes:: DESTINATION ${trunkfes_cmake_dir})
 include(CMakePackageConfigHelpers)
@@ -256,6 +277,7 @@ if(TRUNKFES_TESTS)
     tests/test_select.cpp
     tests/test_hand_force.cpp
     tests/test_robustness.cpp
+    tests/test_controller.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference
@@ -301,6 +323,11 @@ if(TRUNKFES_TESTS)
                      -P ${CMAKE_SOURCE_DIR}/cmake/test_mpi.cmake)
     set_tests_properties(mpi PROPERTIES TIMEOUT 600)
   endif()
+  # An exported table and the runtime it ships, compiled as strict C99 and run (cmake/test_controller_c99.cmake).
+  add_test(NAME controller_c99
+           COMMAND ${CMAKE_COMMAND} -DTRUNKFES=$<TARGET_FILE:trunkfes> -DCC=${CMAKE_C_COMPILER}
+                   -DSTUDY=${CMAKE_SOURCE_DIR}/studies/reference.toml -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                   -DWORK=${CMAKE_BINARY_DIR}/controller_c99_test -P ${CMAKE_SOURCE_DIR}/cmake/test_controller_c99.cmake)
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
   # The long QP test (issue 11): label `long`, left out of the default run (scripts/test.sh runs

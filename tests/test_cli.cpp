@@ -869,5 +869,61 @@ TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
   std::filesystem::remove_all(parent);
 }
 
+// `export-controller` (issue 16): the table as JSON and a C header, the runtime beside them, the
+// interpolation error; the same bytes for any thread count; an unknown case refused.
+TEST(Cli, ExportControllerWritesTheTableAndTheRuntime) {
+  const std::string text =
+      coarse_reference_text() + "\n[[controller.channel]]\nname = \"ES_r\"\nshape = \"smooth\"\nthreshold_us = 30\n";
+  const auto study = fresh_dir("controller_study").string() + ".toml";
+  std::ofstream(study) << text;
+  const auto one = fresh_dir("controller_1"), three = fresh_dir("controller_3");
+  const CliResult r = run("export-controller " + study + " --case 8 --threads 1 -o " + one.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("8 channels x 85 nodes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("roll mirrored"), std::string::npos) << r.out;
+  ASSERT_EQ(run("export-controller " + study + " --case 8 --threads 3 -o " + three.string()).status, 0);
+  for (const char* f : {"controller.json", "controller_case_08.h", "trunkfes_controller.h", "trunkfes_controller.c",
+                        "interpolation_error.csv", "interpolation_error.svg", "moment_residual.svg"})
+    EXPECT_EQ(slurp(one / f), slurp(three / f)) << f;
+  EXPECT_EQ(slurp(one / "trunkfes_controller.c"), slurp(std::string(TRUNKFES_SOURCE_DIR) + "/runtime/trunkfes_controller.c"));
+  const auto j = nlohmann::json::parse(slurp(one / "controller.json"));
+  EXPECT_EQ(j["format"], "trunkfes-controller");
+  EXPECT_EQ(j["format_version"], 1);
+  EXPECT_EQ(j["case"]["id"], 8);
+  EXPECT_EQ(j["grid"]["pitch"]["count"], 17);
+  EXPECT_EQ(j["grid"]["roll"]["step_deg"], 5.0);
+  EXPECT_EQ(j["study"]["fnv1a64"].get<std::string>().size(), 16u);
+  EXPECT_TRUE(j["mirror_roll"].get<bool>());
+  ASSERT_EQ(j["channels"].size(), 8u);
+  EXPECT_EQ(j["channels"][0]["name"], "ES_r");
+  EXPECT_EQ(j["channels"][0]["mirror"], "ES_l");
+  EXPECT_EQ(j["channels"][0]["muscles"][0], "ES_r");
+  EXPECT_EQ(j["channels"][0]["recruitment"]["shape"], "smooth");
+  EXPECT_EQ(j["channels"][1]["recruitment"]["threshold_us"], 20.0);
+  ASSERT_EQ(j["excitation"].size(), 85u);
+  // Pulse widths are the excitations through the curves: linear for EO+IO_r, the smooth S for ES_r.
+  int on = 0;
+  for (std::size_t k = 0; k < 85; ++k) {
+    const double es = j["excitation"][k][0], eo = j["excitation"][k][1];
+    const double w_es = j["pulse_width_us"][k][0], w_eo = j["pulse_width_us"][k][1];
+    EXPECT_NEAR(w_eo, eo > 0 ? 20 + 180 * eo : 0.0, 1e-9);
+    EXPECT_NEAR(w_es, es > 0 ? 30 + 170 * std::acos(1 - 2 * es) / M_PI : 0.0, 1e-9);
+    on += j["in_region"][k].get<int>() && es > 0;
+  }
+  EXPECT_GT(on, 10);
+  std::istringstream csv(slurp(one / "interpolation_error.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("pitch_deg,roll_deg,exact_held,moment_residual_Nm,max_error,error_ES_r,", 0), 0u) << line;
+  long rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, j["interpolation_error"]["cells_checked"].get<long>());
+  const CliResult bad = run("export-controller " + study + " --case 99 -o " + fresh_dir("controller_bad").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("99"), std::string::npos) << bad.out;
+  for (const auto& d : {one, three}) std::filesystem::remove_all(d);
+  std::filesystem::remove(study);
+}
+
 }  // namespace
 }  // namespace trunkfes

@@ -343,7 +343,17 @@ INSTANTIATE_TEST_SUITE_P(
                  "robustness.parameter 2.per: expected body or all"},
         BadStudy{"samples = 1000", "samples = 0", "robustness.samples: expected a whole number from 1 to 10000000"},
         BadStudy{"probability = 0.9 ", "probability = 1.5 ", "robustness.probability: expected 0 < p <= 1"},
-        BadStudy{"cases = [8]\nprobability", "cases = [99]\nprobability", "robustness.cases: not a case id"}));
+        BadStudy{"cases = [8]\nprobability", "cases = [99]\nprobability", "robustness.cases: not a case id"},
+        BadStudy{"shape = \"linear\"", "shape = \"sigmoid\"", "controller.shape: expected linear or smooth"},
+        BadStudy{"saturation_us = 200", "saturation_us = 10", "controller: expected 0 <= threshold_us < saturation_us"},
+        BadStudy{"threshold_us = 20", "threshold_us = 20\ngain = 2", "controller.gain: unknown key"},
+        BadStudy{"saturation_us = 200", "saturation_us = 200\n[[controller.channel]]\nname = \"ES_x\"",
+                 "controller.channel 1.name: 'ES_x' is no channel of the cases"},
+        BadStudy{"saturation_us = 200",
+                 "saturation_us = 200\n[[controller.channel]]\nname = \"ES_r\"\n[[controller.channel]]\nname = \"ES_r\"",
+                 "controller.channel 2.name: channel 'ES_r' is listed twice"},
+        BadStudy{"saturation_us = 200", "saturation_us = 200\n[[controller.channel]]\nname = \"EO+IO_l\"\nthreshold_us = 300",
+                 "controller.channel 1: expected 0 <= threshold_us < saturation_us"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

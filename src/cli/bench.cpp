@@ -11,6 +11,7 @@
 #include <map>
 #include <random>
 
+#include <trunkfes/controller/controller.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/posture/posture.hpp>
@@ -404,6 +405,39 @@ void print_robustness_figure(const Model& seated) {
             << std::setw(10) << seconds[1] << " s    target <= 20 s  " << (seconds[1] <= 20.0 ? "met" : "MISSED") << "\n";
 }
 
+// export-controller on the reference study's case 8 (issue 16), and the C99 runtime's lookups: at
+// postures inside the region (bilinear) and outside it (the nearest-node scan), one core.
+void print_controller_figure(const Model& seated) {
+  const StudyDefinition study = read_study_or_builtin("");
+  std::vector<double> seconds;
+  ControllerExport x;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    x = export_controller(seated, study, 8, 2);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  const RuntimeTable runtime(x.table);
+  std::vector<double> u(x.table.channels());
+  double sink = 0;
+  const auto per_call_ns = [&](double pitch_from, double pitch_span, long calls) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < calls; ++k) {
+      const double f = static_cast<double>(k % 997) / 997.0;
+      trunkfes_controller_excitation(&runtime.get(), pitch_from + pitch_span * f, 8.0 * f - 4.0, u.data(), nullptr);
+      sink += u[0];
+    }
+    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(calls);
+  };
+  const double inside = per_call_ns(-5.0, 30.0, 2000000), outside = per_call_ns(60.0, 10.0, 200000);
+  std::cout << "\nexport-controller, reference study case 8 (" << x.table.region.size() << " nodes, " << x.error.cells_checked
+            << " cells checked against the exact solve), 2 threads:\n  " << std::left << std::setw(40)
+            << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1] << " s\n  " << std::left << std::setw(40)
+            << "runtime lookup inside the region" << std::right << std::setw(10) << inside << " ns a call\n  " << std::left
+            << std::setw(40) << "runtime lookup outside (nearest node)" << std::right << std::setw(10) << outside << " ns a call"
+            << (sink < 0 ? " " : "") << "\n";
+}
+
 // Our QP against IPOPT on the same QPs, in the same run.
 void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
   const std::vector<Qp>* qps = &qps_list;
@@ -474,6 +508,7 @@ void add_bench(CLI::App& app) {
     if (!o->skip_select) print_select_figures(*seated, large.get(), o->repetitions);
     print_hand_force_figure(*seated);
     print_robustness_figure(*seated);
+    print_controller_figure(*seated);
     print_qp_comparison(*qps, reporter);
   });
 }

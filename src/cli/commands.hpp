@@ -35,7 +35,10 @@ void add_select(CLI::App& app);
 void add_robustness(CLI::App& app);
 // A case list given as `flag` ("1,8,12-16"): its errors are usage errors naming the flag and the list.
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study);
+// A file's bytes (a study file, to copy into its results); InputError naming it when unreadable.
+std::string read_text_file(const std::string& path);
 void add_track(CLI::App& app);
+void add_export_controller(CLI::App& app);
 void add_export_model(CLI::App& app);
 
 // A model file as load_model reads it, or the built-in seated trunk-hip model when `path` is

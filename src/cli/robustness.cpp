@@ -4,10 +4,8 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/robustness_outputs.hpp>
@@ -42,15 +40,13 @@ void add_robustness(CLI::App& app) {
     const ProcessGroup& group = processes();
     std::optional<ResultsFolder> folder;
     open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
-    std::ifstream in(o->file);
-    std::stringstream text;
-    text << in.rdbuf();
+    const std::string text = read_text_file(o->file);
     const auto t0 = std::chrono::steady_clock::now();
     const RobustnessResult r =
         run_share([&] { return run_robustness(model, study, cases, o->threads, o->samples, sample_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
-    write_robustness_outputs(r, folder->staging(), text.str());
+    write_robustness_outputs(r, folder->staging(), text);
     folder->commit();
     std::cout << "robustness " << study.name << ": " << r.cases.size() << " cases x " << r.samples << " samples x "
               << r.pitch_deg.size() * r.roll_deg.size() << " postures in " << seconds << " s";

@@ -4,10 +4,8 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/select_outputs.hpp>
@@ -36,14 +34,12 @@ void add_select(CLI::App& app) {
     const ProcessGroup& group = processes();
     std::optional<ResultsFolder> folder;
     open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
-    std::ifstream in(o->file);
-    std::stringstream text;
-    text << in.rdbuf();
+    const std::string text = read_text_file(o->file);
     const auto t0 = std::chrono::steady_clock::now();
     const SelectResult r = run_share([&] { return run_select(model, study, o->threads, posture_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
-    write_select_outputs(r, model, folder->staging(), text.str());
+    write_select_outputs(r, model, folder->staging(), text);
     folder->commit();
     const SelectProof& p = r.proof;
     std::cout << "select " << study.name << ": " << p.sets << " sets of " << r.candidates.size() << " candidates x " << p.postures

@@ -31,6 +31,14 @@ std::vector<int> parse_cases(const std::string& list, const std::string& flag, c
   }
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot be read");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 namespace {
 // Bytes of memory available (MemAvailable), or a negative number when unknown.
 double available_memory_bytes() {
@@ -141,9 +149,7 @@ void add_study(CLI::App& app) {
       for (int id : maps)
         if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
           throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
-    std::ifstream in(o->file);
-    std::stringstream text;
-    text << in.rdbuf();
+    const std::string text = read_text_file(o->file);
     const bool tty = isatty(2) && !std::getenv("CI");
     const StudyPlan plan = plan_study(model, study, cases);
     // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
@@ -211,7 +217,7 @@ void add_study(CLI::App& app) {
     }
     const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
     if (group.rank != 0) return;
-    writer->finish(r, text.str(),
+    writer->finish(r, text,
                    {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr, hand_force ? &*hand_force : nullptr,
                     robustness ? &*robustness : nullptr});
     folder->commit();

@@ -10,7 +10,7 @@
 #include <string>
 
 #include <trunkfes/model/error.hpp>
-#include "parallel_error.hpp"
+#include <trunkfes/model/parallel_error.hpp>
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>

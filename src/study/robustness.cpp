@@ -11,8 +11,8 @@
 #include <set>
 
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/model/parallel_error.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include "parallel_error.hpp"
 
 namespace trunkfes {
 

@@ -13,9 +13,9 @@
 #include <sstream>
 
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/model/parallel_error.hpp>
 #include <trunkfes/study/resolve.hpp>
 #include <trunkfes/study/robustness.hpp>
-#include "parallel_error.hpp"
 
 namespace trunkfes {
 namespace {

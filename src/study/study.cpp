@@ -15,7 +15,7 @@
 #include <stdexcept>
 
 #include <trunkfes/model/error.hpp>
-#include "parallel_error.hpp"
+#include <trunkfes/model/parallel_error.hpp>
 
 namespace trunkfes {
 namespace {
@@ -42,34 +42,45 @@ void check_grid_inside_model(const Model& model, const StudyPlan& plan) {
     for (const double roll : plan.header.roll_deg) check_grid_posture(model, plan, pitch, roll);
 }
 
+std::vector<bool> connected_feasible_region(std::size_t pitches, std::size_t rolls, long nominal_index,
+                                            const std::vector<bool>& feasible) {
+  const long np = static_cast<long>(pitches), nr = static_cast<long>(rolls);
+  std::vector<bool> seen(feasible.size(), false);
+  if (!feasible[static_cast<std::size_t>(nominal_index)]) return seen;
+  std::deque<long> todo{nominal_index};
+  seen[static_cast<std::size_t>(nominal_index)] = true;
+  while (!todo.empty()) {
+    const long k = todo.front();
+    todo.pop_front();
+    const long ip = k / nr, ir = k % nr;
+    const long next[4][2] = {{ip + 1, ir}, {ip - 1, ir}, {ip, ir + 1}, {ip, ir - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[0] >= np || n[1] < 0 || n[1] >= nr) continue;
+      const long j = n[0] * nr + n[1];
+      if (seen[static_cast<std::size_t>(j)] || !feasible[static_cast<std::size_t>(j)]) continue;
+      seen[static_cast<std::size_t>(j)] = true;
+      todo.push_back(j);
+    }
+  }
+  return seen;
+}
+
 RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg, long nominal_index,
                                     const std::vector<bool>& feasible) {
-  const int np = static_cast<int>(pitch_deg.size()), nr = static_cast<int>(roll_deg.size());
+  const std::size_t nr = roll_deg.size();
   RegionExtent r;
   r.nominal_feasible = feasible[static_cast<std::size_t>(nominal_index)];
   if (!r.nominal_feasible) {
     r.max_flexion_deg = r.max_extension_deg = r.max_lateral_bend_deg = std::numeric_limits<double>::quiet_NaN();
     return r;
   }
-  std::vector<bool> seen(feasible.size(), false);
-  std::deque<long> todo{nominal_index};
-  seen[static_cast<std::size_t>(nominal_index)] = true;
+  const std::vector<bool> region = connected_feasible_region(pitch_deg.size(), nr, nominal_index, feasible);
   double flex = 0, ext = 0, lat = 0;
-  while (!todo.empty()) {
-    const long k = todo.front();
-    todo.pop_front();
-    const int ip = static_cast<int>(k / nr), ir = static_cast<int>(k % nr);
-    flex = std::max(flex, pitch_deg[ip]);
-    ext = std::max(ext, -pitch_deg[ip]);
-    lat = std::max(lat, std::abs(roll_deg[ir]));
-    const int next[4][2] = {{ip + 1, ir}, {ip - 1, ir}, {ip, ir + 1}, {ip, ir - 1}};
-    for (const auto& n : next) {
-      if (n[0] < 0 || n[0] >= np || n[1] < 0 || n[1] >= nr) continue;
-      const long j = static_cast<long>(n[0]) * nr + n[1];
-      if (seen[static_cast<std::size_t>(j)] || !feasible[static_cast<std::size_t>(j)]) continue;
-      seen[static_cast<std::size_t>(j)] = true;
-      todo.push_back(j);
-    }
+  for (std::size_t k = 0; k < region.size(); ++k) {
+    if (!region[k]) continue;
+    flex = std::max(flex, pitch_deg[k / nr]);
+    ext = std::max(ext, -pitch_deg[k / nr]);
+    lat = std::max(lat, std::abs(roll_deg[k % nr]));
   }
   r.max_flexion_deg = flex;
   r.max_extension_deg = ext;

@@ -512,7 +512,70 @@ void read_robustness(const Reader& R, const toml::table& doc, StudyDefinition& s
   for (const auto& p : *params->as_array()) d.parameters.push_back(read_uncertain_parameter(R, *p.as_table(), s, i++));
 }
 
+// The curve's keys of a [controller] or [[controller.channel]] table, over `base`.
+RecruitmentCurve read_recruitment_curve(const Reader& R, const toml::table& t, const std::string& key, RecruitmentCurve base) {
+  const std::string shape = R.string(t, "shape", key + ".", kRecruitmentShapeNames[static_cast<int>(base.shape)]);
+  if (shape == "linear") {
+    base.shape = RecruitmentShape::Linear;
+  } else if (shape == "smooth") {
+    base.shape = RecruitmentShape::Smooth;
+  } else {
+    R.fail(t.get("shape"), key + ".shape", "expected linear or smooth");
+  }
+  base.threshold_us = R.number(t, "threshold_us", key + ".", base.threshold_us);
+  base.saturation_us = R.number(t, "saturation_us", key + ".", base.saturation_us);
+  if (!(base.threshold_us >= 0 && base.saturation_us > base.threshold_us && base.saturation_us <= 1e5))
+    R.fail(&t, key, "expected 0 <= threshold_us < saturation_us <= 100000");
+  return base;
+}
+
+// Every channel name the cases give ("ES_r", "EO+IO_l"), as build_case names them.
+std::set<std::string> case_channel_names(const StudyDefinition& s) {
+  std::set<std::string> names;
+  for (const CaseDefinition& c : s.cases)
+    for (const auto& segs : c.channels)
+      for (const std::string& side : s.sides) {
+        std::string name;
+        for (std::size_t i = 0; i < segs.size(); ++i) name += (i ? "+" : "") + segs[i];
+        names.insert(name + "_" + side);
+      }
+  return names;
+}
+
+void read_controller(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* node = doc.get("controller");
+  if (!node) return;
+  if (!node->is_table()) R.fail(node, "controller", "expected a table");
+  const toml::table& t = *node->as_table();
+  R.known_keys(t, "controller", {"shape", "threshold_us", "saturation_us", "channel"});
+  ControllerDefinition& d = s.controller;
+  d.recruitment = read_recruitment_curve(R, t, "controller", d.recruitment);
+  const toml::node* channels = t.get("channel");
+  if (!channels) return;
+  if (!channels->is_array_of_tables()) R.fail(channels, "controller.channel", "expected [[controller.channel]] tables");
+  const std::set<std::string> known = case_channel_names(s);
+  std::size_t i = 0;
+  for (const auto& e : *channels->as_array()) {
+    const toml::table& c = *e.as_table();
+    const std::string key = "controller.channel " + std::to_string(++i);
+    R.known_keys(c, key, {"name", "shape", "threshold_us", "saturation_us"});
+    const std::string name = R.string(c, "name", key + ".");
+    if (!known.count(name))
+      R.fail(c.get("name"), key + ".name",
+             "'" + name + "' is no channel of the cases (a channel is its segments joined by '+', then _side: ES_r)");
+    for (const auto& [other, curve] : d.channels)
+      if (other == name) R.fail(c.get("name"), key + ".name", "channel '" + name + "' is listed twice");
+    d.channels.emplace_back(name, read_recruitment_curve(R, c, key, d.recruitment));
+  }
+}
+
 }  // namespace
+
+const RecruitmentCurve& ControllerDefinition::curve_of(const std::string& channel) const {
+  for (const auto& [name, curve] : channels)
+    if (name == channel) return curve;
+  return recruitment;
+}
 
 std::vector<double> GridAxis::values_deg() const {
   std::vector<double> v;
@@ -546,7 +609,8 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
                          ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "", {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness"});
+  R.known_keys(doc, "",
+               {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller"});
   read_study_section(R, doc, path, s);
   read_subject(R, doc, s);
   read_seated(R, doc, s);
@@ -555,6 +619,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_outputs(R, doc, s);
   read_select(R, doc, s);
   read_robustness(R, doc, s);
+  read_controller(R, doc, s);
   // The robust score needs samples, and the samples [robustness].
   const SelectDefinition& sel = s.select;
   bool robust_objective =

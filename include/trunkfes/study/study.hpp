@@ -41,6 +41,10 @@ struct RegionExtent {
 };
 RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const std::vector<double>& roll_deg, long nominal_index,
                                     const std::vector<bool>& feasible);
+// The feasible postures 4-connected to the nominal one, per grid index (none when the nominal
+// posture is not feasible): the region the extent above is measured in.
+std::vector<bool> connected_feasible_region(std::size_t pitches, std::size_t rolls, long nominal_index,
+                                            const std::vector<bool>& feasible);
 
 // A study ready to run: the grid, the cases (no postures solved yet), the seated setup. Throws
 // InputError, naming the study file, for an empty grid, a grid without (0, 0) and

@@ -93,6 +93,23 @@ struct RobustnessDefinition {
   std::vector<UncertainParameter> parameters;
 };
 
+// [controller] (issue 16; controller/controller.hpp): how a channel's excitation becomes a
+// stimulus, its recruitment curve (activation against pulse width; the runtime's
+// trunkfes_recruitment_curve, runtime/trunkfes_controller.h).
+enum class RecruitmentShape { Linear, Smooth };
+inline constexpr const char* kRecruitmentShapeNames[2] = {"linear", "smooth"};
+struct RecruitmentCurve {
+  RecruitmentShape shape = RecruitmentShape::Linear;
+  double threshold_us = 20.0, saturation_us = 200.0;  // 0 <= threshold < saturation
+};
+struct ControllerDefinition {
+  RecruitmentCurve recruitment;  // every channel's, unless listed below
+  // [[controller.channel]]: a channel by its name in the cases ("ES_r", "EO+IO_l") and its curve.
+  std::vector<std::pair<std::string, RecruitmentCurve>> channels;
+  // The curve of the channel named so: its own or the default.
+  const RecruitmentCurve& curve_of(const std::string& channel) const;
+};
+
 struct StudyDefinition {
   std::string file;  // the study file
   std::string name;
@@ -120,6 +137,7 @@ struct StudyDefinition {
   std::vector<std::pair<double, double>> hand_force_postures_deg = {{0.0, 0.0}};
   SelectDefinition select;
   RobustnessDefinition robustness;
+  ControllerDefinition controller;
 };
 
 StudyDefinition read_study_file(const std::string& path);

@@ -1,4 +1,4 @@
-// Inside the study layer: errors raised in OpenMP loops (study.cpp, select.cpp).
+// Errors raised in OpenMP loops (the study and controller stages).
 #pragma once
 #include <exception>
 #include <limits>
