@@ -312,10 +312,10 @@ namespace {
 void hand_force_at_evaluated(const Model& model, const SeatedSetup& setup, const Case& c, const PostureSolution& sol,
                              SeatedWorkspace& ws, HandForceWorkspace& hw, Eigen::MatrixXd& G, HandForceAtPosture& at,
                              HandForcePolytope* polytope) {
-  build_channel_qp(c, ws.capacity, ws.channel_qp);
+  // The verdict builds the case's channel QP into ws.channel_qp: its A serves the LPs too.
+  at.held_unloaded = holds_evaluated_posture(c, sol, ws);
   const Eigen::MatrixXd& A = ws.channel_qp.A;
   seated_hand_force_moments(model, setup, ws.pose.kin, ws.hand_load.generalized_force, G);
-  at.held_unloaded = holds_evaluated_posture(c, sol, ws);
   at.directional = at.held_unloaded ? directional_hand_force(A, G, sol.required_moment, ws.hand_load) : DirectionalHandForce{};
   at.sagittal = sagittal_hand_force_polygon(A, G, sol.required_moment, hw);
   if (polytope) *polytope = hand_force_polytope(A, G, sol.required_moment, hw);
