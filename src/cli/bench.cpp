@@ -26,6 +26,19 @@
 namespace trunkfes::cli {
 namespace {
 
+// Wall time of `run` (s), the median of 3 runs.
+template <class Run>
+double median_of_3_seconds(const Run& run) {
+  std::vector<double> seconds;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run();
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  return seconds[1];
+}
+
 // Poses drawn uniformly inside each free coordinate's range (seeded: repeatable).
 // Times one full seated posture evaluation (posture to coordinates, kinematics, every length,
 // joint-level moment arms, gravity, passive moments), walking the reference grid (81 x 21).
@@ -273,17 +286,13 @@ void print_pose_figures(const std::vector<BenchModel>& cases, const std::vector<
 void print_study_figures(const Model& seated, const Large* large, MedianReporter& reporter) {
   {  // The whole reference study on 2 threads (wall time, median of 3 runs).
     const StudyDefinition study = read_study_or_builtin("");
-    std::vector<double> seconds;
-    for (int rep = 0; rep < 3; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
+    const double median_seconds = median_of_3_seconds([&] {
       const StudyResult r = run_study(seated, study, {}, 2);
       benchmark::DoNotOptimize(r.cases.size());
-      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(seconds.begin(), seconds.end());
+    });
     std::cout << "Whole reference study (29 cases x 1701 postures: QP, constraint moments, maximum-load LP), 2 threads:\n  "
-              << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1]
-              << " s    target <= 2 s  " << (seconds[1] <= 2.0 ? "met" : "MISSED") << "\n";
+              << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << median_seconds
+              << " s    target <= 2 s  " << (median_seconds <= 2.0 ? "met" : "MISSED") << "\n";
   }
   if (large) {
     std::cout << "\nThe reference cases on the 318-fascicle lumbar model (studies/lumbar_fascicles.toml), median on one core:\n";
@@ -292,17 +301,13 @@ void print_study_figures(const Model& seated, const Large* large, MedianReporter
       std::cout << "  " << std::left << std::setw(56) << std::string(n).substr(std::string(n).find('/') + 1) << std::right
                 << std::setw(10) << reporter.median_us[n] << " us"
                 << (std::string(n).rfind("posture_s", 0) == 0 ? "  (QP + constraint moments + load LP)" : "") << "\n";
-    std::vector<double> seconds;
-    for (int rep = 0; rep < 3; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
+    const double median_seconds = median_of_3_seconds([&] {
       const StudyResult r = run_study(*large->model, large->study, {}, 2);
       benchmark::DoNotOptimize(r.cases.size());
-      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(seconds.begin(), seconds.end());
+    });
     std::cout << "  " << std::left << std::setw(56) << "whole study, 29 cases x 1701 postures, 2 threads (median of 3)"
-              << std::right << std::setw(10) << seconds[1] << " s    target <= 30 s  " << (seconds[1] <= 30.0 ? "met" : "MISSED")
-              << "\n";
+              << std::right << std::setw(10) << median_seconds << " s    target <= 30 s  "
+              << (median_seconds <= 30.0 ? "met" : "MISSED") << "\n";
   } else {
     std::cout << "\n(the 318-fascicle lumbar model is absent: its figures are skipped)\n";
   }
@@ -353,14 +358,8 @@ void print_select_figures(const Model& seated, const Large* large, int repetitio
 // whole grid (sagittal polygons and directional forces, and the 3D polytopes), 2 threads.
 void print_hand_force_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
-  std::vector<double> seconds;
   HandForceStudy hf;
-  for (int rep = 0; rep < 3; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    hf = run_hand_force(seated, study, study.hand_force_cases, 2);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(seconds.begin(), seconds.end());
+  const double median_seconds = median_of_3_seconds([&] { hf = run_hand_force(seated, study, study.hand_force_cases, 2); });
   long postures = 0, vertices = 0, polytope_vertices = 0, polytope_lps = 0;
   for (const HandForceCase& c : hf.cases) {
     for (const HandForceAtPosture& at : c.grid) {
@@ -376,7 +375,7 @@ void print_hand_force_figure(const Model& seated) {
   std::cout << "\nHand-force polytopes of the reference study's cases " << hf.cases.size() << " x "
             << hf.pitch_deg.size() * hf.roll_deg.size() << " postures (sagittal polygon, 5 directional LPs each; 3D at "
             << hf.polytope_postures_deg.size() << " postures), 2 threads:\n  " << std::left << std::setw(40)
-            << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1] << " s\n    " << hf.support_lps
+            << "wall time (median of 3)" << std::right << std::setw(10) << median_seconds << " s\n    " << hf.support_lps
             << " support LPs; per polygon " << std::setprecision(1) << static_cast<double>(hf.support_lps - polytope_lps) / n
             << " LPs and " << static_cast<double>(vertices) / n << " vertices; per 3D polytope "
             << static_cast<double>(polytope_lps) /
@@ -391,32 +390,20 @@ void print_hand_force_figure(const Model& seated) {
 // [robustness] of the reference study (issue 15): its samples x case 8 x the whole grid, 2 threads.
 void print_robustness_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
-  std::vector<double> seconds;
   RobustnessResult r;
-  for (int rep = 0; rep < 3; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    r = run_robustness(seated, study, {8}, 2);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(seconds.begin(), seconds.end());
+  const double median_seconds = median_of_3_seconds([&] { r = run_robustness(seated, study, {8}, 2); });
   std::cout << "\nRobustness (Monte Carlo) of the reference study: " << r.samples << " samples x case 8 x "
             << r.pitch_deg.size() * r.roll_deg.size() << " postures (" << (r.cases.empty() ? 0 : r.cases[0].draw_labels.size())
             << " draws a sample), 2 threads:\n  " << std::left << std::setw(40) << "wall time (median of 3)" << std::right
-            << std::setw(10) << seconds[1] << " s    target <= 20 s  " << (seconds[1] <= 20.0 ? "met" : "MISSED") << "\n";
+            << std::setw(10) << median_seconds << " s    target <= 20 s  " << (median_seconds <= 20.0 ? "met" : "MISSED") << "\n";
 }
 
 // export-controller on the reference study's case 8 (issue 16), and the C99 runtime's lookups: at
 // postures inside the region (bilinear) and outside it (the nearest-node scan), one core.
 void print_controller_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
-  std::vector<double> seconds;
   ControllerExport x;
-  for (int rep = 0; rep < 3; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    x = export_controller(seated, study, 8, 2);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(seconds.begin(), seconds.end());
+  const double median_seconds = median_of_3_seconds([&] { x = export_controller(seated, study, 8, 2); });
   const RuntimeTable runtime(x.table);
   std::vector<double> u(x.table.channels());
   double sink = 0;
@@ -432,10 +419,10 @@ void print_controller_figure(const Model& seated) {
   const double inside = per_call_ns(-5.0, 30.0, 2000000), outside = per_call_ns(60.0, 10.0, 200000);
   std::cout << "\nexport-controller, reference study case 8 (" << x.table.region.size() << " nodes, " << x.error.cells_checked
             << " cells checked against the exact solve), 2 threads:\n  " << std::left << std::setw(40)
-            << "wall time (median of 3)" << std::right << std::setw(10) << seconds[1] << " s\n  " << std::left << std::setw(40)
-            << "runtime lookup inside the region" << std::right << std::setw(10) << inside << " ns a call\n  " << std::left
-            << std::setw(40) << "runtime lookup outside (nearest node)" << std::right << std::setw(10) << outside << " ns a call"
-            << (sink < 0 ? " " : "") << "\n";
+            << "wall time (median of 3)" << std::right << std::setw(10) << median_seconds << " s\n  " << std::left
+            << std::setw(40) << "runtime lookup inside the region" << std::right << std::setw(10) << inside << " ns a call\n  "
+            << std::left << std::setw(40) << "runtime lookup outside (nearest node)" << std::right << std::setw(10) << outside
+            << " ns a call" << (sink < 0 ? " " : "") << "\n";
 }
 
 // Our QP against IPOPT on the same QPs, in the same run.
