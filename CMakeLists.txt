@@ -34,6 +34,7 @@ find_package(PkgConfig REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Qhull REQUIRED)  # convex hulls of the hand-force polytopes (libqhull-dev)
+find_package(Simbody REQUIRED CONFIG)  # the seated model's forward dynamics (libsimbody-dev)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 
 # Warnings are errors (GCC and Clang); -DTRUNKFES_WERROR=OFF only to try a new compiler.
@@ -65,7 +66,7 @@ endif()
 # under src/ and include/trunkfes/ are the stages, in data-flow order (see README and docs/api.md).
 #   engine:  model, kinematics, geometry, statics, optimization (Eigen only)
 #   io:      model files (.osim read and written), motion files (.sto), atomic files, results folders
-#   seated:  posture, seat, cases, study, controller (toml++ for study files, OpenMP)
+#   seated:  posture, seat, cases, study, controller, dynamics (toml++ for study files, OpenMP, Simbody)
 #   report:  figures, study outputs, verification (PLplot, nlohmann::json)
 add_library(trunkfes_engine STATIC
   src/model/units.cpp
@@ -133,6 +134,16 @@ target_include_directories(trunkfes_controller_runtime PUBLIC $<BUILD_INTERFACE:
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(trunkfes_controller_runtime PRIVATE m)
 
+# Simbody 3.7's headers do not compile as C++20 (ambiguous reversed operator== in its index
+# types): the one file that includes them (src/dynamics/simbody_tree.cpp, behind a plain
+# interface) is C++17; its objects go into the seated layer.
+add_library(trunkfes_dynamics OBJECT src/dynamics/simbody_tree.cpp)
+set_target_properties(trunkfes_dynamics PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
+# Debian builds Simbody without NDEBUG, and its State's layout depends on it (StateImpl.h): the
+# file that includes its headers must see them as the library was built.
+target_compile_options(trunkfes_dynamics PRIVATE -UNDEBUG)
+target_link_libraries(trunkfes_dynamics PRIVATE Eigen3::Eigen SimTKsimbody SimTKmath SimTKcommon)
+
 add_library(trunkfes_seated STATIC
   ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
   src/posture/posture.cpp
@@ -145,8 +156,11 @@ add_library(trunkfes_seated STATIC
   src/study/hand_force.cpp
   src/study/robustness.cpp
   src/controller/controller.cpp
+  src/dynamics/seated_dynamics.cpp
+  $<TARGET_OBJECTS:trunkfes_dynamics>
 )
-target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine trunkfes_controller_runtime PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r)
+target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine trunkfes_controller_runtime PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r
+                      SimTKsimbody SimTKmath SimTKcommon)
 
 # The controller runtime's sources, copied beside every exported table (trunkfes/report/controller_runtime.hpp).
 trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/controller_runtime.cpp trunkfes/report/controller_runtime.hpp
@@ -278,6 +292,7 @@ if(TRUNKFES_TESTS)
     tests/test_hand_force.cpp
     tests/test_robustness.cpp
     tests/test_controller.cpp
+    tests/test_dynamics.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference

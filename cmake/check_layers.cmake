@@ -3,9 +3,9 @@ cmake_minimum_required(VERSION 3.22)
 # below it, and inside the engine only stages at or before its own in data-flow order. Run as
 #   cmake -DSOURCE_DIR=<repo> -P cmake/check_layers.cmake
 # A violation names the file, the line and the include, and fails the test.
-set(order model kinematics geometry statics optimization io posture study controller report verification)
+set(order model kinematics geometry statics optimization io posture study controller dynamics report verification)
 # The lowest stage index each stage's layer may not reach above: a stage may include stage j when
-# j <= limit(stage). Engine stages follow data flow; io sees the engine; seated (posture, study, controller)
+# j <= limit(stage). Engine stages follow data flow; io sees the engine; seated (posture, study, controller, dynamics)
 # sees the engine and itself, not io; report sees everything.
 set(limit_model 0)
 set(limit_kinematics 1)
@@ -16,11 +16,13 @@ set(limit_io 5)
 set(limit_posture 6)
 set(limit_study 7)
 set(limit_controller 8)
-set(limit_report 10)
-set(limit_verification 10)
+set(limit_dynamics 9)
+set(limit_report 11)
+set(limit_verification 11)
 set(excluded_from_posture io)   # seated does not read files: the front-end hands it data
 set(excluded_from_study io)
 set(excluded_from_controller io)
+set(excluded_from_dynamics io)
 
 file(GLOB_RECURSE files RELATIVE "${SOURCE_DIR}" "${SOURCE_DIR}/include/trunkfes/*.hpp" "${SOURCE_DIR}/src/*.cpp"
      "${SOURCE_DIR}/src/*.hpp")

@@ -13,6 +13,7 @@ packages=(
   libglpk-dev          # tests: GLPK, the independent LP solver the QP verdicts and solve_lp are checked against
   libtomlplusplus-dev  # study files (TOML)
   libqhull-dev         # convex hulls (hand-force polytopes)
+  libsimbody-dev       # forward dynamics of the seated model (simulate)
   coinor-libipopt-dev  # tests only: an independent solver for the QP
   libbenchmark-dev     # trunkfes bench
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)

@@ -17,6 +17,10 @@ double HipPassiveMoment::d_moment_d_hip(double th, double knee) const {
   return a1 * b1 * std::exp(b1 * th + c1 * knee) - a2 * b2 * std::exp(b2 * th + c2 * knee);
 }
 
+double HipPassiveMoment::energy(double th, double knee) const {
+  return -(a1 / b1 * std::exp(b1 * th + c1 * knee) - a2 / b2 * std::exp(b2 * th + c2 * knee));
+}
+
 HipPassiveMoment hip_passive_non_disabled() { return {"non_disabled", 13.0, -0.87, 0.51, 6.3, 1.3, -0.65}; }
 HipPassiveMoment hip_passive_sci() { return {"sci", 22.0, -1.4, 0.16, 0.83, 2.9, -1.3}; }
 
@@ -29,6 +33,12 @@ HipPassiveMoment hip_passive_by_name(const std::string& name) {
 double NeutralZoneStiffness::moment(double th) const {
   if (th > zone_rad) return -stiffness_positive * (th - zone_rad);
   if (th < -zone_rad) return -stiffness_negative * (th + zone_rad);
+  return 0.0;
+}
+
+double NeutralZoneStiffness::energy(double th) const {
+  if (th > zone_rad) return 0.5 * stiffness_positive * (th - zone_rad) * (th - zone_rad);
+  if (th < -zone_rad) return 0.5 * stiffness_negative * (th + zone_rad) * (th + zone_rad);
   return 0.0;
 }
 

@@ -282,6 +282,25 @@ double max_hand_load(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const E
   return -1.0;
 }
 
+double dof_passive_moment(const SeatedSetup& s, const EquilibriumDof& d, const std::vector<double>& q) {
+  const auto& L5 = s.subject.lumbosacral;
+  const double angle = d.direction.of(q);
+  switch (d.passive) {
+    case PassiveModel::None:
+      return 0.0;
+    // A flexing hip moment pitches the pelvis forward.
+    case PassiveModel::Hip:
+      return s.subject.hip.moment(d.hip_flexion.of(q), d.knee_flexion.of(q));
+    case PassiveModel::LumbosacralFlexion:
+      return L5.flexion.moment(angle);
+    case PassiveModel::LumbosacralLateralBend:
+      return L5.lateral_bend.moment(angle);
+    case PassiveModel::LumbosacralAxialTwist:
+      return L5.axial_twist.moment(angle);
+  }
+  return 0.0;
+}
+
 void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pitch, double roll, SeatedWorkspace& ws,
                              PostureSolution& sol) {
   sol.trunk_pitch = pitch;
@@ -300,29 +319,8 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
 
   // Required active moments about each equilibrium DOF, that DOF alone (joint level).
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
-  const auto& L5 = s.subject.lumbosacral;
   sol.passive_moment.setZero(nd);
-  for (Eigen::Index j = 0; j < nd; ++j) {
-    const EquilibriumDof& d = s.dofs[static_cast<std::size_t>(j)];
-    const double angle = d.direction.of(q);
-    switch (d.passive) {
-      case PassiveModel::None:
-        break;
-      // A flexing hip moment pitches the pelvis forward.
-      case PassiveModel::Hip:
-        sol.passive_moment[j] = s.subject.hip.moment(d.hip_flexion.of(q), d.knee_flexion.of(q));
-        break;
-      case PassiveModel::LumbosacralFlexion:
-        sol.passive_moment[j] = L5.flexion.moment(angle);
-        break;
-      case PassiveModel::LumbosacralLateralBend:
-        sol.passive_moment[j] = L5.lateral_bend.moment(angle);
-        break;
-      case PassiveModel::LumbosacralAxialTwist:
-        sol.passive_moment[j] = L5.axial_twist.moment(angle);
-        break;
-    }
-  }
+  for (Eigen::Index j = 0; j < nd; ++j) sol.passive_moment[j] = dof_passive_moment(s, s.dofs[static_cast<std::size_t>(j)], q);
   seated_gravity_joint_level(model, s, ws.pose.kin, ws.pose.gravity_joint_level, ws.pose.gravity, ws.gravity);
   seated_gravity_moment(s, ws.gravity, sol.gravity_moment);
   sol.required_moment = -(sol.gravity_moment + sol.passive_moment);

@@ -14,6 +14,8 @@ struct HipPassiveMoment {
   double a1, b1, c1, a2, b2, c2;
   double moment(double hip_flexion_rad, double knee_flexion_rad) const;
   double d_moment_d_hip(double hip_flexion_rad, double knee_flexion_rad) const;
+  // The elastic energy (J, from an arbitrary reference) whose -d/d(hip flexion) is the moment.
+  double energy(double hip_flexion_rad, double knee_flexion_rad) const;
 };
 
 // SPEC: non-disabled and SCI parameter sets.
@@ -29,6 +31,7 @@ struct NeutralZoneStiffness {
   double stiffness_positive = 0.0;  // N m / rad, for th > zone (e.g. flexion)
   double stiffness_negative = 0.0;  // N m / rad, for th < -zone (e.g. extension)
   double moment(double angle_rad) const;
+  double energy(double angle_rad) const;  // J, 0 in the zone: -d/d(angle) of it is the moment
 };
 
 // L5-S1 (SPEC): flexion-extension +-3.0 deg, 1.0 (flexion) / 1.28 (extension) N m/deg;

@@ -116,6 +116,8 @@ Vec3 seat_gravity(const Model& model, const SeatedSetup& setup, const Kinematics
 // Index into setup.dofs of the first equilibrium DOF with this passive model (the hip DOF,
 // lumbosacral flexion, ...); InputError naming the model if there is none.
 int equilibrium_dof_index(const Model& model, const SeatedSetup& setup, PassiveModel passive);
+// The passive moment about an equilibrium DOF (N m, SPEC section 1's models) at coordinates q.
+double dof_passive_moment(const SeatedSetup& setup, const EquilibriumDof& dof, const std::vector<double>& q);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
