@@ -12,6 +12,7 @@
 #include <random>
 
 #include <trunkfes/controller/controller.hpp>
+#include <trunkfes/dynamics/seated_dynamics.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/ipopt_reference.hpp>
 #include <trunkfes/posture/posture.hpp>
@@ -425,6 +426,29 @@ void print_controller_figure(const Model& seated) {
             << " ns a call" << (sink < 0 ? " " : "") << "\n";
 }
 
+// The seated user in motion (issue 16): case 8 held open loop at (10, 5) deg by the study's
+// excitations for 10 s of simulated time in 10 ms controller steps, one core.
+void print_dynamics_figure(const Model& seated) {
+  const StudyDefinition study = read_study_or_builtin("");
+  const SeatedSetup setup = make_study_setup(seated, study);
+  const Case c = build_case(seated, study, find_case(study, 8));
+  SeatedWorkspace ws(seated);
+  const PostureSolution held = solve_posture(seated, setup, c, 10 * kDeg, 5 * kDeg, ws, HandLoad::Skip);
+  DynamicsSettings settings;
+  settings.dof_damping = 5.0;
+  settings.accuracy = 1e-4;
+  SeatedDynamics dyn(seated, setup, c, settings);
+  DynamicsInput hold;
+  hold.excitation = held.excitation;
+  const double seconds = median_of_3_seconds([&] {
+    dyn.start_at_posture(10 * kDeg, 5 * kDeg, held.excitation);
+    for (int k = 0; k < 1000; ++k) dyn.advance(0.01, hold);
+  });
+  std::cout << "\nSeated forward dynamics (Simbody), case 8 held open loop, 10 s simulated in 10 ms steps, one core:\n  "
+            << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds
+            << " s    target <= 0.2 s  " << (seconds <= 0.2 ? "met" : "MISSED") << "\n";
+}
+
 // Our QP against IPOPT on the same QPs, in the same run.
 void print_qp_comparison(const std::vector<Qp>& qps_list, MedianReporter& reporter) {
   const std::vector<Qp>* qps = &qps_list;
@@ -496,6 +520,7 @@ void add_bench(CLI::App& app) {
     print_hand_force_figure(*seated);
     print_robustness_figure(*seated);
     print_controller_figure(*seated);
+    print_dynamics_figure(*seated);
     print_qp_comparison(*qps, reporter);
   });
 }
