@@ -59,23 +59,73 @@ TEST(Dynamics, SimbodyPosesAreTheEngines) {
 // engine's kinematics, the passive springs' closed forms) stays constant as the trunk swings.
 TEST(Dynamics, EnergyIsConservedWithoutMusclesAndDamping) {
   const Reference& r = reference();
-  DynamicsSettings settings;
-  settings.coupled_levels = CoupledLevels::Rigid;
-  settings.muscles = false;
-  settings.accuracy = 1e-9;
-  SeatedDynamics dyn(r.model, r.setup, r.c, settings);
-  dyn.start_at_posture(15 * kDeg, 4 * kDeg);
-  const double e0 = dyn.kinetic_energy() + dyn.potential_energy();
-  EXPECT_EQ(dyn.kinetic_energy(), 0.0);
-  double most_kinetic = 0, worst = 0;
-  for (int step = 0; step < 60; ++step) {
-    dyn.advance(0.01, {});
-    const double kinetic = dyn.kinetic_energy();
-    most_kinetic = std::max(most_kinetic, kinetic);
-    worst = std::max(worst, std::abs(kinetic + dyn.potential_energy() - e0));
+  for (const Integrator integrator : {Integrator::FixedStep, Integrator::ErrorControlled}) {
+    SCOPED_TRACE(integrator == Integrator::FixedStep ? "fixed step" : "error controlled");
+    DynamicsSettings settings;
+    settings.integrator = integrator;
+    settings.coupled_levels = CoupledLevels::Rigid;
+    settings.muscles = false;
+    settings.accuracy = 1e-9;
+    settings.step = 0.002;
+    SeatedDynamics dyn(r.model, r.setup, r.c, settings);
+    dyn.start_at_posture(15 * kDeg, 4 * kDeg);
+    const double e0 = dyn.kinetic_energy() + dyn.potential_energy();
+    EXPECT_EQ(dyn.kinetic_energy(), 0.0);
+    double most_kinetic = 0, worst = 0;
+    for (int step = 0; step < 60; ++step) {
+      dyn.advance(0.01, {});
+      const double kinetic = dyn.kinetic_energy();
+      most_kinetic = std::max(most_kinetic, kinetic);
+      worst = std::max(worst, std::abs(kinetic + dyn.potential_energy() - e0));
+    }
+    EXPECT_GT(most_kinetic, 1.0);  // it falls: joules of motion
+    EXPECT_LT(worst, 1e-6 * most_kinetic) << "kinetic up to " << most_kinetic << " J";
   }
-  EXPECT_GT(most_kinetic, 1.0);  // it falls: joules of motion
-  EXPECT_LT(worst, 1e-6 * most_kinetic) << "kinetic up to " << most_kinetic << " J";
+}
+
+// The fixed-step reduced-coordinate integration against Simbody's own error-controlled
+// integration of the constrained tree: the same motion (a held posture released into a change of
+// excitations, the trunk falling and the muscles catching it), within what 4th order predicts:
+// halving the step divides the difference by about 16.
+TEST(Dynamics, FixedStepFollowsTheErrorControlledReference) {
+  const Reference& r = reference();
+  SeatedWorkspace ws(r.model);
+  const PostureSolution s = solve_posture(r.model, r.setup, r.c, 10 * kDeg, 5 * kDeg, ws, HandLoad::Skip);
+  ASSERT_TRUE(s.feasible);
+  for (const CoupledLevels levels : {CoupledLevels::Tissue, CoupledLevels::Rigid}) {
+    SCOPED_TRACE(levels == CoupledLevels::Tissue ? "tissue" : "rigid");
+    const auto run = [&](Integrator integrator, double step) {
+      DynamicsSettings settings;
+      settings.integrator = integrator;
+      settings.coupled_levels = levels;
+      settings.dof_damping = 2.0;
+      settings.accuracy = 1e-10;
+      settings.step = step;
+      SeatedDynamics dyn(r.model, r.setup, r.c, settings);
+      dyn.start_at_posture(10 * kDeg, 5 * kDeg, s.excitation);
+      std::vector<Eigen::VectorXd> path;
+      DynamicsInput input;
+      for (int k = 0; k < 25; ++k) {
+        // The excitations stepped every 20 ms: more extensor, then less.
+        input.excitation = s.excitation * (k % 2 ? 1.3 : 0.8);
+        dyn.advance(0.02, input);
+        path.push_back(dyn.dof_angle());
+      }
+      return path;
+    };
+    const auto reference_path = run(Integrator::ErrorControlled, 0.005);
+    const auto coarse = run(Integrator::FixedStep, 0.01), fine = run(Integrator::FixedStep, 0.005);
+    double coarse_error = 0, fine_error = 0, moved = 0;
+    for (std::size_t k = 0; k < reference_path.size(); ++k) {
+      coarse_error = std::max(coarse_error, (coarse[k] - reference_path[k]).cwiseAbs().maxCoeff());
+      fine_error = std::max(fine_error, (fine[k] - reference_path[k]).cwiseAbs().maxCoeff());
+      moved = std::max(moved, (reference_path[k] - reference_path[0]).cwiseAbs().maxCoeff());
+    }
+    EXPECT_GT(moved, 0.01);  // it moves: more than half a degree
+    EXPECT_LT(fine_error, 1e-5 * moved) << "moved " << moved << " rad";
+    EXPECT_GT(coarse_error / fine_error, 8.0) << coarse_error << " " << fine_error;
+    EXPECT_LT(coarse_error / fine_error, 32.0) << coarse_error << " " << fine_error;
+  }
 }
 
 // A posture the case holds, with the study's excitations as activations: the DOFs feel no force
@@ -169,6 +219,32 @@ TEST(Dynamics, PassiveEnergiesAreTheMomentsIntegrals) {
       const double de = (z->energy(a + h) - z->energy(a - h)) / (2 * h);
       EXPECT_NEAR(-de, z->moment(a), 1e-6 * std::max(1.0, std::abs(z->moment(a)))) << a;
     }
+}
+
+// Each equilibrium DOF's passive energy is its passive moment's integral along the DOF angle, at
+// random postures of the reference study's model.
+TEST(Dynamics, DofPassiveEnergiesAreTheDofMomentsIntegrals) {
+  const Reference& r = reference();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-0.35, 0.35);
+  std::vector<double> q;
+  int nonzero = 0;
+  for (int n = 0; n < 30; ++n) {
+    apply_posture(r.model, r.setup.configuration, angle(rng), angle(rng), q);
+    for (const EquilibriumDof& d : r.setup.dofs) {
+      ASSERT_EQ(d.direction.terms.size(), 1u);
+      const auto [k, w] = d.direction.terms[0];
+      const double h = 1e-6;  // on the DOF angle: the coordinate moves h / w
+      std::vector<double> plus = q, minus = q;
+      plus[static_cast<std::size_t>(k)] += h / w;
+      minus[static_cast<std::size_t>(k)] -= h / w;
+      const double de = (dof_passive_energy(r.setup, d, plus) - dof_passive_energy(r.setup, d, minus)) / (2 * h);
+      const double moment = dof_passive_moment(r.setup, d, q);
+      EXPECT_NEAR(-de, moment, 1e-6 * std::max(1.0, std::abs(moment))) << d.name;
+      nonzero += moment != 0.0;
+    }
+  }
+  EXPECT_GT(nonzero, 30);  // the springs were stretched, not all in their neutral zones
 }
 
 // A DOF that moves several coordinates together (the toy's pelvic pitch: pelvis tilt against

@@ -427,26 +427,32 @@ void print_controller_figure(const Model& seated) {
 }
 
 // The seated user in motion (issue 16): case 8 held open loop at (10, 5) deg by the study's
-// excitations for 10 s of simulated time in 10 ms controller steps, one core.
+// excitations for 10 s of simulated time in 10 ms controller steps, one core; the fixed-step
+// integration (the default) against Simbody's error-controlled one.
 void print_dynamics_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
   const SeatedSetup setup = make_study_setup(seated, study);
   const Case c = build_case(seated, study, find_case(study, 8));
   SeatedWorkspace ws(seated);
   const PostureSolution held = solve_posture(seated, setup, c, 10 * kDeg, 5 * kDeg, ws, HandLoad::Skip);
-  DynamicsSettings settings;
-  settings.dof_damping = 5.0;
-  settings.accuracy = 1e-4;
-  SeatedDynamics dyn(seated, setup, c, settings);
   DynamicsInput hold;
   hold.excitation = held.excitation;
-  const double seconds = median_of_3_seconds([&] {
-    dyn.start_at_posture(10 * kDeg, 5 * kDeg, held.excitation);
-    for (int k = 0; k < 1000; ++k) dyn.advance(0.01, hold);
-  });
+  const auto time_10_s = [&](Integrator integrator) {
+    DynamicsSettings settings;
+    settings.integrator = integrator;
+    settings.dof_damping = 5.0;
+    settings.accuracy = 1e-4;
+    SeatedDynamics dyn(seated, setup, c, settings);
+    return median_of_3_seconds([&] {
+      dyn.start_at_posture(10 * kDeg, 5 * kDeg, held.excitation);
+      for (int k = 0; k < 1000; ++k) dyn.advance(0.01, hold);
+    });
+  };
+  const double fixed = time_10_s(Integrator::FixedStep), reference = time_10_s(Integrator::ErrorControlled);
   std::cout << "\nSeated forward dynamics (Simbody), case 8 held open loop, 10 s simulated in 10 ms steps, one core:\n  "
-            << std::left << std::setw(40) << "wall time (median of 3)" << std::right << std::setw(10) << seconds
-            << " s    target <= 0.2 s  " << (seconds <= 0.2 ? "met" : "MISSED") << "\n";
+            << std::left << std::setw(40) << "fixed step (RK4, 5 ms; median of 3)" << std::right << std::setw(10) << fixed
+            << " s    target <= 0.2 s  " << (fixed <= 0.2 ? "met" : "MISSED") << "\n  " << std::left << std::setw(40)
+            << "error controlled (RKMerson 1e-4)" << std::right << std::setw(10) << reference << " s    (the reference)\n";
 }
 
 // Our QP against IPOPT on the same QPs, in the same run.

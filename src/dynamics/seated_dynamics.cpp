@@ -25,6 +25,11 @@ class ModelFunction final : public simbody::AxisFunction {
  public:
   explicit ModelFunction(FunctionPtr f)
       : f_(std::move(f)), linear_(f_->type_name() == "LinearFunction" || f_->type_name() == "Constant") {}
+  bool linear() const { return linear_; }
+  bool proportional(double& slope) const override {
+    slope = f_->derivative(0.0);
+    return linear_ && f_->value(0.0) == 0.0;
+  }
   double value(double x) const override { return f_->value(x); }
   double derivative(double x, int order) const override {
     if (order == 1) return f_->derivative(x);
@@ -47,15 +52,18 @@ struct SeatedDynamics::Impl {
   DynamicsSettings settings;
   std::vector<int> dof_coordinate;  // per DOF: the free coordinate it moves ...
   std::vector<double> dof_weight;   // ... and its weight (the DOF angle is weight x the coordinate)
-  std::vector<int> moving;          // the coordinates Simbody integrates: the DOFs' and those coupled to them
+  std::vector<bool> is_moving;      // per model coordinate: the DOFs' and those coupled to them, which Simbody carries
+  std::vector<int> moving;          // those coordinates, in order
+  std::vector<bool> is_dof;         // per model coordinate: one of dof_coordinate
   std::vector<int> mobility;        // per model coordinate: its index in Simbody's q and u, or -1 (held)
   std::vector<int> simbody_body;    // per model body: its Simbody body (BodySpec index), or -1 (fixed to the seat)
   std::vector<double> base_q;       // the nominal seated coordinates (the held ones stay there)
   std::vector<int> case_muscles;    // the case's muscles and their channels
   std::vector<int> muscle_channel;
-  Vec3 gravity = Vec3::Zero();  // the seat's, ground frame (m/s^2)
+  std::vector<int> geometry_muscles;  // the case's muscles, each once, sorted: the only paths evaluated
+  Vec3 gravity = Vec3::Zero();        // the seat's, ground frame (m/s^2)
   std::unique_ptr<simbody::Tree> tree;
-  double accuracy_started = 0.0;
+  Eigen::MatrixXd C;  // FixedStep: d(mobility q)/d(DOF angle), constant (linear couplers)
   bool started = false;
 
   // Inputs of the current step: excitations and the activations they start from (at step_start).
@@ -65,7 +73,7 @@ struct SeatedDynamics::Impl {
 
   // Scratch of the force evaluation (one object per thread).
   mutable PoseWorkspace pose;
-  mutable Eigen::VectorXd Q;
+  mutable Eigen::VectorXd Q, mobility_q, mobility_u, mobility_force, activation_now;
   mutable std::vector<double> q_now;
 
   Impl(const Model& m, const SeatedSetup& s, const Case& cs, const DynamicsSettings& ds)
@@ -76,11 +84,28 @@ struct SeatedDynamics::Impl {
   simbody::BodySpec body_spec(const Joint& j, const std::vector<int>& body_index, const KinematicsWorkspace& base,
                               std::vector<int>& own) const;
   void coordinates_of(const Eigen::VectorXd& mobility_q, std::vector<double>& q) const;
-  Eigen::VectorXd activation_at(double t) const;
+  void coordinates_at(const Eigen::VectorXd& dof_angle, std::vector<double>& q) const;
+  Eigen::VectorXd dof_angles_of(const std::vector<double>& q) const;
+  Eigen::VectorXd dof_velocities() const;  // now, from Simbody's speeds
+  // Per model coordinate (q or generalized forces) -> Simbody's mobility order, the held ones dropped.
+  template <class Values>
+  void to_mobilities(const Values& values, Eigen::VectorXd& out) const {
+    out.setZero(tree->mobilities());
+    for (int k : moving) out[mobility[static_cast<std::size_t>(k)]] = values[static_cast<std::size_t>(k)];
+  }
+  void activation_at(double t, Eigen::VectorXd& a) const;
+  Eigen::VectorXd activation_at(double t) const {
+    Eigen::VectorXd a;
+    activation_at(t, a);
+    return a;
+  }
   void applied_forces(const std::vector<double>& q, const Eigen::VectorXd* u, const Eigen::VectorXd& activation,
                       Eigen::VectorXd& out) const;
   double potential(const std::vector<double>& q) const;
   Eigen::MatrixXd coupling(const std::vector<double>& q) const;
+  Eigen::VectorXd dof_acceleration(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) const;
+  void set_fixed_step_state(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) const;
+  void advance_fixed_step(double seconds);
 };
 
 void SeatedDynamics::Impl::resolve_dofs() {
@@ -93,8 +118,9 @@ void SeatedDynamics::Impl::resolve_dofs() {
     dof_weight.push_back(terms[0].second);
   }
   // The DOFs' coordinates and every coordinate a coupler drives from a moving one.
-  std::vector<bool> is_moving(model.coordinates.size(), false);
+  is_moving.assign(model.coordinates.size(), false);
   for (int k : dof_coordinate) is_moving[static_cast<std::size_t>(k)] = true;
+  is_dof = is_moving;
   for (bool changed = true; changed;) {
     changed = false;
     for (const CouplerConstraint& cp : model.couplers)
@@ -124,7 +150,7 @@ simbody::BodySpec SeatedDynamics::Impl::body_spec(const Joint& j, const std::vec
   spec.body_frame = transform34(j.child_offset);
   own.clear();
   for (int k : j.coordinates)
-    if (std::find(moving.begin(), moving.end(), k) != moving.end()) own.push_back(k);
+    if (is_moving[static_cast<std::size_t>(k)]) own.push_back(k);
   spec.coordinates = static_cast<int>(own.size());
   if (own.empty()) {  // welded: X_FM from the nominal kinematics
     const Transform X_GF = base.body_in_ground[j.parent_body] * j.parent_offset;
@@ -161,8 +187,7 @@ void SeatedDynamics::Impl::build_tree() {
   std::vector<int> own;
   for (const Joint& j : model.joints) {
     bool moves = false;
-    for (int k : model.body_coordinates[static_cast<std::size_t>(j.child_body)])
-      moves |= std::find(moving.begin(), moving.end(), k) != moving.end();
+    for (int k : model.body_coordinates[static_cast<std::size_t>(j.child_body)]) moves |= is_moving[static_cast<std::size_t>(k)];
     if (!moves) continue;  // fixed to the seat: no dynamics of its own
     bodies.push_back(body_spec(j, body_index, base, own));
     const int index = static_cast<int>(bodies.size()) - 1;
@@ -174,13 +199,21 @@ void SeatedDynamics::Impl::build_tree() {
     const auto& [db, dq] = where[static_cast<std::size_t>(cp.dependent)];
     const auto& [ib, iq] = where[static_cast<std::size_t>(cp.independent)];
     if (db < 0) continue;
-    couplers.push_back({db, dq, ib, iq, std::make_shared<ModelFunction>(cp.function), cp.scale_factor});
+    auto f = std::make_shared<ModelFunction>(cp.function);
+    // The fixed-step integration's state is the DOF angles: every coupled coordinate follows them
+    // with a constant Jacobian, so no velocity-product term is left out.
+    if (settings.integrator == Integrator::FixedStep && !f->linear())
+      throw InputError(model.source_file + ": coupler of '" + model.coordinates[static_cast<std::size_t>(cp.dependent)].name +
+                       "' is a " + cp.function->type_name() +
+                       ": the fixed-step simulation needs linear couplers (use the error-controlled integrator)");
+    if (settings.integrator == Integrator::ErrorControlled) couplers.push_back({db, dq, ib, iq, std::move(f), cp.scale_factor});
   }
   tree = std::make_unique<simbody::Tree>(
       bodies, couplers,
       [this](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& u, Eigen::VectorXd& force) {
         coordinates_of(q, q_now);
-        applied_forces(q_now, &u, activation_at(t), Q);
+        activation_at(t, activation_now);
+        applied_forces(q_now, &u, activation_now, Q);
         force.setZero(u.size());
         for (int k : moving) force[mobility[static_cast<std::size_t>(k)]] = Q[k];
       },
@@ -194,6 +227,7 @@ void SeatedDynamics::Impl::build_tree() {
     const auto& [b, i] = where[static_cast<std::size_t>(k)];
     mobility[static_cast<std::size_t>(k)] = tree->mobility_index(b, i);
   }
+  if (settings.integrator == Integrator::FixedStep) C = coupling(base_q);
 }
 
 void SeatedDynamics::Impl::coordinates_of(const Eigen::VectorXd& mobility_q, std::vector<double>& q) const {
@@ -201,16 +235,38 @@ void SeatedDynamics::Impl::coordinates_of(const Eigen::VectorXd& mobility_q, std
   for (int k : moving) q[static_cast<std::size_t>(k)] = mobility_q[mobility[static_cast<std::size_t>(k)]];
 }
 
-Eigen::VectorXd SeatedDynamics::Impl::activation_at(double t) const {
+// Every model coordinate at these DOF angles: the held ones at base, the coupled ones from their couplers.
+void SeatedDynamics::Impl::coordinates_at(const Eigen::VectorXd& dof_angle, std::vector<double>& q) const {
+  q = base_q;
+  for (std::size_t j = 0; j < dof_coordinate.size(); ++j)
+    q[static_cast<std::size_t>(dof_coordinate[j])] = dof_angle[static_cast<Eigen::Index>(j)] / dof_weight[j];
+  apply_couplers(model, q);
+}
+
+Eigen::VectorXd SeatedDynamics::Impl::dof_angles_of(const std::vector<double>& q) const {
+  Eigen::VectorXd a(static_cast<Eigen::Index>(dof_coordinate.size()));
+  for (std::size_t j = 0; j < dof_coordinate.size(); ++j)
+    a[static_cast<Eigen::Index>(j)] = dof_weight[j] * q[static_cast<std::size_t>(dof_coordinate[j])];
+  return a;
+}
+
+Eigen::VectorXd SeatedDynamics::Impl::dof_velocities() const {
+  const Eigen::VectorXd u = tree->u();
+  Eigen::VectorXd v(static_cast<Eigen::Index>(dof_coordinate.size()));
+  for (std::size_t j = 0; j < dof_coordinate.size(); ++j)
+    v[static_cast<Eigen::Index>(j)] = dof_weight[j] * u[mobility[static_cast<std::size_t>(dof_coordinate[j])]];
+  return v;
+}
+
+void SeatedDynamics::Impl::activation_at(double t, Eigen::VectorXd& a) const {
   // da/dt = (u - a) / tau with u constant through the step: exact.
-  Eigen::VectorXd a = activation_start;
+  a.resize(activation_start.size());
   const double dt = std::max(0.0, t - step_start);
   for (Eigen::Index k = 0; k < a.size(); ++k) {
     const double u = excitation[k];
     const double tau = u > activation_start[k] ? settings.activation_time : settings.deactivation_time;
     a[k] = u + (activation_start[k] - u) * std::exp(-dt / tau);
   }
-  return a;
 }
 
 // Generalized forces on every model coordinate (joint level) at q: gravity (the seat's, less
@@ -219,18 +275,19 @@ Eigen::VectorXd SeatedDynamics::Impl::activation_at(double t) const {
 // the DOF coordinates keep theirs.
 void SeatedDynamics::Impl::applied_forces(const std::vector<double>& q, const Eigen::VectorXd* u,
                                           const Eigen::VectorXd& activation, Eigen::VectorXd& out) const {
-  const auto nq = static_cast<Eigen::Index>(model.coordinates.size());
   pose.kin.q = q;
-  pose.gravity = gravity - seat_acceleration;  // d'Alembert: the seat's acceleration as a uniform field
-  evaluate_pose_joint_level(model, pose);
-  out = pose.gravity_joint_level;
-  if (settings.muscles)
+  compute_kinematics(model, pose.kin, KinematicsLevel::PosesAndJacobians);
+  // d'Alembert: the seat's acceleration as a uniform field.
+  gravity_generalized_force(model, pose.kin, gravity - seat_acceleration, out);
+  if (settings.muscles) {
+    compute_muscle_geometry(model, pose.kin, geometry_muscles, pose.geometry);
     for (std::size_t n = 0; n < case_muscles.size(); ++n) {
       const int i = case_muscles[n];
       const MusculotendonState st = musculotendon_state(model.muscles[static_cast<std::size_t>(i)], pose.geometry.length[i]);
       const double force = activation[muscle_channel[n]] * setup.subject.stimulated_force_factor * st.max_active_force;
       out += pose.geometry.moment_arm.row(i).transpose() * force;
     }
+  }
   for (std::size_t j = 0; j < setup.dofs.size(); ++j) {
     const int k = dof_coordinate[j];
     const double w = dof_weight[j];
@@ -239,12 +296,10 @@ void SeatedDynamics::Impl::applied_forces(const std::vector<double>& q, const Ei
     if (u) moment -= settings.dof_damping * w * (*u)[mobility[static_cast<std::size_t>(k)]];
     out[k] += w * moment;
   }
-  if (settings.coupled_levels == CoupledLevels::Tissue) {
+  if (settings.coupled_levels == CoupledLevels::Tissue)
     // The coupled levels' static loads are the tissue's: only the DOFs' joint-level loads remain.
-    Eigen::VectorXd kept = Eigen::VectorXd::Zero(nq);
-    for (int k : dof_coordinate) kept[k] = out[k];
-    out = kept;
-  }
+    for (std::size_t k = 0; k < model.coordinates.size(); ++k)
+      if (!is_dof[k]) out[static_cast<Eigen::Index>(k)] = 0.0;
 }
 
 double SeatedDynamics::Impl::potential(const std::vector<double>& q) const {
@@ -255,32 +310,7 @@ double SeatedDynamics::Impl::potential(const std::vector<double>& q) const {
   const Vec3 g = gravity - seat_acceleration;
   for (std::size_t b = 1; b < model.bodies.size(); ++b)
     v -= model.bodies[b].mass * g.dot(kin.body_in_ground[b].apply(model.bodies[b].mass_center));
-  const auto& L5 = setup.subject.lumbosacral;
-  for (std::size_t j = 0; j < setup.dofs.size(); ++j) {
-    const EquilibriumDof& d = setup.dofs[j];
-    const double angle = d.direction.of(q);
-    switch (d.passive) {
-      case PassiveModel::None:
-        break;
-      case PassiveModel::Hip: {
-        // The hip angle's weight on the DOF's coordinate: d(hip flexion)/d(coordinate).
-        double w = 0.0;
-        for (const auto& [k, wk] : d.hip_flexion.terms)
-          if (k == dof_coordinate[j]) w += wk;
-        if (w != 0.0) v += setup.subject.hip.energy(d.hip_flexion.of(q), d.knee_flexion.of(q)) * dof_weight[j] / w;
-        break;
-      }
-      case PassiveModel::LumbosacralFlexion:
-        v += L5.flexion.energy(angle);
-        break;
-      case PassiveModel::LumbosacralLateralBend:
-        v += L5.lateral_bend.energy(angle);
-        break;
-      case PassiveModel::LumbosacralAxialTwist:
-        v += L5.axial_twist.energy(angle);
-        break;
-    }
-  }
+  for (const EquilibriumDof& d : setup.dofs) v += dof_passive_energy(setup, d, q);
   return v;
 }
 
@@ -294,15 +324,64 @@ Eigen::MatrixXd SeatedDynamics::Impl::coupling(const std::vector<double>& q) con
   return out;
 }
 
+// The DOFs' accelerations (rad/s^2) in the fixed-step integration, at time t, DOF angles x and
+// velocities v: with the moving coordinates q = q(x) and speeds C v (C constant), Lagrange's
+// equations on the DOF angles are C'MC x'' = C'(f - c), where the inverse-dynamics residual at zero
+// acceleration is c - f.
+Eigen::VectorXd SeatedDynamics::Impl::dof_acceleration(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) const {
+  set_fixed_step_state(t, x, v);
+  activation_at(t, activation_now);
+  applied_forces(q_now, &mobility_u, activation_now, Q);
+  to_mobilities(Q, mobility_force);
+  const Eigen::VectorXd bias = tree->residual(Eigen::VectorXd::Zero(mobility_u.size()), mobility_force);
+  const Eigen::MatrixXd M = C.transpose() * tree->mass_times(C);
+  return M.llt().solve(-(C.transpose() * bias));
+}
+
+void SeatedDynamics::Impl::set_fixed_step_state(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) const {
+  coordinates_at(x, q_now);
+  to_mobilities(q_now, mobility_q);
+  mobility_u = C * v;
+  tree->set_state(t, mobility_q, mobility_u);
+}
+
+// Classical Runge-Kutta in the fewest equal steps no longer than settings.step.
+void SeatedDynamics::Impl::advance_fixed_step(double seconds) {
+  coordinates_of(tree->q(), q_now);
+  Eigen::VectorXd x = dof_angles_of(q_now), v = dof_velocities();
+  double t = tree->time();
+  const double end = t + seconds;
+  const auto steps = static_cast<int>(std::max(1.0, std::ceil(seconds / settings.step - 1e-9)));
+  const double h = seconds / steps;
+  for (int n = 0; n < steps; ++n) {
+    const Eigen::VectorXd a1 = dof_acceleration(t, x, v);
+    const Eigen::VectorXd x2 = x + 0.5 * h * v, v2 = v + 0.5 * h * a1;
+    const Eigen::VectorXd a2 = dof_acceleration(t + 0.5 * h, x2, v2);
+    const Eigen::VectorXd x3 = x + 0.5 * h * v2, v3 = v + 0.5 * h * a2;
+    const Eigen::VectorXd a3 = dof_acceleration(t + 0.5 * h, x3, v3);
+    const Eigen::VectorXd x4 = x + h * v3, v4 = v + h * a3;
+    const Eigen::VectorXd a4 = dof_acceleration(t + h, x4, v4);
+    x += h / 6 * (v + 2 * v2 + 2 * v3 + v4);
+    v += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+    t = n + 1 == steps ? end : t + h;
+  }
+  set_fixed_step_state(t, x, v);
+}
+
 SeatedDynamics::SeatedDynamics(const Model& model, const SeatedSetup& setup, const Case& c, const DynamicsSettings& settings)
     : impl_(std::make_unique<Impl>(model, setup, c, settings)) {
   Impl& d = *impl_;
+  if (!(settings.step > 0.0) || !(settings.accuracy > 0.0))
+    throw InputError("SeatedDynamics: the integrator's step and accuracy must be positive");
   d.resolve_dofs();
   for (std::size_t ch = 0; ch < c.channels.size(); ++ch)
     for (int m : c.channels[ch].muscles) {
       d.case_muscles.push_back(m);
       d.muscle_channel.push_back(static_cast<int>(ch));
     }
+  d.geometry_muscles = d.case_muscles;
+  std::sort(d.geometry_muscles.begin(), d.geometry_muscles.end());
+  d.geometry_muscles.erase(std::unique(d.geometry_muscles.begin(), d.geometry_muscles.end()), d.geometry_muscles.end());
   d.gravity = nominal_seat_gravity(model, setup);
   d.excitation = d.activation_start = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c.channels.size()));
   d.build_tree();
@@ -313,39 +392,42 @@ SeatedDynamics::~SeatedDynamics() = default;
 void SeatedDynamics::start_at_posture(double trunk_pitch, double trunk_roll, const Eigen::VectorXd& activation) {
   std::vector<double> q;
   apply_posture(impl_->model, impl_->setup.configuration, trunk_pitch, trunk_roll, q);
-  Eigen::VectorXd angle(static_cast<Eigen::Index>(impl_->dof_coordinate.size()));
-  for (std::size_t j = 0; j < impl_->dof_coordinate.size(); ++j)
-    angle[static_cast<Eigen::Index>(j)] = impl_->dof_weight[j] * q[static_cast<std::size_t>(impl_->dof_coordinate[j])];
+  const Eigen::VectorXd angle = impl_->dof_angles_of(q);
   start_at(angle, Eigen::VectorXd::Zero(angle.size()), activation);
 }
 
 void SeatedDynamics::start_at(const Eigen::VectorXd& dof_angle, const Eigen::VectorXd& dof_velocity,
                               const Eigen::VectorXd& activation) {
   Impl& d = *impl_;
-  std::vector<double> q = d.base_q;
-  for (std::size_t j = 0; j < d.dof_coordinate.size(); ++j)
-    q[static_cast<std::size_t>(d.dof_coordinate[j])] = dof_angle[static_cast<Eigen::Index>(j)] / d.dof_weight[j];
-  apply_couplers(d.model, q);
-  Eigen::VectorXd mq = Eigen::VectorXd::Zero(d.tree->mobilities());
-  for (int k : d.moving) mq[d.mobility[static_cast<std::size_t>(k)]] = q[static_cast<std::size_t>(k)];
-  const Eigen::VectorXd mu = d.coupling(q) * dof_velocity;
   d.step_start = 0.0;
   d.activation_start = activation.size() ? activation : Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.c.channels.size()));
   d.excitation = d.activation_start;
-  d.tree->start(mq, mu, d.settings.accuracy);
+  if (d.settings.integrator == Integrator::FixedStep) {
+    d.set_fixed_step_state(0.0, dof_angle, dof_velocity);
+  } else {
+    std::vector<double> q;
+    d.coordinates_at(dof_angle, q);
+    Eigen::VectorXd mq;
+    d.to_mobilities(q, mq);
+    d.tree->start(mq, d.coupling(q) * dof_velocity, d.settings.accuracy);
+  }
   d.started = true;
 }
 
 void SeatedDynamics::advance(double seconds, const DynamicsInput& input) {
   Impl& d = *impl_;
   if (!d.started) throw InputError("SeatedDynamics: start it at a posture first");
+  if (!(seconds > 0.0) || !std::isfinite(seconds)) throw InputError("SeatedDynamics: advance by a positive, finite time");
   const double t0 = d.tree->time();
   d.activation_start = d.activation_at(t0);
   d.step_start = t0;
   d.excitation = input.excitation.size() ? Eigen::VectorXd(input.excitation.cwiseMax(0.0).cwiseMin(1.0))
                                          : Eigen::VectorXd::Zero(d.activation_start.size());
   d.seat_acceleration = input.seat_acceleration;
-  d.tree->advance_to(t0 + seconds, true);
+  if (d.settings.integrator == Integrator::FixedStep)
+    d.advance_fixed_step(seconds);
+  else
+    d.tree->advance_to(t0 + seconds, true);
 }
 
 double SeatedDynamics::time() const { return impl_->tree->time(); }
@@ -355,22 +437,9 @@ const std::vector<double>& SeatedDynamics::coordinates() const {
   return impl_->q_now;
 }
 
-Eigen::VectorXd SeatedDynamics::dof_angle() const {
-  const std::vector<double>& q = coordinates();
-  Eigen::VectorXd a(static_cast<Eigen::Index>(impl_->dof_coordinate.size()));
-  for (std::size_t j = 0; j < impl_->dof_coordinate.size(); ++j)
-    a[static_cast<Eigen::Index>(j)] = impl_->dof_weight[j] * q[static_cast<std::size_t>(impl_->dof_coordinate[j])];
-  return a;
-}
+Eigen::VectorXd SeatedDynamics::dof_angle() const { return impl_->dof_angles_of(coordinates()); }
 
-Eigen::VectorXd SeatedDynamics::dof_velocity() const {
-  const Impl& d = *impl_;
-  const Eigen::VectorXd u = d.tree->u();
-  Eigen::VectorXd v(static_cast<Eigen::Index>(d.dof_coordinate.size()));
-  for (std::size_t j = 0; j < d.dof_coordinate.size(); ++j)
-    v[static_cast<Eigen::Index>(j)] = d.dof_weight[j] * u[d.mobility[static_cast<std::size_t>(d.dof_coordinate[j])]];
-  return v;
-}
+Eigen::VectorXd SeatedDynamics::dof_velocity() const { return impl_->dof_velocities(); }
 
 Eigen::VectorXd SeatedDynamics::activation() const { return impl_->activation_at(time()); }
 
@@ -385,15 +454,12 @@ Eigen::MatrixXd SeatedDynamics::dof_mass_matrix() const {
 
 Eigen::VectorXd SeatedDynamics::dof_force_at(const Eigen::VectorXd& dof_angle) const {
   const Impl& d = *impl_;
-  std::vector<double> q = d.base_q;
-  for (std::size_t j = 0; j < d.dof_coordinate.size(); ++j)
-    q[static_cast<std::size_t>(d.dof_coordinate[j])] = dof_angle[static_cast<Eigen::Index>(j)] / d.dof_weight[j];
-  apply_couplers(d.model, q);
-  Eigen::VectorXd Q;
+  std::vector<double> q;
+  d.coordinates_at(dof_angle, q);
+  Eigen::VectorXd Q, mobility_force;
   d.applied_forces(q, nullptr, activation(), Q);
   // The moving coordinates' forces, through the coupling, on the DOF angles.
-  Eigen::VectorXd mobility_force = Eigen::VectorXd::Zero(d.tree->mobilities());
-  for (int k : d.moving) mobility_force[d.mobility[static_cast<std::size_t>(k)]] = Q[k];
+  d.to_mobilities(Q, mobility_force);
   return d.coupling(q).transpose() * mobility_force;
 }
 

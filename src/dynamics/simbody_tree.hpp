@@ -20,6 +20,12 @@ class AxisFunction {
   virtual ~AxisFunction() = default;
   virtual double value(double x) const = 0;
   virtual double derivative(double x, int order) const = 0;  // order 1 or 2
+  // Whether value(x) = slope x exactly (a linear function through 0): such rotations become a
+  // native Simbody mobilizer, much faster than the generic FunctionBased one.
+  virtual bool proportional(double& slope) const {
+    slope = 0.0;
+    return false;
+  }
 };
 
 // One of a mobilizer's six spatial axes (three rotations, body-fixed and successive, then three
@@ -40,6 +46,12 @@ struct BodySpec {
   int coordinates = 0;                                    // 0: welded at parent_frame = body_frame
   std::array<SpatialAxis, 6> axes;
 };
+
+// A body whose three rotations are proportional functions of its three coordinates in order, about
+// orthonormal axes, with constant translations (every lumbar level of the built-in model), is
+// given Simbody's native Gimbal mobilizer in frames turned to those axes: the same motion as the
+// FunctionBased mobilizer, without its generic per-call cost. The Tree's q, u and forces stay in
+// the BodySpec's coordinates either way.
 
 // q(dependent) = scale f(q(independent)), each a (body, coordinate) pair.
 struct CouplerSpec {
@@ -69,6 +81,15 @@ class Tree {
   void advance_to(double t, bool restart);
   double time() const;
   Eigen::VectorXd q() const, u() const;
+  // Sets the state directly (time, q, u in mobility order), as the reduced-coordinate integration
+  // of seated_dynamics.cpp does at every force evaluation; the error-controlled integrator, if
+  // started, is dropped.
+  void set_state(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& u);
+  // At the current state: M V (mobilities x columns of V), and the inverse-dynamics residual
+  // M udot + c(q, u) - f for accelerations udot and applied mobility forces f, the constraints
+  // ignored (c: the Coriolis and gyroscopic forces).
+  Eigen::MatrixXd mass_times(const Eigen::MatrixXd& V) const;
+  Eigen::VectorXd residual(const Eigen::VectorXd& udot, const Eigen::VectorXd& f) const;
   double kinetic_energy() const;
   Eigen::MatrixXd mass_matrix() const;  // mobilities x mobilities, at the current q
   // Every body's pose in ground at the current q (3x4 per BodySpec).

@@ -243,9 +243,9 @@ void compute_path(const Model& model, const KinematicsWorkspace& kin, int muscle
   path.length = path_length(path.nodes);
 }
 
-void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
-                             GeometryLevel level) {
-  const bool with_moment_arms = level == GeometryLevel::LengthsAndMomentArms;
+namespace {
+
+void check_geometry_workspace(const Model& model, const KinematicsWorkspace& kin, const MuscleGeometryWorkspace& data) {
   check_kinematics_workspace(model, kin, "compute_muscle_geometry");
   if (data.length.size() != model.muscles.size() || data.paths.size() != model.muscles.size() ||
       data.moment_arm.rows() != static_cast<Eigen::Index>(model.muscles.size()) ||
@@ -254,17 +254,39 @@ void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin,
                      "': " + std::to_string(model.muscles.size()) + " muscles, " + std::to_string(model.coordinates.size()) +
                      " coordinates; workspace: " + std::to_string(data.length.size()) + " muscles, " +
                      std::to_string(data.moment_arm.cols()) + " coordinates)");
-  const int nm = static_cast<int>(model.muscles.size());
-  for (int m = 0; m < nm; ++m) {
-    MusclePath& path = data.paths[m];
-    compute_path(model, kin, m, path);
-    data.length[m] = path.length;
-    if (!with_moment_arms) continue;
-    // Accumulated in a contiguous row (the matrix is column-major), then negated: r = -dl/dq.
-    data.length_gradient.resize(model.coordinates.size());
-    analytic_moment_arms(model, kin, model.muscles[m], path, data.forces, data.node_forces, data.length_gradient);
-    for (std::size_t c = 0; c < data.length_gradient.size(); ++c)
-      data.moment_arm(m, static_cast<Eigen::Index>(c)) = -data.length_gradient[c];
+}
+
+void one_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, int m, MuscleGeometryWorkspace& data,
+                         bool with_moment_arms) {
+  MusclePath& path = data.paths[static_cast<std::size_t>(m)];
+  compute_path(model, kin, m, path);
+  data.length[static_cast<std::size_t>(m)] = path.length;
+  if (!with_moment_arms) return;
+  // Accumulated in a contiguous row (the matrix is column-major), then negated: r = -dl/dq.
+  data.length_gradient.resize(model.coordinates.size());
+  analytic_moment_arms(model, kin, model.muscles[static_cast<std::size_t>(m)], path, data.forces, data.node_forces,
+                       data.length_gradient);
+  for (std::size_t c = 0; c < data.length_gradient.size(); ++c)
+    data.moment_arm(m, static_cast<Eigen::Index>(c)) = -data.length_gradient[c];
+}
+
+}  // namespace
+
+void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
+                             GeometryLevel level) {
+  check_geometry_workspace(model, kin, data);
+  for (int m = 0; m < static_cast<int>(model.muscles.size()); ++m)
+    one_muscle_geometry(model, kin, m, data, level == GeometryLevel::LengthsAndMomentArms);
+}
+
+void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, std::span<const int> muscles,
+                             MuscleGeometryWorkspace& data, GeometryLevel level) {
+  check_geometry_workspace(model, kin, data);
+  for (const int m : muscles) {
+    if (m < 0 || m >= static_cast<int>(model.muscles.size()))
+      throw InputError("compute_muscle_geometry: muscle index " + std::to_string(m) + " outside model '" + model.name + "' (" +
+                       std::to_string(model.muscles.size()) + " muscles)");
+    one_muscle_geometry(model, kin, m, data, level == GeometryLevel::LengthsAndMomentArms);
   }
 }
 

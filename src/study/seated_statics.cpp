@@ -301,6 +301,32 @@ double dof_passive_moment(const SeatedSetup& s, const EquilibriumDof& d, const s
   return 0.0;
 }
 
+double dof_passive_energy(const SeatedSetup& s, const EquilibriumDof& d, const std::vector<double>& q) {
+  const auto& L5 = s.subject.lumbosacral;
+  const double angle = d.direction.of(q);
+  switch (d.passive) {
+    case PassiveModel::None:
+      return 0.0;
+    case PassiveModel::Hip: {
+      // The hip moment acts about the DOF angle theta = w q_k, the hip energy is E(hip flexion):
+      // with d(hip)/d(theta) = w_hip / w, -d/d(theta) of E w / w_hip is the moment.
+      if (d.direction.terms.size() != 1) return 0.0;
+      const auto [k, w] = d.direction.terms[0];
+      double w_hip = 0.0;
+      for (const auto& [kh, wh] : d.hip_flexion.terms)
+        if (kh == k) w_hip += wh;
+      return w_hip == 0.0 ? 0.0 : s.subject.hip.energy(d.hip_flexion.of(q), d.knee_flexion.of(q)) * w / w_hip;
+    }
+    case PassiveModel::LumbosacralFlexion:
+      return L5.flexion.energy(angle);
+    case PassiveModel::LumbosacralLateralBend:
+      return L5.lateral_bend.energy(angle);
+    case PassiveModel::LumbosacralAxialTwist:
+      return L5.axial_twist.energy(angle);
+  }
+  return 0.0;
+}
+
 void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pitch, double roll, SeatedWorkspace& ws,
                              PostureSolution& sol) {
   sol.trunk_pitch = pitch;

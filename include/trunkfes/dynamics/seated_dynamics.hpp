@@ -28,14 +28,30 @@ enum class CoupledLevels {
   Rigid,
 };
 
+// How the motion is integrated.
+enum class Integrator {
+  // The default, for speed: the DOF angles themselves are the state (the couplers, which must be
+  // linear, give every moving coordinate from them), each step a classical Runge-Kutta (4th order)
+  // step on C'MC x'' = C'(f - c): Simbody's mass matrix M and Coriolis forces c on the tree
+  // without constraints, the engine's forces f, C the couplers' constant Jacobian.
+  FixedStep,
+  // The reference: Simbody's own Runge-Kutta-Merson integrator, error controlled (`accuracy`), on
+  // the full tree with the couplers as constraints. Slower; the tests check FixedStep against it.
+  ErrorControlled,
+};
+
 struct DynamicsSettings {
+  Integrator integrator = Integrator::FixedStep;
+  // FixedStep's longest step (s): advance() splits its interval into the fewest equal steps no
+  // longer than this.
+  double step = 0.005;
   CoupledLevels coupled_levels = CoupledLevels::Tissue;
   double dof_damping = 0.0;  // N m s / rad, viscous, on every equilibrium DOF
   // First-order activation dynamics, da/dt = (u - a) / tau: tau is the activation time when the
   // excitation u exceeds the activation a, else the deactivation time (s; Thelen 2003's defaults).
   double activation_time = 0.015, deactivation_time = 0.060;
   bool muscles = true;     // false: no muscle force at all (gravity, passive moments, damping)
-  double accuracy = 1e-6;  // the integrator's relative accuracy (Runge-Kutta-Merson, error controlled)
+  double accuracy = 1e-6;  // ErrorControlled's relative accuracy
 };
 
 // What acts on the user during a step, constant through it.
@@ -48,7 +64,7 @@ struct DynamicsInput {
 class SeatedDynamics {
  public:
   // InputError naming the DOF when an equilibrium DOF is not one free coordinate, or the seat
-  // body moves with the DOFs.
+  // body moves with the DOFs; with FixedStep, naming the coupler that is not linear.
   SeatedDynamics(const Model& model, const SeatedSetup& setup, const Case& c, const DynamicsSettings& settings);
   ~SeatedDynamics();
   SeatedDynamics(const SeatedDynamics&) = delete;

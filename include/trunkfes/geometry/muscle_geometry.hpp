@@ -4,6 +4,7 @@
 // the wrap body, which is exact because every wrapped path is a shortest path
 // (the envelope theorem).
 #pragma once
+#include <span>
 #include <vector>
 
 #include <trunkfes/geometry/wrapping.hpp>
@@ -70,5 +71,10 @@ enum class GeometryLevel { Lengths, LengthsAndMomentArms };
 // must be made for `model` (InputError otherwise).
 void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, MuscleGeometryWorkspace& data,
                              GeometryLevel level = GeometryLevel::LengthsAndMomentArms);
+// The same for the listed muscles only (indices 0 to muscles - 1; InputError otherwise): their
+// lengths and moment-arm rows are set, the other muscles' are left as they were. For the
+// simulation, which needs only a case's muscles at every force evaluation.
+void compute_muscle_geometry(const Model& model, const KinematicsWorkspace& kin, std::span<const int> muscles,
+                             MuscleGeometryWorkspace& data, GeometryLevel level = GeometryLevel::LengthsAndMomentArms);
 
 }  // namespace trunkfes

@@ -118,6 +118,9 @@ Vec3 seat_gravity(const Model& model, const SeatedSetup& setup, const Kinematics
 int equilibrium_dof_index(const Model& model, const SeatedSetup& setup, PassiveModel passive);
 // The passive moment about an equilibrium DOF (N m, SPEC section 1's models) at coordinates q.
 double dof_passive_moment(const SeatedSetup& setup, const EquilibriumDof& dof, const std::vector<double>& q);
+// Its potential energy (J, 0 where the moment is 0 for the lumbosacral springs): -d/d(DOF angle) of
+// it is dof_passive_moment, for a DOF that moves one coordinate (what the simulation needs).
+double dof_passive_energy(const SeatedSetup& setup, const EquilibriumDof& dof, const std::vector<double>& q);
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
