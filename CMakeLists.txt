@@ -157,6 +157,7 @@ add_library(trunkfes_seated STATIC
   src/study/robustness.cpp
   src/controller/controller.cpp
   src/dynamics/seated_dynamics.cpp
+  src/dynamics/closed_loop.cpp
   $<TARGET_OBJECTS:trunkfes_dynamics>
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine trunkfes_controller_runtime PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r
@@ -293,6 +294,7 @@ if(TRUNKFES_TESTS)
     tests/test_robustness.cpp
     tests/test_controller.cpp
     tests/test_dynamics.cpp
+    tests/test_closed_loop.cpp
   )
   # GLPK: the independent LP solver the tests check solve_lp's and the QP's verdicts against.
   target_link_libraries(trunkfes_tests PRIVATE trunkfes_core GTest::gtest_main nlohmann_json::nlohmann_json trunkfes_ipopt_reference

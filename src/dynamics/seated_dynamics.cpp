@@ -69,11 +69,12 @@ struct SeatedDynamics::Impl {
   // Inputs of the current step: excitations and the activations they start from (at step_start).
   Eigen::VectorXd excitation, activation_start;
   double step_start = 0.0;
-  Vec3 seat_acceleration = Vec3::Zero();
+  Vec3 seat_acceleration = Vec3::Zero(), shoulder_force = Vec3::Zero();
 
   // Scratch of the force evaluation (one object per thread).
   mutable PoseWorkspace pose;
   mutable Eigen::VectorXd Q, mobility_q, mobility_u, mobility_force, activation_now;
+  mutable Eigen::MatrixXd per_channel;  // nq x channels
   mutable std::vector<double> q_now;
 
   Impl(const Model& m, const SeatedSetup& s, const Case& cs, const DynamicsSettings& ds)
@@ -101,6 +102,8 @@ struct SeatedDynamics::Impl {
   }
   void applied_forces(const std::vector<double>& q, const Eigen::VectorXd* u, const Eigen::VectorXd& activation,
                       Eigen::VectorXd& out) const;
+  void channel_joint_forces(Eigen::MatrixXd& out) const;
+  void keep_dof_rows(Eigen::Ref<Eigen::MatrixXd> joint_level) const;
   double potential(const std::vector<double>& q) const;
   Eigen::MatrixXd coupling(const std::vector<double>& q) const;
   Eigen::VectorXd dof_acceleration(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) const;
@@ -280,14 +283,13 @@ void SeatedDynamics::Impl::applied_forces(const std::vector<double>& q, const Ei
   // d'Alembert: the seat's acceleration as a uniform field.
   gravity_generalized_force(model, pose.kin, gravity - seat_acceleration, out);
   if (settings.muscles) {
-    compute_muscle_geometry(model, pose.kin, geometry_muscles, pose.geometry);
-    for (std::size_t n = 0; n < case_muscles.size(); ++n) {
-      const int i = case_muscles[n];
-      const MusculotendonState st = musculotendon_state(model.muscles[static_cast<std::size_t>(i)], pose.geometry.length[i]);
-      const double force = activation[muscle_channel[n]] * setup.subject.stimulated_force_factor * st.max_active_force;
-      out += pose.geometry.moment_arm.row(i).transpose() * force;
-    }
+    channel_joint_forces(per_channel);
+    out.noalias() += per_channel * activation;
   }
+  if (!shoulder_force.isZero(0.0))
+    for (const SeatedSetup::LoadPoint& h : setup.hand_points)
+      add_point_force_generalized_force(model, pose.kin, h.body, pose.kin.body_in_ground[h.body].p,
+                                        shoulder_force / static_cast<double>(setup.hand_points.size()), 1.0, out);
   for (std::size_t j = 0; j < setup.dofs.size(); ++j) {
     const int k = dof_coordinate[j];
     const double w = dof_weight[j];
@@ -296,10 +298,29 @@ void SeatedDynamics::Impl::applied_forces(const std::vector<double>& q, const Ei
     if (u) moment -= settings.dof_damping * w * (*u)[mobility[static_cast<std::size_t>(k)]];
     out[k] += w * moment;
   }
-  if (settings.coupled_levels == CoupledLevels::Tissue)
-    // The coupled levels' static loads are the tissue's: only the DOFs' joint-level loads remain.
-    for (std::size_t k = 0; k < model.coordinates.size(); ++k)
-      if (!is_dof[k]) out[static_cast<Eigen::Index>(k)] = 0.0;
+  keep_dof_rows(out);
+}
+
+// Per unit activation of each channel, its muscles' joint-level generalized forces (nq x
+// channels), at the kinematics in `pose` (Jacobians computed): F = Fmax_stim fL cos(alpha) on the
+// joint-level moment arms.
+void SeatedDynamics::Impl::channel_joint_forces(Eigen::MatrixXd& out) const {
+  compute_muscle_geometry(model, pose.kin, geometry_muscles, pose.geometry);
+  out.setZero(static_cast<Eigen::Index>(model.coordinates.size()), static_cast<Eigen::Index>(c.channels.size()));
+  for (std::size_t n = 0; n < case_muscles.size(); ++n) {
+    const int i = case_muscles[n];
+    const MusculotendonState st = musculotendon_state(model.muscles[static_cast<std::size_t>(i)], pose.geometry.length[i]);
+    out.col(muscle_channel[n]) +=
+        pose.geometry.moment_arm.row(i).transpose() * (setup.subject.stimulated_force_factor * st.max_active_force);
+  }
+}
+
+// With tissue-carried levels, the coupled levels' static loads are the tissue's: only the DOF
+// coordinates' joint-level rows remain.
+void SeatedDynamics::Impl::keep_dof_rows(Eigen::Ref<Eigen::MatrixXd> joint_level) const {
+  if (settings.coupled_levels != CoupledLevels::Tissue) return;
+  for (std::size_t k = 0; k < model.coordinates.size(); ++k)
+    if (!is_dof[k]) joint_level.row(static_cast<Eigen::Index>(k)).setZero();
 }
 
 double SeatedDynamics::Impl::potential(const std::vector<double>& q) const {
@@ -424,6 +445,10 @@ void SeatedDynamics::advance(double seconds, const DynamicsInput& input) {
   d.excitation = input.excitation.size() ? Eigen::VectorXd(input.excitation.cwiseMax(0.0).cwiseMin(1.0))
                                          : Eigen::VectorXd::Zero(d.activation_start.size());
   d.seat_acceleration = input.seat_acceleration;
+  if (!input.shoulder_force.isZero(0.0) && d.setup.hand_points.empty())
+    throw InputError(d.model.source_file +
+                     ": a push at the shoulders needs the study's hand load points (their bodies' origins)");
+  d.shoulder_force = input.shoulder_force;
   if (d.settings.integrator == Integrator::FixedStep)
     d.advance_fixed_step(seconds);
   else
@@ -462,6 +487,42 @@ Eigen::VectorXd SeatedDynamics::dof_force_at(const Eigen::VectorXd& dof_angle) c
   d.to_mobilities(Q, mobility_force);
   return d.coupling(q).transpose() * mobility_force;
 }
+
+Eigen::MatrixXd SeatedDynamics::channel_dof_forces(const Eigen::VectorXd& dof_angle) const {
+  const Impl& d = *impl_;
+  std::vector<double> q;
+  d.coordinates_at(dof_angle, q);
+  d.pose.kin.q = q;
+  compute_kinematics(d.model, d.pose.kin, KinematicsLevel::PosesAndJacobians);
+  Eigen::MatrixXd joint_level;
+  d.channel_joint_forces(joint_level);
+  d.keep_dof_rows(joint_level);
+  Eigen::MatrixXd mobility_level = Eigen::MatrixXd::Zero(d.tree->mobilities(), joint_level.cols());
+  for (int k : d.moving) mobility_level.row(d.mobility[static_cast<std::size_t>(k)]) = joint_level.row(k);
+  return d.coupling(q).transpose() * mobility_level;
+}
+
+Eigen::VectorXd SeatedDynamics::muscle_force() const {
+  const Impl& d = *impl_;
+  const std::vector<double>& q = coordinates();
+  d.pose.kin.q = q;
+  compute_kinematics(d.model, d.pose.kin, KinematicsLevel::Poses);
+  compute_muscle_geometry(d.model, d.pose.kin, d.geometry_muscles, d.pose.geometry, GeometryLevel::Lengths);
+  const Eigen::VectorXd a = activation();
+  Eigen::VectorXd out(static_cast<Eigen::Index>(d.case_muscles.size()));
+  for (std::size_t n = 0; n < d.case_muscles.size(); ++n) {
+    const int i = d.case_muscles[n];
+    const MusculotendonState st = musculotendon_state(d.model.muscles[static_cast<std::size_t>(i)], d.pose.geometry.length[i]);
+    out[static_cast<Eigen::Index>(n)] = a[d.muscle_channel[n]] * d.setup.subject.stimulated_force_factor * st.max_active_force;
+  }
+  return out;
+}
+
+void SeatedDynamics::coordinates_at(const Eigen::VectorXd& dof_angle, std::vector<double>& q) const {
+  impl_->coordinates_at(dof_angle, q);
+}
+
+Eigen::VectorXd SeatedDynamics::dof_angles_of(const std::vector<double>& q) const { return impl_->dof_angles_of(q); }
 
 std::vector<Transform> SeatedDynamics::body_poses() const {
   // Simbody's poses of the moving bodies, by model body (identity for the others: ground-fixed

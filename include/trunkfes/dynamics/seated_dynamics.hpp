@@ -58,13 +58,17 @@ struct DynamicsSettings {
 struct DynamicsInput {
   Eigen::VectorXd excitation;             // per channel of the case, [0, 1] (empty: all 0)
   Vec3 seat_acceleration = Vec3::Zero();  // m/s^2 (ground frame): the wheelchair's; -m a on every body
+  // N (ground frame): a push at the shoulders, shared equally by the origins of the bodies that
+  // carry the study's hand load points (the arms: their origins are the shoulder joints' centres).
+  Vec3 shoulder_force = Vec3::Zero();
 };
 
 // One case's seated user in motion. Not copyable (Simbody's system); one per thread.
 class SeatedDynamics {
  public:
   // InputError naming the DOF when an equilibrium DOF is not one free coordinate, or the seat
-  // body moves with the DOFs; with FixedStep, naming the coupler that is not linear.
+  // body moves with the DOFs; with FixedStep, naming the coupler that is not linear. advance()
+  // throws InputError for a shoulder push when the study names no hand load points.
   SeatedDynamics(const Model& model, const SeatedSetup& setup, const Case& c, const DynamicsSettings& settings);
   ~SeatedDynamics();
   SeatedDynamics(const SeatedDynamics&) = delete;
@@ -92,6 +96,16 @@ class SeatedDynamics {
   // The generalized force each DOF feels (N m) at given DOF angles, at rest, the activations held:
   // what drives the motion (for the linearised stiffness, -d/dq of it). Does not change the state.
   Eigen::VectorXd dof_force_at(const Eigen::VectorXd& dof_angle) const;
+  // Per unit activation of each channel, the generalized force its muscles put on each DOF at
+  // these DOF angles (dofs x channels, N m): the muscle part of dof_force_at, for the feedback's
+  // allocation. Does not change the state.
+  Eigen::MatrixXd channel_dof_forces(const Eigen::VectorXd& dof_angle) const;
+  // Each case muscle's force now (N, along its path; the muscles in Case::channels order).
+  Eigen::VectorXd muscle_force() const;
+  // Every model coordinate at these DOF angles (the couplers applied, the held ones where the
+  // seated configuration puts them), and the DOF angles of a coordinate vector.
+  void coordinates_at(const Eigen::VectorXd& dof_angle, std::vector<double>& q) const;
+  Eigen::VectorXd dof_angles_of(const std::vector<double>& q) const;
   // Simbody's pose of every body the DOFs move, in ground, per model body (the identity for the
   // bodies fixed to the seat, which Simbody does not carry).
   std::vector<Transform> body_poses() const;

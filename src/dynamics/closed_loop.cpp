@@ -1,0 +1,203 @@
+// The seated user under the posture controller (closed_loop.hpp).
+#include <trunkfes/dynamics/closed_loop.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <trunkfes/model/error.hpp>
+#include <trunkfes/model/units.hpp>
+
+namespace trunkfes {
+
+void Scenario::desired_at(double t, double& pitch, double& roll, double& pitch_rate, double& roll_rate) const {
+  pitch_rate = roll_rate = 0.0;
+  if (desired.empty()) {
+    pitch = roll = 0.0;
+    return;
+  }
+  if (t <= desired.front().time) {
+    pitch = desired.front().pitch;
+    roll = desired.front().roll;
+    return;
+  }
+  for (std::size_t k = 1; k < desired.size(); ++k) {
+    const PostureWaypoint& a = desired[k - 1];
+    const PostureWaypoint& b = desired[k];
+    if (t >= b.time) continue;
+    // Half-cosine between the waypoints: s from 0 to 1 with zero rate at both ends.
+    const double span = b.time - a.time;
+    const double phase = std::numbers::pi * (t - a.time) / span;
+    const double s = 0.5 * (1.0 - std::cos(phase)), ds = 0.5 * std::numbers::pi / span * std::sin(phase);
+    pitch = a.pitch + s * (b.pitch - a.pitch);
+    roll = a.roll + s * (b.roll - a.roll);
+    pitch_rate = ds * (b.pitch - a.pitch);
+    roll_rate = ds * (b.roll - a.roll);
+    return;
+  }
+  pitch = desired.back().pitch;
+  roll = desired.back().roll;
+}
+
+namespace {
+
+Vec3 pulses_at(const std::vector<DisturbancePulse>& pulses, double t) {
+  Vec3 v = Vec3::Zero();
+  for (const DisturbancePulse& p : pulses)
+    if (t >= p.start && t < p.start + p.duration) v += p.value;
+  return v;
+}
+
+// The linear maps between the DOF angles x and the study's posture: trunk pitch and roll are
+// linear in the coordinates, and the coordinates in x (linear couplers), so differences are exact.
+struct PostureMaps {
+  Eigen::MatrixXd measure;       // 2 x dofs: d(pitch, roll)/dx
+  Eigen::MatrixXd direction;     // dofs x 2: dx/d(pitch, roll) along the study's posture mapping
+  double pitch0 = 0, roll0 = 0;  // pitch and roll at x = 0
+};
+
+PostureMaps posture_maps(const Model& model, const SeatedSetup& setup, const SeatedDynamics& dyn) {
+  const auto dofs = static_cast<Eigen::Index>(setup.dofs.size());
+  PostureMaps m;
+  m.measure.resize(2, dofs);
+  m.direction.resize(dofs, 2);
+  std::vector<double> q;
+  const auto posture_at = [&](const Eigen::VectorXd& x) {
+    dyn.coordinates_at(x, q);
+    return posture_of(setup.configuration, q);
+  };
+  const TrunkPosture origin = posture_at(Eigen::VectorXd::Zero(dofs));
+  m.pitch0 = origin.pitch;
+  m.roll0 = origin.roll;
+  for (Eigen::Index j = 0; j < dofs; ++j) {
+    const TrunkPosture p = posture_at(Eigen::VectorXd::Unit(dofs, j));
+    m.measure(0, j) = p.pitch - origin.pitch;
+    m.measure(1, j) = p.roll - origin.roll;
+  }
+  const auto angles_at = [&](double pitch, double roll) {
+    apply_posture(model, setup.configuration, pitch, roll, q);
+    return dyn.dof_angles_of(q);
+  };
+  const Eigen::VectorXd zero = angles_at(0.0, 0.0);
+  m.direction.col(0) = angles_at(1.0, 0.0) - zero;
+  m.direction.col(1) = angles_at(0.0, 1.0) - zero;
+  return m;
+}
+
+// The channels' excitation change that makes the corrective generalized forces on the DOFs at the
+// desired posture, least squares with the smallest norm: du = T'(TT' + mu I)^-1 force, T the
+// channels' DOF forces per unit excitation.
+Eigen::VectorXd feedback_excitation(const Eigen::MatrixXd& T, const Eigen::VectorXd& force) {
+  const Eigen::MatrixXd TTt = T * T.transpose();
+  const double mu = 1e-9 * std::max(TTt.trace(), 1e-300);
+  return T.transpose() * (TTt + mu * Eigen::MatrixXd::Identity(TTt.rows(), TTt.cols())).ldlt().solve(force);
+}
+
+}  // namespace
+
+Vec3 Scenario::seat_acceleration_at(double t) const { return pulses_at(seat_acceleration, t); }
+Vec3 Scenario::shoulder_push_at(double t) const { return pulses_at(shoulder_push, t); }
+
+namespace {
+
+void check_inputs(const ControllerTable& table, const Scenario& scenario, const ClosedLoopSettings& settings) {
+  const std::string where = "scenario '" + scenario.name + "': ";
+  if (scenario.desired.empty()) throw InputError(where + "no desired posture (at least one waypoint)");
+  if (!(scenario.duration > 0.0) || !std::isfinite(scenario.duration))
+    throw InputError(where + "the duration must be positive and finite");
+  for (std::size_t k = 1; k < scenario.desired.size(); ++k)
+    if (!(scenario.desired[k].time > scenario.desired[k - 1].time))
+      throw InputError(where + "the desired postures' times must increase");
+  if (!(settings.controller_period > 0.0)) throw InputError(where + "the controller period must be positive");
+  if (table.channels() == 0) throw InputError(where + "the controller table has no channels");
+}
+
+}  // namespace
+
+SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& setup, const ControllerTable& table,
+                                      const Scenario& scenario, const ClosedLoopSettings& settings,
+                                      const DynamicsSettings& dynamics) {
+  check_inputs(table, scenario, settings);
+  SeatedDynamics dyn(model, setup, table.c, dynamics);
+  const RuntimeTable runtime(table);
+  const PostureMaps maps = posture_maps(model, setup, dyn);
+  const auto channels = static_cast<Eigen::Index>(table.channels());
+  Eigen::VectorXd feedforward(channels);
+  const auto table_at = [&](double pitch, double roll, bool& outside) {
+    trunkfes_controller_lookup lookup;
+    trunkfes_controller_excitation(&runtime.get(), pitch / kDeg, roll / kDeg, feedforward.data(), &lookup);
+    outside = lookup.status != TRUNKFES_CONTROLLER_INSIDE;
+    return feedforward;
+  };
+  double pitch_d = 0, roll_d = 0, pitch_rate_d = 0, roll_rate_d = 0;
+  scenario.desired_at(0.0, pitch_d, roll_d, pitch_rate_d, roll_rate_d);
+  bool outside = false;
+  dyn.start_at_posture(pitch_d, roll_d, table_at(pitch_d, roll_d, outside));
+
+  // Per DOF: the pitch gains where pitch moves it, the roll gains where roll does, else none.
+  Eigen::VectorXd gain_p = Eigen::VectorXd::Zero(maps.direction.rows()), gain_d = gain_p;
+  for (Eigen::Index j = 0; j < gain_p.size(); ++j) {
+    const bool by_pitch = maps.direction(j, 0) != 0.0, by_roll = maps.direction(j, 1) != 0.0;
+    gain_p[j] = by_pitch ? settings.gains.pitch_p : by_roll ? settings.gains.roll_p : 0.0;
+    gain_d[j] = by_pitch ? settings.gains.pitch_d : by_roll ? settings.gains.roll_d : 0.0;
+  }
+
+  SimulationResult result;
+  double sum_pitch = 0, sum_roll = 0;
+  const auto periods = static_cast<long>(std::ceil(scenario.duration / settings.controller_period - 1e-9));
+  for (long n = 0; n <= periods; ++n) {
+    const double t = std::min(scenario.duration, static_cast<double>(n) * settings.controller_period);
+    scenario.desired_at(t, pitch_d, roll_d, pitch_rate_d, roll_rate_d);
+    const Eigen::VectorXd x = dyn.dof_angle(), v = dyn.dof_velocity();
+    const Eigen::Vector2d measured = maps.measure * x + Eigen::Vector2d(maps.pitch0, maps.roll0);
+    SimulationFrame f;
+    f.time = t;
+    f.pitch = measured[0];
+    f.roll = measured[1];
+    f.desired_pitch = pitch_d;
+    f.desired_roll = roll_d;
+    f.coordinates = dyn.coordinates();
+    f.activation = dyn.activation();
+    f.muscle_force = dyn.muscle_force();
+    f.seat_acceleration = scenario.seat_acceleration_at(t);
+    f.shoulder_push = scenario.shoulder_push_at(t);
+    // The command: the table at the desired posture, plus the feedback's correction.
+    Eigen::VectorXd u = table_at(pitch_d, roll_d, outside);
+    f.outside_region = outside;
+    if (settings.feedback) {
+      // Each DOF's error from the desired posture's DOF angles (the study's posture mapping: its
+      // pelvic-lumbar split, no twist), with the pitch gains on the DOFs pitch moves and the roll
+      // gains on those roll moves.
+      std::vector<double> q;
+      apply_posture(model, setup.configuration, pitch_d, roll_d, q);
+      const Eigen::VectorXd x_d = dyn.dof_angles_of(q);
+      const Eigen::VectorXd v_d = maps.direction * Eigen::Vector2d(pitch_rate_d, roll_rate_d);
+      const Eigen::VectorXd force = gain_p.cwiseProduct(x_d - x) + gain_d.cwiseProduct(v_d - v);
+      u += feedback_excitation(dyn.channel_dof_forces(x_d), force);
+    }
+    f.excitation = u.cwiseMax(0.0).cwiseMin(1.0);  // the stimulator saturates
+    const double e_pitch = std::abs(pitch_d - measured[0]), e_roll = std::abs(roll_d - measured[1]);
+    result.max_pitch_error = std::max(result.max_pitch_error, e_pitch);
+    result.max_roll_error = std::max(result.max_roll_error, e_roll);
+    sum_pitch += e_pitch * e_pitch;
+    sum_roll += e_roll * e_roll;
+    result.frames.push_back(f);
+    if (e_pitch > settings.fall_limit || e_roll > settings.fall_limit) {
+      result.fell = true;
+      result.fell_at = t;
+      break;
+    }
+    if (n == periods) break;
+    DynamicsInput input;
+    input.excitation = f.excitation;
+    input.seat_acceleration = f.seat_acceleration;
+    input.shoulder_force = f.shoulder_push;
+    dyn.advance(std::min(scenario.duration, t + settings.controller_period) - t, input);
+  }
+  const auto frames = static_cast<double>(result.frames.size());
+  result.rms_pitch_error = std::sqrt(sum_pitch / frames);
+  result.rms_roll_error = std::sqrt(sum_roll / frames);
+  return result;
+}
+
+}  // namespace trunkfes
