@@ -155,6 +155,7 @@ add_library(trunkfes_seated STATIC
   src/study/select.cpp
   src/study/hand_force.cpp
   src/study/robustness.cpp
+  src/study/scenario.cpp
   src/controller/controller.cpp
   src/dynamics/seated_dynamics.cpp
   src/dynamics/closed_loop.cpp
@@ -172,6 +173,7 @@ add_library(trunkfes_report STATIC
   ${CMAKE_BINARY_DIR}/generated/report_assets.cpp
   ${CMAKE_BINARY_DIR}/generated/controller_runtime.cpp
   src/report/controller_outputs.cpp
+  src/report/simulation_outputs.cpp
   src/report/plot.cpp
   src/report/study_outputs.cpp
   src/report/interactive_report.cpp
@@ -210,6 +212,7 @@ add_executable(trunkfes
   src/cli/track.cpp
   src/cli/export_model.cpp
   src/cli/export_controller.cpp
+  src/cli/simulate.cpp
 )
 target_include_directories(trunkfes PRIVATE src)
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
@@ -368,4 +371,7 @@ if(TRUNKFES_FUZZ)
   add_executable(fuzz_storage_reader fuzz/fuzz_storage_reader.cpp)
   target_link_options(fuzz_storage_reader PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_storage_reader PRIVATE trunkfes_core)
+  add_executable(fuzz_scenario_file fuzz/fuzz_scenario_file.cpp)
+  target_link_options(fuzz_scenario_file PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_scenario_file PRIVATE trunkfes_core)
 endif()

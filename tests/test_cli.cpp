@@ -925,5 +925,71 @@ TEST(Cli, ExportControllerWritesTheTableAndTheRuntime) {
   std::filesystem::remove(study);
 }
 
+// `simulate` writes the motion (an OpenSim motion of every coordinate), the excitations, forces
+// and posture, the verdict and its figures; the same bytes whatever the thread count; a push
+// beyond the case's capacity is a verdict (fell), not an error; a bad scenario file is refused
+// naming its line.
+TEST(Cli, SimulateWritesTheMotionAndTheVerdict) {
+  std::string text = coarse_reference_text();
+  text.replace(text.find("pitch_damping_ratio = 1.0"), 25, "pitch_damping_ratio = 0.9");
+  const auto study = fresh_dir("simulate_study").string() + ".toml";
+  std::ofstream(study) << text;
+  const std::string push = std::string(TRUNKFES_SOURCE_DIR) + "/studies/scenarios/push.toml";
+  const auto one = fresh_dir("simulate_1"), two = fresh_dir("simulate_2");
+  const CliResult r = run("simulate " + study + " --case 8 --scenario " + push + " --threads 1 -o " + one.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("scenario 'push': held"), std::string::npos) << r.out;
+  ASSERT_EQ(run("simulate " + study + " --case 8 --scenario " + push + " --threads 2 -o " + two.string()).status, 0);
+  for (const char* f :
+       {"motion.mot", "excitations.sto", "forces.sto", "posture.sto", "simulation.json", "tracking_error.svg", "posture.svg"})
+    EXPECT_EQ(slurp(one / f), slurp(two / f)) << f;
+  const Model model = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
+  const StorageTable motion = read_storage_file((one / "motion.mot").string());
+  EXPECT_TRUE(motion.in_degrees);
+  ASSERT_EQ(motion.columns.size(), model.coordinates.size() + 1);
+  EXPECT_EQ(motion.columns[1], model.coordinates[0].name);
+  ASSERT_EQ(motion.rows.size(), 151u);  // 3 s at 50 Hz, and the end
+  EXPECT_EQ(motion.rows.back()[0], 3.0);
+  const StorageTable posture = read_storage_file((one / "posture.sto").string());
+  const int pitch = posture.find_column("trunk_pitch"), push_forward = posture.find_column("shoulder_push_forward");
+  ASSERT_GE(pitch, 0);
+  double most = 0;
+  for (const auto& row : posture.rows) most = std::max(most, std::abs(row[static_cast<std::size_t>(pitch)]));
+  EXPECT_GT(most, 0.2);                                                       // degrees: the push moved the trunk
+  EXPECT_EQ(posture.rows[30][static_cast<std::size_t>(push_forward)], 20.0);  // at 0.6 s
+  EXPECT_EQ(posture.rows[40][static_cast<std::size_t>(push_forward)], 0.0);
+  const StorageTable excitations = read_storage_file((one / "excitations.sto").string());
+  EXPECT_EQ(excitations.columns.size(), 1u + 2 * 8);
+  EXPECT_GE(excitations.find_column("ES_r_activation"), 0);
+  const auto j = nlohmann::json::parse(slurp(one / "simulation.json"));
+  EXPECT_EQ(j["verdict"], "held");
+  EXPECT_TRUE(j["fell_at_s"].is_null());
+  EXPECT_EQ(j["settings"]["pitch_damping_ratio"], 0.9);
+  EXPECT_EQ(j["settings"]["controller_rate_hz"], 50.0);
+  EXPECT_EQ(j["scenario"]["name"], "push");
+  EXPECT_NEAR(j["tracking_error_deg"]["max_pitch"].get<double>(), most, 1e-9);
+  // 400 N: the verdict is a fall, and the run still succeeds.
+  const auto hard = fresh_dir("simulate_hard").string() + ".toml";
+  std::string hard_text = slurp(push);
+  hard_text.replace(hard_text.find("forward_n = 20.0"), 16, "forward_n = 400.0");
+  std::ofstream(hard) << hard_text;
+  const auto fell = fresh_dir("simulate_fell");
+  const CliResult f = run("simulate " + study + " --case 8 --scenario " + hard + " -o " + fell.string());
+  ASSERT_EQ(f.status, 0) << f.out;
+  EXPECT_NE(f.out.find("scenario 'push': FELL at "), std::string::npos) << f.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(fell / "simulation.json"))["verdict"], "fell");
+  // A scenario file with an unknown key: refused, naming the file and the line, nothing written.
+  const auto bad = fresh_dir("simulate_bad_scenario").string() + ".toml";
+  std::ofstream(bad) << "duration_s = 1\n[[desired]]\ntime_s = 0\npitch = 3\n";
+  const auto nothing = fresh_dir("simulate_nothing");
+  std::filesystem::remove_all(nothing);
+  const CliResult b = run("simulate " + study + " --case 8 --scenario " + bad + " -o " + nothing.string());
+  EXPECT_EQ(b.status, 1);
+  EXPECT_NE(b.out.find(bad + ":4: desired 1.pitch: unknown key"), std::string::npos) << b.out;
+  EXPECT_FALSE(std::filesystem::exists(nothing));
+  for (const auto& d : {one, two, fell}) std::filesystem::remove_all(d);
+  for (const auto& file : {study, hard, bad}) std::filesystem::remove(file);
+}
+
 }  // namespace
 }  // namespace trunkfes

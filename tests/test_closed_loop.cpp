@@ -11,6 +11,7 @@
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/units.hpp>
 #include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/scenario.hpp>
 
 namespace trunkfes {
 namespace {
@@ -58,16 +59,16 @@ TEST(ClosedLoop, HoldsStillWithNoDisturbance) {
   EXPECT_LT(r.max_roll_error, 1e-9);
 }
 
-// 20 N forward at the shoulders for 0.2 s: the feedback brings the trunk back (within a degree
-// 2.3 s later) without saturating a channel; the table alone (open loop, the unstable upright
-// equilibrium) lets it fall.
+// 20 N forward at the shoulders for 0.2 s: the feedback brings the trunk back (within a tenth of
+// a degree 2.3 s later) without saturating a channel; the table alone (open loop, the unstable
+// upright equilibrium) lets it fall.
 TEST(ClosedLoop, RecoversFromASmallPush) {
   const SimulationResult r = run(hold_with_push(20.0));
   EXPECT_FALSE(r.fell);
-  EXPECT_GT(r.max_pitch_error, 0.5 * kDeg);  // the push moved it
-  EXPECT_LT(r.max_pitch_error, 5.0 * kDeg);
+  EXPECT_GT(r.max_pitch_error, 0.2 * kDeg);  // the push moved it
+  EXPECT_LT(r.max_pitch_error, 2.0 * kDeg);
   const SimulationFrame& last = r.frames.back();
-  EXPECT_LT(std::abs(last.pitch - last.desired_pitch), 1.0 * kDeg);
+  EXPECT_LT(std::abs(last.pitch - last.desired_pitch), 0.1 * kDeg);
   EXPECT_LT(largest_excitation(r), 1.0);
   EXPECT_GT(r.frames[30].shoulder_push.x(), 0.0);  // the push is recorded while it acts (0.5 to 0.7 s)
   const SimulationResult open = run(hold_with_push(20.0), false);
@@ -85,6 +86,43 @@ TEST(ClosedLoop, FallsAgainstAPushBeyondTheCasesCapacity) {
   EXPECT_NEAR(last.time, r.fell_at, 1e-12);
   EXPECT_GT(std::abs(last.pitch - last.desired_pitch), 30.0 * kDeg);
   EXPECT_LT(r.frames.size(), 151u);
+}
+
+// A forward reach to 20 degrees and back (2 s each way): the trunk follows within a degree,
+// arrives, and comes back upright; and a braking wheelchair (2 m/s^2 for 0.5 s) is held.
+TEST(ClosedLoop, FollowsAReachAndHoldsThroughBraking) {
+  const std::string dir = std::string(TRUNKFES_SOURCE_DIR) + "/studies/scenarios/";
+  const SimulationResult r = run(read_scenario_file(dir + "reach.toml"));
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.max_pitch_error, 1.0 * kDeg);
+  EXPECT_NEAR(r.frames[175].time, 3.5, 1e-12);
+  EXPECT_NEAR(r.frames[175].pitch, 20 * kDeg, 1.0 * kDeg);
+  EXPECT_LT(std::abs(r.frames.back().pitch), 0.5 * kDeg);
+  const SimulationResult braking = run(read_scenario_file(dir + "braking.toml"));
+  EXPECT_FALSE(braking.fell);
+  EXPECT_GT(braking.max_pitch_error, 0.5 * kDeg);  // the deceleration moves the trunk
+  EXPECT_LT(braking.max_pitch_error, 5.0 * kDeg);
+  EXPECT_LT(std::abs(braking.frames.back().pitch), 0.5 * kDeg);
+}
+
+// With rigid couplers the forward push pitches the trunk forward first (with tissue-carried
+// levels the pelvis tilts forward and the lumbar spine extends: docs/simulation.md), and the
+// loop holds it; the table's postures are not that system's equilibria, so the trunk settles a
+// little off the desired posture.
+TEST(ClosedLoop, RigidLevelsHoldAPushToo) {
+  const Case8& c = case8();
+  DynamicsSettings rigid;
+  rigid.coupled_levels = CoupledLevels::Rigid;
+  const SimulationResult r = simulate_closed_loop(c.model, c.setup, c.x.table, hold_with_push(50.0), {}, rigid);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(r.frames.back().time, 2.99);
+  double before = 0, during = -1;
+  for (const SimulationFrame& f : r.frames) {
+    if (f.time < 0.5) before = f.pitch;
+    if (f.time > 0.5 && f.time < 0.8) during = std::max(during, f.pitch - before);
+  }
+  EXPECT_GT(during, 0.1 * kDeg);  // forward
+  EXPECT_LT(r.max_pitch_error, 3.0 * kDeg);
 }
 
 // Between waypoints the desired posture is a half-cosine: the mean at mid-time with rate
@@ -130,6 +168,72 @@ TEST(ClosedLoop, RefusesAScenarioWithoutWaypointsOrTime) {
   s.duration = 1.0;
   s.desired.push_back({0.0, 0.1, 0.0});
   EXPECT_EQ(message(s), "scenario 'empty': the desired postures' times must increase");
+}
+
+// The scenarios shipped in studies/scenarios read as written.
+TEST(ScenarioFile, ReadsTheShippedScenarios) {
+  const std::string dir = std::string(TRUNKFES_SOURCE_DIR) + "/studies/scenarios/";
+  const Scenario push = read_scenario_file(dir + "push.toml");
+  EXPECT_EQ(push.name, "push");
+  EXPECT_EQ(push.duration, 3.0);
+  ASSERT_EQ(push.desired.size(), 1u);
+  ASSERT_EQ(push.shoulder_push.size(), 1u);
+  EXPECT_EQ(push.shoulder_push[0].value, Vec3(20, 0, 0));
+  EXPECT_EQ(push.shoulder_push[0].start, 0.5);
+  EXPECT_EQ(push.shoulder_push[0].duration, 0.2);
+  const Scenario braking = read_scenario_file(dir + "braking.toml");
+  ASSERT_EQ(braking.seat_acceleration.size(), 1u);
+  EXPECT_EQ(braking.seat_acceleration[0].value, Vec3(-2, 0, 0));
+  const Scenario reach = read_scenario_file(dir + "reach.toml");
+  ASSERT_EQ(reach.desired.size(), 4u);
+  EXPECT_EQ(reach.desired[2].time, 4.0);
+  EXPECT_NEAR(reach.desired[2].pitch, 20 * kDeg, 1e-15);
+  EXPECT_EQ(reach.desired[2].roll, 0.0);
+}
+
+struct BadScenario {
+  std::string text, message;
+};
+class ScenarioFileErrors : public ::testing::TestWithParam<BadScenario> {};
+
+// Each error names the file, the line and the key, and what was expected.
+TEST_P(ScenarioFileErrors, NameTheLineAndTheKey) {
+  try {
+    read_scenario_string(GetParam().text, "s.toml");
+    FAIL() << "expected an error";
+  } catch (const StudyFileError& e) {
+    EXPECT_EQ(std::string(e.what()), GetParam().message);
+  }
+}
+
+const char* const kWaypoint = "[[desired]]\ntime_s = 0\n";
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ScenarioFileErrors,
+    ::testing::Values(
+        BadScenario{std::string("duration_s = 1\nspeed = 2\n") + kWaypoint, "s.toml:2: speed: unknown key"},
+        BadScenario{kWaypoint, "s.toml:1: duration_s: missing"},
+        BadScenario{"duration_s = 0\n" + std::string(kWaypoint), "s.toml:1: duration_s: expected 0 < seconds <= 3600"},
+        BadScenario{"duration_s = 1\n", "s.toml:1: desired: missing: give at least one [[desired]] waypoint"},
+        BadScenario{"duration_s = 1\n" + std::string(kWaypoint) + kWaypoint,
+                    "s.toml:5: desired 2.time_s: the waypoints' times must increase"},
+        BadScenario{"duration_s = 1\n[[desired]]\ntime_s = 0\npitch_deg = 100\n",
+                    "s.toml:2: desired 1: pitch_deg and roll_deg must lie within +-90"},
+        BadScenario{"duration_s = 1\n[[desired]]\ntime_s = nan\n", "s.toml:3: desired 1.time_s: must be a finite number"},
+        BadScenario{"duration_s = 1\n" + std::string(kWaypoint) + "[[shoulder_push]]\nstart_s = -1\nduration_s = 1\n",
+                    "s.toml:4: shoulder_push 1: start_s and duration_s must be >= 0"},
+        BadScenario{
+            "duration_s = 1\n" + std::string(kWaypoint) + "[[shoulder_push]]\nstart_s = 0\nduration_s = 1\nforward_m_s2 = 1\n",
+            "s.toml:7: shoulder_push 1.forward_m_s2: unknown key"},
+        BadScenario{"duration_s = 1\ndesired = 3\n", "s.toml:2: desired: expected [[desired]] tables"},
+        BadScenario{"duration_s = [1\n", "s.toml:1: not valid TOML: Error while parsing array: encountered end-of-file"}));
+
+TEST(ScenarioFile, AMissingFileIsNamed) {
+  try {
+    read_scenario_file("/nonexistent/scenario.toml");
+    FAIL();
+  } catch (const StudyFileError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/scenario.toml: cannot open the scenario file");
+  }
 }
 
 }  // namespace

@@ -353,7 +353,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "saturation_us = 200\n[[controller.channel]]\nname = \"ES_r\"\n[[controller.channel]]\nname = \"ES_r\"",
                  "controller.channel 2.name: channel 'ES_r' is listed twice"},
         BadStudy{"saturation_us = 200", "saturation_us = 200\n[[controller.channel]]\nname = \"EO+IO_l\"\nthreshold_us = 300",
-                 "controller.channel 1: expected 0 <= threshold_us < saturation_us"}));
+                 "controller.channel 1: expected 0 <= threshold_us < saturation_us"},
+        BadStudy{"pitch_frequency_hz = 2.0", "pitch_frequency_hz = -1",
+                 "simulation.pitch_frequency_hz: expected 0 <= value <= 100"},
+        BadStudy{"controller_rate_hz = 50", "controller_rate_hz = 0",
+                 "simulation.controller_rate_hz: expected 0 < value <= 10000"},
+        BadStudy{"fall_limit_deg = 30", "fall_limit_deg = 30\nintegral_gain = 1", "simulation.integral_gain: unknown key"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();

@@ -12,6 +12,7 @@
 #include <random>
 
 #include <trunkfes/controller/controller.hpp>
+#include <trunkfes/dynamics/closed_loop.hpp>
 #include <trunkfes/dynamics/seated_dynamics.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/ipopt_reference.hpp>
@@ -453,6 +454,17 @@ void print_dynamics_figure(const Model& seated) {
             << std::left << std::setw(40) << "fixed step (RK4, 5 ms; median of 3)" << std::right << std::setw(10) << fixed
             << " s    target <= 0.2 s  " << (fixed <= 0.2 ? "met" : "MISSED") << "\n  " << std::left << std::setw(40)
             << "error controlled (RKMerson 1e-4)" << std::right << std::setw(10) << reference << " s    (the reference)\n";
+  // The closed loop (simulate's work after the table): 10 s held upright against a 20 N push at
+  // the shoulders, the table and the feedback every 20 ms.
+  const ControllerExport x = export_controller(seated, study, 8, 1);
+  Scenario push;
+  push.name = "push";
+  push.duration = 10.0;
+  push.desired = {{0.0, 0.0, 0.0}};
+  push.shoulder_push = {{0.5, 0.2, Vec3(20.0, 0.0, 0.0)}};
+  const double closed = median_of_3_seconds([&] { simulate_closed_loop(seated, setup, x.table, push, {}, {}); });
+  std::cout << "  " << std::left << std::setw(40) << "closed loop (table + PD, 50 Hz)" << std::right << std::setw(10) << closed
+            << " s    target <= 0.2 s  " << (closed <= 0.2 ? "met" : "MISSED") << "\n";
 }
 
 // Our QP against IPOPT on the same QPs, in the same run.

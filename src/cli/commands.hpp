@@ -39,6 +39,7 @@ std::vector<int> parse_cases(const std::string& list, const std::string& flag, c
 std::string read_text_file(const std::string& path);
 void add_track(CLI::App& app);
 void add_export_controller(CLI::App& app);
+void add_simulate(CLI::App& app);
 void add_export_model(CLI::App& app);
 
 // A model file as load_model reads it, or the built-in seated trunk-hip model when `path` is

@@ -56,6 +56,7 @@ static int run(int argc, char** argv) {
   trunkfes::cli::add_track(app);
   trunkfes::cli::add_export_model(app);
   trunkfes::cli::add_export_controller(app);
+  trunkfes::cli::add_simulate(app);
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
     bool known = false;

@@ -10,43 +10,7 @@
 
 namespace trunkfes {
 
-void Scenario::desired_at(double t, double& pitch, double& roll, double& pitch_rate, double& roll_rate) const {
-  pitch_rate = roll_rate = 0.0;
-  if (desired.empty()) {
-    pitch = roll = 0.0;
-    return;
-  }
-  if (t <= desired.front().time) {
-    pitch = desired.front().pitch;
-    roll = desired.front().roll;
-    return;
-  }
-  for (std::size_t k = 1; k < desired.size(); ++k) {
-    const PostureWaypoint& a = desired[k - 1];
-    const PostureWaypoint& b = desired[k];
-    if (t >= b.time) continue;
-    // Half-cosine between the waypoints: s from 0 to 1 with zero rate at both ends.
-    const double span = b.time - a.time;
-    const double phase = std::numbers::pi * (t - a.time) / span;
-    const double s = 0.5 * (1.0 - std::cos(phase)), ds = 0.5 * std::numbers::pi / span * std::sin(phase);
-    pitch = a.pitch + s * (b.pitch - a.pitch);
-    roll = a.roll + s * (b.roll - a.roll);
-    pitch_rate = ds * (b.pitch - a.pitch);
-    roll_rate = ds * (b.roll - a.roll);
-    return;
-  }
-  pitch = desired.back().pitch;
-  roll = desired.back().roll;
-}
-
 namespace {
-
-Vec3 pulses_at(const std::vector<DisturbancePulse>& pulses, double t) {
-  Vec3 v = Vec3::Zero();
-  for (const DisturbancePulse& p : pulses)
-    if (t >= p.start && t < p.start + p.duration) v += p.value;
-  return v;
-}
 
 // The linear maps between the DOF angles x and the study's posture: trunk pitch and roll are
 // linear in the coordinates, and the coordinates in x (linear couplers), so differences are exact.
@@ -84,19 +48,43 @@ PostureMaps posture_maps(const Model& model, const SeatedSetup& setup, const Sea
   return m;
 }
 
-// The channels' excitation change that makes the corrective generalized forces on the DOFs at the
-// desired posture, least squares with the smallest norm: du = T'(TT' + mu I)^-1 force, T the
-// channels' DOF forces per unit excitation.
-Eigen::VectorXd feedback_excitation(const Eigen::MatrixXd& T, const Eigen::VectorXd& force) {
-  const Eigen::MatrixXd TTt = T * T.transpose();
-  const double mu = 1e-9 * std::max(TTt.trace(), 1e-300);
-  return T.transpose() * (TTt + mu * Eigen::MatrixXd::Identity(TTt.rows(), TTt.cols())).ldlt().solve(force);
+// The channels' excitations that add the corrective generalized forces on the DOFs to the table's
+// `feedforward`, within the stimulator's range [0, 1]: the redistributed pseudo-inverse of control
+// allocation (Virnig & Bodden 1994). The minimum-norm least-squares change du = T'(TT' + mu I)^-1 f
+// (T the channels' DOF forces per unit excitation) is taken; the channels it drives past a bound
+// are held there, what they could not make is asked of the others, until none passes a bound.
+// Clipping the first change alone loses most of the correction whenever an antagonist is already
+// off (its share of "less" cannot be had).
+Eigen::VectorXd allocate_feedback(const Eigen::MatrixXd& T, const Eigen::VectorXd& feedforward, const Eigen::VectorXd& force) {
+  Eigen::VectorXd u = feedforward.cwiseMax(0.0).cwiseMin(1.0);
+  std::vector<bool> held(static_cast<std::size_t>(u.size()), false);
+  Eigen::VectorXd wanted = force;
+  for (Eigen::Index round = 0; round < u.size(); ++round) {
+    Eigen::MatrixXd Tf = T;  // the free channels' columns
+    for (Eigen::Index k = 0; k < u.size(); ++k)
+      if (held[static_cast<std::size_t>(k)]) Tf.col(k).setZero();
+    const Eigen::MatrixXd TTt = Tf * Tf.transpose();
+    const double mu = 1e-9 * std::max(TTt.trace(), 1e-300);
+    const Eigen::VectorXd du =
+        Tf.transpose() * (TTt + mu * Eigen::MatrixXd::Identity(TTt.rows(), TTt.cols())).ldlt().solve(wanted);
+    Eigen::VectorXd next = u + du;
+    bool passed = false;
+    for (Eigen::Index k = 0; k < u.size(); ++k)
+      if (!held[static_cast<std::size_t>(k)] && (next[k] < 0.0 || next[k] > 1.0)) {
+        passed = true;
+        held[static_cast<std::size_t>(k)] = true;
+      }
+    if (!passed) return next;
+    // Hold the channels that passed a bound at it; ask the rest for what they leave.
+    const Eigen::VectorXd before = u;
+    for (Eigen::Index k = 0; k < u.size(); ++k)
+      if (held[static_cast<std::size_t>(k)]) u[k] = std::clamp(next[k], 0.0, 1.0);
+    wanted -= T * (u - before);
+  }
+  return u;
 }
 
 }  // namespace
-
-Vec3 Scenario::seat_acceleration_at(double t) const { return pulses_at(seat_acceleration, t); }
-Vec3 Scenario::shoulder_push_at(double t) const { return pulses_at(shoulder_push, t); }
 
 namespace {
 
@@ -121,6 +109,12 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   SeatedDynamics dyn(model, setup, table.c, dynamics);
   const RuntimeTable runtime(table);
   const PostureMaps maps = posture_maps(model, setup, dyn);
+  // The scenario's (forward, up, right) in the model's ground: up against the seat's gravity,
+  // right the ground's z (the pitch axis the seated tilt turns about), forward = up x right.
+  const Vec3 up = -setup.gravity_nominal.normalized();
+  const Vec3 right = (Vec3::UnitZ() - Vec3::UnitZ().dot(up) * up).normalized();
+  Mat3 world;
+  world << up.cross(right), up, right;
   const auto channels = static_cast<Eigen::Index>(table.channels());
   Eigen::VectorXd feedforward(channels);
   const auto table_at = [&](double pitch, double roll, bool& outside) {
@@ -134,14 +128,19 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   bool outside = false;
   dyn.start_at_posture(pitch_d, roll_d, table_at(pitch_d, roll_d, outside));
 
-  // Per DOF: the pitch gains where pitch moves it, the roll gains where roll does, else none.
-  Eigen::VectorXd gain_p = Eigen::VectorXd::Zero(maps.direction.rows()), gain_d = gain_p;
-  for (Eigen::Index j = 0; j < gain_p.size(); ++j) {
+  // Per DOF: the pitch loop's where pitch moves it, the roll loop's where roll does, else none.
+  Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(maps.direction.rows()), damping = stiffness;
+  const FeedbackGains& g = settings.gains;
+  for (Eigen::Index j = 0; j < stiffness.size(); ++j) {
     const bool by_pitch = maps.direction(j, 0) != 0.0, by_roll = maps.direction(j, 1) != 0.0;
-    gain_p[j] = by_pitch ? settings.gains.pitch_p : by_roll ? settings.gains.roll_p : 0.0;
-    gain_d[j] = by_pitch ? settings.gains.pitch_d : by_roll ? settings.gains.roll_d : 0.0;
+    const double wn = 2 * std::numbers::pi * (by_pitch ? g.pitch_frequency_hz : by_roll ? g.roll_frequency_hz : 0.0);
+    const double zeta = by_pitch ? g.pitch_damping_ratio : by_roll ? g.roll_damping_ratio : 0.0;
+    stiffness[j] = wn * wn;      // 1/s^2
+    damping[j] = 2 * zeta * wn;  // 1/s
   }
 
+  Eigen::MatrixXd channel_forces;
+  Eigen::VectorXd channel_forces_at;
   SimulationResult result;
   double sum_pitch = 0, sum_roll = 0;
   const auto periods = static_cast<long>(std::ceil(scenario.duration / settings.controller_period - 1e-9));
@@ -166,14 +165,20 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
     f.outside_region = outside;
     if (settings.feedback) {
       // Each DOF's error from the desired posture's DOF angles (the study's posture mapping: its
-      // pelvic-lumbar split, no twist), with the pitch gains on the DOFs pitch moves and the roll
-      // gains on those roll moves.
+      // pelvic-lumbar split, no twist) asks for an acceleration back, w^2 e + 2 zeta w e', made a
+      // force by the DOFs' mass matrix (closed_loop.hpp).
       std::vector<double> q;
       apply_posture(model, setup.configuration, pitch_d, roll_d, q);
       const Eigen::VectorXd x_d = dyn.dof_angles_of(q);
       const Eigen::VectorXd v_d = maps.direction * Eigen::Vector2d(pitch_rate_d, roll_rate_d);
-      const Eigen::VectorXd force = gain_p.cwiseProduct(x_d - x) + gain_d.cwiseProduct(v_d - v);
-      u += feedback_excitation(dyn.channel_dof_forces(x_d), force);
+      const Eigen::VectorXd acceleration = stiffness.cwiseProduct(x_d - x) + damping.cwiseProduct(v_d - v);
+      const Eigen::VectorXd force = dyn.dof_mass_matrix() * acceleration;
+      // The channels' forces at the desired posture: the same until it moves.
+      if (channel_forces_at.size() != x_d.size() || x_d != channel_forces_at) {
+        channel_forces = dyn.channel_dof_forces(x_d);
+        channel_forces_at = x_d;
+      }
+      u = allocate_feedback(channel_forces, u, force);
     }
     f.excitation = u.cwiseMax(0.0).cwiseMin(1.0);  // the stimulator saturates
     const double e_pitch = std::abs(pitch_d - measured[0]), e_roll = std::abs(roll_d - measured[1]);
@@ -190,8 +195,8 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
     if (n == periods) break;
     DynamicsInput input;
     input.excitation = f.excitation;
-    input.seat_acceleration = f.seat_acceleration;
-    input.shoulder_force = f.shoulder_push;
+    input.seat_acceleration = world * f.seat_acceleration;
+    input.shoulder_force = world * f.shoulder_push;
     dyn.advance(std::min(scenario.duration, t + settings.controller_period) - t, input);
   }
   const auto frames = static_cast<double>(result.frames.size());

@@ -473,8 +473,10 @@ double SeatedDynamics::kinetic_energy() const { return impl_->tree->kinetic_ener
 double SeatedDynamics::potential_energy() const { return impl_->potential(coordinates()); }
 
 Eigen::MatrixXd SeatedDynamics::dof_mass_matrix() const {
-  const Eigen::MatrixXd C = impl_->coupling(coordinates());
-  return C.transpose() * impl_->tree->mass_matrix() * C;
+  const Impl& d = *impl_;
+  // M C by as many of Simbody's O(n) products as there are DOFs, not the full M.
+  const Eigen::MatrixXd C = d.settings.integrator == Integrator::FixedStep ? d.C : d.coupling(coordinates());
+  return C.transpose() * d.tree->mass_times(C);
 }
 
 Eigen::VectorXd SeatedDynamics::dof_force_at(const Eigen::VectorXd& dof_angle) const {

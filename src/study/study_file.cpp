@@ -10,113 +10,12 @@
 #include <sstream>
 
 #include <trunkfes/model/error.hpp>
+#include "toml_reader.hpp"
 
 namespace trunkfes {
 namespace {
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const toml::node* n, const std::string& key, const std::string& msg) const {
-    std::string where = file_;
-    if (n && n->source().begin.line > 0) where += ":" + std::to_string(n->source().begin.line);
-    throw StudyFileError(where + ": " + key + ": " + msg);
-  }
-  void known_keys(const toml::table& t, const std::string& section, std::initializer_list<const char*> keys) const {
-    for (const auto& [k, v] : t) {
-      bool ok = false;
-      for (const char* key : keys) ok |= k.str() == key;
-      if (!ok) fail(&v, section.empty() ? std::string(k.str()) : section + "." + std::string(k.str()), "unknown key");
-    }
-  }
-  const toml::table& table(const toml::table& t, const char* key, const std::string& where) const {
-    const toml::node* n = t.get(key);
-    if (!n) fail(&t, where + key, "missing section");
-    if (!n->is_table()) fail(n, where + key, "expected a table");
-    return *n->as_table();
-  }
-  double number(const toml::table& t, const char* key, const std::string& where, std::optional<double> fallback = {}) const {
-    const toml::node* n = t.get(key);
-    if (!n) {
-      if (fallback) return *fallback;
-      fail(&t, where + key, "missing");
-    }
-    const std::optional<double> v = n->value<double>();
-    if (!v) fail(n, where + key, "expected a number");
-    if (!std::isfinite(*v)) fail(n, where + key, "must be a finite number");
-    return *v;
-  }
-  std::string string(const toml::table& t, const char* key, const std::string& where,
-                     std::optional<std::string> fallback = {}) const {
-    const toml::node* n = t.get(key);
-    if (!n) {
-      if (fallback) return *fallback;
-      fail(&t, where + key, "missing");
-    }
-    const auto v = n->value<std::string>();
-    if (!v) fail(n, where + key, "expected a string");
-    return *v;
-  }
-  std::vector<std::string> strings(const toml::node* n, const std::string& key) const {
-    if (!n) fail(nullptr, key, "missing");
-    const toml::array* a = n->as_array();
-    if (!a) fail(n, key, "expected an array of strings");
-    std::vector<std::string> out;
-    for (const auto& e : *a) {
-      const auto v = e.value<std::string>();
-      if (!v) fail(&e, key, "expected strings");
-      out.push_back(*v);
-    }
-    return out;
-  }
-  // { coordinate = weight, ... }
-  CoordinateWeights weights(const toml::node* n, const std::string& key, bool allow_missing = true) const {
-    CoordinateWeights out;
-    if (!n) {
-      if (allow_missing) return out;
-      fail(nullptr, key, "missing");
-    }
-    const toml::table* t = n->as_table();
-    if (!t) fail(n, key, "expected { coordinate = number, ... }");
-    for (const auto& [k, v] : *t) {
-      const std::optional<double> w = v.value<double>();
-      if (!w || !std::isfinite(*w)) fail(&v, key + "." + std::string(k.str()), "expected a finite number");
-      out.push_back({std::string(k.str()), *w});
-    }
-    return out;
-  }
-  SeatedConfigurationSettings::Angle angle(const toml::table& t, const char* key, bool required) const {
-    const std::string k = std::string("seated.") + key;
-    SeatedConfigurationSettings::Angle a;
-    const toml::node* n = t.get(key);
-    if (!n) {
-      if (required) fail(&t, k, "missing: give { sum = { coordinate = weight, ... } }");
-      return a;
-    }
-    if (!n->is_table()) fail(n, k, "expected { sum = { ... }, move = { ... } }");
-    known_keys(*n->as_table(), k, {"sum", "move"});
-    a.sum = weights(n->as_table()->get("sum"), k + ".sum", false);
-    if (a.sum.empty()) fail(n, k + ".sum", "empty");
-    a.move = weights(n->as_table()->get("move"), k + ".move");
-    return a;
-  }
-  GridAxis axis(const toml::table& grid, const char* key) const {
-    const std::string k = std::string("grid.") + key;
-    const toml::node* n = grid.get(key);
-    if (!n || !n->is_table()) fail(n ? n : &grid, k, "expected { from = ..., to = ..., step = ... } in degrees");
-    const toml::table& t = *n->as_table();
-    known_keys(t, k, {"from", "to", "step"});
-    GridAxis a{number(t, "from", k + "."), number(t, "to", k + "."), number(t, "step", k + ".")};
-    if (!(a.step_deg > 0)) fail(n, k + ".step", "must be positive");
-    if (a.to_deg < a.from_deg) fail(n, k, "'to' is smaller than 'from': the grid would be empty");
-    if ((a.to_deg - a.from_deg) / a.step_deg > 100000) fail(n, k, "more than 100000 values");
-    return a;
-  }
-
- private:
-  std::string file_;
-};
+using study_toml::Reader;
 
 // A recruitment criterion's name at `n` (key: what the message calls it).
 RecruitmentCriterion criterion_named(const Reader& R, const toml::node* n, const std::string& key) {
@@ -569,6 +468,44 @@ void read_controller(const Reader& R, const toml::table& doc, StudyDefinition& s
   }
 }
 
+// [simulation]: the closed loop's controller and the dynamics' settings.
+void read_simulation(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* node = doc.get("simulation");
+  if (!node) return;
+  if (!node->is_table()) R.fail(node, "simulation", "expected a table");
+  const toml::table& t = *node->as_table();
+  R.known_keys(t, "simulation",
+               {"controller_rate_hz", "pitch_frequency_hz", "pitch_damping_ratio", "roll_frequency_hz", "roll_damping_ratio",
+                "fall_limit_deg", "dof_damping", "activation_time_ms", "deactivation_time_ms", "coupled_levels"});
+  SimulationDefinition& d = s.simulation;
+  ClosedLoopSettings& c = d.closed_loop;
+  const auto positive = [&](const char* key, double fallback, double most) {
+    const double v = R.number(t, key, "simulation.", fallback);
+    if (!(v > 0 && v <= most))
+      R.fail(t.get(key), std::string("simulation.") + key, "expected 0 < value <= " + std::to_string(static_cast<long>(most)));
+    return v;
+  };
+  const auto non_negative = [&](const char* key, double fallback, double most) {
+    const double v = R.number(t, key, "simulation.", fallback);
+    if (!(v >= 0 && v <= most))
+      R.fail(t.get(key), std::string("simulation.") + key, "expected 0 <= value <= " + std::to_string(static_cast<long>(most)));
+    return v;
+  };
+  c.controller_period = 1.0 / positive("controller_rate_hz", 1.0 / c.controller_period, 10000);
+  c.gains.pitch_frequency_hz = non_negative("pitch_frequency_hz", c.gains.pitch_frequency_hz, 100);
+  c.gains.pitch_damping_ratio = non_negative("pitch_damping_ratio", c.gains.pitch_damping_ratio, 100);
+  c.gains.roll_frequency_hz = non_negative("roll_frequency_hz", c.gains.roll_frequency_hz, 100);
+  c.gains.roll_damping_ratio = non_negative("roll_damping_ratio", c.gains.roll_damping_ratio, 100);
+  c.fall_limit = positive("fall_limit_deg", c.fall_limit * kDegPerRad, 180) * kDeg;
+  d.dof_damping = non_negative("dof_damping", d.dof_damping, 1000000);
+  d.activation_time = positive("activation_time_ms", d.activation_time * 1000, 10000) / 1000;
+  d.deactivation_time = positive("deactivation_time_ms", d.deactivation_time * 1000, 10000) / 1000;
+  const std::string levels = R.string(t, "coupled_levels", "simulation.", std::string("tissue"));
+  if (levels != "tissue" && levels != "rigid")
+    R.fail(t.get("coupled_levels"), "simulation.coupled_levels", "expected tissue or rigid");
+  d.rigid_coupled_levels = levels == "rigid";
+}
+
 }  // namespace
 
 const RecruitmentCurve& ControllerDefinition::curve_of(const std::string& channel) const {
@@ -609,8 +546,9 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
     throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
                          ": not valid TOML: " + std::string(e.description()));
   }
-  R.known_keys(doc, "",
-               {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller"});
+  R.known_keys(
+      doc, "",
+      {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller", "simulation"});
   read_study_section(R, doc, path, s);
   read_subject(R, doc, s);
   read_seated(R, doc, s);
@@ -620,6 +558,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_select(R, doc, s);
   read_robustness(R, doc, s);
   read_controller(R, doc, s);
+  read_simulation(R, doc, s);
   // The robust score needs samples, and the samples [robustness].
   const SelectDefinition& sel = s.select;
   bool robust_objective =

@@ -1,0 +1,139 @@
+// Scenario files (scenario.hpp): a desired-posture trajectory and disturbances, read and checked.
+#include <trunkfes/study/scenario.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <trunkfes/model/units.hpp>
+#include "toml_reader.hpp"
+
+namespace trunkfes {
+
+void Scenario::desired_at(double t, double& pitch, double& roll, double& pitch_rate, double& roll_rate) const {
+  pitch_rate = roll_rate = 0.0;
+  if (desired.empty()) {
+    pitch = roll = 0.0;
+    return;
+  }
+  if (t <= desired.front().time) {
+    pitch = desired.front().pitch;
+    roll = desired.front().roll;
+    return;
+  }
+  for (std::size_t k = 1; k < desired.size(); ++k) {
+    const PostureWaypoint& a = desired[k - 1];
+    const PostureWaypoint& b = desired[k];
+    if (t >= b.time) continue;
+    // Half-cosine between the waypoints: s from 0 to 1 with zero rate at both ends.
+    const double span = b.time - a.time;
+    const double phase = std::numbers::pi * (t - a.time) / span;
+    const double s = 0.5 * (1.0 - std::cos(phase)), ds = 0.5 * std::numbers::pi / span * std::sin(phase);
+    pitch = a.pitch + s * (b.pitch - a.pitch);
+    roll = a.roll + s * (b.roll - a.roll);
+    pitch_rate = ds * (b.pitch - a.pitch);
+    roll_rate = ds * (b.roll - a.roll);
+    return;
+  }
+  pitch = desired.back().pitch;
+  roll = desired.back().roll;
+}
+
+namespace {
+
+Vec3 pulses_at(const std::vector<DisturbancePulse>& pulses, double t) {
+  Vec3 v = Vec3::Zero();
+  for (const DisturbancePulse& p : pulses)
+    if (t >= p.start && t < p.start + p.duration) v += p.value;
+  return v;
+}
+
+}  // namespace
+
+Vec3 Scenario::seat_acceleration_at(double t) const { return pulses_at(seat_acceleration, t); }
+Vec3 Scenario::shoulder_push_at(double t) const { return pulses_at(shoulder_push, t); }
+
+namespace {
+
+using study_toml::Reader;
+
+// The tables of `key` ([[key]]), each checked for its keys.
+const toml::array* tables(const Reader& R, const toml::table& doc, const char* key) {
+  const toml::node* n = doc.get(key);
+  if (!n) return nullptr;
+  if (!n->is_array_of_tables()) R.fail(n, key, std::string("expected [[") + key + "]] tables");
+  return n->as_array();
+}
+
+std::vector<DisturbancePulse> read_pulses(const Reader& R, const toml::table& doc, const char* key, const char* unit) {
+  std::vector<DisturbancePulse> out;
+  const toml::array* a = tables(R, doc, key);
+  if (!a) return out;
+  const std::string u(unit);
+  const std::string forward = "forward_" + u, up = "up_" + u, right = "right_" + u;
+  std::size_t i = 0;
+  for (const auto& e : *a) {
+    const toml::table& t = *e.as_table();
+    const std::string where = std::string(key) + " " + std::to_string(++i);
+    R.known_keys(t, where, {"start_s", "duration_s", forward.c_str(), up.c_str(), right.c_str()});
+    DisturbancePulse p;
+    p.start = R.number(t, "start_s", where + ".");
+    p.duration = R.number(t, "duration_s", where + ".");
+    if (p.start < 0 || p.duration < 0) R.fail(&t, where, "start_s and duration_s must be >= 0");
+    p.value = Vec3(R.number(t, forward.c_str(), where + ".", 0.0), R.number(t, up.c_str(), where + ".", 0.0),
+                   R.number(t, right.c_str(), where + ".", 0.0));
+    if (p.value.cwiseAbs().maxCoeff() > 1e5) R.fail(&t, where, "a component beyond 100000 " + u);
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+Scenario read_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyFileError(path + ": cannot open the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return read_scenario_string(ss.str(), path);
+}
+
+Scenario read_scenario_string(const std::string& text, const std::string& path) {
+  const Reader R(path);
+  toml::table doc;
+  try {
+    doc = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
+                         ": not valid TOML: " + std::string(e.description()));
+  }
+  R.known_keys(doc, "", {"name", "duration_s", "desired", "seat_acceleration", "shoulder_push"});
+  Scenario s;
+  s.name = R.string(doc, "name", "", std::string("scenario"));
+  s.duration = R.number(doc, "duration_s", "");
+  if (!(s.duration > 0 && s.duration <= 3600)) R.fail(doc.get("duration_s"), "duration_s", "expected 0 < seconds <= 3600");
+  const toml::array* desired = tables(R, doc, "desired");
+  if (!desired || desired->empty()) R.fail(&doc, "desired", "missing: give at least one [[desired]] waypoint");
+  std::size_t i = 0;
+  for (const auto& e : *desired) {
+    const toml::table& t = *e.as_table();
+    const std::string where = "desired " + std::to_string(++i);
+    R.known_keys(t, where, {"time_s", "pitch_deg", "roll_deg"});
+    PostureWaypoint w;
+    w.time = R.number(t, "time_s", where + ".");
+    const double pitch = R.number(t, "pitch_deg", where + ".", 0.0), roll = R.number(t, "roll_deg", where + ".", 0.0);
+    if (std::abs(pitch) > 90 || std::abs(roll) > 90) R.fail(&t, where, "pitch_deg and roll_deg must lie within +-90");
+    if (w.time < 0) R.fail(t.get("time_s"), where + ".time_s", "must be >= 0");
+    if (!s.desired.empty() && !(w.time > s.desired.back().time))
+      R.fail(t.get("time_s"), where + ".time_s", "the waypoints' times must increase");
+    w.pitch = pitch * kDeg;
+    w.roll = roll * kDeg;
+    s.desired.push_back(w);
+  }
+  s.seat_acceleration = read_pulses(R, doc, "seat_acceleration", "m_s2");
+  s.shoulder_push = read_pulses(R, doc, "shoulder_push", "n");
+  return s;
+}
+
+}  // namespace trunkfes
