@@ -88,6 +88,53 @@ Eigen::VectorXd allocate_feedback(const Eigen::MatrixXd& T, const Eigen::VectorX
 
 namespace {
 
+// Per DOF, the loop's stiffness w^2 (1/s^2) and damping 2 zeta w (1/s): the pitch loop's where
+// trunk pitch moves the DOF, the roll loop's where roll does, none elsewhere (twist).
+struct LoopGains {
+  Eigen::VectorXd stiffness, damping;
+};
+
+LoopGains loop_gains(const PostureMaps& maps, const FeedbackGains& g) {
+  LoopGains out{Eigen::VectorXd::Zero(maps.direction.rows()), Eigen::VectorXd::Zero(maps.direction.rows())};
+  for (Eigen::Index j = 0; j < out.stiffness.size(); ++j) {
+    const bool by_pitch = maps.direction(j, 0) != 0.0, by_roll = maps.direction(j, 1) != 0.0;
+    const double wn = 2 * std::numbers::pi * (by_pitch ? g.pitch_frequency_hz : by_roll ? g.roll_frequency_hz : 0.0);
+    const double zeta = by_pitch ? g.pitch_damping_ratio : by_roll ? g.roll_damping_ratio : 0.0;
+    out.stiffness[j] = wn * wn;
+    out.damping[j] = 2 * zeta * wn;
+  }
+  return out;
+}
+
+// The state at a period's start as the record keeps it: measured and desired posture, every
+// coordinate, activations, forces, the disturbances acting.
+SimulationFrame observe(const SeatedDynamics& dyn, const PostureMaps& maps, const Scenario& scenario, double t,
+                        const Eigen::VectorXd& x) {
+  SimulationFrame f;
+  f.time = t;
+  const Eigen::Vector2d measured = maps.measure * x + Eigen::Vector2d(maps.pitch0, maps.roll0);
+  f.pitch = measured[0];
+  f.roll = measured[1];
+  double pitch_rate = 0, roll_rate = 0;
+  scenario.desired_at(t, f.desired_pitch, f.desired_roll, pitch_rate, roll_rate);
+  f.coordinates = dyn.coordinates();
+  f.activation = dyn.activation();
+  f.muscle_force = dyn.muscle_force();
+  f.seat_acceleration = scenario.seat_acceleration_at(t);
+  f.shoulder_push = scenario.shoulder_push_at(t);
+  return f;
+}
+
+// The scenario's (forward, up, right) as columns in the model's ground: up against the seat's
+// gravity, right the ground's z (the pitch axis the seated tilt turns about), forward = up x right.
+Mat3 world_frame(const SeatedSetup& setup) {
+  const Vec3 up = -setup.gravity_nominal.normalized();
+  const Vec3 right = (Vec3::UnitZ() - Vec3::UnitZ().dot(up) * up).normalized();
+  Mat3 world;
+  world << up.cross(right), up, right;
+  return world;
+}
+
 void check_inputs(const ControllerTable& table, const Scenario& scenario, const ClosedLoopSettings& settings) {
   const std::string where = "scenario '" + scenario.name + "': ";
   if (scenario.desired.empty()) throw InputError(where + "no desired posture (at least one waypoint)");
@@ -109,12 +156,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   SeatedDynamics dyn(model, setup, table.c, dynamics);
   const RuntimeTable runtime(table);
   const PostureMaps maps = posture_maps(model, setup, dyn);
-  // The scenario's (forward, up, right) in the model's ground: up against the seat's gravity,
-  // right the ground's z (the pitch axis the seated tilt turns about), forward = up x right.
-  const Vec3 up = -setup.gravity_nominal.normalized();
-  const Vec3 right = (Vec3::UnitZ() - Vec3::UnitZ().dot(up) * up).normalized();
-  Mat3 world;
-  world << up.cross(right), up, right;
+  const Mat3 world = world_frame(setup);
   const auto channels = static_cast<Eigen::Index>(table.channels());
   Eigen::VectorXd feedforward(channels);
   const auto table_at = [&](double pitch, double roll, bool& outside) {
@@ -128,17 +170,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   bool outside = false;
   dyn.start_at_posture(pitch_d, roll_d, table_at(pitch_d, roll_d, outside));
 
-  // Per DOF: the pitch loop's where pitch moves it, the roll loop's where roll does, else none.
-  Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(maps.direction.rows()), damping = stiffness;
-  const FeedbackGains& g = settings.gains;
-  for (Eigen::Index j = 0; j < stiffness.size(); ++j) {
-    const bool by_pitch = maps.direction(j, 0) != 0.0, by_roll = maps.direction(j, 1) != 0.0;
-    const double wn = 2 * std::numbers::pi * (by_pitch ? g.pitch_frequency_hz : by_roll ? g.roll_frequency_hz : 0.0);
-    const double zeta = by_pitch ? g.pitch_damping_ratio : by_roll ? g.roll_damping_ratio : 0.0;
-    stiffness[j] = wn * wn;      // 1/s^2
-    damping[j] = 2 * zeta * wn;  // 1/s
-  }
-
+  const LoopGains gains = loop_gains(maps, settings.gains);
   Eigen::MatrixXd channel_forces;
   Eigen::VectorXd channel_forces_at;
   SimulationResult result;
@@ -148,18 +180,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
     const double t = std::min(scenario.duration, static_cast<double>(n) * settings.controller_period);
     scenario.desired_at(t, pitch_d, roll_d, pitch_rate_d, roll_rate_d);
     const Eigen::VectorXd x = dyn.dof_angle(), v = dyn.dof_velocity();
-    const Eigen::Vector2d measured = maps.measure * x + Eigen::Vector2d(maps.pitch0, maps.roll0);
-    SimulationFrame f;
-    f.time = t;
-    f.pitch = measured[0];
-    f.roll = measured[1];
-    f.desired_pitch = pitch_d;
-    f.desired_roll = roll_d;
-    f.coordinates = dyn.coordinates();
-    f.activation = dyn.activation();
-    f.muscle_force = dyn.muscle_force();
-    f.seat_acceleration = scenario.seat_acceleration_at(t);
-    f.shoulder_push = scenario.shoulder_push_at(t);
+    SimulationFrame f = observe(dyn, maps, scenario, t, x);
     // The command: the table at the desired posture, plus the feedback's correction.
     Eigen::VectorXd u = table_at(pitch_d, roll_d, outside);
     f.outside_region = outside;
@@ -171,7 +192,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
       apply_posture(model, setup.configuration, pitch_d, roll_d, q);
       const Eigen::VectorXd x_d = dyn.dof_angles_of(q);
       const Eigen::VectorXd v_d = maps.direction * Eigen::Vector2d(pitch_rate_d, roll_rate_d);
-      const Eigen::VectorXd acceleration = stiffness.cwiseProduct(x_d - x) + damping.cwiseProduct(v_d - v);
+      const Eigen::VectorXd acceleration = gains.stiffness.cwiseProduct(x_d - x) + gains.damping.cwiseProduct(v_d - v);
       const Eigen::VectorXd force = dyn.dof_mass_matrix() * acceleration;
       // The channels' forces at the desired posture: the same until it moves.
       if (channel_forces_at.size() != x_d.size() || x_d != channel_forces_at) {
@@ -181,7 +202,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
       u = allocate_feedback(channel_forces, u, force);
     }
     f.excitation = u.cwiseMax(0.0).cwiseMin(1.0);  // the stimulator saturates
-    const double e_pitch = std::abs(pitch_d - measured[0]), e_roll = std::abs(roll_d - measured[1]);
+    const double e_pitch = std::abs(pitch_d - f.pitch), e_roll = std::abs(roll_d - f.roll);
     result.max_pitch_error = std::max(result.max_pitch_error, e_pitch);
     result.max_roll_error = std::max(result.max_roll_error, e_roll);
     sum_pitch += e_pitch * e_pitch;

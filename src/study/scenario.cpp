@@ -2,9 +2,7 @@
 #include <trunkfes/study/scenario.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <sstream>
 
 #include <trunkfes/model/units.hpp>
 #include "toml_reader.hpp"
@@ -92,22 +90,12 @@ std::vector<DisturbancePulse> read_pulses(const Reader& R, const toml::table& do
 }  // namespace
 
 Scenario read_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw StudyFileError(path + ": cannot open the scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_scenario_string(ss.str(), path);
+  return read_scenario_string(study_toml::read_toml_file(path, "scenario file"), path);
 }
 
 Scenario read_scenario_string(const std::string& text, const std::string& path) {
   const Reader R(path);
-  toml::table doc;
-  try {
-    doc = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
-                         ": not valid TOML: " + std::string(e.description()));
-  }
+  const toml::table doc = study_toml::parse_toml(text, path);
   R.known_keys(doc, "", {"name", "duration_s", "desired", "seat_acceleration", "shoulder_push"});
   Scenario s;
   s.name = R.string(doc, "name", "", std::string("scenario"));

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include <trunkfes/model/error.hpp>
 #include "toml_reader.hpp"
@@ -528,24 +526,14 @@ std::vector<double> GridAxis::values_deg() const {
 }
 
 StudyDefinition read_study_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw StudyFileError(path + ": cannot open the study file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_study_string(ss.str(), path);
+  return read_study_string(study_toml::read_toml_file(path, "study file"), path);
 }
 
 StudyDefinition read_study_string(const std::string& text, const std::string& path) {
   StudyDefinition s;
   s.file = path;
   const Reader R(path);
-  toml::table doc;
-  try {
-    doc = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
-                         ": not valid TOML: " + std::string(e.description()));
-  }
+  const toml::table doc = study_toml::parse_toml(text, path);
   R.known_keys(
       doc, "",
       {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller", "simulation"});

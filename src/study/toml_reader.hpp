@@ -4,7 +4,9 @@
 #pragma once
 #include <toml++/toml.h>
 #include <cmath>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -116,5 +118,24 @@ class Reader {
  private:
   std::string file_;
 };
+
+// A user's TOML file's bytes; StudyFileError "PATH: cannot open the WHAT" when unreadable.
+inline std::string read_toml_file(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyFileError(path + ": cannot open the " + what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The document, or StudyFileError "PATH:LINE: not valid TOML: ...".
+inline toml::table parse_toml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw StudyFileError(path + ":" + std::to_string(e.source().begin.line) +
+                         ": not valid TOML: " + std::string(e.description()));
+  }
+}
 
 }  // namespace trunkfes::study_toml
