@@ -150,6 +150,8 @@ add_library(trunkfes_seated STATIC
   src/study/seated_statics.cpp
   src/study/study_file.cpp
   src/study/resolve.cpp
+  src/study/strength_profile.cpp
+  src/study/calibration.cpp
   src/study/study.cpp
   src/study/mirror.cpp
   src/study/select.cpp
@@ -181,7 +183,9 @@ add_library(trunkfes_report STATIC
   src/report/criteria_outputs.cpp
   src/report/hand_force_outputs.cpp
   src/report/robustness_outputs.cpp
+  src/report/calibration_outputs.cpp
   src/verification/verification.cpp
+  src/verification/headline.cpp
 )
 target_link_libraries(trunkfes_report PUBLIC trunkfes_seated trunkfes_io PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
 target_compile_definitions(trunkfes_report PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
@@ -208,6 +212,7 @@ add_executable(trunkfes
   src/cli/study.cpp
   src/cli/select.cpp
   src/cli/robustness.cpp
+  src/cli/calibrate.cpp
   src/cli/processes.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
@@ -287,6 +292,7 @@ if(TRUNKFES_TESTS)
     tests/test_recruitment.cpp
     tests/test_lp.cpp
     tests/test_study.cpp
+    tests/test_calibration.cpp
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
     tests/test_errors.cpp

@@ -65,9 +65,11 @@ PyStudy builtin_study() {
 }
 
 // The study's model: the one given, else the built-in one for the built-in study, else its file.
+// The study's strength profile applies to either ([subject] strength).
 PyModel model_of(const PyStudy& s, const std::optional<PyModel>& given) {
-  if (given) return *given;
-  return s.builtin ? builtin_model() : load_model(s.study->model_path);
+  Model m = given ? *given->model : *(s.builtin ? builtin_model() : load_model(s.study->model_path)).model;
+  apply_strength_profile(m, *s.study);
+  return {std::make_shared<const Model>(std::move(m))};
 }
 
 std::vector<std::string> names_of(const auto& items) {

@@ -570,7 +570,8 @@ TEST(Cli, StudyComparesRecruitmentCriteria) {
 // table says "-" and why, not "nan".
 TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
   const auto dir = fresh_dir("study14");
-  const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 14 -o " + dir.string());
+  // Case 6 (LD in place of ES) cannot hold the upright posture in the reference study.
+  const CliResult r = run("study " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --cases 6 -o " + dir.string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(-: the case does not hold the nominal posture"), std::string::npos) << r.out;
@@ -649,11 +650,53 @@ TEST(Cli, ExportModelWritesTheStudyPosture) {
   const std::vector<double> d = m.default_coordinates();
   for (std::size_t k = 0; k < q.size(); ++k) EXPECT_NEAR(d[k], q[k], 1e-15) << m.coordinates[k].name;
   EXPECT_NEAR(m.coordinates[m.find_coordinate("pelvic_pitch")].default_value, 30.0 / 3.22 * M_PI / 180, 1e-15);
-  // Gravity is the seat's: turned by the study's seated pelvic tilt (18.3 deg).
+  // Gravity is the seat's: turned by the study's seated pelvic tilt.
   const Model built_in = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
   EXPECT_NEAR((m.gravity - make_study_setup(built_in, study).gravity_nominal).norm(), 0.0, 1e-14);
-  EXPECT_NEAR(std::acos(m.gravity.normalized().dot(built_in.gravity.normalized())) * 180 / M_PI, 18.3, 1e-9);
+  const double tilt_deg = study.seated.configuration.pelvic_tilt * 180 / M_PI;
+  EXPECT_GT(tilt_deg, 0.5);  // a tilt there is, so the turn is seen
+  EXPECT_NEAR(std::acos(m.gravity.normalized().dot(built_in.gravity.normalized())) * 180 / M_PI, tilt_deg, 1e-9);
   std::filesystem::remove_all(dir);
+}
+
+// calibrate: the scan, the chosen value and its findings printed; scan.csv, calibration.json and the
+// figure written; the same bytes whatever the thread count; a study without [calibration] refused.
+TEST(Cli, CalibrateScansThePelvicTiltAgainstTheHeadlineResults) {
+  const auto dir = fresh_dir("calibrate"), dir1 = fresh_dir("calibrate1");
+  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"step = 1 }", "step = 5 }"},
+        {"step = 1 }", "step = 5 }"},
+        {"from = -10\nto = 30\nstep = 0.5", "from = 0\nto = 10\nstep = 2"},
+        {"\"../models/seated_trunk_hip.osim\"", "\"" + std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim\""}}) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  }
+  const auto study = std::filesystem::temp_directory_path() / ("trunkfes_calibrate_" + std::to_string(::getpid()) + ".toml");
+  { std::ofstream(study) << text; }
+  const CliResult r = run("calibrate " + study.string() + " --threads 2 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* s : {"6 values x 2 cases", "sensitivity at the chosen values",
+                        "chosen: seated_pelvic_tilt_deg = ", "case 8 load_at_nominal_n", "hand load at the nominal posture"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  for (const char* f : {"scan.csv", "calibration.json", "study.toml", "calibration_scan.png", "calibration_scan.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  const auto j = nlohmann::json::parse(slurp(dir / "calibration.json"));
+  EXPECT_EQ(j["targets"].size(), 7u);
+  EXPECT_EQ(j["unknowns"][0]["setting"], "seated_pelvic_tilt_deg");
+  EXPECT_EQ(j["sensitivity"].size(), 4u);
+  ASSERT_EQ(run("calibrate " + study.string() + " --threads 1 --no-figures -o " + dir1.string()).status, 0);
+  EXPECT_EQ(slurp(dir / "scan.csv"), slurp(dir1 / "scan.csv"));
+  EXPECT_EQ(slurp(dir / "calibration.json"), slurp(dir1 / "calibration.json"));
+  const CliResult none =
+      run("calibrate " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/literature_strength.toml -o " + (dir / "x").string());
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.out.find("no [calibration] section: nothing to calibrate"), std::string::npos) << none.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+  std::filesystem::remove(study);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(dir1);
 }
 
 TEST(Cli, PostureReportsTheSolution) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include <trunkfes/dynamics/seated_dynamics.hpp>
@@ -176,32 +177,40 @@ TEST(Dynamics, SmallOscillationsFollowTheLinearisedStiffness) {
     minus[j] -= h;
     K.col(j) = -(dyn.dof_force_at(plus) - dyn.dof_force_at(minus)) / (2 * h);
   }
-  Eigen::EigenSolver<Eigen::MatrixXd> modes(M.inverse() * K);
+  // K is not symmetric (the muscles' moment arms change with the posture at a fixed excitation),
+  // so modes may come in complex pairs; x'' = -A x from rest at x0 + u is x0 + cos(sqrt(A) t) u,
+  // the matrix function taken through A's (complex) eigenvectors: cos of an imaginary root is
+  // the cosh of an unstable mode.
+  const Eigen::EigenSolver<Eigen::MatrixXd> modes(M.inverse() * K);
+  const Eigen::MatrixXcd V = modes.eigenvectors(), Vinv = V.inverse();
+  const Eigen::VectorXcd roots = modes.eigenvalues().cwiseSqrt();
+  auto linear_motion = [&](const Eigen::VectorXd& u, double t) {
+    Eigen::VectorXcd c(4);
+    for (int k = 0; k < 4; ++k) c[k] = std::cos(roots[k] * t);
+    return Eigen::VectorXd((V * c.asDiagonal() * Vinv * u.cast<std::complex<double>>()).real());
+  };
   for (int m = 0; m < 4; ++m) {
-    ASSERT_LT(std::abs(modes.eigenvalues()[m].imag()), 1e-9 * std::abs(modes.eigenvalues()[m].real()));
-    EXPECT_GT(std::abs(modes.eigenvalues()[m].real()), 0.1);  // every mode moves within the window
-    const double lambda = modes.eigenvalues()[m].real();
-    Eigen::VectorXd v = modes.eigenvectors().col(m).real();
+    EXPECT_GT(std::abs(modes.eigenvalues()[m]), 0.1);  // every mode moves within the window
+    Eigen::VectorXd v = V.col(m).real();
+    if (v.cwiseAbs().maxCoeff() < 1e-3 * V.col(m).cwiseAbs().maxCoeff()) v = V.col(m).imag();
     v /= v.cwiseAbs().maxCoeff();
     // 1e-6 rad: the nonlinear terms (the error at 1e-4 rad is 100 times larger relative to the
     // motion, as they predict) stay far below the linear motion.
-    const double amplitude = 1e-6, rate = std::sqrt(std::abs(lambda));
+    const double amplitude = 1e-6, rate = std::abs(roots[m]);
     // 0.3 s, or a quarter period of a faster oscillation: the unstable modes grow no more than
     // fourfold meanwhile, so what integration errors put into them stays small.
-    const double duration = lambda > 0 ? std::min(0.3, 0.5 * M_PI / rate) : 0.3;
+    const double duration = std::min(0.3, 0.5 * M_PI / rate);
     dyn.start_at(x0 + amplitude * v, Eigen::VectorXd::Zero(4), s.excitation);
     DynamicsInput hold;
     hold.excitation = s.excitation;
     double worst = 0, moved = 0;
     for (int k = 1; k <= 10; ++k) {
       dyn.advance(duration / 10, hold);
-      const double t = dyn.time();
-      const double shape = lambda > 0 ? std::cos(rate * t) : std::cosh(rate * t);
-      const Eigen::VectorXd predicted = amplitude * (shape - 1) * v;  // the change since t = 0
+      const Eigen::VectorXd predicted = amplitude * (linear_motion(v, dyn.time()) - v);  // the change since t = 0
       worst = std::max(worst, (dyn.dof_angle() - x0 - amplitude * v - predicted).cwiseAbs().maxCoeff());
       moved = std::max(moved, predicted.cwiseAbs().maxCoeff());
     }
-    EXPECT_LT(worst, 0.02 * moved) << "mode " << m << ": lambda " << lambda << " 1/s^2";
+    EXPECT_LT(worst, 0.02 * moved) << "mode " << m << ": lambda " << modes.eigenvalues()[m] << " 1/s^2";
   }
 }
 

@@ -147,11 +147,11 @@ TEST(SeatedConfiguration, BuiltInModelMomentsMatchSeatFrameEnergy) {
 }
 
 TEST(SeatedConfiguration, SeatedPelvicTiltLeansThePelvisBackAndKeepsTheThoraxUpright) {
-  // The reference study's seated pelvic tilt (18.3 deg): gravity, seen from the model, turns by
-  // 18.3 deg about the pelvic pitch axis (z) so that the pelvis leans back (seen from it, gravity
-  // pulls towards its back: a -x part); the lumbar spine flexes 18.3 deg at nominal; the thorax is then as
+  // A seated pelvic tilt t (the literature study's 18.3 deg): gravity, seen from the model, turns
+  // by t about the pelvic pitch axis (z) so that the pelvis leans back (seen from it, gravity
+  // pulls towards its back: a -x part); the lumbar spine flexes t at nominal; the thorax is then as
   // upright relative to gravity as the untilted model's at lumbar neutral.
-  const Seated x(read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml"));
+  const Seated x(read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/literature_strength.toml"));
   const Model& m = x.model;
   const Vec3 g = x.setup.gravity_nominal;
   EXPECT_NEAR(g.norm(), m.gravity.norm(), 1e-12);
@@ -179,8 +179,8 @@ TEST(SeatedConfiguration, RecordedCoordinatesGiveTheirPosture) {
   const int l4 = m.find_coordinate("L4_L5_flexion"), knee = m.find_coordinate("knee_flexion_r");
   // Only the free coordinates recorded: the coupled levels follow the White & Panjabi ratios, so the
   // lumbar flexion is L5-S1 flexion x (12+12+14+15+16+17)/17, and the posture's lumbar pitch is that
-  // less the nominal flexion of the seated spine (the study's 18.3 deg pelvic tilt).
-  ASSERT_NEAR(c.nominal_lumbar_pitch, 18.3 * kDeg, 1e-15);
+  // less the nominal flexion of the seated spine (the study's seated pelvic tilt, calibrated at 2 deg).
+  ASSERT_NEAR(c.nominal_lumbar_pitch, 2.0 * kDeg, 1e-15);
   const TrunkPosture a = posture_of_recorded(m, c, {{pelvis, 10 * kDeg}, {l5, 3 * kDeg}});
   EXPECT_NEAR(a.pelvic_pitch, 10 * kDeg, 1e-12);
   EXPECT_NEAR(a.lumbar_pitch, 3 * kDeg * 86.0 / 17.0 - c.nominal_lumbar_pitch, 1e-9);

@@ -11,6 +11,7 @@
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_file.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -54,19 +55,8 @@ TEST(SeatedModel, SegmentsJointsAndCoordinates) {
   EXPECT_GE(m.find_frame("/bodyset/arm_l/hand_load_point"), 0);
 }
 
-// The deviations from Table 1 listed in models/seated_trunk_hip.md (issue 10's tuning step):
-// tendon slack length change (m) and specific tension (N/cm^2, Fmax = PCSA x f; 0 = Table 1's).
-struct TunedRow {
-  const char* name;
-  double tendon_change, specific_tension, pcsa;
-};
-const TunedRow kDeviations[] = {
-    {"G1", 0.0275, 57.5, 15.01}, {"G2", 0.0275, 57.5, 21.51}, {"G3", 0.0275, 57.5, 14.43}, {"AM", 0, 57.5, 17.41},
-    {"SM", 0, 57.5, 16.86},      {"ST", 0, 57.5, 5.37},       {"BF", 0, 57.5, 11.74},      {"IL", -0.015, 51.5, 8.50},
-    {"PM", -0.015, 51.5, 14.70}, {"ES", 0, 72.0, 26.00},      {"LD1", 0, 72.0, 2.00},      {"LD2", 0, 72.0, 2.10},
-    {"QL", 0, 72.0, 6.40},       {"RA", 0, 30.0, 6.80},       {"EO", 0, 30.0, 6.85},       {"IO", 0, 30.0, 5.68}};
-
-TEST(SeatedModel, MuscleParametersAreTable1WithTheListedDeviations) {
+// The model file is the reference study's model: every Table 1 value as printed, Fmax included.
+TEST(SeatedModel, MuscleParametersAreTable1AsPrinted) {
   const Model& m = seated();
   ASSERT_EQ(m.muscles.size(), 36u);
   for (const Row& r : kTable1)
@@ -74,20 +64,56 @@ TEST(SeatedModel, MuscleParametersAreTable1WithTheListedDeviations) {
       const int i = m.find_muscle(std::string(r.name) + side);
       ASSERT_GE(i, 0) << r.name << side;
       const Muscle& mu = m.muscles[i];
-      double lst = r.lst, fmax = r.fmax;
-      for (const TunedRow& d : kDeviations)
-        if (std::string(d.name) == r.name) {
-          lst += d.tendon_change;
-          fmax = d.pcsa * d.specific_tension;
-        }
       EXPECT_DOUBLE_EQ(mu.optimal_fiber_length, r.l0) << mu.name;
-      EXPECT_NEAR(mu.tendon_slack_length, lst, 1e-15) << mu.name;
+      EXPECT_DOUBLE_EQ(mu.tendon_slack_length, r.lst) << mu.name;
       EXPECT_NEAR(mu.pennation_angle_at_optimal, r.alpha_deg * kDeg, 1e-10) << mu.name;
-      EXPECT_NEAR(mu.max_isometric_force, fmax, 1e-9) << mu.name;
+      EXPECT_DOUBLE_EQ(mu.max_isometric_force, r.fmax) << mu.name;
       EXPECT_EQ(mu.type, "RigidTendonMuscle");
       // The generic Delp (1990) active force-length curve.
       EXPECT_NEAR(mu.active_force_length->value(1.045), 0.993333, 1e-9);
     }
+}
+
+// The literature strength profile, as models/seated_trunk_hip.md lists it: per segment the
+// specific tension the fits found (N/cm^2; Table 1's in brackets) and the tendon slack length change.
+struct LiteratureRow {
+  const char* name;
+  double tendon_change, specific_tension, table1_tension;
+};
+const LiteratureRow kLiterature[] = {
+    {"G1", 0.0275, 57.5, 32}, {"G2", 0.0275, 57.5, 32}, {"G3", 0.0275, 57.5, 32}, {"AM", 0, 57.5, 32},
+    {"SM", 0, 57.5, 32},      {"ST", 0, 57.5, 32},      {"BF", 0, 57.5, 32},      {"IL", -0.015, 51.5, 50},
+    {"PM", -0.015, 51.5, 50}, {"ES", 0, 72.0, 57.6},    {"LD1", 0, 72.0, 57.6},   {"LD2", 0, 72.0, 57.6},
+    {"QL", 0, 72.0, 57.6},    {"RA", 0, 30.0, 22},      {"EO", 0, 30.0, 22},      {"IO", 0, 30.0, 22}};
+
+TEST(SeatedModel, LiteratureProfileScalesTheListedGroupsOnly) {
+  const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/literature_strength.toml");
+  ASSERT_EQ(study.subject.strength_profile, StrengthProfile::Literature);
+  Model m = seated();
+  apply_strength_profile(m, study);
+  int changed = 0;
+  for (const Row& r : kTable1)
+    for (const char* side : {"_r", "_l"}) {
+      const Muscle& mu = m.muscles[m.find_muscle(std::string(r.name) + side)];
+      double lst = r.lst, fmax = r.fmax;
+      for (const LiteratureRow& d : kLiterature)
+        if (std::string(d.name) == r.name) {
+          lst += d.tendon_change;
+          fmax *= d.specific_tension / d.table1_tension;
+          ++changed;
+        }
+      EXPECT_NEAR(mu.tendon_slack_length, lst, 1e-15) << mu.name;
+      EXPECT_NEAR(mu.max_isometric_force, fmax, 1e-9) << mu.name;
+      EXPECT_DOUBLE_EQ(mu.optimal_fiber_length, r.l0) << mu.name;  // fibre lengths stay Table 1's
+    }
+  EXPECT_EQ(changed, 32);  // RF and SA keep Delp's Fmax
+  // The seed profile changes nothing.
+  StudyDefinition seed = study;
+  seed.subject.strength_profile = StrengthProfile::Seed;
+  Model same = seated();
+  apply_strength_profile(same, seed);
+  for (std::size_t k = 0; k < same.muscles.size(); ++k)
+    EXPECT_EQ(same.muscles[k].max_isometric_force, seated().muscles[k].max_isometric_force);
 }
 
 // Ratios of White & Panjabi's ranges (SPEC): flexion /17, lateral bend /3, axial /1.

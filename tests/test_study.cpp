@@ -358,7 +358,23 @@ INSTANTIATE_TEST_SUITE_P(
                  "simulation.pitch_frequency_hz: expected 0 <= value <= 100"},
         BadStudy{"controller_rate_hz = 50", "controller_rate_hz = 0",
                  "simulation.controller_rate_hz: expected 0 < value <= 10000"},
-        BadStudy{"fall_limit_deg = 30", "fall_limit_deg = 30\nintegral_gain = 1", "simulation.integral_gain: unknown key"}));
+        BadStudy{"fall_limit_deg = 30", "fall_limit_deg = 30\nintegral_gain = 1", "simulation.integral_gain: unknown key"},
+        BadStudy{"stimulated_force_factor = 0.5", "stimulated_force_factor = 0.5\nstrength = \"strong\"",
+                 "subject.strength: unknown strength profile 'strong' (expected \"seed\" or \"literature\")"},
+        BadStudy{"setting = \"seated_pelvic_tilt_deg\"", "setting = \"pelvic_tilt\"",
+                 "calibration.unknown 1.setting: expected one of seated_pelvic_tilt_deg"},
+        BadStudy{"from = -10\nto = 30", "from = 30\nto = -10", "calibration.unknown 1: expected from <= to"},
+        BadStudy{"{ case = 8, quantity = \"flexion_deg\", value = 49, tolerance = 5 }",
+                 "{ case = 88, quantity = \"flexion_deg\", value = 49, tolerance = 5 }",
+                 "calibration.targets 4.case: the study has no case 88"},
+        BadStudy{"{ case = 8, quantity = \"flexion_deg\", value = 49, tolerance = 5 }",
+                 "{ case = 8, quantity = \"flexion\", value = 49, tolerance = 5 }",
+                 "calibration.targets 4.quantity: expected flexion_deg, extension_deg"},
+        BadStudy{"{ case = 8, quantity = \"flexion_deg\", value = 49, tolerance = 5 }",
+                 "{ case = 8, quantity = \"flexion_deg\", value = 49, tolerance = 0 }",
+                 "calibration.targets 4.tolerance: must be > 0"},
+        BadStudy{"confirm = { femur_angle_deg = 5,", "confirm = { seated_pelvic_tilt_deg = 5, femur_angle_deg = 5,",
+                 "calibration.confirm.seated_pelvic_tilt_deg: is also an unknown"}));
 
 TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
   std::string text = reference_text();
@@ -776,7 +792,9 @@ TEST(Mirror, ReferenceStudyIsSymmetricAndTheRulePredictsTheOtherSide) {
     const Case& c = plan.header.cases[ci].c;
     std::vector<int> muscles;  // the case's muscles in channel order (the case table's force columns)
     for (const auto& ch : c.channels) muscles.insert(muscles.end(), ch.muscles.begin(), ch.muscles.end());
-    for (const auto& [pitch, roll] : {std::pair{7.0, 3.0}, std::pair{-13.0, 11.0}, std::pair{33.0, 17.0}}) {
+    // Off the check's own samples; (2, 6) near nominal, which every case holds, so that no case's
+    // comparison is left empty whatever the others' regions.
+    for (const auto& [pitch, roll] : {std::pair{7.0, 3.0}, std::pair{-13.0, 11.0}, std::pair{33.0, 17.0}, std::pair{2.0, 6.0}}) {
       const PostureSolution plus = solve_posture(fx().model, plan.setup, c, pitch * kDeg, roll * kDeg, ws);
       const PostureSolution minus = solve_posture(fx().model, plan.setup, c, pitch * kDeg, -roll * kDeg, ws);
       ASSERT_EQ(plus.feasible, minus.feasible) << c.id << " " << pitch << " " << roll;

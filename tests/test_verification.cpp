@@ -22,6 +22,19 @@ const VerificationReport& report() {
   return r;
 }
 
+// The same with the literature strength profile and its seated posture
+// (studies/literature_strength.toml): the strengths fitted to young adults' published moments.
+const VerificationReport& literature_report() {
+  static const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/literature_strength.toml");
+  static const Model m = [] {
+    Model x = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
+    apply_strength_profile(x, study);
+    return x;
+  }();
+  static const VerificationReport r = verify_seated_model(m, make_study_setup(m, study));
+  return r;
+}
+
 TEST(Verification, HamstringMomentArms) {
   // Arnold et al. 2000: maximum moment arms SM 5.7 +- 0.6 cm, ST 7.1 +- 0.2 cm; within two SD.
   EXPECT_NEAR(report().hip_moment_arms.semimembranosus_max, 0.057, 2 * 0.006);
@@ -116,10 +129,10 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
     for (std::size_t i = 0; i < s.tendon_change_m.size(); ++i)
       EXPECT_NEAR(s.upright_fiber_length[i], std::hypot(x0 - s.tendon_change_m[i], h) / l0, 1e-12) << i;
   };
-  expect_fibre(report().keller_roy_sensitivity.es, 0.127, 13.0);
-  expect_fibre(report().keller_roy_sensitivity.psoas, 0.137, 8.0);
-  const StrengthSensitivity& es = report().keller_roy_sensitivity.es;
-  const StrengthSensitivity& pm = report().keller_roy_sensitivity.psoas;
+  expect_fibre(literature_report().keller_roy_sensitivity.es, 0.127, 13.0);
+  expect_fibre(literature_report().keller_roy_sensitivity.psoas, 0.137, 8.0);
+  const StrengthSensitivity& es = literature_report().keller_roy_sensitivity.es;
+  const StrengthSensitivity& pm = literature_report().keller_roy_sensitivity.psoas;
   for (std::size_t i = 1; i < es.ratio_gain.size(); ++i) {
     // ES on the ascending limb: shorter fibres lose more force at -20 deg than at 50 deg, so the
     // extension/flexion ratio gains more -- up to +2 cm, where ES at -20 deg reaches the lower end
@@ -142,22 +155,25 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
   }
   // The finding reported (issue 10, after the strength tuning): the model misses the flexion peak
   // (accepted), and a slightly longer psoas would meet all three criteria with ES nearly unchanged.
-  EXPECT_FALSE(report().lumbar_strength_shape.flexion_peak_deg >= 20 && report().lumbar_strength_shape.flexion_peak_deg <= 30);
-  ASSERT_FALSE(std::isnan(report().keller_roy_sensitivity.psoas_tendon_change_m));
-  EXPECT_LT(report().keller_roy_sensitivity.psoas_tendon_change_m, 0.0);
-  EXPECT_GE(report().keller_roy_sensitivity.psoas_tendon_change_m, -0.01);
-  EXPECT_LE(std::abs(report().keller_roy_sensitivity.es_tendon_change_m), 0.005);
+  EXPECT_FALSE(literature_report().lumbar_strength_shape.flexion_peak_deg >= 20 &&
+               literature_report().lumbar_strength_shape.flexion_peak_deg <= 30);
+  ASSERT_FALSE(std::isnan(literature_report().keller_roy_sensitivity.psoas_tendon_change_m));
+  EXPECT_LT(literature_report().keller_roy_sensitivity.psoas_tendon_change_m, 0.0);
+  EXPECT_GE(literature_report().keller_roy_sensitivity.psoas_tendon_change_m, -0.01);
+  EXPECT_LE(std::abs(literature_report().keller_roy_sensitivity.es_tendon_change_m), 0.005);
 }
 
 TEST(Verification, KellerRoyCriteriaOverTheSpecificTensionGrid) {
   // Specific tension of ES, RA, EO, IO and PM on 11 levels each over 22-100 N/cm^2 (SPEC's range):
   // every combination counted; meeting all three criteria implies meeting both peak criteria; the
   // grid moves the ratio gain beyond the model's own.
-  EXPECT_EQ(report().keller_roy_sensitivity.specific_tension_combinations, 161051);
-  EXPECT_LE(report().keller_roy_sensitivity.specific_tension_all_three,
-            report().keller_roy_sensitivity.specific_tension_both_peaks);
-  EXPECT_GT(report().keller_roy_sensitivity.specific_tension_both_peaks, 0);  // after the strength tuning some do (issue 10)
-  EXPECT_GT(report().keller_roy_sensitivity.specific_tension_best_gain, report().lumbar_strength_shape.ratio_gain);
+  EXPECT_EQ(literature_report().keller_roy_sensitivity.specific_tension_combinations, 161051);
+  EXPECT_LE(literature_report().keller_roy_sensitivity.specific_tension_all_three,
+            literature_report().keller_roy_sensitivity.specific_tension_both_peaks);
+  EXPECT_GT(literature_report().keller_roy_sensitivity.specific_tension_both_peaks,
+            0);  // after the strength tuning some do (issue 10)
+  EXPECT_GT(literature_report().keller_roy_sensitivity.specific_tension_best_gain,
+            literature_report().lumbar_strength_shape.ratio_gain);
 }
 
 TEST(Verification, GluteusMaximusOverItsWrapsFollowsRajagopal) {
@@ -217,7 +233,7 @@ TEST(Verification, IliopsoasOperatingLengthFollowsRajagopal) {
   // Issue 10 section 2: the iliopsoas in sitting works where Rajagopal et al. 2016's does (its
   // fibres from Ward et al. 2009): IL+PM, each weighted by its own model's Fmax, within 0.05 of
   // optimal at every 5 deg of hip flexion 55-85 deg; each part on the ascending limb there.
-  const IliopsoasOperatingLength& g = report().iliopsoas_length;
+  const IliopsoasOperatingLength& g = literature_report().iliopsoas_length;
   ASSERT_EQ(g.hip_deg.size(), static_cast<std::size_t>(kRajagopalGluteusSteps));
   EXPECT_LE(std::abs(g.worst_difference[2]), 0.05);
   EXPECT_GE(g.shortest_seated, 0.5);
@@ -269,30 +285,69 @@ TEST(Verification, RajagopalIliopsoasTableIsWhatThePublicModelGives) {
   });
 }
 
-TEST(Verification, ModelSitsWhereItsStrengthFitsPutIt) {
-  // Issue 10's tuning step (SPEC section 3): the model's deviations from Table 1 are where verify's
-  // fits put them, so refitting the tuned model changes nothing: tendon slack length change 0 on
-  // the 0.25 cm grid, specific-tension scales 1 within the rounding of the tensions to 0.5 N/cm^2.
-  for (const HipStrengthFit* f : {&report().hip_extensor_fit, &report().hip_flexor_fit}) {
+TEST(Verification, LiteratureProfileIsWhereTheStrengthFitsPutIt) {
+  // The literature profile is verify's fits on the Table 1 model, so refitting the profiled model
+  // changes nothing: tendon slack length change 0 on the 0.25 cm grid, specific-tension scales 1
+  // within the rounding of the tensions to 0.5 N/cm^2.
+  for (const HipStrengthFit* f : {&literature_report().hip_extensor_fit, &literature_report().hip_flexor_fit}) {
     EXPECT_EQ(f->tendon_change_m, 0.0);
     EXPECT_NEAR(f->force_scale, 1.0, 0.005);
     EXPECT_LT(f->worst_sd, 1.0);  // and the fit is within 1 SD everywhere 56-85 deg
   }
-  EXPECT_NEAR(report().trunk_fit.extensor_scale, 1.0, 0.005);
-  EXPECT_NEAR(report().trunk_fit.flexor_scale, 1.0, 0.025);  // abdominals kept at Table 1's 22 N/cm^2
+  EXPECT_NEAR(literature_report().trunk_fit.extensor_scale, 1.0, 0.005);
+  EXPECT_NEAR(literature_report().trunk_fit.flexor_scale, 1.0, 0.025);
+  // And on the Table 1 model the hip fits ask for exactly the profile's changes (the hip fits do
+  // not depend on the seated pelvis): G1-G3 tendons +2.75 cm and x57.5/32; IL, PM -1.5 cm and
+  // x51.5/50; the back extensors x72/57.6.
+  EXPECT_DOUBLE_EQ(report().hip_extensor_fit.tendon_change_m, 0.0275);
+  EXPECT_NEAR(report().hip_extensor_fit.force_scale, 57.5 / 32.0, 0.005);
+  EXPECT_DOUBLE_EQ(report().hip_flexor_fit.tendon_change_m, -0.015);
+  EXPECT_NEAR(report().hip_flexor_fit.force_scale, 51.5 / 50.0, 0.005);
+  EXPECT_NEAR(report().trunk_fit.extensor_scale, 72.0 / 57.6, 0.005);
+}
+
+TEST(Verification, MagnitudesAreAssertedForTheLiteratureProfileOnly) {
+  // Table 1's strengths were tuned by the reference study to other data: against current young
+  // adults they are reported, not asserted; the literature profile's are asserted.
+  const char* magnitudes[] = {"maximum lumbar extension moment about L5-S1, trunk flexion 20/40/60 deg",
+                              "lumbar extension/flexion strength ratio at neutral sitting",
+                              "iliopsoas operating length, hip flexion 55-85 deg"};
+  for (const char* q : magnitudes) {
+    int seen = 0;
+    for (const auto& c : report().checks)
+      if (c.quantity == q) {
+        EXPECT_TRUE(c.reported) << q;
+        ++seen;
+      }
+    for (const auto& c : literature_report().checks)
+      if (c.quantity == q) {
+        EXPECT_FALSE(c.reported) << q;
+        EXPECT_TRUE(c.pass) << q;
+        ++seen;
+      }
+    EXPECT_EQ(seen, 2) << q;
+  }
+  // Table 1's hip extensors are far weaker than young men's (x0.56 of the fit), so the magnitudes miss.
+  EXPECT_FALSE(report().strength.hip_extension.within_spread);
+  // Waters et al.'s moment at 90 deg hip flexion lies beyond the reference model, and beyond this one.
+  for (const auto& c : report().checks)
+    if (c.quantity.rfind("maximum hip extension moment at 90 deg hip flexion", 0) == 0) {
+      EXPECT_FALSE(c.reported);
+      EXPECT_TRUE(c.pass) << c.model << " vs " << c.published;
+    }
 }
 
 TEST(Verification, StrengthMagnitudesWithinThePublishedSpread) {
   // Issue 10 section 3: non-disabled, full activation. Both hips within 1 SD of Anderson et al. 2007
   // (young men) over hip flexion 56-85 deg; lumbar extension within 30 % of Chaffin et al. 1999 at
   // 20/40/60 deg; extension/flexion ratio at neutral sitting within 1 SD of Kocjan & Sarabon 2014.
-  EXPECT_TRUE(report().strength.hip_extension.within_spread);
-  EXPECT_TRUE(report().strength.hip_flexion.within_spread);
-  EXPECT_TRUE(report().strength.lumbar_extension.within_spread);
-  EXPECT_NEAR(report().strength.neutral_ratio, 2.1, 0.4);
+  EXPECT_TRUE(literature_report().strength.hip_extension.within_spread);
+  EXPECT_TRUE(literature_report().strength.hip_flexion.within_spread);
+  EXPECT_TRUE(literature_report().strength.lumbar_extension.within_spread);
+  EXPECT_NEAR(literature_report().strength.neutral_ratio, 2.1, 0.4);
   // ES magnitude at L5-S1 within the imaging band, 5-7 cm.
-  EXPECT_GE(report().es_moment_arms.extension_at_neutral.front(), 0.05);
-  EXPECT_LE(report().es_moment_arms.extension_at_neutral.front(), 0.07);
+  EXPECT_GE(literature_report().es_moment_arms.extension_at_neutral.front(), 0.05);
+  EXPECT_LE(literature_report().es_moment_arms.extension_at_neutral.front(), 0.07);
 }
 
 TEST(Verification, NominalGravityReportFollowsTheModel) {
@@ -355,10 +410,17 @@ TEST(Verification, StrengthVerdictsFollowTheirNumbers) {
 }
 
 TEST(Verification, ReportHasEveryCheckAndFigure) {
-  EXPECT_EQ(report().checks.size(), 35u);  // 24 criteria and 11 reported lines
+  // 19 criteria and 17 reported lines for the Table 1 strengths (the five magnitudes of current
+  // young adults and the calibrated pelvic tilt reported); the literature profile asserts the
+  // magnitudes and reports Waters' 90 deg moment instead.
+  EXPECT_EQ(report().checks.size(), 36u);
   int reported = 0;
   for (const auto& c : report().checks) reported += c.reported;
-  EXPECT_EQ(reported, 11);
+  EXPECT_EQ(reported, 17);
+  reported = 0;
+  for (const auto& c : literature_report().checks) reported += c.reported;
+  EXPECT_EQ(literature_report().checks.size(), 36u);
+  EXPECT_EQ(reported, 13);
   EXPECT_EQ(report().figures.size(), 14u);
   for (const auto& f : report().figures) EXPECT_FALSE(f.plot.series.empty()) << f.name;
 }

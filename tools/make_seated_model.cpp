@@ -30,7 +30,7 @@ using namespace trunkfes;
 
 namespace {
 
-// SPEC Table 1 (include/trunkfes/study/spec_table1.hpp), with the tuning deviations below.
+// The reference study's muscle parameters (Lambrecht et al. 2009, Table 1; include/trunkfes/study/spec_table1.hpp).
 using MuscleParameters = SegmentParameters;
 
 // White & Panjabi representative ranges per level (flexion+extension, lateral bend one side,
@@ -352,40 +352,11 @@ std::pair<Vec3, Vec3> mean_line(const Source& s, const std::vector<std::string>&
   return {local(lower, lo), local(upper, hi)};
 }
 
-// Deviations from SPEC Table 1 (issue 10, SPEC section 3's tuning step; every one is listed with
-// its criterion and the value before in models/seated_trunk_hip.md). Per segment group: a tendon
-// slack length change (m; + = fibres shorter) and a specific tension (N/cm^2, Fmax = PCSA x f).
-// The values are where `trunkfes verify`'s strength fits put them: on this model those fits give
-// 0 cm and a scale of 1 (tested).
-struct Deviation {
-  std::vector<const char*> segments;
-  double tendon_change_m;
-  double specific_tension;  // 0: Table 1's
-};
-const Deviation kDeviations[] = {
-    {{"G1", "G2", "G3"}, 0.0275, 0.0},                        // hip extension strength against hip angle
-    {{"G1", "G2", "G3", "AM", "SM", "ST", "BF"}, 0.0, 57.5},  // hip extension strength magnitude (Table 1: 32)
-    {{"IL", "PM"}, -0.015, 51.5},                             // hip flexion strength, angle and magnitude (Table 1: 50)
-    {{"ES", "LD1", "LD2", "QL"}, 0.0, 72.0},                  // lumbar extension strength magnitude (Table 1: 57.6)
-    {{"RA", "EO", "IO"}, 0.0, 30.0},                          // extension/flexion ratio in sitting (Table 1: 22)
-};
-
-const MuscleParameters& params(const std::string& n) {
-  static const std::vector<MuscleParameters> tuned = [] {
-    std::vector<MuscleParameters> t(kSpecTable1.begin(), kSpecTable1.end());
-    for (const Deviation& d : kDeviations)
-      for (const char* seg : d.segments)
-        for (MuscleParameters& p : t)
-          if (p.name == seg) {
-            p.tendon_slack_length += d.tendon_change_m;
-            if (d.specific_tension > 0) {
-              p.specific_tension_n_per_cm2 = d.specific_tension;
-              p.max_isometric_force = p.pcsa_cm2 * d.specific_tension;
-            }
-          }
-    return t;
-  }();
-  for (const auto& p : tuned)
+// Lambrecht et al. 2009's Table 1 as printed, Fmax included (its f column holds its own tuning).
+// Strengths fitted to other published data are a study setting (the strength profile), applied
+// to a loaded model, never written into the file.
+const SegmentParameters& params(const std::string& n) {
+  for (const auto& p : kSpecTable1)
     if (n == p.name) return p;
   throw std::runtime_error("no parameters for " + n);
 }

@@ -121,7 +121,7 @@ def test_study_equals_the_written_tables(study, tmp_path):
             assert float(row["excitation:" + name]) == case["excitation"][k, i, j]  # shortest round trip: exact
         assert float(row["max_load_N"]) == case["max_load"][i, j]
         compared += 1
-    assert compared > 1000
+    assert compared > len(rows) // 2  # case 8 holds most of the grid: the comparison is not a few postures
     summary = case["summary"]
     assert summary["feasible_count"] == int(case["feasible"].sum())
 

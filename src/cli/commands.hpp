@@ -20,6 +20,8 @@ struct UsageError : InputError {
 // Reads a model file and adds to its warnings the muscles that do nothing at its default pose
 // (default_pose_muscle_warnings): what every command that uses a model's muscles loads.
 Model load_model(const std::string& path);
+// The study's model as load_model reads it, with the study's strength profile applied.
+Model load_study_model(const StudyDefinition& study);
 
 // The model's load warnings (skipped elements, degenerate muscles) on stderr,
 // each as "trunkfes: warning: ...".
@@ -33,6 +35,7 @@ void add_posture(CLI::App& app);
 void add_study(CLI::App& app);
 void add_select(CLI::App& app);
 void add_robustness(CLI::App& app);
+void add_calibrate(CLI::App& app);
 // A case list given as `flag` ("1,8,12-16"): its errors are usage errors naming the flag and the list.
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study);
 // A file's bytes (a study file, to copy into its results); InputError naming it when unreadable.

@@ -29,7 +29,7 @@ void add_export_controller(CLI::App& app) {
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
     find_case(study, o->case_id);  // an unknown case is refused before the model is loaded
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     ResultsFolder folder(o->out, {o->file, study.model_path});
     const auto t0 = std::chrono::steady_clock::now();

@@ -37,6 +37,7 @@ void add_export_model(CLI::App& app) {
       const StudyDefinition study = read_study_file(o->study);
       if (path.empty()) path = study.model_path;
       model = read_osim_file(path);
+      apply_strength_profile(model, study);
       const SeatedSetup setup = make_study_setup(model, study);
       std::vector<double> q;
       apply_posture(model, setup.configuration, o->pitch * kDeg, o->roll * kDeg, q);

@@ -5,6 +5,7 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/builtin.hpp>
+#include <trunkfes/study/resolve.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
 
@@ -12,6 +13,12 @@ namespace trunkfes::cli {
 Model load_model(const std::string& path) {
   Model model = read_osim_file(path);
   for (std::string& w : default_pose_muscle_warnings(model)) model.warnings.push_back(std::move(w));
+  return model;
+}
+
+Model load_study_model(const StudyDefinition& study) {
+  Model model = load_model(study.model_path);
+  apply_strength_profile(model, study);
   return model;
 }
 
@@ -53,6 +60,7 @@ static int run(int argc, char** argv) {
   trunkfes::cli::add_study(app);
   trunkfes::cli::add_select(app);
   trunkfes::cli::add_robustness(app);
+  trunkfes::cli::add_calibrate(app);
   trunkfes::cli::add_track(app);
   trunkfes::cli::add_export_model(app);
   trunkfes::cli::add_export_controller(app);

@@ -34,7 +34,7 @@ void add_robustness(CLI::App& app) {
     const StudyDefinition study = read_study_file(o->file);
     if (!study.robustness.present) throw InputError(o->file + ": no [robustness] section: nothing to sample");
     const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     // Under mpirun every process solves its share of the samples; rank 0 alone writes.
     const ProcessGroup& group = processes();

@@ -28,7 +28,7 @@ void add_select(CLI::App& app) {
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
     if (!study.select.present) throw InputError(o->file + ": no [select] section: nothing to search");
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     // Under mpirun every process walks its share of the postures; rank 0 alone writes.
     const ProcessGroup& group = processes();

@@ -32,7 +32,7 @@ void add_simulate(CLI::App& app) {
     const StudyDefinition study = read_study_file(o->file);
     find_case(study, o->case_id);  // an unknown case is refused before the model is loaded
     const Scenario scenario = read_scenario_file(o->scenario);
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     ResultsFolder folder(o->out, {o->file, study.model_path, o->scenario});
     const auto t0 = std::chrono::steady_clock::now();

@@ -137,7 +137,7 @@ void add_study(CLI::App& app) {
       ->check(CLI::Range(0, 256));
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     // Everything the command line says is checked before the work.
     if (o->select && !study.select.present) throw UsageError("--select: " + o->file + " has no [select] section");

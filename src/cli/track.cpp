@@ -106,7 +106,7 @@ void add_track(CLI::App& app) {
     StorageTable table = read_storage_file(o->motion);
     const std::optional<AngleUnit> angles = motion_angle_unit(table, *o);
     const StudyDefinition study = read_study_file(o->study);
-    const Model model = load_model(study.model_path);
+    const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
     const TrackedMotion t =

@@ -31,14 +31,16 @@ void add_verify(CLI::App& app) {
                   "Study file whose [seated] section maps postures to the model (default: the reference study)");
   cmd->add_option("-o,--output", o->out, "Output folder (verification.csv and the figures)");
   cmd->callback([o] {
-    const Model model = load_model_or_builtin(o->model);
-    print_model_warnings(model.warnings);
     const StudyDefinition study = read_study_or_builtin(o->study);
+    Model model = load_model_or_builtin(o->model);
+    apply_strength_profile(model, study);
+    print_model_warnings(model.warnings);
     std::vector<std::filesystem::path> inputs;
     for (const std::string* f : {&o->model, &o->study})
       if (!f->empty()) inputs.emplace_back(*f);
     ResultsFolder folder(o->out, inputs);  // checked before the work; filled, then swapped in whole
-    const VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));
+    VerificationReport rep = verify_seated_model(model, make_study_setup(model, study));
+    add_headline_checks(model, study, rep);
     const std::filesystem::path& dir = folder.staging();
     std::ostringstream csv;
     csv << "quantity,published,model,tolerance,verdict,accepted\n";

@@ -89,6 +89,19 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
   return c;
 }
 
+void apply_strength_profile(Model& model, const StudyDefinition& study) {
+  for (const SegmentStrengthChange& change : strength_profile_changes(study.subject.strength_profile))
+    for (const std::string& segment : change.segments) {
+      if (!study.segments.count(segment)) continue;
+      for (const std::string& side : study.sides)
+        for (int m : segment_muscles(model, study, segment, side)) {
+          Muscle& mu = model.muscles[static_cast<std::size_t>(m)];
+          mu.max_isometric_force *= change.force_scale;
+          mu.tendon_slack_length += change.tendon_slack_change_m;
+        }
+    }
+}
+
 SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
   try {
     SeatedSetup setup = make_seated_setup(model, study.seated, study.subject);

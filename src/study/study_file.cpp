@@ -48,10 +48,15 @@ void read_subject(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   const toml::table& subj = R.table(doc, "subject", "");
   R.known_keys(subj, "subject",
                {"stimulated_force_factor", "hip_passive", "femur_angle_deg", "knee_flexion_deg", "lumbar_to_pelvic_ratio",
-                "seated_pelvic_tilt_deg"});
+                "seated_pelvic_tilt_deg", "strength"});
   s.subject.stimulated_force_factor = R.number(subj, "stimulated_force_factor", "subject.", 0.5);
   if (!(s.subject.stimulated_force_factor > 0 && s.subject.stimulated_force_factor <= 1))
     R.fail(subj.get("stimulated_force_factor"), "subject.stimulated_force_factor", "must be in (0, 1]");
+  try {
+    s.subject.strength_profile = strength_profile_by_name(R.string(subj, "strength", "subject.", std::string("seed")));
+  } catch (const InputError& e) {
+    R.fail(subj.get("strength"), "subject.strength", e.what());
+  }
   s.hip_passive = R.string(subj, "hip_passive", "subject.", std::string("sci"));
   try {
     s.subject.hip = hip_passive_by_name(s.hip_passive);
@@ -466,6 +471,89 @@ void read_controller(const Reader& R, const toml::table& doc, StudyDefinition& s
   }
 }
 
+// One entry of [calibration] targets: { case, quantity, value, tolerance }.
+CalibrationTarget read_calibration_target(const Reader& R, const toml::node& n, const std::string& key,
+                                          const StudyDefinition& s) {
+  if (!n.is_table()) R.fail(&n, key, "expected { case = N, quantity = \"...\", value = X, tolerance = T }");
+  const toml::table& t = *n.as_table();
+  R.known_keys(t, key, {"case", "quantity", "value", "tolerance"});
+  CalibrationTarget c;
+  const toml::node* id = t.get("case");
+  const auto v = id ? id->value<int64_t>() : std::nullopt;
+  if (!v) R.fail(id ? id : &n, key + ".case", "expected a case id");
+  c.case_id = static_cast<int>(*v);
+  if (std::none_of(s.cases.begin(), s.cases.end(), [&](const CaseDefinition& d) { return d.id == c.case_id; }))
+    R.fail(id, key + ".case", "the study has no case " + std::to_string(c.case_id));
+  const std::string q = R.string(t, "quantity", key + ".");
+  const auto* name = std::find_if(std::begin(kCalibrationQuantityNames), std::end(kCalibrationQuantityNames),
+                                  [&](const char* k) { return q == k; });
+  if (name == std::end(kCalibrationQuantityNames))
+    R.fail(t.get("quantity"), key + ".quantity",
+           "expected flexion_deg, extension_deg, lateral_bend_deg, load_at_nominal_n or feasible_percent");
+  c.quantity = static_cast<CalibrationQuantity>(name - std::begin(kCalibrationQuantityNames));
+  c.value = R.number(t, "value", key + ".");
+  c.tolerance = R.number(t, "tolerance", key + ".");
+  if (!(c.tolerance > 0)) R.fail(t.get("tolerance"), key + ".tolerance", "must be > 0");
+  return c;
+}
+
+bool is_calibration_setting(const std::string& name) {
+  return std::any_of(std::begin(kCalibrationSettingNames), std::end(kCalibrationSettingNames),
+                     [&](const char* k) { return name == k; });
+}
+constexpr const char* kCalibrationSettingList =
+    "expected one of seated_pelvic_tilt_deg, femur_angle_deg, knee_flexion_deg, lumbar_to_pelvic_ratio, "
+    "stimulated_force_factor";
+
+// One [[calibration.unknown]] table.
+CalibrationUnknown read_calibration_unknown(const Reader& R, const toml::table& t, const std::string& key,
+                                            const std::vector<CalibrationUnknown>& earlier) {
+  R.known_keys(t, key, {"setting", "from", "to", "step", "sensitivity_delta"});
+  CalibrationUnknown u;
+  u.setting = R.string(t, "setting", key + ".");
+  if (!is_calibration_setting(u.setting)) R.fail(t.get("setting"), key + ".setting", kCalibrationSettingList);
+  for (const CalibrationUnknown& o : earlier)
+    if (o.setting == u.setting) R.fail(t.get("setting"), key + ".setting", "'" + u.setting + "' is scanned twice");
+  u.from = R.number(t, "from", key + ".");
+  u.to = R.number(t, "to", key + ".");
+  u.step = R.number(t, "step", key + ".");
+  if (!(u.step > 0) || u.to < u.from || (u.to - u.from) / u.step > 10000)
+    R.fail(&t, key, "expected from <= to and a step > 0 giving at most 10001 values");
+  u.sensitivity_delta = R.number(t, "sensitivity_delta", key + ".", u.step);
+  if (!(u.sensitivity_delta > 0)) R.fail(t.get("sensitivity_delta"), key + ".sensitivity_delta", "must be > 0");
+  return u;
+}
+
+// [calibration]: unknowns, targets and confirmed settings.
+void read_calibration(const Reader& R, const toml::table& doc, StudyDefinition& s) {
+  const toml::node* node = doc.get("calibration");
+  if (!node) return;
+  if (!node->is_table()) R.fail(node, "calibration", "expected a table");
+  const toml::table& t = *node->as_table();
+  R.known_keys(t, "calibration", {"unknown", "targets", "confirm"});
+  CalibrationDefinition& d = s.calibration;
+  d.present = true;
+  const toml::node* unknowns = t.get("unknown");
+  if (!unknowns || !unknowns->is_array_of_tables())
+    R.fail(unknowns ? unknowns : node, "calibration.unknown", "expected [[calibration.unknown]] tables");
+  std::size_t i = 0;
+  for (const auto& u : *unknowns->as_array())
+    d.unknowns.push_back(read_calibration_unknown(R, *u.as_table(), "calibration.unknown " + std::to_string(++i), d.unknowns));
+  const toml::node* targets = t.get("targets");
+  if (!targets || !targets->is_array() || targets->as_array()->empty())
+    R.fail(targets ? targets : node, "calibration.targets", "expected an array of { case, quantity, value, tolerance }");
+  i = 0;
+  for (const auto& e : *targets->as_array())
+    d.targets.push_back(read_calibration_target(R, e, "calibration.targets " + std::to_string(++i), s));
+  for (const auto& [setting, delta] : R.weights(t.get("confirm"), "calibration.confirm")) {
+    if (!is_calibration_setting(setting)) R.fail(t.get("confirm"), "calibration.confirm." + setting, kCalibrationSettingList);
+    if (!(delta > 0)) R.fail(t.get("confirm"), "calibration.confirm." + setting, "the change must be > 0");
+    for (const CalibrationUnknown& u : d.unknowns)
+      if (u.setting == setting) R.fail(t.get("confirm"), "calibration.confirm." + setting, "is also an unknown");
+    d.confirm.emplace_back(setting, delta);
+  }
+}
+
 // [simulation]: the closed loop's controller and the dynamics' settings.
 void read_simulation(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   const toml::node* node = doc.get("simulation");
@@ -534,9 +622,9 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   s.file = path;
   const Reader R(path);
   const toml::table doc = study_toml::parse_toml(text, path);
-  R.known_keys(
-      doc, "",
-      {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller", "simulation"});
+  R.known_keys(doc, "",
+               {"study", "subject", "seated", "grid", "segments", "case", "outputs", "select", "robustness", "controller",
+                "simulation", "calibration"});
   read_study_section(R, doc, path, s);
   read_subject(R, doc, s);
   read_seated(R, doc, s);
@@ -547,6 +635,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_robustness(R, doc, s);
   read_controller(R, doc, s);
   read_simulation(R, doc, s);
+  read_calibration(R, doc, s);
   // The robust score needs samples, and the samples [robustness].
   const SelectDefinition& sel = s.select;
   bool robust_objective =

@@ -128,6 +128,13 @@ struct Context {
   int pelvic_pitch;  // the pelvic pitch DOF's coordinate
   std::vector<double> q0;
   double seated_femur_deg, seated_knee_deg;
+  // Magnitudes against current young adults (Anderson 2007, Chaffin 1999, Kocjan & Sarabon 2014,
+  // Rajagopal's iliopsoas) are what the literature strength profile was fitted to: asserted for it,
+  // reported for the reference study's own strengths (Table 1), which were tuned to other data.
+  bool literature_strength() const { return setup.subject.strength_profile == StrengthProfile::Literature; }
+  std::string magnitude_criterion(const std::string& criterion) const {
+    return literature_strength() ? criterion : "reported for the seed strengths (asserted for literature: " + criterion + ")";
+  }
 };
 
 // Whether a muscle is one of a segment's two sides (the seated model names them SEGMENT_r/_l).
@@ -332,8 +339,9 @@ IliopsoasOperatingLength check_iliopsoas_operating_length(const Context& c, Work
        "IL+PM off by at most " + fmt(g.worst_difference[2], 3) + " of optimal (IL " + fmt(g.worst_difference[0], 2) + ", PM " +
            fmt(g.worst_difference[1], 2) + " on their own); IL and PM at " + fmt(g.shortest_seated, 2) + "-" +
            fmt(g.longest_seated, 2) + " of optimal",
-       "IL+PM (Fmax-weighted) within 0.05 of optimal at every 5 deg; IL and PM each on the ascending limb (0.5-1.05)",
-       together && ascending});
+       c.magnitude_criterion(
+           "IL+PM (Fmax-weighted) within 0.05 of optimal at every 5 deg; IL and PM each on the ascending limb (0.5-1.05)"),
+       together && ascending, !c.literature_strength()});
   return g;
 }
 
@@ -576,8 +584,11 @@ NominalGravity check_nominal_gravity(const Context& c, Workspace& w, Verificatio
   out.checks.push_back({"pelvic tilt of the nominal seated posture",
                         "sitting: 24.7 (J Orthop Sci 2012;17:682, n 50: +18.3 deg from standing), 28.2 (Moon et al. 2018, "
                         "chair), 37.7 +- 10.4 deg (Orthop Traumatol Surg Res 2018)",
-                        fmt(g.pelvic_tilt_deg, 1) + " deg", "within the published means, 24.7-37.7 deg",
-                        g.pelvic_tilt_deg >= 24.7 && g.pelvic_tilt_deg <= 37.7});
+                        fmt(g.pelvic_tilt_deg, 1) + " deg (the study's seated_pelvic_tilt_deg " +
+                            fmt(setup.configuration.pelvic_tilt / kDeg, 1) + " deg from the model's standing pelvis)",
+                        "reported: the reference study does not publish it; the study file's value is calibrated against "
+                        "its headline results (trunkfes calibrate)",
+                        g.pelvic_tilt_deg >= 24.7 && g.pelvic_tilt_deg <= 37.7, true});
   return g;
 }
 
@@ -612,10 +623,22 @@ void check_hip_strength_magnitudes(const Context& ctx, Workspace& w, StrengthMag
     out.checks.push_back({std::string("maximum hip ") + (extension ? "extension" : "flexion") + " moment, both hips, knee " +
                               fmt(seated_knee, 0) + " deg, hip flexion 56/64/81/85 deg",
                           source + " (mean +- 1 SD)", strength_text(*c, shown),
-                          "within 1 SD at every hip angle " + fmt(settings.hip_check_from_deg, 0) + "-" +
-                              fmt(settings.hip_check_to_deg, 0) + " deg",
-                          c->within_spread});
+                          ctx.magnitude_criterion("within 1 SD at every hip angle " + fmt(settings.hip_check_from_deg, 0) + "-" +
+                                                  fmt(settings.hip_check_to_deg, 0) + " deg"),
+                          c->within_spread, !ctx.literature_strength()});
   }
+  // Waters et al. (1974) measured hip extension moments at 90 deg of hip flexion that the reference
+  // model could not reach (Lambrecht et al. 2009). Waters' own values are not available here;
+  // Anderson 2007's young men at 90 deg stand in for a measured moment there.
+  const auto at90 = std::find(ext.angle_deg.begin(), ext.angle_deg.end(), 90.0) - ext.angle_deg.begin();
+  const double model90 = ext.model[static_cast<std::size_t>(at90)], published90 = ext.published[static_cast<std::size_t>(at90)];
+  out.checks.push_back({"maximum hip extension moment at 90 deg hip flexion, both hips, knee " + fmt(seated_knee, 0) + " deg",
+                        "beyond the reference model (Waters et al. 1974, as the reference study reports); measured: " +
+                            fmt(published90, 0) + " N m (" + source + ", standing in for Waters' values)",
+                        fmt(model90, 0) + " N m",
+                        ctx.literature_strength() ? "reported for the literature strengths (fitted to that measurement)"
+                                                  : "below the measured moment, as in the reference model",
+                        model90 < published90, ctx.literature_strength()});
   LinePlot p{"Maximum hip moments, both hips, knee " + fmt(seated_knee, 0) + " deg (non-disabled)",
              "hip flexion (deg)",
              "moment (N m)",
@@ -674,7 +697,7 @@ void check_lumbar_strength_magnitudes(const Context& ctx, Workspace& w, Strength
     }
   out.checks.push_back({"maximum lumbar extension moment about L5-S1, trunk flexion 20/40/60 deg",
                         "288 / 232 / 171 N m (Chaffin et al. 1999, men)", strength_text(lum, lum.angle_deg),
-                        "within 30 % at each angle", lum.within_spread});
+                        ctx.magnitude_criterion("within 30 % at each angle"), lum.within_spread, !ctx.literature_strength()});
   // At neutral sitting: the extension/flexion ratio (Kocjan & Sarabon 2014, sitting, 2.1 +- 0.4),
   // and the lateral bend and axial twist strengths (one direction).
   std::vector<double> q;
@@ -685,11 +708,11 @@ void check_lumbar_strength_magnitudes(const Context& ctx, Workspace& w, Strength
   s.neutral_ratio = s.neutral_extension_moment / s.neutral_flexion_moment;
   s.neutral_lateral_bend_moment = w.max_moment(w.coordinate("L5_S1_lateral_bending"), +1);
   s.neutral_axial_twist_moment = w.max_moment(w.coordinate("L5_S1_axial_rotation"), +1);
-  out.checks.push_back({"lumbar extension/flexion strength ratio at neutral sitting",
-                        "2.1 +- 0.4 (Kocjan & Sarabon 2014, sitting)",
-                        "x" + fmt(s.neutral_ratio, 2) + " (" + fmt(s.neutral_extension_moment, 0) + " / " +
-                            fmt(s.neutral_flexion_moment, 0) + " N m)",
-                        "within 1 SD: 1.7-2.5", std::abs(s.neutral_ratio - 2.1) <= 0.4});
+  out.checks.push_back(
+      {"lumbar extension/flexion strength ratio at neutral sitting", "2.1 +- 0.4 (Kocjan & Sarabon 2014, sitting)",
+       "x" + fmt(s.neutral_ratio, 2) + " (" + fmt(s.neutral_extension_moment, 0) + " / " + fmt(s.neutral_flexion_moment, 0) +
+           " N m)",
+       ctx.magnitude_criterion("within 1 SD: 1.7-2.5"), std::abs(s.neutral_ratio - 2.1) <= 0.4, !ctx.literature_strength()});
   out.checks.push_back({"lumbar lateral bend and axial twist strength about L5-S1 at neutral sitting",
                         "no published moment in sitting found here (Kocjan & Sarabon 2014 report forces only)",
                         "lateral bend " + fmt(s.neutral_lateral_bend_moment, 0) + " N m, axial twist " +

@@ -18,6 +18,10 @@ const CaseDefinition& find_case(const StudyDefinition& study, int id);
 // The muscles of `model` a segment's entries match on one side, in model order.
 std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& segment,
                                  const std::string& side);
+// The study's strength profile ([subject] strength) applied to a loaded model: each changed
+// segment's muscles (both sides) get their Fmax scaled and tendon slack length moved. Segments
+// the study does not define are left alone. The seed profile changes nothing.
+void apply_strength_profile(Model& model, const StudyDefinition& study);
 // The study's seated setup on `model`, errors prefixed with the study file.
 SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study);
 

@@ -16,6 +16,7 @@
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include <trunkfes/study/case.hpp>
+#include <trunkfes/study/strength_profile.hpp>
 
 namespace trunkfes {
 
@@ -25,6 +26,8 @@ struct SubjectSettings {
   LumbosacralPassiveMoment lumbosacral = lumbosacral_passive_default();
   double femur_angle_rad = 64.0 * kDeg;
   double knee_flexion_rad = 64.0 * kDeg;
+  // Whose strengths the model carries (applied to the loaded model by apply_strength_profile).
+  StrengthProfile strength_profile = StrengthProfile::Seed;
 };
 
 // An equilibrium degree of freedom (SPEC section 2, "Inverse statics"): a

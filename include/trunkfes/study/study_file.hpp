@@ -144,6 +144,34 @@ struct SimulationDefinition {
   bool rigid_coupled_levels = false;
 };
 
+// [calibration] (study/calibration.hpp): the unpublished settings scanned, the published
+// headline results they are fitted to, and the fixed settings whose effect is reported beside.
+enum class CalibrationQuantity { Flexion, Extension, LateralBend, LoadAtNominal, FeasiblePercent };
+inline constexpr const char* kCalibrationQuantityNames[5] = {"flexion_deg", "extension_deg", "lateral_bend_deg",
+                                                             "load_at_nominal_n", "feasible_percent"};
+// The [subject] settings a calibration may scan or report: the seated pelvic tilt (deg), the
+// femur and knee angles (deg), the lumbar-to-pelvic ratio, the stimulated force factor.
+inline constexpr const char* kCalibrationSettingNames[5] = {"seated_pelvic_tilt_deg", "femur_angle_deg", "knee_flexion_deg",
+                                                            "lumbar_to_pelvic_ratio", "stimulated_force_factor"};
+struct CalibrationTarget {
+  int case_id = 0;
+  CalibrationQuantity quantity = CalibrationQuantity::Flexion;
+  double value = 0;      // the published result (deg, N or %)
+  double tolerance = 0;  // > 0, in the quantity's unit: within it the target is met
+};
+struct CalibrationUnknown {
+  std::string setting;                // a [subject] setting (kCalibrationSettingNames)
+  double from = 0, to = 0, step = 1;  // scanned from..to (to included when on the step)
+  double sensitivity_delta = 1;       // the effect on each target is measured over +- this
+};
+struct CalibrationDefinition {
+  bool present = false;
+  std::vector<CalibrationUnknown> unknowns;
+  std::vector<CalibrationTarget> targets;
+  // Settings the reference study fixes: (setting, delta) whose effect is reported, not fitted.
+  std::vector<std::pair<std::string, double>> confirm;
+};
+
 struct StudyDefinition {
   std::string file;  // the study file
   std::string name;
@@ -173,6 +201,7 @@ struct StudyDefinition {
   RobustnessDefinition robustness;
   ControllerDefinition controller;
   SimulationDefinition simulation;
+  CalibrationDefinition calibration;
 };
 
 StudyDefinition read_study_file(const std::string& path);

@@ -206,6 +206,14 @@ struct VerificationReport : VerificationFindings {
   NonDisabledRegion non_disabled;
 };
 
+// The study's [calibration] targets (the reference study's headline results) at the study's own
+// settings, as checks appended to `rep` (SCI strength, the study's grid), and the reference
+// study's finding that tying RA to the obliques (case 7) holds fewer postures than the obliques
+// alone (case 8) when both cases are in the study. Nothing is added without a [calibration]
+// section. `threads` as run_study.
+struct StudyDefinition;
+void add_headline_checks(const Model& model, const StudyDefinition& study, VerificationFindings& rep, int threads = 0);
+
 struct VerificationSettings {
   // Postures for the psoas moments of Bogduk et al. (1992): total lumbar flexion (deg), standing hip.
   double psoas_extended_deg = -20.0, psoas_erect_deg = 0.0, psoas_flexed_deg = 50.0;

@@ -1,0 +1,212 @@
+#include <trunkfes/study/calibration.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <trunkfes/kinematics/kinematics.hpp>
+#include <trunkfes/study/study.hpp>
+
+namespace trunkfes {
+
+namespace {
+// The study with every unknown set to `values`.
+StudyDefinition with_settings(StudyDefinition study, const std::vector<CalibrationUnknown>& unknowns,
+                              const std::vector<double>& values) {
+  for (std::size_t u = 0; u < unknowns.size(); ++u) set_subject_setting(study, unknowns[u].setting, values[u]);
+  return study;
+}
+
+// Every combination of the unknowns' scanned values, the first unknown slowest.
+std::vector<std::vector<double>> scan_values(const std::vector<CalibrationUnknown>& unknowns) {
+  std::vector<std::vector<double>> out = {{}};
+  for (const CalibrationUnknown& u : unknowns) {
+    std::vector<std::vector<double>> next;
+    const long n = static_cast<long>(std::floor((u.to - u.from) / u.step + 1e-9)) + 1;
+    for (const auto& prefix : out)
+      for (long i = 0; i < n; ++i) {
+        next.push_back(prefix);
+        next.back().push_back(u.from + static_cast<double>(i) * u.step);
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
+// The target cases' headline results at one setting of the study.
+struct Outcome {
+  std::vector<double> values, feasible_percent;
+};
+Outcome run_targets(const Model& model, const StudyDefinition& study, const std::vector<int>& cases, int threads) {
+  const StudyPlan plan = plan_study(model, study, cases);
+  const StudyResult r = run_study_streamed(model, plan, threads, [](long, std::vector<std::vector<PostureSolution>>&) {});
+  Outcome o;
+  for (const CalibrationTarget& t : study.calibration.targets) {
+    const auto c = std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& x) { return x.c.id == t.case_id; });
+    o.values.push_back(headline_value(*c, t.quantity));
+  }
+  for (int id : cases) {
+    const auto c = std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& x) { return x.c.id == id; });
+    o.feasible_percent.push_back(c->feasible_percent_of_case1);
+  }
+  return o;
+}
+
+CalibrationPoint score_point(const std::vector<CalibrationTarget>& targets, std::vector<double> unknowns, Outcome o) {
+  CalibrationPoint p;
+  p.unknowns = std::move(unknowns);
+  p.all_within = true;
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    // A result the model cannot give (NaN: the nominal posture not held) counts as 10 tolerances off.
+    const double r = std::isfinite(o.values[t]) ? (o.values[t] - targets[t].value) / targets[t].tolerance : 10.0;
+    p.score += r * r;
+    if (std::abs(r) <= 1.0) {
+      ++p.met;
+      p.score_met += r * r;
+    } else {
+      p.all_within = false;
+    }
+  }
+  p.values = std::move(o.values);
+  p.feasible_percent = std::move(o.feasible_percent);
+  return p;
+}
+
+TargetInterval interval_of(const std::vector<double>& x, const std::vector<bool>& within) {
+  TargetInterval iv{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), 0};
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (within[i]) {
+      if (iv.admitted++ == 0) iv.low = x[i];
+      iv.high = x[i];
+    }
+  return iv;
+}
+
+// What each target, and all together, admit along unknown u with the others at the chosen values.
+void admitted_intervals(const CalibrationDefinition& def, CalibrationResult& r) {
+  const CalibrationPoint& best = r.scan[r.chosen];
+  for (std::size_t u = 0; u < def.unknowns.size(); ++u) {
+    std::vector<double> x;
+    std::vector<std::vector<bool>> within(def.targets.size());
+    std::vector<bool> all, most;
+    for (const CalibrationPoint& p : r.scan) {
+      bool on_line = true;
+      for (std::size_t v = 0; v < def.unknowns.size(); ++v) on_line = on_line && (v == u || p.unknowns[v] == best.unknowns[v]);
+      if (!on_line) continue;
+      x.push_back(p.unknowns[u]);
+      for (std::size_t t = 0; t < def.targets.size(); ++t)
+        within[t].push_back(std::abs(p.values[t] - def.targets[t].value) <= def.targets[t].tolerance);
+      all.push_back(p.all_within);
+      most.push_back(p.met >= best.met);
+    }
+    std::vector<TargetInterval> per_target;
+    per_target.reserve(within.size());
+    for (const auto& w : within) per_target.push_back(interval_of(x, w));
+    r.admitted.push_back(per_target);
+    r.all_admitted.push_back(interval_of(x, all));
+    r.most_admitted.push_back(interval_of(x, most));
+  }
+}
+}  // namespace
+
+double subject_setting(const StudyDefinition& study, const std::string& name) {
+  if (name == "seated_pelvic_tilt_deg") return study.seated.configuration.pelvic_tilt / kDeg;
+  if (name == "femur_angle_deg") return study.subject.femur_angle_rad / kDeg;
+  if (name == "knee_flexion_deg") return study.subject.knee_flexion_rad / kDeg;
+  if (name == "lumbar_to_pelvic_ratio") return study.seated.configuration.lumbar_to_pelvic_ratio;
+  if (name == "stimulated_force_factor") return study.subject.stimulated_force_factor;
+  throw InputError("no calibration setting '" + name + "'");
+}
+
+void set_subject_setting(StudyDefinition& study, const std::string& name, double value) {
+  if (!std::isfinite(value)) throw InputError("calibration setting '" + name + "': not a finite number");
+  if (name == "seated_pelvic_tilt_deg") {
+    study.seated.configuration.pelvic_tilt = value * kDeg;
+  } else if (name == "femur_angle_deg") {
+    study.subject.femur_angle_rad = value * kDeg;
+  } else if (name == "knee_flexion_deg") {
+    study.subject.knee_flexion_rad = value * kDeg;
+  } else if (name == "lumbar_to_pelvic_ratio") {
+    study.seated.configuration.lumbar_to_pelvic_ratio = value;
+  } else if (name == "stimulated_force_factor") {
+    study.subject.stimulated_force_factor = value;
+  } else {
+    throw InputError("no calibration setting '" + name + "'");
+  }
+}
+
+LoadPointPlacement nominal_load_point_placement(const Model& model, const SeatedSetup& setup) {
+  if (setup.hand_points.empty()) throw InputError("the seated setup has no hand load points");
+  KinematicsWorkspace kin = make_kinematics_workspace(model);
+  apply_posture(model, setup.configuration, 0.0, 0.0, kin.q);
+  compute_kinematics(model, kin, KinematicsLevel::Poses);
+  const Vec3 up = -nominal_seat_gravity(model, setup).normalized();
+  const Vec3 right = Vec3::UnitZ(), forward = up.cross(right).normalized();
+  auto joint_centre = [&](PassiveModel passive) {
+    const EquilibriumDof& dof = setup.dofs[static_cast<std::size_t>(equilibrium_dof_index(model, setup, passive))];
+    const Joint& j = model.joints[static_cast<std::size_t>(model.coordinates[dof.direction.terms.front().first].joint)];
+    return kin.body_in_ground[j.parent_body].apply(j.parent_offset.p);
+  };
+  Vec3 hand = Vec3::Zero();
+  for (const auto& p : setup.hand_points) hand += kin.body_in_ground[p.body].apply(p.point);
+  hand /= static_cast<double>(setup.hand_points.size());
+  auto in_gravity_frame = [&](const Vec3& v) { return Vec3(v.dot(forward), v.dot(up), v.dot(right)); };
+  return {in_gravity_frame(hand - joint_centre(PassiveModel::Hip)),
+          in_gravity_frame(hand - joint_centre(PassiveModel::LumbosacralFlexion))};
+}
+
+double headline_value(const CaseResult& result, CalibrationQuantity quantity) {
+  switch (quantity) {
+    case CalibrationQuantity::Flexion: return result.max_flexion_deg;
+    case CalibrationQuantity::Extension: return result.max_extension_deg;
+    case CalibrationQuantity::LateralBend: return result.max_lateral_bend_deg;
+    case CalibrationQuantity::LoadAtNominal:
+      return result.nominal_feasible ? result.load_at_nominal : std::numeric_limits<double>::quiet_NaN();
+    case CalibrationQuantity::FeasiblePercent: return result.feasible_percent_of_case1;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+CalibrationResult calibrate(const Model& model, const StudyDefinition& study, int threads) {
+  const CalibrationDefinition& def = study.calibration;
+  if (!def.present || def.unknowns.empty() || def.targets.empty())
+    throw InputError(study.file + ": no [calibration] section with unknowns and targets");
+  CalibrationResult r;
+  for (const CalibrationTarget& t : def.targets) r.cases.push_back(t.case_id);
+  std::sort(r.cases.begin(), r.cases.end());
+  r.cases.erase(std::unique(r.cases.begin(), r.cases.end()), r.cases.end());
+  for (const std::vector<double>& values : scan_values(def.unknowns))
+    r.scan.push_back(score_point(def.targets, values, run_targets(model, with_settings(study, def.unknowns, values), r.cases, threads)));
+  for (std::size_t i = 1; i < r.scan.size(); ++i) {
+    const CalibrationPoint &p = r.scan[i], &best = r.scan[r.chosen];
+    if (p.met > best.met || (p.met == best.met && p.score_met < best.score_met)) r.chosen = i;
+  }
+  admitted_intervals(def, r);
+  const std::vector<double> pitch = study.pitch.values_deg(), roll = study.roll.values_deg();
+  double widest_roll = 0;
+  for (double v : roll) widest_roll = std::max(widest_roll, std::abs(v));
+  for (std::size_t t = 0; t < def.targets.size(); ++t) {
+    const double v = r.scan[r.chosen].values[t];
+    const CalibrationQuantity q = def.targets[t].quantity;
+    r.at_grid_edge.push_back((q == CalibrationQuantity::Flexion && v >= pitch.back()) ||
+                             (q == CalibrationQuantity::Extension && v >= -pitch.front()) ||
+                             (q == CalibrationQuantity::LateralBend && v >= widest_roll));
+  }
+  // Sensitivities about the chosen point: the unknowns', then the fixed settings'.
+  const StudyDefinition chosen = with_settings(study, def.unknowns, r.scan[r.chosen].unknowns);
+  auto effect = [&](const std::string& setting, double delta, bool fitted) {
+    CalibrationSensitivity s{setting, fitted, delta, {}};
+    StudyDefinition lo = chosen, hi = chosen;
+    const double at = subject_setting(chosen, setting);
+    set_subject_setting(lo, setting, at - delta);
+    set_subject_setting(hi, setting, at + delta);
+    const Outcome a = run_targets(model, lo, r.cases, threads), b = run_targets(model, hi, r.cases, threads);
+    for (std::size_t t = 0; t < def.targets.size(); ++t) s.effect.push_back((b.values[t] - a.values[t]) / (2 * delta));
+    r.sensitivity.push_back(std::move(s));
+  };
+  for (const CalibrationUnknown& u : def.unknowns) effect(u.setting, u.sensitivity_delta, true);
+  for (const auto& [setting, delta] : def.confirm) effect(setting, delta, false);
+  return r;
+}
+
+}  // namespace trunkfes
