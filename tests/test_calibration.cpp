@@ -17,8 +17,7 @@ namespace {
 // not depend on the grid).
 StudyDefinition coarse_reference() {
   std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"step = 1 }", "step = 5 }"}, {"step = 1 }", "step = 5 }"}}) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"step = 1 }", "step = 5 }"}, {"step = 1 }", "step = 5 }"}}) {
     const auto pos = text.find(from);
     text.replace(pos, from.size(), to);
   }
@@ -37,7 +36,8 @@ const CaseResult& case_result(const StudyResult& r, int id) {
 // The study's own summary at one setting, run independently of calibrate().
 StudyResult study_at(StudyDefinition study, double tilt_deg, const std::vector<int>& cases) {
   set_subject_setting(study, "seated_pelvic_tilt_deg", tilt_deg);
-  return run_study_streamed(model(), plan_study(model(), study, cases), 2, [](long, std::vector<std::vector<PostureSolution>>&) {});
+  return run_study_streamed(model(), plan_study(model(), study, cases), 2,
+                            [](long, std::vector<std::vector<PostureSolution>>&) {});
 }
 
 TEST(Calibration, FindsAKnownTiltAgain) {

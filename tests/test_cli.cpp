@@ -370,6 +370,11 @@ TEST(Cli, RobustnessWritesItsFolder) {
   const auto& band = c["samples"]["feasible_percent"];
   EXPECT_LE(band["p5"].get<double>(), band["median"].get<double>());
   EXPECT_LE(band["median"].get<double>(), band["p95"].get<double>());
+  // The report says where the nominal strength (0.5 Fmax) sits: the top of the 0.26-0.5 range.
+  EXPECT_NE(slurp(dir / "index.html")
+                .find("The nominal stimulated strength, 0.5&middot;Fmax, is the top of the range of "
+                      "&lsquo;stimulated strength&rsquo; (0.26&ndash;0.5)"),
+            std::string::npos);
   // The nominal model is the study's case 8 (the case table's feasible rows).
   const auto plain_dir = fresh_dir("robustness_plain");
   ASSERT_EQ(run("study " + study + " --cases 1,8 --threads 2 -o " + plain_dir.string()).status, 0);

@@ -17,7 +17,9 @@ void print_scan(const StudyDefinition& study, const CalibrationResult& r) {
   std::printf("\nscan (%zu values; every target's result; * met):\n  ", r.scan.size());
   for (const CalibrationUnknown& u : def.unknowns) std::printf("%24s", u.setting.c_str());
   for (const CalibrationTarget& t : def.targets)
-    std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " + std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5)).c_str());
+    std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " +
+                         std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5))
+                            .c_str());
   std::printf("  met\n");
   // At most about 40 rows on screen (scan.csv has them all), the chosen one always.
   const std::size_t every = std::max<std::size_t>(1, r.scan.size() / 40);
@@ -37,7 +39,10 @@ void print_findings(const StudyDefinition& study, const CalibrationResult& r, co
   const CalibrationPoint& best = r.scan[r.chosen];
   std::printf("\nsensitivity at the chosen values (change of each target per unit of the setting, over +-delta):\n");
   std::printf("  %-24s %-9s %7s", "setting", "", "delta");
-  for (const CalibrationTarget& t : def.targets) std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " + std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5)).c_str());
+  for (const CalibrationTarget& t : def.targets)
+    std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " +
+                         std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5))
+                            .c_str());
   std::printf("\n");
   for (const CalibrationSensitivity& s : r.sensitivity) {
     std::printf("  %-24s %-9s %7.3g", s.setting.c_str(), s.fitted ? "fitted" : "fixed", s.delta);
@@ -45,9 +50,12 @@ void print_findings(const StudyDefinition& study, const CalibrationResult& r, co
     std::printf("\n");
   }
   std::printf("\nchosen:");
-  for (std::size_t u = 0; u < def.unknowns.size(); ++u) std::printf(" %s = %g", def.unknowns[u].setting.c_str(), best.unknowns[u]);
-  std::printf(" (%d of %zu targets met: the most any scanned value meets; then the least sum of (residual/tolerance)^2 over them, %.2f)\n",
-              best.met, def.targets.size(), best.score_met);
+  for (std::size_t u = 0; u < def.unknowns.size(); ++u)
+    std::printf(" %s = %g", def.unknowns[u].setting.c_str(), best.unknowns[u]);
+  std::printf(
+      " (%d of %zu targets met: the most any scanned value meets; then the least sum of (residual/tolerance)^2 over them, "
+      "%.2f)\n",
+      best.met, def.targets.size(), best.score_met);
   std::printf("  %-28s %9s %9s %9s %9s   admitted alone along %s\n", "target", "published", "model", "residual", "tolerance",
               def.unknowns.front().setting.c_str());
   for (std::size_t t = 0; t < def.targets.size(); ++t) {
@@ -74,9 +82,10 @@ void print_findings(const StudyDefinition& study, const CalibrationResult& r, co
   }
   std::printf("cases' feasible postures at the chosen values (%% of case 1's):");
   for (std::size_t c = 0; c < r.cases.size(); ++c) std::printf(" case %d %.1f", r.cases[c], best.feasible_percent[c]);
-  std::printf("\nhand load at the nominal posture (gravity frame): %.1f cm ahead of and %.1f cm above the hip axis; "
-              "%.1f cm ahead of and %.1f cm above L5-S1\n",
-              100 * load.from_hip_axis.x(), 100 * load.from_hip_axis.y(), 100 * load.from_l5s1.x(), 100 * load.from_l5s1.y());
+  std::printf(
+      "\nhand load at the nominal posture (gravity frame): %.1f cm ahead of and %.1f cm above the hip axis; "
+      "%.1f cm ahead of and %.1f cm above L5-S1\n",
+      100 * load.from_hip_axis.x(), 100 * load.from_hip_axis.y(), 100 * load.from_l5s1.x(), 100 * load.from_l5s1.y());
 }
 }  // namespace
 

@@ -63,12 +63,14 @@ nlohmann::json calibration_json(const StudyDefinition& study, const CalibrationR
                              {"to", def.unknowns[u].to},
                              {"step", def.unknowns[u].step},
                              {"chosen", best.unknowns[u]},
-                             {"all_targets_met", {{"low", number_or_null(r.all_admitted[u].low)},
-                                                  {"high", number_or_null(r.all_admitted[u].high)},
-                                                  {"values", r.all_admitted[u].admitted}}},
-                             {"as_many_targets_met_as_chosen", {{"low", number_or_null(r.most_admitted[u].low)},
-                                                                {"high", number_or_null(r.most_admitted[u].high)},
-                                                                {"values", r.most_admitted[u].admitted}}},
+                             {"all_targets_met",
+                              {{"low", number_or_null(r.all_admitted[u].low)},
+                               {"high", number_or_null(r.all_admitted[u].high)},
+                               {"values", r.all_admitted[u].admitted}}},
+                             {"as_many_targets_met_as_chosen",
+                              {{"low", number_or_null(r.most_admitted[u].low)},
+                               {"high", number_or_null(r.most_admitted[u].high)},
+                               {"values", r.most_admitted[u].admitted}}},
                              {"admitted_by_target", admitted}});
   }
   j["rule"] = "the most targets met, then the least sum of (residual / tolerance)^2 over the targets met";

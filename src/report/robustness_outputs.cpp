@@ -203,6 +203,21 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
       << "</td><td>" << format_number(p.low) << " &ndash; " << format_number(p.high) << "</td><td class=\"l\">"
       << distribution_name(p.distribution) << "</td><td class=\"l\">" << per_name(p) << "</td></tr>\n";
   h << "</tbody></table>\n";
+  // Where the nominal strength sits in its range matters for reading the bands: the study's
+  // stimulated force factor at the top means no sample is stronger than the nominal model.
+  const double nominal_strength = r.definition.subject.stimulated_force_factor;
+  for (const UncertainParameter& p : r.definition.robustness.parameters)
+    if (p.kind == UncertainKind::Strength)
+      h << "<p class=\"note\">The nominal stimulated strength, " << format_number(nominal_strength) << "&middot;Fmax, is "
+        << (nominal_strength >= p.high  ? "the top of"
+            : nominal_strength <= p.low ? "the bottom of"
+                                        : "inside")
+        << " the range of &lsquo;" << html_escape(p.name) << "&rsquo; (" << format_number(p.low) << "&ndash;"
+        << format_number(p.high) << "): "
+        << (nominal_strength >= p.high ? "no sample is stronger than the nominal model (the other parameters vary both "
+                                         "ways)."
+                                       : "samples are both weaker and stronger than the nominal model.")
+        << "</p>\n";
   for (const RobustnessCase& rc : r.cases) {
     h << "<" << hy << ">Case " << rc.c.id << ": " << html_escape(rc.c.name) << "</" << hy
       << ">\n<p>Held robustly: " << rc.robust_count << " of " << rc.held_count.size()

@@ -155,14 +155,28 @@ LoadPointPlacement nominal_load_point_placement(const Model& model, const Seated
           in_gravity_frame(hand - joint_centre(PassiveModel::LumbosacralFlexion))};
 }
 
+bool at_grid_edge(const StudyDefinition& study, CalibrationQuantity quantity, double value) {
+  const std::vector<double> pitch = study.pitch.values_deg(), roll = study.roll.values_deg();
+  if (pitch.empty() || roll.empty()) return false;
+  double widest_roll = 0;
+  for (double v : roll) widest_roll = std::max(widest_roll, std::abs(v));
+  return (quantity == CalibrationQuantity::Flexion && value >= pitch.back()) ||
+         (quantity == CalibrationQuantity::Extension && value >= -pitch.front()) ||
+         (quantity == CalibrationQuantity::LateralBend && value >= widest_roll);
+}
+
 double headline_value(const CaseResult& result, CalibrationQuantity quantity) {
   switch (quantity) {
-    case CalibrationQuantity::Flexion: return result.max_flexion_deg;
-    case CalibrationQuantity::Extension: return result.max_extension_deg;
-    case CalibrationQuantity::LateralBend: return result.max_lateral_bend_deg;
+    case CalibrationQuantity::Flexion:
+      return result.max_flexion_deg;
+    case CalibrationQuantity::Extension:
+      return result.max_extension_deg;
+    case CalibrationQuantity::LateralBend:
+      return result.max_lateral_bend_deg;
     case CalibrationQuantity::LoadAtNominal:
       return result.nominal_feasible ? result.load_at_nominal : std::numeric_limits<double>::quiet_NaN();
-    case CalibrationQuantity::FeasiblePercent: return result.feasible_percent_of_case1;
+    case CalibrationQuantity::FeasiblePercent:
+      return result.feasible_percent_of_case1;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -176,22 +190,15 @@ CalibrationResult calibrate(const Model& model, const StudyDefinition& study, in
   std::sort(r.cases.begin(), r.cases.end());
   r.cases.erase(std::unique(r.cases.begin(), r.cases.end()), r.cases.end());
   for (const std::vector<double>& values : scan_values(def.unknowns))
-    r.scan.push_back(score_point(def.targets, values, run_targets(model, with_settings(study, def.unknowns, values), r.cases, threads)));
+    r.scan.push_back(
+        score_point(def.targets, values, run_targets(model, with_settings(study, def.unknowns, values), r.cases, threads)));
   for (std::size_t i = 1; i < r.scan.size(); ++i) {
     const CalibrationPoint &p = r.scan[i], &best = r.scan[r.chosen];
     if (p.met > best.met || (p.met == best.met && p.score_met < best.score_met)) r.chosen = i;
   }
   admitted_intervals(def, r);
-  const std::vector<double> pitch = study.pitch.values_deg(), roll = study.roll.values_deg();
-  double widest_roll = 0;
-  for (double v : roll) widest_roll = std::max(widest_roll, std::abs(v));
-  for (std::size_t t = 0; t < def.targets.size(); ++t) {
-    const double v = r.scan[r.chosen].values[t];
-    const CalibrationQuantity q = def.targets[t].quantity;
-    r.at_grid_edge.push_back((q == CalibrationQuantity::Flexion && v >= pitch.back()) ||
-                             (q == CalibrationQuantity::Extension && v >= -pitch.front()) ||
-                             (q == CalibrationQuantity::LateralBend && v >= widest_roll));
-  }
+  for (std::size_t t = 0; t < def.targets.size(); ++t)
+    r.at_grid_edge.push_back(at_grid_edge(study, def.targets[t].quantity, r.scan[r.chosen].values[t]));
   // Sensitivities about the chosen point: the unknowns', then the fixed settings'.
   const StudyDefinition chosen = with_settings(study, def.unknowns, r.scan[r.chosen].unknowns);
   auto effect = [&](const std::string& setting, double delta, bool fitted) {

@@ -23,8 +23,9 @@ void add_headline_checks(const Model& model, const StudyDefinition& study, Verif
   if (!def.present) return;
   std::vector<int> cases;
   for (const CalibrationTarget& t : def.targets) cases.push_back(t.case_id);
-  const bool ra_finding = std::any_of(study.cases.begin(), study.cases.end(), [](const CaseDefinition& c) { return c.id == 7; }) &&
-                          std::any_of(study.cases.begin(), study.cases.end(), [](const CaseDefinition& c) { return c.id == 8; });
+  const bool ra_finding =
+      std::any_of(study.cases.begin(), study.cases.end(), [](const CaseDefinition& c) { return c.id == 7; }) &&
+      std::any_of(study.cases.begin(), study.cases.end(), [](const CaseDefinition& c) { return c.id == 8; });
   if (ra_finding) cases.insert(cases.end(), {7, 8});
   std::sort(cases.begin(), cases.end());
   cases.erase(std::unique(cases.begin(), cases.end()), cases.end());
@@ -36,11 +37,9 @@ void add_headline_checks(const Model& model, const StudyDefinition& study, Verif
   std::string settings;
   for (const CalibrationUnknown& u : def.unknowns)
     settings += (settings.empty() ? "" : ", ") + u.setting + " " + fixed(subject_setting(study, u.setting), 2);
-  const double top_pitch = study.pitch.values_deg().back(), bottom_pitch = -study.pitch.values_deg().front();
   for (const CalibrationTarget& t : def.targets) {
     const double v = headline_value(result_of(t.case_id), t.quantity);
-    const bool edge = (t.quantity == CalibrationQuantity::Flexion && v >= top_pitch) ||
-                      (t.quantity == CalibrationQuantity::Extension && v >= bottom_pitch);
+    const bool edge = at_grid_edge(study, t.quantity, v);
     VerificationCheck c("headline: " + calibration_target_label(t) + " (SCI, the study's grid; calibrated: " + settings + ")",
                         fixed(t.value, 1) + " (Lambrecht et al. 2009)", fixed(v, 1) + (edge ? " (the grid's edge)" : ""),
                         "within " + fixed(t.tolerance, 1) + " (trunkfes calibrate)", std::abs(v - t.value) <= t.tolerance);
@@ -54,11 +53,11 @@ void add_headline_checks(const Model& model, const StudyDefinition& study, Verif
   }
   if (ra_finding) {
     const CaseResult &c7 = result_of(7), &c8 = result_of(8);
-    VerificationCheck c("headline: RA tied to the obliques (case 7) against the obliques alone (case 8)",
-                        "case 7 holds fewer postures: flexed postures then need more ES co-contraction (Lambrecht et al. 2009)",
-                        "case 7 " + std::to_string(c7.feasible_count) + ", case 8 " + std::to_string(c8.feasible_count) +
-                            " postures",
-                        "case 7 fewer than case 8", c7.feasible_count < c8.feasible_count);
+    VerificationCheck c(
+        "headline: RA tied to the obliques (case 7) against the obliques alone (case 8)",
+        "case 7 holds fewer postures: flexed postures then need more ES co-contraction (Lambrecht et al. 2009)",
+        "case 7 " + std::to_string(c7.feasible_count) + ", case 8 " + std::to_string(c8.feasible_count) + " postures",
+        "case 7 fewer than case 8", c7.feasible_count < c8.feasible_count);
     if (!c.pass)
       c.accepted_miss =
           "(finding): in this model RA's forced activation adds lateral bend where the obliques run out (case 7 holds "

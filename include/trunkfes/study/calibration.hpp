@@ -21,19 +21,19 @@ void set_subject_setting(StudyDefinition& study, const std::string& name, double
 
 // One value of one scan: what the target cases give.
 struct CalibrationPoint {
-  std::vector<double> unknowns;  // per unknown, in definition order
-  std::vector<double> values;    // per target: the headline result
+  std::vector<double> unknowns;          // per unknown, in definition order
+  std::vector<double> values;            // per target: the headline result
   std::vector<double> feasible_percent;  // per target case (CalibrationResult::cases): of case 1's
-  double score = 0;              // sum of (residual / tolerance)^2 over every target
-  int met = 0;                   // targets within their tolerance
-  double score_met = 0;          // the same sum over the targets met
-  bool all_within = false;       // every target within its tolerance
+  double score = 0;                      // sum of (residual / tolerance)^2 over every target
+  int met = 0;                           // targets within their tolerance
+  double score_met = 0;                  // the same sum over the targets met
+  bool all_within = false;               // every target within its tolerance
 };
 
 struct CalibrationSensitivity {
   std::string setting;
-  bool fitted = false;  // an unknown (else a setting the reference study fixes)
-  double delta = 0;     // the change the effect is measured over (+-delta, in the setting's unit)
+  bool fitted = false;         // an unknown (else a setting the reference study fixes)
+  double delta = 0;            // the change the effect is measured over (+-delta, in the setting's unit)
   std::vector<double> effect;  // per target: (value(+delta) - value(-delta)) / (2 delta), per unit
 };
 
@@ -44,10 +44,10 @@ struct TargetInterval {
 };
 
 struct CalibrationResult {
-  std::vector<int> cases;                 // the distinct target cases, ascending
-  std::vector<CalibrationPoint> scan;     // every combination of the unknowns' values
-  std::size_t chosen = 0;  // index into scan: the most targets met, then the least score_met (the first on a tie)
-  std::vector<CalibrationSensitivity> sensitivity;  // the unknowns first, then the confirmed settings
+  std::vector<int> cases;              // the distinct target cases, ascending
+  std::vector<CalibrationPoint> scan;  // every combination of the unknowns' values
+  std::size_t chosen = 0;              // index into scan: the most targets met, then the least score_met (the first on a tie)
+  std::vector<CalibrationSensitivity> sensitivity;    // the unknowns first, then the confirmed settings
   std::vector<std::vector<TargetInterval>> admitted;  // [unknown][target]
   std::vector<TargetInterval> all_admitted;           // per unknown: values meeting every target
   std::vector<TargetInterval> most_admitted;          // per unknown: values meeting as many as the chosen
@@ -68,6 +68,10 @@ struct LoadPointPlacement {
   Vec3 from_hip_axis = Vec3::Zero(), from_l5s1 = Vec3::Zero();
 };
 LoadPointPlacement nominal_load_point_placement(const Model& model, const SeatedSetup& setup);
+
+// Whether a range result is the grid's own limit (the largest pitch, -pitch or |roll| of the
+// study's grid): the model then holds at least that, maybe more. False for other quantities.
+bool at_grid_edge(const StudyDefinition& study, CalibrationQuantity quantity, double value);
 
 // The headline result a target names, from one case's summary.
 double headline_value(const CaseResult& result, CalibrationQuantity quantity);
