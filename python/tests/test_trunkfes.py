@@ -126,6 +126,23 @@ def test_study_equals_the_written_tables(study, tmp_path):
     assert summary["feasible_count"] == int(case["feasible"].sum())
 
 
+def test_strength_profile_applies_to_the_study_model(tmp_path):
+    # The literature profile scales the hip extensors x1.80 and the abdominals x1.36: the same study
+    # with the seed strengths holds less in the hands, and the CLI gives the same numbers.
+    literature = SOURCE / "studies" / "literature_strength.toml"
+    text = literature.read_text().replace('strength = "literature"', 'strength = "seed"')
+    text = text.replace('"../models/', '"' + str(SOURCE / "models") + '/')
+    seed = tmp_path / "seed.toml"
+    seed.write_text(text)
+    strong = tf.Seated(tf.load_study(str(literature))).solve(8, 0.0, 0.0)["max_load"]
+    weak = tf.Seated(tf.load_study(str(seed))).solve(8, 0.0, 0.0)["max_load"]
+    assert strong > 1.2 * weak
+    out = subprocess.run([CLI, "posture", str(literature), "--case", "8", "--pitch", "0", "--roll", "0"],
+                         check=True, capture_output=True, text=True).stdout
+    load = float(re.search(r"maximum hand load: ([0-9.]+) N", out).group(1))
+    assert load == pytest.approx(strong, abs=5e-4)
+
+
 def test_errors_are_python_exceptions_with_the_message(seated):
     with pytest.raises(tf.InputError, match="posture angles must be finite"):
         seated.solve(8, float("nan"), 0.0)

@@ -12,14 +12,17 @@
 
 namespace trunkfes::cli {
 namespace {
+// A target as a table column: "c8 flexi" (the case and the quantity's first letters).
+std::string column_label(const CalibrationTarget& t) {
+  return "c" + std::to_string(t.case_id) + " " +
+         std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5);
+}
+
 void print_scan(const StudyDefinition& study, const CalibrationResult& r) {
   const CalibrationDefinition& def = study.calibration;
   std::printf("\nscan (%zu values; every target's result; * met):\n  ", r.scan.size());
   for (const CalibrationUnknown& u : def.unknowns) std::printf("%24s", u.setting.c_str());
-  for (const CalibrationTarget& t : def.targets)
-    std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " +
-                         std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5))
-                            .c_str());
+  for (const CalibrationTarget& t : def.targets) std::printf(" %9s", column_label(t).c_str());
   std::printf("  met\n");
   // At most about 40 rows on screen (scan.csv has them all), the chosen one always.
   const std::size_t every = std::max<std::size_t>(1, r.scan.size() / 40);
@@ -39,10 +42,7 @@ void print_findings(const StudyDefinition& study, const CalibrationResult& r, co
   const CalibrationPoint& best = r.scan[r.chosen];
   std::printf("\nsensitivity at the chosen values (change of each target per unit of the setting, over +-delta):\n");
   std::printf("  %-24s %-9s %7s", "setting", "", "delta");
-  for (const CalibrationTarget& t : def.targets)
-    std::printf(" %9s", ("c" + std::to_string(t.case_id) + " " +
-                         std::string(kCalibrationQuantityNames[static_cast<int>(t.quantity)]).substr(0, 5))
-                            .c_str());
+  for (const CalibrationTarget& t : def.targets) std::printf(" %9s", column_label(t).c_str());
   std::printf("\n");
   for (const CalibrationSensitivity& s : r.sensitivity) {
     std::printf("  %-24s %-9s %7.3g", s.setting.c_str(), s.fitted ? "fitted" : "fixed", s.delta);
