@@ -293,6 +293,7 @@ if(TRUNKFES_TESTS)
     tests/test_lp.cpp
     tests/test_study.cpp
     tests/test_calibration.cpp
+    tests/test_docs.cpp
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
     tests/test_errors.cpp

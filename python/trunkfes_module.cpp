@@ -1,4 +1,4 @@
-// `import trunkfes`: the library from Python (issue 13 section 2). Glue only: every number comes
+// `import trunkfes`: the library from Python. Glue only: every number comes
 // from the C++ stages (read_osim_file, evaluate_pose, evaluate_seated_posture, solve_posture,
 // run_study, read_storage_file), handed over as numpy arrays and dicts keyed by the model's and
 // study's own names. Angles at this interface are in degrees (as in study files and outputs);
@@ -272,16 +272,8 @@ void bind_errors(py::module_& m) {
   });
 }
 
-}  // namespace
-}  // namespace trunkfes::python
-
-PYBIND11_MODULE(trunkfes, m) {
-  using namespace trunkfes;
-  using namespace trunkfes::python;
-  m.doc() = "trunkfes: seated-posture FES design (model, seated statics, static optimization, studies)";
-  m.attr("__version__") = TRUNKFES_VERSION;
-  bind_errors(m);
-
+// trunkfes.Model, load_model, builtin_model.
+void bind_model(py::module_& m) {
   py::class_<PyModel>(m, "Model", "An OpenSim model as read (read-only).")
       .def_property_readonly("name", [](const PyModel& p) { return p.model->name; })
       .def_property_readonly("source_file", [](const PyModel& p) { return p.model->source_file; })
@@ -325,7 +317,10 @@ PYBIND11_MODULE(trunkfes, m) {
       });
   m.def("load_model", &load_model, "path"_a, "Reads an OpenSim .osim model file.");
   m.def("builtin_model", &builtin_model, "The built-in seated trunk-hip model (models/seated_trunk_hip.osim).");
+}
 
+// trunkfes.Study, Seated, StudyResult, and the functions that load and run them; read_storage.
+void bind_study(py::module_& m) {
   py::class_<PyStudy>(m, "Study", "A study file (TOML): the seated setup, the grid, the cases.")
       .def_property_readonly("file", [](const PyStudy& s) { return s.study->file; })
       .def_property_readonly("name", [](const PyStudy& s) { return s.study->name; })
@@ -377,4 +372,16 @@ PYBIND11_MODULE(trunkfes, m) {
   m.def("read_storage", &read_storage, "path"_a,
         "Reads an OpenSim Storage file (.sto/.mot): name, column labels, data (rows x columns), in_degrees (None if "
         "the file does not say).");
+}
+
+}  // namespace
+}  // namespace trunkfes::python
+
+PYBIND11_MODULE(trunkfes, m) {
+  using namespace trunkfes::python;
+  m.doc() = "trunkfes: seated-posture FES design (model, seated statics, static optimization, studies)";
+  m.attr("__version__") = TRUNKFES_VERSION;
+  bind_errors(m);
+  bind_model(m);
+  bind_study(m);
 }

@@ -679,7 +679,7 @@ MuscleOut erector_spinae(const Source& lum, double es_extension) {
   pts["pelvis"] = weighted_points(lum, sacral).at("pelvis");
   // The line of action runs through the muscle's belly, behind the attachment points on the
   // transverse processes and ribs: the whole line is moved kErectorSpinaeBellyOffset
-  // posterior (ground -x at the neutral posture; issue 10, imaging moment arms).
+  // posterior (ground -x at the neutral posture, imaging moment arms).
   std::vector<std::pair<std::string, Vec3>> line;  // ground, neutral posture
   for (const char* b : {"pelvis", "lumbar4", "lumbar3", "lumbar2", "thorax"})
     line.push_back({b, ground_of(b, pts.at(b)) - kErectorSpinaeBellyOffset * Vec3::UnitX()});

@@ -225,9 +225,9 @@ std::shared_ptr<std::vector<Qp>> register_seated(const BenchOptions& opt, const 
   return qps;
 }
 
-// The reference cases on the 318-fascicle lumbar model (issue 5), when it is present (else null).
+// The reference cases on the 318-fascicle lumbar model, when it is present (else null).
 std::shared_ptr<Large> register_lumbar_fascicles(const BenchOptions& opt) {
-  // The reference cases on the 318-fascicle lumbar model (issue 5), when it is present.
+  // The reference cases on the 318-fascicle lumbar model, when it is present.
   std::shared_ptr<Large> large;
   {
     const std::string path = "studies/lumbar_fascicles.toml";  // run from the repository
@@ -315,7 +315,7 @@ void print_study_figures(const Model& seated, const Large* large, MedianReporter
   }
 }
 
-// A channel-set search (issue 14; the study file's [select]), wall time on 2 threads (median of
+// A channel-set search (the study file's [select]), wall time on 2 threads (median of
 // up to 3 runs), with what it solved.
 void print_select_figure(const std::string& what, const Model& model, const StudyDefinition& study, int repetitions) {
   std::vector<double> seconds;
@@ -356,7 +356,7 @@ void print_select_figures(const Model& seated, const Large* large, int repetitio
     print_select_figure("318-fascicle lumbar model", *large->model, large->study, repetitions);
 }
 
-// Hand-force polytopes (issue 15) of the reference study's [outputs] hand_force cases over the
+// Hand-force polytopes of the reference study's [outputs] hand_force cases over the
 // whole grid (sagittal polygons and directional forces, and the 3D polytopes), 2 threads.
 void print_hand_force_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
@@ -389,7 +389,7 @@ void print_hand_force_figure(const Model& seated) {
             << std::setprecision(2);
 }
 
-// [robustness] of the reference study (issue 15): its samples x case 8 x the whole grid, 2 threads.
+// [robustness] of the reference study: its samples x case 8 x the whole grid, 2 threads.
 void print_robustness_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
   RobustnessResult r;
@@ -400,7 +400,7 @@ void print_robustness_figure(const Model& seated) {
             << std::setw(10) << median_seconds << " s    target <= 20 s  " << (median_seconds <= 20.0 ? "met" : "MISSED") << "\n";
 }
 
-// export-controller on the reference study's case 8 (issue 16), and the C99 runtime's lookups: at
+// export-controller on the reference study's case 8, and the C99 runtime's lookups: at
 // postures inside the region (bilinear) and outside it (the nearest-node scan), one core.
 void print_controller_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
@@ -427,7 +427,7 @@ void print_controller_figure(const Model& seated) {
             << " ns a call" << (sink < 0 ? " " : "") << "\n";
 }
 
-// The seated user in motion (issue 16): case 8 held open loop at (10, 5) deg by the study's
+// The seated user in motion: case 8 held open loop at (10, 5) deg by the study's
 // excitations for 10 s of simulated time in 10 ms controller steps, one core; the fixed-step
 // integration (the default) against Simbody's error-controlled one.
 void print_dynamics_figure(const Model& seated) {

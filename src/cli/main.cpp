@@ -40,7 +40,9 @@ void print_model_warnings(const std::vector<std::string>& warnings) {
 }  // namespace trunkfes::cli
 
 namespace {
-constexpr const char* kCommands = "inspect, muscle-analysis, verify, study, select, posture, track, export-model, bench";
+constexpr const char* kCommands =
+    "inspect, muscle-analysis, verify, study, select, robustness, calibrate, posture, track, export-model, "
+    "export-controller, simulate, bench";
 }
 
 // The command line, parsed and run: the exit status (see the footer).

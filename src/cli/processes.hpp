@@ -1,4 +1,4 @@
-// The processes one run is split over (issue 14): under mpirun, MPI's world; otherwise one. The
+// The processes one run is split over: under mpirun, MPI's world; otherwise one. The
 // engine knows nothing of MPI: a command hands run_select a PostureShare whose merge is an
 // MPI_Allreduce, and run_study_streamed a BlockShare whose gather is an MPI_Gatherv
 // (processes.cpp, built with -DTRUNKFES_MPI=ON).

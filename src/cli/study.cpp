@@ -8,6 +8,7 @@
 #include <chrono>
 #include <exception>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -81,7 +82,7 @@ std::string duration(double seconds) {
   return s.str();
 }
 
-// Issue 11: the size of a study, said before it starts; one that needs more memory or disk than
+// The size of a study, said before it starts; one that needs more memory or disk than
 // is free is refused unless --force.
 void check_study_size(const Model& model, const StudyPlan& plan, int threads, const std::vector<int>& maps,
                       const std::filesystem::path& target, bool force) {
@@ -113,14 +114,164 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
 
 }  // namespace
 
+namespace {
+struct StudyOptions {
+  std::string file, out = "results", cases, excitations;
+  int threads = 0;
+  bool force = false, select = false, robustness = false;
+};
+
+// The cases to run and those whose excitation maps are drawn, checked against the study file.
+std::pair<std::vector<int>, std::vector<int>> checked_cases(const StudyOptions& o, const StudyDefinition& study) {
+  if (o.select && !study.select.present) throw UsageError("--select: " + o.file + " has no [select] section");
+  if (o.robustness && !study.robustness.present) throw UsageError("--robustness: " + o.file + " has no [robustness] section");
+  const std::vector<int> cases = o.cases.empty() ? std::vector<int>{} : parse_cases(o.cases, "--cases", study);
+  const std::vector<int> maps =
+      o.excitations.empty() ? study.excitation_map_cases : parse_cases(o.excitations, "--excitation-maps", study);
+  if (!o.excitations.empty() && !cases.empty())
+    for (int id : maps)
+      if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
+        throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
+  return {cases, maps};
+}
+
+// The ids of the run's cases that `wanted` lists.
+std::vector<int> run_cases_among(const StudyResult& r, const std::vector<int>& wanted) {
+  std::vector<int> ids;
+  for (const auto& c : r.cases)
+    if (std::find(wanted.begin(), wanted.end(), c.c.id) != wanted.end()) ids.push_back(c.c.id);
+  return ids;
+}
+
+// What the study runs beside the grid: the channel search, the other criteria, the Monte Carlo
+// and the hand-force polytopes.
+struct StudyExtras {
+  std::optional<SelectResult> selection;
+  std::optional<std::vector<CriterionRun>> criteria;
+  std::optional<HandForceStudy> hand_force;
+  std::optional<RobustnessResult> robustness;
+};
+StudyExtras run_study_extras(const StudyOptions& o, const Model& model, const StudyDefinition& study, const StudyResult& r,
+                             const std::vector<int>& maps) {
+  const ProcessGroup& group = processes();
+  StudyExtras x;
+  if (o.select) x.selection = run_select(model, study, o.threads, posture_share());
+  // The excitation-map cases under the other criteria: small (process 0, which writes them).
+  if (!study.compare_criteria.empty() && group.rank == 0)
+    x.criteria = run_criteria_comparison(model, study, run_cases_among(r, maps), o.threads);
+  // [robustness], every process its share of the samples.
+  if (o.robustness) x.robustness = run_robustness(model, study, {}, o.threads, 0, sample_share());
+  // The hand-force polytopes of [outputs] hand_force (process 0).
+  if (!study.hand_force_cases.empty() && group.rank == 0) {
+    const std::vector<int> mapped = run_cases_among(r, study.hand_force_cases);
+    if (!mapped.empty()) x.hand_force = run_hand_force(model, study, mapped, o.threads);
+  }
+  return x;
+}
+
+// A progress bar on stderr when it is a terminal (and not under CI).
+std::function<void(long, long)> progress_bar() {
+  const bool tty = isatty(2) && !std::getenv("CI");
+  return [tty](long done, long total) {
+    if (!tty) return;
+    const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
+    std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total << std::flush;
+    if (done == total) std::cerr << "\n";
+  };
+}
+
+// The case table: a row per case; a range is measured from the nominal posture, "-" where the case
+// does not hold it.
+void print_case_table(const StudyResult& r, const StudyDefinition& study) {
+  std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
+  auto range = [](double deg, int width) {
+    std::array<char, 32> b{};
+    if (std::isnan(deg))
+      std::snprintf(b.data(), b.size(), "%*s", width, "-");
+    else
+      std::snprintf(b.data(), b.size(), "%*.0f", width, deg);
+    return std::string(b.data());
+  };
+  bool unheld = false;
+  for (const auto& c : r.cases) {
+    std::printf("%4d  %13zu  %10.1f  %s  %s  %s  %19.1f\n", c.c.id, channels_per_side(c.c, study), c.feasible_percent_of_case1,
+                range(c.max_flexion_deg, 11).c_str(), range(c.max_extension_deg, 13).c_str(),
+                range(c.max_lateral_bend_deg, 11).c_str(), c.load_at_nominal);
+    unheld |= !c.nominal_feasible;
+  }
+  if (unheld) std::cout << "(-: the case does not hold the nominal posture, from which the ranges are measured)\n";
+}
+
+void print_selection(const SelectResult& selection, double seconds, const std::filesystem::path& folder) {
+  const SelectProof& p = selection.proof;
+  const ChannelSet& best = selection.ranking.front();
+  std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << seconds << " s; best: " << best.label
+            << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1 << " % of case 1"
+            << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string()) << ") -> "
+            << (folder / "select").string() << "\n";
+}
+
+void run_study_command(const StudyOptions& o) {
+  const StudyDefinition study = read_study_file(o.file);
+  const Model model = load_study_model(study);
+  print_model_warnings(model.warnings);
+  // Everything the command line says is checked before the work.
+  const auto [cases, maps] = checked_cases(o, study);
+  const std::string text = read_text_file(o.file);
+  const StudyPlan plan = plan_study(model, study, cases);
+  // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
+  // writes, and tells the others when it cannot.
+  const ProcessGroup& group = processes();
+  std::optional<ResultsFolder> folder;  // filled, then swapped in whole
+  std::optional<StudyWriter> writer;
+  std::exception_ptr refused;
+  if (group.rank == 0) try {
+      folder.emplace(o.out, std::vector<std::filesystem::path>{o.file, study.model_path});
+      check_study_size(model, plan, o.threads, maps, folder->target(), o.force);
+      if (!study.hand_force_cases.empty()) check_hand_force_postures(model, plan, study);
+      writer.emplace(plan, model, folder->staging(), maps);
+    } catch (...) {
+      refused = std::current_exception();
+    }
+  if (!agree_with_rank0(!refused)) {
+    if (refused) std::rethrow_exception(refused);
+    throw InputError("process 0 could not start the study");  // told by rank 0
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  StudyResult r;
+  StudyExtras extras;
+  double seconds = 0;
+  try {
+    PostureBlockSink sink;
+    if (writer) sink = [&](long first, auto& block) { writer->append(first, block); };
+    r = run_study_streamed(model, plan, o.threads, sink, progress_bar(), 0, block_share());
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    extras = run_study_extras(o, model, study, r, maps);
+  } catch (const std::exception& e) {
+    if (group.size > 1) {  // the others may be waiting for this process's solutions
+      std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
+      abort_group_on_error(1);
+    }
+    throw;
+  }
+  const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
+  if (group.rank != 0) return;
+  writer->finish(r, text,
+                 {extras.selection ? &*extras.selection : nullptr, extras.criteria ? &*extras.criteria : nullptr,
+                  extras.hand_force ? &*extras.hand_force : nullptr, extras.robustness ? &*extras.robustness : nullptr});
+  folder->commit();
+  std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
+            << " postures in " << seconds << " s";
+  if (group.size > 1) std::cout << " (" << group.size << " processes)";
+  std::cout << " -> " << folder->target().string() << "\n";
+  print_case_table(r, study);
+  if (extras.selection) print_selection(*extras.selection, select_seconds, folder->target());
+}
+}  // namespace
+
 void add_study(CLI::App& app) {
   auto* cmd = app.add_subcommand("study", "Run a study: every case over the posture grid; tables, summaries, .sto");
-  struct Options {
-    std::string file, out = "results", cases, excitations;
-    int threads = 0;
-    bool force = false, select = false, robustness = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<StudyOptions>();
   cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
   cmd->add_option("-o,--output", o->out, "Results folder");
   cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
@@ -135,123 +286,7 @@ void add_study(CLI::App& app) {
   cmd->add_flag("--force", o->force, "Run even when the estimate says the study needs more memory or disk than is free");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
-  cmd->callback([o] {
-    const StudyDefinition study = read_study_file(o->file);
-    const Model model = load_study_model(study);
-    print_model_warnings(model.warnings);
-    // Everything the command line says is checked before the work.
-    if (o->select && !study.select.present) throw UsageError("--select: " + o->file + " has no [select] section");
-    if (o->robustness && !study.robustness.present) throw UsageError("--robustness: " + o->file + " has no [robustness] section");
-    const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
-    const std::vector<int> maps =
-        o->excitations.empty() ? study.excitation_map_cases : parse_cases(o->excitations, "--excitation-maps", study);
-    if (!o->excitations.empty() && !cases.empty())
-      for (int id : maps)
-        if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
-          throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
-    const std::string text = read_text_file(o->file);
-    const bool tty = isatty(2) && !std::getenv("CI");
-    const StudyPlan plan = plan_study(model, study, cases);
-    // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
-    // writes, and tells the others when it cannot.
-    const ProcessGroup& group = processes();
-    std::optional<ResultsFolder> folder;  // filled, then swapped in whole
-    std::optional<StudyWriter> writer;
-    std::exception_ptr refused;
-    if (group.rank == 0) try {
-        folder.emplace(o->out, std::vector<std::filesystem::path>{o->file, study.model_path});
-        check_study_size(model, plan, o->threads, maps, folder->target(), o->force);
-        if (!study.hand_force_cases.empty()) check_hand_force_postures(model, plan, study);
-        writer.emplace(plan, model, folder->staging(), maps);
-      } catch (...) {
-        refused = std::current_exception();
-      }
-    if (!agree_with_rank0(!refused)) {
-      if (refused) std::rethrow_exception(refused);
-      throw InputError("process 0 could not start the study");  // told by rank 0
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    StudyResult r;
-    std::optional<SelectResult> selection;
-    std::optional<std::vector<CriterionRun>> criteria;
-    std::optional<HandForceStudy> hand_force;
-    std::optional<RobustnessResult> robustness;
-    double seconds = 0;
-    try {
-      PostureBlockSink sink;
-      if (writer) sink = [&](long first, auto& block) { writer->append(first, block); };
-      r = run_study_streamed(
-          model, plan, o->threads, sink,
-          [tty](long done, long total) {
-            if (!tty) return;
-            const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
-            std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total << std::flush;
-            if (done == total) std::cerr << "\n";
-          },
-          0, block_share());
-      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (o->select) selection = run_select(model, study, o->threads, posture_share());
-      // The excitation-map cases under the other criteria: small (process 0, which writes them).
-      if (!study.compare_criteria.empty() && group.rank == 0) {
-        std::vector<int> compared;  // the excitation-map cases this run solves
-        for (const auto& c : r.cases)
-          if (std::find(maps.begin(), maps.end(), c.c.id) != maps.end()) compared.push_back(c.c.id);
-        criteria = run_criteria_comparison(model, study, compared, o->threads);
-      }
-      // [robustness], every process its share of the samples.
-      if (o->robustness) robustness = run_robustness(model, study, {}, o->threads, 0, sample_share());
-      // The hand-force polytopes of [outputs] hand_force (process 0).
-      if (!study.hand_force_cases.empty() && group.rank == 0) {
-        std::vector<int> mapped;
-        for (const auto& c : r.cases)
-          if (std::find(study.hand_force_cases.begin(), study.hand_force_cases.end(), c.c.id) != study.hand_force_cases.end())
-            mapped.push_back(c.c.id);
-        if (!mapped.empty()) hand_force = run_hand_force(model, study, mapped, o->threads);
-      }
-    } catch (const std::exception& e) {
-      if (group.size > 1) {  // the others may be waiting for this process's solutions
-        std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
-        abort_group_on_error(1);
-      }
-      throw;
-    }
-    const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
-    if (group.rank != 0) return;
-    writer->finish(r, text,
-                   {selection ? &*selection : nullptr, criteria ? &*criteria : nullptr, hand_force ? &*hand_force : nullptr,
-                    robustness ? &*robustness : nullptr});
-    folder->commit();
-    std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-              << " postures in " << seconds << " s";
-    if (group.size > 1) std::cout << " (" << group.size << " processes)";
-    std::cout << " -> " << folder->target().string() << "\n";
-    std::cout << "case  channels/side  feasible %  max flexion  max extension  max lateral  load at nominal (N)\n";
-    // A range is measured from the nominal posture: "-" where the case does not hold it.
-    auto range = [](double deg, int width) {
-      std::array<char, 32> b{};
-      if (std::isnan(deg))
-        std::snprintf(b.data(), b.size(), "%*s", width, "-");
-      else
-        std::snprintf(b.data(), b.size(), "%*.0f", width, deg);
-      return std::string(b.data());
-    };
-    bool unheld = false;
-    for (const auto& c : r.cases) {
-      std::printf("%4d  %13zu  %10.1f  %s  %s  %s  %19.1f\n", c.c.id, channels_per_side(c.c, study), c.feasible_percent_of_case1,
-                  range(c.max_flexion_deg, 11).c_str(), range(c.max_extension_deg, 13).c_str(),
-                  range(c.max_lateral_bend_deg, 11).c_str(), c.load_at_nominal);
-      unheld |= !c.nominal_feasible;
-    }
-    if (unheld) std::cout << "(-: the case does not hold the nominal posture, from which the ranges are measured)\n";
-    if (selection) {
-      const SelectProof& p = selection->proof;
-      const ChannelSet& best = selection->ranking.front();
-      std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << select_seconds
-                << " s; best: " << best.label << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1
-                << " % of case 1" << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string())
-                << ") -> " << (folder->target() / "select").string() << "\n";
-    }
-  });
+  cmd->callback([o] { run_study_command(*o); });
 }
 
 }  // namespace trunkfes::cli

@@ -287,17 +287,6 @@ double Tree::kinetic_energy() const {
   return impl_->matter.calcKineticEnergy(s);
 }
 
-Eigen::MatrixXd Tree::mass_matrix() const {
-  const SimTK::State& s = impl_->state();
-  impl_->system.realize(s, SimTK::Stage::Position);
-  SimTK::Matrix M;
-  impl_->matter.calcM(s, M);
-  Eigen::MatrixXd out(M.nrow(), M.ncol());
-  for (int i = 0; i < M.nrow(); ++i)
-    for (int j = 0; j < M.ncol(); ++j) out(i, j) = M(i, j) * impl_->scale[i] * impl_->scale[j];
-  return out;
-}
-
 std::vector<Transform34> Tree::body_poses() const {
   const SimTK::State& s = impl_->state();
   impl_->system.realize(s, SimTK::Stage::Position);

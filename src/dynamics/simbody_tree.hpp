@@ -91,7 +91,6 @@ class Tree {
   Eigen::MatrixXd mass_times(const Eigen::MatrixXd& V) const;
   Eigen::VectorXd residual(const Eigen::VectorXd& udot, const Eigen::VectorXd& f) const;
   double kinetic_energy() const;
-  Eigen::MatrixXd mass_matrix() const;  // mobilities x mobilities, at the current q
   // Every body's pose in ground at the current q (3x4 per BodySpec).
   std::vector<Transform34> body_poses() const;
 

@@ -330,7 +330,7 @@ void write_storage_file(const std::filesystem::path& path, const std::string& na
   std::filesystem::remove(body);
 }
 
-// The OpenSim controls file of a case (issue 13): every model muscle's excitation along the
+// The OpenSim controls file of a case: every model muscle's excitation along the
 // pitch sweep at the nominal roll through the feasible postures connected to the nominal one,
 // from the most extended to the most flexed, at 1 deg/s (time in s = degrees from the start).
 // None when the nominal posture is not held.

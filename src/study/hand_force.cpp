@@ -1,4 +1,4 @@
-// Hand-force polytopes (issue 15, section 3): support LPs, the exact polygon and polytope.
+// Hand-force polytopes: support LPs, the exact polygon and polytope.
 #include <trunkfes/study/hand_force.hpp>
 
 #include <omp.h>
@@ -280,13 +280,6 @@ HandForcePolytope hand_force_polytope(const Eigen::MatrixXd& A, const Eigen::Mat
     if (at_limit(p.data(), 3)) poly.status = HandForceStatus::Unbounded;
   poly.lp_count = ws.lp_count;
   return poly;
-}
-
-bool hand_force_support(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::VectorXd& b, const Eigen::VectorXd& d,
-                        HandForceWorkspace& ws, Eigen::VectorXd& F) {
-  prepare(A, G, b, ws);
-  F.resize(G.cols());
-  return support(d.data(), G.cols(), ws, F.data());
 }
 
 DirectionalHandForce directional_hand_force(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::VectorXd& b,

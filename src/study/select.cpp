@@ -522,40 +522,39 @@ std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& s
   return out;
 }
 
-SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share) {
-  if (!study.select.present) throw InputError(study.file + ": no [select] section: nothing to search");
-  SelectResult res;
-  res.candidates = select_candidates(study);
+namespace {
+// The required channels as indices into the candidates, ascending; InputError when two share a segment.
+std::vector<int> required_candidates(const StudyDefinition& study, const std::vector<Segments>& candidates) {
   std::vector<int> required;
   for (const auto& r : study.select.required) {
-    const auto at = std::find_if(res.candidates.begin(), res.candidates.end(),
+    const auto at = std::find_if(candidates.begin(), candidates.end(),
                                  [&](const Segments& c) { return sorted_segments(c) == sorted_segments(r); });
-    required.push_back(static_cast<int>(at - res.candidates.begin()));
+    required.push_back(static_cast<int>(at - candidates.begin()));
   }
   std::sort(required.begin(), required.end());
   for (std::size_t a = 0; a < required.size(); ++a)
     for (std::size_t b = a + 1; b < required.size(); ++b)
-      if (share_a_segment(res.candidates[static_cast<std::size_t>(required[a])],
-                          res.candidates[static_cast<std::size_t>(required[b])]))
+      if (share_a_segment(candidates[static_cast<std::size_t>(required[a])], candidates[static_cast<std::size_t>(required[b])]))
         throw InputError(study.file + ": [select]: two required channels share a segment");
-  if (share.count < 1 || share.index < 0 || share.index >= share.count)
-    throw InputError("select: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
-  const StudyPlan plan = plan_study(model, study, {1});
-  check_grid_inside_model(model, plan);  // every process, before any solve: the same error everywhere
-  if (!study.select.symmetric)           // a set whose sides differ holds different postures either side of roll
-    for (double r : plan.header.roll_deg)
-      if (std::none_of(plan.header.roll_deg.begin(), plan.header.roll_deg.end(),
-                       [&](double o) { return std::abs(o + r) <= 1e-9 * std::max(1.0, std::abs(r)); })) {
-        std::ostringstream os;
-        os << study.file << ": [select] symmetric = false needs a roll grid over both sides (roll " << r << " deg has no " << -r
-           << "): a set whose sides differ is not the same either side of roll";
-        throw InputError(os.str());
-      }
-  res.header = plan.header;
-  const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
-  if (tree.set_node.empty())
-    throw InputError(study.file + ": [select]: no admissible set (too few compatible candidates for the channels per side)");
-  const std::size_t postures = res.header.pitch_deg.size() * res.header.roll_deg.size();
+  return required;
+}
+
+// A set whose sides differ holds different postures either side of roll: its grid must have both.
+void check_roll_grid_for_asymmetric_sets(const StudyDefinition& study, const std::vector<double>& roll_deg) {
+  if (study.select.symmetric) return;
+  for (double r : roll_deg)
+    if (std::none_of(roll_deg.begin(), roll_deg.end(),
+                     [&](double o) { return std::abs(o + r) <= 1e-9 * std::max(1.0, std::abs(r)); })) {
+      std::ostringstream os;
+      os << study.file << ": [select] symmetric = false needs a roll grid over both sides (roll " << r << " deg has no " << -r
+         << "): a set whose sides differ is not the same either side of roll";
+      throw InputError(os.str());
+    }
+}
+
+// The tree's admissible sets as ChannelSets, in search order: candidates and sides, the label
+// ("ES, EO+IO" or, for sets whose sides differ, "r: ES, QL; l: ES, EO+IO"), channels per side.
+std::vector<ChannelSet> channel_sets_of(const Tree& tree, const std::vector<Segments>& candidates, const StudyDefinition& study) {
   std::vector<ChannelSet> sets(tree.set_node.size());
   for (std::size_t s = 0; s < sets.size(); ++s) {
     const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[s])];
@@ -570,9 +569,9 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
       sets[s].sides.push_back(side);
       per_side[static_cast<std::size_t>(std::max(0, side))]++;
       std::string name;
-      for (const auto& seg : res.candidates[static_cast<std::size_t>(c)]) name += (name.empty() ? "" : "+") + seg;
+      for (const auto& seg : candidates[static_cast<std::size_t>(c)]) name += (name.empty() ? "" : "+") + seg;
       std::string& label = sets[s].label;
-      if (side != last_side && side >= 0)  // an asymmetric set names each side: "r: ES, QL; l: ES, EO+IO"
+      if (side != last_side && side >= 0)
         label += (label.empty() ? "" : "; ") + study.sides[static_cast<std::size_t>(side)] + ": " + name;
       else
         label += (label.empty() ? "" : ", ") + name;
@@ -581,6 +580,26 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
     sets[s].channels_per_side = *std::max_element(per_side.begin(), per_side.end());
     sets[s].search_index = static_cast<int>(s);
   }
+  return sets;
+}
+}  // namespace
+
+SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share) {
+  if (!study.select.present) throw InputError(study.file + ": no [select] section: nothing to search");
+  SelectResult res;
+  res.candidates = select_candidates(study);
+  const std::vector<int> required = required_candidates(study, res.candidates);
+  if (share.count < 1 || share.index < 0 || share.index >= share.count)
+    throw InputError("select: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
+  const StudyPlan plan = plan_study(model, study, {1});
+  check_grid_inside_model(model, plan);  // every process, before any solve: the same error everywhere
+  check_roll_grid_for_asymmetric_sets(study, plan.header.roll_deg);
+  res.header = plan.header;
+  const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
+  if (tree.set_node.empty())
+    throw InputError(study.file + ": [select]: no admissible set (too few compatible candidates for the channels per side)");
+  const std::size_t postures = res.header.pitch_deg.size() * res.header.roll_deg.size();
+  std::vector<ChannelSet> sets = channel_sets_of(tree, res.candidates, study);
   res.verdicts.reset(sets.size(), postures);
   // The robust score's samples: each posture's walk is repeated under every sample.
   std::optional<PostureSampler> sampler;

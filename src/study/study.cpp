@@ -366,7 +366,7 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
                            const std::string& pitch_column, const std::string& roll_column) {
   const std::string& motion_label = motion.label;
   const SeatedSetup setup = make_study_setup(model, study);
-  // Units are never guessed (issue 11): the file says, or the caller does.
+  // Units are never guessed: the file says, or the caller does.
   if (!motion.angles)
     throw InputError(motion_label +
                      ": no 'inDegrees' line in the header, so its angles' unit is unknown "

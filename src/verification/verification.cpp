@@ -272,7 +272,7 @@ GluteusMaximusPaths check_gluteus_maximus(const Context& c, Workspace& w, Verifi
   return g;
 }
 
-// SPEC section 3 (issue 10 section 2): where on its force-length curve the iliopsoas works in
+// Where on its force-length curve the iliopsoas works in
 // sitting, against Rajagopal et al. 2016's iliacus and psoas (architecture from Ward et al. 2009's
 // cadavers). Asserted for the two together, each weighted by its model's own Fmax: the hip flexion
 // strength fit moves both tendons by one shift, and the two models split the fibres differently
@@ -510,7 +510,7 @@ const MassFraction kDeLeva1996Male[] = {
     {"foot, each", 1.37, {}},
 };
 
-// Issue 10 section 2b: what gravity asks of the muscles at the nominal posture, and whether the
+// What gravity asks of the muscles at the nominal posture, and whether the
 // segments, their mass centres and the seated pelvis agree with published anthropometry. Reported,
 // except the seated pelvic tilt, which published radiographs contradict or not.
 NominalGravity check_nominal_gravity(const Context& c, Workspace& w, VerificationFindings& out) {
@@ -848,7 +848,7 @@ ErectorSpinaeMomentArms check_es_moment_arms(const Context& c, Workspace& w, Ver
   out.checks.push_back({"ES moment arm at L4-L5 ... T12-L1, neutral to 45 deg", "about constant (reference study)", others_text,
                         "within +-5 %", others_constant});
   // Magnitudes at neutral: imaging puts the erector spinae mass 5-7 cm behind the lumbosacral
-  // joint in men (Nemeth & Ohlsen 1986, about 7 cm at L5-S1, as quoted in issue 10; 5 cm is the
+  // joint in men (Nemeth & Ohlsen 1986, about 7 cm at L5-S1, as imaging reviews quote it; 5 cm is the
   // value biomechanical models commonly assume, Gungor 2013); lateral: reported.
   std::vector<double> q;
   apply_posture(c.model, c.config, 0.0, 0.0, q);
@@ -966,11 +966,12 @@ TrunkStrengthShape check_lumbar_strength_shape(const Context& c, Workspace& w, V
   out.figures.push_back({"lumbar_strength_ratio", pr});
   out.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
                         fmt(s.flexion_peak_deg, 0) + " deg", "peak at 20-30 deg", meets_flexion_peak(s.flexion_peak_deg)});
-  // Decided in issue 10: after the strength work this miss is accepted, not tuned for on its own
+  // Decided: this miss is accepted, not tuned for on its own
   // (it needs a psoas about 2 cm longer in sitting than SPEC Table 1 gives; see the sensitivity
   // line and models/seated_trunk_hip.md).
   out.checks.back().accepted_miss =
-      "accepted (issue 10): after the strength tuning, not tuned for on its own; the sensitivity note says what it would take";
+      "accepted: the flexors' peak is shaped by the psoas and abdominal operating lengths, not tuned for on its own; the "
+      "sensitivity note says what it would take";
   out.checks.push_back({"maximum lumbar extension moment: angle of the peak", "near 50 deg flexion (Keller & Roy 2002)",
                         fmt(s.extension_peak_deg, 0) + " deg", "peak at 40-50 deg", meets_extension_peak(s.extension_peak_deg)});
   out.checks.push_back({"extension/flexion ratio, -20 to +50 deg", "rises about linearly, more than doubles (Keller & Roy 2002)",

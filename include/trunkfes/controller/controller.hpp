@@ -1,4 +1,4 @@
-// A case's excitation maps as a posture controller (issue 16, SPEC question 2): the lookup table a
+// A case's excitation maps as a posture controller (the designer's second question): the lookup table a
 // stimulator's firmware runs, each channel's recruitment curve (excitation -> pulse width), and
 // how far the table's interpolation between grid nodes departs from the exact solve. The table is
 // read by the C99 runtime in runtime/trunkfes_controller.h, and so is it here: what is checked is

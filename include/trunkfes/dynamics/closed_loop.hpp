@@ -1,4 +1,4 @@
-// The seated user under the posture controller (issue 16, section 2): a case's exported table as
+// The seated user under the posture controller: a case's exported table as
 // feedforward from the desired posture, plus PD feedback on the measured trunk pitch and roll,
 // the excitations saturated to [0, 1]; a scenario of a desired-posture trajectory and
 // disturbances (a braking wheelchair's seat acceleration, a push at the shoulders); and the

@@ -1,4 +1,4 @@
-// Forward dynamics of the seated model's free DOFs (issue 16, section 2), on Simbody (Debian's
+// Forward dynamics of the seated model's free DOFs, on Simbody (Debian's
 // libsimbody-dev, the engine under OpenSim; docs/simulation.md says why): the bodies the
 // equilibrium DOFs move, each joint a Simbody FunctionBased mobilizer built from the model's own
 // transform axes (as OpenSim builds a CustomJoint), the model's couplers as Simbody coordinate

@@ -1,4 +1,4 @@
-// A results folder that is complete or absent (issue 11). Every file of a run
+// A results folder that is complete or absent. Every file of a run
 // is written into a staging folder beside the target; commit() swaps it into
 // place whole. Until then the target keeps whatever it held, and an error, an
 // exception, Ctrl-C (SIGINT) or SIGTERM removes the staging folder again. What

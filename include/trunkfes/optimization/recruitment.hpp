@@ -1,5 +1,5 @@
 // The muscle recruitment criteria a study may ask for beyond the default sum of squared muscle
-// stresses (SPEC section 2; issue 15): with u the channel excitations in [0, 1] and A u = b the
+// stresses: with u the channel excitations in [0, 1] and A u = b the
 // moment equalities,
 //   sum of cubes: minimise sum_k w_k u_k^3 (w_k = sum over the channel's muscles of (F/Fmax)^3 at
 //                 full stimulation: Crowninshield & Brand 1981, J Biomech 14:793-801; AnyBody's

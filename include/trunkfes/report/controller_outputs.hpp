@@ -1,4 +1,4 @@
-// The folder of `trunkfes export-controller` (issue 16): everything a stimulator's firmware needs
+// The folder of `trunkfes export-controller`: everything a stimulator's firmware needs
 // to run one case's excitation maps as a posture controller, and how good the table is.
 //   controller.json            self-describing: format, trunkfes version, study and model (file,
 //                              FNV-1a 64 of their bytes), case, channels (muscles, recruitment

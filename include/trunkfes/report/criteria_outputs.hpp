@@ -1,4 +1,4 @@
-// The recruitment criteria side by side (issue 15; [outputs] compare_criteria): criteria/ in a
+// The recruitment criteria side by side ([outputs] compare_criteria): criteria/ in a
 // study's results folder holds criteria.csv (per case and criterion, every criterion's measure of
 // that criterion's excitations, and how far they are from the study criterion's) and, with
 // figures, per case and channel a figure of its excitation map under each criterion

@@ -1,4 +1,4 @@
-// hand_force/ of a results folder (issue 15, section 3; [outputs] hand_force):
+// hand_force/ of a results folder ([outputs] hand_force):
 //   hand_force.csv               per case and grid posture: held unloaded, the largest lift, push,
 //                                pull and side pushes (N), the sagittal polygon's size
 //   case_NN_sagittal.csv         per grid posture the sagittal polygon's vertices (forward, up; N)

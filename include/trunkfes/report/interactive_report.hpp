@@ -1,4 +1,4 @@
-// The study report a results folder opens with (issue 13): index.html and its report/ folder,
+// The study report a results folder opens with: index.html and its report/ folder,
 // viewable from file:// with no network or server. index.html holds the case table (sortable;
 // each row links its CSV, .sto files and figures), the glossary of segment abbreviations, the
 // posture angles' signs and the static figures, so it reads without JavaScript too; with it, the

@@ -1,4 +1,4 @@
-// The results folder of `trunkfes robustness` (issue 15, section 1):
+// The results folder of `trunkfes robustness`:
 //   summary.json              settings, parameters, and per case the nominal, worst-case, median
 //                             and 5-95 % band of each headline result, the postures held robustly,
 //                             the tornado (each parameter at its low and high end)

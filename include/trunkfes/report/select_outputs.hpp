@@ -1,4 +1,4 @@
-// The results folder of `trunkfes select` (issue 14): ranking.csv (every admissible channel set,
+// The results folder of `trunkfes select`: ranking.csv (every admissible channel set,
 // best first, with every score), ranking.json (the settings, the candidates, the proof that the
 // search is exhaustive, the top sets and where each of the study's cases ranks), with figures
 // top_sets and pareto_front (PNG, SVG) and index.html, and study.toml.

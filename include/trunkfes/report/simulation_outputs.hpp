@@ -1,4 +1,4 @@
-// The folder of `trunkfes simulate` (issue 16, section 2): the seated user's motion under the
+// The folder of `trunkfes simulate`: the seated user's motion under the
 // posture controller, for OpenSim and for the engineer.
 //   motion.mot          every model coordinate per controller period (OpenSim motion, degrees
 //                       for rotational coordinates): opens and plays on the model in OpenSim

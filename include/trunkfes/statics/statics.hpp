@@ -55,7 +55,7 @@ struct PoseWorkspace {
   Vec3 gravity = Vec3(0.0, -9.80665, 0.0);  // the gravity those use (m/s^2, ground): the model's, or a seat's
 };
 
-// Muscles that do nothing at the model's default pose (issue 11; the load-time checks of
+// Muscles that do nothing at the model's default pose (the load-time checks of
 // degenerate_muscle_warnings see only the file): a path shorter than 1 mm, or a moment arm below
 // 1 micrometre about every free coordinate. Each named with what was found.
 std::vector<std::string> default_pose_muscle_warnings(const Model& model);

@@ -1,4 +1,4 @@
-// Hand force in every direction (issue 15, section 3). At one posture of one case, the external
+// Hand force in every direction. At one posture of one case, the external
 // forces on the hands (shared equally by the hand points, as the hand load is) with which the
 // case still holds the posture form a convex polytope
 //   P = { F : A u + G F = b for some 0 <= u <= 1 }
@@ -73,11 +73,6 @@ struct HandForcePolytope {
 };
 HandForcePolytope hand_force_polytope(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::VectorXd& b,
                                       HandForceWorkspace& ws);
-
-// The support LP: the largest d'F over P and a force F attaining it (dim: G's columns); false
-// when P is empty.
-bool hand_force_support(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::VectorXd& b, const Eigen::VectorXd& d,
-                        HandForceWorkspace& ws, Eigen::VectorXd& F);
 
 // The largest force the hands hold along each direction alone, when the case holds the posture
 // unloaded (N; NaN otherwise, +inf when nothing limits it). Named by what the user does, the

@@ -1,4 +1,4 @@
-// How sure the answer is (issue 15, section 1): the study's cases under uncertain parameters
+// How sure the answer is: the study's cases under uncertain parameters
 // ([robustness] of the study file). Monte Carlo with a stated seed: sample s draws its parameters
 // from its own random stream (SplitMix64 of seed and s), so the results do not depend on the thread
 // count. Every parameter kind leaves the postures' kinematics and muscle paths as they are, so each

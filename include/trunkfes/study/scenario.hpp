@@ -1,4 +1,4 @@
-// What a simulation is asked to do (issue 16, section 2): a scenario file's desired-posture
+// What a simulation is asked to do: a scenario file's desired-posture
 // trajectory and disturbances. Its reader checks every key, as the study file's does; the
 // controller's settings are the study file's [simulation] (study_file.hpp).
 //

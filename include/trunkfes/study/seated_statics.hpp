@@ -208,7 +208,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& setup, const
 bool holds_evaluated_posture(const Case& c, const PostureSolution& evaluated, SeatedWorkspace& ws);
 
 // The invariant every feasible answer is checked against before it is
-// reported (issue 11): excitations u (per channel) finite and in [0, 1]
+// reported: excitations u (per channel) finite and in [0, 1]
 // (kExcitationSlack), and the moment equalities A u = b met within
 // kMomentTolerance x max(1, |b|) N m. Returns "" or what is violated.
 inline constexpr double kExcitationSlack = 1e-9, kMomentTolerance = 1e-6;

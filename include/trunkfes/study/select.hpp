@@ -1,4 +1,4 @@
-// `trunkfes select` (issue 14): the best stimulation channel set, by exhaustive search. Every
+// `trunkfes select`: the best stimulation channel set, by exhaustive search. Every
 // admissible set of the study's [select] candidates (channels per side in range, no segment in two
 // channels of a side, the required channels in, the excluded ones out; the same channels on every
 // side, or, with `symmetric = false`, each side its own) gets
@@ -114,7 +114,7 @@ struct SelectResult {
 std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study);
 
 // Which grid postures this process walks (those with grid index % count == index), and how the
-// processes' verdicts become everyone's (issue 14, "beyond one machine"): `merge` gets the
+// processes' verdicts become everyone's (beyond one machine): `merge` gets the
 // verdicts of this process's postures as bits (SetVerdicts' words, then case 1's bits by
 // posture), 0 where another process walks the posture, and the proof's counts, and must leave in
 // both the combination over every process (words: bitwise or; counts: the sum), as

@@ -69,7 +69,7 @@ using PostureBlockSink = std::function<void(long first, std::vector<std::vector<
 long default_block_postures(std::size_t cases);
 
 // Which postures of each block this process solves (those with grid index % count == index), and
-// how the block's solutions reach process 0, which writes (issue 14, "beyond one machine"):
+// how the block's solutions reach process 0, which writes (beyond one machine):
 // `gather` gets this process's solutions packed as doubles and must return, on process 0, every
 // process's pack in rank order (as MPI_Gatherv gives them), elsewhere nothing. One process
 // (count 1, no gather) solves every posture.
@@ -97,7 +97,7 @@ double measure_seconds_per_posture(const Model& model, const StudyPlan& plan, in
 // summaries' bits.
 double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long block_postures = 0);
 
-// Issue 15: cases solved under each recruitment criterion, to set side by side: the study's own
+// Cases solved under each recruitment criterion, to set side by side: the study's own
 // criterion first, then each of [outputs] compare_criteria (the study's own skipped). Each result
 // keeps its grids (run_study); feasibility is the same in all (recruitment.hpp).
 struct CriterionRun {
@@ -168,7 +168,7 @@ struct TrackedMotion {
   // are solved with the rhythm's): how far the motion's own split departs from it. 0 otherwise.
   double worst_pelvic_pitch_difference = 0;
 };
-// An OpenSim controls row (issue 13): each model muscle's excitation, its channel's (0 for the
+// An OpenSim controls row: each model muscle's excitation, its channel's (0 for the
 // muscles outside the case), for a solution `s` of case `c` (dim: the model's muscles).
 std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, std::size_t muscles);
 

@@ -59,7 +59,7 @@ struct SelectDefinition {
   long robust_samples = 0;
 };
 
-// [robustness] (issue 15; study/robustness.hpp): the uncertain parameters of `trunkfes robustness`.
+// [robustness] (study/robustness.hpp): the uncertain parameters of `trunkfes robustness`.
 enum class UncertainKind {
   Strength,          // stimulated maximum force / Fmax of the muscles (replaces subject.stimulated_force_factor)
   MomentArm,         // a scale on the muscles' moment arms
@@ -93,7 +93,7 @@ struct RobustnessDefinition {
   std::vector<UncertainParameter> parameters;
 };
 
-// [controller] (issue 16; controller/controller.hpp): how a channel's excitation becomes a
+// [controller] (controller/controller.hpp): how a channel's excitation becomes a
 // stimulus, its recruitment curve (activation against pulse width; the runtime's
 // trunkfes_recruitment_curve, runtime/trunkfes_controller.h).
 enum class RecruitmentShape { Linear, Smooth };
@@ -190,10 +190,10 @@ struct StudyDefinition {
   // [outputs]
   std::vector<int> excitation_map_cases = {8, 12};  // cases whose channel excitation maps are drawn
   bool figures = true;                              // PNG/SVG figures and index.html
-  // The criteria the excitation-map cases are also solved under, set beside the study's own
-  // (issue 15): criteria.csv, side-by-side and difference maps, a section of the report.
+  // The criteria the excitation-map cases are also solved under, set beside the study's own:
+  // criteria.csv, side-by-side and difference maps, a section of the report.
   std::vector<RecruitmentCriterion> compare_criteria;
-  // The cases whose hand-force polytopes are mapped over the grid (issue 15; hand_force.hpp), and
+  // The cases whose hand-force polytopes are mapped over the grid (hand_force.hpp), and
   // the postures (trunk pitch, roll; deg) their 3D polytopes are found at.
   std::vector<int> hand_force_cases;
   std::vector<std::pair<double, double>> hand_force_postures_deg = {{0.0, 0.0}};

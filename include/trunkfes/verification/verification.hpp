@@ -157,7 +157,7 @@ struct StrengthMagnitudes {
   double neutral_lateral_bend_moment = 0, neutral_axial_twist_moment = 0;
 };
 
-// What gravity asks at nominal (issue 10 section 2b): mass fractions, mass centres relative to the
+// What gravity asks at nominal: mass fractions, mass centres relative to the
 // joints (m; x anterior, y up, in the gravity frame), the pelvic tilt (deg) of the nominal posture:
 // the angle from vertical of the line from the hip axis to the L5-S1 joint centre, positive with
 // the sacrum behind the hips (radiographic "pelvic tilt", to the S1 endplate's midpoint); gravity's
