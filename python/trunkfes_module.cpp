@@ -231,6 +231,9 @@ struct PyStudyResult {
 
 PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
                   const std::optional<PyModel>& model) {
+  // As the command line's --threads: more threads than that are no use and exhaust the machine.
+  if (threads < 0 || threads > 256)
+    throw InputError("run_study: threads must be 0 (every core) to 256, not " + std::to_string(threads));
   const PyModel m = model_of(study, model);
   std::shared_ptr<StudyResult> r;
   {
@@ -367,8 +370,8 @@ void bind_study(py::module_& m) {
            "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
            "NaN where infeasible) and its summary.");
   m.def("run_study", &run, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
-        "Runs the listed cases (all by default) over the study's grid; threads <= 0: OpenMP's default. The GIL is "
-        "released while it runs.");
+        "Runs the listed cases (all by default) over the study's grid; threads 1-256, 0 (the default) every core. The "
+        "GIL is released while it runs.");
   m.def("read_storage", &read_storage, "path"_a,
         "Reads an OpenSim Storage file (.sto/.mot): name, column labels, data (rows x columns), in_degrees (None if "
         "the file does not say).");

@@ -919,6 +919,24 @@ TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
 
 // `export-controller` (issue 16): the table as JSON and a C header, the runtime beside them, the
 // interpolation error; the same bytes for any thread count; an unknown case refused.
+// A grid of a single roll (or pitch) has no cell to interpolate a table in: refused before the
+// work (exit 1, the file and why), no folder left; it used to crash printing the empty table.
+TEST(Cli, ExportControllerRefusesAGridOfOneRoll) {
+  std::string text = coarse_reference_text();
+  text.replace(text.find("roll_deg = { from = 0, to = 20, step = 5 }"), 42, "roll_deg = { from = 0, to = 0, step = 5 }");
+  const auto study = fresh_dir("controller_one_roll").string() + ".toml";
+  std::ofstream(study) << text;
+  const auto dir = fresh_dir("controller_one_roll_out");
+  const CliResult r = run("export-controller " + study + " --case 8 -o " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(study + ": [grid]: a controller's lookup table interpolates between grid nodes and needs at least two "
+                               "pitches and two rolls; the grid has 17 pitch and 1 roll value"),
+            std::string::npos)
+      << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  std::filesystem::remove(study);
+}
+
 TEST(Cli, ExportControllerWritesTheTableAndTheRuntime) {
   const std::string text =
       coarse_reference_text() + "\n[[controller.channel]]\nname = \"ES_r\"\nshape = \"smooth\"\nthreshold_us = 30\n";

@@ -294,6 +294,18 @@ TEST(Controller, CurvesFromTheStudyFileAndNoRegionRefused) {
     EXPECT_EQ(c.threshold_us, es_l ? 40.0 : 15.0);
     EXPECT_EQ(c.saturation_us, es_l ? 180.0 : 200.0);
   }
+  // A grid of one pitch or one roll has no cell to interpolate in: refused, saying so, before any solve.
+  for (const auto& [pitch, roll] : {std::pair<GridAxis, GridAxis>{{-25, 55, 5}, {0, 0, 1}}, {{0, 0, 1}, {0, 20, 5}}}) {
+    StudyDefinition flat = study;
+    flat.pitch = pitch;
+    flat.roll = roll;
+    try {
+      export_controller(reference_model(), flat, 8, 2);
+      FAIL() << "expected the grid to be refused";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("needs at least two pitches and two rolls"), std::string::npos) << e.what();
+    }
+  }
   study.subject.stimulated_force_factor = 0.02;
   try {
     export_controller(reference_model(), study, 8, 2);

@@ -344,7 +344,7 @@ TEST(Select, StudyFileErrorsNameTheKey) {
       {"[select]\nchannels_per_side = \"4..2\"\n", "select.channels_per_side: needs 1 <= A <= B <= 64"},
       {"[select]\nchannels_per_side = \"four\"\n", "select.channels_per_side: expected N or \"A..B\""},
       {"[select]\nobjective = \"speed\"\n", "unknown score 'speed'"},
-      {"[select]\nobjective = { weights = { feasible = -1 } }\n", "a weight is a number >= 0"},
+      {"[select]\nobjective = { weights = { feasible = -1 } }\n", "a weight is a number from 0 to 1e12"},
       {"[select]\ntop = 0\n", "select.top"},
       {"[select]\nbogus = 1\n", "bogus"},
   };

@@ -8,6 +8,7 @@
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/model/error.hpp>
 #include <trunkfes/model/units.hpp>
 
 namespace trunkfes {
@@ -38,6 +39,14 @@ TEST(StorageReader, RoundTripsWhatTheStudyWrites) {
     for (std::size_t j = 0; j < 4; ++j) EXPECT_NEAR(t.rows[i][j], rows[i][j], 1e-9 * std::abs(rows[i][j])) << i << "," << j;
   EXPECT_EQ(t.find_column("ES"), 3);
   EXPECT_EQ(t.find_column("es"), -1);
+}
+
+// Whatever reaches a writer, a name or label that would break the header is refused, never written.
+TEST(StorageWriter, RefusesControlCharactersInTheHeader) {
+  const std::vector<std::vector<double>> rows{{0.0, 1.0}};
+  EXPECT_THROW(storage_text("two\nlines", {"time", "a"}, rows, AngleUnit::Degrees), OutputError);
+  EXPECT_THROW(storage_text("name", {"time", "a\tb"}, rows, AngleUnit::Degrees), OutputError);
+  EXPECT_NO_THROW(storage_text("name with spaces", {"time", "a b"}, rows, AngleUnit::Degrees));
 }
 
 TEST(StorageReader, ReadsOpenSimAndSimmHeaders) {

@@ -143,6 +143,13 @@ def test_strength_profile_applies_to_the_study_model(tmp_path):
     assert load == pytest.approx(strong, abs=5e-4)
 
 
+def test_run_study_bounds_its_threads(study):
+    # As the command line: 0 (every core) to 256; what lies outside is refused before any work.
+    for threads in (-1, 257, 100000):
+        with pytest.raises(tf.InputError, match="threads must be 0 \\(every core\\) to 256, not " + str(threads)):
+            tf.run_study(study, cases=[8], threads=threads)
+
+
 def test_errors_are_python_exceptions_with_the_message(seated):
     with pytest.raises(tf.InputError, match="posture angles must be finite"):
         seated.solve(8, float("nan"), 0.0)

@@ -168,6 +168,14 @@ InterpolationError interpolation_error(const Model& model, const StudyPlan& plan
 }
 
 ControllerExport export_controller(const Model& model, const StudyDefinition& study, int case_id, int threads) {
+  // The table is interpolated bilinearly between grid nodes: a grid of one pitch or one roll has
+  // no cell to interpolate in.
+  const std::size_t pitches = study.pitch.values_deg().size(), rolls = study.roll.values_deg().size();
+  if (pitches < 2 || rolls < 2)
+    throw InputError(study.file +
+                     ": [grid]: a controller's lookup table interpolates between grid nodes and needs at least "
+                     "two pitches and two rolls; the grid has " +
+                     std::to_string(pitches) + " pitch and " + std::to_string(rolls) + " roll value" + (rolls == 1 ? "" : "s"));
   const StudyPlan plan = plan_study(model, study, {case_id});
   const StudyResult r = run_study(model, study, {case_id}, threads);
   std::size_t index = 0;

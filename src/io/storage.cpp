@@ -1,5 +1,6 @@
 #include <trunkfes/io/storage.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include <trunkfes/io/atomic_file.hpp>  // format_number
+#include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
 
@@ -170,6 +172,13 @@ StorageTable read_storage_file(const std::string& path) {
 }
 
 std::string storage_header(const std::string& name, const std::vector<std::string>& columns, std::size_t rows, AngleUnit angles) {
+  // A newline in the name or a tab or newline in a label would make a file no reader reads back.
+  auto has_control = [](const std::string& text) {
+    return std::any_of(text.begin(), text.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; });
+  };
+  if (has_control(name)) throw OutputError("a Storage file's name must not contain control characters: '" + name + "'");
+  for (const std::string& c : columns)
+    if (has_control(c)) throw OutputError("a Storage file's column label must not contain control characters: '" + c + "'");
   std::ostringstream s;
   s << name << "\nversion=1\nnRows=" << rows << "\nnColumns=" << columns.size()
     << "\ninDegrees=" << (angles == AngleUnit::Degrees ? "yes" : "no") << "\nendheader\n";

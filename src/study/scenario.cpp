@@ -98,7 +98,7 @@ Scenario read_scenario_string(const std::string& text, const std::string& path) 
   const toml::table doc = study_toml::parse_toml(text, path);
   R.known_keys(doc, "", {"name", "duration_s", "desired", "seat_acceleration", "shoulder_push"});
   Scenario s;
-  s.name = R.string(doc, "name", "", std::string("scenario"));
+  s.name = R.name(doc, "name", "", "scenario");
   s.duration = R.number(doc, "duration_s", "");
   if (!(s.duration > 0 && s.duration <= 3600)) R.fail(doc.get("duration_s"), "duration_s", "expected 0 < seconds <= 3600");
   const toml::array* desired = tables(R, doc, "desired");

@@ -31,7 +31,7 @@ RecruitmentCriterion criterion_named(const Reader& R, const toml::node* n, const
 void read_study_section(const Reader& R, const toml::table& doc, const std::string& path, StudyDefinition& s) {
   const toml::table& study = R.table(doc, "study", "");
   R.known_keys(study, "study", {"name", "model", "sides", "criterion"});
-  s.name = R.string(study, "name", "study.", std::string("study"));
+  s.name = R.name(study, "name", "study.", "study");
   if (const toml::node* c = study.get("criterion")) s.criterion = criterion_named(R, c, "study.criterion");
   if (study.get("sides")) {
     s.sides = R.strings(study.get("sides"), "study.sides");
@@ -263,7 +263,10 @@ void read_select_objective(const Reader& R, const toml::node* n, SelectDefinitio
     d.weights.clear();
     for (const auto& [name, value] : *w->as_table()) {
       const auto v = value.value<double>();
-      if (!v || !(*v >= 0) || !std::isfinite(*v)) R.fail(&value, key + ".weights", "a weight is a number >= 0");
+      // Only the weights' ratios matter; a bound keeps the weighted sum far from overflowing to inf
+      // (which would tie sets that differ).
+      if (!v || !(*v >= 0) || !(*v <= 1e12))
+        R.fail(&value, key + ".weights", "a weight is a number from 0 to 1e12 (only their ratios matter)");
       d.weights.emplace_back(select_score(R, &value, key + ".weights", std::string(name.str())), *v);
     }
   } else {

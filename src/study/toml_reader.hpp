@@ -59,6 +59,15 @@ class Reader {
     if (!v) fail(n, where + key, "expected a string");
     return *v;
   }
+  // A name that goes into file headers (.sto/.mot's first line): no control characters, which
+  // would end or break the header line.
+  std::string name(const toml::table& t, const char* key, const std::string& where, const std::string& fallback) const {
+    std::string v = string(t, key, where, fallback);
+    for (char ch : v)
+      if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+        fail(t.get(key), where + key, "must not contain control characters (a newline or tab would break file headers)");
+    return v;
+  }
   std::vector<std::string> strings(const toml::node* n, const std::string& key) const {
     if (!n) fail(nullptr, key, "missing");
     const toml::array* a = n->as_array();
