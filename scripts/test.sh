@@ -9,7 +9,7 @@ bash scripts/format.sh --check  # the tree is formatted (.clang-format)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
 ctest --test-dir build --output-on-failure -j "$(nproc)" -LE long
-bash scripts/tidy.sh  # clang-tidy (.clang-tidy) over src/ and tools/: any warning fails
+bash scripts/tidy.sh  # clang-tidy (.clang-tidy) over src/, tools/, python/, runtime/: any warning fails
 cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release -DTRUNKFES_SANITIZE=ON
 cmake --build build-sanitize
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
