@@ -184,6 +184,7 @@ add_library(trunkfes_report STATIC
   src/report/hand_force_outputs.cpp
   src/report/robustness_outputs.cpp
   src/report/calibration_outputs.cpp
+  src/report/html.cpp
   src/verification/verification.cpp
   src/verification/headline.cpp
 )
@@ -294,6 +295,7 @@ if(TRUNKFES_TESTS)
     tests/test_study.cpp
     tests/test_calibration.cpp
     tests/test_docs.cpp
+    tests/test_report_writers.cpp
     tests/test_seated_configuration.cpp
     tests/test_osim_writer.cpp
     tests/test_errors.cpp

@@ -7,7 +7,7 @@
 
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/model/error.hpp>
-#include <trunkfes/report/interactive_report.hpp>
+#include <trunkfes/report/html.hpp>
 #include <trunkfes/report/plot.hpp>
 
 namespace trunkfes {

@@ -18,22 +18,13 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/report/html.hpp>
 #include <trunkfes/study/hand_force.hpp>
 #include <trunkfes/study/robustness.hpp>
 #include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
-
-// `s` with <, >, & and " written as HTML entities: text for an HTML page.
-std::string html_escape(const std::string& s);
-
-// A page of its own (select's, robustness's index.html): `title` (text) and `body` (HTML), with
-// plain table and figure styles, no script.
-std::string standalone_page(const std::string& title, const std::string& body);
-
-// "case_08" for case 8: the stem of every file of a case in a results folder.
-std::string case_file_stem(int id);
 
 // Writes index.html and report/ into `dir`, which already holds the case tables (case_NN.csv),
 // .sto files and figures of `res`; throws OutputError naming the file when a write fails.
