@@ -29,10 +29,6 @@ const Model& model() {
   return m;
 }
 
-const CaseResult& case_result(const StudyResult& r, int id) {
-  return *std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& c) { return c.c.id == id; });
-}
-
 // The study's own summary at one setting, run independently of calibrate().
 StudyResult study_at(StudyDefinition study, double tilt_deg, const std::vector<int>& cases) {
   set_subject_setting(study, "seated_pelvic_tilt_deg", tilt_deg);
@@ -44,7 +40,7 @@ TEST(Calibration, FindsAKnownTiltAgain) {
   // The target is the model's own load at nominal at 7 deg: the scan must choose 7, meet it with no
   // residual, and no other scanned value may (the load changes by several N per degree).
   StudyDefinition study = coarse_reference();
-  const double load7 = case_result(study_at(study, 7.0, {1, 8}), 8).load_at_nominal;
+  const double load7 = find_case_result(study_at(study, 7.0, {1, 8}), 8).load_at_nominal;
   study.calibration.targets = {{8, CalibrationQuantity::LoadAtNominal, load7, 1.0}};
   study.calibration.unknowns = {{"seated_pelvic_tilt_deg", 0.0, 12.0, 1.0, 2.0}};
   study.calibration.confirm.clear();
@@ -57,8 +53,8 @@ TEST(Calibration, FindsAKnownTiltAgain) {
   EXPECT_EQ(r.all_admitted[0].low, 7.0);
   EXPECT_EQ(r.all_admitted[0].high, 7.0);
   // The sensitivity is the central difference over +-2 deg, from two independent runs.
-  const double lo = case_result(study_at(study, 5.0, {1, 8}), 8).load_at_nominal;
-  const double hi = case_result(study_at(study, 9.0, {1, 8}), 8).load_at_nominal;
+  const double lo = find_case_result(study_at(study, 5.0, {1, 8}), 8).load_at_nominal;
+  const double hi = find_case_result(study_at(study, 9.0, {1, 8}), 8).load_at_nominal;
   ASSERT_EQ(r.sensitivity.size(), 1u);
   EXPECT_TRUE(r.sensitivity[0].fitted);
   EXPECT_DOUBLE_EQ(r.sensitivity[0].effect[0], (hi - lo) / 4.0);
@@ -77,10 +73,10 @@ TEST(Calibration, ScanIsTheStudyAtEachValueAndTheChoiceFollowsItsRule) {
   for (std::size_t i : {std::size_t{0}, std::size_t{3}}) {  // two values, rerun as plain studies
     const StudyResult s = study_at(study, r.scan[i].unknowns[0], {1, 8});
     for (std::size_t t = 0; t < targets.size(); ++t) {
-      const double v = headline_value(case_result(s, targets[t].case_id), targets[t].quantity);
+      const double v = headline_value(find_case_result(s, targets[t].case_id), targets[t].quantity);
       EXPECT_EQ(r.scan[i].values[t], v) << i << " " << t;
     }
-    EXPECT_EQ(r.scan[i].feasible_percent[1], case_result(s, 8).feasible_percent_of_case1);
+    EXPECT_EQ(r.scan[i].feasible_percent[1], find_case_result(s, 8).feasible_percent_of_case1);
   }
   // The chosen value meets the most targets, then has the least residual over those it meets.
   for (const CalibrationPoint& p : r.scan) {
@@ -117,7 +113,7 @@ TEST(Calibration, ReferenceStudyTiltMeetsFlexionAndLoadButNotExtension) {
   // The reference study's recorded tilt, on its own grid: the finding the study file states.
   const StudyDefinition study = read_study_file(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
   const StudyResult r = study_at(study, subject_setting(study, "seated_pelvic_tilt_deg"), {1, 7, 8});
-  const CaseResult& c8 = case_result(r, 8);
+  const CaseResult& c8 = find_case_result(r, 8);
   EXPECT_NEAR(c8.max_flexion_deg, 49.0, 5.0);
   EXPECT_NEAR(c8.load_at_nominal, 144.0, 0.2 * 144.0);
   EXPECT_NEAR(c8.max_lateral_bend_deg, 16.0, 5.0);

@@ -668,16 +668,10 @@ TEST(Cli, ExportModelWritesTheStudyPosture) {
 // figure written; the same bytes whatever the thread count; a study without [calibration] refused.
 TEST(Cli, CalibrateScansThePelvicTiltAgainstTheHeadlineResults) {
   const auto dir = fresh_dir("calibrate"), dir1 = fresh_dir("calibrate1");
-  std::string text = slurp(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"step = 1 }", "step = 5 }"},
-        {"step = 1 }", "step = 5 }"},
-        {"from = -10\nto = 30\nstep = 0.5", "from = 0\nto = 10\nstep = 2"},
-        {"\"../models/seated_trunk_hip.osim\"", "\"" + std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim\""}}) {
-    const auto pos = text.find(from);
-    ASSERT_NE(pos, std::string::npos) << from;
-    text.replace(pos, from.size(), to);
-  }
+  std::string text = coarse_reference_text();
+  const std::string scan = "from = -10\nto = 30\nstep = 0.5";
+  ASSERT_NE(text.find(scan), std::string::npos);
+  text.replace(text.find(scan), scan.size(), "from = 0\nto = 10\nstep = 2");
   const auto study = std::filesystem::temp_directory_path() / ("trunkfes_calibrate_" + std::to_string(::getpid()) + ".toml");
   { std::ofstream(study) << text; }
   const CliResult r = run("calibrate " + study.string() + " --threads 2 -o " + dir.string());

@@ -32,7 +32,7 @@ void print_scan(const StudyDefinition& study, const CalibrationResult& r) {
     std::printf("%s ", i == r.chosen ? ">" : " ");
     for (double u : p.unknowns) std::printf("%24.3g", u);
     for (std::size_t t = 0; t < def.targets.size(); ++t)
-      std::printf(" %8.1f%s", p.values[t], std::abs(p.values[t] - def.targets[t].value) <= def.targets[t].tolerance ? "*" : " ");
+      std::printf(" %8.1f%s", p.values[t], target_met(def.targets[t], p.values[t]) ? "*" : " ");
     std::printf(" %4d\n", p.met);
   }
 }
@@ -113,10 +113,7 @@ void add_calibrate(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     const CalibrationResult r = calibrate(model, study, o->threads);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    StudyDefinition chosen = study;
-    for (std::size_t u = 0; u < study.calibration.unknowns.size(); ++u)
-      set_subject_setting(chosen, study.calibration.unknowns[u].setting, r.scan[r.chosen].unknowns[u]);
-    const LoadPointPlacement load = nominal_load_point_placement(model, make_study_setup(model, chosen));
+    const LoadPointPlacement load = nominal_load_point_placement(model, make_study_setup(model, calibrated_study(study, r)));
     write_calibration_outputs(study, r, folder.staging(), text, !o->no_figures);
     folder.commit();
     std::printf("calibrate %s: %zu values x %zu cases in %.1f s -> %s\n", study.name.c_str(), r.scan.size(), r.cases.size(),

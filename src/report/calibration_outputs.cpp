@@ -48,7 +48,7 @@ nlohmann::json calibration_json(const StudyDefinition& study, const CalibrationR
                             {"tolerance", g.tolerance},
                             {"model", number_or_null(best.values[t])},
                             {"residual", number_or_null(best.values[t] - g.value)},
-                            {"met", std::abs(best.values[t] - g.value) <= g.tolerance},
+                            {"met", target_met(g, best.values[t])},
                             {"at_grid_edge", static_cast<bool>(r.at_grid_edge[t])}});
   }
   for (std::size_t u = 0; u < def.unknowns.size(); ++u) {
@@ -97,10 +97,9 @@ LinePlot scan_plot(const StudyDefinition& study, const CalibrationResult& r) {
   plot.bands.push_back({"target met", -1.0, 1.0, -1});
   for (std::size_t t = 0; t < def.targets.size(); ++t) {
     std::vector<double> x, y;
-    for (const CalibrationPoint& p : r.scan) {
-      bool on_line = true;
-      for (std::size_t v = 1; v < def.unknowns.size(); ++v) on_line = on_line && p.unknowns[v] == best.unknowns[v];
-      if (!on_line || !std::isfinite(p.values[t])) continue;
+    for (std::size_t i : scan_line(r, 0)) {
+      const CalibrationPoint& p = r.scan[i];
+      if (!std::isfinite(p.values[t])) continue;
       x.push_back(p.unknowns.front());
       y.push_back((p.values[t] - def.targets[t].value) / def.targets[t].tolerance);
     }

@@ -38,17 +38,11 @@ struct Outcome {
   std::vector<double> values, feasible_percent;
 };
 Outcome run_targets(const Model& model, const StudyDefinition& study, const std::vector<int>& cases, int threads) {
-  const StudyPlan plan = plan_study(model, study, cases);
-  const StudyResult r = run_study_streamed(model, plan, threads, [](long, std::vector<std::vector<PostureSolution>>&) {});
+  const StudyResult r = run_study_summaries(model, study, cases, threads);
   Outcome o;
-  for (const CalibrationTarget& t : study.calibration.targets) {
-    const auto c = std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& x) { return x.c.id == t.case_id; });
-    o.values.push_back(headline_value(*c, t.quantity));
-  }
-  for (int id : cases) {
-    const auto c = std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& x) { return x.c.id == id; });
-    o.feasible_percent.push_back(c->feasible_percent_of_case1);
-  }
+  for (const CalibrationTarget& t : study.calibration.targets)
+    o.values.push_back(headline_value(find_case_result(r, t.case_id), t.quantity));
+  for (int id : cases) o.feasible_percent.push_back(find_case_result(r, id).feasible_percent_of_case1);
   return o;
 }
 
@@ -60,7 +54,7 @@ CalibrationPoint score_point(const std::vector<CalibrationTarget>& targets, std:
     // A result the model cannot give (NaN: the nominal posture not held) counts as 10 tolerances off.
     const double r = std::isfinite(o.values[t]) ? (o.values[t] - targets[t].value) / targets[t].tolerance : 10.0;
     p.score += r * r;
-    if (std::abs(r) <= 1.0) {
+    if (target_met(targets[t], o.values[t])) {
       ++p.met;
       p.score_met += r * r;
     } else {
@@ -89,13 +83,10 @@ void admitted_intervals(const CalibrationDefinition& def, CalibrationResult& r) 
     std::vector<double> x;
     std::vector<std::vector<bool>> within(def.targets.size());
     std::vector<bool> all, most;
-    for (const CalibrationPoint& p : r.scan) {
-      bool on_line = true;
-      for (std::size_t v = 0; v < def.unknowns.size(); ++v) on_line = on_line && (v == u || p.unknowns[v] == best.unknowns[v]);
-      if (!on_line) continue;
+    for (std::size_t i : scan_line(r, u)) {
+      const CalibrationPoint& p = r.scan[i];
       x.push_back(p.unknowns[u]);
-      for (std::size_t t = 0; t < def.targets.size(); ++t)
-        within[t].push_back(std::abs(p.values[t] - def.targets[t].value) <= def.targets[t].tolerance);
+      for (std::size_t t = 0; t < def.targets.size(); ++t) within[t].push_back(target_met(def.targets[t], p.values[t]));
       all.push_back(p.all_within);
       most.push_back(p.met >= best.met);
     }
@@ -108,6 +99,22 @@ void admitted_intervals(const CalibrationDefinition& def, CalibrationResult& r) 
   }
 }
 }  // namespace
+
+std::vector<std::size_t> scan_line(const CalibrationResult& r, std::size_t u) {
+  const CalibrationPoint& best = r.scan[r.chosen];
+  std::vector<std::size_t> line;
+  for (std::size_t i = 0; i < r.scan.size(); ++i) {
+    bool on_line = true;
+    for (std::size_t v = 0; v < best.unknowns.size(); ++v)
+      on_line = on_line && (v == u || r.scan[i].unknowns[v] == best.unknowns[v]);
+    if (on_line) line.push_back(i);
+  }
+  return line;
+}
+
+StudyDefinition calibrated_study(const StudyDefinition& study, const CalibrationResult& r) {
+  return with_settings(study, study.calibration.unknowns, r.scan[r.chosen].unknowns);
+}
 
 double subject_setting(const StudyDefinition& study, const std::string& name) {
   if (name == "seated_pelvic_tilt_deg") return study.seated.configuration.pelvic_tilt / kDeg;
@@ -200,7 +207,7 @@ CalibrationResult calibrate(const Model& model, const StudyDefinition& study, in
   for (std::size_t t = 0; t < def.targets.size(); ++t)
     r.at_grid_edge.push_back(at_grid_edge(study, def.targets[t].quantity, r.scan[r.chosen].values[t]));
   // Sensitivities about the chosen point: the unknowns', then the fixed settings'.
-  const StudyDefinition chosen = with_settings(study, def.unknowns, r.scan[r.chosen].unknowns);
+  const StudyDefinition chosen = calibrated_study(study, r);
   auto effect = [&](const std::string& setting, double delta, bool fitted) {
     CalibrationSensitivity s{setting, fitted, delta, {}};
     StudyDefinition lo = chosen, hi = chosen;

@@ -347,6 +347,17 @@ double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long
   return static_cast<double>(block) * solutions + per_case * static_cast<double>(ncases) / 8.0;
 }
 
+StudyResult run_study_summaries(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads) {
+  return run_study_streamed(model, plan_study(model, study, case_ids), threads,
+                            [](long, std::vector<std::vector<PostureSolution>>&) {});
+}
+
+const CaseResult& find_case_result(const StudyResult& result, int id) {
+  for (const CaseResult& c : result.cases)
+    if (c.c.id == id) return c;
+  throw InputError(result.definition.file + ": case " + std::to_string(id) + " is not in this run");
+}
+
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress) {
   const StudyPlan plan = plan_study(model, study, case_ids);

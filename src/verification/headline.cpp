@@ -29,20 +29,16 @@ void add_headline_checks(const Model& model, const StudyDefinition& study, Verif
   if (ra_finding) cases.insert(cases.end(), {7, 8});
   std::sort(cases.begin(), cases.end());
   cases.erase(std::unique(cases.begin(), cases.end()), cases.end());
-  const StudyPlan plan = plan_study(model, study, cases);
-  const StudyResult r = run_study_streamed(model, plan, threads, [](long, std::vector<std::vector<PostureSolution>>&) {});
-  auto result_of = [&](int id) -> const CaseResult& {
-    return *std::find_if(r.cases.begin(), r.cases.end(), [&](const CaseResult& c) { return c.c.id == id; });
-  };
+  const StudyResult r = run_study_summaries(model, study, cases, threads);
   std::string settings;
   for (const CalibrationUnknown& u : def.unknowns)
     settings += (settings.empty() ? "" : ", ") + u.setting + " " + fixed(subject_setting(study, u.setting), 2);
   for (const CalibrationTarget& t : def.targets) {
-    const double v = headline_value(result_of(t.case_id), t.quantity);
+    const double v = headline_value(find_case_result(r, t.case_id), t.quantity);
     const bool edge = at_grid_edge(study, t.quantity, v);
     VerificationCheck c("headline: " + calibration_target_label(t) + " (SCI, the study's grid; calibrated: " + settings + ")",
                         fixed(t.value, 1) + " (Lambrecht et al. 2009)", fixed(v, 1) + (edge ? " (the grid's edge)" : ""),
-                        "within " + fixed(t.tolerance, 1) + " (trunkfes calibrate)", std::abs(v - t.value) <= t.tolerance);
+                        "within " + fixed(t.tolerance, 1) + " (trunkfes calibrate)", target_met(t, v));
     // The one headline result no calibrated value meets with the others: a finding, shown as a miss.
     if (!c.pass && t.case_id == 8 && t.quantity == CalibrationQuantity::Extension)
       c.accepted_miss =
@@ -52,7 +48,7 @@ void add_headline_checks(const Model& model, const StudyDefinition& study, Verif
     rep.checks.push_back(c);
   }
   if (ra_finding) {
-    const CaseResult &c7 = result_of(7), &c8 = result_of(8);
+    const CaseResult &c7 = find_case_result(r, 7), &c8 = find_case_result(r, 8);
     VerificationCheck c(
         "headline: RA tied to the obliques (case 7) against the obliques alone (case 8)",
         "case 7 holds fewer postures: flexed postures then need more ES co-contraction (Lambrecht et al. 2009)",

@@ -8,6 +8,7 @@
 // down. Settings the reference study fixes are not fitted: their effect on every target is
 // reported beside the unknowns' (sensitivity).
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,18 @@ struct CalibrationResult {
   // |roll| of the study's grid): the model's range reaches at least that far, maybe beyond.
   std::vector<bool> at_grid_edge;
 };
+
+// Whether a result meets a target: within its tolerance (a NaN result never does).
+inline bool target_met(const CalibrationTarget& target, double value) {
+  return std::abs(value - target.value) <= target.tolerance;
+}
+
+// The scan's points along unknown `u` with every other unknown at its chosen value, in scan order
+// (indices into r.scan): the line each target's interval and the scan figure are read along.
+std::vector<std::size_t> scan_line(const CalibrationResult& r, std::size_t u);
+
+// The study with every unknown at its chosen value.
+StudyDefinition calibrated_study(const StudyDefinition& study, const CalibrationResult& r);
 
 // Runs the calibration of `study.calibration` (InputError when the study has none, or an unknown
 // or target that cannot be used). `threads` as run_study. Deterministic whatever the thread count.

@@ -112,6 +112,12 @@ std::vector<CriterionRun> run_criteria_comparison(const Model& model, const Stud
 StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress = {});
 
+// The same with no posture kept: every case's summary only (the memory of one block), for a
+// caller that wants the headline results, as the calibration and verify do.
+StudyResult run_study_summaries(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads);
+// The case of a study result with this id; InputError when the run has none.
+const CaseResult& find_case_result(const StudyResult& result, int id);
+
 // Whether the study's answer at trunk roll -r is its answer at +r with the sides swapped (SPEC
 // section 2: "one side suffices since the model is symmetric"), checked rather than assumed: every
 // case is solved at mirrored sample postures (the grid's pitch ends, nominal and quartiles, at its
