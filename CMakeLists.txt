@@ -66,7 +66,7 @@ endif()
 # under src/ and include/trunkfes/ are the stages, in data-flow order (see README and docs/api.md).
 #   engine:  model, kinematics, geometry, statics, optimization (Eigen only)
 #   io:      model files (.osim read and written), motion files (.sto), atomic files, results folders
-#   seated:  posture, seat, cases, study, controller, dynamics (toml++ for study files, OpenMP, Simbody)
+#   seated:  posture, study, controller, dynamics, analysis, setup (toml++ for study files, OpenMP, Simbody)
 #   report:  figures, study outputs, verification (PLplot, nlohmann::json)
 add_library(trunkfes_engine STATIC
   src/model/units.cpp
@@ -113,8 +113,8 @@ function(trunkfes_embed_files output header names files comment)
     VERBATIM)
 endfunction()
 
-# The built-in model and reference study, compiled in (include/trunkfes/study/builtin.hpp).
-trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/builtin_files.cpp trunkfes/study/builtin.hpp
+# The built-in model and reference study, compiled in (include/trunkfes/setup/builtin.hpp).
+trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/builtin_files.cpp trunkfes/setup/builtin.hpp
   "builtin_seated_model_osim;builtin_reference_study_toml"
   "${CMAKE_SOURCE_DIR}/models/seated_trunk_hip.osim;${CMAKE_SOURCE_DIR}/studies/reference.toml"
   "Embedding the built-in model and reference study")
@@ -148,19 +148,21 @@ add_library(trunkfes_seated STATIC
   ${CMAKE_BINARY_DIR}/generated/builtin_files.cpp
   src/posture/posture.cpp
   src/study/seated_statics.cpp
-  src/study/study_file.cpp
-  src/study/resolve.cpp
+  src/study/study_settings.cpp
   src/study/strength_profile.cpp
-  src/study/calibration.cpp
   src/study/study.cpp
   src/study/mirror.cpp
-  src/study/select.cpp
-  src/study/hand_force.cpp
-  src/study/robustness.cpp
-  src/study/scenario.cpp
   src/controller/controller.cpp
   src/dynamics/seated_dynamics.cpp
+  src/dynamics/scenario.cpp
   src/dynamics/closed_loop.cpp
+  src/analysis/select.cpp
+  src/analysis/hand_force.cpp
+  src/analysis/robustness.cpp
+  src/analysis/calibration.cpp
+  src/setup/study_file.cpp
+  src/setup/scenario_file.cpp
+  src/setup/study_run.cpp
   $<TARGET_OBJECTS:trunkfes_dynamics>
 )
 target_link_libraries(trunkfes_seated PUBLIC trunkfes_engine trunkfes_controller_runtime PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus Qhull::qhull_r

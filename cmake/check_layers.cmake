@@ -3,10 +3,12 @@ cmake_minimum_required(VERSION 3.22)
 # below it, and inside the engine only stages at or before its own in data-flow order. Run as
 #   cmake -DSOURCE_DIR=<repo> -P cmake/check_layers.cmake
 # A violation names the file, the line and the include, and fails the test.
-set(order model kinematics geometry statics optimization io posture study controller dynamics report verification)
+set(order model kinematics geometry statics optimization io posture study controller dynamics analysis setup report verification)
 # The lowest stage index each stage's layer may not reach above: a stage may include stage j when
-# j <= limit(stage). Engine stages follow data flow; io sees the engine; seated (posture, study, controller, dynamics)
-# sees the engine and itself, not io; report sees everything.
+# j <= limit(stage). Engine stages follow data flow; io sees the engine; the seated layer's stages
+# (posture, study, controller, dynamics, analysis) see the engine and the seated stages before
+# them, not io: they do not read files. setup, the seated layer's top, reads the files (study and
+# scenario files, the built-in data) and may see io; report sees everything.
 set(limit_model 0)
 set(limit_kinematics 1)
 set(limit_geometry 2)
@@ -17,12 +19,15 @@ set(limit_posture 6)
 set(limit_study 7)
 set(limit_controller 8)
 set(limit_dynamics 9)
-set(limit_report 11)
-set(limit_verification 11)
-set(excluded_from_posture io)   # seated does not read files: the front-end hands it data
+set(limit_analysis 10)
+set(limit_setup 11)
+set(limit_report 13)
+set(limit_verification 13)
+set(excluded_from_posture io)
 set(excluded_from_study io)
 set(excluded_from_controller io)
 set(excluded_from_dynamics io)
+set(excluded_from_analysis io)
 
 file(GLOB_RECURSE files RELATIVE "${SOURCE_DIR}" "${SOURCE_DIR}/include/trunkfes/*.hpp" "${SOURCE_DIR}/src/*.cpp"
      "${SOURCE_DIR}/src/*.hpp")

@@ -3,7 +3,7 @@ cmake_minimum_required(VERSION 3.22)
 # bytes, so the binaries carry their data (the built-in model and study, the report's scripts)
 # instead of a source-tree path. NAMES and FILES are comma-separated and pair up; HEADER is the
 # header declaring the accessors.
-#   cmake -DOUTPUT=builtin_files.cpp -DHEADER=trunkfes/study/builtin.hpp \
+#   cmake -DOUTPUT=builtin_files.cpp -DHEADER=trunkfes/setup/builtin.hpp \
 #         -DNAMES=builtin_seated_model_osim -DFILES=models/seated_trunk_hip.osim -P cmake/embed_files.cmake
 string(REPLACE "," ";" NAMES "${NAMES}")
 string(REPLACE "," ";" FILES "${FILES}")

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <string>
 
-#include <trunkfes/study/scenario.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/setup/scenario_file.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

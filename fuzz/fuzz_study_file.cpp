@@ -7,8 +7,9 @@
 #include <string>
 
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const trunkfes::Model model =

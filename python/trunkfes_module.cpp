@@ -18,8 +18,9 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/storage.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_run.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/builtin.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace py = pybind11;
@@ -193,7 +194,7 @@ struct PyStudyResult {
   const CaseResult& case_result(int id) const {
     for (const CaseResult& c : result->cases)
       if (c.c.id == id) return c;
-    throw InputError(result->definition.file + ": case " + std::to_string(id) + " was not run");
+    throw InputError(result->study.file + ": case " + std::to_string(id) + " was not run");
   }
 
   py::dict case_dict(int id) const {
@@ -238,7 +239,13 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
   std::shared_ptr<StudyResult> r;
   {
     py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
-    r = std::make_shared<StudyResult>(run_study(*m.model, *study.study, cases.value_or(std::vector<int>{}), threads));
+    StudyRequest request;
+    request.case_ids = cases.value_or(std::vector<int>{});
+    request.outputs = false;  // the grid alone: its solutions are what Python reads
+    request.keep_postures = true;
+    request.threads = threads;
+    const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);
+    r = std::make_shared<StudyResult>(run_study_file(*m.model, *study.study, plan, request, {}).result);
   }
   return {r, m.model};
 }

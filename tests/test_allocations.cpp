@@ -8,10 +8,11 @@
 #include <cstddef>
 
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/study/seated_statics.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
+#include "study_file_runs.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define TRUNKFES_COUNT_ALLOCATIONS 0

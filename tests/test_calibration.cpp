@@ -1,13 +1,15 @@
-// Calibration of the unpublished seated posture (study/calibration.hpp): a known answer is found
+// Calibration of the unpublished seated posture (analysis/calibration.hpp): a known answer is found
 // again, the scan is the study itself at each value, the choice and intervals follow their rule,
 // sensitivities are central differences, and the result does not depend on the thread count.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include <trunkfes/analysis/calibration.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/calibration.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/verification/verification.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -17,8 +17,10 @@
 #include <tuple>
 
 #include <trunkfes/io/storage.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -10,8 +10,10 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/units.hpp>
-#include <trunkfes/study/resolve.hpp>
-#include <trunkfes/study/scenario.hpp>
+#include <trunkfes/setup/scenario_file.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
+#include "study_file_runs.hpp"
 
 namespace trunkfes {
 namespace {

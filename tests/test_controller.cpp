@@ -11,7 +11,9 @@
 #include <trunkfes/controller/controller.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/model/units.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -11,8 +11,10 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/kinematics/kinematics.hpp>
 #include <trunkfes/model/units.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -13,8 +13,8 @@
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/functions.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
-#include <trunkfes/study/study_file.hpp>
 
 using namespace trunkfes;
 

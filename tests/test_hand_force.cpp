@@ -5,10 +5,12 @@
 #include <cmath>
 #include <random>
 
+#include <trunkfes/analysis/hand_force.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 #include "glpk_reference.hpp"
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

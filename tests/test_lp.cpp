@@ -14,9 +14,11 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/optimization/lp.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/study/study.hpp>
 
 #include "glpk_reference.hpp"
+#include "study_file_runs.hpp"
 
 namespace trunkfes {
 namespace {

@@ -10,9 +10,9 @@
 #include <random>
 
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/statics/muscle_analysis.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/builtin.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include <trunkfes/io/osim_writer.hpp>
+#include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/builtin.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

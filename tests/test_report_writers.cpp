@@ -7,6 +7,7 @@
 
 #include <trunkfes/report/calibration_outputs.hpp>
 #include <trunkfes/report/html.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -5,9 +5,11 @@
 
 #include <cmath>
 
+#include <trunkfes/analysis/robustness.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/robustness.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -190,7 +192,7 @@ TEST(Robustness, HeldPosturesGrowWithStrength) {
   EXPECT_TRUE(run_robustness(model, study, {8}, 2, 2).cases[0].worst_case_exact);
   // A search without a case cannot draw per channel.
   study.robustness.parameters[0].per = DrawPer::Channel;
-  EXPECT_THROW(PostureSampler(model, study, make_study_setup(model, study), 2), InputError);
+  EXPECT_THROW(sampler_of(model, study, 2), InputError);
 }
 
 TEST(Robustness, SameResultsForAnyThreadCountAndSeedMatters) {

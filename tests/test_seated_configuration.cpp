@@ -13,7 +13,9 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/kinematics/kinematics.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

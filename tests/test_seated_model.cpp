@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include <trunkfes/posture/posture.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/resolve.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "test_support.hpp"
 
 namespace trunkfes {

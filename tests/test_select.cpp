@@ -7,9 +7,12 @@
 #include <map>
 #include <set>
 
+#include <trunkfes/analysis/robustness.hpp>
+#include <trunkfes/analysis/select.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/robustness.hpp>
-#include <trunkfes/study/select.hpp>
+#include <trunkfes/setup/study_file.hpp>
+#include <trunkfes/setup/study_run.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -372,6 +375,68 @@ TEST(Select, StudyFileErrorsNameTheKey) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
   }
+}
+
+// A study file's run planned once (plan_study_run) gives what each analysis gives when planned and
+// run alone: the grid's summaries, the search's ranking and placed cases, the Monte Carlo.
+TEST(StudyRun, OnePlanGivesWhatEachAnalysisGivesAlone) {
+  StudyDefinition study = read_study_file(std::string(TRUNKFES_TEST_DATA) + "/select_coarse.toml");
+  study.robustness.samples = 20;
+  StudyRequest request;
+  request.case_ids = {1, 8};
+  request.select = true;
+  request.robustness = true;
+  request.threads = 2;
+  const StudyRunPlan plan = plan_study_run(model(), study, request);
+  ASSERT_EQ(plan.all.header.cases.size(), study.cases.size());  // the search places every case
+  ASSERT_EQ(plan.grid.header.cases.size(), 2u);
+  EXPECT_EQ(plan.grid.header.cases[1].c.id, 8);
+  long postures = 0;
+  const StudyRun run = run_study_file(model(), study, plan, request, [&](long, std::vector<std::vector<PostureSolution>>& block) {
+    postures += static_cast<long>(block.front().size());
+  });
+  EXPECT_EQ(postures, static_cast<long>(run.result.pitch_deg.size() * run.result.roll_deg.size()));
+  const StudyResult alone = run_study_summaries(model(), study, {1, 8}, 2);
+  ASSERT_EQ(run.result.cases.size(), alone.cases.size());
+  for (std::size_t c = 0; c < alone.cases.size(); ++c) {
+    EXPECT_EQ(run.result.cases[c].feasible_count, alone.cases[c].feasible_count);
+    EXPECT_EQ(run.result.cases[c].load_at_nominal, alone.cases[c].load_at_nominal);
+  }
+  ASSERT_TRUE(run.selection && run.robustness);
+  EXPECT_FALSE(run.criteria || run.hand_force);  // the study asks for neither
+  const SelectResult select_alone = run_select(model(), study, 2);
+  ASSERT_EQ(run.selection->ranking.size(), select_alone.ranking.size());
+  for (std::size_t i = 0; i < select_alone.ranking.size(); ++i) {
+    EXPECT_EQ(run.selection->ranking[i].label, select_alone.ranking[i].label);
+    EXPECT_EQ(run.selection->ranking[i].objective, select_alone.ranking[i].objective);
+  }
+  ASSERT_EQ(run.selection->outside_cases.size(), select_alone.outside_cases.size());
+  for (std::size_t i = 0; i < select_alone.outside_cases.size(); ++i)
+    EXPECT_EQ(run.selection->outside_cases[i].rank_if_admitted, select_alone.outside_cases[i].rank_if_admitted);
+  const RobustnessResult robust_alone = run_robustness(model(), study, {}, 2);
+  ASSERT_EQ(run.robustness->cases.size(), robust_alone.cases.size());
+  EXPECT_EQ(run.robustness->cases[0].held_count, robust_alone.cases[0].held_count);
+  // Without the search or the Monte Carlo, the plan holds the grid's cases only.
+  request.select = request.robustness = false;
+  EXPECT_EQ(plan_study_run(model(), study, request).all.header.cases.size(), 2u);
+}
+
+// A subset of a plan is the plan of those cases, without resolving anything again.
+TEST(StudyRun, PlanSubsetIsThePlanOfThoseCases) {
+  const StudyDefinition study = read_study_file(std::string(TRUNKFES_TEST_DATA) + "/select_coarse.toml");
+  const StudyPlan all = plan_study(model(), study, {});
+  for (const std::vector<int>& ids : std::vector<std::vector<int>>{{8, 12}, {12, 1, 3}, {}}) {
+    const StudyPlan sub = plan_subset(all, ids), own = plan_study(model(), study, ids);
+    ASSERT_EQ(sub.header.cases.size(), own.header.cases.size());
+    for (std::size_t c = 0; c < own.header.cases.size(); ++c) {
+      EXPECT_EQ(sub.header.cases[c].c.id, own.header.cases[c].c.id);
+      ASSERT_EQ(sub.header.cases[c].c.channels.size(), own.header.cases[c].c.channels.size());
+      for (std::size_t k = 0; k < own.header.cases[c].c.channels.size(); ++k)
+        EXPECT_EQ(sub.header.cases[c].c.channels[k].muscles, own.header.cases[c].c.channels[k].muscles);
+    }
+    EXPECT_EQ(sub.header.nominal_index, own.header.nominal_index);
+  }
+  EXPECT_THROW(plan_subset(plan_study(model(), study, {8}), {12}), InputError);
 }
 
 }  // namespace

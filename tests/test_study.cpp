@@ -11,7 +11,9 @@
 #include <stdexcept>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/study/study.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {
@@ -655,8 +657,8 @@ TEST(Study, DeterministicAcrossThreadsAndConsistent) {
 
 // `trunkfes track`'s two stages, case 8.
 TrackedMotion track(const RecordedMotion& motion, const std::string& pitch_column, const std::string& roll_column, int threads) {
-  return track_motion(fx().model, fx().study, 8, motion_frames(fx().model, fx().study, motion, pitch_column, roll_column),
-                      threads);
+  const StudyPlan plan = plan_study(fx().model, fx().study, {8});
+  return track_motion(fx().model, plan, 8, motion_frames(fx().model, plan, motion, pitch_column, roll_column), threads);
 }
 
 // A recorded motion is solved frame by frame exactly as the grid postures

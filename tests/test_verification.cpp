@@ -7,9 +7,11 @@
 #include <functional>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include <trunkfes/verification/verification.hpp>
+#include "study_file_runs.hpp"
 #include "test_support.hpp"
 
 namespace trunkfes {

@@ -11,6 +11,9 @@
 #include <map>
 #include <random>
 
+#include <trunkfes/analysis/hand_force.hpp>
+#include <trunkfes/analysis/robustness.hpp>
+#include <trunkfes/analysis/select.hpp>
 #include <trunkfes/controller/controller.hpp>
 #include <trunkfes/dynamics/closed_loop.hpp>
 #include <trunkfes/dynamics/seated_dynamics.hpp>
@@ -19,9 +22,6 @@
 #include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/passive_moments.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/hand_force.hpp>
-#include <trunkfes/study/robustness.hpp>
-#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 #include "cli/commands.hpp"
 
@@ -323,7 +323,7 @@ void print_select_figure(const std::string& what, const Model& model, const Stud
   long robust_qps = 0;
   for (int rep = 0; rep < std::min(3, repetitions); ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
-    const SelectResult r = run_select(model, study, 2);
+    const SelectResult r = run_select(model, plan_study(model, study, {}), study.select, study.robustness, 2);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     proof = r.proof;
     robust_qps = r.robust_qps;
@@ -361,7 +361,8 @@ void print_select_figures(const Model& seated, const Large* large, int repetitio
 void print_hand_force_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
   HandForceStudy hf;
-  const double median_seconds = median_of_3_seconds([&] { hf = run_hand_force(seated, study, study.hand_force_cases, 2); });
+  const double median_seconds = median_of_3_seconds(
+      [&] { hf = run_hand_force(seated, plan_study(seated, study, study.hand_force_cases), study.hand_force_cases, 2); });
   long postures = 0, vertices = 0, polytope_vertices = 0, polytope_lps = 0;
   for (const HandForceCase& c : hf.cases) {
     for (const HandForceAtPosture& at : c.grid) {
@@ -393,7 +394,8 @@ void print_hand_force_figure(const Model& seated) {
 void print_robustness_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
   RobustnessResult r;
-  const double median_seconds = median_of_3_seconds([&] { r = run_robustness(seated, study, {8}, 2); });
+  const double median_seconds =
+      median_of_3_seconds([&] { r = run_robustness(seated, plan_study(seated, study, {8}), study.robustness, {8}, 2); });
   std::cout << "\nRobustness (Monte Carlo) of the reference study: " << r.samples << " samples x case 8 x "
             << r.pitch_deg.size() * r.roll_deg.size() << " postures (" << (r.cases.empty() ? 0 : r.cases[0].draw_labels.size())
             << " draws a sample), 2 threads:\n  " << std::left << std::setw(40) << "wall time (median of 3)" << std::right
@@ -405,7 +407,8 @@ void print_robustness_figure(const Model& seated) {
 void print_controller_figure(const Model& seated) {
   const StudyDefinition study = read_study_or_builtin("");
   ControllerExport x;
-  const double median_seconds = median_of_3_seconds([&] { x = export_controller(seated, study, 8, 2); });
+  const double median_seconds =
+      median_of_3_seconds([&] { x = export_controller(seated, plan_study(seated, study, {8}), study.controller, 8, 2); });
   const RuntimeTable runtime(x.table);
   std::vector<double> u(x.table.channels());
   double sink = 0;
@@ -456,7 +459,7 @@ void print_dynamics_figure(const Model& seated) {
             << "error controlled (RKMerson 1e-4)" << std::right << std::setw(10) << reference << " s    (the reference)\n";
   // The closed loop (simulate's work after the table): 10 s held upright against a 20 N push at
   // the shoulders, the table and the feedback every 20 ms.
-  const ControllerExport x = export_controller(seated, study, 8, 1);
+  const ControllerExport x = export_controller(seated, plan_study(seated, study, {8}), study.controller, 8, 1);
   Scenario push;
   push.name = "push";
   push.duration = 10.0;

@@ -7,7 +7,7 @@
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/calibration_outputs.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
@@ -19,7 +19,7 @@ std::string column_label(const CalibrationTarget& t) {
 }
 
 void print_scan(const StudyDefinition& study, const CalibrationResult& r) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   std::printf("\nscan (%zu values; every target's result; * met):\n  ", r.scan.size());
   for (const CalibrationUnknown& u : def.unknowns) std::printf("%24s", u.setting.c_str());
   for (const CalibrationTarget& t : def.targets) std::printf(" %9s", column_label(t).c_str());
@@ -38,7 +38,7 @@ void print_scan(const StudyDefinition& study, const CalibrationResult& r) {
 }
 
 void print_findings(const StudyDefinition& study, const CalibrationResult& r, const LoadPointPlacement& load) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   const CalibrationPoint& best = r.scan[r.chosen];
   std::printf("\nsensitivity at the chosen values (change of each target per unit of the setting, over +-delta):\n");
   std::printf("  %-24s %-9s %7s", "setting", "", "delta");
@@ -111,9 +111,10 @@ void add_calibrate(CLI::App& app) {
     ResultsFolder folder(o->out, {o->file, study.model_path});
     const std::string text = read_text_file(o->file);
     const auto t0 = std::chrono::steady_clock::now();
-    const CalibrationResult r = calibrate(model, study, o->threads);
+    const CalibrationResult r = calibrate(model, study, study.calibration, o->threads);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const LoadPointPlacement load = nominal_load_point_placement(model, make_study_setup(model, calibrated_study(study, r)));
+    const LoadPointPlacement load =
+        nominal_load_point_placement(model, make_study_setup(model, calibrated_study(study, study.calibration, r)));
     write_calibration_outputs(study, r, folder.staging(), text, !o->no_figures);
     folder.commit();
     std::printf("calibrate %s: %zu values x %zu cases in %.1f s -> %s\n", study.name.c_str(), r.scan.size(), r.cases.size(),

@@ -7,7 +7,7 @@
 
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/model.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 namespace trunkfes::cli {
 

@@ -33,7 +33,8 @@ void add_export_controller(CLI::App& app) {
     print_model_warnings(model.warnings);
     ResultsFolder folder(o->out, {o->file, study.model_path});
     const auto t0 = std::chrono::steady_clock::now();
-    const ControllerExport x = export_controller(model, study, o->case_id, o->threads);
+    const ControllerExport x =
+        export_controller(model, plan_study(model, study, {o->case_id}), study.controller, o->case_id, o->threads);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ControllerProvenance p{o->file, read_text_file(o->file), study.model_path, read_text_file(study.model_path), !o->no_figures};
     write_controller_outputs(x, p, folder.staging());

@@ -7,8 +7,8 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/osim_writer.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {

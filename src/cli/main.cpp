@@ -3,9 +3,9 @@
 #include <string>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/statics/statics.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
 

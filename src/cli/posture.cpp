@@ -3,9 +3,9 @@
 #include <iomanip>
 #include <iostream>
 
+#include <trunkfes/analysis/hand_force.hpp>
 #include <trunkfes/io/osim_reader.hpp>
-#include <trunkfes/study/hand_force.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {

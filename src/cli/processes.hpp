@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/analysis/robustness.hpp>
+#include <trunkfes/analysis/select.hpp>
 #include <trunkfes/io/results_folder.hpp>
-#include <trunkfes/study/robustness.hpp>
-#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes::cli {

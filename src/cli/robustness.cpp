@@ -9,7 +9,7 @@
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/robustness_outputs.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
 
@@ -42,8 +42,9 @@ void add_robustness(CLI::App& app) {
     open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
     const std::string text = read_text_file(o->file);
     const auto t0 = std::chrono::steady_clock::now();
+    const StudyPlan plan = plan_study(model, study, robustness_cases(study, study.robustness, cases));
     const RobustnessResult r =
-        run_share([&] { return run_robustness(model, study, cases, o->threads, o->samples, sample_share()); });
+        run_share([&] { return run_robustness(model, plan, study.robustness, cases, o->threads, o->samples, sample_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
     write_robustness_outputs(r, folder->staging(), text);

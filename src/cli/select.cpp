@@ -36,7 +36,9 @@ void add_select(CLI::App& app) {
     open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
     const std::string text = read_text_file(o->file);
     const auto t0 = std::chrono::steady_clock::now();
-    const SelectResult r = run_share([&] { return run_select(model, study, o->threads, posture_share()); });
+    const StudyPlan plan = plan_study(model, study, {});  // every case: the search places them all
+    const SelectResult r =
+        run_share([&] { return run_select(model, plan, study.select, study.robustness, o->threads, posture_share()); });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (group.rank != 0) return;
     write_select_outputs(r, model, folder->staging(), text);

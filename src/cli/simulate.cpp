@@ -6,7 +6,8 @@
 
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/report/simulation_outputs.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/scenario_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
@@ -36,8 +37,9 @@ void add_simulate(CLI::App& app) {
     print_model_warnings(model.warnings);
     ResultsFolder folder(o->out, {o->file, study.model_path, o->scenario});
     const auto t0 = std::chrono::steady_clock::now();
-    const ControllerExport x = export_controller(model, study, o->case_id, o->threads);
-    const SeatedSetup setup = make_study_setup(model, study);
+    const StudyPlan plan = plan_study(model, study, {o->case_id});
+    const ControllerExport x = export_controller(model, plan, study.controller, o->case_id, o->threads);
+    const SeatedSetup& setup = plan.setup;
     DynamicsSettings dynamics;
     dynamics.dof_damping = study.simulation.dof_damping;
     dynamics.activation_time = study.simulation.activation_time;

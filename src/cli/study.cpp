@@ -18,7 +18,7 @@
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/report/study_outputs.hpp>
-#include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/setup/study_run.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
 
@@ -93,7 +93,7 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
   const StudyOutputEstimate outputs = estimate_study_outputs(h, maps);
   const double disk = outputs.disk_bytes;
   const double memory = resident_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
-  std::cout << "study " << h.definition.name << ": " << h.cases.size() << " cases x " << static_cast<long>(postures)
+  std::cout << "study " << h.study.name << ": " << h.cases.size() << " cases x " << static_cast<long>(postures)
             << " postures; estimated " << duration(seconds) << " on " << used_threads << " thread"
             << (used_threads == 1 ? "" : "s") << ", " << megabytes(memory) << " of memory, " << megabytes(disk) << " on disk\n"
             << std::flush;
@@ -107,9 +107,8 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
     why = "needs an estimated " + megabytes(disk) + " on disk and " + megabytes(static_cast<double>(space.available)) +
           " is free where " + target.string() + " goes";
   if (!why.empty() && !force)
-    throw InputError("study " + h.definition.name + " " + why +
-                     ": shrink the grid or the cases, or say --force to run it anyway");
-  if (!why.empty()) std::cerr << "trunkfes: warning: study " << h.definition.name << " " << why << " (--force: running anyway)\n";
+    throw InputError("study " + h.study.name + " " + why + ": shrink the grid or the cases, or say --force to run it anyway");
+  if (!why.empty()) std::cerr << "trunkfes: warning: study " << h.study.name << " " << why << " (--force: running anyway)\n";
 }
 
 }  // namespace
@@ -133,40 +132,6 @@ std::pair<std::vector<int>, std::vector<int>> checked_cases(const StudyOptions& 
       if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
         throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
   return {cases, maps};
-}
-
-// The ids of the run's cases that `wanted` lists.
-std::vector<int> run_cases_among(const StudyResult& r, const std::vector<int>& wanted) {
-  std::vector<int> ids;
-  for (const auto& c : r.cases)
-    if (std::find(wanted.begin(), wanted.end(), c.c.id) != wanted.end()) ids.push_back(c.c.id);
-  return ids;
-}
-
-// What the study runs beside the grid: the channel search, the other criteria, the Monte Carlo
-// and the hand-force polytopes.
-struct StudyExtras {
-  std::optional<SelectResult> selection;
-  std::optional<std::vector<CriterionRun>> criteria;
-  std::optional<HandForceStudy> hand_force;
-  std::optional<RobustnessResult> robustness;
-};
-StudyExtras run_study_extras(const StudyOptions& o, const Model& model, const StudyDefinition& study, const StudyResult& r,
-                             const std::vector<int>& maps) {
-  const ProcessGroup& group = processes();
-  StudyExtras x;
-  if (o.select) x.selection = run_select(model, study, o.threads, posture_share());
-  // The excitation-map cases under the other criteria: small (process 0, which writes them).
-  if (!study.compare_criteria.empty() && group.rank == 0)
-    x.criteria = run_criteria_comparison(model, study, run_cases_among(r, maps), o.threads);
-  // [robustness], every process its share of the samples.
-  if (o.robustness) x.robustness = run_robustness(model, study, {}, o.threads, 0, sample_share());
-  // The hand-force polytopes of [outputs] hand_force (process 0).
-  if (!study.hand_force_cases.empty() && group.rank == 0) {
-    const std::vector<int> mapped = run_cases_among(r, study.hand_force_cases);
-    if (!mapped.empty()) x.hand_force = run_hand_force(model, study, mapped, o.threads);
-  }
-  return x;
 }
 
 // A progress bar on stderr when it is a terminal (and not under CI).
@@ -211,25 +176,23 @@ void print_selection(const SelectResult& selection, double seconds, const std::f
             << (folder / "select").string() << "\n";
 }
 
-void run_study_command(const StudyOptions& o) {
-  const StudyDefinition study = read_study_file(o.file);
-  const Model model = load_study_model(study);
-  print_model_warnings(model.warnings);
-  // Everything the command line says is checked before the work.
-  const auto [cases, maps] = checked_cases(o, study);
-  const std::string text = read_text_file(o.file);
-  const StudyPlan plan = plan_study(model, study, cases);
-  // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
-  // writes, and tells the others when it cannot.
-  const ProcessGroup& group = processes();
+// Rank 0 sizes the run and opens its folder and writer; under mpirun the others learn whether it
+// could.
+struct StudyOutputs {
   std::optional<ResultsFolder> folder;  // filled, then swapped in whole
   std::optional<StudyWriter> writer;
+};
+void open_study_outputs(const StudyOptions& o, const Model& model, const StudyDefinition& study, const StudyPlan& plan,
+                        const std::vector<int>& maps, StudyOutputs& out) {
   std::exception_ptr refused;
-  if (group.rank == 0) try {
-      folder.emplace(o.out, std::vector<std::filesystem::path>{o.file, study.model_path});
-      check_study_size(model, plan, o.threads, maps, folder->target(), o.force);
-      if (!study.hand_force_cases.empty()) check_hand_force_postures(model, plan, study);
-      writer.emplace(plan, model, folder->staging(), maps);
+  if (processes().rank == 0) try {
+      out.folder.emplace(o.out, std::vector<std::filesystem::path>{o.file, study.model_path});
+      check_study_size(model, plan, o.threads, maps, out.folder->target(), o.force);
+      if (!study.hand_force_cases.empty()) check_hand_force_postures(model, plan);
+      // The report mirrors a one-sided grid only where the study's answers are found symmetric.
+      MirrorSymmetry mirror;
+      if (study.figures) mirror = check_mirror_symmetry(model, plan);
+      out.writer.emplace(plan, model, out.folder->staging(), maps, std::move(mirror));
     } catch (...) {
       refused = std::current_exception();
     }
@@ -237,16 +200,33 @@ void run_study_command(const StudyOptions& o) {
     if (refused) std::rethrow_exception(refused);
     throw InputError("process 0 could not start the study");  // told by rank 0
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  StudyResult r;
-  StudyExtras extras;
-  double seconds = 0;
+}
+
+void run_study_command(const StudyOptions& o) {
+  const StudyDefinition study = read_study_file(o.file);
+  const Model model = load_study_model(study);
+  print_model_warnings(model.warnings);
+  // Everything the command line says is checked before the work.
+  const auto [cases, maps] = checked_cases(o, study);
+  const std::string text = read_text_file(o.file);
+  StudyRequest request;
+  request.case_ids = cases;
+  request.excitation_cases = maps;
+  request.select = o.select;
+  request.robustness = o.robustness;
+  request.threads = o.threads;
+  const StudyRunPlan plan = plan_study_run(model, study, request);
+  // Under mpirun every process solves its share of each block; rank 0 alone sizes the run and
+  // writes, and tells the others when it cannot.
+  const ProcessGroup& group = processes();
+  StudyOutputs out;
+  open_study_outputs(o, model, study, plan.grid, maps, out);
+  StudyRun run;
   try {
     PostureBlockSink sink;
-    if (writer) sink = [&](long first, auto& block) { writer->append(first, block); };
-    r = run_study_streamed(model, plan, o.threads, sink, progress_bar(), 0, block_share());
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    extras = run_study_extras(o, model, study, r, maps);
+    if (out.writer) sink = [&](long first, auto& block) { out.writer->append(first, block); };
+    run = run_study_file(model, study, plan, request, sink, progress_bar(),
+                         {block_share(), posture_share(), sample_share(), group.rank == 0});
   } catch (const std::exception& e) {
     if (group.size > 1) {  // the others may be waiting for this process's solutions
       std::cerr << "trunkfes: error (process " << group.rank << " of " << group.size << "): " << e.what() << "\n";
@@ -254,18 +234,19 @@ void run_study_command(const StudyOptions& o) {
     }
     throw;
   }
-  const double select_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - seconds;
   if (group.rank != 0) return;
-  writer->finish(r, text,
-                 {extras.selection ? &*extras.selection : nullptr, extras.criteria ? &*extras.criteria : nullptr,
-                  extras.hand_force ? &*extras.hand_force : nullptr, extras.robustness ? &*extras.robustness : nullptr});
-  folder->commit();
+  const StudyResult& r = run.result;
+  out.writer->finish(
+      r, text,
+      {run.selection ? &*run.selection : nullptr, run.criteria ? &*run.criteria : nullptr,
+       run.hand_force ? &*run.hand_force : nullptr, run.robustness ? &*run.robustness : nullptr, study.select.present});
+  out.folder->commit();
   std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-            << " postures in " << seconds << " s";
+            << " postures in " << run.grid_seconds << " s";
   if (group.size > 1) std::cout << " (" << group.size << " processes)";
-  std::cout << " -> " << folder->target().string() << "\n";
+  std::cout << " -> " << out.folder->target().string() << "\n";
   print_case_table(r, study);
-  if (extras.selection) print_selection(*extras.selection, select_seconds, folder->target());
+  if (run.selection) print_selection(*run.selection, run.extra_seconds, out.folder->target());
 }
 }  // namespace
 

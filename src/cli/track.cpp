@@ -109,8 +109,9 @@ void add_track(CLI::App& app) {
     const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
+    const StudyPlan plan = plan_study(model, study, {o->case_id});
     const TrackedMotion t =
-        track_motion(model, study, o->case_id, motion_frames(model, study, motion, o->pitch_column, o->roll_column), o->threads);
+        track_motion(model, plan, o->case_id, motion_frames(model, plan, motion, o->pitch_column, o->roll_column), o->threads);
     const std::vector<std::vector<double>> rows = print_frames(t, o->motion);
     const double d = kDegPerRad;
     if (t.from_coordinates) {

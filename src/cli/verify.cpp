@@ -6,7 +6,7 @@
 #include <trunkfes/io/atomic_file.hpp>
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 #include <trunkfes/verification/verification.hpp>
 #include "cli/commands.hpp"
 

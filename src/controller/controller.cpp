@@ -11,8 +11,14 @@
 
 namespace trunkfes {
 
+const RecruitmentCurve& ControllerSettings::curve_of(const std::string& channel) const {
+  for (const auto& [name, curve] : channels)
+    if (name == channel) return curve;
+  return recruitment;
+}
+
 ControllerTable make_controller_table(const StudyResult& study, std::size_t case_index, const MirrorSymmetry& mirror,
-                                      const ControllerDefinition& controller) {
+                                      const ControllerSettings& controller) {
   const CaseResult& cr = study.cases.at(case_index);
   ControllerTable t;
   t.c = cr.c;
@@ -167,17 +173,19 @@ InterpolationError interpolation_error(const Model& model, const StudyPlan& plan
   return e;
 }
 
-ControllerExport export_controller(const Model& model, const StudyDefinition& study, int case_id, int threads) {
+ControllerExport export_controller(const Model& model, const StudyPlan& study_plan, const ControllerSettings& settings,
+                                   int case_id, int threads) {
+  const StudySettings& study = study_plan.header.study;
   // The table is interpolated bilinearly between grid nodes: a grid of one pitch or one roll has
   // no cell to interpolate in.
-  const std::size_t pitches = study.pitch.values_deg().size(), rolls = study.roll.values_deg().size();
+  const std::size_t pitches = study_plan.header.pitch_deg.size(), rolls = study_plan.header.roll_deg.size();
   if (pitches < 2 || rolls < 2)
     throw InputError(study.file +
                      ": [grid]: a controller's lookup table interpolates between grid nodes and needs at least "
                      "two pitches and two rolls; the grid has " +
                      std::to_string(pitches) + " pitch and " + std::to_string(rolls) + " roll value" + (rolls == 1 ? "" : "s"));
-  const StudyPlan plan = plan_study(model, study, {case_id});
-  const StudyResult r = run_study(model, study, {case_id}, threads);
+  const StudyPlan plan = plan_subset(study_plan, {case_id});
+  const StudyResult r = run_study(model, plan, threads);
   std::size_t index = 0;
   while (index < r.cases.size() && r.cases[index].c.id != case_id) ++index;
   if (index == r.cases.size()) throw InputError(study.file + ": no case " + std::to_string(case_id));
@@ -187,7 +195,7 @@ ControllerExport export_controller(const Model& model, const StudyDefinition& st
   const MirrorSymmetry mirror = check_mirror_symmetry(model, plan);
   ControllerExport out;
   out.study_name = study.name;
-  out.table = make_controller_table(r, index, mirror, study.controller);
+  out.table = make_controller_table(r, index, mirror, settings);
   for (const Channel& ch : out.table.c.channels) {
     out.channel_muscles.emplace_back();
     for (int m : ch.muscles) out.channel_muscles.back().push_back(model.muscles[static_cast<std::size_t>(m)].name);

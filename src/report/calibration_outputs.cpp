@@ -13,7 +13,7 @@ namespace {
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string scan_csv(const StudyDefinition& study, const CalibrationResult& r) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   std::ostringstream csv;
   for (const CalibrationUnknown& u : def.unknowns) csv << u.setting << ",";
   for (const CalibrationTarget& t : def.targets) {
@@ -36,7 +36,7 @@ std::string scan_csv(const StudyDefinition& study, const CalibrationResult& r) {
 }
 
 nlohmann::json calibration_json(const StudyDefinition& study, const CalibrationResult& r) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   const CalibrationPoint& best = r.scan[r.chosen];
   nlohmann::json j;
   j["study"] = study.name;
@@ -88,7 +88,7 @@ nlohmann::json calibration_json(const StudyDefinition& study, const CalibrationR
 
 // Residual / tolerance of every target along the first unknown (the others at their chosen values).
 LinePlot scan_plot(const StudyDefinition& study, const CalibrationResult& r) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   const CalibrationPoint& best = r.scan[r.chosen];
   LinePlot plot;
   plot.title = "Calibration: each target's residual against " + def.unknowns.front().setting;

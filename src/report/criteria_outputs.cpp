@@ -128,7 +128,7 @@ void write_criteria_outputs(const std::vector<CriterionRun>& runs, const Model& 
           << "\n";
     }
   write_file_atomically(out / "criteria.csv", csv.str());
-  if (!base.definition.figures) return;
+  if (!base.study.figures) return;
   for (std::size_t c = 0; c < base.cases.size(); ++c) write_case_figures(runs, c, out);
 }
 
@@ -159,7 +159,7 @@ std::string criteria_section_html(const std::vector<CriterionRun>& runs, const M
         << num(s.mean_difference, 3) << "</td><td>" << num(s.max_difference, 3) << "</td></tr>\n";
     }
   h << "</tbody></table>\n";
-  if (base.definition.figures)
+  if (base.study.figures)
     for (const CaseResult& cr : base.cases) {
       h << "<h3>Case " << cr.c.id << ": " << html_escape(cr.c.name)
         << "</h3>\n<p class=\"note\">Each channel's excitation under each criterion, then the differences from the "

@@ -79,30 +79,29 @@ std::string study_data_script(const StudyResult& res, const Model& model, const 
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,
                               const HandForceStudy* hand_force) {
   const nlohmann::json summary = nlohmann::json::parse(read_back(dir / "summary.json"));
-  nlohmann::json d = {{"study", res.definition.name}, {"program", summary["program"]},
-                      {"model", model.name},          {"pitch_deg", res.pitch_deg},
-                      {"roll_deg", res.roll_deg},     {"nominal_index", res.nominal_index},
-                      {"dof_names", res.dof_names},   {"coupled_levels", res.coupled_levels},
-                      {"sides", res.definition.sides}};
+  nlohmann::json d = {{"study", res.study.name},    {"program", summary["program"]},
+                      {"model", model.name},        {"pitch_deg", res.pitch_deg},
+                      {"roll_deg", res.roll_deg},   {"nominal_index", res.nominal_index},
+                      {"dof_names", res.dof_names}, {"coupled_levels", res.coupled_levels},
+                      {"sides", res.study.sides}};
   d["mirror"] = {{"symmetric", mirror.symmetric},
                  {"reason", mirror.reason},
                  {"dof_sign", mirror.dof_sign},
                  {"constraint_axis_sign", mirror.constraint_axis_sign}};
   d["glossary"] = nlohmann::json::array();
-  for (const std::string& seg : res.definition.segment_order) {
+  for (const std::string& seg : res.study.segment_order) {
     const auto known = segment_full_names().find(seg);
-    const auto muscles = res.definition.segments.find(seg);
-    d["glossary"].push_back(
-        {{"segment", seg},
-         {"name", known == segment_full_names().end() ? "" : known->second},
-         {"muscles", muscles == res.definition.segments.end() ? std::vector<std::string>{} : muscles->second}});
+    const auto muscles = res.study.segments.find(seg);
+    d["glossary"].push_back({{"segment", seg},
+                             {"name", known == segment_full_names().end() ? "" : known->second},
+                             {"muscles", muscles == res.study.segments.end() ? std::vector<std::string>{} : muscles->second}});
   }
   d["cases"] = nlohmann::json::array();
   for (std::size_t c = 0; c < res.cases.size(); ++c) {
     nlohmann::json j = summary["cases"][c];
     j["files"] = case_files(res.cases[c], dir, has_excitation_maps(res.cases[c], excitation_cases));
     j["data"] = "report/" + case_file_stem(res.cases[c].c.id) + ".js";
-    j["channel_set"] = channel_set_label(res.cases[c].c, res.definition);
+    j["channel_set"] = channel_set_label(res.cases[c].c, res.study);
     if (hand_force)  // its sagittal hand-force polygons, shown with a clicked posture
       for (const HandForceCase& hc : hand_force->cases)
         if (hc.c.id == res.cases[c].c.id) j["hand_force_data"] = "report/hand_force_" + case_file_stem(hc.c.id) + ".js";
@@ -116,7 +115,7 @@ std::string study_data_script(const StudyResult& res, const Model& model, const 
 }
 
 // One row of the case table: each cell's sort value in data-value.
-void case_table_row(std::ostringstream& h, const CaseResult& c, const StudyDefinition& study, const nlohmann::json& files) {
+void case_table_row(std::ostringstream& h, const CaseResult& c, const StudySettings& study, const nlohmann::json& files) {
   auto cell = [&](double v, const std::string& shown) {  // "-" for a missing value (nominal not held)
     h << "<td data-value=\"" << format_cell(v) << "\">" << (shown.empty() ? "-" : shown) << "</td>";
   };
@@ -144,10 +143,10 @@ void case_table_row(std::ostringstream& h, const CaseResult& c, const StudyDefin
 void glossary_section(std::ostringstream& h, const StudyResult& res) {
   h << "<section id=\"glossary\"><h2>Segments and signs</h2>\n<div class=\"side-by-side\"><table><thead><tr><th "
        "class=\"l\">segment</th><th class=\"l\">muscle</th><th class=\"l\">model muscles</th></tr></thead><tbody>\n";
-  for (const std::string& seg : res.definition.segment_order) {
+  for (const std::string& seg : res.study.segment_order) {
     const auto known = segment_full_names().find(seg);
     std::string muscles;
-    if (const auto m = res.definition.segments.find(seg); m != res.definition.segments.end())
+    if (const auto m = res.study.segments.find(seg); m != res.study.segments.end())
       for (const auto& name : m->second) muscles += (muscles.empty() ? "" : ", ") + name;
     h << "<tr><td class=\"l\">" << html_escape(seg) << "</td><td class=\"l\">"
       << (known == segment_full_names().end() ? "" : known->second) << "</td><td class=\"l\">" << html_escape(muscles)
@@ -156,7 +155,7 @@ void glossary_section(std::ostringstream& h, const StudyResult& res) {
   h << "</tbody></table>\n<figure><img src=\"report/posture_signs.svg\" alt=\"posture angle signs\" width=\"420\"><figcaption>"
        "Trunk pitch: flexion (leaning forward) positive, the pelvis taking 1/(1 + lumbar-to-pelvic ratio) of it. Trunk "
        "roll: lateral bend to the right positive. Channel names end in the side (_"
-    << html_escape(res.definition.sides.empty() ? std::string("r") : res.definition.sides.front())
+    << html_escape(res.study.sides.empty() ? std::string("r") : res.study.sides.front())
     << " right). Excitations are 0..1 of the stimulated maximum; forces in N; moments in N m; hand load in N (both "
        "hands, vertical). A tied channel (A+B) drives its segments with one excitation.</figcaption></figure></div>"
        "</section>\n";
@@ -191,8 +190,8 @@ void figures_section(std::ostringstream& h, const StudyResult& res, const std::v
 }
 
 // The channel-set search's section: its summary when it ran with the study, else how to run it.
-void selection_section(std::ostringstream& h, const StudyResult& res, const SelectResult* selection) {
-  if (!selection && !res.definition.select.present) return;
+void selection_section(std::ostringstream& h, const SelectResult* selection, bool select_section) {
+  if (!selection && !select_section) return;
   h << "<section id=\"select\"><h2>The best channel set</h2>\n";
   if (selection)
     h << "<p>Every admissible set of the study's <code>[select]</code> candidates, found exhaustively (<a "
@@ -208,7 +207,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
                        const std::vector<int>& excitation_cases, const StudyExtras& extras) {
   const SelectResult* selection = extras.selection;
   std::ostringstream h;
-  const std::string name = html_escape(res.definition.name);
+  const std::string name = html_escape(res.study.name);
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>trunkfes: " << name
     << "</title>\n<link rel=\"stylesheet\" href=\"report/report.css\">\n"
        "<script src=\"report/plotly-cartesian.min.js\"></script>\n</head><body>\n";
@@ -218,7 +217,7 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "href=\"report/plotly-LICENSE.txt\">licence</a>).</p>\n"
        "<nav><a href=\"#cases-section\">Cases</a> · <a href=\"#explore\">Explore the maps</a> · <a href=\"#goals\">Which "
        "set for which goal</a> · "
-    << (selection || res.definition.select.present ? "<a href=\"#select\">The best channel set</a> · " : "")
+    << (selection || extras.select_section ? "<a href=\"#select\">The best channel set</a> · " : "")
     << (extras.criteria ? "<a href=\"#criteria\">Recruitment criteria</a> · " : "")
     << (extras.hand_force ? "<a href=\"#hand-force\">Hand force</a> · " : "")
     << (extras.robustness ? "<a href=\"#robustness\">Robustness</a> · " : "")
@@ -232,14 +231,13 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "case 1</th><th data-type=\"number\">max flexion (deg)</th><th data-type=\"number\">max extension (deg)</th><th "
        "data-type=\"number\">max lateral bend (deg)</th><th data-type=\"number\">load at nominal (N)</th><th "
        "data-type=\"number\">max load (N)</th><th class=\"l\">files</th></tr></thead><tbody>\n";
-  for (const auto& c : res.cases)
-    case_table_row(h, c, res.definition, case_files(c, dir, has_excitation_maps(c, excitation_cases)));
+  for (const auto& c : res.cases) case_table_row(h, c, res.study, case_files(c, dir, has_excitation_maps(c, excitation_cases)));
   h << "</tbody></table></section>\n";
   h << "<section id=\"explore\"><h2>Explore the maps</h2>\n<div id=\"map-controls\"></div>\n<p id=\"mirror-note\" "
        "class=\"note\"></p>\n<div id=\"map\"></div>\n<div id=\"posture\"></div></section>\n";
   h << "<section id=\"goals\"><h2>Which set for which goal</h2>\n<div id=\"goal-controls\"></div>\n<div "
        "id=\"goal-chart\"></div></section>\n";
-  selection_section(h, res, selection);
+  selection_section(h, selection, extras.select_section);
   if (extras.criteria) h << criteria_section_html(*extras.criteria, model);
   if (extras.hand_force) h << hand_force_section_html(*extras.hand_force, true);
   if (extras.robustness)

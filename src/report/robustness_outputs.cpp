@@ -37,7 +37,7 @@ const char* per_name(const UncertainParameter& p) {
 
 nlohmann::json parameters_json(const RobustnessResult& r) {
   nlohmann::json a = nlohmann::json::array();
-  for (const UncertainParameter& p : r.definition.robustness.parameters) {
+  for (const UncertainParameter& p : r.settings.parameters) {
     nlohmann::json j = {{"name", p.name},
                         {"kind", kUncertainKindNames[static_cast<int>(p.kind)]},
                         {"range", {p.low, p.high}},
@@ -198,15 +198,15 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
     << ">\n<table><thead><tr><th class=\"l\">name</th>"
        "<th class=\"l\">kind</th><th>range</th><th class=\"l\">distribution</th><th class=\"l\">drawn per</th></tr></thead>"
        "<tbody>\n";
-  for (const UncertainParameter& p : r.definition.robustness.parameters)
+  for (const UncertainParameter& p : r.settings.parameters)
     h << "<tr><td class=\"l\">" << html_escape(p.name) << "</td><td class=\"l\">" << kUncertainKindNames[static_cast<int>(p.kind)]
       << "</td><td>" << format_number(p.low) << " &ndash; " << format_number(p.high) << "</td><td class=\"l\">"
       << distribution_name(p.distribution) << "</td><td class=\"l\">" << per_name(p) << "</td></tr>\n";
   h << "</tbody></table>\n";
   // Where the nominal strength sits in its range matters for reading the bands: the study's
   // stimulated force factor at the top means no sample is stronger than the nominal model.
-  const double nominal_strength = r.definition.subject.stimulated_force_factor;
-  for (const UncertainParameter& p : r.definition.robustness.parameters)
+  const double nominal_strength = r.study.subject.stimulated_force_factor;
+  for (const UncertainParameter& p : r.settings.parameters)
     if (p.kind == UncertainKind::Strength)
       h << "<p class=\"note\">The nominal stimulated strength, " << format_number(nominal_strength) << "&middot;Fmax, is "
         << (nominal_strength >= p.high  ? "the top of"
@@ -233,7 +233,7 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
         << fixed(summary_value(rc.worst_case, m), 1) << "</td><td>" << fixed(rc.bands[m].p5, 1) << "</td><td>"
         << fixed(rc.bands[m].median, 1) << "</td><td>" << fixed(rc.bands[m].p95, 1) << "</td></tr>\n";
     h << "</tbody></table>\n";
-    if (!r.definition.figures) continue;
+    if (!r.study.figures) continue;
     h << "<p class=\"note\">The map: the share of samples holding each posture. The distributions: each result over the "
          "samples, with the nominal model's and the worst case's. The tornado: each parameter alone at its low end (blue) "
          "and its high end (orange), the others nominal; the line is the nominal model.</p>\n<div class=\"figures\">";
@@ -247,7 +247,7 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
 
 void write_robustness_outputs(const RobustnessResult& r, const std::filesystem::path& dir, const std::string& study_text) {
   nlohmann::json j = {{"trunkfes", TRUNKFES_VERSION},
-                      {"study", r.definition.name},
+                      {"study", r.study.name},
                       {"samples", r.samples},
                       {"seed", r.seed},
                       {"probability", r.probability},
@@ -256,19 +256,19 @@ void write_robustness_outputs(const RobustnessResult& r, const std::filesystem::
   for (const RobustnessCase& rc : r.cases) {
     j["cases"].push_back(case_json(r, rc));
     write_case_tables(r, rc, dir);
-    if (r.definition.figures) {
+    if (r.study.figures) {
       write_probability_map(r, rc, dir);
       write_distribution(r, rc, dir);
       write_tornado(r, rc, dir);
     }
   }
   write_file_atomically(dir / "summary.json", j.dump(2) + "\n");
-  if (r.definition.figures)
-    write_file_atomically(dir / "index.html", standalone_page("trunkfes robustness: " + r.definition.name,
-                                                              "<h1>Robustness of study " + html_escape(r.definition.name) +
-                                                                  "</h1>\n" + robustness_summary_html(r, "", 2)));
+  if (r.study.figures)
+    write_file_atomically(dir / "index.html", standalone_page("trunkfes robustness: " + r.study.name,
+                                                              "<h1>Robustness of study " + html_escape(r.study.name) + "</h1>\n" +
+                                                                  robustness_summary_html(r, "", 2)));
   write_file_atomically(dir / "study.toml",
-                        "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " + r.definition.file + "\n" + study_text);
+                        "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " + r.study.file + "\n" + study_text);
 }
 
 }  // namespace trunkfes

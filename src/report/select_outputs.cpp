@@ -41,7 +41,7 @@ nlohmann::json set_json(const ChannelSet& s, long rank, const std::vector<std::s
   return j;
 }
 
-std::string objective_text(const SelectDefinition& d) {
+std::string objective_text(const SelectSettings& d) {
   std::string t;
   if (!d.lexicographic.empty()) {
     for (SelectScore s : d.lexicographic)
@@ -106,7 +106,7 @@ void write_pareto_figure(const SelectResult& r, const std::filesystem::path& dir
 
 // index.html: the search's report, select_summary_html in a page of its own.
 std::string select_index_html(const SelectResult& r) {
-  const std::string& name = r.header.definition.name;
+  const std::string& name = r.header.study.name;
   return standalone_page("trunkfes select: " + name,
                          "<h1>Channel sets of study " + html_escape(name) + "</h1>\n" + select_summary_html(r, "", 2));
 }
@@ -117,7 +117,7 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
   const SelectProof& p = r.proof;
   const std::string hn = "h" + std::to_string(level);
   std::ostringstream h;
-  h << "<p>trunkfes " << TRUNKFES_VERSION << "; ranked by " << html_escape(objective_text(r.header.definition.select))
+  h << "<p>trunkfes " << TRUNKFES_VERSION << "; ranked by " << html_escape(objective_text(r.settings))
     << "; every set in <a href=\"" << prefix << "ranking.csv\">ranking.csv</a>, settings, proof and front in <a href=\"" << prefix
     << "ranking.json\">ranking.json</a>.</p>\n<" << hn << ">Every set evaluated</" << hn << ">\n<p>" << p.sets
     << " admissible sets of " << r.candidates.size() << " candidate channels x " << p.postures << " postures = " << p.verdicts
@@ -125,9 +125,8 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
     << " proved by an infeasible relaxation (docs/select.md says why both rules are sound).</p>\n";
   const bool robust = r.robust_samples > 0;
   if (robust)
-    h << "<p>Robust score: the postures a set holds in at least "
-      << format_number(100 * r.header.definition.robustness.probability) << " % of " << r.robust_samples
-      << " samples of [robustness] (each sample searched as the nominal model is: " << r.robust_qps
+    h << "<p>Robust score: the postures a set holds in at least " << format_number(100 * r.robust_probability) << " % of "
+      << r.robust_samples << " samples of [robustness] (each sample searched as the nominal model is: " << r.robust_qps
       << " QPs), as % of case 1's nominal postures.</p>\n";
   auto table = [&](const std::string& title, const std::vector<std::size_t>& rows) {
     h << "<" << hn << ">" << title << "</" << hn
@@ -150,7 +149,7 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
   };
   std::vector<std::size_t> top, front, cases;
   for (std::size_t i = 0; i < r.ranking.size(); ++i) {
-    if (static_cast<int>(i) < r.header.definition.select.top) top.push_back(i);
+    if (static_cast<int>(i) < r.settings.top) top.push_back(i);
     if (r.ranking[i].reference_case) cases.push_back(i);
   }
   for (int i : r.pareto_front) front.push_back(static_cast<std::size_t>(i));
@@ -175,14 +174,14 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
 
 void write_select_outputs(const SelectResult& r, const Model& model, const std::filesystem::path& dir,
                           const std::string& study_file_text) {
-  const SelectDefinition& d = r.header.definition.select;
+  const SelectSettings& d = r.settings;
   std::ostringstream csv;
   const bool robust = r.robust_samples > 0;  // the robust columns only then: other searches' bytes stay
   csv << "rank,channels,channels_per_side,feasible_postures,feasible_percent_of_case1,nominal_feasible,max_flexion_deg,"
          "max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,objective,reference_case,pareto"
       << (robust ? ",robust_postures,robust_feasible_percent_of_case1" : "") << "\n";
   nlohmann::json j;
-  j["study"] = r.header.definition.name;
+  j["study"] = r.header.study.name;
   j["program"] = std::string("trunkfes ") + TRUNKFES_VERSION;
   j["model"] = model.name;
   j["grid"] = {{"pitch_deg", r.header.pitch_deg}, {"roll_deg", r.header.roll_deg}};
@@ -194,7 +193,7 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
                    {"objective", objective_text(d)}};
   if (robust) {
     j["settings"]["robust_samples"] = r.robust_samples;
-    j["settings"]["robust_probability"] = r.header.definition.robustness.probability;
+    j["settings"]["robust_probability"] = r.robust_probability;
     j["robust_qps"] = r.robust_qps;
   }
   j["case1_feasible_postures"] = r.case1_feasible_count;
@@ -225,12 +224,12 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
         << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no");
     if (robust) csv << "," << s.robust_count << "," << format_cell(s.robust_percent_of_case1);
     csv << "\n";
-    if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.definition.sides));
+    if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.study.sides));
     if (s.reference_case) j["reference_cases"].push_back({{"case", s.reference_case}, {"rank", rank}, {"channels", s.label}});
   }
   // The cases outside the search, where they would stand (every case of the study has a place).
   for (const auto& o : r.outside_cases) {
-    nlohmann::json e = set_json(o.scores, o.rank_if_admitted, r.header.definition.sides);
+    nlohmann::json e = set_json(o.scores, o.rank_if_admitted, r.header.study.sides);
     e.erase("rank");
     e.erase("candidates");
     e["case"] = o.id;
@@ -240,16 +239,16 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
   }
   j["pareto_front"] = nlohmann::json::array();
   for (int i : r.pareto_front)
-    j["pareto_front"].push_back(set_json(r.ranking[static_cast<std::size_t>(i)], i + 1L, r.header.definition.sides));
+    j["pareto_front"].push_back(set_json(r.ranking[static_cast<std::size_t>(i)], i + 1L, r.header.study.sides));
   write_file_atomically(dir / "ranking.csv", csv.str());
   write_file_atomically(dir / "ranking.json", j.dump(2) + "\n");
-  if (r.header.definition.figures) {
+  if (r.header.study.figures) {
     write_top_maps(r, dir);
     write_pareto_figure(r, dir);
     write_file_atomically(dir / "index.html", select_index_html(r));
   }
   write_file_atomically(dir / "study.toml", "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " +
-                                                r.header.definition.file + "\n" + study_file_text);
+                                                r.header.study.file + "\n" + study_file_text);
 }
 
 }  // namespace trunkfes

@@ -68,7 +68,7 @@ void write_goal_summary(const StudyResult& res, const std::filesystem::path& dir
     p.title = title + ", best first";
     p.value_label = unit;
     for (const CaseResult* c : order) {
-      p.labels.push_back(channel_set_label(c->c, res.definition) + " (" + std::to_string(c->c.id) + ")");
+      p.labels.push_back(channel_set_label(c->c, res.study) + " (" + std::to_string(c->c.id) + ")");
       p.values.push_back(value(c));
     }
     panels.push_back(std::move(p));
@@ -105,7 +105,7 @@ void write_study_figures(const StudyResult& res, const std::filesystem::path& di
     f.binary = true;
     f.marker = nominal;
     write_map_plot(f, dir / ("feasible_" + stem));
-    if (c.c.channels.size() == 4 * res.definition.sides.size()) {
+    if (c.c.channels.size() == 4 * res.study.sides.size()) {
       MapPlot small = f;
       small.title = wrap_title("Case " + std::to_string(c.c.id) + ": " + c.c.name, 30) + "\n" +
                     format_number(std::round(c.feasible_percent_of_case1)) + " % of case 1";
@@ -141,14 +141,14 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
          "max_flexion_deg,max_extension_deg,max_lateral_bend_deg,load_at_nominal_N,load_at_nominal_floor_N,"
          "max_load_N,max_load_floor_N,max_load_pitch_deg,max_load_roll_deg\n";
   nlohmann::json summary;
-  summary["study"] = res.definition.name;
+  summary["study"] = res.study.name;
   summary["program"] = std::string("trunkfes ") + TRUNKFES_VERSION;
   summary["model"] = model.name;
-  summary["criterion"] = kRecruitmentCriterionNames[static_cast<int>(res.definition.criterion)];
+  summary["criterion"] = kRecruitmentCriterionNames[static_cast<int>(res.study.criterion)];
   summary["grid"] = {{"pitch_deg", res.pitch_deg}, {"roll_deg", res.roll_deg}};
   auto jnum = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   for (const CaseResult& c : res.cases) {
-    const auto per_side = channels_per_side(c.c, res.definition);
+    const auto per_side = channels_per_side(c.c, res.study);
     csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count << ","
         << format_cell(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
         << format_cell(c.max_flexion_deg) << "," << format_cell(c.max_extension_deg) << "," << format_cell(c.max_lateral_bend_deg)
@@ -172,8 +172,8 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   }
   write_file_atomically(dir / "summary.csv", csv.str());
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
-  write_file_atomically(dir / "study.toml", "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " +
-                                                res.definition.file + "\n" + study_text);
+  write_file_atomically(dir / "study.toml",
+                        "# Run by trunkfes " + std::string(TRUNKFES_VERSION) + " from " + res.study.file + "\n" + study_text);
 }
 
 // The header row of a case table.
@@ -239,11 +239,14 @@ struct StudyWriter::CaseFiles {
   std::vector<std::vector<double>> sweep_excitations;
 };
 
-StudyWriter::StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases)
-    : model_(model), dir_(std::move(dir)), excitation_cases_(std::move(excitation_cases)), header_(plan.header) {
+StudyWriter::StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases,
+                         MirrorSymmetry mirror)
+    : model_(model),
+      dir_(std::move(dir)),
+      excitation_cases_(std::move(excitation_cases)),
+      header_(plan.header),
+      mirror_(std::move(mirror)) {
   const StudyResult& header = plan.header;
-  // The report mirrors a one-sided grid only where the study's answers are found symmetric.
-  if (header.definition.figures) mirror_ = check_mirror_symmetry(model, plan);
   for (CaseResult& cr : header_.cases) cr.grid.clear();
   for (const CaseResult& cr : header.cases) {
     auto f = std::make_unique<CaseFiles>();
@@ -360,7 +363,7 @@ void write_controls_file(const std::filesystem::path& path, const std::string& n
 
 void StudyWriter::finish(const StudyResult& res, const std::string& study_text, const StudyExtras& extras) {
   const SelectResult* selection = extras.selection;
-  const bool figures = res.definition.figures;
+  const bool figures = res.study.figures;
   const std::size_t per_case = header_.pitch_deg.size() * header_.roll_deg.size();
   for (auto& fp : cases_) {
     CaseFiles& f = *fp;
@@ -446,7 +449,7 @@ double case_table_bytes_per_posture(const StudyResult& header, std::size_t case_
 }  // namespace
 
 StudyOutputEstimate estimate_study_outputs(const StudyResult& header, const std::vector<int>& excitation_cases) {
-  const bool figures = header.definition.figures;
+  const bool figures = header.study.figures;
   StudyOutputEstimate e;
   const double postures = static_cast<double>(header.pitch_deg.size() * header.roll_deg.size());
   std::size_t widest = 0;

@@ -47,7 +47,7 @@ std::vector<std::pair<double, double>> sample_postures(const StudyResult& h) {
 // The pairing of a case's channels and muscles with the other side's (channels are side-major:
 // build_case writes the first side's channels, then the second's, in the same order). Returns what
 // does not pair, or "".
-std::string pair_sides(const StudyDefinition& study, const Case& c, std::vector<int>& channels, std::vector<int>& muscles) {
+std::string pair_sides(const StudySettings& study, const Case& c, std::vector<int>& channels, std::vector<int>& muscles) {
   const std::size_t n = c.channels.size() / 2;
   std::vector<std::size_t> first(c.channels.size() + 1, 0);
   for (std::size_t k = 0; k < c.channels.size(); ++k) first[k + 1] = first[k] + c.channels[k].muscles.size();
@@ -96,14 +96,14 @@ std::string compare_mirrored(const Model& model, const Case& c, const std::vecto
 MirrorSymmetry check_mirror_symmetry(const Model& model, const StudyPlan& plan) {
   const StudyResult& h = plan.header;
   MirrorSymmetry out;
-  if (h.definition.sides.size() != 2) {
-    out.reason = "the study has " + std::to_string(h.definition.sides.size()) + " side(s), not two";
+  if (h.study.sides.size() != 2) {
+    out.reason = "the study has " + std::to_string(h.study.sides.size()) + " side(s), not two";
     return out;
   }
   out.channel_mirror.resize(h.cases.size());
   out.muscle_mirror.resize(h.cases.size());
   for (std::size_t c = 0; c < h.cases.size(); ++c)
-    if (std::string why = pair_sides(h.definition, h.cases[c].c, out.channel_mirror[c], out.muscle_mirror[c]); !why.empty()) {
+    if (std::string why = pair_sides(h.study, h.cases[c].c, out.channel_mirror[c], out.muscle_mirror[c]); !why.empty()) {
       out.reason = why;
       return out;
     }

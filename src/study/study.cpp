@@ -32,7 +32,7 @@ void connected_extent(CaseResult& r, const StudyResult& s, const std::vector<boo
 // A grid posture outside the model's coordinate ranges, as an error naming the study file.
 void check_grid_posture(const Model& model, const StudyPlan& plan, double pitch_deg, double roll_deg) {
   const std::string why = posture_range_error(model, plan.setup.configuration, pitch_deg * kDeg, roll_deg * kDeg);
-  if (!why.empty()) throw InputError(plan.header.definition.file + ": the posture grid leaves the model: " + why);
+  if (!why.empty()) throw InputError(plan.header.study.file + ": the posture grid leaves the model: " + why);
 }
 
 }  // namespace
@@ -88,10 +88,10 @@ RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const 
   return r;
 }
 
-StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids) {
+StudyPlan plan_study(const Model& model, const StudySettings& study, const std::vector<int>& case_ids) {
   StudyPlan plan;
   StudyResult& res = plan.header;
-  res.definition = study;
+  res.study = study;
   res.pitch_deg = study.pitch.values_deg();
   res.roll_deg = study.roll.values_deg();
   const int np = static_cast<int>(res.pitch_deg.size()), nr = static_cast<int>(res.roll_deg.size());
@@ -130,6 +130,25 @@ StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std
   for (const auto& l : plan.setup.coupled_levels) res.coupled_levels.push_back(l.name);
   for (const auto& d : plan.setup.dofs) res.dof_names.push_back(d.name);
   return plan;
+}
+
+StudyPlan plan_subset(const StudyPlan& plan, const std::vector<int>& case_ids) {
+  StudyPlan sub;
+  sub.setup = plan.setup;
+  StudyResult& h = sub.header;
+  const StudyResult& all = plan.header;
+  h.study = all.study;
+  h.pitch_deg = all.pitch_deg;
+  h.roll_deg = all.roll_deg;
+  h.nominal_index = all.nominal_index;
+  h.coupled_levels = all.coupled_levels;
+  h.dof_names = all.dof_names;
+  std::vector<int> ids = case_ids;
+  if (ids.empty())
+    for (const auto& c : all.cases) ids.push_back(c.c.id);
+  if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
+  for (int id : ids) h.cases.push_back(find_case_result(all, id));
+  return sub;
 }
 
 long default_block_postures(std::size_t cases) {
@@ -347,20 +366,26 @@ double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long
   return static_cast<double>(block) * solutions + per_case * static_cast<double>(ncases) / 8.0;
 }
 
-StudyResult run_study_summaries(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads) {
-  return run_study_streamed(model, plan_study(model, study, case_ids), threads,
-                            [](long, std::vector<std::vector<PostureSolution>>&) {});
+StudyResult run_study_summaries(const Model& model, const StudyPlan& plan, int threads) {
+  return run_study_streamed(model, plan, threads, [](long, std::vector<std::vector<PostureSolution>>&) {});
+}
+
+StudyResult run_study_summaries(const Model& model, const StudySettings& study, const std::vector<int>& case_ids, int threads) {
+  return run_study_summaries(model, plan_study(model, study, case_ids), threads);
 }
 
 const CaseResult& find_case_result(const StudyResult& result, int id) {
   for (const CaseResult& c : result.cases)
     if (c.c.id == id) return c;
-  throw InputError(result.definition.file + ": case " + std::to_string(id) + " is not in this run");
+  throw InputError(result.study.file + ": case " + std::to_string(id) + " is not in this run");
 }
 
-StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
+StudyResult run_study(const Model& model, const StudySettings& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress) {
-  const StudyPlan plan = plan_study(model, study, case_ids);
+  return run_study(model, plan_study(model, study, case_ids), threads, progress);
+}
+
+StudyResult run_study(const Model& model, const StudyPlan& plan, int threads, const std::function<void(long, long)>& progress) {
   std::vector<std::vector<PostureSolution>> grids(plan.header.cases.size());
   StudyResult res = run_study_streamed(
       model, plan, threads,
@@ -373,10 +398,10 @@ StudyResult run_study(const Model& model, const StudyDefinition& study, const st
   return res;
 }
 
-MotionFrames motion_frames(const Model& model, const StudyDefinition& study, const RecordedMotion& motion,
+MotionFrames motion_frames(const Model& model, const StudyPlan& plan, const RecordedMotion& motion,
                            const std::string& pitch_column, const std::string& roll_column) {
   const std::string& motion_label = motion.label;
-  const SeatedSetup setup = make_study_setup(model, study);
+  const SeatedSetup& setup = plan.setup;
   // Units are never guessed: the file says, or the caller does.
   if (!motion.angles)
     throw InputError(motion_label +
@@ -446,22 +471,20 @@ MotionFrames motion_frames(const Model& model, const StudyDefinition& study, con
   return out;
 }
 
-TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
-                           int threads) {
+TrackedMotion track_motion(const Model& model, const StudyPlan& plan, int case_id, const MotionFrames& frames, int threads) {
   if (frames.pitch.size() != frames.time.size() || frames.roll.size() != frames.time.size())
     throw InputError("track_motion: " + std::to_string(frames.time.size()) + " times but " + std::to_string(frames.pitch.size()) +
                      " pitches and " + std::to_string(frames.roll.size()) + " rolls");
-  const CaseDefinition& def = find_case(study, case_id);
   TrackedMotion out;
-  out.c = build_case(model, study, def);
-  const SeatedSetup setup = make_study_setup(model, study);
+  out.c = find_case_result(plan.header, case_id).c;
+  const SeatedSetup& setup = plan.setup;
   out.time = frames.time;
   out.from_coordinates = frames.from_coordinates;
   out.recorded = frames.recorded;
   for (const TrunkPosture& r : out.recorded)
     out.worst_pelvic_pitch_difference =
         std::max(out.worst_pelvic_pitch_difference,
-                 std::abs(r.pelvic_pitch - r.pitch / (1.0 + study.seated.configuration.lumbar_to_pelvic_ratio)));
+                 std::abs(r.pelvic_pitch - r.pitch / (1.0 + setup.configuration.lumbar_to_pelvic_ratio)));
   ParallelError error;
   const long n = static_cast<long>(frames.time.size());
   out.frames.resize(frames.time.size());
@@ -491,16 +514,19 @@ std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, 
   return u;
 }
 
-std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyDefinition& study,
+std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyPlan& plan,
+                                                  const std::vector<RecruitmentCriterion>& compare_criteria,
                                                   const std::vector<int>& case_ids, int threads) {
-  std::vector<RecruitmentCriterion> criteria = {study.criterion};
-  for (RecruitmentCriterion c : study.compare_criteria)
-    if (c != study.criterion) criteria.push_back(c);
+  const RecruitmentCriterion own = plan.header.study.criterion;
+  std::vector<RecruitmentCriterion> criteria = {own};
+  for (RecruitmentCriterion c : compare_criteria)
+    if (c != own) criteria.push_back(c);
   std::vector<CriterionRun> runs;
   for (RecruitmentCriterion c : criteria) {
-    StudyDefinition under = study;
-    under.criterion = c;
-    StudyResult r = run_study(model, under, case_ids, threads);
+    StudyPlan under = plan_subset(plan, case_ids);
+    under.header.study.criterion = c;
+    under.setup.criterion = c;
+    StudyResult r = run_study(model, under, threads);
     std::erase_if(r.cases, [&](const CaseResult& cr) {  // case 1 runs with any study; kept only when asked for
       return std::find(case_ids.begin(), case_ids.end(), cr.c.id) == case_ids.end();
     });

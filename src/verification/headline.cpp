@@ -19,7 +19,7 @@ std::string fixed(double v, int digits) {
 }  // namespace
 
 void add_headline_checks(const Model& model, const StudyDefinition& study, VerificationFindings& rep, int threads) {
-  const CalibrationDefinition& def = study.calibration;
+  const CalibrationSettings& def = study.calibration;
   if (!def.present) return;
   std::vector<int> cases;
   for (const CalibrationTarget& t : def.targets) cases.push_back(t.case_id);

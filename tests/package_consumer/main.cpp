@@ -7,10 +7,10 @@
 
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/report/plot.hpp>
-#include <trunkfes/study/builtin.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_file.hpp>
 #include <trunkfes/study/seated_statics.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {

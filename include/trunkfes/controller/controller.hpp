@@ -12,6 +12,23 @@
 
 namespace trunkfes {
 
+// [controller]: how a channel's excitation becomes a
+// stimulus, its recruitment curve (activation against pulse width; the runtime's
+// trunkfes_recruitment_curve, runtime/trunkfes_controller.h).
+enum class RecruitmentShape { Linear, Smooth };
+inline constexpr const char* kRecruitmentShapeNames[2] = {"linear", "smooth"};
+struct RecruitmentCurve {
+  RecruitmentShape shape = RecruitmentShape::Linear;
+  double threshold_us = 20.0, saturation_us = 200.0;  // 0 <= threshold < saturation
+};
+struct ControllerSettings {
+  RecruitmentCurve recruitment;  // every channel's, unless listed below
+  // [[controller.channel]]: a channel by its name in the cases ("ES_r", "EO+IO_l") and its curve.
+  std::vector<std::pair<std::string, RecruitmentCurve>> channels;
+  // The curve of the channel named so: its own or the default.
+  const RecruitmentCurve& curve_of(const std::string& channel) const;
+};
+
 // One case's table over the study grid; nodes by grid index (pitch index * rolls + roll index).
 struct ControllerTable {
   Case c;
@@ -34,7 +51,7 @@ struct ControllerTable {
 
 // The table of `case_index` in a study run that kept its grids (run_study).
 ControllerTable make_controller_table(const StudyResult& study, std::size_t case_index, const MirrorSymmetry& mirror,
-                                      const ControllerDefinition& controller);
+                                      const ControllerSettings& controller);
 
 // The runtime's view of a table: pointers into `table`'s arrays and its own (channel names,
 // curves). Valid while `table` lives; not copyable (it points into itself).
@@ -72,15 +89,17 @@ struct InterpolationError {
 };
 InterpolationError interpolation_error(const Model& model, const StudyPlan& plan, const ControllerTable& table, int threads);
 
-// `trunkfes export-controller`: case `case_id` solved over the study grid, its table, and the
-// interpolation error. InputError naming the study file for an unknown case, and for a case that
-// does not hold the nominal posture (no region to control in).
+// `trunkfes export-controller`: case `case_id` of the plan solved over its grid, its table (each
+// channel's curve from `settings`), and the interpolation error. InputError naming the study file
+// for a case not in the plan, a grid of one pitch or one roll, and a case that does not hold the
+// nominal posture (no region to control in).
 struct ControllerExport {
   std::string study_name;
   std::vector<std::vector<std::string>> channel_muscles;  // per channel: the model's muscle names
   ControllerTable table;
   InterpolationError error;
 };
-ControllerExport export_controller(const Model& model, const StudyDefinition& study, int case_id, int threads);
+ControllerExport export_controller(const Model& model, const StudyPlan& plan, const ControllerSettings& settings, int case_id,
+                                   int threads);
 
 }  // namespace trunkfes

@@ -3,7 +3,7 @@
 // the excitations saturated to [0, 1]; a scenario of a desired-posture trajectory and
 // disturbances (a braking wheelchair's seat acceleration, a push at the shoulders); and the
 // verdict, held or fell. Angles in radians inside, times in seconds. The scenario and the
-// controller's settings are the user's (study/scenario.hpp, the study file's [simulation]).
+// controller's settings are the user's (scenario.hpp, SimulationSettings below).
 #pragma once
 #include <string>
 #include <vector>
@@ -11,11 +11,44 @@
 #include <Eigen/Dense>
 
 #include <trunkfes/controller/controller.hpp>
+#include <trunkfes/dynamics/scenario.hpp>
 #include <trunkfes/dynamics/seated_dynamics.hpp>
-#include <trunkfes/study/scenario.hpp>
-#include <trunkfes/study/study_file.hpp>
 
 namespace trunkfes {
+
+// The feedback law, on the posture as a pelvis and a thorax sensor measure it: each equilibrium
+// DOF's error e from the desired posture's DOF angles (the study's posture mapping, its
+// pelvic-lumbar split and no twist) asks for the acceleration of a damped oscillator back to it,
+// w^2 e + 2 zeta w e' (w = 2 pi f), with the pitch loop's f and zeta on the DOFs trunk pitch moves
+// (pelvic and lumbar pitch) and the roll loop's on those roll moves (twist is left to its passive
+// stiffness); the DOFs' mass matrix makes it a corrective generalized force (a PD whose gains
+// scale with the inertia each DOF moves: the lumbosacral angle carries the whole coupled lumbar
+// chain), and the channels make that force from the table's excitations (allocate_feedback in
+// closed_loop.cpp). Feedback on trunk pitch alone cannot hold the trunk: the pelvis and lumbar
+// spine then fold against each other unseen (the fastest open-loop mode). The defaults come from
+// a scan of case 8 (docs/simulation.md).
+struct FeedbackGains {
+  double pitch_frequency_hz = 2.0, pitch_damping_ratio = 1.0;
+  double roll_frequency_hz = 2.0, roll_damping_ratio = 1.0;
+};
+
+struct ClosedLoopSettings {
+  double controller_period = 0.02;  // s: the controller's update interval (50 Hz)
+  FeedbackGains gains;
+  bool feedback = true;  // false: the table's feedforward alone (open loop)
+  // Fell: the trunk's pitch or roll more than this from the desired posture (rad).
+  double fall_limit = 0.5235987755982988;  // 30 deg
+};
+
+// [simulation]: the closed loop's controller and the dynamics' settings the study file gives.
+struct SimulationSettings {
+  ClosedLoopSettings closed_loop;
+  double dof_damping = 0.0;                                   // N m s / rad
+  double activation_time = 0.015, deactivation_time = 0.060;  // s
+  // How the coupled lumbar levels carry load in motion (CoupledLevels, seated_dynamics.hpp):
+  // false, "tissue" (the statics' assumption); true, "rigid" (workless couplers).
+  bool rigid_coupled_levels = false;
+};
 
 // One controller period's record (its start).
 struct SimulationFrame {

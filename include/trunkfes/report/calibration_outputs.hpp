@@ -10,7 +10,8 @@
 #include <filesystem>
 #include <string>
 
-#include <trunkfes/study/calibration.hpp>
+#include <trunkfes/analysis/calibration.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 namespace trunkfes {
 

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/analysis/hand_force.hpp>
 
 namespace trunkfes {
 

@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/analysis/hand_force.hpp>
+#include <trunkfes/analysis/robustness.hpp>
+#include <trunkfes/analysis/select.hpp>
 #include <trunkfes/report/html.hpp>
-#include <trunkfes/study/hand_force.hpp>
-#include <trunkfes/study/robustness.hpp>
-#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
@@ -37,6 +37,7 @@ struct StudyExtras {
   const std::vector<CriterionRun>* criteria = nullptr;
   const HandForceStudy* hand_force = nullptr;
   const RobustnessResult* robustness = nullptr;  // written as dir/robustness
+  bool select_section = false;                   // the study has a [select] section: without `selection`, how to run it
 };
 void write_interactive_report(const StudyResult& res, const Model& model, const MirrorSymmetry& mirror,
                               const std::filesystem::path& dir, const std::vector<int>& excitation_cases,

@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <string>
 
+#include <trunkfes/analysis/robustness.hpp>
 #include <trunkfes/model/model.hpp>
-#include <trunkfes/study/robustness.hpp>
 
 namespace trunkfes {
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include <trunkfes/study/select.hpp>
+#include <trunkfes/analysis/select.hpp>
 
 namespace trunkfes {
 

@@ -26,7 +26,7 @@ struct SimulationRun {
   const Model& model;
   const ControllerTable& table;
   const Scenario& scenario;
-  const SimulationDefinition& settings;
+  const SimulationSettings& settings;
   const SimulationResult& result;
 };
 

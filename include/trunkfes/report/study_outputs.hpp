@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/analysis/select.hpp>
 #include <trunkfes/report/interactive_report.hpp>
-#include <trunkfes/study/select.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
@@ -25,14 +25,17 @@ namespace trunkfes {
 // ResultsFolder's staging folder); throws OutputError naming the file when a write fails.
 class StudyWriter {
  public:
-  // `plan`: the study about to run (its grid, cases and seated setup).
-  StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases);
+  // `plan`: the study about to run (its grid, cases and seated setup); `mirror`: whether its
+  // answers are mirror-symmetric (check_mirror_symmetry), with which the report mirrors a
+  // one-sided grid's maps (not symmetric: drawn as solved).
+  StudyWriter(const StudyPlan& plan, const Model& model, std::filesystem::path dir, std::vector<int> excitation_cases,
+              MirrorSymmetry mirror = {});
   ~StudyWriter();
   StudyWriter(const StudyWriter&) = delete;
   StudyWriter& operator=(const StudyWriter&) = delete;
   void append(long first, const std::vector<std::vector<PostureSolution>>& block);
   // The summaries, study.toml and the .sto files; then, when the study asks for figures
-  // (result.definition.figures, [outputs] figures), every figure and index.html. With
+  // (result.study.figures, [outputs] figures), every figure and index.html. With
   // `extras.selection` (the study's channel-set search), its folder as select/
   // (write_select_outputs), with `extras.criteria` (run_criteria_comparison) criteria/
   // (write_criteria_outputs), and a section of index.html on each.
@@ -43,8 +46,8 @@ class StudyWriter {
   const Model& model_;
   std::filesystem::path dir_;
   std::vector<int> excitation_cases_;
-  StudyResult header_;     // the grid, cases and names (no postures)
-  MirrorSymmetry mirror_;  // of the study, when it draws figures
+  StudyResult header_;  // the grid, cases and names (no postures)
+  MirrorSymmetry mirror_;
   std::vector<std::unique_ptr<CaseFiles>> cases_;
 };
 

@@ -1,5 +1,5 @@
-// The study: every case over the posture grid (SPEC section 2, "Results per
-// case"). Postures are independent, so they run in parallel (OpenMP) into
+// The study: every case over the posture grid, each posture's static optimization and its
+// summaries per case (Lambrecht et al. 2009's results per case). Postures are independent, so they run in parallel (OpenMP) into
 // fixed slots: the results are identical whatever the thread count.
 #pragma once
 #include <functional>
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include <trunkfes/model/units.hpp>
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
 namespace trunkfes {
 
@@ -24,7 +24,7 @@ struct CaseResult {
 };
 
 struct StudyResult {
-  StudyDefinition definition;
+  StudySettings study;  // what was run: names, sides, segments, outputs
   std::vector<double> pitch_deg, roll_deg;
   std::vector<CaseResult> cases;
   long nominal_index = 0;                   // grid index of (0, 0)
@@ -54,7 +54,11 @@ struct StudyPlan {
   StudyResult header;  // grids empty, summaries zero
   SeatedSetup setup;
 };
-StudyPlan plan_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids);
+StudyPlan plan_study(const Model& model, const StudySettings& study, const std::vector<int>& case_ids);
+// The plan of some of a plan's cases, as plan_study would give them (ids in the order given, case 1
+// first when not listed; empty: every case), without resolving anything again. InputError naming
+// the study file for an id the plan has not.
+StudyPlan plan_subset(const StudyPlan& plan, const std::vector<int>& case_ids);
 
 // Throws InputError naming the study file and the first grid posture that maps outside the
 // model's coordinate ranges (what run_study_streamed checks before any solve).
@@ -104,22 +108,27 @@ struct CriterionRun {
   RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares;
   StudyResult result;
 };
-std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyDefinition& study,
+std::vector<CriterionRun> run_criteria_comparison(const Model& model, const StudyPlan& plan,
+                                                  const std::vector<RecruitmentCriterion>& compare_criteria,
                                                   const std::vector<int>& case_ids, int threads);
 
 // Runs the listed cases (all when empty), keeping every posture's solution in CaseResult::grid.
 // `progress(done, total)` is called after each block; threads <= 0 uses OpenMP's default.
-StudyResult run_study(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
+StudyResult run_study(const Model& model, const StudyPlan& plan, int threads,
+                      const std::function<void(long, long)>& progress = {});
+// The same, planned from the study's settings first.
+StudyResult run_study(const Model& model, const StudySettings& study, const std::vector<int>& case_ids, int threads,
                       const std::function<void(long, long)>& progress = {});
 
 // The same with no posture kept: every case's summary only (the memory of one block), for a
 // caller that wants the headline results, as the calibration and verify do.
-StudyResult run_study_summaries(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads);
+StudyResult run_study_summaries(const Model& model, const StudyPlan& plan, int threads);
+StudyResult run_study_summaries(const Model& model, const StudySettings& study, const std::vector<int>& case_ids, int threads);
 // The case of a study result with this id; InputError when the run has none.
 const CaseResult& find_case_result(const StudyResult& result, int id);
 
-// Whether the study's answer at trunk roll -r is its answer at +r with the sides swapped (SPEC
-// section 2: "one side suffices since the model is symmetric"), checked rather than assumed: every
+// Whether the study's answer at trunk roll -r is its answer at +r with the sides swapped (the
+// reference study solves one side only, the model being symmetric), checked rather than assumed: every
 // case is solved at mirrored sample postures (the grid's pitch ends, nominal and quartiles, at its
 // largest and middle |roll|) and feasibility, objective, maximum load, excitations, forces,
 // required and lumbar constraint moments compared (1e-6 relative, at least 1e-6 absolute). The
@@ -157,10 +166,10 @@ struct MotionFrames {
   bool from_coordinates = false;       // read from model coordinates
   std::vector<TrunkPosture> recorded;  // per frame when from_coordinates: the motion's own split
 };
-MotionFrames motion_frames(const Model& model, const StudyDefinition& study, const RecordedMotion& motion,
+MotionFrames motion_frames(const Model& model, const StudyPlan& plan, const RecordedMotion& motion,
                            const std::string& pitch_column, const std::string& roll_column);
 
-// A motion solved frame by frame for `case_id`, each frame as one grid posture would be, in the
+// A motion solved frame by frame for `case_id` (a case of the plan), each frame as one grid posture would be, in the
 // study's posture (its pelvic-lumbar rhythm). Results do not depend on `threads` (<= 0: OpenMP's
 // default).
 struct TrackedMotion {
@@ -178,7 +187,6 @@ struct TrackedMotion {
 // muscles outside the case), for a solution `s` of case `c` (dim: the model's muscles).
 std::vector<double> muscle_excitations(const Case& c, const PostureSolution& s, std::size_t muscles);
 
-TrackedMotion track_motion(const Model& model, const StudyDefinition& study, int case_id, const MotionFrames& frames,
-                           int threads);
+TrackedMotion track_motion(const Model& model, const StudyPlan& plan, int case_id, const MotionFrames& frames, int threads);
 
 }  // namespace trunkfes

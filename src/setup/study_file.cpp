@@ -1,4 +1,4 @@
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 #include <toml++/toml.h>
 #include <algorithm>
@@ -247,7 +247,7 @@ SelectScore select_score(const Reader& R, const toml::node* n, const std::string
 
 // [select] objective: "feasible" (a score), { weights = { score = w, ... } } or
 // { lexicographic = ["score", ...] }.
-void read_select_objective(const Reader& R, const toml::node* n, SelectDefinition& d) {
+void read_select_objective(const Reader& R, const toml::node* n, SelectSettings& d) {
   const std::string key = "select.objective";
   if (const auto name = n->value<std::string>()) {
     d.weights = {{select_score(R, n, key, *name), 1.0}};
@@ -284,7 +284,7 @@ void read_select(const Reader& R, const toml::table& doc, StudyDefinition& s) {
   const toml::table& t = *node->as_table();
   R.known_keys(t, "select",
                {"candidates", "channels_per_side", "symmetric", "required", "excluded", "objective", "top", "robust_samples"});
-  SelectDefinition& d = s.select;
+  SelectSettings& d = s.select;
   d.present = true;
   if (const toml::node* c = t.get("candidates")) d.candidates = select_channels(R, c, "select.candidates", s);
   if (const toml::node* r = t.get("required")) d.required = select_channels(R, r, "select.required", s);
@@ -395,7 +395,7 @@ void read_robustness(const Reader& R, const toml::table& doc, StudyDefinition& s
   if (!node->is_table()) R.fail(node, "robustness", "expected a table");
   const toml::table& t = *node->as_table();
   R.known_keys(t, "robustness", {"samples", "seed", "cases", "probability", "parameter"});
-  RobustnessDefinition& d = s.robustness;
+  RobustnessSettings& d = s.robustness;
   d.present = true;
   if (const toml::node* n = t.get("samples")) {
     const auto v = n->value<int64_t>();
@@ -453,7 +453,7 @@ void read_controller(const Reader& R, const toml::table& doc, StudyDefinition& s
   if (!node->is_table()) R.fail(node, "controller", "expected a table");
   const toml::table& t = *node->as_table();
   R.known_keys(t, "controller", {"shape", "threshold_us", "saturation_us", "channel"});
-  ControllerDefinition& d = s.controller;
+  ControllerSettings& d = s.controller;
   d.recruitment = read_recruitment_curve(R, t, "controller", d.recruitment);
   const toml::node* channels = t.get("channel");
   if (!channels) return;
@@ -534,7 +534,7 @@ void read_calibration(const Reader& R, const toml::table& doc, StudyDefinition& 
   if (!node->is_table()) R.fail(node, "calibration", "expected a table");
   const toml::table& t = *node->as_table();
   R.known_keys(t, "calibration", {"unknown", "targets", "confirm"});
-  CalibrationDefinition& d = s.calibration;
+  CalibrationSettings& d = s.calibration;
   d.present = true;
   const toml::node* unknowns = t.get("unknown");
   if (!unknowns || !unknowns->is_array_of_tables())
@@ -566,7 +566,7 @@ void read_simulation(const Reader& R, const toml::table& doc, StudyDefinition& s
   R.known_keys(t, "simulation",
                {"controller_rate_hz", "pitch_frequency_hz", "pitch_damping_ratio", "roll_frequency_hz", "roll_damping_ratio",
                 "fall_limit_deg", "dof_damping", "activation_time_ms", "deactivation_time_ms", "coupled_levels"});
-  SimulationDefinition& d = s.simulation;
+  SimulationSettings& d = s.simulation;
   ClosedLoopSettings& c = d.closed_loop;
   const auto positive = [&](const char* key, double fallback, double most) {
     const double v = R.number(t, key, "simulation.", fallback);
@@ -597,25 +597,6 @@ void read_simulation(const Reader& R, const toml::table& doc, StudyDefinition& s
 
 }  // namespace
 
-const RecruitmentCurve& ControllerDefinition::curve_of(const std::string& channel) const {
-  for (const auto& [name, curve] : channels)
-    if (name == channel) return curve;
-  return recruitment;
-}
-
-std::vector<double> GridAxis::values_deg() const {
-  std::vector<double> v;
-  // The study file allows at most 100000 values an axis; an axis built in code is held to it too
-  // (a count past a long's range would be undefined).
-  const double count = std::floor((to_deg - from_deg) / step_deg + 1e-9);
-  if (!(step_deg > 0) || !std::isfinite(from_deg) || !std::isfinite(count) || count > 100000)
-    throw InputError("grid axis from " + std::to_string(from_deg) + " to " + std::to_string(to_deg) + " step " +
-                     std::to_string(step_deg) + " deg: needs a positive step and at most 100000 values");
-  const long n = std::lround(count);
-  for (long i = 0; i <= n; ++i) v.push_back(from_deg + step_deg * static_cast<double>(i));
-  return v;
-}
-
 StudyDefinition read_study_file(const std::string& path) {
   return read_study_string(study_toml::read_toml_file(path, "study file"), path);
 }
@@ -640,7 +621,7 @@ StudyDefinition read_study_string(const std::string& text, const std::string& pa
   read_simulation(R, doc, s);
   read_calibration(R, doc, s);
   // The robust score needs samples, and the samples [robustness].
-  const SelectDefinition& sel = s.select;
+  const SelectSettings& sel = s.select;
   bool robust_objective =
       std::find(sel.lexicographic.begin(), sel.lexicographic.end(), SelectScore::RobustFeasible) != sel.lexicographic.end();
   for (const auto& [score, w] : sel.weights)

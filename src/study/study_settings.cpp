@@ -1,6 +1,7 @@
-#include <trunkfes/study/resolve.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -32,7 +33,20 @@ bool matches(const std::string& pattern, const std::string& name) {
 }
 }  // namespace
 
-std::vector<int> segment_muscles(const Model& model, const StudyDefinition& study, const std::string& seg,
+std::vector<double> GridAxis::values_deg() const {
+  std::vector<double> v;
+  // The study file allows at most 100000 values an axis; an axis built in code is held to it too
+  // (a count past a long's range would be undefined).
+  const double count = std::floor((to_deg - from_deg) / step_deg + 1e-9);
+  if (!(step_deg > 0) || !std::isfinite(from_deg) || !std::isfinite(count) || count > 100000)
+    throw InputError("grid axis from " + std::to_string(from_deg) + " to " + std::to_string(to_deg) + " step " +
+                     std::to_string(step_deg) + " deg: needs a positive step and at most 100000 values");
+  const long n = std::lround(count);
+  for (long i = 0; i <= n; ++i) v.push_back(from_deg + step_deg * static_cast<double>(i));
+  return v;
+}
+
+std::vector<int> segment_muscles(const Model& model, const StudySettings& study, const std::string& seg,
                                  const std::string& side) {
   std::vector<int> out;
   for (std::string entry : study.segments.at(seg)) {
@@ -60,7 +74,7 @@ std::vector<int> segment_muscles(const Model& model, const StudyDefinition& stud
   return out;
 }
 
-Case build_case(const Model& model, const StudyDefinition& study, const CaseDefinition& def) {
+Case build_case(const Model& model, const StudySettings& study, const CaseDefinition& def) {
   Case c;
   c.id = def.id;
   c.name = def.name;
@@ -89,7 +103,7 @@ Case build_case(const Model& model, const StudyDefinition& study, const CaseDefi
   return c;
 }
 
-void apply_strength_profile(Model& model, const StudyDefinition& study) {
+void apply_strength_profile(Model& model, const StudySettings& study) {
   for (const SegmentStrengthChange& change : strength_profile_changes(study.subject.strength_profile))
     for (const std::string& segment : change.segments) {
       if (!study.segments.count(segment)) continue;
@@ -102,7 +116,7 @@ void apply_strength_profile(Model& model, const StudyDefinition& study) {
     }
 }
 
-SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
+SeatedSetup make_study_setup(const Model& model, const StudySettings& study) {
   try {
     SeatedSetup setup = make_seated_setup(model, study.seated, study.subject);
     setup.criterion = study.criterion;
@@ -112,17 +126,17 @@ SeatedSetup make_study_setup(const Model& model, const StudyDefinition& study) {
   }
 }
 
-const CaseDefinition& find_case(const StudyDefinition& study, int id) {
+const CaseDefinition& find_case(const StudySettings& study, int id) {
   for (const auto& c : study.cases)
     if (c.id == id) return c;
   throw InputError(study.file + ": no case with id " + std::to_string(id));
 }
 
-std::size_t channels_per_side(const Case& c, const StudyDefinition& study) {
+std::size_t channels_per_side(const Case& c, const StudySettings& study) {
   return study.sides.empty() ? c.channels.size() : c.channels.size() / study.sides.size();
 }
 
-std::string channel_set_label(const Case& c, const StudyDefinition& study) {
+std::string channel_set_label(const Case& c, const StudySettings& study) {
   const std::size_t n = channels_per_side(c, study);
   if (n > 6) return std::to_string(n) + " channels per side";
   const std::string suffix = study.sides.empty() ? "" : "_" + study.sides.front();
@@ -135,7 +149,7 @@ std::string channel_set_label(const Case& c, const StudyDefinition& study) {
   return label;
 }
 
-std::vector<int> parse_case_list(const std::string& list, const StudyDefinition& study) {
+std::vector<int> parse_case_list(const std::string& list, const StudySettings& study) {
   std::vector<int> ids;
   std::stringstream in(list);
   auto number = [&](const std::string& text) {

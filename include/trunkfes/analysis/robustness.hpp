@@ -24,6 +24,40 @@
 
 namespace trunkfes {
 
+// [robustness]: the uncertain parameters of `trunkfes robustness`.
+enum class UncertainKind {
+  Strength,          // stimulated maximum force / Fmax of the muscles (replaces subject.stimulated_force_factor)
+  MomentArm,         // a scale on the muscles' moment arms
+  Mass,              // a scale on the bodies' masses
+  MassCenterHeight,  // a shift (m) of the bodies' centres of mass along their own y axis
+  HandLoadPosition,  // a shift (m) of the hand load points along an axis of their bodies
+};
+inline constexpr const char* kUncertainKindNames[5] = {"strength", "moment_arm", "mass", "mass_center_height",
+                                                       "hand_load_position"};
+enum class Distribution { Uniform, Normal };
+// Which muscles or bodies share one draw: each its own, each segment its own (both sides), each
+// channel of the case its own, or one for all.
+enum class DrawPer { Each, Segment, Channel, All };
+struct UncertainParameter {
+  std::string name;  // as reported (default: the kind)
+  UncertainKind kind = UncertainKind::Strength;
+  std::vector<std::string> segments;  // strength, moment_arm: empty = every segment of the study
+  std::vector<std::string> bodies;    // mass, mass_center_height: empty = every body but ground
+  double low = 0, high = 0;           // the interval (a normal distribution is truncated to it)
+  Distribution distribution = Distribution::Uniform;
+  double mean = 0, sd = 0;  // normal: default the interval's middle and a quarter of its width
+  DrawPer per = DrawPer::All;
+  int axis = 0;  // hand_load_position: 0 x, 1 y, 2 z of the hand point's body
+};
+struct RobustnessSettings {
+  bool present = false;
+  long samples = 1000;
+  std::uint64_t seed = 1;
+  std::vector<int> cases;    // empty: the excitation-map cases
+  double probability = 0.9;  // "robust": held in at least this share of the samples
+  std::vector<UncertainParameter> parameters;
+};
+
 // What one run of a case gives (a sample, the nominal model, the worst case, a tornado end).
 struct RobustnessSummary {
   int feasible_count = 0;
@@ -61,7 +95,8 @@ struct RobustnessCase {
 };
 
 struct RobustnessResult {
-  StudyDefinition definition;
+  StudySettings study;  // the study it was run on
+  RobustnessSettings settings;
   std::vector<double> pitch_deg, roll_deg;
   long nominal_index = 0;
   long samples = 0;
@@ -90,7 +125,7 @@ void posture_basis(const Model& model, const SeatedSetup& setup, const SeatedWor
 // a case, a parameter drawn per channel is refused (InputError naming it).
 class PostureSampler {
  public:
-  PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples);
+  PostureSampler(const Model& model, const StudyPlan& plan, const RobustnessSettings& settings, long samples);
   long samples() const { return samples_; }
   bool moves_gravity() const { return moves_gravity_; }  // posture_basis needs `gravity`
   // Sample k at the posture of basis B: every muscle's capacity into ws.capacity, the required
@@ -114,11 +149,16 @@ struct SampleShare {
   std::function<void(std::vector<double>& values)> sum;
 };
 
-// Runs [robustness] (samples: the study file's unless > 0 here; the cases: the study file's, else
-// the excitation-map cases, unless `case_ids` is given). InputError naming the study file and
-// key for what the model lacks (a body, a muscle in two parameters of one kind) or a grid outside
-// the model. Results do not depend on `threads` (<= 0: OpenMP's default).
-RobustnessResult run_robustness(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
-                                long samples = 0, const SampleShare& share = {});
+// The cases a run samples: `case_ids` when given, else the settings' cases, else the study's
+// excitation-map cases.
+std::vector<int> robustness_cases(const StudySettings& study, const RobustnessSettings& settings,
+                                  const std::vector<int>& case_ids);
+
+// Runs `settings` on those cases of the plan (samples: the settings' unless > 0 here).
+// InputError naming the study file and key for what the model lacks (a body, a muscle in two
+// parameters of one kind), a case the plan has not, or a grid outside the model. Results do not
+// depend on `threads` (<= 0: OpenMP's default).
+RobustnessResult run_robustness(const Model& model, const StudyPlan& plan, const RobustnessSettings& settings,
+                                const std::vector<int>& case_ids, int threads, long samples = 0, const SampleShare& share = {});
 
 }  // namespace trunkfes

@@ -1,5 +1,5 @@
 // run_select (select.hpp): the channel-set search, exact by monotonicity (docs/select.md).
-#include <trunkfes/study/select.hpp>
+#include <trunkfes/analysis/select.hpp>
 
 #include <omp.h>
 
@@ -12,10 +12,10 @@
 #include <set>
 #include <sstream>
 
+#include <trunkfes/analysis/robustness.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/parallel_error.hpp>
-#include <trunkfes/study/resolve.hpp>
-#include <trunkfes/study/robustness.hpp>
+#include <trunkfes/study/study_settings.hpp>
 
 namespace trunkfes {
 namespace {
@@ -62,10 +62,10 @@ constexpr long kMaxNodes = 1'000'000;
 
 class TreeBuilder {
  public:
-  TreeBuilder(const Model& model, const StudyDefinition& study, const std::vector<Segments>& candidates,
-              const std::vector<int>& required)
-      : model_(model), study_(study), candidates_(candidates) {
-    const SelectDefinition& d = study.select;
+  TreeBuilder(const Model& model, const StudySettings& study, const SelectSettings& select,
+              const std::vector<Segments>& candidates, const std::vector<int>& required)
+      : model_(model), study_(study), select_(select), candidates_(candidates) {
+    const SelectSettings& d = select;
     const int sides = d.symmetric ? 1 : static_cast<int>(study.sides.size());
     for (int side = 0; side < sides; ++side) {
       for (int c = 0; c < static_cast<int>(candidates.size()); ++c) choices_.push_back({c, d.symmetric ? -1 : side});
@@ -84,7 +84,7 @@ class TreeBuilder {
     if (nodes > kMaxNodes)
       throw InputError(study_.file + ": [select]: the search has more than " + std::to_string(kMaxNodes) +
                        " partial sets to walk: narrow the candidates or channels_per_side" +
-                       (study_.select.symmetric ? "" : ", or search symmetric sets"));
+                       (select_.symmetric ? "" : ", or search symmetric sets"));
     add(required_, 0);
     tree_.choices = choices_;
     return std::move(tree_);
@@ -105,7 +105,7 @@ class TreeBuilder {
       ++on_side;
       if (share_a_segment(segments(c), segments(j))) return false;
     }
-    return on_side < study_.select.max_per_side;
+    return on_side < select_.max_per_side;
   }
 
   // Channels per side of `chosen`; whether each is in range, and whether each can still reach the
@@ -117,12 +117,12 @@ class TreeBuilder {
   bool admissible(const std::vector<int>& chosen) {
     side_counts(chosen);
     return std::all_of(counts_.begin(), counts_.end(),
-                       [&](int k) { return k >= study_.select.min_per_side && k <= study_.select.max_per_side; });
+                       [&](int k) { return k >= select_.min_per_side && k <= select_.max_per_side; });
   }
   bool can_complete(const std::vector<int>& chosen, int next) {
     side_counts(chosen);
     for (int j = next; j < static_cast<int>(choices_.size()); ++j) ++counts_[static_cast<std::size_t>(side_index(j))];
-    return std::all_of(counts_.begin(), counts_.end(), [&](int k) { return k >= study_.select.min_per_side; });
+    return std::all_of(counts_.begin(), counts_.end(), [&](int k) { return k >= select_.min_per_side; });
   }
 
   // Nodes of the subtree of (chosen, next), counted up to just past kMaxNodes.
@@ -139,7 +139,7 @@ class TreeBuilder {
 
   // The case of choices' channels: each on its side, or (symmetric) on every side.
   Case make_case(const std::vector<std::pair<Segments, int>>& channels) const {
-    if (study_.select.symmetric) {
+    if (select_.symmetric) {
       CaseDefinition def;
       for (const auto& [segs, side] : channels) def.channels.push_back(segs);
       return build_case(model_, study_, def);
@@ -203,12 +203,13 @@ class TreeBuilder {
   }
 
   const Model& model_;
-  const StudyDefinition& study_;
+  const StudySettings& study_;
+  const SelectSettings& select_;
   const std::vector<Segments>& candidates_;
   std::vector<Choice> choices_;
-  std::vector<int> required_;              // choice indices
-  std::vector<StudyDefinition> one_side_;  // per side, the study with that side alone (asymmetric)
-  std::vector<int> counts_;                // scratch: channels per side
+  std::vector<int> required_;            // choice indices
+  std::vector<StudySettings> one_side_;  // per side, the study with that side alone (asymmetric)
+  std::vector<int> counts_;              // scratch: channels per side
   Tree tree_;
 };
 
@@ -380,7 +381,7 @@ double score_value(const ChannelSet& s, SelectScore score) {
   return 0.0;
 }
 
-std::vector<double> objective_of(const ChannelSet& s, const SelectDefinition& d) {
+std::vector<double> objective_of(const ChannelSet& s, const SelectSettings& d) {
   if (!d.lexicographic.empty()) {
     std::vector<double> v;
     for (SelectScore sc : d.lexicographic) v.push_back(score_value(s, sc));
@@ -392,7 +393,7 @@ std::vector<double> objective_of(const ChannelSet& s, const SelectDefinition& d)
 }
 
 // The study case whose channels are exactly the set's, or 0.
-int matching_case(const StudyDefinition& study, std::vector<Segments> channels) {
+int matching_case(const StudySettings& study, std::vector<Segments> channels) {
   for (auto& c : channels) c = sorted_segments(c);
   std::sort(channels.begin(), channels.end());
   for (const auto& c : study.cases) {
@@ -417,9 +418,9 @@ std::vector<Segments> set_channels_if_symmetric(const ChannelSet& set, const std
 }
 
 // Scores of every set from its verdicts, and its hand load at nominal (an LP), in parallel.
-void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, const std::vector<Segments>& candidates,
-                int case1_count, int threads, const SetVerdicts& verdicts, const SetVerdicts* robust,
-                std::vector<ChannelSet>& sets) {
+void score_sets(const Model& model, const StudyPlan& plan, const SelectSettings& select, const Tree& tree,
+                const std::vector<Segments>& candidates, int case1_count, int threads, const SetVerdicts& verdicts,
+                const SetVerdicts* robust, std::vector<ChannelSet>& sets) {
   const StudyResult& h = plan.header;
   const double p0 = h.pitch_deg[static_cast<std::size_t>(h.nominal_index) / h.roll_deg.size()] * kDeg;
   const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
@@ -447,27 +448,29 @@ void score_sets(const Model& model, const StudyPlan& plan, const Tree& tree, con
       } catch (...) {
         error.record(s);  // the first set's error, whatever the thread count
       }
-      set.objective = objective_of(set, h.definition.select);
+      set.objective = objective_of(set, select);
       const std::vector<Segments> channels = set_channels_if_symmetric(set, candidates);
-      set.reference_case = channels.empty() ? 0 : matching_case(h.definition, channels);
+      set.reference_case = channels.empty() ? 0 : matching_case(h.study, channels);
     }
   }
   error.rethrow();
 }
 
 // The study's cases no set equals, solved as `study` solves them, scored and placed.
-std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const StudyDefinition& study,
-                                                     const std::vector<ChannelSet>& ranking, int threads, int case1_count) {
+std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const StudyPlan& plan, const SelectSettings& select,
+                                                     const RobustnessSettings& robustness, const std::vector<ChannelSet>& ranking,
+                                                     int threads, int case1_count) {
+  const StudySettings& study = plan.header.study;
   std::vector<int> ids;
   for (const auto& c : study.cases)
     if (std::none_of(ranking.begin(), ranking.end(), [&](const ChannelSet& s) { return s.reference_case == c.id; }))
       ids.push_back(c.id);
   std::vector<SelectResult::OutsideCase> out;
   if (ids.empty()) return out;
-  const StudyResult solved = run_study(model, study, ids, threads);
+  const StudyResult solved = run_study(model, plan_subset(plan, ids), threads);
   // Their robust score from the same samples (robustness's QP is the study's).
   std::vector<RobustnessCase> robust;
-  if (study.select.robust_samples > 0) robust = run_robustness(model, study, ids, threads, study.select.robust_samples).cases;
+  if (select.robust_samples > 0) robust = run_robustness(model, plan, robustness, ids, threads, select.robust_samples).cases;
   for (const CaseResult& c : solved.cases) {
     if (std::find(ids.begin(), ids.end(), c.c.id) == ids.end()) continue;  // case 1 runs with any study
     SelectResult::OutsideCase o;
@@ -484,7 +487,7 @@ std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const S
         s.robust_count = rc.robust_count;
         s.robust_percent_of_case1 = case1_count > 0 ? 100.0 * rc.robust_count / case1_count : 0.0;
       }
-    s.objective = objective_of(s, study.select);
+    s.objective = objective_of(s, select);
     s.reference_case = c.c.id;
     s.search_index = -1;
     o.rank_if_admitted =
@@ -496,8 +499,8 @@ std::vector<SelectResult::OutsideCase> outside_cases(const Model& model, const S
 
 }  // namespace
 
-std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study) {
-  const SelectDefinition& d = study.select;
+std::vector<std::vector<std::string>> select_candidates(const StudySettings& study, const SelectSettings& select) {
+  const SelectSettings& d = select;
   std::vector<Segments> out;
   // Channels compare as segment sets; each keeps the order it was first written in (for labels).
   auto same = [](const Segments& a, const Segments& b) { return sorted_segments(a) == sorted_segments(b); };
@@ -524,9 +527,10 @@ std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& s
 
 namespace {
 // The required channels as indices into the candidates, ascending; InputError when two share a segment.
-std::vector<int> required_candidates(const StudyDefinition& study, const std::vector<Segments>& candidates) {
+std::vector<int> required_candidates(const StudySettings& study, const SelectSettings& select,
+                                     const std::vector<Segments>& candidates) {
   std::vector<int> required;
-  for (const auto& r : study.select.required) {
+  for (const auto& r : select.required) {
     const auto at = std::find_if(candidates.begin(), candidates.end(),
                                  [&](const Segments& c) { return sorted_segments(c) == sorted_segments(r); });
     required.push_back(static_cast<int>(at - candidates.begin()));
@@ -540,8 +544,9 @@ std::vector<int> required_candidates(const StudyDefinition& study, const std::ve
 }
 
 // A set whose sides differ holds different postures either side of roll: its grid must have both.
-void check_roll_grid_for_asymmetric_sets(const StudyDefinition& study, const std::vector<double>& roll_deg) {
-  if (study.select.symmetric) return;
+void check_roll_grid_for_asymmetric_sets(const StudySettings& study, const SelectSettings& select,
+                                         const std::vector<double>& roll_deg) {
+  if (select.symmetric) return;
   for (double r : roll_deg)
     if (std::none_of(roll_deg.begin(), roll_deg.end(),
                      [&](double o) { return std::abs(o + r) <= 1e-9 * std::max(1.0, std::abs(r)); })) {
@@ -554,7 +559,7 @@ void check_roll_grid_for_asymmetric_sets(const StudyDefinition& study, const std
 
 // The tree's admissible sets as ChannelSets, in search order: candidates and sides, the label
 // ("ES, EO+IO" or, for sets whose sides differ, "r: ES, QL; l: ES, EO+IO"), channels per side.
-std::vector<ChannelSet> channel_sets_of(const Tree& tree, const std::vector<Segments>& candidates, const StudyDefinition& study) {
+std::vector<ChannelSet> channel_sets_of(const Tree& tree, const std::vector<Segments>& candidates, const StudySettings& study) {
   std::vector<ChannelSet> sets(tree.set_node.size());
   for (std::size_t s = 0; s < sets.size(); ++s) {
     const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[s])];
@@ -584,18 +589,21 @@ std::vector<ChannelSet> channel_sets_of(const Tree& tree, const std::vector<Segm
 }
 }  // namespace
 
-SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share) {
-  if (!study.select.present) throw InputError(study.file + ": no [select] section: nothing to search");
+SelectResult run_select(const Model& model, const StudyPlan& study_plan, const SelectSettings& select,
+                        const RobustnessSettings& robustness, int threads, const PostureShare& share) {
+  const StudySettings& study = study_plan.header.study;
+  if (!select.present) throw InputError(study.file + ": no [select] section: nothing to search");
   SelectResult res;
-  res.candidates = select_candidates(study);
-  const std::vector<int> required = required_candidates(study, res.candidates);
+  res.settings = select;
+  res.candidates = select_candidates(study, select);
+  const std::vector<int> required = required_candidates(study, select, res.candidates);
   if (share.count < 1 || share.index < 0 || share.index >= share.count)
     throw InputError("select: process " + std::to_string(share.index) + " of " + std::to_string(share.count) + " does not exist");
-  const StudyPlan plan = plan_study(model, study, {1});
+  const StudyPlan plan = plan_subset(study_plan, {1});
   check_grid_inside_model(model, plan);  // every process, before any solve: the same error everywhere
-  check_roll_grid_for_asymmetric_sets(study, plan.header.roll_deg);
+  check_roll_grid_for_asymmetric_sets(study, select, plan.header.roll_deg);
   res.header = plan.header;
-  const Tree tree = TreeBuilder(model, study, res.candidates, required).build();
+  const Tree tree = TreeBuilder(model, study, select, res.candidates, required).build();
   if (tree.set_node.empty())
     throw InputError(study.file + ": [select]: no admissible set (too few compatible candidates for the channels per side)");
   const std::size_t postures = res.header.pitch_deg.size() * res.header.roll_deg.size();
@@ -604,17 +612,18 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   // The robust score's samples: each posture's walk is repeated under every sample.
   std::optional<PostureSampler> sampler;
   RobustWalk rw;
-  if (study.select.robust_samples > 0) {
-    sampler.emplace(model, study, plan.setup, study.select.robust_samples);
-    res.robust_samples = study.select.robust_samples;
+  if (select.robust_samples > 0) {
+    sampler.emplace(model, plan, robustness, select.robust_samples);
+    res.robust_samples = select.robust_samples;
+    res.robust_probability = robustness.probability;
     res.robust.reset(sets.size(), postures);
-    rw = {&*sampler, study.robustness.probability, &res.robust};
+    rw = {&*sampler, robustness.probability, &res.robust};
   }
   walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, res.verdicts, res.case1_feasible, res.proof, rw,
             res.robust_qps);
   res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
-  score_sets(model, plan, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts, sampler ? &res.robust : nullptr,
-             sets);
+  score_sets(model, plan, select, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts,
+             sampler ? &res.robust : nullptr, sets);
   res.proof.sets = static_cast<long>(sets.size());
   res.proof.postures = static_cast<long>(postures);
   res.proof.verdicts = res.proof.sets * res.proof.postures;
@@ -622,7 +631,7 @@ SelectResult run_select(const Model& model, const StudyDefinition& study, int th
   std::stable_sort(sets.begin(), sets.end(), [](const ChannelSet& a, const ChannelSet& b) { return a.objective > b.objective; });
   res.ranking = std::move(sets);
   res.pareto_front = pareto_front(res.ranking);
-  res.outside_cases = outside_cases(model, study, res.ranking, threads, res.case1_feasible_count);
+  res.outside_cases = outside_cases(model, study_plan, select, robustness, res.ranking, threads, res.case1_feasible_count);
   return res;
 }
 

@@ -1,6 +1,6 @@
-// What a simulation is asked to do: a scenario file's desired-posture
-// trajectory and disturbances. Its reader checks every key, as the study file's does; the
-// controller's settings are the study file's [simulation] (study_file.hpp).
+// What a simulation is asked to do: a desired-posture trajectory and disturbances, as a scenario
+// file gives them (setup/scenario_file.hpp reads and checks it); the controller's settings are
+// the closed loop's (closed_loop.hpp).
 //
 //   name = "push at the shoulders"
 //   duration_s = 3.0
@@ -46,11 +46,5 @@ struct Scenario {
   Vec3 seat_acceleration_at(double t) const;  // the sum of the pulses active at t
   Vec3 shoulder_push_at(double t) const;
 };
-
-// Throws StudyFileError naming the file, the line and the key: unknown keys, missing or
-// non-finite values, no waypoint, waypoint times that do not increase, a negative pulse, a
-// duration that is not positive (at most 3600 s), angles beyond +-90 deg.
-Scenario read_scenario_file(const std::string& path);
-Scenario read_scenario_string(const std::string& text, const std::string& path);
 
 }  // namespace trunkfes

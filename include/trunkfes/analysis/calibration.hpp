@@ -16,9 +16,37 @@
 
 namespace trunkfes {
 
+// [calibration]: the unpublished settings scanned, the published
+// headline results they are fitted to, and the fixed settings whose effect is reported beside.
+enum class CalibrationQuantity { Flexion, Extension, LateralBend, LoadAtNominal, FeasiblePercent };
+inline constexpr const char* kCalibrationQuantityNames[5] = {"flexion_deg", "extension_deg", "lateral_bend_deg",
+                                                             "load_at_nominal_n", "feasible_percent"};
+// The [subject] settings a calibration may scan or report: the seated pelvic tilt (deg), the
+// femur and knee angles (deg), the lumbar-to-pelvic ratio, the stimulated force factor.
+inline constexpr const char* kCalibrationSettingNames[5] = {"seated_pelvic_tilt_deg", "femur_angle_deg", "knee_flexion_deg",
+                                                            "lumbar_to_pelvic_ratio", "stimulated_force_factor"};
+struct CalibrationTarget {
+  int case_id = 0;
+  CalibrationQuantity quantity = CalibrationQuantity::Flexion;
+  double value = 0;      // the published result (deg, N or %)
+  double tolerance = 0;  // > 0, in the quantity's unit: within it the target is met
+};
+struct CalibrationUnknown {
+  std::string setting;                // a [subject] setting (kCalibrationSettingNames)
+  double from = 0, to = 0, step = 1;  // scanned from..to (to included when on the step)
+  double sensitivity_delta = 1;       // the effect on each target is measured over +- this
+};
+struct CalibrationSettings {
+  bool present = false;
+  std::vector<CalibrationUnknown> unknowns;
+  std::vector<CalibrationTarget> targets;
+  // Settings the reference study fixes: (setting, delta) whose effect is reported, not fitted.
+  std::vector<std::pair<std::string, double>> confirm;
+};
+
 // A setting's value in the study, and the study with it set; InputError for an unknown name.
-double subject_setting(const StudyDefinition& study, const std::string& name);
-void set_subject_setting(StudyDefinition& study, const std::string& name, double value);
+double subject_setting(const StudySettings& study, const std::string& name);
+void set_subject_setting(StudySettings& study, const std::string& name, double value);
 
 // One value of one scan: what the target cases give.
 struct CalibrationPoint {
@@ -66,12 +94,13 @@ inline bool target_met(const CalibrationTarget& target, double value) {
 // (indices into r.scan): the line each target's interval and the scan figure are read along.
 std::vector<std::size_t> scan_line(const CalibrationResult& r, std::size_t u);
 
-// The study with every unknown at its chosen value.
-StudyDefinition calibrated_study(const StudyDefinition& study, const CalibrationResult& r);
+// The study with every unknown of `settings` at its chosen value.
+StudySettings calibrated_study(const StudySettings& study, const CalibrationSettings& settings, const CalibrationResult& r);
 
-// Runs the calibration of `study.calibration` (InputError when the study has none, or an unknown
-// or target that cannot be used). `threads` as run_study. Deterministic whatever the thread count.
-CalibrationResult calibrate(const Model& model, const StudyDefinition& study, int threads);
+// Runs the calibration `settings` on the study (InputError when it has no unknowns or targets, or
+// an unknown or target that cannot be used): every scanned value is a study of its own, planned
+// and run. `threads` as run_study. Deterministic whatever the thread count.
+CalibrationResult calibrate(const Model& model, const StudySettings& study, const CalibrationSettings& settings, int threads);
 
 // Where the hand load acts at the nominal posture, in the frame of the seat's gravity (m; x
 // forward, y up, z right): the mean of the hand load points, from the joint centre of the
@@ -84,7 +113,7 @@ LoadPointPlacement nominal_load_point_placement(const Model& model, const Seated
 
 // Whether a range result is the grid's own limit (the largest pitch, -pitch or |roll| of the
 // study's grid): the model then holds at least that, maybe more. False for other quantities.
-bool at_grid_edge(const StudyDefinition& study, CalibrationQuantity quantity, double value);
+bool at_grid_edge(const StudySettings& study, CalibrationQuantity quantity, double value);
 
 // The headline result a target names, from one case's summary.
 double headline_value(const CaseResult& result, CalibrationQuantity quantity);

@@ -22,13 +22,40 @@
 #include <string>
 #include <vector>
 
+#include <trunkfes/analysis/robustness.hpp>
 #include <trunkfes/study/study.hpp>
 
 namespace trunkfes {
 
+// The scores `trunkfes select` ranks channel sets by (every one is reported, whichever ranks).
+// robust_feasible: the postures held in at least [robustness] probability of [select]
+// robust_samples samples (% of case 1's nominal postures).
+enum class SelectScore { Feasible, Flexion, Extension, LateralBend, LoadAtNominal, RobustFeasible };
+inline constexpr const char* kSelectScoreNames[6] = {"feasible",     "flexion",         "extension",
+                                                     "lateral_bend", "load_at_nominal", "robust_feasible"};
+
+// [select]: the channel-set search.
+struct SelectSettings {
+  bool present = false;  // the study file has a [select] section
+  // Candidate channels, each the segments one electrode drives (one channel per side); empty: every
+  // channel the study's cases use and every segment alone.
+  std::vector<std::vector<std::string>> candidates;
+  int min_per_side = 4, max_per_side = 4;                    // channels per side ("channels_per_side = 4" or "3..6")
+  bool symmetric = true;                                     // the same channels on every side
+  std::vector<std::vector<std::string>> required, excluded;  // channels every set has / no set has
+  // The objective: a weighted sum of scores (weights >= 0; a single score has weight 1), or, when
+  // `lexicographic` is not empty, those scores in order.
+  std::vector<std::pair<SelectScore, double>> weights = {{SelectScore::Feasible, 1.0}};
+  std::vector<SelectScore> lexicographic;
+  int top = 20;  // sets listed as the top in ranking.json
+  // > 0: every set also gets robust_feasible over the first this many of [robustness]'s samples
+  // (each sample a search of its own: the time grows about this many times).
+  long robust_samples = 0;
+};
+
 struct ChannelSet {
   // Its channels: indices into SelectResult::candidates, each on the study side `sides` gives
-  // (index into StudyDefinition::sides), or -1 (every side: a symmetric search); ordered by side,
+  // (index into StudySettings::sides), or -1 (every side: a symmetric search); ordered by side,
   // then candidate.
   std::vector<int> candidates, sides;
   // The channels: one side's for a symmetric set ("ES, EO+IO, G1+G2+G3, IL+PM"), each side's
@@ -78,6 +105,7 @@ struct SelectProof {
 
 struct SelectResult {
   StudyResult header;                                // the grid (no cases solved)
+  SelectSettings settings;                           // the search's [select]
   std::vector<std::vector<std::string>> candidates;  // segment names tied per candidate channel
   std::vector<ChannelSet> ranking;                   // every admissible set, best first (ties: candidate order)
   SetVerdicts verdicts;                              // by ChannelSet::search_index
@@ -104,6 +132,7 @@ struct SelectResult {
   // of the samples (each sample's verdicts found as the nominal ones are, its own walk), and the
   // QPs those walks took.
   long robust_samples = 0;
+  double robust_probability = 0.9;  // [robustness] probability: "held in at least this share"
   SetVerdicts robust;
   long robust_qps = 0;
 };
@@ -111,7 +140,7 @@ struct SelectResult {
 // The candidate channels of a study's [select] (its candidates, or every distinct channel of its
 // cases followed by every segment alone; the excluded removed, the required added): throws
 // InputError naming the study file when the required channels share a segment or are excluded.
-std::vector<std::vector<std::string>> select_candidates(const StudyDefinition& study);
+std::vector<std::vector<std::string>> select_candidates(const StudySettings& study, const SelectSettings& select);
 
 // Which grid postures this process walks (those with grid index % count == index), and how the
 // processes' verdicts become everyone's (beyond one machine): `merge` gets the
@@ -126,9 +155,12 @@ struct PostureShare {
   std::function<void(std::vector<std::uint64_t>& verdicts, std::vector<long>& counts)> merge;
 };
 
-// Runs the search (threads <= 0: OpenMP's default). InputError naming the study file when it
-// has no [select], no admissible set, no case 1, or a grid posture outside the model's ranges
-// (checked before any solve, by every process).
-SelectResult run_select(const Model& model, const StudyDefinition& study, int threads, const PostureShare& share = {});
+// Runs the search of `select` over the plan's grid (threads <= 0: OpenMP's default); the plan
+// holds every case of its study (plan_study with no case ids): the cases no set equals are solved
+// and placed too. `robustness` gives the robust score's samples (select.robust_samples > 0).
+// InputError naming the study file when there is no [select], no admissible set, no case 1, or a
+// grid posture outside the model's ranges (checked before any solve, by every process).
+SelectResult run_select(const Model& model, const StudyPlan& plan, const SelectSettings& select,
+                        const RobustnessSettings& robustness, int threads, const PostureShare& share = {});
 
 }  // namespace trunkfes

@@ -1,6 +1,6 @@
 // Monte Carlo over uncertain parameters (robustness.hpp): each posture evaluated once, each sample
 // rebuilding only its moments.
-#include <trunkfes/study/robustness.hpp>
+#include <trunkfes/analysis/robustness.hpp>
 
 #include <omp.h>
 
@@ -84,11 +84,12 @@ struct ResolvedParameter {
 };
 
 // For case `c` (per = "channel" draws one value per channel of it; without a case, an error).
-std::vector<ResolvedParameter> resolve_parameters(const Model& model, const StudyDefinition& study, const Case* c) {
+std::vector<ResolvedParameter> resolve_parameters(const Model& model, const StudySettings& study,
+                                                  const RobustnessSettings& settings, const Case* c) {
   std::vector<ResolvedParameter> out;
   std::set<std::pair<int, int>> taken;  // (kind, muscle): a muscle in two strength parameters
-  for (std::size_t n = 0; n < study.robustness.parameters.size(); ++n) {
-    const UncertainParameter& p = study.robustness.parameters[n];
+  for (std::size_t n = 0; n < settings.parameters.size(); ++n) {
+    const UncertainParameter& p = settings.parameters[n];
     const std::string key = study.file + ": robustness.parameter " + std::to_string(n + 1) + " (" + p.name + ")";
     ResolvedParameter r{p, {}, {}};
     // Scales multiply and shifts add where parameters overlap (body mass and trunk mass, say); a
@@ -504,33 +505,40 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
 
 }  // namespace
 
-RobustnessResult run_robustness(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads,
-                                long samples, const SampleShare& share) {
-  if (!study.robustness.present) throw InputError(study.file + ": no [robustness] section");
-  std::vector<int> ids = case_ids;
-  if (ids.empty()) ids = study.robustness.cases.empty() ? study.excitation_map_cases : study.robustness.cases;
-  const StudyPlan plan = plan_study(model, study, ids);
+std::vector<int> robustness_cases(const StudySettings& study, const RobustnessSettings& settings,
+                                  const std::vector<int>& case_ids) {
+  if (!case_ids.empty()) return case_ids;
+  return settings.cases.empty() ? study.excitation_map_cases : settings.cases;
+}
+
+RobustnessResult run_robustness(const Model& model, const StudyPlan& study_plan, const RobustnessSettings& settings,
+                                const std::vector<int>& case_ids, int threads, long samples, const SampleShare& share) {
+  const StudySettings& study = study_plan.header.study;
+  if (!settings.present) throw InputError(study.file + ": no [robustness] section");
+  const std::vector<int> ids = robustness_cases(study, settings, case_ids);
+  const StudyPlan plan = plan_subset(study_plan, ids);
   check_grid_inside_model(model, plan);
   RobustnessResult res;
-  res.definition = study;
+  res.study = study;
+  res.settings = settings;
   res.pitch_deg = plan.header.pitch_deg;
   res.roll_deg = plan.header.roll_deg;
   res.nominal_index = plan.header.nominal_index;
-  res.samples = samples > 0 ? samples : study.robustness.samples;
-  res.seed = study.robustness.seed;
-  res.probability = study.robustness.probability;
+  res.samples = samples > 0 ? samples : settings.samples;
+  res.seed = settings.seed;
+  res.probability = settings.probability;
   bool gravity = false;
-  for (const UncertainParameter& p : study.robustness.parameters) {
+  for (const UncertainParameter& p : settings.parameters) {
     res.parameter_names.push_back(p.name);
     gravity |= p.kind == UncertainKind::Mass || p.kind == UncertainKind::MassCenterHeight;
   }
   std::vector<RobustnessCase> cases;
   std::vector<std::vector<ResolvedParameter>> params;  // per case: "per channel" draws are the case's
   for (const CaseResult& planned : plan.header.cases) {
-    if (std::find(ids.begin(), ids.end(), planned.c.id) == ids.end()) continue;  // plan_study adds case 1
+    if (std::find(ids.begin(), ids.end(), planned.c.id) == ids.end()) continue;  // plan_subset adds case 1
     RobustnessCase rc;
     rc.c = planned.c;
-    params.push_back(resolve_parameters(model, study, &rc.c));  // before any solve: errors first
+    params.push_back(resolve_parameters(model, study, settings, &rc.c));  // before any solve: errors first
     for (const ResolvedParameter& p : params.back())
       rc.draw_labels.insert(rc.draw_labels.end(), p.labels.begin(), p.labels.end());
     for (long k = 0; k < res.samples; ++k) rc.draws.push_back(sample_draws(params.back(), res.seed, k));
@@ -552,13 +560,13 @@ struct PostureSampler::Variations {
   std::vector<ModelVariation> samples;
 };
 
-PostureSampler::PostureSampler(const Model& model, const StudyDefinition& study, const SeatedSetup& setup, long samples)
+PostureSampler::PostureSampler(const Model& model, const StudyPlan& plan, const RobustnessSettings& settings, long samples)
     : model_(&model), samples_(samples) {
-  const std::vector<ResolvedParameter> params = resolve_parameters(model, study, nullptr);
+  const std::vector<ResolvedParameter> params = resolve_parameters(model, plan.header.study, settings, nullptr);
   auto v = std::make_shared<Variations>();
-  const ModelVariation nominal = nominal_variation(model, setup);
+  const ModelVariation nominal = nominal_variation(model, plan.setup);
   for (long k = 0; k < samples; ++k)
-    v->samples.push_back(variation_of_draws(params, nominal, sample_draws(params, study.robustness.seed, k)));
+    v->samples.push_back(variation_of_draws(params, nominal, sample_draws(params, settings.seed, k)));
   for (const ResolvedParameter& p : params)
     moves_gravity_ |= p.p.kind == UncertainKind::Mass || p.p.kind == UncertainKind::MassCenterHeight;
   for (std::size_t i = 0; i < model.muscles.size(); ++i) all_muscles_.push_back(static_cast<int>(i));

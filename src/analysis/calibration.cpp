@@ -1,4 +1,4 @@
-#include <trunkfes/study/calibration.hpp>
+#include <trunkfes/analysis/calibration.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@ namespace trunkfes {
 
 namespace {
 // The study with every unknown set to `values`.
-StudyDefinition with_settings(StudyDefinition study, const std::vector<CalibrationUnknown>& unknowns,
-                              const std::vector<double>& values) {
+StudySettings with_settings(StudySettings study, const std::vector<CalibrationUnknown>& unknowns,
+                            const std::vector<double>& values) {
   for (std::size_t u = 0; u < unknowns.size(); ++u) set_subject_setting(study, unknowns[u].setting, values[u]);
   return study;
 }
@@ -37,11 +37,11 @@ std::vector<std::vector<double>> scan_values(const std::vector<CalibrationUnknow
 struct Outcome {
   std::vector<double> values, feasible_percent;
 };
-Outcome run_targets(const Model& model, const StudyDefinition& study, const std::vector<int>& cases, int threads) {
+Outcome run_targets(const Model& model, const StudySettings& study, const std::vector<CalibrationTarget>& targets,
+                    const std::vector<int>& cases, int threads) {
   const StudyResult r = run_study_summaries(model, study, cases, threads);
   Outcome o;
-  for (const CalibrationTarget& t : study.calibration.targets)
-    o.values.push_back(headline_value(find_case_result(r, t.case_id), t.quantity));
+  for (const CalibrationTarget& t : targets) o.values.push_back(headline_value(find_case_result(r, t.case_id), t.quantity));
   for (int id : cases) o.feasible_percent.push_back(find_case_result(r, id).feasible_percent_of_case1);
   return o;
 }
@@ -77,7 +77,7 @@ TargetInterval interval_of(const std::vector<double>& x, const std::vector<bool>
 }
 
 // What each target, and all together, admit along unknown u with the others at the chosen values.
-void admitted_intervals(const CalibrationDefinition& def, CalibrationResult& r) {
+void admitted_intervals(const CalibrationSettings& def, CalibrationResult& r) {
   const CalibrationPoint& best = r.scan[r.chosen];
   for (std::size_t u = 0; u < def.unknowns.size(); ++u) {
     std::vector<double> x;
@@ -112,11 +112,11 @@ std::vector<std::size_t> scan_line(const CalibrationResult& r, std::size_t u) {
   return line;
 }
 
-StudyDefinition calibrated_study(const StudyDefinition& study, const CalibrationResult& r) {
-  return with_settings(study, study.calibration.unknowns, r.scan[r.chosen].unknowns);
+StudySettings calibrated_study(const StudySettings& study, const CalibrationSettings& settings, const CalibrationResult& r) {
+  return with_settings(study, settings.unknowns, r.scan[r.chosen].unknowns);
 }
 
-double subject_setting(const StudyDefinition& study, const std::string& name) {
+double subject_setting(const StudySettings& study, const std::string& name) {
   if (name == "seated_pelvic_tilt_deg") return study.seated.configuration.pelvic_tilt / kDeg;
   if (name == "femur_angle_deg") return study.subject.femur_angle_rad / kDeg;
   if (name == "knee_flexion_deg") return study.subject.knee_flexion_rad / kDeg;
@@ -125,7 +125,7 @@ double subject_setting(const StudyDefinition& study, const std::string& name) {
   throw InputError("no calibration setting '" + name + "'");
 }
 
-void set_subject_setting(StudyDefinition& study, const std::string& name, double value) {
+void set_subject_setting(StudySettings& study, const std::string& name, double value) {
   if (!std::isfinite(value)) throw InputError("calibration setting '" + name + "': not a finite number");
   if (name == "seated_pelvic_tilt_deg") {
     study.seated.configuration.pelvic_tilt = value * kDeg;
@@ -162,7 +162,7 @@ LoadPointPlacement nominal_load_point_placement(const Model& model, const Seated
           in_gravity_frame(hand - joint_centre(PassiveModel::LumbosacralFlexion))};
 }
 
-bool at_grid_edge(const StudyDefinition& study, CalibrationQuantity quantity, double value) {
+bool at_grid_edge(const StudySettings& study, CalibrationQuantity quantity, double value) {
   const std::vector<double> pitch = study.pitch.values_deg(), roll = study.roll.values_deg();
   if (pitch.empty() || roll.empty()) return false;
   double widest_roll = 0;
@@ -188,8 +188,7 @@ double headline_value(const CaseResult& result, CalibrationQuantity quantity) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-CalibrationResult calibrate(const Model& model, const StudyDefinition& study, int threads) {
-  const CalibrationDefinition& def = study.calibration;
+CalibrationResult calibrate(const Model& model, const StudySettings& study, const CalibrationSettings& def, int threads) {
   if (!def.present || def.unknowns.empty() || def.targets.empty())
     throw InputError(study.file + ": no [calibration] section with unknowns and targets");
   CalibrationResult r;
@@ -197,8 +196,8 @@ CalibrationResult calibrate(const Model& model, const StudyDefinition& study, in
   std::sort(r.cases.begin(), r.cases.end());
   r.cases.erase(std::unique(r.cases.begin(), r.cases.end()), r.cases.end());
   for (const std::vector<double>& values : scan_values(def.unknowns))
-    r.scan.push_back(
-        score_point(def.targets, values, run_targets(model, with_settings(study, def.unknowns, values), r.cases, threads)));
+    r.scan.push_back(score_point(def.targets, values,
+                                 run_targets(model, with_settings(study, def.unknowns, values), def.targets, r.cases, threads)));
   for (std::size_t i = 1; i < r.scan.size(); ++i) {
     const CalibrationPoint &p = r.scan[i], &best = r.scan[r.chosen];
     if (p.met > best.met || (p.met == best.met && p.score_met < best.score_met)) r.chosen = i;
@@ -207,14 +206,15 @@ CalibrationResult calibrate(const Model& model, const StudyDefinition& study, in
   for (std::size_t t = 0; t < def.targets.size(); ++t)
     r.at_grid_edge.push_back(at_grid_edge(study, def.targets[t].quantity, r.scan[r.chosen].values[t]));
   // Sensitivities about the chosen point: the unknowns', then the fixed settings'.
-  const StudyDefinition chosen = calibrated_study(study, r);
+  const StudySettings chosen = calibrated_study(study, def, r);
   auto effect = [&](const std::string& setting, double delta, bool fitted) {
     CalibrationSensitivity s{setting, fitted, delta, {}};
-    StudyDefinition lo = chosen, hi = chosen;
+    StudySettings lo = chosen, hi = chosen;
     const double at = subject_setting(chosen, setting);
     set_subject_setting(lo, setting, at - delta);
     set_subject_setting(hi, setting, at + delta);
-    const Outcome a = run_targets(model, lo, r.cases, threads), b = run_targets(model, hi, r.cases, threads);
+    const Outcome a = run_targets(model, lo, def.targets, r.cases, threads);
+    const Outcome b = run_targets(model, hi, def.targets, r.cases, threads);
     for (std::size_t t = 0; t < def.targets.size(); ++t) s.effect.push_back((b.values[t] - a.values[t]) / (2 * delta));
     r.sensitivity.push_back(std::move(s));
   };

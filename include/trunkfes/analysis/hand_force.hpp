@@ -106,12 +106,14 @@ struct HandForceStudy {
   std::vector<HandForceCase> cases;
   long support_lps = 0;  // every support LP solved, all cases
 };
-// InputError naming the study file and outputs.hand_force_postures for a posture there that maps
-// outside the model's coordinate ranges (before any solve: the study checks it before it runs).
-void check_hand_force_postures(const Model& model, const StudyPlan& plan, const StudyDefinition& study);
-// Results do not depend on `threads` (<= 0: OpenMP's default). InputError as run_study's and
-// check_hand_force_postures's.
-HandForceStudy run_hand_force(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads);
+// InputError naming the study file and outputs.hand_force_postures for a posture there (the plan's
+// study settings) that maps outside the model's coordinate ranges (before any solve: the study
+// checks it before it runs).
+void check_hand_force_postures(const Model& model, const StudyPlan& plan);
+// The listed cases of the plan (plan_subset's rule: case 1 too), over its grid and at its study's
+// hand_force_postures. Results do not depend on `threads` (<= 0: OpenMP's default). InputError as
+// run_study_streamed's and check_hand_force_postures's.
+HandForceStudy run_hand_force(const Model& model, const StudyPlan& plan, const std::vector<int>& case_ids, int threads);
 
 // The polytope of one case at one posture (trunk pitch and roll in rad), for `trunkfes posture`.
 HandForcePolytope hand_force_polytope_at(const Model& model, const SeatedSetup& setup, const Case& c, double trunk_pitch_rad,

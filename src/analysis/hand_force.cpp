@@ -1,5 +1,5 @@
 // Hand-force polytopes: support LPs, the exact polygon and polytope.
-#include <trunkfes/study/hand_force.hpp>
+#include <trunkfes/analysis/hand_force.hpp>
 
 #include <omp.h>
 
@@ -330,17 +330,19 @@ HandForcePolytope hand_force_polytope_at(const Model& model, const SeatedSetup& 
   return polytope;
 }
 
-void check_hand_force_postures(const Model& model, const StudyPlan& plan, const StudyDefinition& study) {
+void check_hand_force_postures(const Model& model, const StudyPlan& plan) {
+  const StudySettings& study = plan.header.study;
   for (const auto& [pitch, roll] : study.hand_force_postures_deg) {
     const std::string why = posture_range_error(model, plan.setup.configuration, pitch * kDeg, roll * kDeg);
     if (!why.empty()) throw InputError(study.file + ": outputs.hand_force_postures: " + why);
   }
 }
 
-HandForceStudy run_hand_force(const Model& model, const StudyDefinition& study, const std::vector<int>& case_ids, int threads) {
-  const StudyPlan plan = plan_study(model, study, case_ids);
+HandForceStudy run_hand_force(const Model& model, const StudyPlan& study_plan, const std::vector<int>& case_ids, int threads) {
+  const StudyPlan plan = plan_subset(study_plan, case_ids);
+  const StudySettings& study = plan.header.study;
   check_grid_inside_model(model, plan);
-  check_hand_force_postures(model, plan, study);
+  check_hand_force_postures(model, plan);
   HandForceStudy out;
   out.pitch_deg = plan.header.pitch_deg;
   out.roll_deg = plan.header.roll_deg;

@@ -1,6 +1,6 @@
 // The checked reading of the project's TOML files (study files, scenario files): every value
 // read by key, each error a StudyFileError naming the file, the line and the key, and what was
-// expected. Private to src/study.
+// expected. Private to src/setup.
 #pragma once
 #include <toml++/toml.h>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include <trunkfes/posture/posture.hpp>
-#include <trunkfes/study/study_file.hpp>
+#include <trunkfes/setup/study_file.hpp>
 
 namespace trunkfes::study_toml {
 
