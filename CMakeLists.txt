@@ -46,8 +46,13 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 include(GNUInstallDirs)
 if(TRUNKFES_SANITIZE)
-  # Any report is an error: UBSan aborts instead of printing and going on.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  # Any report is an error: UBSan aborts instead of printing and going on. -O1 and line tables
+  # (-g1) are what the reports need (file:line stacks), and compile in about half the time of -O2
+  # with full debug information; results do not change (no fast-math, no FMA contraction on
+  # x86-64's baseline).
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG")
+  set(CMAKE_C_FLAGS_RELEASE "-O1 -DNDEBUG")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s std::regex when instrumented (a
   # false positive in the standard library's headers): off for this build only; the release build
   # keeps it, as an error.
@@ -323,18 +328,19 @@ if(TRUNKFES_TESTS)
   add_dependencies(trunkfes_tests trunkfes make_seated_model)
   # The layers' include rules (cmake/check_layers.cmake): no stage includes one above it.
   add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake)
+  set_tests_properties(layers PROPERTIES LABELS unit)
   # The installed CMake package, used by an outside project (not in sanitizer builds: the
   # consumer is built as a user would, without the sanitizer runtime the libraries then need).
   if(NOT TRUNKFES_SANITIZE)
     add_test(NAME package_consumer
              COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                      -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/cmake/test_package.cmake)
-    set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
+    set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS integration)
   endif()
   # The Python module's tests (pytest, Debian's), against the command line's own outputs.
   if(TRUNKFES_PYTHON)
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
-    set_tests_properties(python PROPERTIES TIMEOUT 600 ENVIRONMENT
+    set_tests_properties(python PROPERTIES TIMEOUT 600 LABELS integration ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
   endif()
   # The interactive report in headless Chromium (tests/report/test_report.py; Debian chromium,
@@ -342,7 +348,7 @@ if(TRUNKFES_TESTS)
   # CI=true. Its screenshot: build/report_screenshot.png.
   if(TRUNKFES_PYTHON)
     add_test(NAME report_browser COMMAND ${Python_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/report)
-    set_tests_properties(report_browser PROPERTIES TIMEOUT 600 ENVIRONMENT
+    set_tests_properties(report_browser PROPERTIES TIMEOUT 600 LABELS integration ENVIRONMENT
       "TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};TRUNKFES_REPORT_SCREENSHOT=${CMAKE_BINARY_DIR}/report_screenshot.png;PYTHONDONTWRITEBYTECODE=1"
       SKIP_REGULAR_EXPRESSION "the browser test is skipped")
   endif()
@@ -352,15 +358,25 @@ if(TRUNKFES_TESTS)
              COMMAND ${CMAKE_COMMAND} -DTRUNKFES=$<TARGET_FILE:trunkfes> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
                      -DSTUDY=${CMAKE_SOURCE_DIR}/tests/data/select_coarse.toml -DWORK=${CMAKE_BINARY_DIR}/mpi_test
                      -P ${CMAKE_SOURCE_DIR}/cmake/test_mpi.cmake)
-    set_tests_properties(mpi PROPERTIES TIMEOUT 600)
+    set_tests_properties(mpi PROPERTIES TIMEOUT 600 LABELS integration)
   endif()
   # An exported table and the runtime it ships, compiled as strict C99 and run (cmake/test_controller_c99.cmake).
   add_test(NAME controller_c99
            COMMAND ${CMAKE_COMMAND} -DTRUNKFES=$<TARGET_FILE:trunkfes> -DCC=${CMAKE_C_COMPILER}
                    -DSTUDY=${CMAKE_SOURCE_DIR}/studies/reference.toml -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -DWORK=${CMAKE_BINARY_DIR}/controller_c99_test -P ${CMAKE_SOURCE_DIR}/cmake/test_controller_c99.cmake)
+  set_tests_properties(controller_c99 PROPERTIES LABELS integration)
+  # Labels: `unit`, the suites that call the library; `integration`, those that run the command
+  # line (Cli.*) and the tests above (package, Python, browser, MPI, C99). The sanitizer build
+  # leaves out what exercises no memory of its own: the bench (speed figures of code the unit
+  # tests run), as it leaves out the package install, Python and the browser.
   include(GoogleTest)
-  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Cli.*" PROPERTIES LABELS unit)
+  set(cli_filter "Cli.*")
+  if(TRUNKFES_SANITIZE)
+    set(cli_filter "Cli.*-Cli.BenchReportsTimesAtOneRepetition")
+  endif()
+  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${cli_filter}" PROPERTIES LABELS integration)
   # The long QP test (issue 11): label `long`, left out of the default run (scripts/test.sh runs
   # `ctest -LE long`); `ctest -L long -j 2` runs its two halves side by side.
   foreach(shard 0 1)
