@@ -129,7 +129,7 @@ trunkfes_embed_files(${CMAKE_BINARY_DIR}/generated/report_assets.cpp trunkfes/re
   "report_page_js;report_page_css;report_posture_signs_svg;plotly_bundle_js;plotly_license_text"
   "${CMAKE_SOURCE_DIR}/src/report/web/report.js;${CMAKE_SOURCE_DIR}/src/report/web/report.css;${CMAKE_SOURCE_DIR}/src/report/web/posture_signs.svg;${CMAKE_SOURCE_DIR}/third_party/plotly/plotly-cartesian.min.js;${CMAKE_SOURCE_DIR}/third_party/plotly/LICENSE"
   "Embedding the report's scripts and Plotly.js")
-# The posture controller's runtime (runtime/, issue 16): dependency-free C99 for a stimulator's
+# The posture controller's runtime (runtime/): dependency-free C99 for a stimulator's
 # firmware, built here as firmware builds it (-std=c99, the warnings above, as errors); the seated
 # layer's controller stage checks tables through it, and export-controller ships its sources.
 add_library(trunkfes_controller_runtime STATIC runtime/trunkfes_controller.c)
@@ -228,6 +228,13 @@ add_executable(trunkfes
   src/cli/simulate.cpp
 )
 target_include_directories(trunkfes PRIVATE src)
+# One translation unit for the command line: each command's file is small, and CLI11 (header-only)
+# with the library's headers is most of what each would compile (about a fifth of the CI build).
+# scripts/tidy.sh configures a build without it, for the files' own compile commands.
+option(TRUNKFES_UNITY_CLI "Compile the command line as one translation unit" ON)
+if(TRUNKFES_UNITY_CLI)
+  set_target_properties(trunkfes PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+endif()
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
 if(TRUNKFES_MPI)
@@ -237,7 +244,7 @@ if(TRUNKFES_MPI)
   target_compile_definitions(trunkfes PRIVATE TRUNKFES_HAVE_MPI)
 endif()
 
-# The installed package (issue 13): the four layers' static libraries, the public headers and the
+# The installed package: the four layers' static libraries, the public headers and the
 # command line, with trunkfesConfig.cmake so that an outside project can
 #   find_package(trunkfes) ... target_link_libraries(app PRIVATE trunkfes::trunkfes)
 # (or a single layer: trunkfes::engine, trunkfes::io, trunkfes::seated, trunkfes::report).
@@ -261,7 +268,7 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake
 install(FILES ${CMAKE_BINARY_DIR}/trunkfesConfig.cmake ${CMAKE_BINARY_DIR}/trunkfesConfigVersion.cmake
         DESTINATION ${trunkfes_cmake_dir})
 
-# `import trunkfes` (issue 13): build/python/trunkfes.*.so, for Debian's /usr/bin/python3 (whose
+# `import trunkfes`: build/python/trunkfes.*.so, for Debian's /usr/bin/python3 (whose
 # numpy and pytest come from apt), unless -DPython_EXECUTABLE names another interpreter.
 if(TRUNKFES_PYTHON)
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -270,7 +277,8 @@ if(TRUNKFES_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.10 CONFIG REQUIRED)
-  pybind11_add_module(trunkfes_python NO_EXTRAS python/trunkfes_module.cpp)  # no LTO: plain flags, as every other target
+  pybind11_add_module(trunkfes_python NO_EXTRAS python/trunkfes_module.cpp python/bind_model.cpp python/bind_storage.cpp
+                    python/bind_seated.cpp)  # no LTO: plain flags, as every other target
   set_target_properties(trunkfes_python PROPERTIES OUTPUT_NAME trunkfes LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_link_libraries(trunkfes_python PRIVATE trunkfes_core)
   target_compile_definitions(trunkfes_python PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
@@ -368,16 +376,18 @@ if(TRUNKFES_TESTS)
   set_tests_properties(controller_c99 PROPERTIES LABELS integration)
   # Labels: `unit`, the suites that call the library; `integration`, those that run the command
   # line (Cli.*) and the tests above (package, Python, browser, MPI, C99). The sanitizer build
-  # leaves out what exercises no memory of its own: the bench (speed figures of code the unit
-  # tests run), as it leaves out the package install, Python and the browser.
+  # leaves out what exercises no memory of its own, as it leaves out the package install, Python
+  # and the browser: the bench (speed figures of code the unit tests run) and the results folder
+  # killed by signals at each phase (the file system's part; the study it interrupts runs under the
+  # sanitizer in Cli.StudyWritesTheResultsFolder).
   include(GoogleTest)
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Cli.*" PROPERTIES LABELS unit)
   set(cli_filter "Cli.*")
   if(TRUNKFES_SANITIZE)
-    set(cli_filter "Cli.*-Cli.BenchReportsTimesAtOneRepetition")
+    set(cli_filter "Cli.*-Cli.BenchReportsTimesAtOneRepetition:Cli.ResultsFolderIsCompleteOrAbsent")
   endif()
   gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${cli_filter}" PROPERTIES LABELS integration)
-  # The long QP test (issue 11): label `long`, left out of the default run (scripts/test.sh runs
+  # The long QP test: label `long`, left out of the default run (scripts/test.sh runs
   # `ctest -LE long`); `ctest -L long -j 2` runs its two halves side by side.
   foreach(shard 0 1)
     add_test(NAME qp_long_shard_${shard}

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-# The MPI test (issues 14, 15): `trunkfes select`, `trunkfes study --select` and `trunkfes robustness` on the coarse-grid
+# The MPI test: `trunkfes select`, `trunkfes study --select` and `trunkfes robustness` on the coarse-grid
 # reference study, each run by one process and by `mpirun -np 2` (as root in CI:
 # --allow-run-as-root; --oversubscribe for 2 slots on any machine), must write the same bytes,
 # file for file.

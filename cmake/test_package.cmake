@@ -1,4 +1,4 @@
-# The installed package (issue 13): installs this build into a fresh prefix, configures and builds
+# The installed package: installs this build into a fresh prefix, configures and builds
 # tests/package_consumer against it with find_package(trunkfes), runs it, and checks that it
 # prints the maximum hand load the installed `trunkfes posture` prints, and writes its figure.
 # -DBUILD_DIR=... -DSOURCE_DIR=... -DGENERATOR=...

@@ -1,4 +1,4 @@
-// Issue 12 section 1: a posture evaluation and a case solve (with its maximum-load LP) allocate
+// A posture evaluation and a case solve (with its maximum-load LP) allocate
 // nothing once the workspace is sized (the buffers live in the workspaces). Counted by replacing malloc for this test binary
 // (glibc's
 // __libc_* entry points); left out of sanitizer builds, which replace malloc themselves.

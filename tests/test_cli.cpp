@@ -82,9 +82,9 @@ TEST(Cli, MuscleAnalysisSweepIsCompleteAndDeterministic) {
   const std::string gravity = slurp(dir / "gravity.csv");
   EXPECT_EQ(std::count(gravity.begin(), gravity.end(), '\n'), 1 + 12);
   EXPECT_NE(slurp(dir / "wrapping_events.csv").find("hamstring,knee_roller,"), std::string::npos);
-  // The toy's coupled thoracic flexion has OpenSim's moment arm column (issue 13).
+  // The toy's coupled thoracic flexion has OpenSim's moment arm column.
   EXPECT_NE(header.find("opensim_moment_arm_m:thoracic_flexion"), std::string::npos) << header;
-  // No artefacts (issue 13): no -0, no rounding dust below 1e-12 written as a number.
+  // No artefacts: no -0, no rounding dust below 1e-12 written as a number.
   for (const std::string* table : {&muscles, &gravity}) {
     EXPECT_EQ(table->find(",-0,"), std::string::npos);
     EXPECT_EQ(table->find(",-0\n"), std::string::npos);
@@ -246,7 +246,7 @@ TEST(Cli, StudyWritesTheResultsFolder) {
     EXPECT_EQ(forces.rows[i][1], exc.rows[i][1]);
     EXPECT_EQ(forces.rows[i][forces.find_column("ES_r")] > 0, exc.rows[i][exc.find_column("ES_r")] > 0) << i;
   }
-  // Issue 13: CSV cells without artefacts: a missing value is an empty cell, never "nan" or "-0".
+  // CSV cells without artefacts: a missing value is an empty cell, never "nan" or "-0".
   EXPECT_EQ(csv.find("nan"), std::string::npos);
   EXPECT_EQ(csv.find(",-0,"), std::string::npos);
   EXPECT_EQ(csv.find(",-0\n"), std::string::npos);
@@ -348,7 +348,7 @@ TEST(Cli, SelectWritesTheRanking) {
   std::filesystem::remove_all(with_study);
 }
 
-// Issue 15: `robustness` writes its folder: summary.json with every case's nominal, worst case and
+// `robustness` writes its folder: summary.json with every case's nominal, worst case and
 // bands (the nominal the study's own), the probability and sample tables (probabilities in [0, 1],
 // one row per posture and sample), figures and index.html; the same bytes for 1 and 3 threads;
 // `study --robustness` writes the same folder inside the study's with a report section; without
@@ -442,7 +442,7 @@ TEST(Cli, RobustnessWritesItsFolder) {
   for (const auto& d : {dir, plain_dir, three, with_study}) std::filesystem::remove_all(d);
 }
 
-// Issue 15: [outputs] hand_force maps the hand-force polytopes: hand_force.csv has every case and
+// [outputs] hand_force maps the hand-force polytopes: hand_force.csv has every case and
 // posture, its lift the case table's maximum load to the last digit; the polygons' vertices, the
 // 3D polytopes (JSON), the figures and a report section. A polytope posture outside the model is
 // refused before the study runs, naming the key.
@@ -519,7 +519,7 @@ TEST(Cli, StudyMapsHandForceInEveryDirection) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 15: [outputs] compare_criteria solves the excitation-map cases under the other criteria:
+// [outputs] compare_criteria solves the excitation-map cases under the other criteria:
 // criteria.csv holds every case and criterion, each criterion's excitations measured by all three
 // (each lowest by its own measure), the same postures held; the figures and a report section.
 TEST(Cli, StudyComparesRecruitmentCriteria) {
@@ -573,7 +573,7 @@ TEST(Cli, StudyComparesRecruitmentCriteria) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 13: a case that does not hold the nominal posture has no range from it: the printed
+// A case that does not hold the nominal posture has no range from it: the printed
 // table says "-" and why, not "nan".
 TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
   const auto dir = fresh_dir("study14");
@@ -585,7 +585,7 @@ TEST(Cli, StudyTableMarksRangesFromAnUnheldNominal) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 11: a study says its size before it starts, and one that would need more memory than the
+// A study says its size before it starts, and one that would need more memory than the
 // machine has is refused (exit 1, nothing written) unless --force.
 TEST(Cli, StudySaysItsSizeAndRefusesWhatCannotFit) {
   const auto dir = fresh_dir("study_size");
@@ -726,7 +726,7 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   ASSERT_GE(es, 0);
   int n_held = 0;
   for (std::size_t f = 0; f < t.rows.size(); ++f) {
-    EXPECT_EQ(t.rows[f][1], m.rows[f][1]);  // pitch carried through as read (issue 13: no 7.608499999999999)
+    EXPECT_EQ(t.rows[f][1], m.rows[f][1]);  // pitch carried through as read (no 7.608499999999999)
     EXPECT_EQ(t.rows[f][2], m.rows[f][2]);
     n_held += t.rows[f][static_cast<std::size_t>(held)] == 1.0;
     for (std::size_t k = static_cast<std::size_t>(es); k < t.columns.size(); ++k) {
@@ -748,7 +748,7 @@ TEST(Cli, TrackWritesFramesAsStorage) {
               t.rows[f][static_cast<std::size_t>(t.find_column("ES_l"))]);
     ++c;
   }
-  // Units never guessed (issue 11): the same motion without its inDegrees line is refused unless
+  // Units never guessed: the same motion without its inDegrees line is refused unless
   // --degrees or --radians says which; a contradiction, or radians beyond 2 pi, are errors.
   std::string text = slurp(src + "/studies/forward_reach.mot");
   const auto at = text.find("inDegrees=yes\n");
@@ -779,7 +779,7 @@ TEST(Cli, BenchReportsTimesAtOneRepetition) {
   EXPECT_NE(r.out.find("seated trunk-hip model"), std::string::npos) << r.out;
 }
 
-// A results folder is complete or absent (issue 11): a run killed at any
+// A results folder is complete or absent: a run killed at any
 // point (SIGINT or SIGTERM, during the solves or the figures) leaves the
 // previous results byte for byte and no staging folder; a finished rerun
 // replaces the folder whole; targets that are not results folders are refused.
@@ -913,7 +913,7 @@ TEST(Cli, ResultsFolderIsCompleteOrAbsent) {
   std::filesystem::remove_all(parent);
 }
 
-// `export-controller` (issue 16): the table as JSON and a C header, the runtime beside them, the
+// `export-controller`: the table as JSON and a C header, the runtime beside them, the
 // interpolation error; the same bytes for any thread count; an unknown case refused.
 // A grid of a single roll (or pitch) has no cell to interpolate a table in: refused before the
 // work (exit 1, the file and why), no folder left; it used to crash printing the empty table.
@@ -1012,6 +1012,10 @@ TEST(Cli, SimulateWritesTheMotionAndTheVerdict) {
   EXPECT_EQ(motion.columns[1], model.coordinates[0].name);
   ASSERT_EQ(motion.rows.size(), 151u);  // 3 s at 50 Hz, and the end
   EXPECT_EQ(motion.rows.back()[0], 3.0);
+  // The knees, Rotational in OpenSim (a slope-1 rotation axis): degrees, as OpenSim reads them.
+  const int knee = motion.find_column("knee_flexion_r");
+  ASSERT_GE(knee, 0);
+  EXPECT_NEAR(motion.rows[0][static_cast<std::size_t>(knee)], 64.0, 1e-9);
   const StorageTable posture = read_storage_file((one / "posture.sto").string());
   const int pitch = posture.find_column("trunk_pitch"), push_forward = posture.find_column("shoulder_push_forward");
   ASSERT_GE(pitch, 0);

@@ -1,4 +1,4 @@
-// The seated user under the posture controller (issue 16, section 2): the exported table as
+// The seated user under the posture controller: the exported table as
 // feedforward with PD feedback on trunk pitch and roll holds the trunk against a small push and
 // follows a reach, and falls against a push beyond the case's capacity; without feedback the
 // upright trunk falls (the open-loop instability the linearisation finds).

@@ -1,4 +1,4 @@
-// The posture controller (issue 16, section 1): the C99 runtime reading an exported table against
+// The posture controller: the C99 runtime reading an exported table against
 // the study (exact at the nodes), against the exact solve between them (the error it reports),
 // its nearest-node answer and flag outside the region, and the recruitment curves' inverse.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The seated model in motion (issue 16, section 2) on Simbody: its kinematics against the
+// The seated model in motion on Simbody: its kinematics against the
 // project's engine, energy conservation of the conservative system, a static optimum at rest,
 // and small oscillations against the linearised stiffness.
 #include <gtest/gtest.h>

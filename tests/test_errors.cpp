@@ -1,4 +1,4 @@
-// One error hierarchy (issue 12): every error the library raises is a trunkfes::Error, and its
+// One error hierarchy: every error the library raises is a trunkfes::Error, and its
 // kind says whose it is to fix: InputError (FileError for files) for the caller's, OutputError for
 // what could not be written, SolverError for an answer that failed its own check.
 #include <gtest/gtest.h>

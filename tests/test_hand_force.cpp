@@ -1,4 +1,4 @@
-// Hand-force polytopes (issue 15, section 3): closed forms, GLPK's support LPs as the independent
+// Hand-force polytopes: closed forms, GLPK's support LPs as the independent
 // solver, the QP's verdict inside and just outside, and the vertical hand load where they meet.
 #include <gtest/gtest.h>
 

@@ -251,7 +251,7 @@ TEST(Lp, SameBitsFromAReusedWorkspace) {
     EXPECT_EQ(std::bit_cast<std::uint64_t>(a.x[j]), std::bit_cast<std::uint64_t>(c.x[j]));
 }
 
-// The study's maximum hand load (SPEC section 2) on every grid posture of every reference case
+// The study's maximum hand load on every grid posture of every reference case
 // where the case holds the posture: the same LP solved by GLPK gives the same load. On the
 // built-in model and on the 318-fascicle lumbar model (where ../shared has it).
 class MaxHandLoad : public ::testing::TestWithParam<const char*> {};

@@ -130,7 +130,7 @@ TEST_P(GeometryOf, MomentArmsEqualLengthDerivative) {
     evaluate_pose(m, ws);
     // Paths over an ellipsoid carry the geodesic's integration error (about
     // 1e-8 m, changing with the step count), too rough for h = 1e-6: they are
-    // differenced with h = 1e-4 and held to the 1e-5 m of issue 10's section 5.
+    // differenced with h = 1e-4 and held to the 1e-5 m.
     auto over_ellipsoid = [&](std::size_t i) {
       for (std::size_t w = 0; w < ws.geometry.paths[i].wrap_active.size(); ++w)
         if (ws.geometry.paths[i].wrap_active[w] &&
@@ -249,7 +249,7 @@ TEST(MuscleAnalysis, PosesAndWrapEventsFollowTheSweep) {
   EXPECT_EQ(single, 1u);
 }
 
-// Issue 13: the moment arm OpenSim reports about a coupled coordinate, the free coordinate's
+// The moment arm OpenSim reports about a coupled coordinate, the free coordinate's
 // divided by the coupler's slope; the slope checked against a central difference of the couplers.
 TEST(MuscleAnalysis, OpenSimMomentArmAboutACoupledCoordinate) {
   const Model model = read_osim_string(std::string(builtin_seated_model_osim()), kBuiltinModelLabel);

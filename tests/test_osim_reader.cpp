@@ -155,6 +155,28 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadModel, ::testing::ValuesIn(kBadCases), [](con
   return n;
 });
 
+// Which columns OpenSim reads as degrees under inDegrees=yes: the coordinates it makes
+// Rotational (CustomJoint::constructCoordinates), not trunkfes' own motion type.
+TEST(OsimReader, OpenSimReadsAsDegreesOnlyItsRotationalCoordinates) {
+  Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
+  const int knee = m.find_coordinate("knee_flexion_r");
+  ASSERT_GE(knee, 0);
+  EXPECT_EQ(m.coordinates[static_cast<std::size_t>(knee)].motion_type, MotionType::Coupled);  // it also translates
+  EXPECT_TRUE(opensim_reads_as_degrees(m, knee));  // but its rotation axis is the coordinate itself
+  int rotational = 0;
+  for (std::size_t k = 0; k < m.coordinates.size(); ++k) rotational += opensim_reads_as_degrees(m, static_cast<int>(k)) ? 1 : 0;
+  EXPECT_EQ(rotational, static_cast<int>(m.coordinates.size()));  // every coordinate of the seated model is an angle
+  // Driven through a function other than a slope-1 line: Coupled in OpenSim, read as is.
+  Joint& j = m.joints[static_cast<std::size_t>(m.coordinates[static_cast<std::size_t>(knee)].joint)];
+  for (TransformAxis& a : j.rotation)
+    if (a.coordinate == knee) a.function = std::make_shared<LinearFunction>(2.0, 0.0);
+  EXPECT_FALSE(opensim_reads_as_degrees(m, knee));
+  // The toy leg's translations are not angles; its hinge is.
+  const Model toy = read_osim_file(std::string(TRUNKFES_TEST_DATA) + "/toy_leg.osim");
+  EXPECT_FALSE(opensim_reads_as_degrees(toy, toy.find_coordinate("pelvis_ty")));
+  EXPECT_TRUE(opensim_reads_as_degrees(toy, toy.find_coordinate("hip_flexion")));  // a PinJoint's angle
+}
+
 TEST(OsimReader, MissingFileNamesIt) {
   try {
     read_osim_file("/nonexistent/model.osim");
@@ -164,7 +186,7 @@ TEST(OsimReader, MissingFileNamesIt) {
   }
 }
 
-// Muscles a designer should not trust are named at load (issue 11): the toy
+// Muscles a designer should not trust are named at load: the toy
 // model has none; a hamstring whose path points all sit on the pelvis at one
 // place (length 0, pennation 90 deg: "Warnings: 0" before), an impossible
 // optimal fibre length, each a warning naming the muscle.

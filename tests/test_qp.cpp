@@ -333,7 +333,7 @@ TEST(QpSolver, TenThousandRandomInstancesAgainstGlpkAndIpopt) {
   EXPECT_GT(run.compared_ipopt, 1500);
 }
 
-// Issue 11's long test (ctest label `long`, not in the default run: `ctest -L long`): 10^6
+// The long test (ctest label `long`, not in the default run: `ctest -L long`): 10^6
 // instances (TRUNKFES_QP_INSTANCES), IPOPT on every feasible one of independent rows, split
 // into TRUNKFES_QP_SHARDS processes, this one TRUNKFES_QP_SHARD. TRUNKFES_QP_IPOPT_EVERY=k
 // compares IPOPT on every k-th instance only (take k odd, so that both shards get some): the

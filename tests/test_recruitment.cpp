@@ -1,4 +1,4 @@
-// The sum-of-cubes and min-max recruitment criteria (issue 15) against closed forms and
+// The sum-of-cubes and min-max recruitment criteria against closed forms and
 // independent solvers: IPOPT on the cubic, GLPK's simplex on the min-max LP; and their feasible
 // set, which is the QP's.
 #include <gtest/gtest.h>

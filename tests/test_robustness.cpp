@@ -1,4 +1,4 @@
-// Robustness (issue 15, section 1): Monte Carlo against the nominal study, against studies of
+// Robustness: Monte Carlo against the nominal study, against studies of
 // models changed by hand (an independent path: the whole posture evaluated again), monotonicity in
 // strength, thread invariance.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // The project's seated trunk-hip model (models/seated_trunk_hip.osim): the
-// structure SPEC section 1 prescribes, Table 1's parameters, the lumbar
+// structure the reference study prescribes, Table 1's parameters, the lumbar
 // rhythm, signs, symmetry, and the modelling assumptions the generator makes.
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ struct Row {
   const char* name;
   double l0, lst, alpha_deg, fmax;
 };
-// SPEC section 1, Table 1.
+// Lambrecht et al. 2009.
 const Row kTable1[] = {{"ES", 0.127, 0.325, 13.0, 1497.0}, {"LD1", 0.328, 0.111, 0.0, 115.2}, {"LD2", 0.321, 0.142, 0.0, 121.0},
                        {"RA", 0.280, 0.076, 0.0, 149.6},   {"EO", 0.129, 0.029, 0.0, 150.7},  {"IO", 0.091, 0.031, 0.0, 125.0},
                        {"QL", 0.073, 0.045, 7.4, 368.6},   {"G1", 0.156, 0.144, 5.0, 480.4},  {"G2", 0.162, 0.146, 0.0, 688.2},
@@ -116,7 +116,7 @@ TEST(SeatedModel, LiteratureProfileScalesTheListedGroupsOnly) {
     EXPECT_EQ(same.muscles[k].max_isometric_force, seated().muscles[k].max_isometric_force);
 }
 
-// Ratios of White & Panjabi's ranges (SPEC): flexion /17, lateral bend /3, axial /1.
+// Ratios of White & Panjabi's ranges: flexion /17, lateral bend /3, axial /1.
 TEST(SeatedModel, LumbarRhythm) {
   const Model& m = seated();
   const Eigen::MatrixXd C = coupler_jacobian(m, m.default_coordinates());
@@ -134,7 +134,7 @@ TEST(SeatedModel, LumbarRhythm) {
   }
 }
 
-// Nominal posture: thorax upright; signs as SPEC section 1 defines them.
+// Nominal posture: thorax upright; signs as the reference study defines them.
 TEST(SeatedModel, NominalPostureAndSigns) {
   const Model& m = seated();
   KinematicsWorkspace d = make_kinematics_workspace(m);

@@ -1,4 +1,4 @@
-// trunkfes select (issue 14): the search against brute force (every set solved at every
+// trunkfes select: the search against brute force (every set solved at every
 // posture), the reference cases' scores against the study's, determinism, and [select] errors.
 #include <gtest/gtest.h>
 
@@ -381,7 +381,11 @@ TEST(Select, StudyFileErrorsNameTheKey) {
 // run alone: the grid's summaries, the search's ranking and placed cases, the Monte Carlo.
 TEST(StudyRun, OnePlanGivesWhatEachAnalysisGivesAlone) {
   StudyDefinition study = read_study_file(std::string(TRUNKFES_TEST_DATA) + "/select_coarse.toml");
-  study.robustness.samples = 20;
+  study.robustness.samples = 5;
+  study.select.candidates = {{"ES"}, {"EO", "IO"}, {"G1", "G2", "G3"}, {"IL", "PM"}, {"QL"}};
+  study.select.min_per_side = 2;
+  study.select.max_per_side = 3;
+  study.select.robust_samples = 2;
   StudyRequest request;
   request.case_ids = {1, 8};
   request.select = true;

@@ -131,7 +131,7 @@ TEST(PassiveMoments, LumbosacralNeutralZone) {
 namespace trunkfes {
 namespace {
 
-// Issue 11: muscles that do nothing at the default pose are named. A path whose two ends meet at
+// Muscles that do nothing at the default pose are named. A path whose two ends meet at
 // the default pose (on different bodies, so the file-level checks pass) and a muscle with no
 // moment arm about any free coordinate (here: every coordinate it crosses locked).
 TEST(DefaultPoseWarnings, NearZeroPathsAndNoMomentArms) {

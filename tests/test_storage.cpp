@@ -93,7 +93,7 @@ TEST(StorageReader, MalformedInputNamesTheLine) {
   }
 }
 
-// Issue 13: numbers in files without artefacts. The shortest round trip, no sign on zero.
+// Numbers in files without artefacts. The shortest round trip, no sign on zero.
 TEST(Numbers, ShortestRoundTripAndNoNegativeZero) {
   EXPECT_EQ(format_number(-0.0), "0");
   EXPECT_EQ(format_number(0.0), "0");

@@ -31,7 +31,7 @@ const Fixture& fx() {
   return f;
 }
 
-// No answer for a posture the model does not cover (issue 11): non-finite
+// No answer for a posture the model does not cover: non-finite
 // angles or angles whose mapping leaves a coordinate's range are errors that
 // name the coordinate and its range, for one posture and, before any solve,
 // for a study grid.
@@ -403,7 +403,7 @@ TEST(StudyFile, UnknownMuscleInSegmentNamesIt) {
 namespace trunkfes {
 namespace {
 
-// Issue 11: a muscle the model warns about at load (here a 0.1 mm optimal fibre length) may not
+// A muscle the model warns about at load (here a 0.1 mm optimal fibre length) may not
 // be stimulated: a case that uses it is refused, naming the case, the channel and the muscle.
 TEST(Study, CaseWithADegenerateMuscleIsRefused) {
   Model m = fx().model;
@@ -426,7 +426,7 @@ TEST(Study, CaseWithADegenerateMuscleIsRefused) {
   }
 }
 
-// Issue 11: a streamed run hands every posture once, in grid order, in blocks of the size asked,
+// A streamed run hands every posture once, in grid order, in blocks of the size asked,
 // and its summaries are those of the in-memory run, whatever the block size and thread count.
 TEST(Study, StreamedRunMatchesTheInMemoryRun) {
   StudyDefinition s = fx().study;
@@ -549,7 +549,7 @@ TEST(Study, SharesOfEachBlockGatherToTheWholeRun) {
   EXPECT_THROW(run_study_streamed(fx().model, plan, 1, {}, {}, 0, bad), InputError);
 }
 
-// Issue 15: the recruitment criteria. On every posture of a coarse grid, cases 8 and 12 are held
+// The recruitment criteria. On every posture of a coarse grid, cases 8 and 12 are held
 // under each criterion exactly where the min-max LP (GLPK-tested simplex) finds the moments
 // reachable, an independent check of the one feasible set; each criterion's excitations meet the
 // moments and are optimal for it against the others' (the sum of squares is lowest for its own,
@@ -779,7 +779,7 @@ TEST(Track, ModelCoordinatesMapBackToThePosture) {
 namespace trunkfes {
 namespace {
 
-// The report's mirror (issue 13): the built-in study is found left/right symmetric, with the
+// The report's mirror: the built-in study is found left/right symmetric, with the
 // lateral-bend and twist moments changing sign; the rule then predicts the answer at postures the
 // check did not sample; a model made asymmetric is caught, naming what differs.
 TEST(Mirror, ReferenceStudyIsSymmetricAndTheRulePredictsTheOtherSide) {

@@ -1,6 +1,6 @@
-// The seated model against SPEC section 3's published data: each check that
+// The seated model against published data: each check that
 // the model meets is asserted here with its tolerance. (Checks the model still
-// misses are reported by `trunkfes verify` and tracked in issue 10.)
+// misses are reported by `trunkfes verify`.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,7 +61,7 @@ TEST(Verification, ErectorSpinaeMomentArmConstantAboveL5S1) {
 }
 
 TEST(Verification, ErectorSpinaeMomentArmFallsAtL5S1) {
-  // SPEC / reference study: at L5-S1 the ES moment arm falls about 10 % by 45 deg trunk flexion;
+  // The reference study: at L5-S1 the ES moment arm falls about 10 % by 45 deg trunk flexion;
   // asserted as a fall of 5-15 %.
   ASSERT_EQ(report().es_moment_arms.levels.front(), "L5_S1");
   EXPECT_LE(report().es_moment_arms.change_at_45.front(), -0.05);
@@ -103,7 +103,7 @@ TEST(Verification, SpecificTensionsInRange) {
 }
 
 TEST(Verification, NonDisabledHoldsAmpleFlexedAndBentPostures) {
-  // SPEC section 3: with non-disabled parameters the model can hold ample flexed and laterally bent
+  // With non-disabled parameters the model can hold ample flexed and laterally bent
   // postures; criterion: the region connected to nominal reaches 45 deg flexion and 15 deg lateral bend.
   EXPECT_GE(report().non_disabled.max_flexion_deg, 45.0);
   EXPECT_GE(report().non_disabled.max_lateral_deg, 15.0);
@@ -124,7 +124,7 @@ TEST(Verification, KellerRoySensitivityStartsFromTheModel) {
 
 TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
   // A longer tendon shortens the fibre along the tendon by exactly that length at every posture:
-  // with constant-thickness pennation, l = sqrt((x - d)^2 + h^2), h = l0 sin(alpha0) (SPEC Table 1).
+  // with constant-thickness pennation, l = sqrt((x - d)^2 + h^2), h = l0 sin(alpha0) (Lambrecht et al. 2009's Table 1).
   auto expect_fibre = [](const StrengthSensitivity& s, double l0, double alpha_deg) {
     const double h = l0 * std::sin(alpha_deg * M_PI / 180.0);
     const double x0 = std::sqrt(std::pow(s.upright_fiber_length[16] * l0, 2) - h * h);
@@ -155,7 +155,7 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
     }
     EXPECT_LT(pm.ratio_gain[i - 1], pm.ratio_gain[i]) << i;
   }
-  // The finding reported (issue 10, after the strength tuning): the model misses the flexion peak
+  // The finding reported: the model misses the flexion peak
   // (accepted), and a slightly longer psoas would meet all three criteria with ES nearly unchanged.
   EXPECT_FALSE(literature_report().lumbar_strength_shape.flexion_peak_deg >= 20 &&
                literature_report().lumbar_strength_shape.flexion_peak_deg <= 30);
@@ -166,20 +166,20 @@ TEST(Verification, KellerRoySensitivityFollowsTheFibreLength) {
 }
 
 TEST(Verification, KellerRoyCriteriaOverTheSpecificTensionGrid) {
-  // Specific tension of ES, RA, EO, IO and PM on 11 levels each over 22-100 N/cm^2 (SPEC's range):
+  // Specific tension of ES, RA, EO, IO and PM on 11 levels each over 22-100 N/cm^2 (the published range):
   // every combination counted; meeting all three criteria implies meeting both peak criteria; the
   // grid moves the ratio gain beyond the model's own.
   EXPECT_EQ(literature_report().keller_roy_sensitivity.specific_tension_combinations, 161051);
   EXPECT_LE(literature_report().keller_roy_sensitivity.specific_tension_all_three,
             literature_report().keller_roy_sensitivity.specific_tension_both_peaks);
   EXPECT_GT(literature_report().keller_roy_sensitivity.specific_tension_both_peaks,
-            0);  // after the strength tuning some do (issue 10)
+            0);  // after the strength tuning some do
   EXPECT_GT(literature_report().keller_roy_sensitivity.specific_tension_best_gain,
             literature_report().lumbar_strength_shape.ratio_gain);
 }
 
 TEST(Verification, GluteusMaximusOverItsWrapsFollowsRajagopal) {
-  // SPEC section 1 / issue 10: G1-G3 over the femoral neck, ilium and ischium wraps. Against
+  // G1-G3 over the femoral neck, ilium and ischium wraps. Against
   // Rajagopal et al. 2016's wrapped gluteus maximus (the in vivo data of Nemeth & Ohlsen 1985 are
   // not reachable here): each part within 1 cm at every 5 deg of hip flexion 55-85 deg.
   const GluteusMaximusPaths& g = report().gluteus_maximus;
@@ -232,7 +232,7 @@ TEST(Verification, RajagopalGluteusTableIsWhatThePublicModelGives) {
 }
 
 TEST(Verification, IliopsoasOperatingLengthFollowsRajagopal) {
-  // Issue 10 section 2: the iliopsoas in sitting works where Rajagopal et al. 2016's does (its
+  // The iliopsoas in sitting works where Rajagopal et al. 2016's does (its
   // fibres from Ward et al. 2009): IL+PM, each weighted by its own model's Fmax, within 0.05 of
   // optimal at every 5 deg of hip flexion 55-85 deg; each part on the ascending limb there.
   const IliopsoasOperatingLength& g = literature_report().iliopsoas_length;
@@ -340,7 +340,7 @@ TEST(Verification, MagnitudesAreAssertedForTheLiteratureProfileOnly) {
 }
 
 TEST(Verification, StrengthMagnitudesWithinThePublishedSpread) {
-  // Issue 10 section 3: non-disabled, full activation. Both hips within 1 SD of Anderson et al. 2007
+  // Non-disabled, full activation. Both hips within 1 SD of Anderson et al. 2007
   // (young men) over hip flexion 56-85 deg; lumbar extension within 30 % of Chaffin et al. 1999 at
   // 20/40/60 deg; extension/flexion ratio at neutral sitting within 1 SD of Kocjan & Sarabon 2014.
   EXPECT_TRUE(literature_report().strength.hip_extension.within_spread);
@@ -353,7 +353,7 @@ TEST(Verification, StrengthMagnitudesWithinThePublishedSpread) {
 }
 
 TEST(Verification, NominalGravityReportFollowsTheModel) {
-  // Issue 10 section 2b, recomputed independently from the bodies: HAT = every body but the legs;
+  // Recomputed independently from the bodies: HAT = every body but the legs;
   // the pelvic tilt is the angle from vertical of the hip axis -> L5-S1 line at nominal.
   const Model m = read_osim_file(std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim");
   double legs = 0;
@@ -370,7 +370,7 @@ TEST(Verification, NominalGravityReportFollowsTheModel) {
 
 TEST(Verification, Anderson2007HipMomentReproducesItsTable) {
   // Anderson, Madigan & Nussbaum 2007 Table 3 (young men) scaled to 80.8 kg x 1.75 m, both hips: the
-  // values tabulated independently in issue 10 (extension at 56/64/81/85 deg, flexion at 56/64/81/90
+  // values tabulated independently (extension at 56/64/81/85 deg, flexion at 56/64/81/90
   // deg, N m, rounded to 1 N m), and the +-1 SD band at 64 deg (306-574 N m).
   const double ext[4][2] = {{56, 446}, {64, 440}, {81, 400}, {85, 386}};
   const double flex[4][2] = {{56, 200}, {64, 174}, {81, 113}, {90, 79}};

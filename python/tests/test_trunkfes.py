@@ -87,7 +87,7 @@ def test_solution_invariants(study, seated):
     assert solution["feasible"]
     u = solution["excitation"]
     assert np.all(u >= 0) and np.all(u <= 1)
-    # The objective is the sum over muscles of (F / Fmax)^2 (SPEC section 2).
+    # The objective is the sum over muscles of (F / Fmax)^2.
     ratios = [f / fmax[n]["max_isometric_force"] for n, f in zip(solution["muscle_names"], solution["force"])]
     assert solution["objective"] == pytest.approx(sum(r * r for r in ratios), rel=1e-12)
     assert solution["constraint_moment"].shape == (len(seated.coupled_levels), 3)

@@ -76,6 +76,50 @@ std::vector<std::vector<double>> print_frames(const TrackedMotion& t, const std:
   return rows;
 }
 
+// The frames as a .sto file and, beside it, OpenSim's controls (a forward simulation's input):
+// every muscle's excitation at the holdable frames, at the motion's own times.
+void write_tracked_motion(const TrackedMotion& t, const Model& model, const std::vector<std::vector<double>>& rows,
+                          const std::string& out) {
+  std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};
+  for (const auto& ch : t.c.channels) cols.push_back(ch.name);
+  write_file_atomically(out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, AngleUnit::Degrees));
+  std::cout << "frames written to " << out << "\n";
+  std::vector<std::vector<double>> controls;
+  for (std::size_t f = 0; f < t.frames.size(); ++f) {
+    if (!t.frames[f].feasible) continue;
+    controls.push_back({t.time[f]});
+    const std::vector<double> u = muscle_excitations(t.c, t.frames[f], model.muscles.size());
+    controls.back().insert(controls.back().end(), u.begin(), u.end());
+  }
+  const std::filesystem::path controls_path = controls_path_of(out);
+  write_file_atomically(controls_path,
+                        controls_storage_text("track_case_" + std::to_string(t.c.id) + "_controls", model, controls));
+  std::cout << "OpenSim controls (every muscle's excitation, holdable frames) written to " << controls_path.string() << "\n";
+}
+
+void run_track_command(const TrackOptions& o) {
+  if (!o.out.empty()) {  // before the work
+    check_output_file(o.out);
+    check_output_file(controls_path_of(o.out));
+  }
+  StorageTable table = read_storage_file(o.motion);
+  const std::optional<AngleUnit> angles = motion_angle_unit(table, o);
+  const StudyDefinition study = read_study_file(o.study);
+  const Model model = load_study_model(study);
+  print_model_warnings(model.warnings);
+  const RecordedMotion motion{o.motion, std::move(table.columns), std::move(table.rows), angles};
+  const StudyPlan plan = plan_study(model, study, {o.case_id});
+  const TrackedMotion t =
+      track_motion(model, plan, o.case_id, motion_frames(model, plan, motion, o.pitch_column, o.roll_column), o.threads);
+  const std::vector<std::vector<double>> rows = print_frames(t, o.motion);
+  const double d = kDegPerRad;
+  if (t.from_coordinates) {
+    std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
+                 "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "
+              << t.worst_pelvic_pitch_difference * d << " deg\n";
+  }
+  if (!o.out.empty()) write_tracked_motion(t, model, rows, o.out);
+}
 }  // namespace
 
 void add_track(CLI::App& app) {
@@ -98,47 +142,7 @@ void add_track(CLI::App& app) {
       ->check(CLI::Range(0, 256));
   auto* deg = cmd->add_flag("--degrees", o->degrees, "The motion's angles are in degrees (for a file with no inDegrees line)");
   cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
-  cmd->callback([o] {
-    if (!o->out.empty()) {  // before the work
-      check_output_file(o->out);
-      check_output_file(controls_path_of(o->out));
-    }
-    StorageTable table = read_storage_file(o->motion);
-    const std::optional<AngleUnit> angles = motion_angle_unit(table, *o);
-    const StudyDefinition study = read_study_file(o->study);
-    const Model model = load_study_model(study);
-    print_model_warnings(model.warnings);
-    const RecordedMotion motion{o->motion, std::move(table.columns), std::move(table.rows), angles};
-    const StudyPlan plan = plan_study(model, study, {o->case_id});
-    const TrackedMotion t =
-        track_motion(model, plan, o->case_id, motion_frames(model, plan, motion, o->pitch_column, o->roll_column), o->threads);
-    const std::vector<std::vector<double>> rows = print_frames(t, o->motion);
-    const double d = kDegPerRad;
-    if (t.from_coordinates) {
-      std::cout << "posture from the motion's model coordinates (the study's [seated] sums); solved with the study's "
-                   "pelvic-lumbar rhythm: the recorded pelvic pitch differs from it by up to "
-                << t.worst_pelvic_pitch_difference * d << " deg\n";
-    }
-    if (!o->out.empty()) {
-      std::vector<std::string> cols = {"time", "trunk_pitch", "trunk_roll", "holdable", "max_hand_load"};
-      for (const auto& ch : t.c.channels) cols.push_back(ch.name);
-      write_file_atomically(o->out, storage_text("track_case_" + std::to_string(t.c.id), cols, rows, AngleUnit::Degrees));
-      std::cout << "frames written to " << o->out << "\n";
-      // OpenSim's controls (a forward simulation's input): every muscle's excitation at the
-      // holdable frames, at the motion's own times.
-      std::vector<std::vector<double>> controls;
-      for (std::size_t f = 0; f < t.frames.size(); ++f) {
-        if (!t.frames[f].feasible) continue;
-        controls.push_back({t.time[f]});
-        const std::vector<double> u = muscle_excitations(t.c, t.frames[f], model.muscles.size());
-        controls.back().insert(controls.back().end(), u.begin(), u.end());
-      }
-      const std::filesystem::path controls_path = controls_path_of(o->out);
-      write_file_atomically(controls_path,
-                            controls_storage_text("track_case_" + std::to_string(t.c.id) + "_controls", model, controls));
-      std::cout << "OpenSim controls (every muscle's excitation, holdable frames) written to " << controls_path.string() << "\n";
-    }
-  });
+  cmd->callback([o] { run_track_command(*o); });
 }
 
 }  // namespace trunkfes::cli

@@ -1,4 +1,4 @@
-// `trunkfes verify`: the model against the published data of SPEC section 3.
+// `trunkfes verify`: the model against published data.
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -21,7 +21,7 @@ std::string csv_cell(const std::string& s) {
 }  // namespace
 
 void add_verify(CLI::App& app) {
-  auto* cmd = app.add_subcommand("verify", "Check the seated model against published data (SPEC section 3): table and figures");
+  auto* cmd = app.add_subcommand("verify", "Check the seated model against published data: table and figures");
   struct Options {
     std::string model, study, out = "verification";  // empty: the built-in ones
   };

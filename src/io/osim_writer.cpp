@@ -232,7 +232,7 @@ void write_muscle(pugi::xml_node objs, const Model& m, const Muscle& mu) {
     text_child(c, "minimum_value", num(p.minimum_value));
   } else if (const auto* f = dynamic_cast<const FunctionActiveForceLength*>(curve)) {
     write_function(n.append_child("active_force_length_curve"), *f->function());
-    // trunkfes has no passive fibre force (SPEC section 1: passive moments are lumped at the
+    // trunkfes has no passive fibre force (the reference study's model: passive moments are lumped at the
     // joints); without this curve OpenSim would give a RigidTendonMuscle its default one.
     if (mu.type == "RigidTendonMuscle") write_function(n.append_child("passive_force_length_curve"), ConstantFunction(0.0));
   } else {

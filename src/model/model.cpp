@@ -114,6 +114,18 @@ void compute_tree_structure(Model& model) {
   }
 }
 
+bool opensim_reads_as_degrees(const Model& model, int k) {
+  const Coordinate& c = model.coordinates.at(static_cast<std::size_t>(k));
+  if (c.joint < 0) return false;
+  const Joint& j = model.joints[static_cast<std::size_t>(c.joint)];
+  const auto at = std::find(j.coordinates.begin(), j.coordinates.end(), k);
+  if (at == j.coordinates.end() || at - j.coordinates.begin() >= 3) return false;
+  return std::any_of(j.rotation.begin(), j.rotation.end(), [&](const TransformAxis& a) {
+    const auto* linear = dynamic_cast<const LinearFunction*>(a.function.get());
+    return a.coordinate == k && linear && linear->slope() == 1.0;
+  });
+}
+
 bool coordinate_moves_body(const Model& model, int k, int b) {
   const std::vector<int>& list = model.body_coordinates[static_cast<std::size_t>(b)];
   return std::binary_search(list.begin(), list.end(), k);

@@ -29,7 +29,7 @@ std::string read_back(const std::filesystem::path& path) {
   return s.str();
 }
 
-// The full names of the segment abbreviations SPEC section 1's muscle table uses.
+// The full names of the segment abbreviations the reference study's model's muscle table uses.
 const std::map<std::string, std::string>& segment_full_names() {
   static const std::map<std::string, std::string> names = {
       {"ES", "erector spinae"},

@@ -18,9 +18,9 @@ std::string motion_text(const SimulationRun& run) {
   std::vector<std::vector<double>> rows;
   for (const SimulationFrame& f : run.result.frames) {
     std::vector<double>& row = rows.emplace_back(1, f.time);
+    // In degrees where OpenSim's readers take degrees (inDegrees=yes), as it writes them; the rest SI.
     for (std::size_t k = 0; k < f.coordinates.size(); ++k)
-      row.push_back(run.model.coordinates[k].motion_type == MotionType::Rotational ? f.coordinates[k] * kDegPerRad
-                                                                                   : f.coordinates[k]);
+      row.push_back(opensim_reads_as_degrees(run.model, static_cast<int>(k)) ? f.coordinates[k] * kDegPerRad : f.coordinates[k]);
   }
   return storage_text(run.scenario.name, columns, rows, AngleUnit::Degrees);
 }

@@ -450,7 +450,7 @@ MotionFrames motion_frames(const Model& model, const StudyPlan& plan, const Reco
       std::vector<std::pair<int, double>> recorded;
       recorded.reserve(columns.size());
       for (const auto& [k, c] : columns)
-        recorded.push_back({c, model.coordinates[c].motion_type == MotionType::Translational ? motion.rows[i][k] : angle(i, k)});
+        recorded.push_back({c, opensim_reads_as_degrees(model, c) ? angle(i, k) : motion.rows[i][k]});
       const TrunkPosture tp = posture_of_recorded(model, cfg, recorded);
       out.recorded.push_back(tp);
       out.pitch.push_back(tp.pitch);

@@ -9,8 +9,8 @@
 
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/statics/statics.hpp>
+#include <trunkfes/study/lambrecht_table1.hpp>
 #include <trunkfes/study/seated_statics.hpp>
-#include <trunkfes/study/spec_table1.hpp>
 
 namespace trunkfes {
 namespace {
@@ -78,7 +78,7 @@ double linear_r2(const std::vector<double>& x, const std::vector<double>& y) {
   return vx > 0 && vy > 0 ? cov * cov / (vx * vy) : 0.0;
 }
 
-// Keller & Roy 2002 (SPEC section 3) as asserted, on curves from -20 to 50 deg of trunk flexion:
+// Keller & Roy 2002 as asserted, on curves from -20 to 50 deg of trunk flexion:
 // flexion peak at 20-30 deg, extension peak at 40-50 deg ("near 50"), extension/flexion ratio more
 // than doubling, about linearly (R^2 of a line >= 0.9).
 bool meets_flexion_peak(double deg) { return deg >= 20 && deg <= 30; }
@@ -95,11 +95,11 @@ std::vector<double> range(double from, double to, double step) {
   return v;
 }
 
-// SPEC Table 1's PCSA (cm^2) of a segment.
+// Lambrecht et al. 2009's Table 1 PCSA (cm^2) of a segment.
 double table1_pcsa_cm2(std::string_view segment) {
-  for (const SegmentParameters& p : kSpecTable1)
+  for (const SegmentParameters& p : kLambrechtTable1)
     if (p.name == segment) return p.pcsa_cm2;
-  throw Error("SPEC Table 1 has no segment " + std::string(segment));
+  throw Error("Lambrecht et al. 2009's Table 1 has no segment " + std::string(segment));
 }
 
 // The hip joints, both sides, for the strength and moment-arm sweeps: hip flexion = femur angle
@@ -172,7 +172,7 @@ std::string strength_text(const StrengthComparison& c, const std::vector<double>
   return model + " N m (published " + published + "; model/published " + fmt(c.ratio_min, 2) + "-" + fmt(c.ratio_max, 2) + ")";
 }
 
-// SPEC section 1 and 3: the gluteus maximus over its wraps against Rajagopal et al. 2016's wrapped
+// the gluteus maximus over its wraps against Rajagopal et al. 2016's wrapped
 // gluteus maximus (Nemeth & Ohlsen 1985's in vivo values are not reachable here), with the
 // conditions for a usable seated path: no wrap switching in the seated range, no length jump, no
 // part turning flexor below 100 deg. Also checks the iliopsoas paths for jumps.
@@ -263,7 +263,7 @@ GluteusMaximusPaths check_gluteus_maximus(const Context& c, Workspace& w, Verifi
        "Rajagopal et al. 2016's wrapped glmax1-3 (computed on the public model; Nemeth & Ohlsen 1985 not reachable here)", text,
        "each part within 1 cm at every 5 deg", within});
   out.checks.push_back({"gluteus maximus and iliopsoas paths over 0-100 deg hip flexion",
-                        "SPEC: wraps keep usable paths in sitting",
+                        "the reference study: wraps keep usable paths in sitting",
                         "wraps " + std::string(g.wraps_constant_in_seated_range ? "do not switch" : "switch") +
                             " at 56-85 deg; length jump at most " + fmt(1000 * g.worst_length_mismatch, 2) +
                             " mm per deg; smallest G1-G3 moment arm " + fmt(100 * g.min_moment_arm_to_100, 1) + " cm",
@@ -276,7 +276,7 @@ GluteusMaximusPaths check_gluteus_maximus(const Context& c, Workspace& w, Verifi
 // sitting, against Rajagopal et al. 2016's iliacus and psoas (architecture from Ward et al. 2009's
 // cadavers). Asserted for the two together, each weighted by its model's own Fmax: the hip flexion
 // strength fit moves both tendons by one shift, and the two models split the fibres differently
-// (SPEC Table 1: IL 10.0, PM 13.7 cm optimal; Rajagopal 10.7, 11.7 cm).
+// (Lambrecht et al. 2009's Table 1: IL 10.0, PM 13.7 cm optimal; Rajagopal 10.7, 11.7 cm).
 // Rajagopal's iliacus (part 0), psoas (1) or the two Fmax-weighted (2) at table step k.
 double rajagopal_iliopsoas(int part, int k) {
   const double a = kRajagopalIliopsoasFiberLength[0][k], b = kRajagopalIliopsoasFiberLength[1][k];
@@ -424,7 +424,7 @@ std::string segment_list(const std::vector<std::string>& v) {
   return s;
 }
 
-// SPEC section 3's tuning step, recomputed on the model (reported): where the hip groups' tendon
+// The reference study's tuning step, recomputed on the model (reported): where the hip groups' tendon
 // slack lengths and specific tensions fit Anderson et al. 2007 best over the seated range.
 // Extensors first, then flexors.
 std::pair<HipStrengthFit, HipStrengthFit> report_hip_strength_fits(const Context& c, VerificationFindings& out) {
@@ -720,7 +720,7 @@ void check_lumbar_strength_magnitudes(const Context& ctx, Workspace& w, Strength
                         "reported, not asserted", true, true});
 }
 
-// SPEC section 3, "magnitudes against current data": maximum hip and lumbar moments, non-disabled.
+// Magnitudes against current data: maximum hip and lumbar moments, non-disabled.
 StrengthMagnitudes check_strength_magnitudes(const Context& ctx, Workspace& w, VerificationFindings& out) {
   StrengthMagnitudes s;
   check_hip_strength_magnitudes(ctx, w, s, out);
@@ -799,7 +799,7 @@ HipMomentArms check_hip_moment_arms(const Context& c, Workspace& w, Verification
   return h;
 }
 
-// SPEC section 3: the erector spinae's extension moment arm per lumbar level against trunk flexion
+// The erector spinae's extension moment arm per lumbar level against trunk flexion
 // (the reference study's shape), and its magnitudes at neutral.
 ErectorSpinaeMomentArms check_es_moment_arms(const Context& c, Workspace& w, VerificationFindings& out) {
   ErectorSpinaeMomentArms es;
@@ -825,7 +825,7 @@ ErectorSpinaeMomentArms check_es_moment_arms(const Context& c, Workspace& w, Ver
              -20.0,
              10.0,
              true};
-  p.bands.push_back({"SPEC: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
+  p.bands.push_back({"the reference study: L5-S1 falls 5-15 % by 45 deg", -15.0, -5.0, 10});
   bool others_constant = true;
   std::string l5s1_text, others_text;
   for (int l = 0; l < kLevelCount; ++l) {
@@ -967,7 +967,7 @@ TrunkStrengthShape check_lumbar_strength_shape(const Context& c, Workspace& w, V
   out.checks.push_back({"maximum lumbar flexion moment: angle of the peak", "20-30 deg flexion (Keller & Roy 2002)",
                         fmt(s.flexion_peak_deg, 0) + " deg", "peak at 20-30 deg", meets_flexion_peak(s.flexion_peak_deg)});
   // Decided: this miss is accepted, not tuned for on its own
-  // (it needs a psoas about 2 cm longer in sitting than SPEC Table 1 gives; see the sensitivity
+  // (it needs a psoas about 2 cm longer in sitting than Lambrecht et al. 2009's Table 1 gives; see the sensitivity
   // line and models/seated_trunk_hip.md).
   out.checks.back().accepted_miss =
       "accepted: the flexors' peak is shaped by the psoas and abdominal operating lengths, not tuned for on its own; the "
@@ -991,7 +991,7 @@ TrunkStrengthShape report_hip_axis_strength_shape(const Context& c, Workspace& w
                         "Keller & Roy 2002 criteria as above",
                         "flexion peak " + fmt(s.flexion_peak_deg, 0) + " deg, extension peak " + fmt(s.extension_peak_deg, 0) +
                             " deg, ratio x" + fmt(s.ratio_gain, 2) + " (R^2 " + fmt(s.ratio_r2, 2) + ")",
-                        "reported, not asserted (SPEC: lumbar moments)", true, true});
+                        "reported, not asserted (the reference study: lumbar moments)", true, true});
   return s;
 }
 
@@ -1075,7 +1075,7 @@ std::string find_tendon_pair(const TendonShift& shift, const std::vector<double>
   return "all three together: no pair of changes within 4 cm";
 }
 
-// Specific tension (SPEC: 22-100 N/cm^2) of the segments that shape the curves, each on 11 levels:
+// Specific tension (the reference study: 22-100 N/cm^2) of the segments that shape the curves, each on 11 levels:
 // moments are linear in each segment's Fmax, so every combination is a weighted sum of per-segment
 // curves (flexing and extending parts kept apart, both sides together).
 std::string search_specific_tensions(const Context& c, Workspace& w, KellerRoySensitivity& k) {
@@ -1251,16 +1251,16 @@ HipStrengthPeaks check_hip_strength_peaks(const Context& c, Workspace& w, Verifi
   return h;
 }
 
-// SPEC: specific tension Fmax / PCSA (Table 1's PCSA) of every segment within 22-100 N/cm^2.
+// The reference study: specific tension Fmax / PCSA (Table 1's PCSA) of every segment within 22-100 N/cm^2.
 std::pair<double, double> check_specific_tension(const Context& c, Workspace& w, VerificationFindings& out) {
   double lo = 1e9, hi = 0;
-  for (const SegmentParameters& p : kSpecTable1) {
+  for (const SegmentParameters& p : kLambrechtTable1) {
     const double f = c.model.muscles[w.muscle(std::string(p.name) + "_r")].max_isometric_force / p.pcsa_cm2;
     lo = std::min(lo, f);
     hi = std::max(hi, f);
   }
-  out.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2 (SPEC)",
-                        fmt(lo) + " - " + fmt(hi) + " N/cm^2", "inside 22-100", lo >= 22.0 && hi <= 100.0});
+  out.checks.push_back({"specific tension Fmax / PCSA, every segment", "22-100 N/cm^2", fmt(lo) + " - " + fmt(hi) + " N/cm^2",
+                        "inside 22-100", lo >= 22.0 && hi <= 100.0});
   return {lo, hi};
 }
 
@@ -1293,7 +1293,7 @@ void connected_extent(const std::vector<double>& pitch, const std::vector<double
   }
 }
 
-// SPEC: with non-disabled strength, ample flexed and laterally bent postures are holdable.
+// The reference study: with non-disabled strength, ample flexed and laterally bent postures are holdable.
 NonDisabledRegion check_non_disabled_region(const Context& c, VerificationFindings& out) {
   NonDisabledRegion r;
   SeatedSetup nd = c.setup;
@@ -1314,12 +1314,11 @@ NonDisabledRegion check_non_disabled_region(const Context& c, VerificationFindin
   r.feasible_fraction = static_cast<double>(count) / static_cast<double>(ok.size());
   const std::size_t nominal = 25 * roll.size();  // pitch 0, roll 0
   connected_extent(pitch, roll, ok, nominal, r);
-  out.checks.push_back({"non-disabled strength, every segment its own channel: holdable postures",
-                        "ample flexed and laterally bent postures (SPEC)",
-                        fmt(100 * r.feasible_fraction) + " % of the grid; flexion " + fmt(r.max_flexion_deg, 0) + ", extension " +
-                            fmt(r.max_extension_deg, 0) + ", lateral " + fmt(r.max_lateral_deg, 0) + " deg",
-                        "flexion >= 45 and lateral bend >= 15 deg connected to nominal",
-                        r.max_flexion_deg >= 45.0 && r.max_lateral_deg >= 15.0});
+  out.checks.push_back(
+      {"non-disabled strength, every segment its own channel: holdable postures", "ample flexed and laterally bent postures",
+       fmt(100 * r.feasible_fraction) + " % of the grid; flexion " + fmt(r.max_flexion_deg, 0) + ", extension " +
+           fmt(r.max_extension_deg, 0) + ", lateral " + fmt(r.max_lateral_deg, 0) + " deg",
+       "flexion >= 45 and lateral bend >= 15 deg connected to nominal", r.max_flexion_deg >= 45.0 && r.max_lateral_deg >= 15.0});
   return r;
 }
 

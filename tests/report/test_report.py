@@ -1,4 +1,4 @@
-"""The interactive study report in a real browser (issue 13): headless Chromium opens index.html
+"""The interactive study report in a real browser: headless Chromium opens index.html
 of a reference-study results folder from file:// (no network, no server), sorts the case table,
 clicks known postures on the map and checks that what the page shows equals case_NN.csv to the
 printed digits (and, on the mirrored side, the other side's channels), overlays a second case, and
@@ -155,7 +155,7 @@ def test_clicked_posture_shows_the_case_table_digits(page, results):
 
 
 def test_clicked_posture_shows_its_hand_force_polygon(page, results):
-    """Issue 15: a hand-force case's clicked posture draws its sagittal polygon, the vertices of
+    """A hand-force case's clicked posture draws its sagittal polygon, the vertices of
     hand_force/case_08_sagittal.csv (closed), and the same polygon on the mirrored side."""
     with open(os.path.join(results, "hand_force", "case_08_sagittal.csv"), newline="") as f:
         rows = [r for r in csv.DictReader(f) if float(r["trunk_pitch_deg"]) == 20.0 and float(r["trunk_roll_deg"]) == 5.0]

@@ -6,7 +6,7 @@
 // moments without a load (N m), G: the moments about the equilibrium DOFs of 1 N along each axis
 // of the hand-force frame (dofs x 3, N m per N). P is the preimage under G of the zonotope
 // b - A [0, 1]^n. It is found exactly, from support LPs: max d'F over P (solve_lp, over x = (u, F)).
-// The vertical hand load of SPEC section 2 is the ray F = (0, -L, 0): its largest L is where P
+// The vertical hand load of the reference study is the ray F = (0, -L, 0): its largest L is where P
 // meets the downward axis.
 #pragma once
 #include <array>

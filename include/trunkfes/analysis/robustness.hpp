@@ -7,7 +7,7 @@
 //   required moments b - sum over bodies of (mass scale - 1) x gravity moment + scale x shift x
 //                    (its change per metre of centre-of-mass shift), gravity being affine in both
 //   hand load        the load moment at nominal, affine in the hand points' shift
-// and solves the case's QP (SPEC's static optimization) at every posture, and the maximum-load LP at
+// and solves the case's QP (the reference study's static optimization) at every posture, and the maximum-load LP at
 // nominal. Where each channel's muscles share their strength and moment-arm draws, those enter as
 // scales of the channel's moment column, so the set of postures held only grows with them: then,
 // with nothing else varying, every strength and moment-arm scale at its lower bound is the exact

@@ -36,7 +36,7 @@ struct ControllerTable {
   long nominal_index = 0;
   std::vector<unsigned char> feasible;  // per node: the case holds it
   // Per node: in the controller's region, the feasible postures 4-connected to the nominal one
-  // (the region SPEC's reach is measured in: the user moves within it, holding every posture on
+  // (the region the reference study's reach is measured in: the user moves within it, holding every posture on
   // the way).
   std::vector<unsigned char> region;
   std::vector<double> excitation;             // per node, one per channel: the study's excitation in the region, else 0

@@ -4,7 +4,7 @@
 // transform axes (as OpenSim builds a CustomJoint), the model's couplers as Simbody coordinate
 // couplers, every other coordinate held where the seated configuration puts it. The applied
 // forces come from this project's engine at the current coordinates: gravity (the seat's), the
-// passive joint moments of SPEC section 1, viscous damping at the DOFs, and the case's muscles
+// passive joint moments of the reference study's model, viscous damping at the DOFs, and the case's muscles
 // (the static muscle model, F = a Fmax_stim fL cos(alpha), with first-order activation dynamics).
 #pragma once
 #include <memory>
@@ -18,7 +18,7 @@ namespace trunkfes {
 
 // How the coupled lumbar levels carry load in motion.
 enum class CoupledLevels {
-  // SPEC's assumption, as the statics makes it: the static loads (gravity, muscles, external
+  // the reference study's assumption, as the statics makes it: the static loads (gravity, muscles, external
   // forces) at the coupled levels are carried by passive tissue there, so only each DOF's own
   // joint-level loads drive it and a posture the study holds is an equilibrium. The tissue does
   // work as the spine moves: energy is not conserved.

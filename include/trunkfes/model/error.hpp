@@ -32,7 +32,7 @@ class OutputError : public Error {
   using Error::Error;
 };
 
-// A solver's answer that failed the invariant checked on every solve (SPEC's equalities, bounds).
+// A solver's answer that failed the invariant checked on every solve (the equalities, the bounds).
 class SolverError : public Error {
  public:
   using Error::Error;

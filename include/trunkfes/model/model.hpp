@@ -176,11 +176,21 @@ void validate(const Model& model);
 // kinematics, which refuse a model without it.
 void compute_tree_structure(Model& model);
 
+// Whether OpenSim reads coordinate k's column of a motion file (.sto/.mot) with inDegrees=yes as
+// degrees, and writes it so: only coordinates whose OpenSim motion type is Rotational are
+// converted (SimbodyEngine's convertDegreesToRadians scales the Rotational columns alone). A
+// CustomJoint coordinate is Rotational when one of its joint's rotation axes is driven by it through
+// a LinearFunction of slope exactly 1 and it is among the joint's first three coordinates; else
+// Translational (that axis but a later coordinate) or Coupled (CustomJoint::constructCoordinates).
+// The other joint types drive their angles so (the reader gives them identity functions). A knee
+// whose rotation follows a spline of its coordinate is Coupled there: its column stays in radians.
+bool opensim_reads_as_degrees(const Model& model, int k);
+
 // Whether coordinate k can move body b (k is in model.body_coordinates[b]).
 bool coordinate_moves_body(const Model& model, int k, int b);
 
-// Muscles a designer should not trust, each named with what is wrong (issue
-// 11): consecutive path points that coincide on one body, a path whose points
+// Muscles a designer should not trust, each named with what is wrong:
+// consecutive path points that coincide on one body, a path whose points
 // and wraps all ride on one body (its length never changes: no moment arm about
 // any coordinate), optimal fibre length outside 2 mm-1 m, tendon slack length
 // outside 0-1 m, maximum isometric force not positive. The reader adds these to

@@ -10,7 +10,7 @@
 // DOFs) and tens of columns. Pricing is Dantzig's largest reduced cost, the ratio test Harris's
 // two-pass test; after a run of degenerate pivots Bland's rule takes over, which cannot cycle.
 // Rows are scaled to a largest entry of 1 before solving; tolerances are in the scaled rows.
-// (The study's maximum hand load, SPEC section 2, is one: x = (u, L), M = [A g].)
+// (The study's maximum hand load is one: x = (u, L), M = [A g].)
 #pragma once
 #include <Eigen/Dense>
 #include <vector>

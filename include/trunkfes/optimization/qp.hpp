@@ -11,7 +11,7 @@
 // KKT certificate or a Farkas certificate of infeasibility (QpOptions).
 // Equality rows that are zero or linearly dependent are handled first:
 // consistent ones are dropped, inconsistent ones make the problem infeasible.
-// (The study's static optimization, SPEC section 2, is one: u the channel
+// (The study's static optimization is one: u the channel
 // excitations, D their weights, A u = b the moment equalities.)
 #pragma once
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-// Seated posture -> model coordinates (SPEC section 1, "Posture"), for any
+// Seated posture -> model coordinates (Lambrecht et al. 2009's seated posture), for any
 // model: a posture is (trunk pitch, trunk roll); trunk pitch = pelvic pitch +
 // lumbar pitch split by the lumbar-to-pelvic ratio; trunk roll is the total
 // lumbar lateral bend; axial twist is zero. The study file says which model
@@ -45,10 +45,10 @@ struct SeatedConfigurationSettings {
     CoordinateWeights sum, move;
   };
   Angle pelvic_pitch, lumbar_pitch, trunk_roll, axial_twist;  // axial twist may be left empty (not set)
-  double lumbar_to_pelvic_ratio = 2.22;                       // SPEC: pelvic pitch = trunk pitch / (1 + ratio)
+  double lumbar_to_pelvic_ratio = 2.22;                       // The reference study: pelvic pitch = trunk pitch / (1 + ratio)
   // Posterior tilt of the pelvis (and of the seat and femurs with it) relative to gravity at the
   // nominal posture, compared with the model's own orientation; the lumbar spine takes the same
-  // flexion at nominal so that the thorax is upright (SPEC). rad.
+  // flexion at nominal so that the thorax is upright. rad.
   double pelvic_tilt = 0.0;
 };
 

@@ -1,4 +1,4 @@
-// Passive joint moment models of SPEC section 1, as named configurable models.
+// Passive joint moment models of the reference study's model, as named configurable models.
 // Moments in N m, positive in the direction of the angle's positive sense.
 #pragma once
 #include <string>
@@ -18,7 +18,7 @@ struct HipPassiveMoment {
   double energy(double hip_flexion_rad, double knee_flexion_rad) const;
 };
 
-// SPEC: non-disabled and SCI parameter sets.
+// The reference study: non-disabled and SCI parameter sets.
 HipPassiveMoment hip_passive_non_disabled();
 HipPassiveMoment hip_passive_sci();
 // By name ("non_disabled" or "sci"); throws InputError otherwise.
@@ -34,7 +34,7 @@ struct NeutralZoneStiffness {
   double energy(double angle_rad) const;  // J, 0 in the zone: -d/d(angle) of it is the moment
 };
 
-// L5-S1 (SPEC): flexion-extension +-3.0 deg, 1.0 (flexion) / 1.28 (extension) N m/deg;
+// L5-S1: flexion-extension +-3.0 deg, 1.0 (flexion) / 1.28 (extension) N m/deg;
 // lateral bend +-1.8 deg, 7.69 N m/deg; axial twist +-0.7 deg, 1.82 N m/deg.
 struct LumbosacralPassiveMoment {
   NeutralZoneStiffness flexion, lateral_bend, axial_twist;

@@ -1,6 +1,6 @@
-// Inverse statics and static optimization at one seated posture (SPEC
-// section 2): required active moments about the equilibrium DOFs (the 4 free
-// DOFs of SPEC section 1; gravity, hand load and passive moments, joint level:
+// Inverse statics and static optimization at one seated posture (the reference study's method):
+// required active moments about the equilibrium DOFs (the 4 free
+// DOFs of the reference study's model; gravity, hand load and passive moments, joint level:
 // each DOF alone), relative to the seat, the QP over the
 // case's channels, the lumbar constraint moments, and the exact maximum hand
 // load (an LP, solve_lp's simplex).
@@ -30,7 +30,7 @@ struct SubjectSettings {
   StrengthProfile strength_profile = StrengthProfile::Seed;
 };
 
-// An equilibrium degree of freedom (SPEC section 2, "Inverse statics"): a
+// An equilibrium degree of freedom (Lambrecht et al. 2009's inverse statics): a
 // direction in coordinate space, joint level (each coordinate moved alone,
 // couplers not applied), e.g. pelvic pitch about the hip axis = hip flexion
 // of both femurs together with the pelvis's own tilt. Its passive moment model.
@@ -62,7 +62,7 @@ struct SeatedSetupSettings {
   std::vector<std::string> hand_load_points;
 };
 
-// Which coordinates, bodies and frames of the model play which role (SPEC section 1).
+// Which coordinates, bodies and frames of the model play which role.
 struct SeatedSetup {
   SeatedConfiguration configuration;
   int seat_body = 0;
@@ -85,7 +85,7 @@ struct SeatedSetup {
   };
   std::vector<Level> coupled_levels;
   // How the excitations of a held posture are chosen ([study] criterion): the QP's sum of squared
-  // muscle stresses (SPEC), or the sum of cubes or min-max (recruitment.hpp). Feasibility is the
+  // muscle stresses, or the sum of cubes or min-max (recruitment.hpp). Feasibility is the
   // same under each.
   RecruitmentCriterion criterion = RecruitmentCriterion::SumOfSquares;
   SubjectSettings subject;
@@ -119,7 +119,7 @@ Vec3 seat_gravity(const Model& model, const SeatedSetup& setup, const Kinematics
 // Index into setup.dofs of the first equilibrium DOF with this passive model (the hip DOF,
 // lumbosacral flexion, ...); InputError naming the model if there is none.
 int equilibrium_dof_index(const Model& model, const SeatedSetup& setup, PassiveModel passive);
-// The passive moment about an equilibrium DOF (N m, SPEC section 1's models) at coordinates q.
+// The passive moment about an equilibrium DOF (N m; the passive moment models) at coordinates q.
 double dof_passive_moment(const SeatedSetup& setup, const EquilibriumDof& dof, const std::vector<double>& q);
 // Its potential energy (J, 0 where the moment is 0 for the lumbosacral springs): -d/d(DOF angle) of
 // it is dof_passive_moment, for a DOF that moves one coordinate (what the simulation needs).
@@ -127,7 +127,7 @@ double dof_passive_energy(const SeatedSetup& setup, const EquilibriumDof& dof, c
 // Moment arm of a muscle about an equilibrium DOF (m): sum of weight x joint-level moment arm.
 double dof_moment_arm(const MuscleGeometryWorkspace& geometry, const EquilibriumDof& dof, int muscle);
 
-// The static-optimization QP of one case at one evaluated posture (SPEC: minimise the sum of
+// The static-optimization QP of one case at one evaluated posture (the reference study: minimise the sum of
 // (F/Fmax)^2 subject to the moment equalities, excitations in [0, 1]):
 //   minimise 1/2 u' diag(D) u  subject to  A u = b (the required moments), 0 <= u <= 1,
 // over the channels that can pull there (D > 0; the others cannot take part).
@@ -156,7 +156,7 @@ void muscle_capacity(const Model& model, const SeatedSetup& setup, const PoseWor
 // evaluate_seated_posture), into `qp` (its buffers reused: no allocation once sized for this case).
 void build_channel_qp(const Case& c, const MuscleCapacity& capacity, ChannelQp& qp);
 
-// The maximum-hand-load LP of a case at a posture (SPEC section 2): the largest load L >= 0 with
+// The maximum-hand-load LP of a case at a posture: the largest load L >= 0 with
 // A u + L g = b, 0 <= u <= 1, over x = (u, L). Its data and scratch.
 struct HandLoadLp {
   Eigen::VectorXd load_moment;        // g: per equilibrium DOF, of 1 N down shared by the hands (N m)

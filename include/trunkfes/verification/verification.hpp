@@ -1,5 +1,5 @@
 // Verification of a seated trunk-hip model against the published data of
-// SPEC section 3, as the reference study checked its own model. Computes the
+// the published data, as the reference study checked its own model. Computes the
 // curves (for figures) and the checks (quantity, published value, model
 // value, tolerance, verdict). Strength is non-disabled (full Fmax).
 #pragma once
@@ -90,7 +90,7 @@ struct GluteusMaximusPaths {                    // NOLINT(bugprone-reserved-iden
   double worst_length_mismatch = 0;             // max |dL + r dtheta| per 1 deg step, 0-100 deg (m): a jump shows here
 };
 
-// The tuning step of SPEC section 3 for one hip muscle group, as the reference study did it: the
+// The reference study's tuning step for one hip muscle group, as the reference study did it: the
 // tendon slack length change (common to `tendon_segments`, both sides; + = fibres shorter) and the
 // specific-tension scale (common to `force_segments`) that best fit Anderson et al. 2007's mean
 // over the checked hip range, weighted by 1/SD^2. The change is searched on a 0.25 cm grid over
@@ -107,7 +107,7 @@ struct HipStrengthFit {
 // tension scale that best fits Chaffin et al. 1999's extension strengths at 20, 40, 60 deg trunk
 // flexion (least squares of the relative error), then the abdominals' scale that gives Kocjan &
 // Sarabon 2014's extension/flexion ratio of 2.1 at neutral sitting. (Their tendon slack lengths
-// are not fitted: ES's is set by its source fascicles' operating point, the abdominals' by SPEC's
+// are not fitted: ES's is set by its source fascicles' operating point, the abdominals' by the reference study's
 // optimal length at neutral.)
 struct TrunkStrengthFit {
   std::vector<std::string> extensor_segments{"ES", "LD1", "LD2", "QL"}, flexor_segments{"RA", "EO", "IO"};
@@ -231,8 +231,8 @@ struct VerificationSettings {
 enum class HipMoment { Extension, Flexion };
 double anderson2007_hip_moment(HipMoment which, double hip_flexion_rad, double mass_kg, double height_m, double sd = 0.0);
 
-// The model must have the seated model's coordinates and muscle names (SPEC
-// Table 1 segments with _r/_l); throws InputError naming what is missing.
+// The model must have the seated model's coordinates and muscle names (Lambrecht et al.
+// 2009's Table 1 segments with _r/_l); throws InputError naming what is missing.
 // `setup` says how postures map to the model (the reference study's [seated]).
 VerificationReport verify_seated_model(const Model& model, const SeatedSetup& setup, const VerificationSettings& settings = {});
 

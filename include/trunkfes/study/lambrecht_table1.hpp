@@ -1,5 +1,5 @@
-// SPEC Table 1: the muscle parameters of the seated model's 18 segments (one side; the model has
-// each as SEGMENT_r and SEGMENT_l), as published, before the strength tuning of SPEC section 3
+// Lambrecht et al. 2009's Table 1: the muscle parameters of the seated model's 18 segments (one side; the model has
+// each as SEGMENT_r and SEGMENT_l), as published, before the reference study's strength tuning
 // (the tuned values are in models/seated_trunk_hip.osim; what changed is in
 // models/seated_trunk_hip.md). The one copy of the table: the model generator builds from it,
 // verification checks specific tension against its PCSA.
@@ -19,7 +19,7 @@ struct SegmentParameters {
   double max_isometric_force;         // N (PCSA x specific tension, as tabulated)
 };
 
-inline constexpr std::array<SegmentParameters, 18> kSpecTable1 = {{
+inline constexpr std::array<SegmentParameters, 18> kLambrechtTable1 = {{
     {"ES", 0.127, 0.325, 13.0, 26.00, 57.6, 1497.0},
     {"LD1", 0.328, 0.111, 0.0, 2.00, 57.6, 115.2},
     {"LD2", 0.321, 0.142, 0.0, 2.10, 57.6, 121.0},

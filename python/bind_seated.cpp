@@ -1,0 +1,218 @@
+// trunkfes.Study, Seated and StudyResult: a study file, its single postures and its grid run.
+#include <deque>
+#include <limits>
+
+#include <trunkfes/setup/builtin.hpp>
+#include <trunkfes/setup/study_run.hpp>
+#include <trunkfes/study/study.hpp>
+#include "bindings.hpp"
+
+using namespace pybind11::literals;
+
+namespace trunkfes::python {
+namespace {
+
+// A solution's maximum hand load (N) as Python sees it: +inf when unbounded.
+double hand_load_of(const PostureSolution& s) {
+  return s.max_load_unbounded ? std::numeric_limits<double>::infinity() : s.max_load;
+}
+
+PyStudy load_study(const std::string& path) { return {std::make_shared<StudyDefinition>(read_study_file(path)), false}; }
+
+PyStudy builtin_study() {
+  return {std::make_shared<StudyDefinition>(read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel)),
+          true};
+}
+
+// The study's model: the one given, else the built-in one for the built-in study, else its file.
+// The study's strength profile applies to either ([subject] strength).
+PyModel model_of(const PyStudy& s, const std::optional<PyModel>& given) {
+  Model m = given ? *given->model : *(s.builtin ? builtin_model() : load_model(s.study->model_path)).model;
+  apply_strength_profile(m, *s.study);
+  return {std::make_shared<const Model>(std::move(m))};
+}
+
+// The seated setup of a study on a model, its cases, and one workspace (not for concurrent use).
+class Seated {
+ public:
+  Seated(const PyStudy& study, const std::optional<PyModel>& model)
+      : study_(study),
+        model_(model_of(study, model)),
+        setup_(make_study_setup(*model_.model, *study.study)),
+        ws_(*model_.model) {}
+
+  std::vector<std::string> dof_names() const { return names_of(setup_.dofs); }
+  std::vector<std::string> coupled_levels() const { return names_of(setup_.coupled_levels); }
+
+  py::dict evaluate(double pitch_deg, double roll_deg) {
+    PostureSolution s;
+    evaluate_seated_posture(*model_.model, setup_, pitch_deg * kDeg, roll_deg * kDeg, ws_, s);
+    return posture_dict(s);
+  }
+
+  py::dict solve(int case_id, double pitch_deg, double roll_deg, bool max_load) {
+    const Case& c = case_of(case_id);
+    const PostureSolution s = solve_posture(*model_.model, setup_, c, pitch_deg * kDeg, roll_deg * kDeg, ws_,
+                                            max_load ? HandLoad::Maximize : HandLoad::Skip);
+    py::dict d = posture_dict(s);
+    d["case"] = c.id;
+    d["feasible"] = s.feasible;
+    d["channel_names"] = names_of(c.channels);
+    d["excitation"] = s.excitation;
+    d["muscle_names"] = names_of(model_.model->muscles);
+    d["force"] = s.force;
+    d["objective"] = s.feasible ? s.objective : std::numeric_limits<double>::quiet_NaN();
+    d["constraint_moment"] = s.constraint_moment;
+    d["constraint_passive"] = s.constraint_passive;
+    d["coupled_levels"] = coupled_levels();
+    d["max_load"] = max_load ? hand_load_of(s) : std::numeric_limits<double>::quiet_NaN();
+    std::vector<std::string> saturated, off;
+    for (int k : s.at_upper_bound) saturated.push_back(c.channels[static_cast<std::size_t>(k)].name);
+    for (int k : s.at_lower_bound) off.push_back(c.channels[static_cast<std::size_t>(k)].name);
+    d["saturated_channels"] = saturated;
+    d["off_channels"] = off;
+    return d;
+  }
+
+ private:
+  const Case& case_of(int id) {
+    for (const Case& c : cases_)
+      if (c.id == id) return c;
+    cases_.push_back(build_case(*model_.model, *study_.study, find_case(*study_.study, id)));
+    return cases_.back();
+  }
+
+  py::dict posture_dict(const PostureSolution& s) const {
+    return py::dict(
+        "pitch_deg"_a = degrees_of(s.trunk_pitch), "roll_deg"_a = degrees_of(s.trunk_roll), "dof_names"_a = dof_names(),
+        "coordinates"_a = as_array(ws_.pose.kin.q), "coordinate_names"_a = names_of(model_.model->coordinates),
+        "muscle_lengths"_a = as_array(ws_.pose.geometry.length), "moment_arms"_a = ws_.pose.geometry.moment_arm,
+        "gravity_moment"_a = s.gravity_moment, "passive_moment"_a = s.passive_moment, "required_moment"_a = s.required_moment);
+  }
+
+  PyStudy study_;
+  PyModel model_;
+  SeatedSetup setup_;
+  SeatedWorkspace ws_;
+  std::deque<Case> cases_;  // stable references
+};
+
+// A study's results: grids as arrays indexed [pitch, roll] (and [channel, pitch, roll]).
+struct PyStudyResult {
+  std::shared_ptr<const StudyResult> result;
+  std::shared_ptr<const Model> model;
+
+  const CaseResult& case_result(int id) const {
+    for (const CaseResult& c : result->cases)
+      if (c.c.id == id) return c;
+    throw InputError(result->study.file + ": case " + std::to_string(id) + " was not run");
+  }
+
+  py::dict case_dict(int id) const {
+    const CaseResult& cr = case_result(id);
+    const auto np = static_cast<py::ssize_t>(result->pitch_deg.size()), nr = static_cast<py::ssize_t>(result->roll_deg.size());
+    const auto nc = static_cast<py::ssize_t>(cr.c.channels.size());
+    const auto nm = static_cast<py::ssize_t>(model->muscles.size());
+    py::array_t<bool> feasible({np, nr});
+    py::array_t<double> objective({np, nr}), load({np, nr}), excitation({nc, np, nr}), force({nm, np, nr});
+    auto f = feasible.mutable_unchecked<2>();
+    auto o = objective.mutable_unchecked<2>();
+    auto l = load.mutable_unchecked<2>();
+    auto e = excitation.mutable_unchecked<3>();
+    auto F = force.mutable_unchecked<3>();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (py::ssize_t i = 0; i < np; ++i)
+      for (py::ssize_t j = 0; j < nr; ++j) {
+        const PostureSolution& s = cr.grid[static_cast<std::size_t>(i * nr + j)];
+        f(i, j) = s.feasible;
+        o(i, j) = s.feasible ? s.objective : nan;
+        l(i, j) = s.feasible ? hand_load_of(s) : nan;
+        for (py::ssize_t k = 0; k < nc; ++k) e(k, i, j) = s.feasible ? s.excitation[k] : nan;
+        for (py::ssize_t k = 0; k < nm; ++k) F(k, i, j) = s.feasible ? s.force[k] : nan;
+      }
+    py::dict summary("feasible_count"_a = cr.feasible_count, "feasible_percent_of_case1"_a = cr.feasible_percent_of_case1,
+                     "nominal_feasible"_a = cr.nominal_feasible, "max_flexion_deg"_a = cr.max_flexion_deg,
+                     "max_extension_deg"_a = cr.max_extension_deg, "max_lateral_bend_deg"_a = cr.max_lateral_bend_deg,
+                     "load_at_nominal"_a = cr.load_at_nominal, "max_load"_a = cr.max_load,
+                     "max_load_pitch_deg"_a = cr.max_load_pitch_deg, "max_load_roll_deg"_a = cr.max_load_roll_deg);
+    return py::dict("id"_a = cr.c.id, "name"_a = cr.c.name, "channel_names"_a = names_of(cr.c.channels),
+                    "muscle_names"_a = names_of(model->muscles), "feasible"_a = feasible, "objective"_a = objective,
+                    "max_load"_a = load, "excitation"_a = excitation, "force"_a = force, "summary"_a = summary);
+  }
+};
+
+PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
+                  const std::optional<PyModel>& model) {
+  // As the command line's --threads: more threads than that are no use and exhaust the machine.
+  if (threads < 0 || threads > 256)
+    throw InputError("run_study: threads must be 0 (every core) to 256, not " + std::to_string(threads));
+  const PyModel m = model_of(study, model);
+  std::shared_ptr<StudyResult> r;
+  {
+    py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
+    StudyRequest request;
+    request.case_ids = cases.value_or(std::vector<int>{});
+    request.outputs = false;  // the grid alone: its solutions are what Python reads
+    request.keep_postures = true;
+    request.threads = threads;
+    const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);
+    r = std::make_shared<StudyResult>(run_study_file(*m.model, *study.study, plan, request, {}).result);
+  }
+  return {r, m.model};
+}
+
+}  // namespace
+
+// trunkfes.Study, Seated, StudyResult, and the functions that load and run them.
+void bind_seated(py::module_& m) {
+  py::class_<PyStudy>(m, "Study", "A study file (TOML): the seated setup, the grid, the cases.")
+      .def_property_readonly("file", [](const PyStudy& s) { return s.study->file; })
+      .def_property_readonly("name", [](const PyStudy& s) { return s.study->name; })
+      .def_property_readonly("model_path", [](const PyStudy& s) { return s.study->model_path; })
+      .def_property_readonly("pitch_deg", [](const PyStudy& s) { return as_array(s.study->pitch.values_deg()); })
+      .def_property_readonly("roll_deg", [](const PyStudy& s) { return as_array(s.study->roll.values_deg()); })
+      .def_property_readonly("segments", [](const PyStudy& s) { return s.study->segments; })
+      .def_property_readonly("cases",
+                             [](const PyStudy& s) {
+                               py::list out;
+                               for (const CaseDefinition& c : s.study->cases)
+                                 out.append(py::dict("id"_a = c.id, "name"_a = c.name, "channels"_a = c.channels));
+                               return out;
+                             })
+      .def("__repr__", [](const PyStudy& s) {
+        return "<trunkfes.Study '" + s.study->name + "': " + std::to_string(s.study->cases.size()) + " cases>";
+      });
+  m.def("load_study", &load_study, "path"_a, "Reads a study file (TOML).");
+  m.def("builtin_study", &builtin_study, "The built-in reference study (studies/reference.toml) on the built-in model.");
+
+  py::class_<Seated>(m, "Seated",
+                     "A study's seated setup on its model, for single postures (one workspace: use one Seated per thread).")
+      .def(py::init<const PyStudy&, const std::optional<PyModel>&>(), "study"_a, "model"_a = py::none())
+      .def_property_readonly("dof_names", &Seated::dof_names)
+      .def_property_readonly("coupled_levels", &Seated::coupled_levels)
+      .def("evaluate", &Seated::evaluate, "pitch_deg"_a, "roll_deg"_a,
+           "Coordinates, muscle lengths, moment arms, and the gravity, passive and required moments about the "
+           "equilibrium DOFs (N m) at a trunk posture (deg).")
+      .def("solve", &Seated::solve, "case"_a, "pitch_deg"_a, "roll_deg"_a, "max_load"_a = true,
+           "One case at one posture: feasible, channel excitations, muscle forces (N), objective, lumbar constraint "
+           "moments (N m, levels x 3), maximum hand load (N; inf if unbounded, NaN if not asked).");
+
+  py::class_<PyStudyResult>(m, "StudyResult", "Every case of a study over its grid.")
+      .def_property_readonly("pitch_deg", [](const PyStudyResult& r) { return as_array(r.result->pitch_deg); })
+      .def_property_readonly("roll_deg", [](const PyStudyResult& r) { return as_array(r.result->roll_deg); })
+      .def_property_readonly("dof_names", [](const PyStudyResult& r) { return r.result->dof_names; })
+      .def_property_readonly("case_ids",
+                             [](const PyStudyResult& r) {
+                               std::vector<int> ids;
+                               for (const CaseResult& c : r.result->cases) ids.push_back(c.c.id);
+                               return ids;
+                             })
+      .def("case", &PyStudyResult::case_dict, "id"_a,
+           "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
+           "NaN where infeasible) and its summary.");
+  m.def("run_study", &run, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
+        "Runs the listed cases (all by default) over the study's grid; threads 1-256, 0 (the default) every core. The "
+        "GIL is released while it runs.");
+}
+
+}  // namespace trunkfes::python
