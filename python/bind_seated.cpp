@@ -1,4 +1,5 @@
 // trunkfes.Study, Seated and StudyResult: a study file, its single postures and its grid run.
+#include <algorithm>
 #include <deque>
 #include <limits>
 
@@ -146,6 +147,11 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
   // As the command line's --threads: more threads than that are no use and exhaust the machine.
   if (threads < 0 || threads > 256)
     throw InputError("run_study: threads must be 0 (every core) to 256, not " + std::to_string(threads));
+  if (cases)  // as the command line's --cases: a case twice would be run twice
+    for (std::size_t i = 0; i < cases->size(); ++i)
+      if (std::find(cases->begin(), cases->begin() + static_cast<std::ptrdiff_t>(i), (*cases)[i]) !=
+          cases->begin() + static_cast<std::ptrdiff_t>(i))
+        throw InputError("run_study: case " + std::to_string((*cases)[i]) + " is listed twice");
   const PyModel m = model_of(study, model);
   std::shared_ptr<StudyResult> r;
   {

@@ -159,7 +159,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:1e300:1e-300 -o OUT", "more than 10^6 poses"},
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:10 -o OUT", "COORD:FROM:TO:STEP"},
                       BadRun{"muscle-analysis TOY -o /proc/trunkfes_cannot_write", "/proc/trunkfes_cannot_write"},
-                      BadRun{"posture REF --case 99 --pitch 0 --roll 0", "no case with id 99"},
+                      BadRun{"posture REF --case 99 --pitch 0 --roll 0", "--case 99: ", 2},
                       BadRun{"posture REF --case 1 --pitch nan --roll 0", "must be finite", 2},
                       BadRun{"posture REF --case 8 --pitch 1e10 --roll 0",
                              "'pelvic_pitch' at 3.10559e+09 deg, outside its range -45 to 45 deg"},
@@ -178,14 +178,19 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"study", "FILE is required", 2},
                       BadRun{"track MOT --study REF --case 8 --pitch-column flexion", "no column 'flexion'"},
                       BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
-                      BadRun{"track MOT --study REF --case 99", "no case with id 99"},
+                      BadRun{"track MOT --study REF --case 99", "--case 99: ", 2},
                       BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto",
                              "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study", 2},
                       BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite", 2},
                       BadRun{"export-model /nonexistent.osim -o OUT", "/nonexistent.osim"},
-                      BadRun{"frobnicate", "unknown command 'frobnicate'", 2}));
+                      BadRun{"frobnicate", "unknown command 'frobnicate'", 2},
+                      // The list of commands is the registered one: every command, none missing.
+                      BadRun{"frobnicate",
+                             "(commands: inspect, muscle-analysis, bench, verify, posture, study, select, robustness, "
+                             "calibrate, track, export-model, export-controller, simulate; see --help)",
+                             2}));
 
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
@@ -981,8 +986,8 @@ TEST(Cli, ExportControllerWritesTheTableAndTheRuntime) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, j["interpolation_error"]["cells_checked"].get<long>());
   const CliResult bad = run("export-controller " + study + " --case 99 -o " + fresh_dir("controller_bad").string());
-  EXPECT_NE(bad.status, 0);
-  EXPECT_NE(bad.out.find("99"), std::string::npos) << bad.out;
+  EXPECT_EQ(bad.status, 2);  // a command line naming a case the study has not
+  EXPECT_NE(bad.out.find("--case 99: "), std::string::npos) << bad.out;
   for (const auto& d : {one, three}) std::filesystem::remove_all(d);
   std::filesystem::remove(study);
 }

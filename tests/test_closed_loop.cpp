@@ -227,6 +227,10 @@ INSTANTIATE_TEST_SUITE_P(
             "duration_s = 1\n" + std::string(kWaypoint) + "[[shoulder_push]]\nstart_s = 0\nduration_s = 1\nforward_m_s2 = 1\n",
             "s.toml:7: shoulder_push 1.forward_m_s2: unknown key"},
         BadScenario{"duration_s = 1\ndesired = 3\n", "s.toml:2: desired: expected [[desired]] tables"},
+        BadScenario{"duration_s = 1\n" + std::string(kWaypoint) + "[[desired]]\ntime_s = 1.5\n",
+                    "s.toml:5: desired 2.time_s: after duration_s: the simulation never reaches it"},
+        BadScenario{"duration_s = 1\n" + std::string(kWaypoint) + "[[seat_acceleration]]\nstart_s = 1\nduration_s = 0.1\n",
+                    "s.toml:5: seat_acceleration 1.start_s: at or after duration_s: it would never act"},
         BadScenario{"name = \"two\\nlines\"\nduration_s = 1\n" + std::string(kWaypoint),
                     "s.toml:1: name: must not contain control characters (a newline or tab would break file headers)"},
         BadScenario{"duration_s = [1\n", "s.toml:1: not valid TOML: Error while parsing array: encountered end-of-file"}));

@@ -233,6 +233,17 @@ TEST(Robustness, ErrorsNameTheParameter) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("robustness.parameter 2 (strength): muscle "), std::string::npos) << e.what();
   }
+  // An empty case list would silently mean the default cases: refused, naming the key.
+  std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml");
+  const auto at = text.find("cases = [8]", text.find("[robustness]"));
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, "cases = []");
+  try {
+    read_study_string(text, "empty_cases.toml");
+    FAIL() << "no error";
+  } catch (const StudyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("robustness.cases: an empty list: leave the key out"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -350,6 +350,10 @@ TEST(Select, StudyFileErrorsNameTheKey) {
       {"[select]\nobjective = { weights = { feasible = -1 } }\n", "a weight is a number from 0 to 1e12"},
       {"[select]\ntop = 0\n", "select.top"},
       {"[select]\nbogus = 1\n", "bogus"},
+      // Lists and settings that would do nothing are refused, not read as the default.
+      {"[select]\ncandidates = []\n", "select.candidates: an empty list: leave the key out for the default"},
+      {"[select]\nobjective = { weights = { feasible = 0, flexion = 0 } }\n", "every weight is 0"},
+      {"[select]\ncandidates = [[\"ES\", \"ES\"]]\n", "select.candidates: segment 'ES' is twice in one channel"},
   };
   for (const auto& [text, message] : bad) {
     try {

@@ -143,6 +143,12 @@ def test_strength_profile_applies_to_the_study_model(tmp_path):
     assert load == pytest.approx(strong, abs=5e-4)
 
 
+def test_run_study_refuses_a_case_listed_twice(study):
+    # As the command line's --cases: running case 1 twice would give it twice in the result.
+    with pytest.raises(tf.InputError, match="run_study: case 1 is listed twice"):
+        tf.run_study(study, cases=[1, 8, 1], threads=1)
+
+
 def test_run_study_bounds_its_threads(study):
     # As the command line: 0 (every core) to 256; what lies outside is refused before any work.
     for threads in (-1, 257, 100000):

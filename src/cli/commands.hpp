@@ -38,6 +38,8 @@ void add_robustness(CLI::App& app);
 void add_calibrate(CLI::App& app);
 // A case list given as `flag` ("1,8,12-16"): its errors are usage errors naming the flag and the list.
 std::vector<int> parse_cases(const std::string& list, const std::string& flag, const StudyDefinition& study);
+// A --case the study does not have: a usage error (exit 2) naming the option and the study file.
+void check_case_option(int case_id, const StudyDefinition& study);
 // A file's bytes (a study file, to copy into its results); InputError naming it when unreadable.
 std::string read_text_file(const std::string& path);
 void add_track(CLI::App& app);

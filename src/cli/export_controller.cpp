@@ -28,7 +28,7 @@ void add_export_controller(CLI::App& app) {
   cmd->add_flag("--no-figures", o->no_figures, "Leave out the interpolation-error figure");
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
-    find_case(study, o->case_id);  // an unknown case is refused before the model is loaded
+    check_case_option(o->case_id, study);  // before the model is loaded
     const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     ResultsFolder folder(o->out, {o->file, study.model_path});

@@ -40,10 +40,13 @@ void print_model_warnings(const std::vector<std::string>& warnings) {
 }  // namespace trunkfes::cli
 
 namespace {
-constexpr const char* kCommands =
-    "inspect, muscle-analysis, verify, study, select, robustness, calibrate, posture, track, export-model, "
-    "export-controller, simulate, bench";
+// The commands as registered, for the errors that list them.
+std::string command_list(CLI::App& app) {
+  std::string list;
+  for (const auto* sub : app.get_subcommands({})) list += (list.empty() ? "" : ", ") + sub->get_name();
+  return list;
 }
+}  // namespace
 
 // The command line, parsed and run: the exit status (see the footer).
 static int run(int argc, char** argv) {
@@ -72,7 +75,7 @@ static int run(int argc, char** argv) {
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known |= sub->get_name() == cmd;
     if (!known) {
-      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: " << kCommands << "; see --help)\n";
+      std::cerr << "trunkfes: error: unknown command '" << cmd << "' (commands: " << command_list(app) << "; see --help)\n";
       return 2;
     }
   }
@@ -87,7 +90,7 @@ static int run(int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a command's own status (verify: 3), its message already printed
   } catch (const CLI::ParseError& e) {
-    std::cerr << "trunkfes: error: " << e.what() << " (commands: " << kCommands
+    std::cerr << "trunkfes: error: " << e.what() << " (commands: " << command_list(app)
               << "; see trunkfes --help or trunkfes COMMAND --help)\n";
     return 2;
   } catch (const trunkfes::cli::UsageError& e) {

@@ -96,6 +96,7 @@ void add_posture(CLI::App& app) {
   cmd->callback([o] {
     if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw UsageError("--pitch and --roll must be finite numbers");
     const StudyDefinition study = read_study_file(o->study);
+    check_case_option(o->case_id, study);  // before the model is loaded
     const Model model = load_study_model(study);
     print_model_warnings(model.warnings);
     const Case c = build_case(model, study, find_case(study, o->case_id));

@@ -31,7 +31,7 @@ void add_simulate(CLI::App& app) {
   cmd->add_flag("--no-figures", o->no_figures, "Leave out the tracking-error and posture figures");
   cmd->callback([o] {
     const StudyDefinition study = read_study_file(o->file);
-    find_case(study, o->case_id);  // an unknown case is refused before the model is loaded
+    check_case_option(o->case_id, study);  // before the model is loaded
     const Scenario scenario = read_scenario_file(o->scenario);
     const Model model = load_study_model(study);
     print_model_warnings(model.warnings);

@@ -32,6 +32,14 @@ std::vector<int> parse_cases(const std::string& list, const std::string& flag, c
   }
 }
 
+void check_case_option(int case_id, const StudyDefinition& study) {
+  try {
+    find_case(study, case_id);
+  } catch (const InputError& e) {
+    throw UsageError("--case " + std::to_string(case_id) + ": " + e.what());
+  }
+}
+
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot be read");

@@ -105,6 +105,7 @@ void run_track_command(const TrackOptions& o) {
   StorageTable table = read_storage_file(o.motion);
   const std::optional<AngleUnit> angles = motion_angle_unit(table, o);
   const StudyDefinition study = read_study_file(o.study);
+  check_case_option(o.case_id, study);  // before the model is loaded
   const Model model = load_study_model(study);
   print_model_warnings(model.warnings);
   const RecordedMotion motion{o.motion, std::move(table.columns), std::move(table.rows), angles};

@@ -20,7 +20,8 @@ const toml::array* tables(const Reader& R, const toml::table& doc, const char* k
   return n->as_array();
 }
 
-std::vector<DisturbancePulse> read_pulses(const Reader& R, const toml::table& doc, const char* key, const char* unit) {
+std::vector<DisturbancePulse> read_pulses(const Reader& R, const toml::table& doc, const char* key, const char* unit,
+                                          double scenario_duration) {
   std::vector<DisturbancePulse> out;
   const toml::array* a = tables(R, doc, key);
   if (!a) return out;
@@ -35,6 +36,7 @@ std::vector<DisturbancePulse> read_pulses(const Reader& R, const toml::table& do
     p.start = R.number(t, "start_s", where + ".");
     p.duration = R.number(t, "duration_s", where + ".");
     if (p.start < 0 || p.duration < 0) R.fail(&t, where, "start_s and duration_s must be >= 0");
+    if (p.start >= scenario_duration) R.fail(t.get("start_s"), where + ".start_s", "at or after duration_s: it would never act");
     p.value = Vec3(R.number(t, forward.c_str(), where + ".", 0.0), R.number(t, up.c_str(), where + ".", 0.0),
                    R.number(t, right.c_str(), where + ".", 0.0));
     if (p.value.cwiseAbs().maxCoeff() > 1e5) R.fail(&t, where, "a component beyond 100000 " + u);
@@ -71,12 +73,14 @@ Scenario read_scenario_string(const std::string& text, const std::string& path) 
     if (w.time < 0) R.fail(t.get("time_s"), where + ".time_s", "must be >= 0");
     if (!s.desired.empty() && !(w.time > s.desired.back().time))
       R.fail(t.get("time_s"), where + ".time_s", "the waypoints' times must increase");
+    // A waypoint the simulation never reaches would be ignored without a word.
+    if (w.time > s.duration) R.fail(t.get("time_s"), where + ".time_s", "after duration_s: the simulation never reaches it");
     w.pitch = pitch * kDeg;
     w.roll = roll * kDeg;
     s.desired.push_back(w);
   }
-  s.seat_acceleration = read_pulses(R, doc, "seat_acceleration", "m_s2");
-  s.shoulder_push = read_pulses(R, doc, "shoulder_push", "n");
+  s.seat_acceleration = read_pulses(R, doc, "seat_acceleration", "m_s2", s.duration);
+  s.shoulder_push = read_pulses(R, doc, "shoulder_push", "n", s.duration);
   return s;
 }
 

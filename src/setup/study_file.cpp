@@ -228,12 +228,19 @@ void read_outputs(const Reader& R, const toml::table& doc, StudyDefinition& s) {
 std::vector<std::vector<std::string>> select_channels(const Reader& R, const toml::node* n, const std::string& key,
                                                       const StudyDefinition& s) {
   if (!n->is_array()) R.fail(n, key, "expected an array of channels, each an array of segment names");
+  // An empty candidate list would silently mean the default: it is left out for that.
+  if (key == "select.candidates" && n->as_array()->empty())
+    R.fail(n, key, "an empty list: leave the key out for the default (every channel of the cases and every segment alone)");
   std::vector<std::vector<std::string>> out;
   for (const auto& e : *n->as_array()) {
     auto names = R.strings(&e, key);
     if (names.empty()) R.fail(&e, key, "empty channel");
-    for (const auto& name : names)
-      if (!s.segments.count(name)) R.fail(&e, key, "unknown segment '" + name + "'");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (!s.segments.count(names[i])) R.fail(&e, key, "unknown segment '" + names[i] + "'");
+      if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
+          names.begin() + static_cast<std::ptrdiff_t>(i))
+        R.fail(&e, key, "segment '" + names[i] + "' is twice in one channel");
+    }
     out.push_back(std::move(names));
   }
   return out;
@@ -269,6 +276,8 @@ void read_select_objective(const Reader& R, const toml::node* n, SelectSettings&
         R.fail(&value, key + ".weights", "a weight is a number from 0 to 1e12 (only their ratios matter)");
       d.weights.emplace_back(select_score(R, &value, key + ".weights", std::string(name.str())), *v);
     }
+    if (std::all_of(d.weights.begin(), d.weights.end(), [](const auto& w) { return w.second == 0.0; }))
+      R.fail(w, key + ".weights", "every weight is 0: nothing would rank the sets");
   } else {
     for (const auto& name : R.strings(t.get("lexicographic"), key + ".lexicographic"))
       d.lexicographic.push_back(select_score(R, t.get("lexicographic"), key + ".lexicographic", name));
@@ -407,7 +416,11 @@ void read_robustness(const Reader& R, const toml::table& doc, StudyDefinition& s
     if (!v || *v < 0) R.fail(n, "robustness.seed", "expected a whole number >= 0");
     d.seed = static_cast<std::uint64_t>(*v);
   }
-  if (const toml::node* n = t.get("cases")) d.cases = case_ids(R, n, "robustness.cases", s);
+  if (const toml::node* n = t.get("cases")) {
+    d.cases = case_ids(R, n, "robustness.cases", s);
+    if (d.cases.empty())
+      R.fail(n, "robustness.cases", "an empty list: leave the key out for the default (the excitation-map cases)");
+  }
   d.probability = R.number(t, "probability", "robustness.", 0.9);
   if (!(d.probability > 0 && d.probability <= 1)) R.fail(t.get("probability"), "robustness.probability", "expected 0 < p <= 1");
   const toml::node* params = t.get("parameter");
