@@ -452,11 +452,7 @@ std::set<std::string> case_channel_names(const StudyDefinition& s) {
   std::set<std::string> names;
   for (const CaseDefinition& c : s.cases)
     for (const auto& segs : c.channels)
-      for (const std::string& side : s.sides) {
-        std::string name;
-        for (std::size_t i = 0; i < segs.size(); ++i) name += (i ? "+" : "") + segs[i];
-        names.insert(name + "_" + side);
-      }
+      for (const std::string& side : s.sides) names.insert(channel_name(segs, side));
   return names;
 }
 

@@ -88,6 +88,16 @@ RegionExtent feasible_region_extent(const std::vector<double>& pitch_deg, const 
   return r;
 }
 
+namespace {
+// The ids a plan holds: those asked for (`every` when none), with case 1 first when not listed:
+// it is always run, the reference feasible set.
+std::vector<int> planned_case_ids(std::vector<int> ids, const std::vector<int>& every) {
+  if (ids.empty()) ids = every;
+  if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
+  return ids;
+}
+}  // namespace
+
 StudyPlan plan_study(const Model& model, const StudySettings& study, const std::vector<int>& case_ids) {
   StudyPlan plan;
   StudyResult& res = plan.header;
@@ -116,12 +126,9 @@ StudyPlan plan_study(const Model& model, const StudySettings& study, const std::
                      std::to_string(best_d) + " deg away (choose from/step so 0 is on both axes)");
   res.nominal_index = best;
 
-  // Case 1 is always run: it is the reference feasible set.
-  std::vector<int> ids = case_ids;
-  if (ids.empty())
-    for (const auto& c : study.cases) ids.push_back(c.id);
-  if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
-  for (int id : ids) {
+  std::vector<int> every;
+  for (const auto& c : study.cases) every.push_back(c.id);
+  for (int id : planned_case_ids(case_ids, every)) {
     CaseResult cr;
     cr.c = build_case(model, study, find_case(study, id));
     res.cases.push_back(std::move(cr));
@@ -133,21 +140,11 @@ StudyPlan plan_study(const Model& model, const StudySettings& study, const std::
 }
 
 StudyPlan plan_subset(const StudyPlan& plan, const std::vector<int>& case_ids) {
-  StudyPlan sub;
-  sub.setup = plan.setup;
-  StudyResult& h = sub.header;
-  const StudyResult& all = plan.header;
-  h.study = all.study;
-  h.pitch_deg = all.pitch_deg;
-  h.roll_deg = all.roll_deg;
-  h.nominal_index = all.nominal_index;
-  h.coupled_levels = all.coupled_levels;
-  h.dof_names = all.dof_names;
-  std::vector<int> ids = case_ids;
-  if (ids.empty())
-    for (const auto& c : all.cases) ids.push_back(c.c.id);
-  if (std::find(ids.begin(), ids.end(), 1) == ids.end()) ids.insert(ids.begin(), 1);
-  for (int id : ids) h.cases.push_back(find_case_result(all, id));
+  std::vector<int> every;
+  for (const auto& c : plan.header.cases) every.push_back(c.c.id);
+  StudyPlan sub = plan;  // the grid, names and setup as they are; the cases chosen below
+  sub.header.cases.clear();
+  for (int id : planned_case_ids(case_ids, every)) sub.header.cases.push_back(find_case_result(plan.header, id));
   return sub;
 }
 

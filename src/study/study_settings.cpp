@@ -74,6 +74,12 @@ std::vector<int> segment_muscles(const Model& model, const StudySettings& study,
   return out;
 }
 
+std::string channel_name(const std::vector<std::string>& segments, const std::string& side) {
+  std::string name;
+  for (std::size_t i = 0; i < segments.size(); ++i) name += (i ? "+" : "") + segments[i];
+  return name + "_" + side;
+}
+
 Case build_case(const Model& model, const StudySettings& study, const CaseDefinition& def) {
   Case c;
   c.id = def.id;
@@ -82,8 +88,7 @@ Case build_case(const Model& model, const StudySettings& study, const CaseDefini
   for (const std::string& side : study.sides)
     for (const auto& segs : def.channels) {
       Channel ch;
-      for (std::size_t i = 0; i < segs.size(); ++i) ch.name += (i ? "+" : "") + segs[i];
-      ch.name += "_" + side;
+      ch.name = channel_name(segs, side);
       for (const auto& seg : segs)
         for (int m : segment_muscles(model, study, seg, side)) {
           if (owner[m] >= 0)

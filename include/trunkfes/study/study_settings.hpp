@@ -59,6 +59,9 @@ struct StudySettings {
   std::vector<std::pair<double, double>> hand_force_postures_deg = {{0.0, 0.0}};
 };
 
+// A channel's name in the cases and outputs: its segments joined by "+", then the side ("EO+IO_l").
+std::string channel_name(const std::vector<std::string>& segments, const std::string& side);
+
 // The case's channels as muscle indices of `model`: every segment name must
 // be defined, every name or pattern must match a muscle, and no muscle may be
 // in two channels of one case (InputError otherwise).
