@@ -222,6 +222,7 @@ add_executable(trunkfes
   src/cli/robustness.cpp
   src/cli/calibrate.cpp
   src/cli/processes.cpp
+  src/cli/run_size.cpp
   src/cli/track.cpp
   src/cli/export_model.cpp
   src/cli/export_controller.cpp

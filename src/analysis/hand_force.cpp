@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <new>
 #include <string>
 
+#include <trunkfes/model/buffers.hpp>
 #include <trunkfes/model/error.hpp>
 #include <trunkfes/model/parallel_error.hpp>
 
@@ -32,7 +34,7 @@ void seated_hand_force_moments(const Model& model, const SeatedSetup& s, const K
                                Eigen::MatrixXd& G) {
   const HandForceFrame f = hand_force_frame(model, s, kin);
   const Vec3 axes[3] = {f.forward, f.up, f.right};
-  G.resize(static_cast<Eigen::Index>(s.dofs.size()), 3);
+  resize_buffer(G, static_cast<Eigen::Index>(s.dofs.size()), 3);
   Eigen::VectorXd column;
   for (int k = 0; k < 3; ++k) {
     seated_hand_force_moment(model, s, kin, axes[k], Q, column);
@@ -45,17 +47,17 @@ namespace {
 // [A G] with u in [0, 1] and each force component in +-kHandForceLimit, for the support LPs.
 void prepare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::VectorXd& b, HandForceWorkspace& ws) {
   const Eigen::Index n = A.cols(), k = G.cols();
-  ws.matrix.resize(A.rows(), n + k);
+  resize_buffer(ws.matrix, A.rows(), n + k);
   ws.matrix.leftCols(n) = A;
   ws.matrix.rightCols(k) = G;
-  ws.lower.resize(n + k);
-  ws.upper.resize(n + k);
+  resize_buffer(ws.lower, n + k);
+  resize_buffer(ws.upper, n + k);
   ws.lower.head(n).setZero();
   ws.upper.head(n).setOnes();
   ws.lower.tail(k).setConstant(-kHandForceLimit);
   ws.upper.tail(k).setConstant(kHandForceLimit);
-  ws.cost.setZero(n + k);
-  ws.rhs = b;
+  resize_buffer(ws.cost, n + k).setZero();
+  resize_buffer(ws.rhs, b.size()) = b;
   ws.lp_count = 0;
 }
 
@@ -158,45 +160,67 @@ struct HullFacet {
   std::array<int, 3> points;
 };
 
+// qhull's state and its message stream, released however the hull is left (an allocation that
+// fails while the facets are copied out included).
+struct QhullRun {
+  char* message = nullptr;
+  std::size_t message_size = 0;
+  FILE* err = nullptr;
+  std::unique_ptr<qhT> qh;
+  bool started = false;
+  QhullRun() : err(open_memstream(&message, &message_size)) {
+    if (err == nullptr) throw std::bad_alloc();  // open_memstream fails only for want of memory
+    qh = std::make_unique<qhT>();
+    qh_zero(qh.get(), err);
+  }
+  QhullRun(const QhullRun&) = delete;
+  QhullRun& operator=(const QhullRun&) = delete;
+  ~QhullRun() {
+    if (started) {
+      qh_freeqhull(qh.get(), !qh_ALL);
+      int long_left = 0, total_left = 0;
+      qh_memfreeshort(qh.get(), &long_left, &total_left);
+    }
+    std::fclose(err);
+    std::free(message);
+  }
+  std::string text() {
+    std::fflush(err);
+    return message ? std::string(message, message_size) : std::string();
+  }
+};
+
 // The convex hull of `points` (qhull, triangulated): its facets, outward normals. False when the
 // points have no interior (qhull: "singular input").
 bool convex_hull(const std::vector<Vec3>& points, std::vector<HullFacet>& facets) {
   facets.clear();
   std::vector<coordT> coords;
   for (const Vec3& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
-  char* message = nullptr;
-  std::size_t message_size = 0;
-  FILE* err = open_memstream(&message, &message_size);
-  auto qh = std::make_unique<qhT>();
-  qh_zero(qh.get(), err);
+  QhullRun run;
   char options[] = "qhull Qt";
-  const int exitcode = qh_new_qhull(qh.get(), 3, static_cast<int>(points.size()), coords.data(), False, options, nullptr, err);
-  if (exitcode == 0) {
-    qhT* q = qh.get();
-    facetT* facet = nullptr;
-    for (facet = q->facet_list; facet && facet->next; facet = facet->next) {
-      HullFacet f;
-      f.normal = Vec3(facet->normal[0], facet->normal[1], facet->normal[2]);
-      f.offset = -facet->offset;
-      int i = 0;
-      vertexT *vertex = nullptr, **vertexp = nullptr;
-      FOREACHsetelement_(vertexT, facet->vertices, vertex) {
-        if (i < 3) f.points[i++] = qh_pointid(q, vertex->point);
-      }
-      // Counter-clockwise seen from outside.
-      const Vec3& a = points[f.points[0]];
-      if ((points[f.points[1]] - a).cross(points[f.points[2]] - a).dot(f.normal) < 0) std::swap(f.points[1], f.points[2]);
-      facets.push_back(f);
-    }
-  }
-  qh_freeqhull(qh.get(), !qh_ALL);
-  int long_left = 0, total_left = 0;
-  qh_memfreeshort(qh.get(), &long_left, &total_left);
-  std::fclose(err);
-  const std::string text = message ? std::string(message, message_size) : std::string();
-  std::free(message);
+  run.started = true;
+  const int exitcode =
+      qh_new_qhull(run.qh.get(), 3, static_cast<int>(points.size()), coords.data(), False, options, nullptr, run.err);
   if (exitcode == qh_ERRsingular) return false;
-  if (exitcode != 0) throw SolverError("hand-force polytope: qhull failed (exit " + std::to_string(exitcode) + "): " + text);
+  if (exitcode == qh_ERRmem) throw std::bad_alloc();  // out of memory, as any allocation tells it
+  if (exitcode != 0)
+    throw SolverError("hand-force polytope: qhull failed (exit " + std::to_string(exitcode) + "): " + run.text());
+  qhT* q = run.qh.get();
+  facetT* facet = nullptr;
+  for (facet = q->facet_list; facet && facet->next; facet = facet->next) {
+    HullFacet f;
+    f.normal = Vec3(facet->normal[0], facet->normal[1], facet->normal[2]);
+    f.offset = -facet->offset;
+    int i = 0;
+    vertexT *vertex = nullptr, **vertexp = nullptr;
+    FOREACHsetelement_(vertexT, facet->vertices, vertex) {
+      if (i < 3) f.points[i++] = qh_pointid(q, vertex->point);
+    }
+    // Counter-clockwise seen from outside.
+    const Vec3& a = points[f.points[0]];
+    if ((points[f.points[1]] - a).cross(points[f.points[2]] - a).dot(f.normal) < 0) std::swap(f.points[1], f.points[2]);
+    facets.push_back(f);
+  }
   return true;
 }
 
@@ -360,12 +384,17 @@ HandForceStudy run_hand_force(const Model& model, const StudyPlan& study_plan, c
   if (threads <= 0) threads = omp_get_max_threads();
   ParallelError error;
   std::vector<long> lps(static_cast<std::size_t>(total), 0);
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(threads, model);
+  std::vector<HandForceWorkspace> hand_workspaces(workspaces.size());
+  std::vector<PostureSolution> solutions(workspaces.size());
+  std::vector<Eigen::MatrixXd> maps(workspaces.size());
 #pragma omp parallel num_threads(threads)
   {
-    SeatedWorkspace ws(model);
-    HandForceWorkspace hw;
-    PostureSolution sol;
-    Eigen::MatrixXd G;
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    SeatedWorkspace& ws = workspaces[t];
+    HandForceWorkspace& hw = hand_workspaces[t];
+    PostureSolution& sol = solutions[t];
+    Eigen::MatrixXd& G = maps[t];
 #pragma omp for schedule(dynamic, 16)
     for (long g = 0; g < total; ++g) {
       try {

@@ -432,10 +432,12 @@ std::vector<PostureBasis> evaluate_postures(const Model& model, const SeatedSetu
   const long postures = static_cast<long>(res.pitch_deg.size() * nr);
   std::vector<PostureBasis> bases(static_cast<std::size_t>(postures));
   ParallelError error;
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(threads, model);
+  std::vector<PostureSolution> solutions(workspaces.size());
 #pragma omp parallel num_threads(threads)
   {
-    SeatedWorkspace ws(model);
-    PostureSolution sol;
+    SeatedWorkspace& ws = workspaces[static_cast<std::size_t>(omp_get_thread_num())];
+    PostureSolution& sol = solutions[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 16)
     for (long g = 0; g < postures; ++g) try {
         evaluate_seated_posture(model, s, res.pitch_deg[static_cast<std::size_t>(g) / nr] * kDeg,
@@ -474,13 +476,13 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
       });
       (high ? rc.high : rc.low).push_back(S.run(rc.c, v, r));
     }
-  std::vector<std::vector<int>> counts(static_cast<std::size_t>(threads));
+  std::vector<std::vector<int>> counts(static_cast<std::size_t>(threads), std::vector<int>(postures, 0));
+  std::vector<RunScratch> scratch = per_thread<RunScratch>(threads, S.model);
   ParallelError error;
 #pragma omp parallel num_threads(threads)
   {
-    RunScratch mine(S.model);
+    RunScratch& mine = scratch[static_cast<std::size_t>(omp_get_thread_num())];
     std::vector<int>& count = counts[static_cast<std::size_t>(omp_get_thread_num())];
-    count.assign(postures, 0);
 #pragma omp for schedule(dynamic, 4)
     for (long k = 0; k < res.samples; ++k) try {
         if (k % share.count != share.index) continue;

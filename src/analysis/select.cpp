@@ -295,10 +295,12 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
   std::vector<long> sample_qps(parts.size(), 0);
   ParallelError error;
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(static_cast<int>(parts.size()), model);
+  std::vector<PostureSolution> solutions(parts.size());
 #pragma omp parallel num_threads(static_cast <int>(parts.size()))
   {
-    SeatedWorkspace ws(model);
-    PostureSolution sol;
+    SeatedWorkspace& ws = workspaces[static_cast<std::size_t>(omp_get_thread_num())];
+    PostureSolution& sol = solutions[static_cast<std::size_t>(omp_get_thread_num())];
     SelectProof& mine = parts[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)
     for (long g = 0; g < total; ++g) {
@@ -426,31 +428,33 @@ void score_sets(const Model& model, const StudyPlan& plan, const SelectSettings&
   const double r0 = h.roll_deg[static_cast<std::size_t>(h.nominal_index) % h.roll_deg.size()] * kDeg;
   const long n = static_cast<long>(sets.size());
   ParallelError error;
-#pragma omp parallel num_threads(threads > 0 ? threads : omp_get_max_threads())
+  const int team = threads > 0 ? threads : omp_get_max_threads();
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(team, model);
+#pragma omp parallel num_threads(team)
   {
-    SeatedWorkspace ws(model);
+    SeatedWorkspace& ws = workspaces[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 16)
     for (long s = 0; s < n; ++s) {
-      ChannelSet& set = sets[static_cast<std::size_t>(s)];
-      const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[static_cast<std::size_t>(s)])];
-      std::vector<bool> map(verdicts.postures);
-      for (std::size_t g = 0; g < map.size(); ++g) map[g] = verdicts.holds(static_cast<std::size_t>(s), g);
-      set.feasible_count = static_cast<int>(std::count(map.begin(), map.end(), true));
-      set.feasible_percent_of_case1 = case1_count > 0 ? 100.0 * set.feasible_count / case1_count : 0.0;
-      set.extent = feasible_region_extent(h.pitch_deg, h.roll_deg, h.nominal_index, map);
-      if (robust) {
-        set.robust_count = 0;
-        for (std::size_t g = 0; g < map.size(); ++g) set.robust_count += robust->holds(static_cast<std::size_t>(s), g) ? 1 : 0;
-        set.robust_percent_of_case1 = case1_count > 0 ? 100.0 * set.robust_count / case1_count : 0.0;
-      }
       try {
+        ChannelSet& set = sets[static_cast<std::size_t>(s)];
+        const Node& node = tree.nodes[static_cast<std::size_t>(tree.set_node[static_cast<std::size_t>(s)])];
+        std::vector<bool> map(verdicts.postures);
+        for (std::size_t g = 0; g < map.size(); ++g) map[g] = verdicts.holds(static_cast<std::size_t>(s), g);
+        set.feasible_count = static_cast<int>(std::count(map.begin(), map.end(), true));
+        set.feasible_percent_of_case1 = case1_count > 0 ? 100.0 * set.feasible_count / case1_count : 0.0;
+        set.extent = feasible_region_extent(h.pitch_deg, h.roll_deg, h.nominal_index, map);
+        if (robust) {
+          set.robust_count = 0;
+          for (std::size_t g = 0; g < map.size(); ++g) set.robust_count += robust->holds(static_cast<std::size_t>(s), g) ? 1 : 0;
+          set.robust_percent_of_case1 = case1_count > 0 ? 100.0 * set.robust_count / case1_count : 0.0;
+        }
         set.load_at_nominal = set.extent.nominal_feasible ? solve_posture(model, plan.setup, node.own, p0, r0, ws).max_load : 0.0;
+        set.objective = objective_of(set, select);
+        const std::vector<Segments> channels = set_channels_if_symmetric(set, candidates);
+        set.reference_case = channels.empty() ? 0 : matching_case(h.study, channels);
       } catch (...) {
         error.record(s);  // the first set's error, whatever the thread count
       }
-      set.objective = objective_of(set, select);
-      const std::vector<Segments> channels = set_channels_if_symmetric(set, candidates);
-      set.reference_case = channels.empty() ? 0 : matching_case(h.study, channels);
     }
   }
   error.rethrow();

@@ -1,5 +1,6 @@
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include <trunkfes/io/osim_reader.hpp>
@@ -8,6 +9,7 @@
 #include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
+#include "cli/run_size.hpp"
 
 namespace trunkfes::cli {
 Model load_model(const std::string& path) {
@@ -96,6 +98,11 @@ static int run(int argc, char** argv) {
   } catch (const trunkfes::cli::UsageError& e) {
     if (trunkfes::cli::processes().rank == 0) std::cerr << "trunkfes: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // Everything was unwound (no results folder is left half written); the estimate says how much
+    // the run was expected to take.
+    std::cerr << "trunkfes: error: " << trunkfes::cli::out_of_memory_message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     // Under mpirun every process meets the same input errors: rank 0 tells them.
     if (trunkfes::cli::processes().rank == 0) std::cerr << "trunkfes: error: " << e.what() << "\n";

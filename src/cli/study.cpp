@@ -21,6 +21,7 @@
 #include <trunkfes/setup/study_run.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
+#include "cli/run_size.hpp"
 
 namespace trunkfes::cli {
 
@@ -49,47 +50,6 @@ std::string read_text_file(const std::string& path) {
 }
 
 namespace {
-// Bytes of memory available (MemAvailable), or a negative number when unknown.
-double available_memory_bytes() {
-  std::ifstream in("/proc/meminfo");
-  for (std::string key; in >> key;) {
-    double kb = 0;
-    in >> kb;
-    if (key == "MemAvailable:") return kb * 1024.0;
-    in.ignore(256, '\n');
-  }
-  return -1;
-}
-
-double resident_bytes() {
-  std::ifstream in("/proc/self/statm");
-  double pages = 0, resident = 0;
-  in >> pages >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
-}
-
-std::string megabytes(double bytes) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(1);
-  if (bytes >= 1e9)
-    s << bytes / 1e9 << " GB";
-  else
-    s << bytes / 1e6 << " MB";
-  return s.str();
-}
-
-std::string duration(double seconds) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(seconds < 10 ? 2 : 1);
-  if (seconds >= 7200)
-    s << seconds / 3600 << " h";
-  else if (seconds >= 120)
-    s << seconds / 60 << " min";
-  else
-    s << seconds << " s";
-  return s.str();
-}
-
 // The size of a study, said before it starts; one that needs more memory or disk than
 // is free is refused unless --force.
 void check_study_size(const Model& model, const StudyPlan& plan, int threads, const std::vector<int>& maps,
@@ -101,22 +61,15 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
   const StudyOutputEstimate outputs = estimate_study_outputs(h, maps);
   const double disk = outputs.disk_bytes;
   const double memory = resident_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
-  std::cout << "study " << h.study.name << ": " << h.cases.size() << " cases x " << static_cast<long>(postures)
-            << " postures; estimated " << duration(seconds) << " on " << used_threads << " thread"
-            << (used_threads == 1 ? "" : "s") << ", " << megabytes(memory) << " of memory, " << megabytes(disk) << " on disk\n"
-            << std::flush;
-  const double free_memory = available_memory_bytes();
-  std::error_code ec;
-  const auto space = std::filesystem::space(target.has_parent_path() ? target.parent_path() : std::filesystem::path("."), ec);
-  std::string why;
-  if (free_memory >= 0 && memory > free_memory)
-    why = "needs an estimated " + megabytes(memory) + " of memory and " + megabytes(free_memory) + " is available";
-  else if (!ec && disk > static_cast<double>(space.available))
-    why = "needs an estimated " + megabytes(disk) + " on disk and " + megabytes(static_cast<double>(space.available)) +
-          " is free where " + target.string() + " goes";
-  if (!why.empty() && !force)
-    throw InputError("study " + h.study.name + " " + why + ": shrink the grid or the cases, or say --force to run it anyway");
-  if (!why.empty()) std::cerr << "trunkfes: warning: study " << h.study.name << " " << why << " (--force: running anyway)\n";
+  RunSize size;
+  size.what = "study " + h.study.name + ": " + std::to_string(h.cases.size()) + " cases x " +
+              std::to_string(static_cast<long>(postures)) + " postures";
+  size.seconds = seconds;
+  size.threads = used_threads;
+  size.memory_bytes = memory;
+  size.disk_bytes = disk;
+  size.smaller = "shrink the grid or the cases";
+  check_run_size(size, target, force);
 }
 
 }  // namespace
@@ -125,7 +78,7 @@ namespace {
 struct StudyOptions {
   std::string file, out = "results", cases, excitations;
   int threads = 0;
-  bool force = false, select = false, robustness = false;
+  bool force = false, select = false, robustness = false, quiet = false;
 };
 
 // The cases to run and those whose excitation maps are drawn, checked against the study file.
@@ -140,17 +93,6 @@ std::pair<std::vector<int>, std::vector<int>> checked_cases(const StudyOptions& 
       if (id != 1 && std::find(cases.begin(), cases.end(), id) == cases.end())
         throw UsageError("--excitation-maps: case " + std::to_string(id) + " is not run (add it to --cases)");
   return {cases, maps};
-}
-
-// A progress bar on stderr when it is a terminal (and not under CI).
-std::function<void(long, long)> progress_bar() {
-  const bool tty = isatty(2) && !std::getenv("CI");
-  return [tty](long done, long total) {
-    if (!tty) return;
-    const int w = 40, f = static_cast<int>(w * done / std::max(1L, total));
-    std::cerr << "\r[" << std::string(f, '#') << std::string(w - f, '.') << "] " << done << "/" << total << std::flush;
-    if (done == total) std::cerr << "\n";
-  };
 }
 
 // The case table: a row per case; a range is measured from the nominal posture, "-" where the case
@@ -178,10 +120,10 @@ void print_case_table(const StudyResult& r, const StudyDefinition& study) {
 void print_selection(const SelectResult& selection, double seconds, const std::filesystem::path& folder) {
   const SelectProof& p = selection.proof;
   const ChannelSet& best = selection.ranking.front();
-  std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << seconds << " s; best: " << best.label
-            << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1 << " % of case 1"
-            << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string()) << ") -> "
-            << (folder / "select").string() << "\n";
+  std::cout << "select: " << p.sets << " sets x " << p.postures << " postures in " << duration(seconds)
+            << "; best: " << best.label << " (" << std::fixed << std::setprecision(1) << best.feasible_percent_of_case1
+            << " % of case 1" << (best.reference_case ? ", case " + std::to_string(best.reference_case) : std::string())
+            << ") -> " << (folder / "select").string() << "\n";
 }
 
 // Rank 0 sizes the run and opens its folder and writer; under mpirun the others learn whether it
@@ -211,6 +153,7 @@ void open_study_outputs(const StudyOptions& o, const Model& model, const StudyDe
 }
 
 void run_study_command(const StudyOptions& o) {
+  const Stopwatch clock;
   const StudyDefinition study = read_study_file(o.file);
   const Model model = load_study_model(study);
   print_model_warnings(model.warnings);
@@ -233,7 +176,7 @@ void run_study_command(const StudyOptions& o) {
   try {
     PostureBlockSink sink;
     if (out.writer) sink = [&](long first, auto& block) { out.writer->append(first, block); };
-    run = run_study_file(model, study, plan, request, sink, progress_bar(),
+    run = run_study_file(model, study, plan, request, sink, progress_reporter("study " + study.name, "posture solves", o.quiet),
                          {block_share(), posture_share(), sample_share(), group.rank == 0});
   } catch (const std::exception& e) {
     if (group.size > 1) {  // the others may be waiting for this process's solutions
@@ -250,7 +193,7 @@ void run_study_command(const StudyOptions& o) {
        run.hand_force ? &*run.hand_force : nullptr, run.robustness ? &*run.robustness : nullptr, study.select.present});
   out.folder->commit();
   std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-            << " postures in " << run.grid_seconds << " s";
+            << " postures in " << clock.text();
   if (group.size > 1) std::cout << " (" << group.size << " processes)";
   std::cout << " -> " << out.folder->target().string() << "\n";
   print_case_table(r, study);
@@ -273,6 +216,7 @@ void add_study(CLI::App& app) {
                 "Also run the study's [robustness] Monte Carlo (as trunkfes robustness) into robustness/, with a section of "
                 "the report on it");
   cmd->add_flag("--force", o->force, "Run even when the estimate says the study needs more memory or disk than is free");
+  cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   cmd->callback([o] { run_study_command(*o); });

@@ -152,11 +152,15 @@ InterpolationError interpolation_error(const Model& model, const StudyPlan& plan
   const RuntimeTable runtime(t);
   ParallelError error;
   const int team = threads > 0 ? threads : omp_get_max_threads();
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(team, model);
+  std::vector<PostureSolution> solutions(workspaces.size());
+  std::vector<Eigen::VectorXd> excitations(workspaces.size(), Eigen::VectorXd(static_cast<Eigen::Index>(nc)));
 #pragma omp parallel num_threads(team)
   {
-    SeatedWorkspace ws(model);
-    PostureSolution sol;
-    Eigen::VectorXd u(static_cast<Eigen::Index>(nc));
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    SeatedWorkspace& ws = workspaces[thread];
+    PostureSolution& sol = solutions[thread];
+    Eigen::VectorXd& u = excitations[thread];
     // Each cell writes its own slots: the same bytes whatever the team.
 #pragma omp for schedule(dynamic, 16)
     for (long cell = 0; cell < static_cast<long>(cells); ++cell) {

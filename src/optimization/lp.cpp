@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include <trunkfes/model/buffers.hpp>
 #include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
@@ -230,22 +231,24 @@ struct Simplex {
   }
 };
 
+// Every buffer at this problem's size, before any is written (resize_buffer: an allocation
+// failure leaves the workspace valid).
 void size_workspace(LpWorkspace& ws, int m, int n) {
-  ws.M.resize(m, n);
-  ws.b.resize(m);
-  ws.row_scale.resize(m);
-  ws.x.resize(n + m);
-  ws.lower.resize(n + m);
-  ws.upper.resize(n + m);
-  ws.cost.resize(n + m);
-  ws.artificial_sign.resize(m);
+  resize_buffer(ws.M, m, n);
+  resize_buffer(ws.b, m);
+  resize_buffer(ws.row_scale, m);
+  resize_buffer(ws.x, n + m);
+  resize_buffer(ws.lower, n + m);
+  resize_buffer(ws.upper, n + m);
+  resize_buffer(ws.cost, n + m);
+  resize_buffer(ws.artificial_sign, m);
   ws.head.resize(static_cast<std::size_t>(m));
   ws.row_of.resize(static_cast<std::size_t>(n) + static_cast<std::size_t>(m));
-  ws.basis_inverse.resize(m, m);
-  ws.basis.resize(m, m);
-  ws.y.resize(m);
-  ws.w.resize(m);
-  ws.rhs.resize(m);
+  resize_buffer(ws.basis_inverse, m, m);
+  resize_buffer(ws.basis, m, m);
+  resize_buffer(ws.y, m);
+  resize_buffer(ws.w, m);
+  resize_buffer(ws.rhs, m);
 }
 
 }  // namespace
@@ -291,7 +294,7 @@ void solve_lp(const Eigen::MatrixXd& M, const Eigen::VectorXd& b, const Eigen::V
   if (!simplex.run()) throw SolverError("solve_lp: phase 1 unbounded (internal error)");
 
   result.iterations = simplex.iterations;
-  result.x.resize(n);
+  resize_buffer(result.x, n);
   if (ws.x.tail(m).sum() > simplex.feasibility) {
     result.status = LpStatus::Infeasible;
     result.x.setConstant(std::numeric_limits<double>::quiet_NaN());

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include <trunkfes/model/buffers.hpp>
 #include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
@@ -12,6 +14,16 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// ldlt.compute(M), with the factor's storage released first when M's size changed (resize_buffer
+// says why): the factor is rebuilt empty, which allocates nothing.
+void compute_factor(Eigen::LDLT<Eigen::MatrixXd>& ldlt, const Eigen::MatrixXd& M) {
+  if (ldlt.rows() != M.rows()) {
+    std::destroy_at(&ldlt);
+    std::construct_at(&ldlt);
+  }
+  ldlt.compute(M);
+}
 
 // Constraint ids: -1-k equality k; i lower bound of u_i; n+i upper bound of u_i.
 struct Problem {
@@ -24,7 +36,7 @@ struct Problem {
     if (id < 0) {
       out = A.row(-1 - id).transpose();
     } else {
-      out.setZero(n);
+      resize_buffer(out, n).setZero();
       out[id % n] = id < n ? 1.0 : -1.0;
     }
   }
@@ -149,15 +161,17 @@ DualNewton dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const
   const Eigen::Index r = A.rows(), n = A.cols();
   const double tol = 1e-11 * std::max(1.0, b.cwiseAbs().maxCoeff());
   Eigen::VectorXd &lambda = ws.lambda, &u = ws.u, &v = ws.v, &res = ws.residual, &step = ws.step, &s = ws.s;
-  v.resize(n);
-  res.resize(r);
-  step.resize(r);
+  resize_buffer(v, n);
+  resize_buffer(u, n);
+  resize_buffer(s, n);
+  resize_buffer(res, r);
+  resize_buffer(step, r);
+  resize_buffer(ws.trial, r);
   // Start from the multipliers of the problem without bounds: A D^-1 A' lambda = b.
-  ws.AD = A * D.cwiseInverse().asDiagonal();
-  ws.M.resize(r, r);
-  ws.M.noalias() = ws.AD * A.transpose();
-  ws.ldlt.compute(ws.M);
-  lambda = ws.ldlt.solve(b);
+  resize_buffer(ws.AD, r, n) = A * D.cwiseInverse().asDiagonal();
+  resize_buffer(ws.M, r, r).noalias() = ws.AD * A.transpose();
+  compute_factor(ws.ldlt, ws.M);
+  resize_buffer(lambda, r) = ws.ldlt.solve(b);
   if (!lambda.allFinite()) return DualNewton::Undecided;
   auto dual = [&](const Eigen::VectorXd& l) {  // g(l) = b'l - sum phi_i((A'l)_i)
     s.noalias() = A.transpose() * l;
@@ -182,7 +196,7 @@ DualNewton dual_newton(const Eigen::VectorXd& D, const Eigen::MatrixXd& A, const
       if (v[i] >= 0.0 && v[i] <= 1.0)  // M += a_i a_i' / D_i, by element (no temporary); LDLT reads the lower half only
         for (Eigen::Index k = 0; k < r; ++k)
           for (Eigen::Index j = k; j < r; ++j) ws.M(j, k) += A(j, i) * A(k, i) / D[i];
-    ws.ldlt.compute(ws.M);
+    compute_factor(ws.ldlt, ws.M);
     if (ws.ldlt.info() != Eigen::Success || !(ws.ldlt.vectorD().minCoeff() > 1e-12 * std::max(1.0, ws.M.diagonal().maxCoeff())))
       return DualNewton::Undecided;
     step = ws.ldlt.solve(-res);  // ascent direction of the concave dual
@@ -211,7 +225,8 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
   const double scale = std::max(1.0, A_full.cwiseAbs().maxCoeff());
   Eigen::MatrixXd& O = ws.orthogonal;
   std::vector<int>& rows = ws.rows;
-  O = A_full;  // orthogonalized in place
+  resize_buffer(O, m_full, n) = A_full;  // orthogonalized in place
+  resize_buffer(ws.pivot, n);
   rows.resize(static_cast<std::size_t>(m_full));
   for (int i = 0; i < m_full; ++i) rows[i] = i;
   int rank = 0;
@@ -231,8 +246,8 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
     for (int i = rank + 1; i < m_full; ++i) O.row(rows[i]) -= O.row(rows[i]).dot(ws.pivot) * ws.pivot;
   }
   res.rank = rank;
-  ws.Arows.resize(rank, n);
-  ws.brows.resize(rank);
+  resize_buffer(ws.Arows, rank, n);
+  resize_buffer(ws.brows, rank);
   for (int k = 0; k < rank; ++k) {
     ws.Arows.row(k) = A_full.row(rows[k]);
     ws.brows[k] = b_full[rows[k]];
@@ -240,12 +255,11 @@ bool independent_rows(const Eigen::MatrixXd& A_full, const Eigen::VectorXd& b_fu
   if (rank == m_full) return true;
   // b must lie in the span: least squares through the independent rows, then the residual.
   Eigen::VectorXd& y = ws.min_norm;
-  y.setZero(n);
+  resize_buffer(y, n).setZero();
   if (rank > 0) {
-    ws.M.resize(rank, rank);
-    ws.M.noalias() = ws.Arows * ws.Arows.transpose();
-    ws.ldlt.compute(ws.M);
-    ws.min_norm_rhs = ws.ldlt.solve(ws.brows);
+    resize_buffer(ws.M, rank, rank).noalias() = ws.Arows * ws.Arows.transpose();
+    compute_factor(ws.ldlt, ws.M);
+    resize_buffer(ws.min_norm_rhs, rank) = ws.ldlt.solve(ws.brows);
     y.noalias() = ws.Arows.transpose() * ws.min_norm_rhs;  // minimum-norm solution of the kept rows
   }
   const double bscale = std::max(1.0, b_full.cwiseAbs().maxCoeff());
@@ -270,13 +284,13 @@ bool decided_by_dual_newton(const Eigen::VectorXd& D, const QpOptions& opt, QpWo
   }
   const Eigen::VectorXd &lambda = ws.lambda, &u = ws.u;
   res.status = QpStatus::Optimal;
-  res.u = u;
-  res.lambda.setZero(m_full);
+  resize_buffer(res.u, u.size()) = u;
+  resize_buffer(res.lambda, m_full).setZero();
   for (int k = 0; k < res.rank; ++k) res.lambda[ws.rows[k]] = lambda[k];
   ws.s.noalias() = ws.Arows.transpose() * lambda;
   const Eigen::VectorXd& s = ws.s;
-  res.mu_lower = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
-  res.mu_upper = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
+  resize_buffer(res.mu_lower, s.size()) = (-s).cwiseMax(0.0).cwiseProduct((u.array() <= 0.0).cast<double>().matrix());
+  resize_buffer(res.mu_upper, s.size()) = (s - D).cwiseMax(0.0).cwiseProduct((u.array() >= 1.0).cast<double>().matrix());
   res.objective = 0.5 * u.dot(D.cwiseProduct(u));
   res.iterations = 0;
   return true;
@@ -288,16 +302,16 @@ bool decided_by_dual_newton(const Eigen::VectorXd& D, const QpOptions& opt, QpWo
 bool start_with_equalities(const Problem& P, QpWorkspace& ws, int& iq, double& R_norm, QpResult& res) {
   const int n = P.n;
   Eigen::VectorXd& np = ws.np;
-  ws.J.setZero(n, n);
+  resize_buffer(ws.J, n, n).setZero();
   for (int i = 0; i < n; ++i) ws.J(i, i) = 1.0 / std::sqrt(P.D[i]);
-  ws.R.setZero(n, n + 1);
-  ws.x.setZero(n);
-  ws.mult.setZero(n + 1);
-  ws.d.resize(n);
-  ws.z.resize(n);
-  ws.r.setZero(n + 1);
+  resize_buffer(ws.R, n, n + 1).setZero();
+  resize_buffer(ws.x, n).setZero();
+  resize_buffer(ws.mult, n + 1).setZero();
+  resize_buffer(ws.d, n);
+  resize_buffer(ws.z, n);
+  resize_buffer(ws.r, n + 1).setZero();
   ws.active.assign(n + 1, 0);
-  np.resize(n);
+  resize_buffer(np, n);
   iq = 0;
   R_norm = 1.0;
   for (int k = 0; k < P.m; ++k) {  // independent, so each one adds
@@ -325,10 +339,10 @@ void optimal_result(const Problem& P, const QpWorkspace& ws, int m_full, int iq,
   const int n = P.n;
   const std::vector<int>& rows = ws.rows;
   res.status = QpStatus::Optimal;
-  res.u = ws.x.cwiseMax(0.0).cwiseMin(1.0);
-  res.lambda.setZero(m_full);
-  res.mu_lower.setZero(n);
-  res.mu_upper.setZero(n);
+  resize_buffer(res.u, n) = ws.x.cwiseMax(0.0).cwiseMin(1.0);
+  resize_buffer(res.lambda, m_full).setZero();
+  resize_buffer(res.mu_lower, n).setZero();
+  resize_buffer(res.mu_upper, n).setZero();
   for (int i = 0; i < iq; ++i) {
     const int id = ws.active[i];
     if (id < 0)
@@ -486,10 +500,10 @@ void solve_qp(const Eigen::VectorXd& D, const Eigen::MatrixXd& A_full, const Eig
   solve_in_phases(D, A_full, b_full, opt, ws, res);
   if (res.status != QpStatus::Optimal) {  // no solution: nothing of an earlier one may remain
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    res.u.setConstant(n, nan);
-    res.lambda.setConstant(m_full, nan);
-    res.mu_lower.setConstant(n, nan);
-    res.mu_upper.setConstant(n, nan);
+    resize_buffer(res.u, n).setConstant(nan);
+    resize_buffer(res.lambda, m_full).setConstant(nan);
+    resize_buffer(res.mu_lower, n).setConstant(nan);
+    resize_buffer(res.mu_upper, n).setConstant(nan);
     res.objective = nan;
   }
 }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <trunkfes/model/buffers.hpp>
 #include <trunkfes/model/error.hpp>
 
 namespace trunkfes {
@@ -119,8 +120,8 @@ void evaluate_pose(const Model& model, PoseWorkspace& ws) {
   evaluate_pose_joint_level(model, ws);
   const auto nf = static_cast<Eigen::Index>(ws.free.size());
   if (model.couplers.empty()) {
-    ws.moment_arm_generalized.resize(ws.geometry.moment_arm.rows(), nf);
-    ws.gravity_generalized.resize(nf);
+    resize_buffer(ws.moment_arm_generalized, ws.geometry.moment_arm.rows(), nf);
+    resize_buffer(ws.gravity_generalized, nf);
     for (Eigen::Index j = 0; j < nf; ++j) {
       ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(ws.free[j]);
       ws.gravity_generalized[j] = ws.gravity_joint_level[ws.free[j]];
@@ -130,8 +131,8 @@ void evaluate_pose(const Model& model, PoseWorkspace& ws) {
   // Generalized = joint-level about the free coordinate plus, for each coupled
   // coordinate, its joint-level value times dq_dependent/dq_free (C is sparse).
   ws.coupler = coupler_jacobian(model, ws.kin.q);
-  ws.moment_arm_generalized.resize(ws.geometry.moment_arm.rows(), nf);
-  ws.gravity_generalized.resize(nf);
+  resize_buffer(ws.moment_arm_generalized, ws.geometry.moment_arm.rows(), nf);
+  resize_buffer(ws.gravity_generalized, nf);
   for (Eigen::Index j = 0; j < nf; ++j) {
     const int f = ws.free[j];
     ws.moment_arm_generalized.col(j) = ws.geometry.moment_arm.col(f);

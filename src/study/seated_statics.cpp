@@ -1,5 +1,6 @@
 #include <trunkfes/study/seated_statics.hpp>
 
+#include <trunkfes/model/buffers.hpp>
 #include <trunkfes/optimization/recruitment.hpp>
 
 #include <cmath>
@@ -178,12 +179,12 @@ void seated_hand_load_moment(const Model& model, const SeatedSetup& s, const Kin
 void seated_hand_force_moment(const Model& model, const SeatedSetup& s, const KinematicsWorkspace& kin, const Vec3& direction,
                               Eigen::VectorXd& Q, Eigen::VectorXd& moment) {
   const auto n = static_cast<Eigen::Index>(s.dofs.size());
-  moment.setZero(n);
+  resize_buffer(moment, n).setZero();
   if (s.hand_points.empty()) return;
   const Vec3 F = direction / static_cast<double>(s.hand_points.size());
   for (const auto& h : s.hand_points) {
     const Vec3 x = kin.body_in_ground[h.body].apply(h.point);
-    Q.setZero(kin.coordinate_jacobian.cols());
+    resize_buffer(Q, kin.coordinate_jacobian.cols()).setZero();
     add_point_force_generalized_force(model, kin, h.body, x, F, 1.0, Q);
     if (s.seat_body != 0) add_point_force_generalized_force(model, kin, s.seat_body, x, F, -1.0, Q);
     for (Eigen::Index j = 0; j < n; ++j) moment[j] += s.dofs[static_cast<std::size_t>(j)].direction.of(Q);
@@ -214,7 +215,7 @@ void muscle_capacity(const Model& model, const SeatedSetup& s, const PoseWorkspa
   const std::size_t nm = model.muscles.size();
   cap.max_active_force.resize(nm);
   cap.weight.resize(nm);
-  cap.moment.resize(nd, static_cast<Eigen::Index>(nm));
+  resize_buffer(cap.moment, nd, static_cast<Eigen::Index>(nm));
   const double sf = s.subject.stimulated_force_factor;
   auto one = [&](int i) {
     const MusculotendonState st = musculotendon_state(model.muscles[static_cast<std::size_t>(i)], pose.geometry.length[i]);
@@ -237,8 +238,8 @@ void build_channel_qp(const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
   // One column per channel: the moments of its muscles at full stimulation.
   const int nc = static_cast<int>(c.channels.size());
   Eigen::MatrixXd& moment = qp.channel_moment;
-  moment.setZero(nd, nc);
-  qp.channel_weight.setZero(nc);
+  resize_buffer(moment, nd, nc).setZero();
+  resize_buffer(qp.channel_weight, nc).setZero();
   for (int k = 0; k < nc; ++k)
     for (int i : c.channels[static_cast<std::size_t>(k)].muscles) {
       qp.channel_weight[k] += cap.weight[static_cast<std::size_t>(i)];
@@ -252,8 +253,8 @@ void build_channel_qp(const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
   for (int k = 0; k < nc; ++k)
     if (qp.channel_weight[k] > 0.0) qp.used.push_back(k);
   const auto nu = static_cast<Eigen::Index>(qp.used.size());
-  qp.A.resize(nd, nu);
-  qp.D.resize(nu);
+  resize_buffer(qp.A, nd, nu);
+  resize_buffer(qp.D, nu);
   for (Eigen::Index k = 0; k < nu; ++k) {
     qp.A.col(k) = moment.col(qp.used[static_cast<std::size_t>(k)]);
     qp.D[k] = qp.channel_weight[qp.used[static_cast<std::size_t>(k)]];
@@ -262,13 +263,13 @@ void build_channel_qp(const Case& c, const MuscleCapacity& cap, ChannelQp& qp) {
 
 double max_hand_load(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& tau, HandLoadLp& lp) {
   const Eigen::Index m = A.rows(), n = A.cols();
-  lp.matrix.resize(m, n + 1);
+  resize_buffer(lp.matrix, m, n + 1);
   lp.matrix.leftCols(n) = A;
   lp.matrix.col(n) = g;
-  lp.cost.setZero(n + 1);
+  resize_buffer(lp.cost, n + 1).setZero();
   lp.cost[n] = 1.0;
-  lp.lower.setZero(n + 1);
-  lp.upper.setOnes(n + 1);
+  resize_buffer(lp.lower, n + 1).setZero();
+  resize_buffer(lp.upper, n + 1).setOnes();
   lp.upper[n] = std::numeric_limits<double>::infinity();
   solve_lp(lp.matrix, tau, lp.cost, lp.lower, lp.upper, lp.workspace, lp.result);
   switch (lp.result.status) {
@@ -345,7 +346,7 @@ void evaluate_seated_posture(const Model& model, const SeatedSetup& s, double pi
 
   // Required active moments about each equilibrium DOF, that DOF alone (joint level).
   const auto nd = static_cast<Eigen::Index>(s.dofs.size());
-  sol.passive_moment.setZero(nd);
+  resize_buffer(sol.passive_moment, nd).setZero();
   for (Eigen::Index j = 0; j < nd; ++j) sol.passive_moment[j] = dof_passive_moment(s, s.dofs[static_cast<std::size_t>(j)], q);
   seated_gravity_joint_level(model, s, ws.pose.kin, ws.pose.gravity_joint_level, ws.pose.gravity, ws.gravity);
   seated_gravity_moment(s, ws.gravity, sol.gravity_moment);
@@ -397,7 +398,7 @@ void apply_criterion(RecruitmentCriterion criterion, const Case& c, const Postur
   if (criterion == RecruitmentCriterion::SumOfCubes) {
     // w_k: sum over the channel's muscles of (F/Fmax)^3 at full stimulation (weight = 2 (F/Fmax)^2).
     Eigen::VectorXd& w = ws.criterion_weight;
-    w.resize(qp.D.size());
+    resize_buffer(w, qp.D.size());
     for (std::size_t k = 0; k < qp.used.size(); ++k) {
       double sum = 0.0;
       for (int i : c.channels[static_cast<std::size_t>(qp.used[k])].muscles)
@@ -473,7 +474,7 @@ void solve_evaluated_posture(const Model& model, const SeatedSetup& s, const Cas
   sol.constraint_passive.setZero(static_cast<Eigen::Index>(s.coupled_levels.size()), 3);
   sol.max_load = 0;
   sol.max_load_unbounded = false;
-  sol.excitation.setZero(nc);
+  resize_buffer(sol.excitation, nc).setZero();
   sol.force.setZero(static_cast<Eigen::Index>(model.muscles.size()));
   if (sol.feasible) {
     // Excitations within the QP's feasibility tolerance of 0 are 0: what is left there (4e-17) is

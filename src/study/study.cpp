@@ -267,13 +267,15 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
   ParallelError error;
   // The team size is this region's own (num_threads), never the process-wide setting.
   const int team = threads > 0 ? threads : omp_get_max_threads();
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(team, model);
+  std::vector<PostureSolution> evaluations(workspaces.size());
   for (long first = 0; first < per_case; first += block) {
     const long count = std::min(block, per_case - first);
     for (auto& v : solved) v.resize(static_cast<std::size_t>(count));
 #pragma omp parallel num_threads(team)
     {
-      SeatedWorkspace ws(model);
-      PostureSolution evaluated;
+      SeatedWorkspace& ws = workspaces[static_cast<std::size_t>(omp_get_thread_num())];
+      PostureSolution& evaluated = evaluations[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)
       for (long i = 0; i < count; ++i) {
         const long g = first + i;
@@ -486,9 +488,10 @@ TrackedMotion track_motion(const Model& model, const StudyPlan& plan, int case_i
   const long n = static_cast<long>(frames.time.size());
   out.frames.resize(frames.time.size());
   const int team = threads > 0 ? threads : omp_get_max_threads();
+  std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(team, model);
 #pragma omp parallel num_threads(team)
   {
-    SeatedWorkspace ws(model);
+    SeatedWorkspace& ws = workspaces[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 16)
     for (long f = 0; f < n; ++f) {
       const auto i = static_cast<std::size_t>(f);
