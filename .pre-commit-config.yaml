@@ -1,6 +1,6 @@
 # Optional for contributors (`pre-commit install`): the checks CI runs on the whole tree
 # (scripts/test.sh), run here on the files a commit changes. clang-tidy needs build/ configured
-# (build/compile_commands.json).
+# (build/compile_commands.json; for the command line's files, -DTRUNKFES_UNITY_CLI=OFF).
 repos:
   - repo: local
     hooks:

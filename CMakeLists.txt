@@ -381,8 +381,16 @@ if(TRUNKFES_TESTS)
   # and the browser: the bench (speed figures of code the unit tests run) and the results folder
   # killed by signals at each phase (the file system's part; the study it interrupts runs under the
   # sanitizer in Cli.StudyWritesTheResultsFolder).
+  # Suites whose tests share what one process computes once (the verification report) or are each
+  # a moment's work (the bad-input cases) run as one ctest test each: a process of its own per
+  # test would recompute the report 25 times (6 s each under the sanitizers).
   include(GoogleTest)
-  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Cli.*" PROPERTIES LABELS unit)
+  gtest_discover_tests(trunkfes_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Cli.*:Verification.*:Cases/*" PROPERTIES LABELS unit)
+  add_test(NAME Verification COMMAND trunkfes_tests --gtest_filter=Verification.*)
+  add_test(NAME Cases COMMAND trunkfes_tests --gtest_filter=Cases/*-Cases/CliBadInput.*)
+  add_test(NAME Cases/CliBadInput COMMAND trunkfes_tests --gtest_filter=Cases/CliBadInput.*)
+  set_tests_properties(Verification Cases PROPERTIES LABELS unit)
+  set_tests_properties(Cases/CliBadInput PROPERTIES LABELS integration)
   set(cli_filter "Cli.*")
   if(TRUNKFES_SANITIZE)
     set(cli_filter "Cli.*-Cli.BenchReportsTimesAtOneRepetition:Cli.ResultsFolderIsCompleteOrAbsent")

@@ -326,11 +326,18 @@ RandomRun check_random_instances(long first, long end, long stride, long ipopt_e
   return run;
 }
 
-TEST(QpSolver, TenThousandRandomInstancesAgainstGlpkAndIpopt) {
-  const RandomRun run = check_random_instances(0, 10000, 1, 2);
-  EXPECT_GT(run.feasible, 3000);
-  EXPECT_GT(run.infeasible, 1000);
-  EXPECT_GT(run.compared_ipopt, 1500);
+// 10^4 instances; 2,500 in sanitizer builds, whose task is the memory of every path (feasible,
+// infeasible, dependent rows), not the statistics, and where the 10^4 took 74 s of CI's time.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kRandomInstances = 2500;
+#else
+constexpr long kRandomInstances = 10000;
+#endif
+TEST(QpSolver, RandomInstancesAgainstGlpkAndIpopt) {
+  const RandomRun run = check_random_instances(0, kRandomInstances, 1, 2);
+  EXPECT_GT(run.feasible, kRandomInstances * 3 / 10);
+  EXPECT_GT(run.infeasible, kRandomInstances / 10);
+  EXPECT_GT(run.compared_ipopt, kRandomInstances * 15 / 100);
 }
 
 // The long test (ctest label `long`, not in the default run: `ctest -L long`): 10^6
