@@ -303,6 +303,7 @@ if(TRUNKFES_TESTS)
     tests/test_reference_models.cpp
     tests/test_statics.cpp
     tests/test_cli.cpp
+    tests/test_run_sizes.cpp
     tests/test_seated_model.cpp
     tests/test_verification.cpp
     tests/test_qp.cpp

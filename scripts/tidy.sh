@@ -14,7 +14,8 @@ unity=(build-tidy/CMakeFiles/trunkfes.dir/Unity/unity_*_cxx.cxx)
 find src tools python runtime \( -name '*.cpp' -o -name '*.c' \) -not -path 'src/cli/*' -print0 | sort -z |
   xargs -0 -P "$(nproc)" -n 1 "$tidy" -p build-tidy --quiet --warnings-as-errors='*' 2>/dev/null &
 files=$!
-"$tidy" -p build-tidy --quiet --warnings-as-errors='*' --config-file=src/cli/.clang-tidy \
+# (A unity source includes .cpp files: bugprone-suspicious-include is off for it alone.)
+"$tidy" -p build-tidy --quiet --warnings-as-errors='*' --config-file=src/cli/.clang-tidy --checks=-bugprone-suspicious-include \
   --header-filter="$PWD/(include/trunkfes|src/cli)/.*" "${unity[@]}" 2>/dev/null
 wait "$files"
 echo "tidy.sh: clang-tidy found nothing in src/, tools/, python/ and runtime/"

@@ -365,7 +365,7 @@ TEST(Cli, RobustnessWritesItsFolder) {
   std::ofstream(study) << text;
   const CliResult r = run("robustness " + study + " --samples 60 --threads 1 -o " + dir.string());
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("1 cases x 60 samples x 85 postures"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 case x 60 samples x 85 postures"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
   ASSERT_EQ(j["cases"].size(), 1u);
   const auto& c = j["cases"][0];
@@ -1037,6 +1037,7 @@ TEST(Cli, SimulateWritesTheMotionAndTheVerdict) {
   EXPECT_TRUE(j["fell_at_s"].is_null());
   EXPECT_EQ(j["settings"]["pitch_damping_ratio"], 0.9);
   EXPECT_EQ(j["settings"]["controller_rate_hz"], 50.0);
+  EXPECT_EQ(j["settings"]["fall_limit_deg"].get<double>(), 30.0);  // the file's 30, not its radians turned back
   EXPECT_EQ(j["scenario"]["name"], "push");
   EXPECT_NEAR(j["tracking_error_deg"]["max_pitch"].get<double>(), most, 1e-9);
   // 400 N: the verdict is a fall, and the run still succeeds.

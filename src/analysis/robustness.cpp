@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -454,7 +455,8 @@ std::vector<PostureBasis> evaluate_postures(const Model& model, const SeatedSetu
 
 // Case rc.c: nominal, worst case, tornado ends, then the samples (this process's share, in
 // parallel into fixed slots), their counts and bands.
-void sample_case(const Sampling& S, int threads, const SampleShare& share, RobustnessCase& rc) {
+void sample_case(const Sampling& S, int threads, const SampleShare& share, RobustnessCase& rc,
+                 const std::function<void(long, long)>& progress) {
   const RobustnessResult& res = S.res;
   const std::size_t postures = S.bases.size();
   rc.samples.resize(static_cast<std::size_t>(res.samples));
@@ -478,6 +480,7 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
     }
   std::vector<std::vector<int>> counts(static_cast<std::size_t>(threads), std::vector<int>(postures, 0));
   std::vector<RunScratch> scratch = per_thread<RunScratch>(threads, S.model);
+  std::atomic<long> run{0};
   ParallelError error;
 #pragma omp parallel num_threads(threads)
   {
@@ -489,11 +492,14 @@ void sample_case(const Sampling& S, int threads, const SampleShare& share, Robus
         const ModelVariation v = variation_of_draws(S.params, S.nominal, rc.draws[static_cast<std::size_t>(k)]);
         rc.samples[static_cast<std::size_t>(k)] = S.run(rc.c, v, mine);
         for (std::size_t g = 0; g < postures; ++g) count[g] += mine.held[g];
+        const long done = run.fetch_add(1) + 1;
+        if (progress && omp_get_thread_num() == 0) progress(done, res.samples);  // one thread tells
       } catch (...) {
         error.record(k);
       }
   }
   error.rethrow();
+  if (progress) progress(res.samples, res.samples);
   for (const auto& count : counts)
     for (std::size_t g = 0; g < count.size(); ++g) rc.held_count[g] += count[g];
   if (share.count > 1) sum_over_processes(share, rc);
@@ -513,8 +519,41 @@ std::vector<int> robustness_cases(const StudySettings& study, const RobustnessSe
   return settings.cases.empty() ? study.excitation_map_cases : settings.cases;
 }
 
+RobustnessSize robustness_size(const Model& model, const StudyPlan& study_plan, const RobustnessSettings& settings,
+                               const std::vector<int>& case_ids, long samples) {
+  const StudySettings& study = study_plan.header.study;
+  if (!settings.present) throw InputError(study.file + ": no [robustness] section");
+  const std::vector<int> ids = robustness_cases(study, settings, case_ids);
+  const StudyPlan plan = plan_subset(study_plan, ids);
+  RobustnessSize z;
+  z.samples = samples > 0 ? samples : settings.samples;
+  z.postures = static_cast<long>(plan.header.pitch_deg.size() * plan.header.roll_deg.size());
+  for (const CaseResult& planned : plan.header.cases) {
+    if (std::find(ids.begin(), ids.end(), planned.c.id) == ids.end()) continue;
+    long draws = 0;
+    for (const ResolvedParameter& p : resolve_parameters(model, study, settings, &planned.c))
+      draws += static_cast<long>(p.labels.size());
+    z.draws_per_sample = std::max(z.draws_per_sample, draws);
+    ++z.cases;
+  }
+  const double samples_d = static_cast<double>(z.samples), postures = static_cast<double>(z.postures);
+  const double cases = static_cast<double>(z.cases), draws = static_cast<double>(z.draws_per_sample);
+  // A sample of a case: its draws (a heap block) and its summary; when written, its samples.csv
+  // line (about 18 characters a number) twice, the stream and its text.
+  const double per_sample = 8.0 * draws + 40 + sizeof(RobustnessSummary) + 2 * 18.0 * (draws + 6);
+  // A posture's basis: moment arms and gravity per DOF and muscle or body, and per case its counts.
+  const double dofs = static_cast<double>(plan.setup.dofs.size()), muscles = static_cast<double>(model.muscles.size());
+  const double bodies = static_cast<double>(model.bodies.size());
+  const double per_posture = 8.0 * dofs * (muscles + 2 * bodies + 1) + 8.0 * muscles + 5 * 16.0 + cases * 6.0;
+  // And drawing the figures: about 12 MB, measured.
+  z.memory_bytes = cases * samples_d * per_sample + postures * per_posture + 12e6;
+  z.disk_bytes = cases * (samples_d * 18.0 * (draws + 6) + postures * 40.0 + 0.5e6);
+  return z;
+}
+
 RobustnessResult run_robustness(const Model& model, const StudyPlan& study_plan, const RobustnessSettings& settings,
-                                const std::vector<int>& case_ids, int threads, long samples, const SampleShare& share) {
+                                const std::vector<int>& case_ids, int threads, long samples, const SampleShare& share,
+                                const std::function<void(long, long)>& progress) {
   const StudySettings& study = study_plan.header.study;
   if (!settings.present) throw InputError(study.file + ": no [robustness] section");
   const std::vector<int> ids = robustness_cases(study, settings, case_ids);
@@ -552,7 +591,10 @@ RobustnessResult run_robustness(const Model& model, const StudyPlan& study_plan,
   const std::vector<PostureBasis> bases = evaluate_postures(model, plan.setup, res, gravity, threads, load);
   for (std::size_t c = 0; c < cases.size(); ++c) {
     const Sampling S{model, params[c], bases, load, res, nominal_variation(model, plan.setup)};
-    sample_case(S, threads, share, cases[c]);
+    const long before = static_cast<long>(c) * res.samples, total = static_cast<long>(cases.size()) * res.samples;
+    std::function<void(long, long)> told;
+    if (progress) told = [&](long done, long) { progress(before + done, total); };
+    sample_case(S, threads, share, cases[c], told);
     res.cases.push_back(std::move(cases[c]));
   }
   return res;

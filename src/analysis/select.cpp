@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <map>
@@ -76,12 +78,26 @@ class TreeBuilder {
       }
     }
     counts_.assign(static_cast<std::size_t>(sides), 0);
+    // Muscles of each candidate's channel on one side (the first): what a node's cases hold.
+    for (const Segments& segs : candidates) {
+      long m = 0;
+      for (const std::string& seg : segs) m += static_cast<long>(segment_muscles(model, study, seg, study.sides.front()).size());
+      candidate_muscles_.push_back(m);
+    }
+  }
+
+  // The search's size, counted without building it: partial sets that hold an admissible set
+  // below them (at most), admissible sets, and the bytes of their nodes' cases.
+  SelectSize size() {
+    SelectSize z;
+    count(required_, 0, z);
+    return z;
   }
 
   Tree build() {
-    long nodes = 0;
-    count(required_, 0, nodes);
-    if (nodes > kMaxNodes)
+    SelectSize z;
+    count(required_, 0, z);
+    if (z.nodes > kMaxNodes)
       throw InputError(study_.file + ": [select]: the search has more than " + std::to_string(kMaxNodes) +
                        " partial sets to walk: narrow the candidates or channels_per_side" +
                        (select_.symmetric ? "" : ", or search symmetric sets"));
@@ -125,16 +141,43 @@ class TreeBuilder {
     return std::all_of(counts_.begin(), counts_.end(), [&](int k) { return k >= select_.min_per_side; });
   }
 
-  // Nodes of the subtree of (chosen, next), counted up to just past kMaxNodes.
-  void count(const std::vector<int>& chosen, int next, long& nodes) {
-    if (nodes > kMaxNodes || !can_complete(chosen, next)) return;
-    ++nodes;
-    for (int j = next; j < static_cast<int>(choices_.size()) && nodes <= kMaxNodes; ++j) {
+  // The subtree of (chosen, next) into z, counted up to just past kMaxNodes nodes: its nodes, its
+  // admissible sets and the bytes its nodes' two cases take (node_bytes).
+  void count(const std::vector<int>& chosen, int next, SelectSize& z) {
+    if (z.nodes > kMaxNodes || !can_complete(chosen, next)) return;
+    ++z.nodes;
+    if (admissible(chosen)) ++z.sets;
+    z.tree_bytes += node_bytes(chosen, next);
+    for (int j = next; j < static_cast<int>(choices_.size()) && z.nodes <= kMaxNodes; ++j) {
       if (!compatible(chosen, j)) continue;
       std::vector<int> c = chosen;
       c.push_back(j);
-      count(c, j + 1, nodes);
+      count(c, j + 1, z);
     }
+  }
+
+  // What a node holds on the heap: its choices and two cases (its own channels, and the
+  // relaxation's: those plus each segment still to choose alone), a channel being its name and its
+  // muscles, every block with the allocator's 16 bytes.
+  double node_bytes(const std::vector<int>& chosen, int next) const {
+    constexpr double kBlock = 16, kChannel = sizeof(Channel) + 32 + kBlock;  // the name: one block past the short-string buffer
+    const double sides = select_.symmetric ? static_cast<double>(study_.sides.size()) : 1.0;
+    double muscles = 0, channels = 0;
+    for (int c : chosen) {
+      muscles += sides * static_cast<double>(
+                             candidate_muscles_[static_cast<std::size_t>(choices_[static_cast<std::size_t>(c)].candidate)]);
+      channels += sides;
+    }
+    double relaxation_muscles = muscles, relaxation_channels = channels;
+    for (int j = next; j < static_cast<int>(choices_.size()); ++j)
+      if (compatible(chosen, j)) {  // counted once per candidate (an upper bound: segments repeat)
+        relaxation_muscles +=
+            sides *
+            static_cast<double>(candidate_muscles_[static_cast<std::size_t>(choices_[static_cast<std::size_t>(j)].candidate)]);
+        relaxation_channels += sides;
+      }
+    return static_cast<double>(sizeof(Node)) + 4.0 * static_cast<double>(chosen.size()) + kBlock +
+           (channels + relaxation_channels) * (kChannel + kBlock) + 4.0 * (muscles + relaxation_muscles) + 4 * kBlock;
   }
 
   // The case of choices' channels: each on its side, or (symmetric) on every side.
@@ -210,6 +253,7 @@ class TreeBuilder {
   std::vector<int> required_;            // choice indices
   std::vector<StudySettings> one_side_;  // per side, the study with that side alone (asymmetric)
   std::vector<int> counts_;              // scratch: channels per side
+  std::vector<long> candidate_muscles_;  // per candidate: its channel's muscles on one side
   Tree tree_;
 };
 
@@ -288,12 +332,13 @@ long walk_samples(const Model& model, const SeatedSetup& setup, const Tree& tree
 // rw.sampler each sample's walk.
 void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, const Case& case1, int threads,
                const PostureShare& share, SetVerdicts& verdicts, std::vector<std::uint8_t>& case1_feasible, SelectProof& proof,
-               const RobustWalk& rw, long& robust_qps) {
+               const RobustWalk& rw, long& robust_qps, const std::function<void(long, long)>& progress) {
   const StudyResult& h = plan.header;
   const long nr = static_cast<long>(h.roll_deg.size()), total = static_cast<long>(h.pitch_deg.size()) * nr;
   case1_feasible.assign(static_cast<std::size_t>(total), 0);
   std::vector<SelectProof> parts(static_cast<std::size_t>(std::max(1, threads > 0 ? threads : omp_get_max_threads())));
   std::vector<long> sample_qps(parts.size(), 0);
+  std::atomic<long> walked{0};
   ParallelError error;
   std::vector<SeatedWorkspace> workspaces = per_thread<SeatedWorkspace>(static_cast<int>(parts.size()), model);
   std::vector<PostureSolution> solutions(parts.size());
@@ -316,9 +361,12 @@ void walk_grid(const Model& model, const StudyPlan& plan, const Tree& tree, cons
       } catch (...) {
         error.record(g);  // the lowest posture's error, whatever the thread count
       }
+      const long done = walked.fetch_add(1) + 1;
+      if (progress && omp_get_thread_num() == 0) progress(done, total);  // one thread tells
     }
   }
   error.rethrow();
+  if (progress) progress(total, total);
   for (const auto& p : parts) add_proof(proof, p);
   for (long q : sample_qps) robust_qps += q;
   if (!share.merge) return;
@@ -593,8 +641,43 @@ std::vector<ChannelSet> channel_sets_of(const Tree& tree, const std::vector<Segm
 }
 }  // namespace
 
+SelectSize select_size(const Model& model, const StudyPlan& plan, const SelectSettings& select) {
+  const StudySettings& study = plan.header.study;
+  if (!select.present) throw InputError(study.file + ": no [select] section: nothing to search");
+  const std::vector<std::vector<std::string>> candidates = select_candidates(study, select);
+  const std::vector<int> required = required_candidates(study, select, candidates);
+  SelectSize z = TreeBuilder(model, study, select, candidates, required).size();
+  z.postures = static_cast<long>(plan.header.pitch_deg.size() * plan.header.roll_deg.size());
+  const double sets = static_cast<double>(z.sets), postures = static_cast<double>(z.postures);
+  // A set: its entry, its candidates and sides, label and objective (each a heap block), its place
+  // in the tree, and its ranking.csv line twice (the stream and its text) when written.
+  const double channels =
+      static_cast<double>(select.max_per_side) * (select.symmetric ? 1.0 : static_cast<double>(study.sides.size()));
+  const double per_set =
+      static_cast<double>(sizeof(ChannelSet)) + 8.0 * channels + 12.0 * channels + 4 * 16.0 + 8 + 4 + 2 * 160.0;
+  const double words = std::ceil(sets / 64.0) * 8.0 * postures * (select.robust_samples > 0 ? 2.0 : 1.0);
+  z.memory_bytes = z.tree_bytes + sets * per_set + words;
+  // ranking.csv's line and the Pareto figure's point (SVG) per set; the report and ranking.json.
+  z.disk_bytes = sets * (95.0 + 475.0) + 0.3e6;
+  return z;
+}
+
+// QPs per verdict a walk solves, the rest decided by monotonicity: 0.32 on the reference search
+// (4 a side), 0.23 for each of its robust samples.
+constexpr double kQpsPerVerdict = 0.3;
+
+double estimated_select_seconds(const Model& model, const StudyPlan& study_plan, const SelectSettings& select,
+                                const SelectSize& size, int threads) {
+  const PostureTiming t = measure_posture_timing(model, plan_subset(study_plan, {1}));
+  const double models = 1.0 + static_cast<double>(std::max(0L, select.robust_samples));  // the nominal and each sample's walk
+  const double per_posture = t.evaluate_seconds + kQpsPerVerdict * static_cast<double>(size.sets) * t.qp_seconds * models;
+  const int team = threads > 0 ? threads : omp_get_max_threads();
+  return per_posture * static_cast<double>(size.postures) / team;
+}
+
 SelectResult run_select(const Model& model, const StudyPlan& study_plan, const SelectSettings& select,
-                        const RobustnessSettings& robustness, int threads, const PostureShare& share) {
+                        const RobustnessSettings& robustness, int threads, const PostureShare& share,
+                        const std::function<void(long, long)>& progress) {
   const StudySettings& study = study_plan.header.study;
   if (!select.present) throw InputError(study.file + ": no [select] section: nothing to search");
   SelectResult res;
@@ -624,7 +707,7 @@ SelectResult run_select(const Model& model, const StudyPlan& study_plan, const S
     rw = {&*sampler, robustness.probability, &res.robust};
   }
   walk_grid(model, plan, tree, plan.header.cases.front().c, threads, share, res.verdicts, res.case1_feasible, res.proof, rw,
-            res.robust_qps);
+            res.robust_qps, progress);
   res.case1_feasible_count = static_cast<int>(std::count(res.case1_feasible.begin(), res.case1_feasible.end(), std::uint8_t{1}));
   score_sets(model, plan, select, tree, res.candidates, res.case1_feasible_count, threads, res.verdicts,
              sampler ? &res.robust : nullptr, sets);

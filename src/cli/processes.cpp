@@ -131,18 +131,22 @@ bool agree_with_rank0(bool ok) {
   return ok;
 }
 
-void open_results_folder_on_rank0(std::optional<ResultsFolder>& folder, const std::string& out,
-                                  const std::vector<std::filesystem::path>& inputs) {
+void on_rank0(const std::function<void()>& step, const std::string& what) {
   std::exception_ptr refused;
   if (g_group.rank == 0) try {
-      folder.emplace(out, inputs);
+      step();
     } catch (...) {
       refused = std::current_exception();
     }
   if (!agree_with_rank0(!refused)) {
     if (refused) std::rethrow_exception(refused);
-    throw InputError("process 0 could not use the results folder");  // told by rank 0
+    throw InputError("process 0 could not " + what);  // told by rank 0
   }
+}
+
+void open_results_folder_on_rank0(std::optional<ResultsFolder>& folder, const std::string& out,
+                                  const std::vector<std::filesystem::path>& inputs) {
+  on_rank0([&] { folder.emplace(out, inputs); }, "use the results folder");
 }
 
 void abort_group_on_error(int status) {

@@ -5,6 +5,7 @@
 #pragma once
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -39,6 +40,10 @@ bool agree_with_rank0(bool ok);
 // After an error in one process while the others may wait for it: ends every process (MPI_Abort)
 // when there are several; returns otherwise.
 void abort_group_on_error(int status);
+
+// Runs `step` (a check or a setup only process 0 makes) on process 0; every process throws when it
+// threw there (process 0 its own error; the others that process 0 could not `what`).
+void on_rank0(const std::function<void()>& step, const std::string& what);
 
 // The results folder `out` (`inputs`: files it must not replace) into `folder`, opened by process
 // 0 alone; every process throws when process 0 could not (process 0 its own error).

@@ -1,4 +1,6 @@
 // `trunkfes robustness`: the study's cases under uncertain parameters (Monte Carlo), into a results folder.
+#include <omp.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,25 +14,53 @@
 #include <trunkfes/study/study_settings.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
+#include "cli/run_size.hpp"
 
 namespace trunkfes::cli {
+
+namespace {
+struct RobustnessOptions {
+  std::string file, out = "robustness", cases;
+  long samples = 0;
+  int threads = 0;
+  bool force = false, quiet = false;
+};
+
+// The run's size, said before it starts (rank 0): a sample of a case costs a QP of that case at
+// every posture (the geometry is evaluated once for all samples); refused when it cannot fit,
+// unless --force.
+void check_robustness_size(const Model& model, const StudyPlan& plan, const StudyDefinition& study, const std::vector<int>& cases,
+                           const RobustnessOptions& o, const std::filesystem::path& target) {
+  const RobustnessSize z = robustness_size(model, plan, study.robustness, cases, o.samples);
+  RunSize size;
+  size.what = "robustness " + study.name + ": " + std::to_string(z.cases) + " case" + (z.cases == 1 ? "" : "s") + " x " +
+              std::to_string(z.samples) + " samples x " + std::to_string(z.postures) + " postures";
+  size.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+  const PostureTiming t = measure_posture_timing(model, plan_subset(plan, robustness_cases(study, study.robustness, cases)));
+  size.seconds = static_cast<double>(z.postures) *
+                 (t.evaluate_seconds + t.qp_seconds * static_cast<double>(z.cases) * static_cast<double>(z.samples)) /
+                 size.threads;
+  size.memory_bytes = resident_bytes() + z.memory_bytes;
+  size.disk_bytes = z.disk_bytes;
+  size.smaller = "take fewer --samples or cases, or coarsen the grid";
+  check_run_size(size, target, o.force);
+}
+}  // namespace
 
 void add_robustness(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "robustness", "How sure the answer is: the study's cases under [robustness]'s uncertain parameters (Monte Carlo)");
-  struct Options {
-    std::string file, out = "robustness", cases;
-    long samples = 0;
-    int threads = 0;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<RobustnessOptions>();
   cmd->add_option("FILE", o->file, "Study file (TOML) with a [robustness] section")->required();
   cmd->add_option("-o,--output", o->out, "Results folder (default: robustness)");
   cmd->add_option("--samples", o->samples, "Samples (default: the study file's)")->check(CLI::Range(1L, 10000000L));
   cmd->add_option("--cases", o->cases, "Case ids, e.g. 8,12 (default: [robustness] cases, else the excitation-map cases)");
+  cmd->add_flag("--force", o->force, "Run even when the estimate says the run needs more memory or disk than is free");
+  cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   cmd->callback([o] {
+    const Stopwatch clock;
     const StudyDefinition study = read_study_file(o->file);
     if (!study.robustness.present) throw InputError(o->file + ": no [robustness] section: nothing to sample");
     const std::vector<int> cases = o->cases.empty() ? std::vector<int>{} : parse_cases(o->cases, "--cases", study);
@@ -41,16 +71,16 @@ void add_robustness(CLI::App& app) {
     std::optional<ResultsFolder> folder;
     open_results_folder_on_rank0(folder, o->out, {o->file, study.model_path});
     const std::string text = read_text_file(o->file);
-    const auto t0 = std::chrono::steady_clock::now();
     const StudyPlan plan = plan_study(model, study, robustness_cases(study, study.robustness, cases));
-    const RobustnessResult r =
-        run_share([&] { return run_robustness(model, plan, study.robustness, cases, o->threads, o->samples, sample_share()); });
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    on_rank0([&] { check_robustness_size(model, plan, study, cases, *o, folder->target()); }, "start the run");
+    const auto progress = progress_reporter("robustness " + study.name, "samples", o->quiet || group.rank != 0);
+    const RobustnessResult r = run_share(
+        [&] { return run_robustness(model, plan, study.robustness, cases, o->threads, o->samples, sample_share(), progress); });
     if (group.rank != 0) return;
     write_robustness_outputs(r, folder->staging(), text);
     folder->commit();
-    std::cout << "robustness " << study.name << ": " << r.cases.size() << " cases x " << r.samples << " samples x "
-              << r.pitch_deg.size() * r.roll_deg.size() << " postures in " << seconds << " s";
+    std::cout << "robustness " << study.name << ": " << r.cases.size() << (r.cases.size() == 1 ? " case x " : " cases x ")
+              << r.samples << " samples x " << r.pitch_deg.size() * r.roll_deg.size() << " postures in " << clock.text();
     if (group.size > 1) std::cout << " (" << group.size << " processes)";
     std::cout << " -> " << folder->target().string() << "\n";
     std::printf("case  robust  nominal  worst   feasible %% (5-50-95)      flexion (5-50-95)   load at nominal N (5-50-95)\n");

@@ -1,5 +1,6 @@
 #include "cli/run_size.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,14 +30,27 @@ LastEstimate& last_estimate() {
 }  // namespace
 
 double available_memory_bytes() {
+  double available = -1;
   std::ifstream in("/proc/meminfo");
   for (std::string key; in >> key;) {
     double kb = 0;
     in >> kb;
-    if (key == "MemAvailable:") return kb * 1024.0;
+    if (key == "MemAvailable:") {
+      available = kb * 1024.0;
+      break;
+    }
     in.ignore(256, '\n');
   }
-  return -1;
+  // A limit on the address space (ulimit -v) leaves less: what it allows beyond what is mapped.
+  rlimit limit{};
+  if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    std::ifstream statm("/proc/self/statm");
+    double pages = 0;
+    statm >> pages;
+    const double left = static_cast<double>(limit.rlim_cur) - pages * static_cast<double>(sysconf(_SC_PAGESIZE));
+    available = available < 0 ? left : std::min(available, left);
+  }
+  return available;
 }
 
 double resident_bytes() {
@@ -105,10 +119,12 @@ std::function<void(long, long)> progress_reporter(const std::string& what, const
     std::string what, unit;
     bool terminal = false;
     Stopwatch clock;
-    double last_line = 0;
+    double last_line = 0, every = 10;
     std::mutex lock;
   };
   auto s = std::make_shared<State>();
+  // TRUNKFES_PROGRESS_EVERY_S: the seconds between lines without a terminal (10 unless set).
+  if (const char* every = std::getenv("TRUNKFES_PROGRESS_EVERY_S")) s->every = std::max(0.01, std::atof(every));
   s->what = what;
   s->unit = unit;
   s->terminal = isatty(2) && !std::getenv("CI");
@@ -119,13 +135,14 @@ std::function<void(long, long)> progress_reporter(const std::string& what, const
     const std::string left = done > 0 && done < total ? ", about " + duration(elapsed * (1.0 / fraction - 1.0)) + " left" : "";
     if (s->terminal) {
       const int width = 30, filled = static_cast<int>(std::floor(width * fraction));
-      std::cerr << "\r[" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
-                << "] " << done << "/" << total << " " << s->unit << ", " << duration(elapsed) << left << "   " << std::flush;
+      std::cerr << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
+                << std::string(static_cast<std::size_t>(width - filled), '.') << "] " << done << "/" << total << " " << s->unit
+                << ", " << duration(elapsed) << left << "   " << std::flush;
       if (done >= total) std::cerr << "\n";
       return;
     }
     // Without a terminal: a line every 10 s, and the last one if any was written.
-    if (elapsed - s->last_line < 10 && !(done >= total && s->last_line > 0)) return;
+    if (elapsed - s->last_line < s->every && !(done >= total && s->last_line > 0)) return;
     s->last_line = elapsed;
     std::cerr << s->what << ": " << static_cast<int>(std::floor(100 * fraction)) << " % (" << done << " of " << total << " "
               << s->unit << "), " << duration(elapsed) << " elapsed" << left << "\n";

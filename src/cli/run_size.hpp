@@ -11,11 +11,11 @@ namespace trunkfes::cli {
 
 // A run's size, estimated before it starts.
 struct RunSize {
-  std::string what;          // "study reference: 2 cases x 1701 postures"
-  double seconds = -1;       // wall time on `threads` threads (< 0: not estimated)
-  int threads = 1;           // threads the run uses
-  double memory_bytes = 0;   // the process's peak resident memory, what it holds already included
-  double disk_bytes = 0;     // what it writes
+  std::string what;                              // "study reference: 2 cases x 1701 postures"
+  double seconds = -1;                           // wall time on `threads` threads (< 0: not estimated)
+  int threads = 1;                               // threads the run uses
+  double memory_bytes = 0;                       // the process's peak resident memory, what it holds already included
+  double disk_bytes = 0;                         // what it writes
   std::string smaller = "make the run smaller";  // the advice a refusal gives
 };
 
@@ -51,6 +51,7 @@ class Stopwatch {
 
 // A long run's progress on stderr, from progress(done, total) calls: on a terminal (and not under
 // CI) a bar with the time elapsed and the time left; otherwise a line at most every 10 s
+// (TRUNKFES_PROGRESS_EVERY_S)
 // ("select reference: 40 % (680 of 1701 postures), 12.3 s elapsed, about 18.4 s left"), so that a
 // batch job's log says where the run is. Nothing with `quiet`.
 std::function<void(long, long)> progress_reporter(const std::string& what, const std::string& unit, bool quiet);

@@ -1,4 +1,6 @@
 // `trunkfes select`: the best channel set by exhaustive search, into a results folder.
+#include <omp.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +13,7 @@
 #include <trunkfes/report/select_outputs.hpp>
 #include "cli/commands.hpp"
 #include "cli/processes.hpp"
+#include "cli/run_size.hpp"
 
 namespace trunkfes::cli {
 
@@ -18,7 +21,22 @@ namespace {
 struct SelectOptions {
   std::string file, out = "select";
   int threads = 0;
+  bool force = false, quiet = false;
 };
+
+// The search's size, said before it starts (rank 0); refused when it cannot fit, unless --force.
+void check_select_size(const Model& model, const StudyPlan& plan, const StudyDefinition& study, const SelectOptions& o,
+                       const std::filesystem::path& target) {
+  const SelectSize z = select_size(model, plan, study.select);
+  RunSize size;
+  size.what = "select " + study.name + ": " + std::to_string(z.sets) + " sets x " + std::to_string(z.postures) + " postures";
+  size.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+  size.seconds = estimated_select_seconds(model, plan, study.select, z, o.threads);
+  size.memory_bytes = resident_bytes() + z.memory_bytes;
+  size.disk_bytes = z.disk_bytes;
+  size.smaller = "narrow the candidates or channels_per_side, or coarsen the grid";
+  check_run_size(size, target, o.force);
+}
 
 // The proof's counts and the ranking: the top 10 and every study case, with the cases outside the
 // search at the rank each would take.
@@ -59,6 +77,7 @@ void print_ranking(const SelectResult& r) {
 }
 
 void run_select_command(const SelectOptions& o) {
+  const Stopwatch clock;
   const StudyDefinition study = read_study_file(o.file);
   if (!study.select.present) throw InputError(o.file + ": no [select] section: nothing to search");
   const Model model = load_study_model(study);
@@ -68,16 +87,16 @@ void run_select_command(const SelectOptions& o) {
   std::optional<ResultsFolder> folder;
   open_results_folder_on_rank0(folder, o.out, {o.file, study.model_path});
   const std::string text = read_text_file(o.file);
-  const auto t0 = std::chrono::steady_clock::now();
   const StudyPlan plan = plan_study(model, study, {});  // every case: the search places them all
+  on_rank0([&] { check_select_size(model, plan, study, o, folder->target()); }, "start the search");
+  const auto progress = progress_reporter("select " + study.name, "postures", o.quiet || group.rank != 0);
   const SelectResult r =
-      run_share([&] { return run_select(model, plan, study.select, study.robustness, o.threads, posture_share()); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      run_share([&] { return run_select(model, plan, study.select, study.robustness, o.threads, posture_share(), progress); });
   if (group.rank != 0) return;
   write_select_outputs(r, model, folder->staging(), text);
   folder->commit();
   std::cout << "select " << study.name << ": " << r.proof.sets << " sets of " << r.candidates.size() << " candidates x "
-            << r.proof.postures << " postures in " << seconds << " s";
+            << r.proof.postures << " postures in " << clock.text();
   if (group.size > 1) std::cout << " (" << group.size << " processes)";
   std::cout << " -> " << folder->target().string() << "\n";
   print_ranking(r);
@@ -89,6 +108,8 @@ void add_select(CLI::App& app) {
   auto o = std::make_shared<SelectOptions>();
   cmd->add_option("FILE", o->file, "Study file (TOML) with a [select] section")->required();
   cmd->add_option("-o,--output", o->out, "Results folder (default: select)");
+  cmd->add_flag("--force", o->force, "Run even when the estimate says the search needs more memory or disk than is free");
+  cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   cmd->callback([o] { run_select_command(*o); });

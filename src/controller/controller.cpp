@@ -177,8 +177,28 @@ InterpolationError interpolation_error(const Model& model, const StudyPlan& plan
   return e;
 }
 
+ControllerSize controller_size(const Model& model, const StudyPlan& study_plan, int case_id) {
+  const StudyPlan plan = plan_subset(study_plan, {case_id});
+  ControllerSize z;
+  const std::size_t pitches = plan.header.pitch_deg.size(), rolls = plan.header.roll_deg.size();
+  z.nodes = static_cast<long>(pitches * rolls);
+  z.cells = pitches > 1 && rolls > 1 ? static_cast<long>((pitches - 1) * (rolls - 1)) : 0;
+  z.channels = static_cast<long>(find_case_result(plan.header, case_id).c.channels.size());
+  const double nodes = static_cast<double>(z.nodes), cells = static_cast<double>(z.cells),
+               channels = static_cast<double>(z.channels);
+  // Every solution of the grid held at once (case 1's and the case's), the table (excitation per
+  // node and channel, region flags) and the error per cell; when written, each number of the JSON
+  // table and the C header (about 20 characters), the JSON held as a document (about 64 bytes a
+  // number) and as text.
+  z.memory_bytes = estimated_streaming_bytes(model, plan, z.nodes) + nodes * (8.0 * channels + 2) +
+                   cells * (8.0 * channels + 26) + nodes * channels * (64.0 + 3 * 20.0) + 12e6;  // and the figure
+  z.disk_bytes =
+      nodes * (channels * 100.0 + 50) + cells * 20.0 + 0.2e6;  // per node and channel, the JSON's and the header's text
+  return z;
+}
+
 ControllerExport export_controller(const Model& model, const StudyPlan& study_plan, const ControllerSettings& settings,
-                                   int case_id, int threads) {
+                                   int case_id, int threads, const std::function<void(long, long)>& progress) {
   const StudySettings& study = study_plan.header.study;
   // The table is interpolated bilinearly between grid nodes: a grid of one pitch or one roll has
   // no cell to interpolate in.
@@ -189,7 +209,7 @@ ControllerExport export_controller(const Model& model, const StudyPlan& study_pl
                      "two pitches and two rolls; the grid has " +
                      std::to_string(pitches) + " pitch and " + std::to_string(rolls) + " roll value" + (rolls == 1 ? "" : "s"));
   const StudyPlan plan = plan_subset(study_plan, {case_id});
-  const StudyResult r = run_study(model, plan, threads);
+  const StudyResult r = run_study(model, plan, threads, progress);
   std::size_t index = 0;
   while (index < r.cases.size() && r.cases[index].c.id != case_id) ++index;
   if (index == r.cases.size()) throw InputError(study.file + ": no case " + std::to_string(case_id));

@@ -2,6 +2,7 @@
 #include <trunkfes/dynamics/closed_loop.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -151,7 +152,7 @@ void check_inputs(const ControllerTable& table, const Scenario& scenario, const 
 
 SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& setup, const ControllerTable& table,
                                       const Scenario& scenario, const ClosedLoopSettings& settings,
-                                      const DynamicsSettings& dynamics) {
+                                      const DynamicsSettings& dynamics, const std::function<void(long, long)>& progress) {
   check_inputs(table, scenario, settings);
   SeatedDynamics dyn(model, setup, table.c, dynamics);
   const RuntimeTable runtime(table);
@@ -213,6 +214,7 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
       result.fell_at = t;
       break;
     }
+    if (progress) progress(n, periods);
     if (n == periods) break;
     DynamicsInput input;
     input.excitation = f.excitation;
@@ -224,6 +226,35 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   result.rms_pitch_error = std::sqrt(sum_pitch / frames);
   result.rms_roll_error = std::sqrt(sum_roll / frames);
   return result;
+}
+
+SimulationSize simulation_size(const Model& model, const Case& c, const Scenario& scenario, const ClosedLoopSettings& settings) {
+  SimulationSize z;
+  z.periods = settings.controller_period > 0 && scenario.duration > 0
+                  ? static_cast<long>(std::ceil(scenario.duration / settings.controller_period - 1e-9))
+                  : 0;
+  double muscles = 0;
+  for (const Channel& ch : c.channels) muscles += static_cast<double>(ch.muscles.size());
+  const double frames = static_cast<double>(z.periods + 1), coordinates = static_cast<double>(model.coordinates.size());
+  const double channels = static_cast<double>(c.channels.size());
+  // A frame: its fixed part, the coordinates and three vectors (each a heap block); its rows of
+  // the motion, excitations, activations and forces (about 18 characters a number), built as text
+  // before each file is written.
+  const double numbers = coordinates + 2 * channels + 2 * muscles + 12;
+  z.memory_bytes =
+      frames * (sizeof(SimulationFrame) + 8.0 * (coordinates + 2 * channels + muscles) + 4 * 16.0 + 2 * 18.0 * numbers);
+  z.disk_bytes = frames * 18.0 * numbers + 0.5e6;  // and the figures
+  return z;
+}
+
+double measure_seconds_per_period(const Model& model, const SeatedSetup& setup, const Case& c, const ClosedLoopSettings& settings,
+                                  const DynamicsSettings& dynamics) {
+  SeatedDynamics dyn(model, setup, c, dynamics);
+  dyn.start_at_posture(0.0, 0.0);
+  constexpr int kPeriods = 5;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kPeriods; ++k) dyn.advance(settings.controller_period, DynamicsInput{});
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kPeriods;
 }
 
 }  // namespace trunkfes

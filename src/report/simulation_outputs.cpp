@@ -100,7 +100,7 @@ nlohmann::ordered_json simulation_json(const SimulationRun& run, const Simulatio
                    {"pitch_damping_ratio", c.gains.pitch_damping_ratio},
                    {"roll_frequency_hz", c.gains.roll_frequency_hz},
                    {"roll_damping_ratio", c.gains.roll_damping_ratio},
-                   {"fall_limit_deg", c.fall_limit * d},
+                   {"fall_limit_deg", degrees_of(c.fall_limit)},  // 30, not 29.999999999999996
                    {"dof_damping", run.settings.dof_damping},
                    {"activation_time_ms", run.settings.activation_time * 1000},
                    {"deactivation_time_ms", run.settings.deactivation_time * 1000},

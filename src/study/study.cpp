@@ -348,6 +348,34 @@ double measure_seconds_per_posture(const Model& model, const StudyPlan& plan, in
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(std::max(1L, n));
 }
 
+PostureTiming measure_posture_timing(const Model& model, const StudyPlan& plan, int samples) {
+  const StudyResult& res = plan.header;
+  const long per_case = static_cast<long>(res.pitch_deg.size() * res.roll_deg.size());
+  const long n = std::max(1L, std::min<long>(samples, per_case));
+  SeatedWorkspace ws(model);
+  PostureSolution evaluated;
+  PostureTiming t;
+  const std::size_t nr = res.roll_deg.size();
+  constexpr int kRepeats = 10;  // a QP is a few microseconds: timed over several
+  for (long s = 0; s < n; ++s) {
+    const long g = n > 1 ? s * (per_case - 1) / (n - 1) : 0;
+    const double pitch = res.pitch_deg[static_cast<std::size_t>(g) / nr], roll = res.roll_deg[static_cast<std::size_t>(g) % nr];
+    check_grid_posture(model, plan, pitch, roll);
+    const auto t0 = std::chrono::steady_clock::now();
+    evaluate_seated_posture(model, plan.setup, pitch * kDeg, roll * kDeg, ws, evaluated);
+    const auto t1 = std::chrono::steady_clock::now();
+    for (int r = 0; r < kRepeats; ++r)
+      for (const CaseResult& cr : res.cases) holds_evaluated_posture(cr.c, evaluated, ws);
+    const auto t2 = std::chrono::steady_clock::now();
+    t.evaluate_seconds += std::chrono::duration<double>(t1 - t0).count();
+    t.qp_seconds += std::chrono::duration<double>(t2 - t1).count() /
+                    (kRepeats * static_cast<double>(std::max<std::size_t>(1, res.cases.size())));
+  }
+  t.evaluate_seconds /= static_cast<double>(n);
+  t.qp_seconds /= static_cast<double>(n);
+  return t;
+}
+
 double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long block_postures) {
   const StudyResult& res = plan.header;
   const double per_case = static_cast<double>(res.pitch_deg.size() * res.roll_deg.size());

@@ -154,11 +154,24 @@ struct SampleShare {
 std::vector<int> robustness_cases(const StudySettings& study, const RobustnessSettings& settings,
                                   const std::vector<int>& case_ids);
 
+// A run's size before it starts (nothing solved): what it holds at its peak beyond the model (each
+// case's draws and summaries per sample, the postures' bases) and writes (each case's
+// samples.csv, maps and figures), in bytes. InputError as run_robustness gives it for what the
+// model lacks.
+struct RobustnessSize {
+  long cases = 0, samples = 0, postures = 0, draws_per_sample = 0;  // draws: the most of any case
+  double memory_bytes = 0, disk_bytes = 0;
+};
+RobustnessSize robustness_size(const Model& model, const StudyPlan& plan, const RobustnessSettings& settings,
+                               const std::vector<int>& case_ids, long samples = 0);
+
 // Runs `settings` on those cases of the plan (samples: the settings' unless > 0 here).
 // InputError naming the study file and key for what the model lacks (a body, a muscle in two
 // parameters of one kind), a case the plan has not, or a grid outside the model. Results do not
 // depend on `threads` (<= 0: OpenMP's default).
+// `progress(done, total)` is called with the samples run (every case's), from one thread at a time.
 RobustnessResult run_robustness(const Model& model, const StudyPlan& plan, const RobustnessSettings& settings,
-                                const std::vector<int>& case_ids, int threads, long samples = 0, const SampleShare& share = {});
+                                const std::vector<int>& case_ids, int threads, long samples = 0, const SampleShare& share = {},
+                                const std::function<void(long, long)>& progress = {});
 
 }  // namespace trunkfes

@@ -155,12 +155,33 @@ struct PostureShare {
   std::function<void(std::vector<std::uint64_t>& verdicts, std::vector<long>& counts)> merge;
 };
 
+// A search's size before it runs, from counting its partial sets (nothing solved): what a
+// command says before it starts, and refuses when it cannot fit.
+struct SelectSize {
+  long nodes = 0;           // partial sets the walk may visit (at most: those below which no set lies are dropped)
+  long sets = 0;            // admissible sets
+  long postures = 0;        // grid postures
+  double tree_bytes = 0;    // the nodes' cases
+  double memory_bytes = 0;  // the search's peak beyond the model: the tree, the sets, their verdict bits and ranking.csv
+  double disk_bytes = 0;    // its results folder
+};
+// InputError as run_select gives it for no [select] or required channels that cannot go together.
+SelectSize select_size(const Model& model, const StudyPlan& plan, const SelectSettings& select);
+// Wall seconds the search is estimated to take on `threads` threads (<= 0: OpenMP's default): a
+// posture evaluation per grid posture and a QP for 30 % of the verdicts of the nominal model and
+// of each robust sample (the share the reference search solves, deciding the rest by
+// monotonicity), each timed on a few grid postures.
+double estimated_select_seconds(const Model& model, const StudyPlan& plan, const SelectSettings& select, const SelectSize& size,
+                                int threads);
+
 // Runs the search of `select` over the plan's grid (threads <= 0: OpenMP's default); the plan
 // holds every case of its study (plan_study with no case ids): the cases no set equals are solved
 // and placed too. `robustness` gives the robust score's samples (select.robust_samples > 0).
 // InputError naming the study file when there is no [select], no admissible set, no case 1, or a
 // grid posture outside the model's ranges (checked before any solve, by every process).
+// `progress(done, total)` is called with the postures walked, from one thread at a time.
 SelectResult run_select(const Model& model, const StudyPlan& plan, const SelectSettings& select,
-                        const RobustnessSettings& robustness, int threads, const PostureShare& share = {});
+                        const RobustnessSettings& robustness, int threads, const PostureShare& share = {},
+                        const std::function<void(long, long)>& progress = {});
 
 }  // namespace trunkfes

@@ -4,6 +4,7 @@
 // read by the C99 runtime in runtime/trunkfes_controller.h, and so is it here: what is checked is
 // the code the firmware runs.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -99,7 +100,18 @@ struct ControllerExport {
   ControllerTable table;
   InterpolationError error;
 };
+// `progress(done, total)` is called as the grid's postures are solved (the table's part), from one
+// thread at a time.
 ControllerExport export_controller(const Model& model, const StudyPlan& plan, const ControllerSettings& settings, int case_id,
-                                   int threads);
+                                   int threads, const std::function<void(long, long)>& progress = {});
+
+// An export's size before it runs (nothing solved): the grid's nodes, whose solutions (and case
+// 1's) it holds whole; the cell centres it checks; and the bytes it holds at its peak beyond the
+// model and writes (the JSON table, the C header, the error figure).
+struct ControllerSize {
+  long nodes = 0, cells = 0, channels = 0;
+  double memory_bytes = 0, disk_bytes = 0;
+};
+ControllerSize controller_size(const Model& model, const StudyPlan& plan, int case_id);
 
 }  // namespace trunkfes

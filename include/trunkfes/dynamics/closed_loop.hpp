@@ -5,6 +5,7 @@
 // verdict, held or fell. Angles in radians inside, times in seconds. The scenario and the
 // controller's settings are the user's (scenario.hpp, SimulationSettings below).
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,8 +75,22 @@ struct SimulationResult {
 // table's excitations as activations; every controller period, the table at the desired posture
 // plus the feedback, saturated; stops early when the user falls. InputError for a scenario
 // without waypoints or with a non-positive duration, or a table of another case.
+// `progress(done, total)` is called with the controller periods run.
 SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& setup, const ControllerTable& table,
                                       const Scenario& scenario, const ClosedLoopSettings& settings,
-                                      const DynamicsSettings& dynamics);
+                                      const DynamicsSettings& dynamics, const std::function<void(long, long)>& progress = {});
+
+// A run's size before it starts: its controller periods (frames: one each, and the end) and the
+// bytes its frames hold and its files (motion, excitations, activations, forces) take, per
+// coordinate, channel and muscle of the case.
+struct SimulationSize {
+  long periods = 0;
+  double memory_bytes = 0, disk_bytes = 0;
+};
+SimulationSize simulation_size(const Model& model, const Case& c, const Scenario& scenario, const ClosedLoopSettings& settings);
+// Wall seconds one controller period takes: the case's dynamics at rest at the nominal posture,
+// advanced a few periods with its channels off, timed.
+double measure_seconds_per_period(const Model& model, const SeatedSetup& setup, const Case& c, const ClosedLoopSettings& settings,
+                                  const DynamicsSettings& dynamics);
 
 }  // namespace trunkfes

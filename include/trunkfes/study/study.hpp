@@ -97,6 +97,15 @@ StudyResult run_study_streamed(const Model& model, const StudyPlan& plan, int th
 // LPs), measured on up to `samples` postures spread over the grid: for the estimate before a run.
 double measure_seconds_per_posture(const Model& model, const StudyPlan& plan, int samples = 8);
 
+// The two parts of a posture's cost, timed on up to `samples` postures spread over the grid: its
+// evaluation (geometry, gravity, passive moments) and one QP of a planned case (the mean over the
+// plan's cases), seconds; for the estimates of the searches and samplings that reuse one
+// evaluation for many QPs.
+struct PostureTiming {
+  double evaluate_seconds = 0, qp_seconds = 0;
+};
+PostureTiming measure_posture_timing(const Model& model, const StudyPlan& plan, int samples = 5);
+
 // Peak memory of run_study_streamed beyond the model (bytes): one block of solutions and the
 // summaries' bits.
 double estimated_streaming_bytes(const Model& model, const StudyPlan& plan, long block_postures = 0);
