@@ -100,6 +100,7 @@ add_library(trunkfes_io STATIC
   src/io/storage.cpp
   src/io/atomic_file.cpp
   src/io/results_folder.cpp
+  src/io/machine.cpp
 )
 target_link_libraries(trunkfes_io PUBLIC trunkfes_engine PRIVATE pugixml::pugixml)
 

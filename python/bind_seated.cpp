@@ -1,8 +1,12 @@
 // trunkfes.Study, Seated and StudyResult: a study file, its single postures and its grid run.
+#include <omp.h>
+
 #include <algorithm>
 #include <deque>
+#include <functional>
 #include <limits>
 
+#include <trunkfes/io/machine.hpp>
 #include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/setup/study_run.hpp>
 #include <trunkfes/study/study.hpp>
@@ -142,8 +146,33 @@ struct PyStudyResult {
   }
 };
 
-PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
+// The request run_study makes: the grid alone, every solution kept (what Python reads).
+StudyRequest python_request(const std::optional<std::vector<int>>& cases, int threads) {
+  StudyRequest request;
+  request.case_ids = cases.value_or(std::vector<int>{});
+  request.outputs = false;
+  request.keep_postures = true;
+  request.threads = threads;
+  return request;
+}
+
+// What run_study will take, before it runs: as the command line's estimate line, with every
+// solution of the grid held (Python reads them all).
+py::dict estimate(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
                   const std::optional<PyModel>& model) {
+  const PyModel m = model_of(study, model);
+  const StudyRunPlan plan = plan_study_run(*m.model, *study.study, python_request(cases, threads));
+  const StudyResult& h = plan.grid.header;
+  const long postures = static_cast<long>(h.pitch_deg.size() * h.roll_deg.size());
+  const int team = threads > 0 ? threads : omp_get_max_threads();
+  const double seconds = measure_seconds_per_posture(*m.model, plan.grid) * static_cast<double>(postures) / team;
+  const double memory = resident_memory_bytes() + estimated_streaming_bytes(*m.model, plan.grid, postures);
+  return py::dict("cases"_a = h.cases.size(), "postures"_a = postures, "threads"_a = team, "seconds"_a = seconds,
+                  "memory_bytes"_a = memory, "available_memory_bytes"_a = available_memory_bytes());
+}
+
+PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
+                  const std::optional<PyModel>& model, bool force, const std::optional<py::function>& progress) {
   // As the command line's --threads: more threads than that are no use and exhaust the machine.
   if (threads < 0 || threads > 256)
     throw InputError("run_study: threads must be 0 (every core) to 256, not " + std::to_string(threads));
@@ -153,16 +182,26 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
           cases->begin() + static_cast<std::ptrdiff_t>(i))
         throw InputError("run_study: case " + std::to_string((*cases)[i]) + " is listed twice");
   const PyModel m = model_of(study, model);
+  if (!force) {  // what cannot fit is refused before it starts, as the command line refuses it
+    const py::dict size = estimate(study, cases, threads, model);
+    const auto need = size["memory_bytes"].cast<double>(), have = size["available_memory_bytes"].cast<double>();
+    if (have >= 0 && need > have)
+      throw InputError("run_study: study " + study.study->name + " needs an estimated " + std::to_string(need / 1e9) +
+                       " GB of memory and " + std::to_string(have / 1e9) +
+                       " GB is available: shrink the grid or the cases, or pass force=True");
+  }
   std::shared_ptr<StudyResult> r;
   {
     py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
-    StudyRequest request;
-    request.case_ids = cases.value_or(std::vector<int>{});
-    request.outputs = false;  // the grid alone: its solutions are what Python reads
-    request.keep_postures = true;
-    request.threads = threads;
+    const StudyRequest request = python_request(cases, threads);
     const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);
-    r = std::make_shared<StudyResult>(run_study_file(*m.model, *study.study, plan, request, {}).result);
+    std::function<void(long, long)> told;
+    if (progress)  // called between blocks, from this thread: Python's own, with the GIL taken back
+      told = [&progress](long done, long total) {
+        py::gil_scoped_acquire acquire;
+        (*progress)(done, total);
+      };
+    r = std::make_shared<StudyResult>(run_study_file(*m.model, *study.study, plan, request, {}, told).result);
   }
   return {r, m.model};
 }
@@ -216,9 +255,15 @@ void bind_seated(py::module_& m) {
       .def("case", &PyStudyResult::case_dict, "id"_a,
            "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
            "NaN where infeasible) and its summary.");
-  m.def("run_study", &run, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
+  m.def("estimate_study", &estimate, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
+        "What run_study will take, before it runs: a dict of cases, postures, threads, seconds (estimated wall time), "
+        "memory_bytes (the process's peak, every solution held) and available_memory_bytes (negative when unknown).");
+  m.def("run_study", &run, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(), "force"_a = false,
+        "progress"_a = py::none(),
         "Runs the listed cases (all by default) over the study's grid; threads 1-256, 0 (the default) every core. The "
-        "GIL is released while it runs.");
+        "GIL is released while it runs. A run estimated to need more memory than is available raises InputError "
+        "unless force=True (estimate_study says how much). progress(done, total), if given, is called as blocks of "
+        "posture solves finish.");
 }
 
 }  // namespace trunkfes::python

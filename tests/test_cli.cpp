@@ -1050,6 +1050,23 @@ TEST(Cli, SimulateWritesTheMotionAndTheVerdict) {
   ASSERT_EQ(f.status, 0) << f.out;
   EXPECT_NE(f.out.find("scenario 'push': FELL at "), std::string::npos) << f.out;
   EXPECT_EQ(nlohmann::json::parse(slurp(fell / "simulation.json"))["verdict"], "fell");
+  EXPECT_EQ(j["desired_outside_region"]["frames"], 0);
+  EXPECT_TRUE(j["desired_outside_region"]["first_at_s"].is_null());
+  // Upright, then asked for 40 deg of lateral bend, beyond the grid's 20: the answer says the
+  // desired posture left the table's region, on stdout and in simulation.json.
+  const auto wide = fresh_dir("simulate_wide").string() + ".toml";
+  std::ofstream(wide) << "name = \"wide\"\nduration_s = 1.0\n[[desired]]\ntime_s = 0\npitch_deg = 0\nroll_deg = 0\n"
+                         "[[desired]]\ntime_s = 0.5\npitch_deg = 0\nroll_deg = 40\n";
+  const auto outside = fresh_dir("simulate_outside");
+  const CliResult w = run("simulate " + study + " --case 8 --scenario " + wide + " --no-figures -o " + outside.string());
+  ASSERT_EQ(w.status, 0) << w.out;
+  EXPECT_NE(w.out.find("the desired posture was outside the table's region in "), std::string::npos) << w.out;
+  const auto jw = nlohmann::json::parse(slurp(outside / "simulation.json"));
+  EXPECT_GT(jw["desired_outside_region"]["frames"].get<long>(), 0);
+  EXPECT_GT(jw["desired_outside_region"]["first_at_s"].get<double>(), 0.0);
+  EXPECT_LE(jw["desired_outside_region"]["first_at_s"].get<double>(), 0.5);
+  std::filesystem::remove_all(outside);
+  std::filesystem::remove(wide);
   // A scenario file with an unknown key: refused, naming the file and the line, nothing written.
   const auto bad = fresh_dir("simulate_bad_scenario").string() + ".toml";
   std::ofstream(bad) << "duration_s = 1\n[[desired]]\ntime_s = 0\npitch = 3\n";

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "test_support.hpp"
@@ -26,8 +27,8 @@ constexpr bool kSanitized = false;
 
 struct Measured {
   int status = -1;
-  std::string out;          // stdout and stderr
-  double peak_bytes = 0;    // the process's peak resident memory
+  std::string out;        // stdout and stderr
+  double peak_bytes = 0;  // the process's peak resident memory
 };
 
 // Runs the command line with `args` (a shell's words), measuring its peak memory; killed after
@@ -81,7 +82,8 @@ std::filesystem::path study_file(const std::string& name, const std::string& fro
   replace("pitch_deg = { from = -25, to = 55, step = 1 }", "pitch_deg = { from = -25, to = 55, step = 5 }");
   replace("roll_deg = { from = 0, to = 20, step = 1 }", "roll_deg = { from = 0, to = 20, step = 5 }");
   if (!from.empty()) replace(from, to);
-  const auto path = std::filesystem::temp_directory_path() / ("trunkfes_sizes_" + name + "_" + std::to_string(::getpid()) + ".toml");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("trunkfes_sizes_" + name + "_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << text;
   return path;
 }
@@ -166,7 +168,8 @@ TEST(Cli, SimulateSaysItsSizeAndItHolds) {
   auto scenario = [](const std::string& name, const std::string& duration) {
     std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/scenarios/push.toml");
     text.replace(text.find("duration_s = 3.0"), 16, "duration_s = " + duration);
-    const auto path = std::filesystem::temp_directory_path() / ("trunkfes_sizes_" + name + "_" + std::to_string(::getpid()) + ".toml");
+    const auto path =
+        std::filesystem::temp_directory_path() / ("trunkfes_sizes_" + name + "_" + std::to_string(::getpid()) + ".toml");
     std::ofstream(path) << text;
     return path;
   };
@@ -177,8 +180,48 @@ TEST(Cli, SimulateSaysItsSizeAndItHolds) {
   // An hour at 10 kHz: 36 million frames.
   const auto hour = scenario("hour", "3600.0");
   const auto fast = study_file("simulate_fast", "controller_rate_hz = 50", "controller_rate_hz = 10000");
-  expect_refused("simulate reference", "simulate " + fast.string() + " --case 8 --scenario " + hour.string(), out_dir("simulate_hour"));
+  expect_refused("simulate reference", "simulate " + fast.string() + " --case 8 --scenario " + hour.string(),
+                 out_dir("simulate_hour"));
   for (const auto& p : {study, long_run, hour, fast}) std::filesystem::remove(p);
+}
+
+// [outputs] hand_force names case 8; a run of other cases says that it leaves its polytopes out.
+TEST(Cli, StudySaysWhichHandForceCasesItLeavesOut) {
+  const auto study = study_file("hand_force_left_out");
+  const auto out = out_dir("hand_force_left_out");
+  std::filesystem::remove_all(out);
+  const Measured m = run_measured("study " + study.string() + " --cases 12 --quiet -o " + out.string());
+  ASSERT_EQ(m.status, 0) << m.out;
+  EXPECT_NE(m.out.find("trunkfes: warning: [outputs] hand_force lists case 8, which this run leaves out (--cases): no "
+                       "hand-force polytopes for it"),
+            std::string::npos)
+      << m.out;
+  std::filesystem::remove_all(out);
+  std::filesystem::remove(study);
+}
+
+// A case that holds no posture (the sartorius alone) has no largest load: summary.csv leaves its
+// cells empty and summary.json gives null, where they said 0 N at (0, 0).
+TEST(Cli, StudyLeavesTheLoadOfACaseThatHoldsNothingEmpty) {
+  const auto study = study_file("holds_nothing", "[[case]]\nid = 1\n",
+                                "[[case]]\nid = 99\nname = \"sartorius alone\"\n"
+                                "channels = [[\"SA\"]]\n\n[[case]]\nid = 1\n");
+  const auto out = out_dir("holds_nothing");
+  std::filesystem::remove_all(out);
+  const Measured m = run_measured("study " + study.string() + " --cases 99 --quiet -o " + out.string());
+  ASSERT_EQ(m.status, 0) << m.out;
+  std::istringstream csv(test::read_text(out / "summary.csv"));
+  std::string header, line, row99;
+  std::getline(csv, header);
+  while (std::getline(csv, line))
+    if (line.rfind("99,", 0) == 0) row99 = line;
+  ASSERT_FALSE(row99.empty()) << test::read_text(out / "summary.csv");
+  EXPECT_NE(row99.find(",0,0,no,"), std::string::npos) << row99;  // no posture held, nominal not held
+  EXPECT_EQ(row99.substr(row99.size() - 4), ",,,,") << row99;     // max_load_N, its floor, pitch, roll
+  const std::string json = test::read_text(out / "summary.json");
+  EXPECT_NE(json.find("\"max_load_N\": null"), std::string::npos) << json;
+  std::filesystem::remove_all(out);
+  std::filesystem::remove(study);
 }
 
 // Without a terminal, a long run says where it is every 10 s (TRUNKFES_PROGRESS_EVERY_S; here
@@ -187,12 +230,13 @@ TEST(Cli, LongRunsReportProgressWithoutATerminal) {
   const auto study = study_file("progress");
   std::string text = test::read_text(std::string(TRUNKFES_SOURCE_DIR) + "/studies/scenarios/push.toml");
   text.replace(text.find("duration_s = 3.0"), 16, "duration_s = 60.0");
-  const auto scenario = std::filesystem::temp_directory_path() / ("trunkfes_sizes_progress_scenario_" + std::to_string(::getpid()) + ".toml");
+  const auto scenario =
+      std::filesystem::temp_directory_path() / ("trunkfes_sizes_progress_scenario_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(scenario) << text;
   const auto out = out_dir("progress");
   setenv("TRUNKFES_PROGRESS_EVERY_S", "0.2", 1);
-  const Measured m = run_measured("simulate " + study.string() + " --case 8 --scenario " + scenario.string() + " --no-figures -o " +
-                                  out.string());
+  const Measured m = run_measured("simulate " + study.string() + " --case 8 --scenario " + scenario.string() +
+                                  " --no-figures -o " + out.string());
   ASSERT_EQ(m.status, 0) << m.out;
   const std::regex progress(R"(simulate reference: [0-9]+ % \([0-9]+ of 3000 periods\), [0-9.]+ s elapsed)");
   EXPECT_TRUE(std::regex_search(m.out, progress)) << m.out;

@@ -149,6 +149,36 @@ def test_run_study_refuses_a_case_listed_twice(study):
         tf.run_study(study, cases=[1, 8, 1], threads=1)
 
 
+def _study_on_grid(tmp_path, step):
+    text = REFERENCE.read_text().replace('"../models/', '"' + str(SOURCE / "models") + '/')
+    text = text.replace("pitch_deg = { from = -25, to = 55, step = 1 }", "pitch_deg = { from = -25, to = 55, step = %s }" % step)
+    text = text.replace("roll_deg = { from = 0, to = 20, step = 1 }", "roll_deg = { from = 0, to = 20, step = %s }" % step)
+    path = tmp_path / "grid.toml"
+    path.write_text(text)
+    return tf.load_study(str(path))
+
+
+def test_run_study_says_its_size_and_refuses_what_cannot_fit(tmp_path):
+    # As the command line's study: the estimate first; a run that needs more memory than there is
+    # raises InputError unless force=True. 400 million postures of every solution held.
+    small = _study_on_grid(tmp_path, 5)
+    size = tf.estimate_study(small, cases=[8], threads=1)
+    assert size["postures"] == 17 * 5 and size["cases"] == 2 and size["threads"] == 1
+    assert size["seconds"] > 0 and size["memory_bytes"] > 0
+    huge = _study_on_grid(tmp_path, 0.002)
+    assert tf.estimate_study(huge, cases=[8])["memory_bytes"] > 1e11
+    with pytest.raises(tf.InputError, match=r"run_study: study reference needs an estimated .* GB of memory .* force=True"):
+        tf.run_study(huge, cases=[8])
+
+
+def test_run_study_reports_progress(tmp_path):
+    # progress(done, total) as blocks of posture solves finish, ending at the total.
+    calls = []
+    tf.run_study(_study_on_grid(tmp_path, 5), cases=[8], threads=1, progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1] == (2 * 85, 2 * 85)
+    assert all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
+
+
 def test_run_study_bounds_its_threads(study):
     # As the command line: 0 (every core) to 256; what lies outside is refused before any work.
     for threads in (-1, 257, 100000):

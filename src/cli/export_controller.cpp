@@ -25,7 +25,7 @@ void check_controller_size(const Model& model, const StudyPlan& plan, const Stud
               " channels x " + std::to_string(z.nodes) + " nodes and " + std::to_string(z.cells) + " cells";
   size.threads = threads > 0 ? threads : omp_get_max_threads();
   size.seconds = static_cast<double>(z.nodes + z.cells) * (t.evaluate_seconds + 2 * t.qp_seconds) / size.threads;
-  size.memory_bytes = resident_bytes() + z.memory_bytes;
+  size.memory_bytes = resident_memory_bytes() + z.memory_bytes;
   size.disk_bytes = z.disk_bytes;
   size.smaller = "coarsen the grid";
   check_run_size(size, target, force);

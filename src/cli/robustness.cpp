@@ -40,7 +40,7 @@ void check_robustness_size(const Model& model, const StudyPlan& plan, const Stud
   size.seconds = static_cast<double>(z.postures) *
                  (t.evaluate_seconds + t.qp_seconds * static_cast<double>(z.cases) * static_cast<double>(z.samples)) /
                  size.threads;
-  size.memory_bytes = resident_bytes() + z.memory_bytes;
+  size.memory_bytes = resident_memory_bytes() + z.memory_bytes;
   size.disk_bytes = z.disk_bytes;
   size.smaller = "take fewer --samples or cases, or coarsen the grid";
   check_run_size(size, target, o.force);

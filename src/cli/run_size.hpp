@@ -7,6 +7,8 @@
 #include <functional>
 #include <string>
 
+#include <trunkfes/io/machine.hpp>
+
 namespace trunkfes::cli {
 
 // A run's size, estimated before it starts.
@@ -28,11 +30,6 @@ void check_run_size(const RunSize& size, const std::filesystem::path& target, bo
 // What to tell when memory ran out (std::bad_alloc reached the command line): "out of memory", with
 // the last estimate check_run_size was given and the memory available when it was made.
 std::string out_of_memory_message();
-
-// Bytes this process holds now (resident), and the machine's available memory (MemAvailable;
-// negative when unknown).
-double resident_bytes();
-double available_memory_bytes();
 
 // "0.42 s", "12.3 s", "4.2 min", "2.5 h"; "812.0 MB", "2.7 GB".
 std::string duration(double seconds);

@@ -32,7 +32,7 @@ void check_select_size(const Model& model, const StudyPlan& plan, const StudyDef
   size.what = "select " + study.name + ": " + std::to_string(z.sets) + " sets x " + std::to_string(z.postures) + " postures";
   size.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
   size.seconds = estimated_select_seconds(model, plan, study.select, z, o.threads);
-  size.memory_bytes = resident_bytes() + z.memory_bytes;
+  size.memory_bytes = resident_memory_bytes() + z.memory_bytes;
   size.disk_bytes = z.disk_bytes;
   size.smaller = "narrow the candidates or channels_per_side, or coarsen the grid";
   check_run_size(size, target, o.force);

@@ -37,7 +37,7 @@ void check_simulation_size(const Model& model, const StudyPlan& plan, const Stud
   size.seconds =
       static_cast<double>(table.nodes + table.cells) * (t.evaluate_seconds + 2 * t.qp_seconds) / size.threads +
       static_cast<double>(z.periods) * measure_seconds_per_period(model, plan.setup, c, study.simulation.closed_loop, dynamics);
-  size.memory_bytes = resident_bytes() + table.memory_bytes + z.memory_bytes;
+  size.memory_bytes = resident_memory_bytes() + table.memory_bytes + z.memory_bytes;
   size.disk_bytes = z.disk_bytes;
   size.smaller = "shorten the scenario, lengthen controller_period_s, or coarsen the grid";
   check_run_size(size, target, o.force);
@@ -87,6 +87,10 @@ void add_simulate(CLI::App& app) {
     std::cout << "simulate " << study.name << ", case " << x.table.c.id << " (" << x.table.c.name << "), scenario '"
               << scenario.name << "': " << (r.fell ? "FELL" : "held");
     if (r.fell) std::cout << " at " << r.fell_at << " s";
+    if (r.frames_outside_region > 0)
+      std::cout << "; the desired posture was outside the table's region in " << r.frames_outside_region << " of "
+                << r.frames.size() << " frames (from " << r.first_outside_region_at
+                << " s): the nearest region node's excitations were used there";
     std::cout << "\n";
     std::printf("tracking error: pitch max %.2f deg, RMS %.2f deg; roll max %.2f deg, RMS %.2f deg; %zu frames in %s -> %s\n",
                 r.max_pitch_error * d, r.rms_pitch_error * d, r.max_roll_error * d, r.rms_roll_error * d, r.frames.size(),

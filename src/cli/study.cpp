@@ -60,7 +60,7 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
   const double seconds = measure_seconds_per_posture(model, plan) * postures / used_threads;
   const StudyOutputEstimate outputs = estimate_study_outputs(h, maps);
   const double disk = outputs.disk_bytes;
-  const double memory = resident_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
+  const double memory = resident_memory_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
   RunSize size;
   size.what = "study " + h.study.name + ": " + std::to_string(h.cases.size()) + " cases x " +
               std::to_string(static_cast<long>(postures)) + " postures";
@@ -197,6 +197,12 @@ void run_study_command(const StudyOptions& o) {
   if (group.size > 1) std::cout << " (" << group.size << " processes)";
   std::cout << " -> " << out.folder->target().string() << "\n";
   print_case_table(r, study);
+  if (!run.hand_force_not_run.empty()) {
+    std::cerr << "trunkfes: warning: [outputs] hand_force lists case";
+    for (std::size_t i = 0; i < run.hand_force_not_run.size(); ++i) std::cerr << (i ? ", " : " ") << run.hand_force_not_run[i];
+    std::cerr << ", which this run leaves out (--cases): no hand-force polytopes for "
+              << (run.hand_force_not_run.size() == 1 ? "it" : "them") << "\n";
+  }
   if (run.selection) print_selection(*run.selection, run.extra_seconds, out.folder->target());
 }
 }  // namespace

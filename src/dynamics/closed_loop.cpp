@@ -222,6 +222,10 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
     input.shoulder_force = world * f.shoulder_push;
     dyn.advance(std::min(scenario.duration, t + settings.controller_period) - t, input);
   }
+  for (const SimulationFrame& f : result.frames) {
+    if (!f.outside_region) continue;
+    if (result.frames_outside_region++ == 0) result.first_outside_region_at = f.time;
+  }
   const auto frames = static_cast<double>(result.frames.size());
   result.rms_pitch_error = std::sqrt(sum_pitch / frames);
   result.rms_roll_error = std::sqrt(sum_roll / frames);

@@ -90,6 +90,11 @@ nlohmann::ordered_json simulation_json(const SimulationRun& run, const Simulatio
   j["case"] = {{"id", run.table.c.id}, {"name", run.table.c.name}};
   j["verdict"] = r.fell ? "fell" : "held";
   j["fell_at_s"] = r.fell ? nlohmann::ordered_json(r.fell_at) : nlohmann::ordered_json(nullptr);
+  // A desired posture outside the table's region: held or not, the table answered with its
+  // nearest region node there, and the verdict says so.
+  j["desired_outside_region"] = {{"frames", r.frames_outside_region},
+                                 {"first_at_s", r.frames_outside_region > 0 ? nlohmann::ordered_json(r.first_outside_region_at)
+                                                                            : nlohmann::ordered_json(nullptr)}};
   j["simulated_s"] = r.frames.empty() ? 0.0 : r.frames.back().time;
   j["tracking_error_deg"] = {{"max_pitch", r.max_pitch_error * d},
                              {"max_roll", r.max_roll_error * d},

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
@@ -149,24 +150,30 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
   auto jnum = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   for (const CaseResult& c : res.cases) {
     const auto per_side = channels_per_side(c.c, res.study);
+    // A case that holds no posture has no largest load and no posture of it: empty, not 0 N at (0, 0).
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const bool holds = c.feasible_count > 0;
+    const double max_load = holds ? c.max_load : nan, load_pitch = holds ? c.max_load_pitch_deg : nan;
+    const double load_roll = holds ? c.max_load_roll_deg : nan;
     csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count << ","
         << format_cell(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
         << format_cell(c.max_flexion_deg) << "," << format_cell(c.max_extension_deg) << "," << format_cell(c.max_lateral_bend_deg)
         << "," << format_cell(c.load_at_nominal) << "," << format_cell(std::floor(c.load_at_nominal + 1e-9)) << ","
-        << format_cell(c.max_load) << "," << format_cell(std::floor(c.max_load + 1e-9)) << ","
-        << format_cell(c.max_load_pitch_deg) << "," << format_cell(c.max_load_roll_deg) << "\n";
-    nlohmann::json j = {{"case", c.c.id},
-                        {"name", c.c.name},
-                        {"channels_per_side", per_side},
-                        {"feasible_postures", c.feasible_count},
-                        {"feasible_percent_of_case1", c.feasible_percent_of_case1},
-                        {"nominal_feasible", c.nominal_feasible},
-                        {"max_flexion_deg", jnum(c.max_flexion_deg)},
-                        {"max_extension_deg", jnum(c.max_extension_deg)},
-                        {"max_lateral_bend_deg", jnum(c.max_lateral_bend_deg)},
-                        {"load_at_nominal_N", c.load_at_nominal},
-                        {"max_load_N", c.max_load},
-                        {"max_load_at", {{"pitch_deg", c.max_load_pitch_deg}, {"roll_deg", c.max_load_roll_deg}}}};
+        << format_cell(max_load) << "," << format_cell(std::floor(max_load + 1e-9)) << "," << format_cell(load_pitch) << ","
+        << format_cell(load_roll) << "\n";
+    nlohmann::json j = {
+        {"case", c.c.id},
+        {"name", c.c.name},
+        {"channels_per_side", per_side},
+        {"feasible_postures", c.feasible_count},
+        {"feasible_percent_of_case1", c.feasible_percent_of_case1},
+        {"nominal_feasible", c.nominal_feasible},
+        {"max_flexion_deg", jnum(c.max_flexion_deg)},
+        {"max_extension_deg", jnum(c.max_extension_deg)},
+        {"max_lateral_bend_deg", jnum(c.max_lateral_bend_deg)},
+        {"load_at_nominal_N", c.load_at_nominal},
+        {"max_load_N", jnum(max_load)},
+        {"max_load_at", holds ? nlohmann::json{{"pitch_deg", load_pitch}, {"roll_deg", load_roll}} : nlohmann::json()}};
     for (const auto& ch : c.c.channels) j["channels"].push_back(ch.name);
     summary["cases"].push_back(j);
   }

@@ -53,6 +53,8 @@ StudyRun run_study_file(const Model& model, const StudyDefinition& study, const 
                                     request.threads, 0, shares.robustness);
   if (request.outputs && !study.hand_force_cases.empty() && shares.writes) {
     const std::vector<int> mapped = run_cases_among(run.result, study.hand_force_cases);
+    for (int id : study.hand_force_cases)
+      if (std::find(mapped.begin(), mapped.end(), id) == mapped.end()) run.hand_force_not_run.push_back(id);
     if (!mapped.empty()) run.hand_force = run_hand_force(model, plan.grid, mapped, request.threads);
   }
   run.extra_seconds = seconds_since(t1);

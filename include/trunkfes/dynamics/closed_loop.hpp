@@ -6,6 +6,7 @@
 // controller's settings are the user's (scenario.hpp, SimulationSettings below).
 #pragma once
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,10 @@ struct SimulationResult {
   double fell_at = 0.0;                                // s, when fell
   double max_pitch_error = 0.0, max_roll_error = 0.0;  // rad, |desired - measured|
   double rms_pitch_error = 0.0, rms_roll_error = 0.0;
+  // Frames whose desired posture lay outside the table's region (the nearest region node's
+  // excitations were used there), and the time of the first (NaN when none).
+  long frames_outside_region = 0;
+  double first_outside_region_at = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Runs the scenario: the case's dynamics started at rest at the first desired posture with the

@@ -52,6 +52,8 @@ struct StudyRun {
   std::optional<std::vector<CriterionRun>> criteria;
   std::optional<HandForceStudy> hand_force;
   std::optional<RobustnessResult> robustness;
+  // [outputs] hand_force cases this run left out (not among its cases): no polytopes for them.
+  std::vector<int> hand_force_not_run;
   double grid_seconds = 0, extra_seconds = 0;  // wall time of the grid, and of everything beside it
 };
 // Runs the plan: the grid block by block into `sink` (run_study_streamed), then what the request
