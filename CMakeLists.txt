@@ -283,7 +283,8 @@ if(TRUNKFES_PYTHON)
                     python/bind_seated.cpp)  # no LTO: plain flags, as every other target
   set_target_properties(trunkfes_python PROPERTIES OUTPUT_NAME trunkfes LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_link_libraries(trunkfes_python PRIVATE trunkfes_core)
-  target_compile_definitions(trunkfes_python PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
+  # Cast errors name the Python and C++ types (what a user needs to fix the value).
+  target_compile_definitions(trunkfes_python PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}" PYBIND11_DETAILED_ERROR_MESSAGES)
 endif()
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).

@@ -1,5 +1,6 @@
 // trunkfes.Model: an OpenSim model as read, and one pose's lengths, moment arms and gravity.
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/posture/posture.hpp>
 #include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/statics/statics.hpp>
 #include "bindings.hpp"
@@ -44,6 +45,8 @@ std::vector<double> coordinates_from(const Model& model, const py::object& q) {
     out = v;
   }
   apply_couplers(model, out);
+  // As posture: a pose outside the model's ranges (or NaN) is refused, not computed.
+  if (const std::string why = coordinate_range_error(model, out); !why.empty()) throw InputError("evaluate: " + why);
   return out;
 }
 

@@ -26,6 +26,10 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(output.ptr(), e.what());
     } catch (const Error& e) {
       PyErr_SetString(error.ptr(), e.what());
+    } catch (const py::cast_error& e) {
+      // A value of the wrong type inside a dict or list an argument holds (a name -> value dict
+      // with a string value): the caller's to fix, as any other bad input. Its text names the types.
+      PyErr_SetString(input.ptr(), (std::string("a value of the wrong type: ") + e.what()).c_str());
     }
   });
 }

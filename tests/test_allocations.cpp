@@ -5,10 +5,13 @@
 // points); left out of sanitizer builds, which replace malloc themselves.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <new>
 
 #include <trunkfes/controller/controller.hpp>
@@ -88,9 +91,17 @@ bool note_free(void* p) {
   return first;
 }
 
-bool fails_now() {
+// Whether the allocation asked for from `caller` is the one that fails. OpenMP's runtime ends the
+// process on an allocation of its own that fails (gomp_fatal), so there is no unwinding to check
+// there: the failure moves on to the next allocation.
+bool fails_now(void* caller) {
   const long n = g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (n != g_fail_at.load(std::memory_order_relaxed)) return false;
+  Dl_info info{};
+  if (dladdr(caller, &info) != 0 && info.dli_fname != nullptr && std::strstr(info.dli_fname, "libgomp") != nullptr) {
+    g_fail_at.store(n + 1, std::memory_order_relaxed);
+    return false;
+  }
   errno = ENOMEM;
   return true;
 }
@@ -102,19 +113,19 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 void* malloc(std::size_t size) {
-  if (fails_now()) return nullptr;
+  if (fails_now(__builtin_return_address(0))) return nullptr;
   void* p = __libc_malloc(size);
   forget_freed(p);
   return p;
 }
 void* calloc(std::size_t n, std::size_t size) {
-  if (fails_now()) return nullptr;
+  if (fails_now(__builtin_return_address(0))) return nullptr;
   void* p = __libc_calloc(n, size);
   forget_freed(p);
   return p;
 }
 void* realloc(void* p, std::size_t size) {
-  if (fails_now()) return nullptr;
+  if (fails_now(__builtin_return_address(0))) return nullptr;
   if (p != nullptr && size == 0) {
     free(p);
     return nullptr;
@@ -124,16 +135,19 @@ void* realloc(void* p, std::size_t size) {
   forget_freed(r);
   return r;
 }
-// Aligned allocations (aligned operator new) hand out blocks too.
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  if (fails_now()) return nullptr;
+// Aligned allocations (aligned operator new, OpenMP's teams) hand out blocks too.
+static void* aligned_block(std::size_t alignment, std::size_t size, void* caller) {
+  if (fails_now(caller)) return nullptr;
   void* p = __libc_memalign(alignment, size);
   forget_freed(p);
   return p;
 }
-void* memalign(std::size_t alignment, std::size_t size) { return aligned_alloc(alignment, size); }
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  return aligned_block(alignment, size, __builtin_return_address(0));
+}
+void* memalign(std::size_t alignment, std::size_t size) { return aligned_block(alignment, size, __builtin_return_address(0)); }
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  void* p = aligned_alloc(alignment, size);
+  void* p = aligned_block(alignment, size, __builtin_return_address(0));
   if (p == nullptr) return ENOMEM;
   *out = p;
   return 0;
@@ -246,7 +260,6 @@ void fail_each_allocation(const char* what, long points, const Job& job) {
   // Most failures reach the caller; a few land where a failed allocation is recovered from.
   EXPECT_GT(failed, (failed + completed) / 2) << what << " (of " << total << " allocations, every " << stride << "th failed)";
 }
-#endif
 
 // The built-in study on a coarse grid (24 postures) and a small search: the runs the failures are
 // injected into.
@@ -257,6 +270,7 @@ BuiltIn small_study() {
   b.study.select.min_per_side = b.study.select.max_per_side = 2;
   return b;
 }
+#endif
 
 // The grid held in memory, the grid streamed block by block (the path the command line takes),
 // and a controller's table: the workspaces are resized from case to case.

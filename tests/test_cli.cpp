@@ -152,6 +152,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BadRun{"inspect /nonexistent.osim", "/nonexistent.osim"},
                       BadRun{"muscle-analysis TOY --set hip=10 -o OUT", "no coordinate 'hip'"},
                       BadRun{"muscle-analysis TOY --set hip_flexion=nan -o OUT", "'nan' is not a finite number"},
+                      BadRun{"muscle-analysis TOY --set hip_flexion=1e300 -o OUT",
+                             "--set: coordinate 'hip_flexion' at 1e+300 deg, outside its range -28.6479 to 114.592 deg"},
                       BadRun{"muscle-analysis TOY --set hip_flexion -o OUT", "expected COORD=VALUE"},
                       BadRun{"muscle-analysis TOY --set thoracic_flexion=3 -o OUT", "driven by a coupler"},
                       BadRun{"muscle-analysis TOY --sweep knee_angle:0:-10:1 -o OUT", "empty sweep"},

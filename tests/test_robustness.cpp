@@ -170,9 +170,23 @@ TEST(Robustness, HeldPosturesGrowWithStrength) {
   EXPECT_EQ(rc.high[0].feasible_count, rc.nominal.feasible_count);
   EXPECT_EQ(rc.high[1].feasible_count, rc.nominal.feasible_count);
   EXPECT_LE(rc.low[0].feasible_count, rc.nominal.feasible_count);
-  // Per muscle, case 8's tied channels (G1+G2+G3, ...) turn as well as scale: not exact.
+  // Per muscle, case 8's tied channels (G1+G2+G3, ...) turn as well as scale: not exact, and the
+  // reason names the parameter and the channel. A mass drawn beside them: the reason is the mass.
   study.robustness.parameters[0].per = DrawPer::Each;
-  EXPECT_FALSE(run_robustness(model, study, {8}, 2, 2).cases[0].worst_case_exact);
+  const RobustnessCase apart = run_robustness(model, study, {8}, 2, 2).cases[0];
+  EXPECT_FALSE(apart.worst_case_exact);
+  EXPECT_EQ(
+      apart.worst_case_inexact_reason.rfind("'" + study.robustness.parameters[0].name + "' draws the muscles of channel ", 0), 0u)
+      << apart.worst_case_inexact_reason;
+  StudyDefinition massed = study;
+  massed.robustness.parameters[0].per = DrawPer::Channel;
+  UncertainParameter mass = parameter(UncertainKind::Mass, 0.9, 1.1);
+  mass.name = "trunk mass";
+  massed.robustness.parameters.insert(massed.robustness.parameters.begin(), mass);
+  const RobustnessCase heavy = run_robustness(model, massed, {8}, 2, 2).cases[0];
+  EXPECT_FALSE(heavy.worst_case_exact);
+  EXPECT_EQ(heavy.worst_case_inexact_reason.rfind("'trunk mass' varies more than strengths and moment arms", 0), 0u)
+      << heavy.worst_case_inexact_reason;
   // Per channel of the case: each channel one draw, exact again; and the worst case bounds the
   // samples (as above, now for tied channels).
   study.robustness.parameters[0].per = DrawPer::Channel;
@@ -180,6 +194,7 @@ TEST(Robustness, HeldPosturesGrowWithStrength) {
   const RobustnessResult per_channel = run_robustness(model, study, {8}, 2, 30);
   const RobustnessCase& c8 = per_channel.cases[0];
   EXPECT_TRUE(c8.worst_case_exact);
+  EXPECT_TRUE(c8.worst_case_inexact_reason.empty());
   EXPECT_EQ(c8.draw_labels.size(), 16u);  // 8 channels (4 a side), two parameters
   EXPECT_EQ(c8.draw_labels.front(), "strength:ES_r");
   for (std::size_t g = 0; g < c8.held_count.size(); ++g)

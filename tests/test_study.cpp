@@ -335,7 +335,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, 0], [30]]",
                  "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"},
         BadStudy{"hand_force_postures = [[0, 0], [30, 0], [0, 15]]", "hand_force_postures = [[0, nan]]",
-                 "outputs.hand_force_postures: expected an array of [trunk pitch, trunk roll] pairs (deg)"},
+                 "outputs.hand_force_postures: posture angles must be finite numbers (deg)"},
         BadStudy{"kind = \"strength\"", "kind = \"stiffness\"", "robustness.parameter 1.kind: unknown kind 'stiffness'"},
         BadStudy{"range = [0.26, 0.50]", "range = [0.50, 0.26]",
                  "robustness.parameter 1.range: expected [low, high], finite numbers with low <= high"},

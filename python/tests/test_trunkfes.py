@@ -179,6 +179,18 @@ def test_run_study_reports_progress(tmp_path):
     assert all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
 
 
+def test_model_evaluate_refuses_what_lies_outside_the_ranges():
+    # As posture: NaN or 1e300 is refused with the coordinate and its range, not computed.
+    model = tf.builtin_model()
+    for value in (float("nan"), 1e300):
+        with pytest.raises(tf.InputError, match=r"evaluate: coordinate 'pelvic_pitch' at .* deg, outside its range"):
+            model.evaluate({"pelvic_pitch": value})
+    assert model.evaluate({"pelvic_pitch": 0.1})["lengths"].size == len(model.muscles)
+    # A value that is no number: InputError (and so trunkfes.Error), not pybind's bare RuntimeError.
+    with pytest.raises(tf.InputError, match="a value of the wrong type: .*str"):
+        model.evaluate({"pelvic_pitch": "ten"})
+
+
 def test_run_study_bounds_its_threads(study):
     # As the command line: 0 (every core) to 256; what lies outside is refused before any work.
     for threads in (-1, 257, 100000):

@@ -168,24 +168,27 @@ std::vector<ResolvedParameter> resolve_parameters(const Model& model, const Stud
   return out;
 }
 
-// Whether every strength and moment-arm scale at its lower bound is the exact worst case for case
-// c: when each channel's muscles share their draws (then each channel's moment column only scales,
-// and the set held only grows with it), and nothing else varies.
-bool worst_case_is_exact(const std::vector<ResolvedParameter>& params, const Case& c) {
+// Why every strength and moment-arm scale at its lower bound is not the exact worst case for case
+// c, or "" when it is: it is when each channel's muscles share their draws (then each channel's
+// moment column only scales, and the set held only grows with it) and nothing else varies.
+std::string worst_case_inexact_reason(const std::vector<ResolvedParameter>& params, const Case& c) {
   for (const ResolvedParameter& r : params) {
-    if (r.p.kind != UncertainKind::Strength && r.p.kind != UncertainKind::MomentArm) return false;
+    if (r.p.kind != UncertainKind::Strength && r.p.kind != UncertainKind::MomentArm)
+      return "'" + r.p.name + "' varies more than strengths and moment arms, which no corner of the intervals orders";
     for (const Channel& ch : c.channels) {
       long group = -2;  // the channel's draw group in r (-1: none)
       for (int i : ch.muscles) {
         long mine = -1;
         for (std::size_t g = 0; g < r.groups.size(); ++g)
           if (std::find(r.groups[g].begin(), r.groups[g].end(), i) != r.groups[g].end()) mine = static_cast<long>(g);
-        if (group != -2 && mine != group) return false;
+        if (group != -2 && mine != group)
+          return "'" + r.p.name + "' draws the muscles of channel " + ch.name +
+                 " apart, and then a channel's moment turns as well as scales";
         group = mine;
       }
     }
   }
-  return true;
+  return "";
 }
 
 // The parameters of one run, per muscle and body.
@@ -583,7 +586,8 @@ RobustnessResult run_robustness(const Model& model, const StudyPlan& study_plan,
     for (const ResolvedParameter& p : params.back())
       rc.draw_labels.insert(rc.draw_labels.end(), p.labels.begin(), p.labels.end());
     for (long k = 0; k < res.samples; ++k) rc.draws.push_back(sample_draws(params.back(), res.seed, k));
-    rc.worst_case_exact = worst_case_is_exact(params.back(), rc.c);
+    rc.worst_case_inexact_reason = worst_case_inexact_reason(params.back(), rc.c);
+    rc.worst_case_exact = rc.worst_case_inexact_reason.empty();
     cases.push_back(std::move(rc));
   }
   if (threads <= 0) threads = omp_get_max_threads();

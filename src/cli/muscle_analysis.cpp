@@ -7,6 +7,7 @@
 #include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/results_folder.hpp>
 #include <trunkfes/model/error.hpp>
+#include <trunkfes/posture/posture.hpp>
 #include <trunkfes/statics/muscle_analysis.hpp>
 #include "cli/commands.hpp"
 
@@ -69,6 +70,11 @@ Held parse_held(const Model& model, const std::vector<std::string>& sets) {
     h.user_values.push_back(parse_number(s.substr(eq + 1), "--set " + s.substr(0, eq)));
     h.values.emplace_back(c, coordinate_value(model.coordinates[c], h.user_values.back(), AngleUnit::Degrees));
   }
+  // As posture: values outside the model's ranges are refused, not computed.
+  std::vector<double> q = model.default_coordinates();
+  for (const auto& [c, v] : h.values) q[static_cast<std::size_t>(c)] = v;
+  apply_couplers(model, q);
+  if (const std::string why = coordinate_range_error(model, q); !why.empty()) throw InputError("--set: " + why);
   return h;
 }
 

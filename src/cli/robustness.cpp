@@ -91,8 +91,10 @@ void add_robustness(CLI::App& app) {
                   c.bands[4].median, c.bands[4].p95);
     std::printf(
         "(robust: postures held in >= %.0f %% of the samples; worst: every strength and moment-arm scale at its lower "
-        "bound%s)\n",
-        100.0 * r.probability, "; * not a bound: a channel's muscles are drawn apart");
+        "bound)\n",
+        100.0 * r.probability);
+    for (const RobustnessCase& c : r.cases)  // each case's own reason, where its corner is no bound
+      if (!c.worst_case_exact) std::printf("(* case %d: not a bound: %s)\n", c.c.id, c.worst_case_inexact_reason.c_str());
   });
 }
 

@@ -159,6 +159,19 @@ int coordinate_out_of_range(const Model& model, const std::vector<double>& q) {
   return -1;
 }
 
+std::string coordinate_range_error(const Model& model, const std::vector<double>& q) {
+  const int i = coordinate_out_of_range(model, q);
+  if (i < 0) return "";
+  const Coordinate& co = model.coordinates[static_cast<std::size_t>(i)];
+  const bool rotational = co.motion_type != MotionType::Translational;
+  const double u = rotational ? kDegPerRad : 1.0;
+  const char* unit = rotational ? " deg" : " m";
+  std::ostringstream os;
+  os << "coordinate '" << co.name << "' at " << q[static_cast<std::size_t>(i)] * u << unit << ", outside its range "
+     << co.range_min * u << " to " << co.range_max * u << unit;
+  return os.str();
+}
+
 std::string posture_range_error(const Model& model, const SeatedConfiguration& c, double pitch, double roll) {
   auto posture = [&] {
     std::ostringstream os;
@@ -168,16 +181,8 @@ std::string posture_range_error(const Model& model, const SeatedConfiguration& c
   if (!std::isfinite(pitch) || !std::isfinite(roll)) return posture() + ": posture angles must be finite";
   std::vector<double> q;
   apply_posture(model, c, pitch, roll, q);
-  const int i = coordinate_out_of_range(model, q);
-  if (i < 0) return "";
-  const Coordinate& co = model.coordinates[static_cast<std::size_t>(i)];
-  const bool rotational = co.motion_type != MotionType::Translational;
-  const double u = rotational ? kDegPerRad : 1.0;
-  const char* unit = rotational ? " deg" : " m";
-  std::ostringstream os;
-  os << posture() << " puts coordinate '" << co.name << "' at " << q[static_cast<std::size_t>(i)] * u << unit
-     << ", outside its range " << co.range_min * u << " to " << co.range_max * u << unit;
-  return os.str();
+  const std::string why = coordinate_range_error(model, q);
+  return why.empty() ? why : posture() + " puts " + why;
 }
 
 TrunkPosture posture_of(const SeatedConfiguration& c, const std::vector<double>& q) {

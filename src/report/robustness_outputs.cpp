@@ -72,6 +72,7 @@ nlohmann::json case_json(const RobustnessResult& r, const RobustnessCase& rc) {
           {"nominal", summary_json(rc.nominal)},
           {"worst_case", summary_json(rc.worst_case)},
           {"worst_case_exact", rc.worst_case_exact},
+          {"worst_case_inexact_reason", rc.worst_case_inexact_reason},
           {"samples", bands},
           {"draws", rc.draw_labels},
           {"robust_postures", rc.robust_count},
@@ -223,9 +224,9 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
       << ">\n<p>Held robustly: " << rc.robust_count << " of " << rc.held_count.size()
       << " postures (nominal model: " << rc.nominal.feasible_count << "). The worst case is every "
       << "strength and moment-arm scale at its lower bound, the rest nominal; "
-      << (rc.worst_case_exact ? "it is the exact worst case over their intervals (each channel's muscles share their draws)."
-                              : "it is <em>not</em> a bound here: muscles of one channel are drawn apart, and then a channel's "
-                                "moment turns as well as scales.")
+      << (rc.worst_case_exact ? std::string("it is the exact worst case over their intervals (each channel's muscles share "
+                                            "their draws).")
+                              : "it is <em>not</em> a bound here: " + html_escape(rc.worst_case_inexact_reason) + ".")
       << "</p>\n<table><thead><tr><th class=\"l\">result</th><th>nominal</th><th>worst case</th><th>5 %</th><th>median</th>"
          "<th>95 %</th></tr></thead><tbody>\n";
     for (int m = 0; m < 5; ++m)

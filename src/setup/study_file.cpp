@@ -191,7 +191,8 @@ std::vector<std::pair<double, double>> posture_list(const Reader& R, const toml:
     const toml::array* a = p.as_array();
     if (!a || a->size() != 2) R.fail(&p, key, expected);
     const auto pitch = (*a)[0].value<double>(), roll = (*a)[1].value<double>();
-    if (!pitch || !roll || !std::isfinite(*pitch) || !std::isfinite(*roll)) R.fail(&p, key, expected);
+    if (!pitch || !roll) R.fail(&p, key, expected);
+    if (!std::isfinite(*pitch) || !std::isfinite(*roll)) R.fail(&p, key, "posture angles must be finite numbers (deg)");
     out.emplace_back(*pitch, *roll);
   }
   return out;

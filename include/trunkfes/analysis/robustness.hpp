@@ -81,6 +81,7 @@ struct RobustnessCase {
   Case c;
   RobustnessSummary nominal, worst_case;  // worst_case: every strength and moment-arm scale at its lower bound
   bool worst_case_exact = false;          // that corner is the exact worst case (see above)
+  std::string worst_case_inexact_reason;  // why it is not ("" when it is): the parameter and channel
   std::vector<RobustnessSummary> samples;
   std::vector<int> held_count;                 // per grid posture: samples holding it
   std::vector<char> nominal_held, worst_held;  // per grid posture

@@ -87,6 +87,10 @@ double pelvic_pitch_of(const SeatedConfiguration& config, double trunk_pitch_rad
 // The first coordinate of q (couplers applied) that is not finite or lies
 // outside the model's range for it (1e-9 slack), or -1.
 int coordinate_out_of_range(const Model& model, const std::vector<double>& q);
+// Why q (couplers applied) cannot be evaluated, or "" when it can: "coordinate 'pelvic_pitch' at
+// 1e+302 deg, outside its range -90 to 90 deg" (degrees for rotational coordinates, metres
+// otherwise; NaN lies outside every range).
+std::string coordinate_range_error(const Model& model, const std::vector<double>& q);
 
 // Why this posture cannot be evaluated, or "" when it can: the angles must be
 // finite and, after the posture mapping, every coordinate inside the model's
