@@ -238,7 +238,11 @@ if(TRUNKFES_UNITY_CLI)
   set_target_properties(trunkfes PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 endif()
 target_link_libraries(trunkfes PRIVATE trunkfes_core trunkfes_ipopt_reference CLI11::CLI11 nlohmann_json::nlohmann_json benchmark::benchmark)
-target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}")
+# Where the binary finds the reference study when none is given: PREFIX/share/trunkfes once
+# installed; the checkout while it runs from this build tree.
+target_compile_definitions(trunkfes PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}"
+                           TRUNKFES_DATA_SUBDIR="${CMAKE_INSTALL_DATADIR}/trunkfes"
+                           TRUNKFES_BUILD_TREE="${CMAKE_BINARY_DIR}" TRUNKFES_SOURCE_TREE="${CMAKE_SOURCE_DIR}")
 if(TRUNKFES_MPI)
   set(MPI_CXX_SKIP_MPICXX ON)  # the C interface only (the C++ bindings are deprecated)
   find_package(MPI REQUIRED COMPONENTS CXX)
@@ -261,6 +265,9 @@ install(TARGETS trunkfes_engine trunkfes_io trunkfes_seated trunkfes_report trun
 install(TARGETS trunkfes RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/trunkfes DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES runtime/trunkfes_controller.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The model and the studies (the reference study, its scenarios and motions): what the installed
+# binary runs when no study is given, with the relative paths the studies use (../models/).
+install(DIRECTORY models studies DESTINATION ${CMAKE_INSTALL_DATADIR}/trunkfes)
 set(trunkfes_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/trunkfes)
 install(EXPORT trunkfesTargets NAMESPACE trunkfes:: DESTINATION ${trunkfes_cmake_dir})
 include(CMakePackageConfigHelpers)

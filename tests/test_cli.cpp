@@ -177,11 +177,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"study REF --threads 1000 -o OUT", "not in range 0 to 256", 2},
                       BadRun{"study REF -o ''", "the output folder is empty"},
                       BadRun{"", "A subcommand is required (commands: inspect, muscle-analysis", 2},
-                      BadRun{"study", "FILE is required", 2},
-                      BadRun{"track MOT --study REF --case 8 --pitch-column flexion", "no column 'flexion'"},
-                      BadRun{"track /nonexistent.mot --study REF --case 8", "/nonexistent.mot: cannot open"},
-                      BadRun{"track MOT --study REF --case 99", "--case 99: ", 2},
-                      BadRun{"track MOT --study REF --case 8 -o /proc/trunkfes_cannot_write/t.sto",
+                      BadRun{"track --case 8", "FILES is required", 2},
+                      BadRun{"track REF MOT --case 8 --pitch-column flexion", "no column 'flexion'"},
+                      BadRun{"track REF /nonexistent.mot --case 8", "/nonexistent.mot: cannot open"},
+                      BadRun{"track REF MOT --case 99", "--case 99: ", 2},
+                      BadRun{"track REF MOT --case 8 -o /proc/trunkfes_cannot_write/t.sto",
                              "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study", 2},
@@ -707,6 +707,25 @@ TEST(Cli, CalibrateScansThePelvicTiltAgainstTheHeadlineResults) {
   std::filesystem::remove_all(dir1);
 }
 
+// Left out, the study is the reference study (here the checkout's, the binary being in its build
+// tree), said on stderr; the answer is the one the file gives when named. The same for track, whose
+// one file is then the motion.
+TEST(Cli, NoStudyGivenIsTheReferenceStudy) {
+  const std::string ref = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
+  const CliResult named = run("posture " + ref + " --case 8 --pitch 10 --roll 0");
+  const CliResult left_out = run("posture --case 8 --pitch 10 --roll 0");
+  ASSERT_EQ(named.status, 0) << named.out;
+  ASSERT_EQ(left_out.status, 0) << left_out.out;
+  const std::string said = "trunkfes: no study file given: the reference study, " + ref + "\n";
+  ASSERT_EQ(left_out.out.substr(0, said.size()), said);
+  EXPECT_EQ(left_out.out.substr(said.size()), named.out);
+  const std::string motion = std::string(TRUNKFES_SOURCE_DIR) + "/studies/forward_reach.mot";
+  const CliResult track_named = run("track " + ref + " " + motion + " --case 8");
+  const CliResult track_left_out = run("track " + motion + " --case 8");
+  ASSERT_EQ(track_named.status, 0) << track_named.out;
+  EXPECT_EQ(track_left_out.out, said + track_named.out);
+}
+
 TEST(Cli, PostureReportsTheSolution) {
   const CliResult r = run("posture " + std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml --case 8 --pitch 10 --roll 0");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -719,7 +738,7 @@ TEST(Cli, PostureReportsTheSolution) {
 TEST(Cli, TrackWritesFramesAsStorage) {
   const auto dir = fresh_dir("track");
   const std::string src = TRUNKFES_SOURCE_DIR;
-  const std::string args = "track " + src + "/studies/forward_reach.mot --study " + src + "/studies/reference.toml --case 8 ";
+  const std::string args = "track " + src + "/studies/reference.toml " + src + "/studies/forward_reach.mot --case 8 ";
   const CliResult r = run(args + "--threads 2 -o " + (dir / "t2.sto").string());
   ASSERT_EQ(r.status, 0) << r.out;
   ASSERT_EQ(run(args + "--threads 1 -o " + (dir / "t1.sto").string()).status, 0);
@@ -761,7 +780,7 @@ TEST(Cli, TrackWritesFramesAsStorage) {
   const auto at = text.find("inDegrees=yes\n");
   ASSERT_NE(at, std::string::npos);
   std::ofstream(dir / "bare.mot") << text.substr(0, at) + text.substr(at + 14);
-  const std::string bare = "track " + (dir / "bare.mot").string() + " --study " + src + "/studies/reference.toml --case 8 ";
+  const std::string bare = "track " + src + "/studies/reference.toml " + (dir / "bare.mot").string() + " --case 8 ";
   const CliResult unknown = run(bare);
   EXPECT_EQ(unknown.status, 1);
   EXPECT_NE(unknown.out.find("bare.mot: no 'inDegrees' line in the header"), std::string::npos) << unknown.out;

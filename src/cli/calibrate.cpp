@@ -98,12 +98,13 @@ void add_calibrate(CLI::App& app) {
     bool no_figures = false;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("FILE", o->file, "Study file (TOML) with a [calibration] section")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML) with a [calibration] section");
   cmd->add_option("-o,--output", o->out, "Results folder (default: calibration)");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--no-figures", o->no_figures, "Write no figure");
   cmd->callback([o] {
+    resolve_study_argument(o->file);
     const StudyDefinition study = read_study_file(o->file);
     if (!study.calibration.present) throw InputError(o->file + ": no [calibration] section: nothing to calibrate");
     const Model model = load_study_model(study);

@@ -52,4 +52,12 @@ void add_export_model(CLI::App& app);
 Model load_model_or_builtin(const std::string& path);
 StudyDefinition read_study_or_builtin(const std::string& path);
 
+// The study file, the first argument of every command that reads one (STUDY.toml). Left out, it
+// is the reference study as installed beside the binary (PREFIX/share/trunkfes/studies/), or, for
+// a binary in its build tree, the checkout's studies/reference.toml.
+CLI::Option* add_study_argument(CLI::App* cmd, std::string& file, const std::string& description);
+// `file`, or the reference study's path when empty (InputError naming where it looked when none
+// is there; the path used is said on stderr).
+void resolve_study_argument(std::string& file);
+
 }  // namespace trunkfes::cli

@@ -42,7 +42,7 @@ void add_export_controller(CLI::App& app) {
     bool no_figures = false, force = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML)");
   cmd->add_option("--case", o->case_id, "The case whose excitations the table holds")->required();
   cmd->add_option("-o,--output", o->out, "Output folder (default: controller)");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
@@ -51,6 +51,7 @@ void add_export_controller(CLI::App& app) {
   cmd->add_flag("--force", o->force, "Run even when the estimate says the export needs more memory or disk than is free");
   cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->callback([o] {
+    resolve_study_argument(o->file);
     const Stopwatch clock;
     const StudyDefinition study = read_study_file(o->file);
     check_case_option(o->case_id, study);  // before the model is loaded

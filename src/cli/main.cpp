@@ -1,4 +1,5 @@
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <string>
@@ -34,6 +35,42 @@ Model load_model_or_builtin(const std::string& path) {
 StudyDefinition read_study_or_builtin(const std::string& path) {
   if (!path.empty()) return read_study_file(path);
   return read_study_string(std::string(builtin_reference_study_toml()), "studies/reference.toml (built-in)");
+}
+
+namespace {
+// The folders the reference study may be in, in the order they are tried.
+std::vector<std::filesystem::path> reference_study_candidates() {
+  std::vector<std::filesystem::path> found;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return found;
+  const std::filesystem::path bin = exe.parent_path();
+  found.push_back(bin.parent_path() / TRUNKFES_DATA_SUBDIR / "studies" / "reference.toml");
+  // A binary that has not been installed runs from its build tree: the checkout it was built from.
+  if (std::filesystem::equivalent(bin, TRUNKFES_BUILD_TREE, ec))
+    found.push_back(std::filesystem::path(TRUNKFES_SOURCE_TREE) / "studies" / "reference.toml");
+  return found;
+}
+}  // namespace
+
+CLI::Option* add_study_argument(CLI::App* cmd, std::string& file, const std::string& description) {
+  return cmd->add_option("STUDY", file, description + "; left out: the reference study installed with trunkfes");
+}
+
+void resolve_study_argument(std::string& file) {
+  if (!file.empty()) return;
+  std::string tried;
+  for (const auto& path : reference_study_candidates()) {
+    if (std::filesystem::is_regular_file(path)) {
+      file = path.string();
+      std::cerr << "trunkfes: no study file given: the reference study, " << file << "\n";
+      return;
+    }
+    tried += (tried.empty() ? "" : ", ") + path.string();
+  }
+  throw InputError("no study file given, and the reference study is not installed (looked for " +
+                   (tried.empty() ? std::string("the binary's folder, which cannot be read") : tried) +
+                   "): give STUDY.toml");
 }
 
 void print_model_warnings(const std::vector<std::string>& warnings) {

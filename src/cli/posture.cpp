@@ -89,11 +89,12 @@ void add_posture(CLI::App& app) {
     double pitch = 0, roll = 0;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("STUDY", o->study, "Study file (TOML)")->required();
+  add_study_argument(cmd, o->study, "Study file (TOML)");
   cmd->add_option("--case", o->case_id, "Case id")->required();
   cmd->add_option("--pitch", o->pitch, "Trunk pitch (deg, flexion positive)")->required();
   cmd->add_option("--roll", o->roll, "Trunk roll (deg, right lateral bend positive)")->required();
   cmd->callback([o] {
+    resolve_study_argument(o->study);
     if (!std::isfinite(o->pitch) || !std::isfinite(o->roll)) throw UsageError("--pitch and --roll must be finite numbers");
     const StudyDefinition study = read_study_file(o->study);
     check_case_option(o->case_id, study);  // before the model is loaded

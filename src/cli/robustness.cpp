@@ -51,7 +51,7 @@ void add_robustness(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "robustness", "How sure the answer is: the study's cases under [robustness]'s uncertain parameters (Monte Carlo)");
   auto o = std::make_shared<RobustnessOptions>();
-  cmd->add_option("FILE", o->file, "Study file (TOML) with a [robustness] section")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML) with a [robustness] section");
   cmd->add_option("-o,--output", o->out, "Results folder (default: robustness)");
   cmd->add_option("--samples", o->samples, "Samples (default: the study file's)")->check(CLI::Range(1L, 10000000L));
   cmd->add_option("--cases", o->cases, "Case ids, e.g. 8,12 (default: [robustness] cases, else the excitation-map cases)");
@@ -60,6 +60,7 @@ void add_robustness(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
   cmd->callback([o] {
+    resolve_study_argument(o->file);
     const Stopwatch clock;
     const StudyDefinition study = read_study_file(o->file);
     if (!study.robustness.present) throw InputError(o->file + ": no [robustness] section: nothing to sample");

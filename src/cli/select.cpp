@@ -106,13 +106,16 @@ void run_select_command(const SelectOptions& o) {
 void add_select(CLI::App& app) {
   auto* cmd = app.add_subcommand("select", "Find the best channel set: every admissible set of [select]'s candidates, exactly");
   auto o = std::make_shared<SelectOptions>();
-  cmd->add_option("FILE", o->file, "Study file (TOML) with a [select] section")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML) with a [select] section");
   cmd->add_option("-o,--output", o->out, "Results folder (default: select)");
   cmd->add_flag("--force", o->force, "Run even when the estimate says the search needs more memory or disk than is free");
   cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
-  cmd->callback([o] { run_select_command(*o); });
+  cmd->callback([o] {
+    resolve_study_argument(o->file);
+    run_select_command(*o);
+  });
 }
 
 }  // namespace trunkfes::cli

@@ -48,7 +48,7 @@ void add_simulate(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "simulate", "One case's posture controller (its table and PD feedback) on the seated user through a scenario");
   auto o = std::make_shared<SimulateOptions>();
-  cmd->add_option("FILE", o->file, "Study file (TOML; its [simulation] gives the controller's gains)")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML; its [simulation] gives the controller's gains)");
   cmd->add_option("--case", o->case_id, "The case whose channels and table control the trunk")->required();
   cmd->add_option("--scenario", o->scenario, "Scenario file (TOML): desired postures and disturbances")->required();
   cmd->add_option("-o,--output", o->out, "Output folder (default: simulation)");
@@ -59,6 +59,7 @@ void add_simulate(CLI::App& app) {
   cmd->add_flag("--force", o->force, "Run even when the estimate says the run needs more memory or disk than is free");
   cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->callback([o] {
+    resolve_study_argument(o->file);
     const Stopwatch clock;
     const StudyDefinition study = read_study_file(o->file);
     check_case_option(o->case_id, study);  // before the model is loaded

@@ -210,7 +210,7 @@ void run_study_command(const StudyOptions& o) {
 void add_study(CLI::App& app) {
   auto* cmd = app.add_subcommand("study", "Run a study: every case over the posture grid; tables, summaries, .sto");
   auto o = std::make_shared<StudyOptions>();
-  cmd->add_option("FILE", o->file, "Study file (TOML)")->required();
+  add_study_argument(cmd, o->file, "Study file (TOML)");
   cmd->add_option("-o,--output", o->out, "Results folder");
   cmd->add_option("--cases", o->cases, "Case ids to run, e.g. 1,8,12-16 (case 1 always runs: it is the reference set)");
   cmd->add_option("--excitation-maps", o->excitations,
@@ -225,7 +225,10 @@ void add_study(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "No progress reports while it runs");
   cmd->add_option("--threads", o->threads, "Threads, 1-256; 0 (the default) uses every core; results do not depend on it")
       ->check(CLI::Range(0, 256));
-  cmd->callback([o] { run_study_command(*o); });
+  cmd->callback([o] {
+    resolve_study_argument(o->file);
+    run_study_command(*o);
+  });
 }
 
 }  // namespace trunkfes::cli

@@ -15,7 +15,8 @@ namespace trunkfes::cli {
 namespace {
 
 struct TrackOptions {
-  std::string motion, study = "studies/reference.toml", out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
+  std::vector<std::string> files;  // [STUDY] MOTION, as given
+  std::string motion, study, out, pitch_column = "trunk_pitch", roll_column = "trunk_roll";
   int case_id = 1, threads = 0;
   bool degrees = false, radians = false;
 };
@@ -128,12 +129,14 @@ void add_track(CLI::App& app) {
                                  "Evaluate a recorded trunk motion (.sto/.mot) frame by frame: holdable or not, "
                                  "excitations, maximum hand load");
   auto o = std::make_shared<TrackOptions>();
-  cmd->add_option("MOTION", o->motion,
-                  "OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with model "
-                  "coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")
+  // The study first, as every command takes it, and optional as there: one file is the motion.
+  cmd->add_option("FILES", o->files,
+                  "[STUDY.toml] MOTION.mot: the study file (TOML; left out: the reference study installed with "
+                  "trunkfes), then an OpenSim Storage file (.sto/.mot) with trunk pitch and roll columns, or with "
+                  "model coordinates (e.g. inverse kinematics) from which the study's [seated] sums give them")
+      ->expected(1, 2)
       ->required();
   cmd->add_option("--case", o->case_id, "Case id")->required();
-  cmd->add_option("--study", o->study, "Study file (TOML) giving the model, subject and cases")->capture_default_str();
   cmd->add_option("--pitch-column", o->pitch_column, "Column of trunk pitch (flexion positive)")->capture_default_str();
   cmd->add_option("--roll-column", o->roll_column, "Column of trunk roll (right lateral bend positive)")->capture_default_str();
   cmd->add_option("-o,--output", o->out,
@@ -143,7 +146,12 @@ void add_track(CLI::App& app) {
       ->check(CLI::Range(0, 256));
   auto* deg = cmd->add_flag("--degrees", o->degrees, "The motion's angles are in degrees (for a file with no inDegrees line)");
   cmd->add_flag("--radians", o->radians, "The motion's angles are in radians (for a file with no inDegrees line)")->excludes(deg);
-  cmd->callback([o] { run_track_command(*o); });
+  cmd->callback([o] {
+    o->motion = o->files.back();
+    if (o->files.size() == 2) o->study = o->files.front();
+    resolve_study_argument(o->study);
+    run_track_command(*o);
+  });
 }
 
 }  // namespace trunkfes::cli
