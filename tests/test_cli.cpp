@@ -181,8 +181,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRun{"track REF MOT --case 8 --pitch-column flexion", "no column 'flexion'"},
                       BadRun{"track REF /nonexistent.mot --case 8", "/nonexistent.mot: cannot open"},
                       BadRun{"track REF MOT --case 99", "--case 99: ", 2},
-                      BadRun{"track REF MOT --case 8 -o /proc/trunkfes_cannot_write/t.sto",
-                             "/proc/trunkfes_cannot_write"},
+                      BadRun{"track REF MOT --case 8 -o /proc/trunkfes_cannot_write/t.sto", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY -o /proc/trunkfes_cannot_write/m.osim", "/proc/trunkfes_cannot_write"},
                       BadRun{"export-model TOY --pitch 10 -o OUT", "--pitch and --roll need --study", 2},
                       BadRun{"export-model --study REF --pitch nan -o OUT", "must be finite", 2},
@@ -803,6 +802,9 @@ TEST(Cli, BenchReportsTimesAtOneRepetition) {
   EXPECT_EQ(r.out.find(" 0.00 us"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("infx"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("seated trunk-hip model"), std::string::npos) << r.out;
+  // No noise: IPOPT's lines for options it lacks, the library's build warning.
+  for (const char* noise : {"Tried to set Option", "not a valid option", "***WARNING***"})
+    EXPECT_EQ(r.out.find(noise), std::string::npos) << noise << "\n" << r.out;
 }
 
 // A results folder is complete or absent: a run killed at any

@@ -85,6 +85,19 @@ class MedianReporter : public benchmark::ConsoleReporter {
  public:
   MedianReporter() : ConsoleReporter(isatty(1) ? OO_ColorTabular : OO_Tabular) {}
   std::map<std::string, double> median_us;
+  // The machine, without the library's "built as DEBUG" warning: Debian builds Google Benchmark
+  // without NDEBUG, which concerns its own loop, not the code it times (built with -O2).
+  bool ReportContext(const Context& context) override {
+    name_field_width_ = context.name_field_width;
+    printed_header_ = false;
+    prev_counters_.clear();
+    const benchmark::CPUInfo& cpu = context.cpu_info;
+    std::cout << "Run on " << cpu.num_cpus << " CPUs at " << std::fixed << std::setprecision(0)
+              << cpu.cycles_per_second / 1e6 << " MHz; load average";
+    for (double l : cpu.load_avg) std::cout << " " << std::setprecision(2) << l;
+    std::cout << "\n";
+    return true;
+  }
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
@@ -264,8 +277,10 @@ std::shared_ptr<Large> register_lumbar_fascicles(const BenchOptions& opt) {
 
 void print_pose_figures(const std::vector<BenchModel>& cases, const std::vector<std::unique_ptr<Model>>& models,
                         MedianReporter& reporter) {
-  std::cout << "\nOne full pose evaluation (kinematics, every muscle length, moment arms about every free "
-               "coordinate, generalized gravity), median on one core:\n";
+  // No section without a model in it (the reference models absent, no --model).
+  if (!cases.empty())
+    std::cout << "\nOne full pose evaluation (kinematics, every muscle length, moment arms about every free "
+                 "coordinate, generalized gravity), median on one core:\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const double us = reporter.median_us["pose_evaluation/" + cases[i].label];
     std::cout << "  " << std::left << std::setw(40) << cases[i].label << std::right << std::setw(10) << std::fixed

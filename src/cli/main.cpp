@@ -69,8 +69,7 @@ void resolve_study_argument(std::string& file) {
     tried += (tried.empty() ? "" : ", ") + path.string();
   }
   throw InputError("no study file given, and the reference study is not installed (looked for " +
-                   (tried.empty() ? std::string("the binary's folder, which cannot be read") : tried) +
-                   "): give STUDY.toml");
+                   (tried.empty() ? std::string("the binary's folder, which cannot be read") : tried) + "): give STUDY.toml");
 }
 
 void print_model_warnings(const std::vector<std::string>& warnings) {

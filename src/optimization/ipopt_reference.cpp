@@ -70,8 +70,8 @@ IpoptQpResult solve_with_ipopt(const Eigen::VectorXd& D, const Eigen::MatrixXd& 
   AddIpoptIntOption(p, const_cast<char*>("print_level"), 0);
   AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-12);
   AddIpoptIntOption(p, const_cast<char*>("max_iter"), 3000);
-  AddIpoptStrOption(p, const_cast<char*>("sb"), const_cast<char*>("yes"));
-  if (!cubic) AddIpoptStrOption(p, const_cast<char*>("hessian_constant"), const_cast<char*>("yes"));
+  // Only options Debian 12's IPOPT (3.11) has: it prints a line for each unknown one (such as the
+  // newer "sb" and "hessian_constant").
   AddIpoptNumOption(p, const_cast<char*>("constr_viol_tol"), 1e-10);
   AddIpoptNumOption(p, const_cast<char*>("bound_relax_factor"), 0.0);  // exact bounds
   IpoptQpResult r;
