@@ -13,9 +13,11 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <tuple>
 
+#include <trunkfes/io/osim_reader.hpp>
 #include <trunkfes/io/storage.hpp>
 #include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/setup/study_file.hpp>
@@ -63,6 +65,34 @@ TEST(Cli, InspectJson) {
   EXPECT_EQ(j["muscles_by_class"]["Thelen2003Muscle"], 1);
   EXPECT_EQ(j["wrap_objects"].size(), 2u);
   EXPECT_EQ(j["warnings"].size(), 1u);
+}
+
+// inspect lists every muscle by name (the names a study's [segments] give), with its parameters
+// as the reader has them, in the text and in --json.
+TEST(Cli, InspectListsTheMuscles) {
+  const std::string file = std::string(TRUNKFES_MODELS_DIR) + "/seated_trunk_hip.osim";
+  const Model model = read_osim_file(file);
+  const CliResult text = run("inspect " + file);
+  const CliResult json = run("inspect --json " + file);
+  ASSERT_EQ(text.status, 0) << text.out;
+  ASSERT_EQ(json.status, 0) << json.out;
+  const auto j = nlohmann::json::parse(json.out);
+  ASSERT_EQ(j["muscles"].size(), model.muscles.size());
+  ASSERT_EQ(model.muscles.size(), 36u);
+  for (std::size_t k = 0; k < model.muscles.size(); ++k) {
+    const Muscle& mu = model.muscles[k];
+    const auto& e = j["muscles"][k];
+    EXPECT_EQ(e["name"], mu.name);
+    EXPECT_EQ(e["class"], mu.type);
+    EXPECT_EQ(e["max_isometric_force_N"].get<double>(), mu.max_isometric_force) << mu.name;
+    EXPECT_EQ(e["tendon_slack_length_m"].get<double>(), mu.tendon_slack_length) << mu.name;
+    EXPECT_NEAR(e["pennation_angle_at_optimal_deg"].get<double>() * std::numbers::pi / 180.0, mu.pennation_angle_at_optimal,
+                1e-15);
+    EXPECT_EQ(e["wraps"].get<std::size_t>(), mu.wraps.size());
+    EXPECT_NE(text.out.find("\n  " + mu.name + " "), std::string::npos) << mu.name;
+  }
+  EXPECT_EQ(j["muscles"][0]["origin_body"], "pelvis");
+  EXPECT_EQ(j["muscles"][0]["insertion_body"], "thorax");
 }
 
 TEST(Cli, MuscleAnalysisSweepIsCompleteAndDeterministic) {
@@ -193,6 +223,33 @@ INSTANTIATE_TEST_SUITE_P(
                              "calibrate, track, export-model, export-controller, simulate; see --help)",
                              2}));
 
+// The file conventions of docs/commands.md in every CSV and JSON of a results folder: yes/no
+// columns are 1/0 (true/false in JSON), a posture is pitch_deg, roll_deg.
+void expect_file_conventions(const std::filesystem::path& dir) {
+  int checked = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".csv" && ext != ".json")) continue;
+    const std::string text = slurp(e.path());
+    EXPECT_EQ(text.find("trunk_pitch_deg"), std::string::npos) << e.path();
+    EXPECT_EQ(text.find("trunk_roll_deg"), std::string::npos) << e.path();
+    for (const char* word : {",yes,", ",no,", ",yes\n", ",no\n", "\"yes\"", "\"no\""})
+      EXPECT_EQ(text.find(word), std::string::npos) << e.path() << " has " << word;
+    ++checked;
+  }
+  EXPECT_GT(checked, 3) << dir;
+}
+
+TEST(Cli, FilesFollowOneConvention) {
+  const auto dir = fresh_dir("conventions");
+  const CliResult r =
+      run("study " + std::string(TRUNKFES_TEST_DATA) + "/select_coarse.toml --select --robustness --quiet -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  expect_file_conventions(dir);
+  EXPECT_NE(slurp(dir / "select/ranking.csv").find(",nominal_feasible,"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
   const CliResult r =
@@ -212,6 +269,7 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   }
   EXPECT_GT(files, 40);
   std::filesystem::remove_all(dir1);
+  expect_file_conventions(dir);  // with the hand-force files of case 8
   // The interactive report: its scripts, and each case table as a script holding the CSV's own text.
   for (const char* f : {"report/report.js", "report/report.css", "report/posture_signs.svg", "report/plotly-cartesian.min.js",
                         "report/plotly-LICENSE.txt", "report/study.js", "report/case_08.js"})
@@ -462,7 +520,7 @@ TEST(Cli, StudyMapsHandForceInEveryDirection) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line,
-            "case,trunk_pitch_deg,trunk_roll_deg,held_unloaded,lift_N,push_N,pull_N,push_right_N,push_left_N,"
+            "case,pitch_deg,roll_deg,held_unloaded,lift_N,push_N,pull_N,push_right_N,push_left_N,"
             "sagittal_status,sagittal_vertices,sagittal_area_N2");
   std::map<std::tuple<int, std::string, std::string>, std::vector<std::string>> rows;
   while (std::getline(csv, line)) {

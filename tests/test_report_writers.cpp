@@ -60,7 +60,7 @@ TEST(CalibrationWriter, WritesTheScanAndTheSummaryAsGiven) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "seated_pelvic_tilt_deg,case_8_flexion_deg,case_8_flexion_deg_residual,case_8_load_at_nominal_n,"
             "case_8_load_at_nominal_n_residual,score,targets_met,score_of_targets_met,all_targets_met,case_8_feasible_percent");
-  EXPECT_NE(csv.find("\n2,48,-0.2,150,0.20833333333333331,0,2,0,yes,62\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2,48,-0.2,150,0.20833333333333331,0,2,0,1,62\n"), std::string::npos) << csv;
   const auto j = nlohmann::json::parse(test::read_text(dir / "calibration.json"));
   EXPECT_EQ(j["study"], "toy");
   EXPECT_EQ(j["unknowns"][0]["chosen"], 2.0);
@@ -95,13 +95,13 @@ TEST(HandForceWriter, EmptyCellsForMissingValuesAndLinksToItsTables) {
   std::filesystem::create_directories(dir);
   write_hand_force_outputs(hf, false, dir);
   const std::string csv = test::read_text((dir / "hand_force" / "hand_force.csv").string());
-  EXPECT_NE(csv.find("case,trunk_pitch_deg,trunk_roll_deg,held_unloaded,lift_N,push_N,pull_N,push_right_N,push_left_N,"
+  EXPECT_NE(csv.find("case,pitch_deg,roll_deg,held_unloaded,lift_N,push_N,pull_N,push_right_N,push_left_N,"
                      "sagittal_status,sagittal_vertices,sagittal_area_N2\n"),
             std::string::npos);
   EXPECT_NE(csv.find("\n3,0,0,1,12.5,inf,,,,bounded,3,3\n"), std::string::npos) << csv;  // area 2 x 3 / 2
   EXPECT_NE(csv.find("\n3,10,0,0,,,,,,empty,0,0\n"), std::string::npos) << csv;
   const std::string vertices = test::read_text((dir / "hand_force" / "case_03_sagittal.csv").string());
-  EXPECT_EQ(vertices, "case,trunk_pitch_deg,trunk_roll_deg,vertex,forward_N,up_N\n3,0,0,0,0,0\n3,0,0,1,2,0\n3,0,0,2,0,3\n");
+  EXPECT_EQ(vertices, "case,pitch_deg,roll_deg,vertex,forward_N,up_N\n3,0,0,0,0,0\n3,0,0,1,2,0\n3,0,0,2,0,3\n");
   const std::string html = hand_force_section_html(hf, false);
   EXPECT_NE(html.find("<a href=\"hand_force/hand_force.csv\">"), std::string::npos);
   EXPECT_EQ(html.find("ES <alone>"), std::string::npos);  // names are escaped where they appear

@@ -216,8 +216,8 @@ TEST(Cli, StudyLeavesTheLoadOfACaseThatHoldsNothingEmpty) {
   while (std::getline(csv, line))
     if (line.rfind("99,", 0) == 0) row99 = line;
   ASSERT_FALSE(row99.empty()) << test::read_text(out / "summary.csv");
-  EXPECT_NE(row99.find(",0,0,no,"), std::string::npos) << row99;  // no posture held, nominal not held
-  EXPECT_EQ(row99.substr(row99.size() - 4), ",,,,") << row99;     // max_load_N, its floor, pitch, roll
+  EXPECT_NE(row99.find(",0,0,0,"), std::string::npos) << row99;  // no posture held, nominal not held
+  EXPECT_EQ(row99.substr(row99.size() - 4), ",,,,") << row99;    // max_load_N, its floor, pitch, roll
   const std::string json = test::read_text(out / "summary.json");
   EXPECT_NE(json.find("\"max_load_N\": null"), std::string::npos) << json;
   std::filesystem::remove_all(out);

@@ -92,8 +92,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
     printed_header_ = false;
     prev_counters_.clear();
     const benchmark::CPUInfo& cpu = context.cpu_info;
-    std::cout << "Run on " << cpu.num_cpus << " CPUs at " << std::fixed << std::setprecision(0)
-              << cpu.cycles_per_second / 1e6 << " MHz; load average";
+    std::cout << "Run on " << cpu.num_cpus << " CPUs at " << std::fixed << std::setprecision(0) << cpu.cycles_per_second / 1e6
+              << " MHz; load average";
     for (double l : cpu.load_avg) std::cout << " " << std::setprecision(2) << l;
     std::cout << "\n";
     return true;

@@ -5,10 +5,16 @@
 #include <nlohmann/json.hpp>
 
 #include <trunkfes/io/osim_reader.hpp>
+#include <trunkfes/model/units.hpp>
 #include "cli/commands.hpp"
 
 namespace trunkfes::cli {
 namespace {
+// The bodies of a muscle's first and last path points: where it runs from and to.
+std::pair<std::string, std::string> muscle_ends(const Model& m, const Muscle& mu) {
+  if (mu.points.empty()) return {"", ""};
+  return {m.bodies[mu.points.front().body].name, m.bodies[mu.points.back().body].name};
+}
 
 const char* motion_name(MotionType t) {
   switch (t) {
@@ -86,12 +92,44 @@ nlohmann::json to_json(const Model& m) {
   for (const Muscle& mu : m.muscles) ++by_class[mu.type];
   j["muscles_by_class"] = by_class;
   j["muscle_count"] = m.muscles.size();
+  j["muscles"] = json::array();
+  for (const Muscle& mu : m.muscles) {
+    const auto [from, to] = muscle_ends(m, mu);
+    j["muscles"].push_back({{"name", mu.name},
+                            {"class", mu.type},
+                            {"applies_force", mu.applies_force},
+                            {"origin_body", from},
+                            {"insertion_body", to},
+                            {"max_isometric_force_N", mu.max_isometric_force},
+                            {"optimal_fiber_length_m", mu.optimal_fiber_length},
+                            {"tendon_slack_length_m", mu.tendon_slack_length},
+                            {"pennation_angle_at_optimal_deg", degrees_of(mu.pennation_angle_at_optimal)},
+                            {"path_points", mu.points.size()},
+                            {"wraps", mu.wraps.size()}});
+  }
   for (const WrapObject& w : m.wrap_objects)
     j["wrap_objects"].push_back(
         {{"name", w.name}, {"shape", shape_name(w.shape)}, {"body", m.bodies[w.body].name}, {"active", w.active}});
   if (m.wrap_objects.empty()) j["wrap_objects"] = json::array();
   j["warnings"] = m.warnings;
   return j;
+}
+
+// Every muscle by name, the names a study's [segments] list.
+void print_muscles(const Model& m) {
+  if (m.muscles.empty()) return;
+  std::cout << "  " << std::left << std::setw(22) << "name" << std::setw(28) << "path (first -> last body)" << std::right
+            << std::setw(10) << "Fmax N" << std::setw(10) << "lopt m" << std::setw(10) << "lts m" << std::setw(9) << "penn deg"
+            << std::setw(8) << "points" << std::setw(7) << "wraps"
+            << "\n";
+  for (const Muscle& mu : m.muscles) {
+    const auto [from, to] = muscle_ends(m, mu);
+    std::cout << "  " << std::left << std::setw(22) << mu.name << std::setw(28) << (from + " -> " + to) << std::right
+              << std::fixed << std::setprecision(1) << std::setw(10) << mu.max_isometric_force << std::setprecision(4)
+              << std::setw(10) << mu.optimal_fiber_length << std::setw(10) << mu.tendon_slack_length << std::setprecision(1)
+              << std::setw(9) << degrees_of(mu.pennation_angle_at_optimal) << std::setw(8) << mu.points.size() << std::setw(7)
+              << mu.wraps.size() << (mu.applies_force ? "" : "  (applies no force)") << "\n";
+  }
 }
 
 void print_text(const Model& m) {
@@ -120,6 +158,7 @@ void print_text(const Model& m) {
   for (const Muscle& mu : m.muscles) ++by_class[mu.type];
   std::cout << "Muscles: " << m.muscles.size() << "\n";
   for (const auto& [cls, n] : by_class) std::cout << "  " << std::left << std::setw(32) << cls << std::right << n << "\n";
+  print_muscles(m);
   std::map<std::string, int> by_shape;
   for (const WrapObject& w : m.wrap_objects) ++by_shape[shape_name(w.shape)];
   std::cout << "Wrap objects: " << m.wrap_objects.size();

@@ -28,7 +28,7 @@ std::string scan_csv(const StudyDefinition& study, const CalibrationResult& r) {
     for (std::size_t t = 0; t < def.targets.size(); ++t)
       csv << format_number(p.values[t]) << "," << format_number((p.values[t] - def.targets[t].value) / def.targets[t].tolerance)
           << ",";
-    csv << format_number(p.score) << "," << p.met << "," << format_number(p.score_met) << "," << (p.all_within ? "yes" : "no");
+    csv << format_number(p.score) << "," << p.met << "," << format_number(p.score_met) << "," << (p.all_within ? 1 : 0);
     for (double f : p.feasible_percent) csv << "," << format_number(f);
     csv << "\n";
   }

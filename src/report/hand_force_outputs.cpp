@@ -202,8 +202,8 @@ nlohmann::json polytope_json(const HandForcePolytope& p, const std::pair<double,
   nlohmann::json v = nlohmann::json::array(), t = nlohmann::json::array();
   for (const Vec3& x : p.vertices) v.push_back({x[0], x[1], x[2]});
   for (const auto& tri : p.triangles) t.push_back({tri[0], tri[1], tri[2]});
-  return {{"trunk_pitch_deg", posture.first},
-          {"trunk_roll_deg", posture.second},
+  return {{"pitch_deg", posture.first},
+          {"roll_deg", posture.second},
           {"status", status_name(p.status)},
           {"flat", p.flat},
           {"volume_N3", p.volume()},
@@ -221,12 +221,12 @@ void write_hand_force_outputs(const HandForceStudy& hf, bool figures, const std:
   if (ec) throw OutputError(out.string() + ": cannot create the folder (" + ec.message() + ")");
   const std::size_t nr = hf.roll_deg.size();
   std::ostringstream csv;
-  csv << "case,trunk_pitch_deg,trunk_roll_deg,held_unloaded";
+  csv << "case,pitch_deg,roll_deg,held_unloaded";
   for (const Direction& d : kDirections) csv << "," << d.name << "_N";
   csv << ",sagittal_status,sagittal_vertices,sagittal_area_N2\n";
   for (const HandForceCase& hc : hf.cases) {
     std::ostringstream vertices;
-    vertices << "case,trunk_pitch_deg,trunk_roll_deg,vertex,forward_N,up_N\n";
+    vertices << "case,pitch_deg,roll_deg,vertex,forward_N,up_N\n";
     for (std::size_t g = 0; g < hc.grid.size(); ++g) {
       const HandForceAtPosture& at = hc.grid[g];
       const std::string posture = format_number(hf.pitch_deg[g / nr]) + "," + format_number(hf.roll_deg[g % nr]);

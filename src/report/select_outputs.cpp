@@ -218,10 +218,10 @@ void write_select_outputs(const SelectResult& r, const Model& model, const std::
     std::string objective;
     for (double v : s.objective) objective += (objective.empty() ? "" : " ") + format_cell(v);
     csv << rank << ",\"" << s.label << "\"," << s.channels_per_side << "," << s.feasible_count << ","
-        << format_cell(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? "yes" : "no") << ","
+        << format_cell(s.feasible_percent_of_case1) << "," << (s.extent.nominal_feasible ? 1 : 0) << ","
         << format_cell(s.extent.max_flexion_deg) << "," << format_cell(s.extent.max_extension_deg) << ","
         << format_cell(s.extent.max_lateral_bend_deg) << "," << format_cell(s.load_at_nominal) << "," << objective << ","
-        << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? "yes" : "no");
+        << (s.reference_case ? std::to_string(s.reference_case) : "") << "," << (on_front[i] ? 1 : 0);
     if (robust) csv << "," << s.robust_count << "," << format_cell(s.robust_percent_of_case1);
     csv << "\n";
     if (rank <= d.top) j["top"].push_back(set_json(s, rank, r.header.study.sides));

@@ -156,7 +156,7 @@ void write_study_summaries(const StudyResult& res, const Model& model, const std
     const double max_load = holds ? c.max_load : nan, load_pitch = holds ? c.max_load_pitch_deg : nan;
     const double load_roll = holds ? c.max_load_roll_deg : nan;
     csv << c.c.id << ",\"" << c.c.name << "\"," << per_side << ",\"" << channel_list(c.c) << "\"," << c.feasible_count << ","
-        << format_cell(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? "yes" : "no") << ","
+        << format_cell(c.feasible_percent_of_case1) << "," << (c.nominal_feasible ? 1 : 0) << ","
         << format_cell(c.max_flexion_deg) << "," << format_cell(c.max_extension_deg) << "," << format_cell(c.max_lateral_bend_deg)
         << "," << format_cell(c.load_at_nominal) << "," << format_cell(std::floor(c.load_at_nominal + 1e-9)) << ","
         << format_cell(max_load) << "," << format_cell(std::floor(max_load + 1e-9)) << "," << format_cell(load_pitch) << ","

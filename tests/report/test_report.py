@@ -158,7 +158,7 @@ def test_clicked_posture_shows_its_hand_force_polygon(page, results):
     """A hand-force case's clicked posture draws its sagittal polygon, the vertices of
     hand_force/case_08_sagittal.csv (closed), and the same polygon on the mirrored side."""
     with open(os.path.join(results, "hand_force", "case_08_sagittal.csv"), newline="") as f:
-        rows = [r for r in csv.DictReader(f) if float(r["trunk_pitch_deg"]) == 20.0 and float(r["trunk_roll_deg"]) == 5.0]
+        rows = [r for r in csv.DictReader(f) if float(r["pitch_deg"]) == 20.0 and float(r["roll_deg"]) == 5.0]
     assert len(rows) >= 3
     expected_x = [float(r["forward_N"]) for r in rows] + [float(rows[0]["forward_N"])]
     expected_y = [float(r["up_N"]) for r in rows] + [float(rows[0]["up_N"])]
@@ -227,7 +227,7 @@ def test_goal_chart_orders_by_the_goal(page, results):
         summary = list(csv.DictReader(f))
     page.execute_script("const s = document.getElementById('goal'); s.value = 'load_at_nominal_N'; s.dispatchEvent(new Event('change'));")
     order = [int(v) for v in page.find_element(By.ID, "goal-chart").get_attribute("data-order").split(",")]
-    held = sorted((r for r in summary if r["nominal_feasible"] == "yes"),
+    held = sorted((r for r in summary if r["nominal_feasible"] == "1"),
                   key=lambda r: (-float(r["load_at_nominal_N"]), int(r["case"])))
     assert order[:len(held)] == [int(r["case"]) for r in held]
 
