@@ -288,10 +288,28 @@ if(TRUNKFES_PYTHON)
   find_package(pybind11 2.10 CONFIG REQUIRED)
   pybind11_add_module(trunkfes_python NO_EXTRAS python/trunkfes_module.cpp python/bind_model.cpp python/bind_storage.cpp
                     python/bind_seated.cpp)  # no LTO: plain flags, as every other target
-  set_target_properties(trunkfes_python PROPERTIES OUTPUT_NAME trunkfes LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  # The package trunkfes: its Python files (python/trunkfes/) and the compiled trunkfes._trunkfes,
+  # laid out in build/python/trunkfes/ as they are installed (PYTHONPATH=build/python imports it).
+  set(trunkfes_python_package ${CMAKE_BINARY_DIR}/python/trunkfes)
+  set_target_properties(trunkfes_python PROPERTIES OUTPUT_NAME _trunkfes LIBRARY_OUTPUT_DIRECTORY ${trunkfes_python_package})
   target_link_libraries(trunkfes_python PRIVATE trunkfes_core)
   # Cast errors name the Python and C++ types (what a user needs to fix the value).
   target_compile_definitions(trunkfes_python PRIVATE TRUNKFES_VERSION="${PROJECT_VERSION}" PYBIND11_DETAILED_ERROR_MESSAGES)
+  set(trunkfes_python_files __init__.py __init__.pyi py.typed)
+  foreach(f ${trunkfes_python_files})
+    configure_file(python/trunkfes/${f} ${trunkfes_python_package}/${f} COPYONLY)
+  endforeach()
+  # `cmake --install`: into the site-packages of the interpreter built for, under the prefix, where
+  # that interpreter looks (a virtual environment's own, or Debian's /usr/local/lib/python3.X/
+  # dist-packages for PREFIX=/usr/local); cmake/install_python.cmake says where, and what to add to
+  # PYTHONPATH when no folder the interpreter searches is under the prefix. -DTRUNKFES_PYTHON_INSTALL_DIR
+  # (relative to the prefix) chooses the folder.
+  set(TRUNKFES_PYTHON_INSTALL_DIR "" CACHE STRING "Where cmake --install puts the Python package, relative to the prefix (empty: ask the interpreter)")
+  install(CODE "set(TRUNKFES_PYTHON \"${Python_EXECUTABLE}\")
+    set(TRUNKFES_PYTHON_INSTALL_DIR \"${TRUNKFES_PYTHON_INSTALL_DIR}\")
+    set(TRUNKFES_PYTHON_FILES \"$<TARGET_FILE:trunkfes_python>;${trunkfes_python_package}/__init__.py;${trunkfes_python_package}/__init__.pyi;${trunkfes_python_package}/py.typed\")"
+    COMPONENT python)
+  install(SCRIPT cmake/install_python.cmake COMPONENT python)
 endif()
 
 # Developer tool: regenerates models/seated_trunk_hip.osim from ../shared (see models/seated_trunk_hip.md).
@@ -361,6 +379,14 @@ if(TRUNKFES_TESTS)
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
     set_tests_properties(python PROPERTIES TIMEOUT 600 LABELS integration ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRUNKFES_CLI=$<TARGET_FILE:trunkfes>;TRUNKFES_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+  endif()
+  # The package installed by pip and by cmake --install, each into a fresh virtual environment
+  # (cmake/test_python_package.cmake; a CMake build of its own for pip: minutes).
+  if(TRUNKFES_PYTHON)
+    add_test(NAME python_package
+             COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPYTHON=${Python_EXECUTABLE}
+                     -DWORK=${CMAKE_BINARY_DIR}/python-package-test -P ${CMAKE_SOURCE_DIR}/cmake/test_python_package.cmake)
+    set_tests_properties(python_package PROPERTIES TIMEOUT 1800 LABELS integration)
   endif()
   # The interactive report in headless Chromium (tests/report/test_report.py; Debian chromium,
   # chromium-driver, python3-selenium): skipped, saying so, when they are absent, except under

@@ -88,11 +88,12 @@ class Seated {
   }
 
   py::dict posture_dict(const PostureSolution& s) const {
-    return py::dict(
-        "pitch_deg"_a = degrees_of(s.trunk_pitch), "roll_deg"_a = degrees_of(s.trunk_roll), "dof_names"_a = dof_names(),
-        "coordinates"_a = as_array(ws_.pose.kin.q), "coordinate_names"_a = names_of(model_.model->coordinates),
-        "muscle_lengths"_a = as_array(ws_.pose.geometry.length), "moment_arms"_a = ws_.pose.geometry.moment_arm,
-        "gravity_moment"_a = s.gravity_moment, "passive_moment"_a = s.passive_moment, "required_moment"_a = s.required_moment);
+    return py::dict("pitch_deg"_a = degrees_of(s.trunk_pitch), "roll_deg"_a = degrees_of(s.trunk_roll),
+                    "dof_names"_a = dof_names(), "coordinates"_a = as_array(in_interface_units(*model_.model, ws_.pose.kin.q)),
+                    "coordinates_rad"_a = as_array(ws_.pose.kin.q), "coordinate_names"_a = names_of(model_.model->coordinates),
+                    "muscle_lengths"_a = as_array(ws_.pose.geometry.length), "moment_arms"_a = ws_.pose.geometry.moment_arm,
+                    "gravity_moment"_a = s.gravity_moment, "passive_moment"_a = s.passive_moment,
+                    "required_moment"_a = s.required_moment);
   }
 
   PyStudy study_;
@@ -211,19 +212,31 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
 // trunkfes.Study, Seated, StudyResult, and the functions that load and run them.
 void bind_seated(py::module_& m) {
   py::class_<PyStudy>(m, "Study", "A study file (TOML): the seated setup, the grid, the cases.")
-      .def_property_readonly("file", [](const PyStudy& s) { return s.study->file; })
-      .def_property_readonly("name", [](const PyStudy& s) { return s.study->name; })
-      .def_property_readonly("model_path", [](const PyStudy& s) { return s.study->model_path; })
-      .def_property_readonly("pitch_deg", [](const PyStudy& s) { return as_array(s.study->pitch.values_deg()); })
-      .def_property_readonly("roll_deg", [](const PyStudy& s) { return as_array(s.study->roll.values_deg()); })
-      .def_property_readonly("segments", [](const PyStudy& s) { return s.study->segments; })
-      .def_property_readonly("cases",
-                             [](const PyStudy& s) {
-                               py::list out;
-                               for (const CaseDefinition& c : s.study->cases)
-                                 out.append(py::dict("id"_a = c.id, "name"_a = c.name, "channels"_a = c.channels));
-                               return out;
-                             })
+      .def_property_readonly(
+          "file", [](const PyStudy& s) { return s.study->file; }, "The study file it was read from.")
+      .def_property_readonly(
+          "name", [](const PyStudy& s) { return s.study->name; }, "The study's name ([study] name).")
+      .def_property_readonly(
+          "model_path", [](const PyStudy& s) { return s.study->model_path; },
+          "The model file the study names, resolved against the study file's folder.")
+      .def_property_readonly(
+          "pitch_deg", [](const PyStudy& s) { return as_array(s.study->pitch.values_deg()); },
+          "The grid's trunk pitches (deg, flexion positive), ascending.")
+      .def_property_readonly(
+          "roll_deg", [](const PyStudy& s) { return as_array(s.study->roll.values_deg()); },
+          "The grid's trunk rolls (deg, right lateral bend positive), ascending.")
+      .def_property_readonly(
+          "segments", [](const PyStudy& s) { return s.study->segments; },
+          "Segment -> the model muscles it stimulates ({side} already replaced by r and l).")
+      .def_property_readonly(
+          "cases",
+          [](const PyStudy& s) {
+            py::list out;
+            for (const CaseDefinition& c : s.study->cases)
+              out.append(py::dict("id"_a = c.id, "name"_a = c.name, "channels"_a = c.channels));
+            return out;
+          },
+          "The cases as the file lists them: id, name, channels (each a list of segments).")
       .def("__repr__", [](const PyStudy& s) {
         return "<trunkfes.Study '" + s.study->name + "': " + std::to_string(s.study->cases.size()) + " cases>";
       });
@@ -232,9 +245,13 @@ void bind_seated(py::module_& m) {
 
   py::class_<Seated>(m, "Seated",
                      "A study's seated setup on its model, for single postures (one workspace: use one Seated per thread).")
-      .def(py::init<const PyStudy&, const std::optional<PyModel>&>(), "study"_a, "model"_a = py::none())
-      .def_property_readonly("dof_names", &Seated::dof_names)
-      .def_property_readonly("coupled_levels", &Seated::coupled_levels)
+      .def(py::init<const PyStudy&, const std::optional<PyModel>&>(), "study"_a, "model"_a = py::none(),
+           "The study's setup on `model`, or on the model the study names (the built-in one for builtin_study()); "
+           "the study's strength profile is applied to either.")
+      .def_property_readonly("dof_names", &Seated::dof_names,
+                             "The equilibrium DOFs, the rows of the moments (the free coordinates the posture moves).")
+      .def_property_readonly("coupled_levels", &Seated::coupled_levels,
+                             "The coupled lumbar levels, the rows of constraint_moment.")
       .def("evaluate", &Seated::evaluate, "pitch_deg"_a, "roll_deg"_a,
            "Coordinates, muscle lengths, moment arms, and the gravity, passive and required moments about the "
            "equilibrium DOFs (N m) at a trunk posture (deg).")
@@ -243,15 +260,22 @@ void bind_seated(py::module_& m) {
            "moments (N m, levels x 3), maximum hand load (N; inf if unbounded, NaN if not asked).");
 
   py::class_<PyStudyResult>(m, "StudyResult", "Every case of a study over its grid.")
-      .def_property_readonly("pitch_deg", [](const PyStudyResult& r) { return as_array(r.result->pitch_deg); })
-      .def_property_readonly("roll_deg", [](const PyStudyResult& r) { return as_array(r.result->roll_deg); })
-      .def_property_readonly("dof_names", [](const PyStudyResult& r) { return r.result->dof_names; })
-      .def_property_readonly("case_ids",
-                             [](const PyStudyResult& r) {
-                               std::vector<int> ids;
-                               for (const CaseResult& c : r.result->cases) ids.push_back(c.c.id);
-                               return ids;
-                             })
+      .def_property_readonly(
+          "pitch_deg", [](const PyStudyResult& r) { return as_array(r.result->pitch_deg); },
+          "The grid's trunk pitches (deg), the first index of every grid.")
+      .def_property_readonly(
+          "roll_deg", [](const PyStudyResult& r) { return as_array(r.result->roll_deg); },
+          "The grid's trunk rolls (deg), the second index of every grid.")
+      .def_property_readonly(
+          "dof_names", [](const PyStudyResult& r) { return r.result->dof_names; }, "The equilibrium DOFs.")
+      .def_property_readonly(
+          "case_ids",
+          [](const PyStudyResult& r) {
+            std::vector<int> ids;
+            for (const CaseResult& c : r.result->cases) ids.push_back(c.c.id);
+            return ids;
+          },
+          "The ids of the cases run, in the study's order.")
       .def("case", &PyStudyResult::case_dict, "id"_a,
            "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
            "NaN where infeasible) and its summary.");

@@ -43,6 +43,13 @@ inline py::array_t<double> as_array(const std::vector<double>& v) {
   return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
+// Coordinates at this interface: an angle (every coordinate but a translation, as `trunkfes
+// inspect` shows them) in degrees, a translation in m. in_interface_units converts a model vector
+// (rad or m, dim nq) to them; in_model_units back.
+bool is_angle(const Coordinate& c);
+std::vector<double> in_interface_units(const Model& model, std::vector<double> q);
+std::vector<double> in_model_units(const Model& model, std::vector<double> q);
+
 void bind_errors(py::module_& m);   // trunkfes.Error and its subclasses, from the C++ hierarchy
 void bind_model(py::module_& m);    // engine and io: trunkfes.Model, load_model, builtin_model
 void bind_storage(py::module_& m);  // io: read_storage

@@ -14,6 +14,10 @@ void bind_errors(py::module_& m) {
   static py::exception<InputError> input(m, "InputError", error.ptr());
   static py::exception<SolverError> solver(m, "SolverError", error.ptr());
   static py::exception<OutputError> output(m, "OutputError", error.ptr());
+  error.doc() = "Any trunkfes error; its message is the C++ one.";
+  input.doc() = "A file, study, model or argument that cannot be used (the message names it and what was expected).";
+  solver.doc() = "A solver that could not answer (the message says which, and at what).";
+  output.doc() = "A result that cannot be written (the message names the file or folder).";
   // pybind11's translator type takes the exception_ptr by value.
   py::register_exception_translator([](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
     try {
@@ -36,7 +40,7 @@ void bind_errors(py::module_& m) {
 
 }  // namespace trunkfes::python
 
-PYBIND11_MODULE(trunkfes, m) {
+PYBIND11_MODULE(_trunkfes, m) {
   using namespace trunkfes::python;
   m.doc() = "trunkfes: seated-posture FES design (model, seated statics, static optimization, studies)";
   m.attr("__version__") = TRUNKFES_VERSION;

@@ -19,6 +19,8 @@ packages=(
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # figures (PNG and SVG)
   pybind11-dev python3-dev python3-numpy  # the Python module (import trunkfes), for /usr/bin/python3
   python3-pytest python3-matplotlib       # its tests, and the example that draws with matplotlib
+  python3-pandas                          # the results as pandas tables (to_pandas), and its tests
+  python3-venv python3-pip python3-setuptools python3-wheel  # pip install . (pyproject.toml), tested in a venv
   chromium chromium-driver python3-selenium  # tests: the interactive report in a real (headless) browser
   openmpi-bin libopenmpi-dev                 # mpirun -np N trunkfes select (-DTRUNKFES_MPI=OFF builds without)
 )

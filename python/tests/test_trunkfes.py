@@ -52,13 +52,13 @@ def test_moment_arms_are_minus_the_length_derivative():
     model = tf.builtin_model()
     base = model.evaluate()
     names = base["coordinate_names"]
-    q0 = dict(zip(names, base["coordinates"]))
+    q0 = dict(zip(names, base["coordinates_rad"]))
     free = base["free_coordinate_names"]
     assert free == model.free_coordinates and len(free) == 4
     h = 1e-6
     for k, name in enumerate(free):
-        up = model.evaluate({name: q0[name] + h})["lengths"]
-        down = model.evaluate({name: q0[name] - h})["lengths"]
+        up = model.evaluate(q_rad={name: q0[name] + h})["lengths"]
+        down = model.evaluate(q_rad={name: q0[name] - h})["lengths"]
         fd = -(up - down) / (2 * h)
         np.testing.assert_allclose(base["moment_arms_free"][:, k], fd, rtol=0, atol=1e-6, err_msg=name)
         assert np.abs(fd).max() > 0.01  # every free coordinate is crossed by some muscle
@@ -66,6 +66,33 @@ def test_moment_arms_are_minus_the_length_derivative():
     p = names.index("pelvic_pitch")
     np.testing.assert_allclose(base["moment_arms"][:, p], base["moment_arms_free"][:, free.index("pelvic_pitch")],
                                rtol=0, atol=1e-15)
+
+
+def test_angles_are_degrees_at_the_interface():
+    # Every angle is in degrees unless its name ends in _rad; translations stay in m. The knees
+    # (Coupled in OpenSim's terms) are angles too.
+    model = tf.builtin_model()
+    units = dict(zip(model.coordinates, model.coordinate_units))
+    assert set(units.values()) == {"deg"} and units["knee_flexion_r"] == "deg"
+    assert model.coordinate_ranges["pelvic_pitch"] == (-45.0, 45.0)
+    np.testing.assert_allclose(np.radians(model.coordinate_ranges["pelvic_pitch"]),
+                               model.coordinate_ranges_rad["pelvic_pitch"], rtol=1e-15)
+    np.testing.assert_allclose(np.radians(model.default_coordinates), model.default_coordinates_rad, rtol=1e-15)
+    assert model.default_coordinates[model.coordinates.index("knee_flexion_r")] == pytest.approx(64.0, abs=1e-12)
+    in_deg = model.evaluate({"pelvic_pitch": 10.0})
+    in_rad = model.evaluate(q_rad={"pelvic_pitch": math.radians(10.0)})
+    np.testing.assert_allclose(in_deg["lengths"], in_rad["lengths"], rtol=0, atol=1e-15)
+    assert in_deg["coordinates"][0] == pytest.approx(10.0, abs=1e-12)
+    assert in_deg["coordinates_rad"][0] == pytest.approx(math.radians(10.0), abs=1e-15)
+    full = model.evaluate(list(in_deg["coordinates"]))
+    np.testing.assert_allclose(full["lengths"], in_deg["lengths"], rtol=0, atol=1e-15)
+    with pytest.raises(tf.InputError, match="not both"):
+        model.evaluate({"pelvic_pitch": 1.0}, q_rad={"pelvic_pitch": 0.1})
+    pennation = model.muscle_parameters["ES_r"]["pennation_angle_at_optimal_deg"]
+    assert pennation == pytest.approx(13.0, abs=1e-9)
+    seated = tf.Seated(tf.builtin_study())
+    posture = seated.evaluate(20.0, 0.0)
+    np.testing.assert_allclose(np.radians(posture["coordinates"]), posture["coordinates_rad"], rtol=1e-15, atol=0)
 
 
 def test_solve_matches_the_command_line(seated):
