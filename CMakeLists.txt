@@ -287,7 +287,7 @@ if(TRUNKFES_PYTHON)
   find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.10 CONFIG REQUIRED)
   pybind11_add_module(trunkfes_python NO_EXTRAS python/trunkfes_module.cpp python/bind_model.cpp python/bind_storage.cpp
-                    python/bind_seated.cpp)  # no LTO: plain flags, as every other target
+                    python/bind_seated.cpp python/bind_analysis.cpp python/bind_dynamics.cpp)  # no LTO: plain flags, as every other target
   # The package trunkfes: its Python files (python/trunkfes/) and the compiled trunkfes._trunkfes,
   # laid out in build/python/trunkfes/ as they are installed (PYTHONPATH=build/python imports it).
   set(trunkfes_python_package ${CMAKE_BINARY_DIR}/python/trunkfes)

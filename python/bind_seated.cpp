@@ -7,6 +7,7 @@
 #include <limits>
 
 #include <trunkfes/io/machine.hpp>
+#include <trunkfes/io/storage.hpp>
 #include <trunkfes/setup/builtin.hpp>
 #include <trunkfes/setup/study_run.hpp>
 #include <trunkfes/study/study.hpp>
@@ -15,6 +16,14 @@
 using namespace pybind11::literals;
 
 namespace trunkfes::python {
+
+// The study's strength profile applies to either model ([subject] strength).
+PyModel model_of(const PyStudy& s, const std::optional<PyModel>& given) {
+  Model m = given ? *given->model : *(s.builtin ? builtin_model() : load_model(s.study->model_path)).model;
+  apply_strength_profile(m, *s.study);
+  return {std::make_shared<const Model>(std::move(m))};
+}
+
 namespace {
 
 // A solution's maximum hand load (N) as Python sees it: +inf when unbounded.
@@ -27,14 +36,6 @@ PyStudy load_study(const std::string& path) { return {std::make_shared<StudyDefi
 PyStudy builtin_study() {
   return {std::make_shared<StudyDefinition>(read_study_string(std::string(builtin_reference_study_toml()), kBuiltinStudyLabel)),
           true};
-}
-
-// The study's model: the one given, else the built-in one for the built-in study, else its file.
-// The study's strength profile applies to either ([subject] strength).
-PyModel model_of(const PyStudy& s, const std::optional<PyModel>& given) {
-  Model m = given ? *given->model : *(s.builtin ? builtin_model() : load_model(s.study->model_path)).model;
-  apply_strength_profile(m, *s.study);
-  return {std::make_shared<const Model>(std::move(m))};
 }
 
 // The seated setup of a study on a model, its cases, and one workspace (not for concurrent use).
@@ -174,9 +175,7 @@ py::dict estimate(const PyStudy& study, const std::optional<std::vector<int>>& c
 
 PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& cases, int threads,
                   const std::optional<PyModel>& model, bool force, const std::optional<py::function>& progress) {
-  // As the command line's --threads: more threads than that are no use and exhaust the machine.
-  if (threads < 0 || threads > 256)
-    throw InputError("run_study: threads must be 0 (every core) to 256, not " + std::to_string(threads));
+  check_threads("run_study", threads);
   if (cases)  // as the command line's --cases: a case twice would be run twice
     for (std::size_t i = 0; i < cases->size(); ++i)
       if (std::find(cases->begin(), cases->begin() + static_cast<std::ptrdiff_t>(i), (*cases)[i]) !=
@@ -185,32 +184,104 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
   const PyModel m = model_of(study, model);
   if (!force) {  // what cannot fit is refused before it starts, as the command line refuses it
     const py::dict size = estimate(study, cases, threads, model);
-    const auto need = size["memory_bytes"].cast<double>(), have = size["available_memory_bytes"].cast<double>();
-    if (have >= 0 && need > have)
-      throw InputError("run_study: study " + study.study->name + " needs an estimated " + std::to_string(need / 1e9) +
-                       " GB of memory and " + std::to_string(have / 1e9) +
-                       " GB is available: shrink the grid or the cases, or pass force=True");
+    refuse_unless_it_fits("run_study: study " + study.study->name, size["memory_bytes"].cast<double>() - resident_memory_bytes(),
+                          force, "shrink the grid or the cases");
   }
   std::shared_ptr<StudyResult> r;
   {
     py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
     const StudyRequest request = python_request(cases, threads);
     const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);
-    std::function<void(long, long)> told;
-    if (progress)  // called between blocks, from this thread: Python's own, with the GIL taken back
-      told = [&progress](long done, long total) {
-        py::gil_scoped_acquire acquire;
-        (*progress)(done, total);
-      };
-    r = std::make_shared<StudyResult>(run_study_file(*m.model, *study.study, plan, request, {}, told).result);
+    r = std::make_shared<StudyResult>(
+        run_study_file(*m.model, *study.study, plan, request, {}, progress_callback(progress)).result);
   }
   return {r, m.model};
 }
 
+// A recorded motion solved frame by frame (trunkfes track).
+struct PyTrackResult {
+  std::shared_ptr<const TrackedMotion> tracked;
+  std::shared_ptr<const Model> model;
+
+  // The frames as track's .sto holds them (unholdable frames: holdable False, excitations NaN).
+  PyTable frames() const {
+    const TrackedMotion& t = *tracked;
+    PyTable table;
+    std::vector<double> pitch, roll, load;
+    std::vector<bool> holdable;
+    std::vector<std::vector<double>> excitation(t.c.channels.size());
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (const PostureSolution& s : t.frames) {
+      pitch.push_back(degrees_of(s.trunk_pitch));
+      roll.push_back(degrees_of(s.trunk_roll));
+      holdable.push_back(s.feasible);
+      load.push_back(s.feasible ? hand_load_of(s) : nan);
+      for (std::size_t k = 0; k < excitation.size(); ++k)
+        excitation[k].push_back(s.feasible ? s.excitation[static_cast<Eigen::Index>(k)] : nan);
+    }
+    table.add_numbers("time", t.time);
+    table.add_numbers("pitch_deg", pitch);
+    table.add_numbers("roll_deg", roll);
+    table.add_flags("holdable", holdable);
+    table.add_numbers("max_hand_load_N", load);
+    for (std::size_t k = 0; k < excitation.size(); ++k) table.add_numbers("excitation:" + t.c.channels[k].name, excitation[k]);
+    return table;
+  }
+
+  // OpenSim's controls at the holdable frames: every model muscle's excitation (its channel's).
+  PyTable controls() const {
+    const TrackedMotion& t = *tracked;
+    std::vector<double> time;
+    std::vector<std::vector<double>> u(model->muscles.size());
+    for (std::size_t f = 0; f < t.frames.size(); ++f) {
+      if (!t.frames[f].feasible) continue;
+      time.push_back(t.time[f]);
+      const std::vector<double> row = muscle_excitations(t.c, t.frames[f], model->muscles.size());
+      for (std::size_t k = 0; k < row.size(); ++k) u[k].push_back(row[k]);
+    }
+    PyTable table;
+    table.add_numbers("time", time);
+    for (std::size_t k = 0; k < u.size(); ++k) table.add_numbers(model->muscles[k].name, u[k]);
+    return table;
+  }
+};
+
+// The motion's angle unit: its header's inDegrees, or `angles` ("deg"/"rad"), which must agree
+// with a header that says.
+std::optional<AngleUnit> motion_unit(const StorageTable& table, const std::optional<std::string>& angles,
+                                     const std::string& path) {
+  std::optional<AngleUnit> unit;
+  if (table.units_declared) unit = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  if (!angles) return unit;
+  if (*angles != "deg" && *angles != "rad") throw InputError("track: angles must be 'deg' or 'rad', not '" + *angles + "'");
+  const AngleUnit given = *angles == "deg" ? AngleUnit::Degrees : AngleUnit::Radians;
+  if (unit && *unit != given)
+    throw InputError(path + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but angles='" + *angles +
+                     "' was given");
+  return given;
+}
+
+PyTrackResult track(const PyStudy& study, const std::string& motion_path, int case_id, const std::string& pitch_column,
+                    const std::string& roll_column, const std::optional<std::string>& angles, int threads,
+                    const std::optional<PyModel>& model) {
+  check_threads("track", threads);
+  StorageTable table = read_storage_file(motion_path);
+  const std::optional<AngleUnit> unit = motion_unit(table, angles, motion_path);
+  find_case(*study.study, case_id);  // an unknown case: InputError naming the study file
+  const PyModel m = model_of(study, model);
+  const RecordedMotion motion{motion_path, std::move(table.columns), std::move(table.rows), unit};
+  py::gil_scoped_release release;
+  const StudyPlan plan = plan_study(*m.model, *study.study, {case_id});
+  auto t = std::make_shared<const TrackedMotion>(
+      track_motion(*m.model, plan, case_id, motion_frames(*m.model, plan, motion, pitch_column, roll_column), threads));
+  return {t, m.model};
+}
+
 }  // namespace
 
-// trunkfes.Study, Seated, StudyResult, and the functions that load and run them.
-void bind_seated(py::module_& m) {
+namespace {
+// trunkfes.Study, load_study, builtin_study, Seated.
+void bind_study(py::module_& m) {
   py::class_<PyStudy>(m, "Study", "A study file (TOML): the seated setup, the grid, the cases.")
       .def_property_readonly(
           "file", [](const PyStudy& s) { return s.study->file; }, "The study file it was read from.")
@@ -258,7 +329,10 @@ void bind_seated(py::module_& m) {
       .def("solve", &Seated::solve, "case"_a, "pitch_deg"_a, "roll_deg"_a, "max_load"_a = true,
            "One case at one posture: feasible, channel excitations, muscle forces (N), objective, lumbar constraint "
            "moments (N m, levels x 3), maximum hand load (N; inf if unbounded, NaN if not asked).");
+}
 
+// trunkfes.StudyResult, TrackResult and the functions that run them.
+void bind_runs(py::module_& m) {
   py::class_<PyStudyResult>(m, "StudyResult", "Every case of a study over its grid.")
       .def_property_readonly(
           "pitch_deg", [](const PyStudyResult& r) { return as_array(r.result->pitch_deg); },
@@ -279,6 +353,33 @@ void bind_seated(py::module_& m) {
       .def("case", &PyStudyResult::case_dict, "id"_a,
            "One case's grids, indexed [pitch, roll] (excitation [channel, pitch, roll], force [muscle, pitch, roll]; "
            "NaN where infeasible) and its summary.");
+  py::class_<PyTrackResult>(m, "TrackResult", "A recorded motion, frame by frame, for one case (trunkfes track).")
+      .def_property_readonly(
+          "case_id", [](const PyTrackResult& r) { return r.tracked->c.id; }, "The case solved.")
+      .def_property_readonly(
+          "channel_names", [](const PyTrackResult& r) { return names_of(r.tracked->c.channels); }, "The case's channels.")
+      .def_property_readonly("frames", &PyTrackResult::frames,
+                             "A row per frame: time (s), pitch_deg, roll_deg, holdable, max_hand_load_N (inf if "
+                             "unbounded), excitation:CHANNEL (NaN where not holdable).")
+      .def_property_readonly("controls", &PyTrackResult::controls,
+                             "OpenSim's controls at the holdable frames: time and every model muscle's excitation.")
+      .def_property_readonly(
+          "from_coordinates", [](const PyTrackResult& r) { return r.tracked->from_coordinates; },
+          "Whether the posture came from the motion's model coordinates (the study's [seated] sums).")
+      .def_property_readonly(
+          "worst_pelvic_pitch_difference_deg",
+          [](const PyTrackResult& r) { return degrees_of(r.tracked->worst_pelvic_pitch_difference); },
+          "With from_coordinates: how far the recorded pelvic pitch departs from the study's rhythm (deg); else 0.")
+      .def(
+          "to_pandas", [](const PyTrackResult& r) { return py::cast(r.frames()).attr("to_pandas")(); },
+          "The frames as a pandas.DataFrame.");
+  m.def("track", &track, "study"_a, "motion"_a, "case"_a, "pitch_column"_a = "trunk_pitch", "roll_column"_a = "trunk_roll",
+        "angles"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
+        "Solves a recorded trunk motion (an OpenSim .sto/.mot file) frame by frame for one case, as trunkfes track. "
+        "Its trunk pitch and roll columns (or model coordinates, whose [seated] sums give them) are in degrees when "
+        "its header says inDegrees=yes, else radians; angles='deg' or 'rad' says so for a file without that line. "
+        "threads 0 (every core) to 256.");
+
   m.def("estimate_study", &estimate, "study"_a, "cases"_a = py::none(), "threads"_a = 0, "model"_a = py::none(),
         "What run_study will take, before it runs: a dict of cases, postures, threads, seconds (estimated wall time), "
         "memory_bytes (the process's peak, every solution held) and available_memory_bytes (negative when unknown).");
@@ -288,6 +389,13 @@ void bind_seated(py::module_& m) {
         "GIL is released while it runs. A run estimated to need more memory than is available raises InputError "
         "unless force=True (estimate_study says how much). progress(done, total), if given, is called as blocks of "
         "posture solves finish.");
+}
+}  // namespace
+
+// trunkfes.Study, Seated, StudyResult, TrackResult, and the functions that load and run them.
+void bind_seated(py::module_& m) {
+  bind_study(m);
+  bind_runs(m);
 }
 
 }  // namespace trunkfes::python

@@ -11,7 +11,7 @@ import trunkfes as tf
 from trunkfes import _trunkfes
 
 STUB = Path(tf.__file__).with_name("__init__.pyi")
-ALIASES = {"FloatArray", "BoolArray", "Pose"}  # the stub's own type aliases
+ALIASES = {"FloatArray", "BoolArray", "Pose", "Progress"}  # the stub's own type aliases
 
 
 def stub_tree():

@@ -69,11 +69,7 @@ void add_simulate(CLI::App& app) {
     ResultsFolder folder(o->out, {o->file, study.model_path, o->scenario});
     const StudyPlan plan = plan_study(model, study, {o->case_id});
     const SeatedSetup& setup = plan.setup;
-    DynamicsSettings dynamics;
-    dynamics.dof_damping = study.simulation.dof_damping;
-    dynamics.activation_time = study.simulation.activation_time;
-    dynamics.deactivation_time = study.simulation.deactivation_time;
-    dynamics.coupled_levels = study.simulation.rigid_coupled_levels ? CoupledLevels::Rigid : CoupledLevels::Tissue;
+    const DynamicsSettings dynamics = dynamics_settings(study.simulation);
     check_simulation_size(model, plan, study, scenario, dynamics, *o, folder.target());
     const ControllerExport x =
         export_controller(model, plan, study.controller, o->case_id, o->threads,

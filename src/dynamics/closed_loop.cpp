@@ -232,6 +232,15 @@ SimulationResult simulate_closed_loop(const Model& model, const SeatedSetup& set
   return result;
 }
 
+DynamicsSettings dynamics_settings(const SimulationSettings& simulation) {
+  DynamicsSettings dynamics;
+  dynamics.dof_damping = simulation.dof_damping;
+  dynamics.activation_time = simulation.activation_time;
+  dynamics.deactivation_time = simulation.deactivation_time;
+  dynamics.coupled_levels = simulation.rigid_coupled_levels ? CoupledLevels::Rigid : CoupledLevels::Tissue;
+  return dynamics;
+}
+
 SimulationSize simulation_size(const Model& model, const Case& c, const Scenario& scenario, const ClosedLoopSettings& settings) {
   SimulationSize z;
   z.periods = settings.controller_period > 0 && scenario.duration > 0

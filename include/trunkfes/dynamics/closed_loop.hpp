@@ -52,6 +52,10 @@ struct SimulationSettings {
   bool rigid_coupled_levels = false;
 };
 
+// The dynamics a study's [simulation] asks for (its damping, activation times and coupled levels;
+// the rest DynamicsSettings' defaults).
+DynamicsSettings dynamics_settings(const SimulationSettings& simulation);
+
 // One controller period's record (its start).
 struct SimulationFrame {
   double time = 0.0;
