@@ -250,6 +250,72 @@ TEST(Cli, FilesFollowOneConvention) {
   std::filesystem::remove_all(dir);
 }
 
+// The texts of a PLplot SVG figure, as drawn (its character references decoded).
+std::vector<std::string> svg_texts(const std::filesystem::path& svg) {
+  const std::string s = slurp(svg);
+  std::vector<std::string> out;
+  for (std::size_t at = s.find("<text"); at != std::string::npos; at = s.find("<text", at + 1)) {
+    const std::size_t open = s.find('>', at), close = s.find("</text>", at);
+    std::string text, raw = s.substr(open + 1, close - open - 1);
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      if (raw[i] == '<') {  // a tspan: its tags dropped, its text kept
+        i = raw.find('>', i);
+        continue;
+      }
+      if (raw.compare(i, 3, "&#x") == 0) {
+        const std::size_t end = raw.find(';', i);
+        text += static_cast<char>(std::stoi(raw.substr(i + 3, end - i - 3), nullptr, 16));
+        i = end;
+      } else if (raw[i] != '\n' && raw[i] != ' ') {
+        text += raw[i];
+      }
+    }
+    out.push_back(text);
+  }
+  return out;
+}
+
+long count_of(const std::vector<std::string>& texts, const std::string& t) { return std::ranges::count(texts, t); }
+
+// A PNG's width and height (px), from its IHDR chunk.
+std::pair<int, int> png_size(const std::filesystem::path& png) {
+  const std::string s = slurp(png);
+  auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(s[at]) << 24) | (static_cast<unsigned char>(s[at + 1]) << 16) |
+           (static_cast<unsigned char>(s[at + 2]) << 8) | static_cast<unsigned char>(s[at + 3]);
+  };
+  return {be32(16), be32(20)};
+}
+
+// The figures a user reads: every map panel has its axis titles, the tornado is page-wide with its
+// key, and the sign sketch's words stay inside it (the hand directions and the criteria's
+// differences: Cli.StudyWritesTheResultsFolder).
+TEST(Cli, FiguresAreReadable) {
+  const auto dir = fresh_dir("figures");
+  const CliResult r =
+      run("study " + std::string(TRUNKFES_TEST_DATA) + "/select_coarse.toml --select --robustness --quiet -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto top = svg_texts(dir / "select/top_sets.svg");
+  EXPECT_EQ(count_of(top, "trunk roll (deg)"), 6);
+  EXPECT_EQ(count_of(top, "trunk pitch (deg)"), 6);
+  const auto [tw, th] = png_size(dir / "robustness/case_08_tornado.png");
+  EXPECT_LE(tw, 1024);
+  EXPECT_GE(th, 500);
+  const auto tornado = svg_texts(dir / "robustness/case_08_tornado.svg");
+  for (const char* key : {"low end", "high end", "| nominal"}) EXPECT_EQ(count_of(tornado, key), 3) << key;
+  // The sketch of the angles' signs: each word ends inside the drawing (12 px DejaVu Sans, at most
+  // 7.2 px a character).
+  const std::string signs = slurp(dir / "report/posture_signs.svg");
+  const double width = std::stod(signs.substr(signs.find("width=\"") + 7));
+  for (std::size_t at = signs.find("<text x=\""); at != std::string::npos; at = signs.find("<text x=\"", at + 1)) {
+    const std::size_t open = signs.find('>', at), close = signs.find("</text>", at);
+    if (signs.substr(at, open - at).find("text-anchor") != std::string::npos) continue;
+    const double x = std::stod(signs.substr(at + 9));
+    EXPECT_LE(x + 7.2 * static_cast<double>(close - open - 1), width) << signs.substr(open + 1, close - open - 1);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
   const CliResult r =
@@ -270,6 +336,19 @@ TEST(Cli, StudyWritesTheResultsFolder) {
   EXPECT_GT(files, 40);
   std::filesystem::remove_all(dir1);
   expect_file_conventions(dir);  // with the hand-force files of case 8
+  // Each hand direction on its own scale: a colour bar (labelled N) and axis titles in every panel.
+  const auto directions = svg_texts(dir / "hand_force/case_08_directions.svg");
+  EXPECT_EQ(count_of(directions, "N"), 5);
+  EXPECT_EQ(count_of(directions, "trunk roll (deg)"), 5);
+  // Small differences between criteria: one bar a panel, the power of ten in its label.
+  int difference_figures = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "criteria")) {
+    if (!e.path().string().ends_with("_difference.svg")) continue;
+    const auto texts = svg_texts(e.path());
+    EXPECT_EQ(std::ranges::count_if(texts, [](const std::string& t) { return t.starts_with("difference (x10"); }), 2) << e.path();
+    ++difference_figures;
+  }
+  EXPECT_GT(difference_figures, 4);
   // The interactive report: its scripts, and each case table as a script holding the CSV's own text.
   for (const char* f : {"report/report.js", "report/report.css", "report/posture_signs.svg", "report/plotly-cartesian.min.js",
                         "report/plotly-LICENSE.txt", "report/study.js", "report/case_08.js"})

@@ -58,12 +58,17 @@ void write_case_figures(const std::vector<CriterionRun>& runs, std::size_t c, co
           largest = std::max(largest, std::abs(d[r][g]));
         }
     maps.clear();
-    m.colorbar_label = "difference";
+    // Small differences are drawn scaled, the power of ten in the label: PLplot's own exponent
+    // label sits above the bar, where the panel's edge cuts it.
+    const int exponent = static_cast<int>(std::floor(std::log10(largest)));
+    const double scale = exponent < 0 ? std::pow(10.0, -exponent) : 1.0;
+    m.colorbar_label = exponent < 0 ? "difference (x10#u" + std::to_string(exponent) + "#d)" : "difference";
     m.diverging = true;
-    m.value_min = -largest;
-    m.value_max = largest;
+    m.value_min = -largest * scale;
+    m.value_max = largest * scale;
     for (std::size_t r = 1; r < runs.size(); ++r) {
       m.title = cr.c.channels[k].name + ": " + name_of(runs[r].criterion) + "\nminus " + name_of(runs[0].criterion);
+      for (double& x : d[r]) x *= scale;
       m.values = map_field(base, d[r]);
       maps.push_back(m);
     }

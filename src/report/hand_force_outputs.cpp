@@ -115,18 +115,20 @@ void equal_axes(LinePlot& plot) {
 void write_direction_maps(const HandForceStudy& hf, const HandForceCase& hc, const std::filesystem::path& dir) {
   const std::size_t np = hf.pitch_deg.size(), nr = hf.roll_deg.size();
   std::vector<MapPlot> maps;
-  double largest = 1.0;
-  for (const HandForceAtPosture& at : hc.grid)
-    for (const Direction& d : kDirections)
-      if (std::isfinite(at.directional.*d.value)) largest = std::max(largest, at.directional.*d.value);
   for (const Direction& d : kDirections) {
+    // Each direction on its own scale: the side pushes (some 20 N) would not show on the forward
+    // push's (some 700 N).
     std::vector<double> v(hc.grid.size());
-    for (std::size_t g = 0; g < v.size(); ++g) v[g] = hc.grid[g].directional.*d.value;
+    double largest = 1.0;
+    for (std::size_t g = 0; g < v.size(); ++g) {
+      v[g] = hc.grid[g].directional.*d.value;
+      if (std::isfinite(v[g])) largest = std::max(largest, v[g]);
+    }
     MapPlot m = posture_map(hf.pitch_deg, hf.roll_deg);
     m.title = "case " + std::to_string(hc.c.id) + "\n" + d.label;
     m.colorbar_label = "N";
     m.values = map_values(np, nr, v);
-    m.value_max = largest;  // one scale for every direction
+    m.value_max = largest;
     maps.push_back(m);
   }
   write_map_grid(maps, 5, dir / (case_file_stem(hc.c.id) + "_directions"));

@@ -152,7 +152,7 @@ void glossary_section(std::ostringstream& h, const StudyResult& res) {
       << (known == segment_full_names().end() ? "" : known->second) << "</td><td class=\"l\">" << html_escape(muscles)
       << "</td></tr>\n";
   }
-  h << "</tbody></table>\n<figure><img src=\"report/posture_signs.svg\" alt=\"posture angle signs\" width=\"420\"><figcaption>"
+  h << "</tbody></table>\n<figure><img src=\"report/posture_signs.svg\" alt=\"posture angle signs\" width=\"450\"><figcaption>"
        "Trunk pitch: flexion (leaning forward) positive, the pelvis taking 1/(1 + lumbar-to-pelvic ratio) of it. Trunk "
        "roll: lateral bend to the right positive. Channel names end in the side (_"
     << html_escape(res.study.sides.empty() ? std::string("r") : res.study.sides.front())

@@ -184,6 +184,24 @@ void set_value_colours(plstream& pls, bool diverging) {
 }
 
 // One map in the current (sub)page.
+// The map's colour bar, right of its axes (viewport x 0.74-0.92): drawn here rather than with
+// plcolorbar, which drew a bar on a grid's first panel only.
+void draw_colour_bar(plstream& pls, const MapPlot& p, double top) {
+  constexpr int kStrips = 96;
+  pls.vpor(0.77, 0.81, 0.15, top);
+  pls.wind(0.0, 1.0, p.value_min, p.value_max);
+  const double step = (p.value_max - p.value_min) / kStrips;
+  for (int k = 0; k < kStrips; ++k) {
+    pls.col1((k + 0.5) / kStrips);
+    const double y0 = p.value_min + k * step, y1 = y0 + step;
+    const PLFLT bx[4] = {0.0, 1.0, 1.0, 0.0}, by[4] = {y0, y0, y1, y1};
+    pls.fill(4, bx, by);
+  }
+  pls.col0(1);
+  pls.box("bc", 0, 0, "bcmtv", 0, 0);
+  pls.mtex("r", 3.4, 0.5, 0.5, p.colorbar_label.c_str());
+}
+
 void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   const std::size_t nx = p.x.size(), ny = p.y.size();
   const double dx = cell(p.x, 1.0), dy = cell(p.y, 1.0);
@@ -195,7 +213,8 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   pls.gspa(sx0, sx1, sy0, sy1);
   const std::vector<std::string> lines = title_lines(p.title);
   const double top = std::min(0.90, 1.0 - (1.5 * static_cast<double>(lines.size()) + 1.2) * ht / std::max(1e-9, sy1 - sy0));
-  pls.vpor(0.14, p.binary ? 0.92 : 0.74, 0.09, top);
+  // Room left and below for the tick labels and the axis titles.
+  pls.vpor(0.23, p.binary ? 0.92 : 0.74, 0.15, top);
   pls.wind(xmin, xmax, ymin, ymax);
   set_value_colours(pls, p.diverging);
   for (std::size_t ix = 0; ix < nx; ++ix)
@@ -238,22 +257,14 @@ void draw_map_panel(plstream& pls, const MapPlot& p, int subpage) {
   }
   pls.col0(1);
   pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
-  pls.lab(p.x_label.c_str(), p.y_label.c_str(), "");
+  // The axis titles just beyond the tick labels (plot's own lab() sets the y title further out
+  // than a grid's panel has room for).
+  pls.mtex("b", 2.8, 0.5, 0.5, p.x_label.c_str());
+  pls.mtex("l", 3.3, 0.5, 0.5, p.y_label.c_str());
   // A title of several lines (split by '\n') is stacked, the first on top.
   for (std::size_t i = 0; i < lines.size(); ++i)
     pls.mtex("t", 1.5 + 1.5 * static_cast<double>(lines.size() - 1 - i), 0.0, 0.0, lines[i].c_str());
-  if (!p.binary) {
-    PLFLT w = 0, h = 0;
-    const char* axis_opts[1] = {"bcvtm"};
-    PLFLT ticks[1] = {0.0};
-    PLINT sub_ticks[1] = {0}, n_values[1] = {2};
-    const PLFLT vals[2] = {p.value_min, p.value_max};
-    const PLFLT* values[1] = {vals};
-    PLINT label_opts[1] = {PL_COLORBAR_LABEL_TOP};
-    const char* labels[1] = {p.colorbar_label.c_str()};
-    pls.colorbar(&w, &h, PL_COLORBAR_GRADIENT, PL_POSITION_VIEWPORT | PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.06, 0.0, 0.05,
-                 0.9, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
-  }
+  if (!p.binary) draw_colour_bar(pls, p, top);
 }
 
 void draw_map(const MapPlot& p, const char* device, const std::string& file) {
@@ -337,7 +348,17 @@ std::pair<double, double> tornado_range(const BarPanel& p) {
   return {lo - pad, hi + pad};
 }
 
-// One bar panel; `height` (px) of the page: a short panel keeps room for its title and x labels.
+// A tornado's key, right-aligned above its axes: the colours of the two ends and the nominal line.
+void draw_tornado_key(plstream& pls, const BarPanel& p) {
+  pls.col0(kFirstSeriesColor);
+  pls.mtex("t", 1.2, 0.58, 1.0, p.first_name.c_str());
+  pls.col0(kFirstSeriesColor + 1);
+  pls.mtex("t", 1.2, 0.8, 1.0, p.second_name.c_str());
+  pls.col0(1);
+  pls.mtex("t", 1.2, 1.0, 1.0, "| nominal");
+}
+
+// One bar panel; `height` (px) of its subpage: a short panel keeps room for its title and x labels.
 void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage, double height) {
   const auto n = static_cast<double>(p.labels.size());
   const bool tornado = !p.starts.empty();
@@ -347,8 +368,12 @@ void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage, double height
   double xmin = 0.0, xmax = p.value_max.value_or(top > 0 ? 1.05 * top : 1.0);
   if (tornado) std::tie(xmin, xmax) = tornado_range(p);
   pls.adv(subpage);
-  // The labels go left of the axes; at least 55 px below (ticks, label) and 48 px above (title).
-  pls.vpor(0.55, 0.96, std::max(0.08, 55.0 / height), std::min(0.93, 1.0 - 48.0 / height));
+  // The labels go left of the axes, in room for the longest (about 0.0125 of the 820 px panel a
+  // character); at least 70 px below (ticks, then the axis label) and 48 px above (title, key).
+  std::size_t longest = 0;
+  for (const auto& l : p.labels) longest = std::max(longest, l.size());
+  const double left = std::clamp(0.06 + 0.0125 * static_cast<double>(longest), 0.25, 0.65);
+  pls.vpor(left, 0.96, std::max(0.08, 70.0 / height), std::min(0.93, 1.0 - 48.0 / height));
   pls.wind(xmin, xmax, 0.5, n + 0.5);  // item i at y = n - i: the first on top
   pls.col0(kLightGrey);
   pls.box("g", 0, 0, "", 0, 0);
@@ -380,30 +405,37 @@ void draw_bar_panel(plstream& pls, const BarPanel& p, int subpage, double height
   pls.col0(1);
   pls.box("bnst", 0, 0, "bc", 0, 0);
   pls.box("c", 0, 0, "", 0, 0);  // the top edge without ticks
-  pls.mtex("b", 2.6, 0.5, 0.5, p.value_label.c_str());
-  pls.mtex("t", 1.2, 0.0, 0.0, p.title.c_str());
+  pls.mtex("b", 3.2, 0.5, 0.5, p.value_label.c_str());
+  // The title from the panel's left edge (over the labels), the key over the axes' right end.
+  pls.mtex("t", 1.2, -(left - 0.03) / (0.96 - left), 0.0, p.title.c_str());
+  if (tornado) draw_tornado_key(pls, p);
 }
 
 }  // namespace
 
-void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base) {
+void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base, int columns) {
   if (panels.empty()) throw InputError(base.string() + ": no bars to draw");
   for (const auto& p : panels)
     if (p.values.size() != p.labels.size()) throw InputError(base.string() + ": " + p.title + ": one value per label is needed");
+  const int count = static_cast<int>(panels.size());
+  columns = columns <= 0 ? count : std::min(columns, count);
+  const int rows = (count + columns - 1) / columns;
   const std::size_t items = panels.front().labels.size();
-  const auto width = static_cast<PLINT>(820 * panels.size()), height = static_cast<PLINT>(110 + 20 * items);
+  const int panel_height = static_cast<int>(130 + 22 * items);
+  const auto width = static_cast<PLINT>(820 * columns), height = static_cast<PLINT>(panel_height * rows);
   write_figure(base, [&](const char* device, const std::string& file) {
     plstream pls;
     pls.sdev(device);
     pls.sfnam(file.c_str());
     pls.spage(0, 0, width, height, 0, 0);
     pls.scmap0(kR, kG, kB, static_cast<PLINT>(sizeof kR / sizeof kR[0]));
-    pls.ssub(static_cast<PLINT>(panels.size()), 1);
+    pls.ssub(columns, rows);
     pls.init();
-    // Text the size of a single 1100 x 560 line figure's, whatever the page.
-    pls.schr(0, 0.8 * (1100.0 + 560.0) / (static_cast<double>(width) + height));
-    for (std::size_t i = 0; i < panels.size(); ++i)
-      draw_bar_panel(pls, panels[i], static_cast<int>(i) + 1, static_cast<double>(height));
+    // Text the size of a single 1100 x 560 line figure's, whatever the page: PLplot scales it by
+    // the page's (width + height) / 2 over the square root of the rows of subpages.
+    pls.schr(0, 0.8 * (1100.0 + 560.0) / (static_cast<double>(width) + height) * std::sqrt(static_cast<double>(rows)));
+    for (int i = 0; i < count; ++i)
+      draw_bar_panel(pls, panels[static_cast<std::size_t>(i)], i + 1, static_cast<double>(panel_height));
   });
 }
 

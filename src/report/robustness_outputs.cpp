@@ -164,6 +164,8 @@ void write_tornado(const RobustnessResult& r, const RobustnessCase& rc, const st
     BarPanel p;
     p.title = kSummaryLabels[m];
     p.value_label = kSummaryLabels[m];
+    p.first_name = "low end";
+    p.second_name = "high end";
     p.reference = nominal;
     for (std::size_t i : order) {
       p.labels.push_back(r.parameter_names[i]);
@@ -173,7 +175,7 @@ void write_tornado(const RobustnessResult& r, const RobustnessCase& rc, const st
     }
     panels.push_back(p);
   }
-  write_bar_panels(panels, dir / (case_stem(rc) + "_tornado"));
+  write_bar_panels(panels, dir / (case_stem(rc) + "_tornado"), 1);  // stacked: a page-wide figure, readable
 }
 
 std::string fixed(double v, int digits) {
@@ -239,8 +241,9 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
          "samples, with the nominal model's and the worst case's. The tornado: each parameter alone at its low end (blue) "
          "and its high end (orange), the others nominal; the line is the nominal model.</p>\n<div class=\"figures\">";
     for (const char* f : {"_probability", "_feasible_distribution", "_load_distribution", "_tornado"})
-      h << "<figure><a href=\"" << prefix << case_stem(rc) << f << ".svg\"><img src=\"" << prefix << case_stem(rc) << f
-        << ".png\" alt=\"case " << rc.c.id << " " << (f + 1) << "\"></a></figure>";
+      h << (std::string(f) == "_tornado" ? "<figure class=\"wide\">" : "<figure>") << "<a href=\"" << prefix << case_stem(rc) << f
+        << ".svg\"><img src=\"" << prefix << case_stem(rc) << f << ".png\" alt=\"case " << rc.c.id << " " << (f + 1)
+        << "\"></a></figure>";
     h << "</div>\n";
   }
   return h.str();

@@ -63,7 +63,7 @@ void write_top_maps(const SelectResult& r, const std::filesystem::path& dir) {
     MapPlot m;
     m.title = wrap_title("#" + std::to_string(i + 1) +
                              (s.reference_case ? " (case " + std::to_string(s.reference_case) + ")" : "") + ": " + s.label,
-                         24) +
+                         20) +
               "\n" + format_number(std::round(s.feasible_percent_of_case1 * 10) / 10) + " % of case 1";
     m.x_label = "trunk roll (deg)";
     m.y_label = "trunk pitch (deg)";

@@ -243,3 +243,33 @@ def test_no_console_errors_and_a_screenshot(page):
         page.execute_script("document.getElementById('explore').scrollIntoView();")
         page.save_screenshot(SCREENSHOT)
         assert os.path.getsize(SCREENSHOT) > 10000
+
+
+def test_every_page_fits_a_1024_px_window():
+    # The study page with its select and robustness sections, and those commands' own pages: no
+    # figure or table widens a page past a 1024 px window.
+    folder = tempfile.mkdtemp(prefix="trunkfes_report_width_")
+    out = os.path.join(folder, "results")
+    subprocess.run([CLI, "study", os.path.join(SOURCE, "tests", "data", "select_coarse.toml"), "--select",
+                    "--robustness", "--quiet", "-o", out, "--threads", "2"], check=True, stdout=subprocess.DEVNULL)
+    options = webdriver.ChromeOptions()
+    for a in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1024,900"]:
+        options.add_argument(a)
+    driver = webdriver.Chrome(service=Service(DRIVER), options=options)
+    try:
+        for page in ["index.html", "select/index.html", "robustness/index.html"]:
+            driver.get("file://" + os.path.join(out, page))
+            WebDriverWait(driver, 60).until(lambda d: d.execute_script(
+                "return [...document.images].every(i => i.complete);"))
+            wide = driver.execute_script("""
+                const cw = document.documentElement.clientWidth, out = [];
+                for (const e of document.querySelectorAll('body *')) {
+                  const r = e.getBoundingClientRect();
+                  if (r.right > cw + 1) out.push(e.tagName + ' ' + (e.getAttribute('src') || e.id || '') + ' ' + Math.round(r.right));
+                }
+                return out;""")
+            assert wide == [], (page, wide)
+            assert driver.execute_script("return document.documentElement.scrollWidth <= document.documentElement.clientWidth")
+    finally:
+        driver.quit()
+        shutil.rmtree(folder)

@@ -51,9 +51,11 @@ struct BarPanel {
   // covers every end. Empty: bars from 0.
   std::vector<double> starts, second;
   std::optional<double> reference;
+  std::string first_name = "low end", second_name = "high end";  // a tornado's key
 };
-// Several bar panels side by side in one figure (base.png and base.svg).
-void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base);
+// Bar panels in one figure (base.png and base.svg), `columns` a row (0: all in one row), each
+// 820 px wide and 130 + 22 px a bar high.
+void write_bar_panels(const std::vector<BarPanel>& panels, const std::filesystem::path& base, int columns = 0);
 
 // A map over a regular grid of cells (x: roll, y: pitch, say): either a binary
 // region (grey where value > 0.5) or values on a colour scale with a colour
