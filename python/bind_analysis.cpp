@@ -274,7 +274,7 @@ void bind_analysis(py::module_& m) {
           },
           "The ids of the cases run.")
       .def("case", &PyRobustnessResult::case_dict, "id"_a,
-           "One case: summary (Table: nominal, worst case and the samples' 5th/50th/95th percentiles; feasible_percent "
+           "One case: summary (Table: nominal, worst case and the samples' 5th/50th/95th percentiles; feasible_percent_of_grid "
            "is of the grid's postures), samples (Table: a row per sample with its draws), tornado (Table), "
            "probability_held, nominal_held, worst_case_held ([pitch, roll]), robust_postures, worst_case_exact and "
            "worst_case_inexact_reason.");

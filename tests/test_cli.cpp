@@ -14,6 +14,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <regex>
 #include <sstream>
 #include <tuple>
 
@@ -316,6 +317,49 @@ TEST(Cli, FiguresAreReadable) {
   std::filesystem::remove_all(dir);
 }
 
+// The page's words: the headline says it is the best case and what robustness makes of it, case
+// names' group abbreviations are in the glossary, values have 4 significant digits (no 17-digit
+// numbers, no "-0"), and one case is "1 case".
+TEST(Cli, ReportSaysWhatItsNumbersAre) {
+  const auto dir = fresh_dir("report_words");
+  const std::string ref = std::string(TRUNKFES_SOURCE_DIR) + "/studies/reference.toml";
+  const CliResult r = run("study " + ref + " --cases 8 --robustness --quiet -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string page = slurp(dir / "index.html");
+  const std::size_t note = page.find("<p class=\"note\" id=\"headline-note\">");
+  ASSERT_NE(note, std::string::npos);
+  const std::string headline = page.substr(note, page.find("</p>", note) - note);
+  for (const char* said : {"stimulated strength, 0.5&middot;Fmax", "top of the range robustness draws it from (0.26&ndash;0.5",
+                           "best-case values", "case 8's load at nominal has median"})
+    EXPECT_NE(headline.find(said), std::string::npos) << said << "\n" << headline;
+  for (const char* group : {"<td class=\"l\">G</td>", "<td class=\"l\">IP</td>"})  // LD: in case 6, not run
+    EXPECT_NE(page.find(group), std::string::npos) << group;
+  // The text between tags, scripts left out (attributes and the scripts' data keep every digit):
+  // 4 significant digits.
+  const std::string shown = std::regex_replace(page, std::regex("<script[\\s\\S]*?</script>"), "");
+  std::string text;
+  for (std::size_t i = 0, depth = 0; i < shown.size(); ++i) {
+    if (shown[i] == '<' && depth++ == 0) text += ' ';  // cells apart
+    if (depth == 0) text += shown[i];
+    if (shown[i] == '>' && depth > 0) --depth;
+  }
+  const std::string case8 = text.substr(text.find(" 8  ES, EO+IO, G, IP"), 80);
+  EXPECT_NE(case8.find("149.9"), std::string::npos) << case8;  // the load at nominal, not floored to 149
+  const std::regex decimal("[0-9]+\\.[0-9]+");
+  int decimals = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), decimal); it != std::sregex_iterator(); ++it, ++decimals) {
+    std::string digits = it->str();
+    std::erase(digits, '.');
+    digits.erase(0, digits.find_first_not_of('0'));  // leading zeros are not significant
+    EXPECT_LE(digits.size(), 4u) << it->str() << " in: " << text.substr(std::max<long>(0, it->position() - 40), 60);
+  }
+  EXPECT_GT(decimals, 20);
+  EXPECT_FALSE(std::regex_search(text, std::regex("(^|[^0-9.])-0(\\.0+)?($|[^0-9.])"))) << "a -0";
+  const CliResult one = run("study " + ref + " --cases 1 --quiet -o " + (dir / "one").string());
+  EXPECT_NE(one.out.find(": 1 case x 1701 postures"), std::string::npos) << one.out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, StudyWritesTheResultsFolder) {
   const auto dir = fresh_dir("study"), dir1 = fresh_dir("study1");
   const CliResult r =
@@ -512,7 +556,7 @@ TEST(Cli, RobustnessWritesItsFolder) {
   EXPECT_EQ(j["parameters"].size(), 6u);
   EXPECT_FALSE(c["worst_case_exact"].get<bool>());  // strength per muscle, tied channels
   EXPECT_EQ(c["tornado"].size(), 6u);
-  const auto& band = c["samples"]["feasible_percent"];
+  const auto& band = c["samples"]["feasible_percent_of_grid"];
   EXPECT_LE(band["p5"].get<double>(), band["median"].get<double>());
   EXPECT_LE(band["median"].get<double>(), band["p95"].get<double>());
   // The report says where the nominal strength (0.5 Fmax) sits: the top of the 0.26-0.5 range.

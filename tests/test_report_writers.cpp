@@ -59,7 +59,8 @@ TEST(CalibrationWriter, WritesTheScanAndTheSummaryAsGiven) {
   const std::string csv = test::read_text(dir / "scan.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "seated_pelvic_tilt_deg,case_8_flexion_deg,case_8_flexion_deg_residual,case_8_load_at_nominal_n,"
-            "case_8_load_at_nominal_n_residual,score,targets_met,score_of_targets_met,all_targets_met,case_8_feasible_percent");
+            "case_8_load_at_nominal_n_residual,score,targets_met,score_of_targets_met,all_targets_met,case_8_feasible_percent_of_"
+            "case1");
   EXPECT_NE(csv.find("\n2,48,-0.2,150,0.20833333333333331,0,2,0,1,62\n"), std::string::npos) << csv;
   const auto j = nlohmann::json::parse(test::read_text(dir / "calibration.json"));
   EXPECT_EQ(j["study"], "toy");

@@ -20,7 +20,7 @@ namespace trunkfes {
 double summary_value(const RobustnessSummary& s, int which) {
   switch (which) {
     case 0:
-      return s.feasible_percent;
+      return s.feasible_percent_of_grid;
     case 1:
       return s.max_flexion_deg;
     case 2:
@@ -358,7 +358,7 @@ RobustnessSummary run_case(const Model& model, const Case& c, const std::vector<
       out.load_at_nominal = std::max(0.0, max_hand_load(r.ws.channel_qp.A, gload, b, r.ws.hand_load));
     }
   }
-  out.feasible_percent = 100.0 * out.feasible_count / static_cast<double>(bases.size());
+  out.feasible_percent_of_grid = 100.0 * out.feasible_count / static_cast<double>(bases.size());
   const RegionExtent e = feasible_region_extent(shape.pitch_deg, shape.roll_deg, shape.nominal_index,
                                                 std::vector<bool>(r.held.begin(), r.held.end()));
   out.max_flexion_deg = e.max_flexion_deg;
@@ -372,14 +372,14 @@ RobustnessSummary run_case(const Model& model, const Case& c, const std::vector<
 void sum_over_processes(const SampleShare& share, RobustnessCase& rc) {
   std::vector<double> pack(rc.held_count.begin(), rc.held_count.end());
   for (const RobustnessSummary& s : rc.samples)
-    pack.insert(pack.end(), {static_cast<double>(s.feasible_count), s.feasible_percent, s.max_flexion_deg, s.max_extension_deg,
-                             s.max_lateral_bend_deg, s.load_at_nominal});
+    pack.insert(pack.end(), {static_cast<double>(s.feasible_count), s.feasible_percent_of_grid, s.max_flexion_deg,
+                             s.max_extension_deg, s.max_lateral_bend_deg, s.load_at_nominal});
   share.sum(pack);
   std::size_t at = 0;
   for (int& n : rc.held_count) n = static_cast<int>(pack[at++]);
   for (RobustnessSummary& s : rc.samples) {
     s.feasible_count = static_cast<int>(pack[at++]);
-    s.feasible_percent = pack[at++];
+    s.feasible_percent_of_grid = pack[at++];
     s.max_flexion_deg = pack[at++];
     s.max_extension_deg = pack[at++];
     s.max_lateral_bend_deg = pack[at++];

@@ -348,7 +348,7 @@ void print_select_figure(const std::string& what, const Model& model, const Stud
   const long qps = proof.own_qps + proof.relaxation_qps;
   const double verdicts = static_cast<double>(std::max(1L, proof.verdicts));
   std::cout << "  " << std::left << std::setw(40) << what << std::right << std::setw(10) << median << " s";
-  if (what == "built-in seated model")  // the target is for the built-in model
+  if (what == "built-in seated model")  // the 10 s target is for the built-in model
     std::cout << "    target <= 10 s  " << (median <= 10.0 ? "met" : "MISSED");
   std::cout << "\n    " << proof.sets << " sets x " << proof.postures << " postures = " << proof.verdicts << " verdicts: " << qps
             << " QPs (" << std::setprecision(1) << 100.0 * static_cast<double>(qps) / verdicts << " %); "

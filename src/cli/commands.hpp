@@ -27,6 +27,9 @@ Model load_study_model(const StudyDefinition& study);
 // each as "trunkfes: warning: ...".
 void print_model_warnings(const std::vector<std::string>& warnings);
 
+// "1 case", "29 cases": a count and its noun, singular for one.
+inline std::string counted(long n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
+
 void add_inspect(CLI::App& app);
 void add_muscle_analysis(CLI::App& app);
 void add_bench(CLI::App& app);

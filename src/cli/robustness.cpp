@@ -33,8 +33,8 @@ void check_robustness_size(const Model& model, const StudyPlan& plan, const Stud
                            const RobustnessOptions& o, const std::filesystem::path& target) {
   const RobustnessSize z = robustness_size(model, plan, study.robustness, cases, o.samples);
   RunSize size;
-  size.what = "robustness " + study.name + ": " + std::to_string(z.cases) + " case" + (z.cases == 1 ? "" : "s") + " x " +
-              std::to_string(z.samples) + " samples x " + std::to_string(z.postures) + " postures";
+  size.what = "robustness " + study.name + ": " + counted(z.cases, "case") + " x " + std::to_string(z.samples) + " samples x " +
+              std::to_string(z.postures) + " postures";
   size.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
   const PostureTiming t = measure_posture_timing(model, plan_subset(plan, robustness_cases(study, study.robustness, cases)));
   size.seconds = static_cast<double>(z.postures) *

@@ -62,7 +62,7 @@ void check_study_size(const Model& model, const StudyPlan& plan, int threads, co
   const double disk = outputs.disk_bytes;
   const double memory = resident_memory_bytes() + estimated_streaming_bytes(model, plan) + outputs.memory_bytes;
   RunSize size;
-  size.what = "study " + h.study.name + ": " + std::to_string(h.cases.size()) + " cases x " +
+  size.what = "study " + h.study.name + ": " + counted(static_cast<long>(h.cases.size()), "case") + " x " +
               std::to_string(static_cast<long>(postures)) + " postures";
   size.seconds = seconds;
   size.threads = used_threads;
@@ -192,8 +192,8 @@ void run_study_command(const StudyOptions& o) {
       {run.selection ? &*run.selection : nullptr, run.criteria ? &*run.criteria : nullptr,
        run.hand_force ? &*run.hand_force : nullptr, run.robustness ? &*run.robustness : nullptr, study.select.present});
   out.folder->commit();
-  std::cout << "study " << study.name << ": " << r.cases.size() << " cases x " << r.pitch_deg.size() * r.roll_deg.size()
-            << " postures in " << clock.text();
+  std::cout << "study " << study.name << ": " << counted(static_cast<long>(r.cases.size()), "case") << " x "
+            << r.pitch_deg.size() * r.roll_deg.size() << " postures in " << clock.text();
   if (group.size > 1) std::cout << " (" << group.size << " processes)";
   std::cout << " -> " << out.folder->target().string() << "\n";
   print_case_table(r, study);

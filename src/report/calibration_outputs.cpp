@@ -21,7 +21,7 @@ std::string scan_csv(const StudyDefinition& study, const CalibrationResult& r) {
     csv << label << "," << label << "_residual,";
   }
   csv << "score,targets_met,score_of_targets_met,all_targets_met";
-  for (int c : r.cases) csv << ",case_" << c << "_feasible_percent";
+  for (int c : r.cases) csv << ",case_" << c << "_feasible_percent_of_case1";
   csv << "\n";
   for (const CalibrationPoint& p : r.scan) {
     for (double u : p.unknowns) csv << format_number(u) << ",";

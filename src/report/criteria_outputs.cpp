@@ -148,20 +148,13 @@ std::string criteria_section_html(const std::vector<CriterionRun>& runs, const M
        "<table><thead><tr><th>case</th><th class=\"l\">criterion</th><th>held</th><th>mean sum (F/Fmax)<sup>2</sup></th>"
        "<th>mean sum (F/Fmax)<sup>3</sup></th><th>mean largest excitation</th><th>largest excitation</th><th>mean "
        "|difference|</th><th>largest |difference|</th></tr></thead><tbody>\n";
-  auto num = [](double v, int digits) {
-    std::ostringstream s;
-    s.setf(std::ios::fixed);
-    s.precision(digits);
-    s << v;
-    return s.str();
-  };
   for (std::size_t c = 0; c < base.cases.size(); ++c)
     for (std::size_t r = 0; r < runs.size(); ++r) {
       const CriterionSummary s = summarise_criterion(runs, r, c, model);
       h << "<tr><td>" << base.cases[c].c.id << "</td><td class=\"l\">" << name_of(runs[r].criterion) << "</td><td>" << s.held
-        << "</td><td>" << num(s.mean_sum_squares, 4) << "</td><td>" << num(s.mean_sum_cubes, 4) << "</td><td>"
-        << num(s.mean_max_excitation, 3) << "</td><td>" << num(s.max_max_excitation, 3) << "</td><td>"
-        << num(s.mean_difference, 3) << "</td><td>" << num(s.max_difference, 3) << "</td></tr>\n";
+        << "</td><td>" << shown_value(s.mean_sum_squares) << "</td><td>" << shown_value(s.mean_sum_cubes) << "</td><td>"
+        << shown_value(s.mean_max_excitation) << "</td><td>" << shown_value(s.max_max_excitation) << "</td><td>"
+        << shown_value(s.mean_difference) << "</td><td>" << shown_value(s.max_difference) << "</td></tr>\n";
     }
   h << "</tbody></table>\n";
   if (base.study.figures)

@@ -263,15 +263,7 @@ void write_hand_force_outputs(const HandForceStudy& hf, bool figures, const std:
 
 std::string hand_force_section_html(const HandForceStudy& hf, bool figures) {
   std::ostringstream h;
-  auto num = [](double v) {
-    if (std::isnan(v)) return std::string("&ndash;");
-    if (std::isinf(v)) return std::string("unbounded");
-    std::ostringstream s;
-    s.setf(std::ios::fixed);
-    s.precision(0);
-    s << v;
-    return s.str();
-  };
+  auto num = [](double v) { return std::isinf(v) ? std::string("unbounded") : shown_value(v); };
   h << "<section id=\"hand-force\"><h2>Hand force in every direction</h2>\n<p>At each posture, the external forces on the "
        "hands (shared by both, as the hand load is) with which the case still holds it form a convex polytope, found "
        "exactly from linear programs. Where the case holds the posture unloaded, the largest force along each direction "

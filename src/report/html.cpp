@@ -1,9 +1,25 @@
 #include <trunkfes/report/html.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
 namespace trunkfes {
+
+std::string shown_value(double v, const std::string& missing) {
+  if (std::isnan(v)) return missing;
+  if (std::isinf(v)) return v > 0 ? "&infin;" : "&minus;&infin;";
+  if (std::abs(v) < 1e-9) return "0";  // a rounding residue (3.6e-15 N m), as the page's script shows it
+  char text[32];
+  if (std::abs(v) >= 1e4)
+    std::snprintf(text, sizeof text, "%.0f", v);
+  else
+    std::snprintf(text, sizeof text, "%.4g", v);
+  std::string out = text;
+  if (out.find_first_not_of("-0.") == std::string::npos) return "0";  // no "-0" or "-0.000"
+  return out;
+}
 
 std::string case_file_stem(int id) {
   std::ostringstream s;

@@ -1,6 +1,7 @@
 #include <trunkfes/report/interactive_report.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -52,6 +53,31 @@ const std::map<std::string, std::string>& segment_full_names() {
       {"PM", "psoas major"},
   };
   return names;
+}
+
+// The group names the reference study's case names use (Lambrecht et al. 2009: "ES, EO+IO, G, IP"),
+// each for segments stimulated together.
+struct GroupName {
+  const char* name;
+  const char* muscles;
+  const char* segments;
+};
+constexpr GroupName kGroupNames[] = {{"G", "gluteus maximus, all three parts", "G1+G2+G3"},
+                                     {"IP", "iliopsoas: iliacus and psoas major", "IL+PM"},
+                                     {"LD", "latissimus dorsi, both parts", "LD1+LD2"}};
+
+// Whether `word` is a whole word (between non-letters) of some case's name.
+bool in_case_names(const StudyResult& res, const std::string& word) {
+  for (const CaseResult& c : res.cases) {
+    const std::string& n = c.c.name;
+    for (std::size_t at = n.find(word); at != std::string::npos; at = n.find(word, at + 1)) {
+      const bool starts = at == 0 || !std::isalnum(static_cast<unsigned char>(n[at - 1]));
+      const std::size_t end = at + word.size();
+      const bool ends = end == n.size() || !std::isalnum(static_cast<unsigned char>(n[end]));
+      if (starts && ends) return true;
+    }
+  }
+  return false;
 }
 
 // The files of a case in the results folder (those that exist), relative to it.
@@ -123,12 +149,12 @@ void case_table_row(std::ostringstream& h, const CaseResult& c, const StudySetti
   cell(c.c.id, std::to_string(c.c.id));
   h << "<td class=\"l\" data-value=\"" << html_escape(c.c.name) << "\">" << html_escape(c.c.name) << "</td>";
   cell(static_cast<double>(channels_per_side(c.c, study)), std::to_string(channels_per_side(c.c, study)));
-  cell(c.feasible_percent_of_case1, format_cell(std::round(c.feasible_percent_of_case1 * 10) / 10));
-  cell(c.max_flexion_deg, format_cell(c.max_flexion_deg));
-  cell(c.max_extension_deg, format_cell(c.max_extension_deg));
-  cell(c.max_lateral_bend_deg, format_cell(c.max_lateral_bend_deg));
-  cell(c.load_at_nominal, format_cell(std::floor(c.load_at_nominal + 1e-9)));
-  cell(c.max_load, format_cell(std::floor(c.max_load + 1e-9)));
+  cell(c.feasible_percent_of_case1, shown_value(c.feasible_percent_of_case1, ""));
+  cell(c.max_flexion_deg, shown_value(c.max_flexion_deg, ""));
+  cell(c.max_extension_deg, shown_value(c.max_extension_deg, ""));
+  cell(c.max_lateral_bend_deg, shown_value(c.max_lateral_bend_deg, ""));
+  cell(c.load_at_nominal, shown_value(c.load_at_nominal, ""));
+  cell(c.max_load, shown_value(c.max_load, ""));
   h << "<td class=\"l files\"><a href=\"" << files["table"].get<std::string>() << "\">CSV</a> <a href=\""
     << files["excitations"].get<std::string>() << "\">excitations.sto</a> <a href=\"" << files["forces"].get<std::string>()
     << "\">forces.sto</a>";
@@ -152,6 +178,10 @@ void glossary_section(std::ostringstream& h, const StudyResult& res) {
       << (known == segment_full_names().end() ? "" : known->second) << "</td><td class=\"l\">" << html_escape(muscles)
       << "</td></tr>\n";
   }
+  for (const GroupName& g : kGroupNames)  // the names the cases use that are no segment's
+    if (in_case_names(res, g.name) && !res.study.segments.contains(g.name))
+      h << "<tr><td class=\"l\">" << g.name << "</td><td class=\"l\">" << g.muscles << " (in case names)</td><td class=\"l\">"
+        << g.segments << "</td></tr>\n";
   h << "</tbody></table>\n<figure><img src=\"report/posture_signs.svg\" alt=\"posture angle signs\" width=\"450\"><figcaption>"
        "Trunk pitch: flexion (leaning forward) positive, the pelvis taking 1/(1 + lumbar-to-pelvic ratio) of it. Trunk "
        "roll: lateral bend to the right positive. Channel names end in the side (_"
@@ -203,6 +233,30 @@ void selection_section(std::ostringstream& h, const SelectResult* selection, boo
   h << "</section>\n";
 }
 
+// What the cases' numbers are: the nominal model's, whose stimulated strength may be the top of the
+// range robustness draws from, so that they are the best case; the spread then beside them.
+std::string headline_note(const StudyResult& res, const StudyExtras& extras) {
+  const double nominal = res.study.subject.stimulated_force_factor;
+  std::string note = "Every value in this table is the nominal model's, with the study's stimulated strength, " +
+                     shown_value(nominal) + "&middot;Fmax.";
+  if (!extras.robustness) return note;
+  for (const UncertainParameter& p : extras.robustness->settings.parameters) {
+    if (p.kind != UncertainKind::Strength || nominal < p.high) continue;
+    note += " That is the top of the range robustness draws it from (" + shown_value(p.low) + "&ndash;" + shown_value(p.high) +
+            "&middot;Fmax): these are best-case values.";
+    for (const RobustnessCase& rc : extras.robustness->cases) {
+      const Band& load = rc.bands[4];  // load_at_nominal_N over the samples
+      note += " Over the samples, case " + std::to_string(rc.c.id) + "'s load at nominal has median " + shown_value(load.median) +
+              " N (5&ndash;95 %: " + shown_value(load.p5) + "&ndash;" + shown_value(load.p95) + " N) against " +
+              shown_value(summary_value(rc.nominal, 4)) + " N here;";
+    }
+    if (note.back() == ';') note.back() = '.';
+    note += " See <a href=\"#robustness\">Robustness</a>.";
+    break;
+  }
+  return note;
+}
+
 std::string index_html(const StudyResult& res, const Model& model, const std::filesystem::path& dir,
                        const std::vector<int>& excitation_cases, const StudyExtras& extras) {
   const SelectResult* selection = extras.selection;
@@ -225,8 +279,11 @@ std::string index_html(const StudyResult& res, const Model& model, const std::fi
        "<noscript><p class=\"note\">The interactive maps need JavaScript; the table and the figures below do not.</p>"
        "</noscript>\n";
   h << "<section id=\"cases-section\"><h2>Cases</h2>\n<p class=\"note\">Click a column heading to sort. Ranges (deg) are "
-       "within the feasible region connected to the nominal posture (empty when nominal is not held); loads are floored "
-       "to 1 N.</p>\n<table id=\"cases\"><thead><tr><th data-type=\"number\">case</th><th class=\"l\" "
+       "within the feasible region connected to the nominal posture (empty when nominal is not held). Values on this page "
+       "have 4 significant digits; the CSV and JSON files keep every digit (summary.csv also gives each load floored to "
+       "1 N, as the reference study tabulates loads).</p>\n<p class=\"note\" id=\"headline-note\">"
+    << headline_note(res, extras)
+    << "</p>\n<table id=\"cases\"><thead><tr><th data-type=\"number\">case</th><th class=\"l\" "
        "data-type=\"text\">name</th><th data-type=\"number\">channels per side</th><th data-type=\"number\">feasible % of "
        "case 1</th><th data-type=\"number\">max flexion (deg)</th><th data-type=\"number\">max extension (deg)</th><th "
        "data-type=\"number\">max lateral bend (deg)</th><th data-type=\"number\">load at nominal (N)</th><th "

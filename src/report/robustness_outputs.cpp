@@ -178,22 +178,13 @@ void write_tornado(const RobustnessResult& r, const RobustnessCase& rc, const st
   write_bar_panels(panels, dir / (case_stem(rc) + "_tornado"), 1);  // stacked: a page-wide figure, readable
 }
 
-std::string fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "&ndash;";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 std::string robustness_summary_html(const RobustnessResult& r, const std::string& prefix, int level) {
   std::ostringstream h;
   const std::string hy = "h" + std::to_string(level + 1);
   h << "<p>trunkfes " << TRUNKFES_VERSION << "; " << r.samples << " samples, seed " << r.seed
-    << "; a posture is held robustly when at least " << fixed(100.0 * r.probability, 0)
+    << "; a posture is held robustly when at least " << shown_value(100.0 * r.probability)
     << " % of the samples hold it. Each sample draws every parameter below; the nominal model is the study's own. "
        "Tables: <a href=\""
     << prefix << "summary.json\">" << prefix << "summary.json</a>, <code>" << prefix << "case_NN_probability.csv</code>, <code>"
@@ -232,9 +223,9 @@ std::string robustness_summary_html(const RobustnessResult& r, const std::string
       << "</p>\n<table><thead><tr><th class=\"l\">result</th><th>nominal</th><th>worst case</th><th>5 %</th><th>median</th>"
          "<th>95 %</th></tr></thead><tbody>\n";
     for (int m = 0; m < 5; ++m)
-      h << "<tr><td class=\"l\">" << kSummaryLabels[m] << "</td><td>" << fixed(summary_value(rc.nominal, m), 1) << "</td><td>"
-        << fixed(summary_value(rc.worst_case, m), 1) << "</td><td>" << fixed(rc.bands[m].p5, 1) << "</td><td>"
-        << fixed(rc.bands[m].median, 1) << "</td><td>" << fixed(rc.bands[m].p95, 1) << "</td></tr>\n";
+      h << "<tr><td class=\"l\">" << kSummaryLabels[m] << "</td><td>" << shown_value(summary_value(rc.nominal, m)) << "</td><td>"
+        << shown_value(summary_value(rc.worst_case, m)) << "</td><td>" << shown_value(rc.bands[m].p5) << "</td><td>"
+        << shown_value(rc.bands[m].median) << "</td><td>" << shown_value(rc.bands[m].p95) << "</td></tr>\n";
     h << "</tbody></table>\n";
     if (!r.study.figures) continue;
     h << "<p class=\"note\">The map: the share of samples holding each posture. The distributions: each result over the "

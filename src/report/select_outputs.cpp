@@ -137,13 +137,12 @@ std::string select_summary_html(const SelectResult& r, const std::string& prefix
          "case</th></tr>\n";
     for (std::size_t i : rows) {
       const ChannelSet& s = r.ranking[i];
-      auto cell = [](double v) { return std::isnan(v) ? std::string("-") : format_number(v); };
+      auto cell = [](double v) { return shown_value(v, "-"); };
       h << "<tr><td>" << i + 1 << "</td><td class=\"l\">" << html_escape(s.label) << "</td><td>"
-        << format_number(std::round(s.feasible_percent_of_case1 * 10) / 10) << "</td><td>"
-        << (robust ? format_number(std::round(s.robust_percent_of_case1 * 10) / 10) + "</td><td>" : "")
+        << cell(s.feasible_percent_of_case1) << "</td><td>" << (robust ? cell(s.robust_percent_of_case1) + "</td><td>" : "")
         << cell(s.extent.max_flexion_deg) << "</td><td>" << cell(s.extent.max_extension_deg) << "</td><td>"
-        << cell(s.extent.max_lateral_bend_deg) << "</td><td>" << format_number(std::floor(s.load_at_nominal + 1e-9))
-        << "</td><td>" << (s.reference_case ? std::to_string(s.reference_case) : "") << "</td></tr>\n";
+        << cell(s.extent.max_lateral_bend_deg) << "</td><td>" << cell(s.load_at_nominal) << "</td><td>"
+        << (s.reference_case ? std::to_string(s.reference_case) : "") << "</td></tr>\n";
     }
     h << "</table>\n";
   };

@@ -8,6 +8,7 @@ Needs chromium, chromium-driver and python3-selenium (Debian); skipped, saying s
 absent, except under CI=true, where their absence fails the test.
 """
 import csv
+import re
 import os
 import shutil
 import subprocess
@@ -133,6 +134,27 @@ def row_at_case(results, case_id):
         return next(r for r in csv.DictReader(f) if r["case"] == str(case_id))
 
 
+def four_digits(text):
+    """A CSV value as the page shows it: 4 significant digits, 10^4 or more whole, below 1e-9 as 0."""
+    if text == "":
+        return ""
+    v = float(text)
+    if abs(v) < 1e-9:
+        return "0"
+    if abs(v) >= 1e4:
+        return str(round(v))
+    x = float("%.4g" % v)
+    text = repr(x)
+    if "e" in text and abs(x) >= 1e-6:  # JavaScript's String() writes these in full
+        text = ("%.10f" % x).rstrip("0")
+    return text.removesuffix(".0")
+
+
+def test_four_digits_is_the_pages_rule():
+    assert [four_digits(t) for t in ["0.16912345", "149.9052", "-3.552713678800501e-15", "13844439", "48", "-0.00004"]] == \
+        ["0.1691", "149.9", "0", "13844439", "48", "-0.00004"]
+
+
 def test_clicked_posture_shows_the_case_table_digits(page, results):
     rows = case_rows(results, 8)
     row = row_at(rows, 20.0, 5.0)
@@ -140,13 +162,17 @@ def test_clicked_posture_shows_the_case_table_digits(page, results):
     click_posture(page, 8, 20, 5)
     shown = shown_excitations(page)
     expected = {k.split(":", 1)[1]: v for k, v in row.items() if k.startswith("excitation:")}
-    assert shown == expected
+    assert shown == {k: four_digits(v) for k, v in expected.items()}
     summary = page.find_element(By.ID, "posture-summary").text
-    assert row["objective"] in summary and row["max_load_N"] in summary
+    assert four_digits(row["objective"]) in summary and four_digits(row["max_load_N"]) in summary
     required = [td.text for td in page.find_elements(By.CSS_SELECTOR, "#required-moments tbody td:nth-child(2)")]
-    assert required == [v for k, v in row.items() if k.startswith("required_moment_Nm:")]
+    assert required == [four_digits(v) for k, v in row.items() if k.startswith("required_moment_Nm:")]
     constraint = [td.text for td in page.find_elements(By.CSS_SELECTOR, "#constraint-moments tbody td:not(.l)")]
-    assert constraint == [v for k, v in row.items() if k.startswith("constraint_moment_Nm:")]
+    assert constraint == [four_digits(v) for k, v in row.items() if k.startswith("constraint_moment_Nm:")]
+    # No 17-digit numbers and no "-0" on the page.
+    text = page.find_element(By.ID, "posture").text
+    assert not re.search(r"\d{8,}|\d\.\d{6,}", text), text
+    assert not re.search(r"(^|[^\d.])-0(\.0*)?($|[^\d.])", text), text
     # The bars plot the same values.
     bars = page.execute_script("return document.getElementById('excitation-bars').data[0].y;")
     assert bars == [float(v) for v in expected.values()]
@@ -182,10 +208,10 @@ def test_mirrored_side_swaps_the_channels(page, results):
     swap = {"r": "l", "l": "r"}
     for channel, value in shown.items():
         stem, side = channel.rsplit("_", 1)
-        assert value == row["excitation:%s_%s" % (stem, swap[side])], channel
+        assert value == four_digits(row["excitation:%s_%s" % (stem, swap[side])]), channel
     required = [td.text for td in page.find_elements(By.CSS_SELECTOR, "#required-moments tbody td:nth-child(2)")]
-    own = [v for k, v in row.items() if k.startswith("required_moment_Nm:")]
-    assert [float(v) for v in required] == [float(own[0]), float(own[1]), -float(own[2]), -float(own[3])]
+    own = [float(four_digits(v)) for k, v in row.items() if k.startswith("required_moment_Nm:")]
+    assert [float(v) for v in required] == [own[0], own[1], -own[2], -own[3]]
 
 
 def test_a_posture_the_case_cannot_hold(page, results):

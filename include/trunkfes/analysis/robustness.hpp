@@ -61,11 +61,11 @@ struct RobustnessSettings {
 // What one run of a case gives (a sample, the nominal model, the worst case, a tornado end).
 struct RobustnessSummary {
   int feasible_count = 0;
-  double feasible_percent = 0;                                                  // of the grid's postures
+  double feasible_percent_of_grid = 0;                                          // of the grid's postures
   double max_flexion_deg = 0, max_extension_deg = 0, max_lateral_bend_deg = 0;  // NaN when nominal is not held
   double load_at_nominal = 0;                                                   // N (0 when not held)
 };
-inline constexpr const char* kRobustnessSummaryNames[5] = {"feasible_percent", "max_flexion_deg", "max_extension_deg",
+inline constexpr const char* kRobustnessSummaryNames[5] = {"feasible_percent_of_grid", "max_flexion_deg", "max_extension_deg",
                                                            "max_lateral_bend_deg", "load_at_nominal_N"};
 double summary_value(const RobustnessSummary& s, int which);  // which: index into kRobustnessSummaryNames
 

@@ -245,7 +245,7 @@ async function drawMap() {
   const text = a.map((row, ip) => row.map((p, j) => {
     let t = 'pitch ' + p.pitch + ' deg, roll ' + p.roll + ' deg' + (p.mirrored ? ' (mirror of roll ' + p.sourceRoll + ')' : '') +
       '<br>case ' + idA + ': ' + (p.feasible ? 'held' : 'not held');
-    if (p.feasible) t += '<br>objective ' + p.objective + '<br>maximum hand load ' + p.load + ' N';
+    if (p.feasible) t += '<br>objective ' + shown(p.objective) + '<br>maximum hand load ' + shown(p.load) + ' N';
     if (b !== null) {
       const q = b[ip][j];
       t += '<br>case ' + idB + ': ' + (q.feasible ? 'held, maximum hand load ' + q.load + ' N' : 'not held');
@@ -298,6 +298,17 @@ function valueTable(id, headings, rows) {
     '</tr></thead><tbody>' + rows.join('') + '</tbody></table>';
 }
 
+// A value as the page shows it, from its CSV text: 4 significant digits, a value of 10^4 or more
+// whole, a rounding residue below 1e-9 as 0, never "-0". The CSV keeps every digit.
+function shown(text) {
+  if (text === '') return '';
+  const v = Number(text);
+  if (!Number.isFinite(v)) return text;
+  if (Math.abs(v) < 1e-9) return '0';
+  if (Math.abs(v) >= 1e4) return String(Math.round(v));
+  return String(Number(v.toPrecision(4)));
+}
+
 async function showPosture(id, pitch, roll) {
   const table = await loadCaseTable(id);
   const ip = study.pitch_deg.indexOf(pitch);
@@ -309,20 +320,20 @@ async function showPosture(id, pitch, roll) {
   }
   const p = postureAt(id, table, ip, column);
   let h = '<h3>' + escapeHtml(caseTitle(id)) + ': pitch ' + p.pitch + ' deg, roll ' + p.roll + ' deg</h3><p id="posture-summary">' +
-    (p.feasible ? 'Held. Objective ' + p.objective + '; maximum hand load ' + p.load + ' N.' : 'Not held: no excitations in [0, 1] balance the required moments.') +
+    (p.feasible ? 'Held. Objective ' + shown(p.objective) + '; maximum hand load ' + shown(p.load) + ' N.' : 'Not held: no excitations in [0, 1] balance the required moments.') +
     (p.mirrored ? ' Mirror image of roll ' + p.sourceRoll + ' deg (channels of the two sides exchanged).' : '') + '</p>';
   const side = [];
   if (p.feasible) {
     side.push(valueTable('excitations', ['channel', 'excitation'], p.excitation.map((e) => '<tr><td class="l">' + escapeHtml(e.name) +
-      '</td><td class="value" data-channel="' + escapeHtml(e.name) + '">' + e.value + '</td></tr>')));
+      '</td><td class="value" data-channel="' + escapeHtml(e.name) + '">' + shown(e.value) + '</td></tr>')));
   }
   side.push(valueTable('required-moments', ['equilibrium DOF', 'required moment (N m)'], p.required.map((r) => '<tr><td class="l">' +
-    escapeHtml(r.name) + '</td><td>' + r.value + '</td></tr>')));
+    escapeHtml(r.name) + '</td><td>' + shown(r.value) + '</td></tr>')));
   if (p.feasible && p.constraint.length > 0) {
     const rows = [];
     for (let k = 0; k < p.constraint.length; k += 3) {
       const level = p.constraint[k].name.replace(/_flexion$/, '');
-      rows.push('<tr><td class="l">' + escapeHtml(level) + '</td>' + [0, 1, 2].map((a) => '<td>' + p.constraint[k + a].value + '</td>').join('') + '</tr>');
+      rows.push('<tr><td class="l">' + escapeHtml(level) + '</td>' + [0, 1, 2].map((a) => '<td>' + shown(p.constraint[k + a].value) + '</td>').join('') + '</tr>');
     }
     side.push(valueTable('constraint-moments', ['lumbar level', 'flexion (N m)', 'lateral bend (N m)', 'axial twist (N m)'], rows));
   }
