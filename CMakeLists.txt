@@ -372,7 +372,7 @@ if(TRUNKFES_TESTS)
     add_test(NAME package_consumer
              COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                      -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/cmake/test_package.cmake)
-    set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS integration)
+    set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS integration COST 500)
   endif()
   # The Python module's tests (pytest, Debian's), against the command line's own outputs.
   if(TRUNKFES_PYTHON)
@@ -386,7 +386,8 @@ if(TRUNKFES_TESTS)
     add_test(NAME python_package
              COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPYTHON=${Python_EXECUTABLE}
                      -DWORK=${CMAKE_BINARY_DIR}/python-package-test -P ${CMAKE_SOURCE_DIR}/cmake/test_python_package.cmake)
-    set_tests_properties(python_package PROPERTIES TIMEOUT 1800 LABELS integration)
+    # COST: started first, so that its build overlaps the other tests (ctest runs costly tests first).
+    set_tests_properties(python_package PROPERTIES TIMEOUT 1800 LABELS integration COST 1000)
   endif()
   # The interactive report in headless Chromium (tests/report/test_report.py; Debian chromium,
   # chromium-driver, python3-selenium): skipped, saying so, when they are absent, except under

@@ -182,16 +182,16 @@ PyStudyResult run(const PyStudy& study, const std::optional<std::vector<int>>& c
           cases->begin() + static_cast<std::ptrdiff_t>(i))
         throw InputError("run_study: case " + std::to_string((*cases)[i]) + " is listed twice");
   const PyModel m = model_of(study, model);
-  if (!force) {  // what cannot fit is refused before it starts, as the command line refuses it
-    const py::dict size = estimate(study, cases, threads, model);
-    refuse_unless_it_fits("run_study: study " + study.study->name, size["memory_bytes"].cast<double>() - resident_memory_bytes(),
-                          force, "shrink the grid or the cases");
-  }
+  const StudyRequest request = python_request(cases, threads);
+  const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);  // once: the refusal's and the run's
+  const StudyResult& h = plan.grid.header;
+  // What cannot fit is refused before it starts, as the command line refuses it.
+  refuse_unless_it_fits("run_study: study " + study.study->name,
+                        estimated_streaming_bytes(*m.model, plan.grid, static_cast<long>(h.pitch_deg.size() * h.roll_deg.size())),
+                        force, "shrink the grid or the cases");
   std::shared_ptr<StudyResult> r;
   {
     py::gil_scoped_release release;  // the study runs on its own threads, Python goes on
-    const StudyRequest request = python_request(cases, threads);
-    const StudyRunPlan plan = plan_study_run(*m.model, *study.study, request);
     r = std::make_shared<StudyResult>(
         run_study_file(*m.model, *study.study, plan, request, {}, progress_callback(progress)).result);
   }
