@@ -250,15 +250,11 @@ struct PyTrackResult {
 // with a header that says.
 std::optional<AngleUnit> motion_unit(const StorageTable& table, const std::optional<std::string>& angles,
                                      const std::string& path) {
-  std::optional<AngleUnit> unit;
-  if (table.units_declared) unit = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
-  if (!angles) return unit;
-  if (*angles != "deg" && *angles != "rad") throw InputError("track: angles must be 'deg' or 'rad', not '" + *angles + "'");
-  const AngleUnit given = *angles == "deg" ? AngleUnit::Degrees : AngleUnit::Radians;
-  if (unit && *unit != given)
-    throw InputError(path + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but angles='" + *angles +
-                     "' was given");
-  return given;
+  if (angles && *angles != "deg" && *angles != "rad")
+    throw InputError("track: angles must be 'deg' or 'rad', not '" + *angles + "'");
+  std::optional<AngleUnit> given;
+  if (angles) given = *angles == "deg" ? AngleUnit::Degrees : AngleUnit::Radians;
+  return table_angle_unit(table, given, path, angles ? "angles='" + *angles + "'" : "");
 }
 
 PyTrackResult track(const PyStudy& study, const std::string& motion_path, int case_id, const std::string& pitch_column,

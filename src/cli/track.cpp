@@ -22,17 +22,15 @@ struct TrackOptions {
 };
 
 // The motion's angle unit: its header's inDegrees line, or --degrees/--radians (which must agree
-// with a header that has one); none when neither says.
+// with a header that has one; a usage error); none when neither says.
 std::optional<AngleUnit> motion_angle_unit(const StorageTable& table, const TrackOptions& o) {
-  std::optional<AngleUnit> angles;
-  if (table.units_declared) angles = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
-  if (o.degrees || o.radians) {
-    if (table.units_declared && table.in_degrees != o.degrees)
-      throw UsageError(o.motion + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but " +
-                       (o.degrees ? "--degrees" : "--radians") + " was given");
-    angles = o.degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  std::optional<AngleUnit> given;
+  if (o.degrees || o.radians) given = o.degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  try {
+    return table_angle_unit(table, given, o.motion, o.degrees ? "--degrees" : "--radians");
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
   }
-  return angles;
 }
 
 // Where the controls file goes: beside the frames' file, NAME_controls.sto.

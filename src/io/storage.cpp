@@ -14,6 +14,17 @@
 
 namespace trunkfes {
 
+std::optional<AngleUnit> table_angle_unit(const StorageTable& table, std::optional<AngleUnit> given, const std::string& path,
+                                          const std::string& given_as) {
+  std::optional<AngleUnit> unit;
+  if (table.units_declared) unit = table.in_degrees ? AngleUnit::Degrees : AngleUnit::Radians;
+  if (!given) return unit;
+  if (unit && *unit != *given)
+    throw InputError(path + ": its header says inDegrees=" + (table.in_degrees ? "yes" : "no") + ", but " + given_as +
+                     " was given");
+  return given;
+}
+
 int StorageTable::find_column(const std::string& label) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == label) return static_cast<int>(i);

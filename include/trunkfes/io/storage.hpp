@@ -5,6 +5,7 @@
 // Angles are returned as stored; `in_degrees` says which unit they are in.
 // Written files are read back by OpenSim 4 and by read_storage_file.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct StorageTable {
   // Index of the column labelled `label`, or -1.
   int find_column(const std::string& label) const;
 };
+
+// The unit of a table's angles: its header's inDegrees, or `given` (a file with no inDegrees line),
+// which must agree with a header that says (InputError naming `path`, the header's value and
+// `given_as`, how the caller was told: "--degrees", "angles='deg'"). Empty when neither says.
+std::optional<AngleUnit> table_angle_unit(const StorageTable& table, std::optional<AngleUnit> given, const std::string& path,
+                                          const std::string& given_as);
 
 // Throws ModelFileError (file:line: what was expected) on any malformed
 // header, label line or row: counts that disagree with nRows/nColumns,
